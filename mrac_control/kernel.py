@@ -31,8 +31,8 @@ import numpy as np
 
 from ._jit import jitable
 
-__all__ = ["Kernel", "kernel_system", "kernel_of", "pack_linear",
-           "linear_update", "linear_output"]
+__all__ = ["Kernel", "kernel_system", "kernel_of", "with_param_prefix",
+           "pack_linear", "linear_update", "linear_output"]
 
 
 @dataclass(frozen=True)
@@ -151,6 +151,61 @@ def kernel_of(sys):
     if isinstance(outfcn, _KernelFunction):
         return outfcn.kernel
     return None
+
+
+class _PrefixedPack:
+    """A kernel's pack reading its own keys under a prefix."""
+
+    def __init__(self, pack, prefix):
+        self.pack, self.prefix = pack, prefix
+
+    def __call__(self, params, horizon):
+        n = len(self.prefix)
+        own = {key[n:]: value for key, value in params.items()
+               if key.startswith(self.prefix)}
+        return self.pack({**params, **own}, horizon)
+
+
+def with_param_prefix(sys, prefix):
+    """Return a copy of a kernel block whose parameters carry a prefix.
+
+    python-control's parameters are global by name: `control.interconnect`
+    passes every block the union of the blocks' ``params``, so two blocks
+    with a parameter of the same name (two adaptive laws, each with
+    ``law_gain``) would both see one value. The copy stores each
+    parameter ``k`` as ``prefix + k`` and reads it back from there.
+
+    Parameters
+    ----------
+    sys : control.NonlinearIOSystem
+        A block made by `kernel_system`.
+    prefix : str
+        Non-empty, e.g. ``'inner_'``.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        The same block (signals, name, attributes such as
+        ``initial_gains``) with ``params`` renamed.
+    """
+    kernel = kernel_of(sys)
+    if kernel is None:
+        raise TypeError(f"sys: expected a block made by kernel_system, got "
+                        f"{type(sys).__name__} {getattr(sys, 'name', '')!r}")
+    if not isinstance(prefix, str) or not prefix:
+        raise ValueError(f"prefix: expected a non-empty str, got {prefix!r}")
+    renamed = Kernel(kernel.update, kernel.output,
+                     _PrefixedPack(kernel.pack, prefix), kernel.feedthrough,
+                     kernel.jit)
+    copy = kernel_system(renamed, {prefix + k: v for k, v in sys.params.items()},
+                         inputs=list(sys.input_labels),
+                         outputs=list(sys.output_labels),
+                         states=list(sys.state_labels) or None,
+                         name=sys.name)
+    for key, value in vars(sys).items():
+        if key not in vars(copy):
+            setattr(copy, key, value)
+    return copy
 
 
 def pack_linear(sys):

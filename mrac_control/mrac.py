@@ -301,6 +301,8 @@ def create_mrac_iosystem(plant, refmodel, Q=None, *, B=None, K1_0=None,
 
 def _own_initial_state(block):
     """A block's own initial state: its initial gains, else zero."""
+    if isinstance(block, ct.InterconnectedSystem):
+        return _stacked_initial_state(block, None)
     for attribute in ("initial_gains", "initial_state"):
         value = getattr(block, attribute, None)
         if value is not None and not callable(value):
@@ -314,7 +316,8 @@ def initial_state(sys, values=None):
 
     Each block starts where it says unless `values` says otherwise: an
     adaptive law at its ``initial_gains`` (`K1_0`, `K2_0`), a block with
-    an ``initial_state`` array at that, any other block at zero.
+    an ``initial_state`` array at that, a nested interconnected system
+    by the same rule, any other block at zero.
 
     Parameters
     ----------

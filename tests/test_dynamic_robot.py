@@ -7,8 +7,8 @@ import pytest
 from mrac_control import twr
 from mrac_control.fast._codegen import LoopCode
 from mrac_control.mrac import initial_state
-from mrac_control.twr.dynamic import (DynamicOptions, dynamic_robot,
-                                      dynamic_robot_a)
+from mrac_control.twr import dynamic_robot_a
+from mrac_control.twr.dynamic import DynamicOptions, dynamic_robot
 
 from _compiled import assert_step_matches
 
@@ -63,6 +63,17 @@ def test_steady_velocities_with_friction():
     np.testing.assert_allclose(r.states[3:, -1], [v_ss, w_ss], rtol=1e-6)
 
 
+def test_wheel_speeds_of_a_constant_turn():
+    # No torque, no friction: v, omega constant, so the wheels turn at
+    # (v +- b omega / 2) / R for ever.
+    r = run(DynamicOptions(), [0.0, 0.0], 2.0, x0=(0, 0, 0, 1.2, 0.5))
+    labels = list(r.output_labels)
+    np.testing.assert_allclose(r.outputs[labels.index("w_R")],
+                               (1.2 + B * 0.5 / 2) / R, rtol=1e-12)
+    np.testing.assert_allclose(r.outputs[labels.index("w_L")],
+                               (1.2 - B * 0.5 / 2) / R, rtol=1e-12)
+
+
 def test_payload_changes_the_acceleration_at_its_time():
     # Straight push F = 2 tau / R from rest: v = F t / m1, then slope F / m2.
     opts = DynamicOptions(mass=10.0, payload=((1.0, 30.0, 1.5),))
@@ -80,12 +91,12 @@ def test_torque_limit_clips():
                                rtol=1e-8)
 
 
-def cascade_error(bandwidth, T=5.0):
+def cascade_error(bandwidth, inner="pi", T=5.0):
     sc = twr.paper_scenario()
     blocks = twr.controller_blocks("lqr", sc)
-    loop = twr.tracking_loop(*blocks.blocks,
-                             robot_a=dynamic_robot_a(bandwidth=bandwidth))
-    x0 = initial_state(loop, {"robot_a": np.r_[sc.posture_a, 0, 0, 0, 0],
+    robot = twr.DynamicRobot(inner=inner, bandwidth=bandwidth)
+    loop = twr.tracking_loop(*blocks.blocks, robot_a=robot.block())
+    x0 = initial_state(loop, {"robot_a": robot.initial_state(sc.posture_a),
                               "robot_b": sc.posture_b})
     t = twr.time_points(sc, T)
     U = np.vstack([np.full_like(t, 2.0), np.full_like(t, 0.5)])
@@ -94,10 +105,12 @@ def cascade_error(bandwidth, T=5.0):
     return np.abs(r.outputs[:3] - k.outputs[:3]).max()
 
 
-def test_cascade_tends_to_the_kinematic_loop_as_the_inner_loop_gets_fast():
+@pytest.mark.parametrize("inner", ["pi", "mrac"])
+def test_cascade_tends_to_the_kinematic_loop_as_the_inner_loop_gets_fast(
+        inner):
     # A faster inner loop follows the commands more closely: the posture
     # difference shrinks like 1 / bandwidth (singular perturbation).
-    slow, fast = cascade_error(25.0), cascade_error(100.0)
+    slow, fast = cascade_error(25.0, inner), cascade_error(100.0, inner)
     assert fast < 0.01
     assert fast < slow / 3
 

@@ -90,3 +90,60 @@ def test_cli_json_and_unknown_case(tmp_path, capsys):
     assert (tmp_path / "uncertainty_slip_r.png").exists()
     assert main(["compare", "--uncertainty", "ice"]) == 2
     assert "--uncertainty" in capsys.readouterr().err
+
+
+def test_dynamic_grid_cases():
+    from mrac_control.analysis.uncertainty import dynamic_grid
+    from mrac_control import twr
+    grid = dynamic_grid(inner="mrac", factors=(3.0,), step_time=8.0,
+                        payload=2.0)
+    assert list(grid) == ["mrac nominal", "mrac mass=3x", "mrac inertia=3x",
+                          "mrac payload 2x @ 8"]
+    nominal = twr.DynamicOptions()
+    for case, (robot, t_change) in grid.items():
+        assert robot.inner == "mrac" and robot.nominal == nominal
+        assert t_change == (8.0 if "payload" in case else 0.0)
+    assert grid["mrac mass=3x"][0].options.mass == 30.0
+    assert grid["mrac mass=3x"][0].options.inertia == 0.5
+    assert grid["mrac inertia=3x"][0].options.inertia == 1.5
+    assert grid["mrac payload 2x @ 8"][0].options.payload == ((8.0, 20.0,
+                                                                1.0),)
+    with pytest.raises(ValueError, match="^inner"):
+        dynamic_grid(inner="pid")
+
+
+def test_metrics_with_torques_by_hand():
+    t = np.linspace(0.0, 2.0, 3)
+    m = uncertainty_metrics(t, t * 0, t * 0, t, t, 0.0,
+                            tau_R=[1.0, -4.0, np.nan], tau_L=[0.5, 2.0, 3.0])
+    assert m["peak_torque"] == 4.0
+    assert np.isnan(uncertainty_metrics(t, t, t, t, t)["peak_torque"])
+
+
+def test_dynamic_study_on_both_runners_and_the_cli(tmp_path, capsys):
+    from mrac_control.analysis.uncertainty import dynamic_grid
+    grid = {case: dynamic_grid()[case]
+            for case in ("pi mass=3x", "mrac payload 3x @ 10")}
+    want = analysis.uncertainty_study(["lqr"], grid, T=20.0)
+    got = fast.uncertainty_study(["lqr"], grid, T=20.0)
+    for key in ("steady_error", "iae_after", "peak_wheel_speed",
+                "peak_torque"):
+        np.testing.assert_allclose(got[key], want[key], rtol=1e-3,
+                                   atol=1e-6)
+    assert np.all(got["peak_torque"] > 0)
+    code = main(["compare", "--robot", "dynamic", "--uncertainty",
+                 "pi nominal", "pi mass=3x", "--controller", "lqr", "--T",
+                 "20", "--json", "--out", str(tmp_path)])
+    assert code == 0
+    data = json.loads(capsys.readouterr().out)
+    assert [row["case"] for row in data["rows"]] == ["pi nominal",
+                                                      "pi mass=3x"]
+    assert all(row["peak_torque"] > 0 for row in data["rows"])
+    assert (tmp_path / "uncertainty_pi_mass.png").exists()
+    fig = plot_uncertainty_study(got.assign(case=["pi mass=3x", "pi nominal"]),
+                                 "pi mass")
+    np.testing.assert_allclose(fig.axes[0].get_lines()[0].get_xdata(),
+                               [1.0, 3.0])
+    assert main(["compare", "--robot", "dynamic", "--uncertainty",
+                 "slip_u=0.5"]) == 2
+    assert "--robot dynamic" in capsys.readouterr().err

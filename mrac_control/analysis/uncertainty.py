@@ -1,16 +1,21 @@
 """Where adaptation pays: controllers over a grid of robot uncertainty.
 
 `uncertainty_study` runs each controller on the paper's scenario with
-robot A changed by each entry of a grid of `RobotOptions` (slip per
-channel, wheel-radius errors, mid-run steps of the ground), all with
-the same wheel-speed limit, and returns one row per (controller, case):
-steady-state error, IAE after the change, peak wheel speed, diverged.
-`plot_uncertainty_study` draws the steady error against slip, one line
-per controller; `uncertainty_table` formats the rows. The runs are
+robot A changed by each entry of a grid: `RobotOptions` of the
+kinematic robot (`uncertainty_grid`: slip per channel, wheel-radius
+errors, mid-run steps of the ground, all with the same wheel-speed
+limit) or a `DynamicRobot` (`dynamic_grid`: mass and inertia from 0.5x
+to 3x and a mid-run payload, under a fixed-gain or an adaptive inner
+velocity loop), and returns one row per (controller, case):
+steady-state error, IAE after the change, peak wheel speed, peak
+torque, diverged. `plot_uncertainty_study` draws the steady error
+against slip, mass or inertia, one line per controller;
+`uncertainty_table` formats the rows. The runs are
 integrated by a `runner`: `twr.simulate` one by one here, the batch
 path of `mrac_control.fast.uncertainty_study` (the same study) there.
 """
 
+import dataclasses
 import math
 import warnings
 
@@ -18,14 +23,18 @@ import numpy as np
 import pandas as pd
 
 from .._validation import as_positive_scalar
+from ..twr.cascade import INNER_LOOPS, DynamicRobot
+from ..twr.dynamic import DynamicOptions
 from ..twr.robot import RobotOptions
 from ..twr.scenario import Scenario, paper_scenario
 from ..twr.simulate import simulate, time_points
 from .plots import figure_and_axes
 
-__all__ = ["uncertainty_study", "uncertainty_grid", "uncertainty_metrics",
+__all__ = ["uncertainty_study", "uncertainty_grid", "dynamic_grid",
+           "uncertainty_metrics",
            "uncertainty_table", "plot_uncertainty_study", "STUDY_CONTROLLERS",
-           "STUDY_WHEEL_LIMIT", "STUDY_COLUMNS", "STEADY_WINDOW"]
+           "STUDY_WHEEL_LIMIT", "STUDY_COLUMNS", "STUDY_SIGNALS", "STEADY_WINDOW",
+           "PLOT_CHANNELS"]
 
 #: Controllers of the study: the paper's MRAC, its variants, the
 #: static baselines and the baselines with integral action.
@@ -42,7 +51,11 @@ STUDY_COLUMNS = {"case": "case", "controller": "controller",
                  "steady_error": "steady err [m]",
                  "iae_after": "IAE after change [m s]",
                  "peak_wheel_speed": "peak wheel [rad/s]",
+                 "peak_torque": "peak torque [N m]",
                  "diverged": "diverged"}
+#: Signals a runner returns per run (torques: NaN on a kinematic robot).
+STUDY_SIGNALS = ("x_e", "y_e", "w_R", "w_L", "tau_R_applied",
+                 "tau_L_applied")
 
 
 def uncertainty_grid(slips=(0.3, 0.5, 0.8, 1.2, 1.5), step_time=10.0):
@@ -71,34 +84,111 @@ def uncertainty_grid(slips=(0.3, 0.5, 0.8, 1.2, 1.5), step_time=10.0):
     return grid
 
 
-def uncertainty_metrics(time, x_e, y_e, w_R, w_L, t_change=0.0):
+def dynamic_grid(inner=INNER_LOOPS, factors=(0.5, 2.0, 3.0), step_time=10.0,
+                 payload=3.0, nominal=None, bandwidth=20.0):
+    """Return a grid of dynamic robots: case name -> (DynamicRobot, t).
+
+    For each inner loop: ``<inner> nominal``; ``<inner> mass=kx`` and
+    ``<inner> inertia=kx`` (the true mass or inertia k times the
+    nominal from the start) for each k of `factors`; and ``<inner>
+    payload Px @ t`` (mass and inertia P times nominal from
+    `step_time` on). Every inner loop is designed for `nominal`, with
+    the same bandwidth; no torque limit (each controller gets the same:
+    none; the study reports the peak torque).
+
+    Parameters
+    ----------
+    inner : sequence of {'pi', 'mrac'}, optional
+        Inner loops; default both.
+    factors : sequence of float, optional
+        Mass and inertia factors, > 0. Default (0.5, 2, 3).
+    step_time : float, optional
+        Time of the payload change (s), > 0. Default 10.
+    payload : float, optional
+        Factor of the payload change, > 0. Default 3.
+    nominal : DynamicOptions, optional
+        Default `DynamicOptions()`.
+    bandwidth : float, optional
+        Inner-loop bandwidth (rad/s). Default 20.
+
+    Returns
+    -------
+    dict
+    """
+    nominal = DynamicOptions() if nominal is None else nominal
+    if not isinstance(nominal, DynamicOptions):
+        raise TypeError(f"nominal: expected a DynamicOptions, got "
+                        f"{type(nominal).__name__}")
+    step_time = as_positive_scalar(step_time, "step_time")
+    payload = as_positive_scalar(payload, "payload")
+    factors = [as_positive_scalar(k, "factors") for k in factors]
+    inner = [inner] if isinstance(inner, str) else list(inner)
+    m, inertia = nominal.mass, nominal.inertia
+    grid = {}
+    for loop in inner:
+        def case(options, t_change=0.0):
+            return (DynamicRobot(options, nominal=nominal, inner=loop,
+                                 bandwidth=bandwidth), t_change)
+        grid[f"{loop} nominal"] = case(nominal)
+        for k in factors:
+            grid[f"{loop} mass={k:g}x"] = case(
+                dataclasses.replace(nominal, mass=k * m))
+        for k in factors:
+            grid[f"{loop} inertia={k:g}x"] = case(
+                dataclasses.replace(nominal, inertia=k * inertia))
+        grid[f"{loop} payload {payload:g}x @ {step_time:g}"] = case(
+            dataclasses.replace(nominal, payload=(
+                (step_time, payload * m, payload * inertia),)), step_time)
+    return grid
+
+
+def _peak(*signals):
+    values = np.abs(np.concatenate([np.ravel(s) for s in signals]))
+    values = values[np.isfinite(values)]
+    return float(values.max()) if values.size else math.nan
+
+
+def uncertainty_metrics(time, x_e, y_e, w_R, w_L, t_change=0.0,
+                        tau_R=None, tau_L=None):
     """Return the study's metrics of one run from its signals.
 
     NaN entries (after a diverged run stopped) are dropped.
+
+    Parameters
+    ----------
+    time : array_like, (nt,)
+    x_e, y_e : array_like, (nt,)
+        Posture error.
+    w_R, w_L : array_like, (nt,)
+        Wheel speeds (rad/s).
+    t_change : float, optional
+        Start of the IAE integral (s). Default 0.
+    tau_R, tau_L : array_like, (nt,), optional
+        Applied wheel torques of a dynamic robot.
 
     Returns
     -------
     dict
         ``steady_error`` (largest position error over the last
         `STEADY_WINDOW` s), ``iae_after`` (integral of the position
-        error from `t_change` to the end, trapezoidal) and
-        ``peak_wheel_speed`` (largest |w_R|, |w_L|).
+        error from `t_change` to the end, trapezoidal),
+        ``peak_wheel_speed`` (largest |w_R|, |w_L|) and ``peak_torque``
+        (largest |tau_R|, |tau_L|; NaN without torques).
     """
     time = np.asarray(time, dtype=float)
     err = np.hypot(x_e, y_e)
     ok = np.isfinite(err)
     time, err = time[ok], err[ok]
-    wheels = np.abs(np.concatenate([np.ravel(w_R), np.ravel(w_L)]))
-    wheels = wheels[np.isfinite(wheels)]
+    torque = (math.nan if tau_R is None or tau_L is None
+              else _peak(tau_R, tau_L))
     if time.size < 2:
         return {"steady_error": math.nan, "iae_after": math.nan,
-                "peak_wheel_speed": math.nan}
+                "peak_wheel_speed": math.nan, "peak_torque": torque}
     late = time >= time[-1] - STEADY_WINDOW
     after = time >= t_change
     return {"steady_error": float(err[late].max()),
             "iae_after": float(np.trapezoid(err[after], time[after])),
-            "peak_wheel_speed": float(wheels.max()) if wheels.size
-            else math.nan}
+            "peak_wheel_speed": _peak(w_R, w_L), "peak_torque": torque}
 
 
 def simulate_runs(runs, controller, T):
@@ -107,12 +197,13 @@ def simulate_runs(runs, controller, T):
     Returns
     -------
     dict
-        ``time`` (nt,), ``x_e``, ``y_e``, ``w_R``, ``w_L`` (N, nt; NaN
-        after a diverged run stopped) and ``diverged`` (N,).
+        ``time`` (nt,), the `STUDY_SIGNALS` (N, nt; NaN after a
+        diverged run stopped, and where a robot has no such signal) and
+        ``diverged`` (N,).
     """
     timepts = time_points(runs[0], T)
     out = {key: np.full((len(runs), timepts.size), np.nan)
-           for key in ("x_e", "y_e", "w_R", "w_L")}
+           for key in STUDY_SIGNALS}
     diverged = np.zeros(len(runs), dtype=bool)
     for i, run in enumerate(runs):
         with warnings.catch_warnings():
@@ -122,7 +213,8 @@ def simulate_runs(runs, controller, T):
         labels = list(response.output_labels)
         n = response.time.size
         for key in out:
-            out[key][i, :n] = response.outputs[labels.index(key)]
+            if key in labels:
+                out[key][i, :n] = response.outputs[labels.index(key)]
         diverged[i] = bool(getattr(response, "diverged", False))
     return dict(out, time=timepts, diverged=diverged)
 
@@ -137,8 +229,9 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
         Names of `mrac_control.twr.CONTROLLERS`; default
         `STUDY_CONTROLLERS`.
     grid : dict, optional
-        Case name -> (RobotOptions, t_change); default
-        `uncertainty_grid()`.
+        Case name -> (RobotOptions or DynamicRobot, t_change); default
+        `uncertainty_grid()`; `dynamic_grid` gives the dynamic robot's
+        cases (merge the dicts to run both).
     base : Scenario, optional
         The scenario every case changes; default `paper_scenario()`.
     T : float, optional
@@ -155,7 +248,7 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
     pandas.DataFrame
         One row per (controller, case): ``case``, ``controller``,
         ``steady_error``, ``iae_after``, ``peak_wheel_speed``,
-        ``diverged``.
+        ``peak_torque``, ``diverged``.
 
     Raises
     ------
@@ -187,20 +280,37 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
                      disable=not progress):
         result = runner(runs, name, T)
         for i, (case, (_, t_change)) in enumerate(grid.items()):
-            metrics = uncertainty_metrics(
-                result["time"], *(result[k][i] for k in
-                                  ("x_e", "y_e", "w_R", "w_L")), t_change)
+            x_e, y_e, w_R, w_L, tau_R, tau_L = (result[k][i]
+                                                for k in STUDY_SIGNALS)
+            metrics = uncertainty_metrics(result["time"], x_e, y_e, w_R, w_L,
+                                          t_change, tau_R, tau_L)
             rows.append({"case": case, "controller": name, **metrics,
                          "diverged": bool(result["diverged"][i])})
     return pd.DataFrame(rows, columns=list(STUDY_COLUMNS))
 
 
-def uncertainty_table(frame, digits=3):
+def uncertainty_table(frame, metric="steady_error", digits=3):
     """Return the study as a markdown table, cases as rows.
 
-    One column per controller with its steady error (m); a diverged run
-    shows ``div``.
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        From `uncertainty_study`.
+    metric : str, optional
+        The column shown, one per controller: ``'steady_error'``
+        (default, m), ``'iae_after'``, ``'peak_wheel_speed'`` or
+        ``'peak_torque'``; a diverged run shows ``div``.
+    digits : int, optional
+        Significant digits. Default 3.
+
+    Returns
+    -------
+    str
     """
+    if metric not in STUDY_COLUMNS or metric in ("case", "controller",
+                                                 "diverged"):
+        raise ValueError(f"metric: expected one of steady_error, iae_after, "
+                         f"peak_wheel_speed, peak_torque; got {metric!r}")
     controllers = list(dict.fromkeys(frame["controller"]))
     cases = list(dict.fromkeys(frame["case"]))
     lines = ["| case | " + " | ".join(controllers) + " |",
@@ -211,45 +321,62 @@ def uncertainty_table(frame, digits=3):
             row = frame[(frame["case"] == case)
                         & (frame["controller"] == name)].iloc[0]
             cells.append("div" if row["diverged"]
-                         else f"{row['steady_error']:.{digits}g}")
+                         else f"{row[metric]:.{digits}g}")
         lines.append(f"| {case} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
+#: Channels `plot_uncertainty_study` draws: the slip of the kinematic
+#: robot, the mass or inertia of the dynamic robot under either loop.
+PLOT_CHANNELS = ("slip_u", "slip_r") + tuple(
+    f"{loop} {what}" for what in ("mass", "inertia") for loop in INNER_LOOPS)
+
+
+def _channel_points(rows, channel):
+    """(factor, steady error) of the channel's cases, nominal at 1."""
+    nominal = ("nominal" if channel.startswith("slip")
+               else f"{channel.split()[0]} nominal")
+    points = []
+    for _, row in rows.iterrows():
+        if row["case"] == nominal:
+            points.append((1.0, row["steady_error"]))
+        elif row["case"].startswith(channel + "="):
+            points.append((float(row["case"].split("=")[1].rstrip("x")),
+                           row["steady_error"]))
+    return sorted(points)
+
+
 def plot_uncertainty_study(frame, channel="slip_u", ax=None):
-    """Plot the steady error against the slip of one channel.
+    """Plot the steady error against the uncertainty of one channel.
 
     Parameters
     ----------
     frame : pandas.DataFrame
-        From `uncertainty_study`; the cases ``<channel>=k`` and
-        ``nominal`` (k = 1) are drawn.
-    channel : {'slip_u', 'slip_r'}, optional
+        From `uncertainty_study`; the cases ``<channel>=k`` and the
+        nominal case (k = 1) are drawn.
+    channel : str, optional
+        One of `PLOT_CHANNELS`: ``'slip_u'`` (default), ``'slip_r'``
+        (`uncertainty_grid`), or ``'pi mass'``, ``'mrac inertia'``, ...
+        (`dynamic_grid`).
     ax : matplotlib.axes.Axes, optional
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    if channel not in ("slip_u", "slip_r"):
-        raise ValueError(f"channel: expected 'slip_u' or 'slip_r', got "
+    if channel not in PLOT_CHANNELS:
+        raise ValueError(f"channel: expected one of {PLOT_CHANNELS}, got "
                          f"{channel!r}")
     fig, ax = figure_and_axes(ax, figsize=(6.5, 4))
     for name in dict.fromkeys(frame["controller"]):
-        rows = frame[frame["controller"] == name]
-        points = []
-        for _, row in rows.iterrows():
-            if row["case"] == "nominal":
-                points.append((1.0, row["steady_error"]))
-            elif row["case"].startswith(channel + "="):
-                points.append((float(row["case"].split("=")[1]),
-                               row["steady_error"]))
-        points.sort()
+        points = _channel_points(frame[frame["controller"] == name], channel)
         if points:
             k, err = zip(*points)
             ax.plot(k, np.maximum(err, 1e-6), marker="o", label=name)
     ax.set_yscale("log")
-    ax.set_xlabel(f"{channel} (ground speed / commanded)")
+    ax.set_xlabel(f"{channel} (ground speed / commanded)"
+                  if channel.startswith("slip")
+                  else f"{channel} (true / nominal)")
     ax.set_ylabel(f"steady position error [m] (last {STEADY_WINDOW:g} s)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize="small", ncol=2)

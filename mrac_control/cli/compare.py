@@ -57,7 +57,7 @@ def _records(frame):
 
 def run(args):
     """Run the subcommand; return the exit code."""
-    if args.uncertainty is not None:
+    if args.uncertainty is not None or args.robot is not None:
         return run_uncertainty(args)
     import matplotlib
     matplotlib.use("Agg")

@@ -3,12 +3,16 @@
 import json
 import math
 
-from ..analysis.uncertainty import (STUDY_CONTROLLERS, plot_uncertainty_study,
+from ..analysis.uncertainty import (PLOT_CHANNELS, STUDY_CONTROLLERS,
+                                    dynamic_grid, plot_uncertainty_study,
                                     uncertainty_grid, uncertainty_table)
 from ..fast.uncertainty import uncertainty_study
 from .paper import figure_folder
 
-__all__ = ["add_arguments", "run_uncertainty"]
+__all__ = ["add_arguments", "run_uncertainty", "study_grid", "ROBOTS"]
+
+#: Robots of ``--robot``.
+ROBOTS = ("kinematic", "dynamic", "both")
 
 
 def add_arguments(parser):
@@ -16,8 +20,33 @@ def add_arguments(parser):
     parser.add_argument(
         "--uncertainty", nargs="*", metavar="CASE", default=None,
         help="run the uncertainty study instead (paper scenario, robot A "
-             "with slip, unequal wheels, mid-run steps); optional case "
-             "names, default all: " + "; ".join(uncertainty_grid()))
+             "with slip, unequal wheels, mid-run steps; see --robot); "
+             "optional case names, default all of the robot's: "
+             + "; ".join(uncertainty_grid()) + "; " + "; ".join(dynamic_grid()))
+    parser.add_argument(
+        "--robot", choices=ROBOTS, default=None,
+        help="robot A of the uncertainty study (implies --uncertainty): "
+             "'kinematic' (default; slip, wheel radii, ground steps), "
+             "'dynamic' (torque-driven, mass and inertia 0.5x-3x and a "
+             "payload at t = 10 s, under a PI and an adaptive inner "
+             "velocity loop) or 'both'")
+
+
+def study_grid(robot, cases):
+    """Return the study's grid for ``--robot`` and ``--uncertainty``."""
+    robot = robot or "kinematic"
+    grid = {}
+    if robot in ("kinematic", "both"):
+        grid.update(uncertainty_grid())
+    if robot in ("dynamic", "both"):
+        grid.update(dynamic_grid())
+    if cases:
+        unknown = [case for case in cases if case not in grid]
+        if unknown:
+            raise ValueError(f"--uncertainty: unknown case(s) {unknown} for "
+                             f"--robot {robot}; choose from {list(grid)}")
+        grid = {case: grid[case] for case in cases}
+    return grid
 
 
 def _records(frame):
@@ -32,13 +61,7 @@ def run_uncertainty(args):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    grid = uncertainty_grid()
-    if args.uncertainty:
-        unknown = [case for case in args.uncertainty if case not in grid]
-        if unknown:
-            raise ValueError(f"--uncertainty: unknown case(s) {unknown}; "
-                             f"choose from {list(grid)}")
-        grid = {case: grid[case] for case in args.uncertainty}
+    grid = study_grid(args.robot, args.uncertainty)
     controllers = tuple(dict.fromkeys(args.controller or STUDY_CONTROLLERS))
     T = 30.0 if args.T is None else args.T
     out = figure_folder(args)
@@ -46,10 +69,10 @@ def run_uncertainty(args):
     written = []
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        for channel in ("slip_u", "slip_r"):
-            if any(case.startswith(channel) for case in grid):
+        for channel in PLOT_CHANNELS:
+            if any(case.startswith(channel + "=") for case in grid):
                 fig = plot_uncertainty_study(frame, channel)
-                path = out / f"uncertainty_{channel}.png"
+                path = out / f"uncertainty_{channel.replace(' ', '_')}.png"
                 fig.savefig(path, dpi=120, bbox_inches="tight")
                 plt.close(fig)
                 written.append(str(path))
@@ -59,7 +82,10 @@ def run_uncertainty(args):
     else:
         print(uncertainty_table(frame))
         print(f"\nsteady position error [m]: largest over the last 5 s of "
-              f"T = {T:g} s ('div': the run diverged)")
+              f"T = {T:g} s ('div': the run diverged)\n")
+        print(uncertainty_table(frame, metric="iae_after"))
+        print("\nIAE of the position error after the change [m s] (from "
+              "t = 0 for constant cases)")
         if written:
             print("figures: " + ", ".join(written))
     return 0

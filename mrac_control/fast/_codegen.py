@@ -87,8 +87,9 @@ class _Block:
                 self.sub = inner
         if self.sub is not None:
             self.update = self.output = None
-            self.feedthrough, self.jit, self.named = True, self.sub.jit, True
-            self.through = set(range(sys_.noutputs))
+            self.jit, self.named = self.sub.jit, True
+            self.through = self.sub.through()
+            self.feedthrough = tuple(sorted(self.through))
             return
         if isinstance(sys_, ct.StateSpace):
             self.update, self.output = linear_update, linear_output
@@ -221,6 +222,32 @@ class LoopCode:
                 done.add((b, "late"))
             pending = [b for b in pending if b not in ready]
         return steps
+
+    def through(self):
+        """Return the loop outputs that read the loop's inputs directly.
+
+        A block input reads them when the input map or a block output
+        that reads them feeds it; a block output reads them when it is
+        a feedthrough output of a block with such an input.
+        """
+        C = np.asarray(self.loop.connect_map)
+        M = np.asarray(self.loop.input_map)
+        uo, yo = self.offsets["u"], self.offsets["y"]
+        # the signal buffer: block outputs, then block inputs
+        reads = np.zeros(self.ny + self.nu, dtype=bool)
+        changed = True
+        while changed:
+            changed = False
+            for b, block in enumerate(self.blocks):
+                rows = slice(uo[b], uo[b + 1])
+                fed = (np.any(M[rows] != 0, axis=1)
+                       | np.any(C[rows][:, reads[:self.ny]] != 0, axis=1))
+                reads[self.ny + uo[b]:self.ny + uo[b + 1]] = fed
+                for k in (block.through if np.any(fed) else ()):
+                    if not reads[yo[b] + k]:
+                        reads[yo[b] + k] = changed = True
+        O = np.asarray(self.loop.output_map)
+        return {k for k in range(O.shape[0]) if np.any(O[k][reads] != 0)}
 
     def _call(self, b, which, first_arg):
         xo, uo = self.offsets["x"], self.offsets["u"]

@@ -57,9 +57,14 @@ class Group:
     scenarios: list
 
 
+def _seed_of(robot):
+    """The noise seed of a run's robot A (None: no seeded noise)."""
+    return getattr(robot, "noise_seed", None)
+
+
 def _robot_key(robot):
-    if robot is None:
-        return None
+    if _seed_of(robot) is None:
+        return robot
     return dataclasses.replace(robot, noise_seed=0)
 
 
@@ -96,7 +101,7 @@ def _per_run_checked(run, design):
         K1_0=as_matrix(run.K1_0, "K1_0", (2, 3)),
         K2_0=as_matrix(run.K2_0, "K2_0", (2, p)),
         xm0=as_vector(run.xm0, "xm0", 3), r=as_vector(run.r, "r", p),
-        robot=design.robot if run.robot is None
+        robot=design.robot if _seed_of(run.robot) is None
         else design.robot.replace(noise_seed=run.robot.noise_seed))
 
 
@@ -141,7 +146,7 @@ def group_runs(runs, controllers, timepts):
                     run.robot.check()       # the seed is the run's own
                 checked = _per_run_checked(run, design[4])
             code, loop, blocks, thetas, _, velocities = design
-            seed = None if checked.robot is None else checked.robot.noise_seed
+            seed = _seed_of(checked.robot)
             if seed not in thetas:
                 params = {} if seed is None else {"noise_seed": seed}
                 thetas[seed] = code.theta(params, horizon)

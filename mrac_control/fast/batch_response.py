@@ -97,13 +97,26 @@ class BatchResponse:
             out[group.runs] = rows_of(g)
         return out
 
-    def signal(self, label):
+    def signal(self, label, missing=None):
         """Return one output or state of every run, (N, nt).
+
+        Parameters
+        ----------
+        label : str
+            Output or state name.
+        missing : float, optional
+            Value of the runs whose loop has no such signal (e.g. NaN
+            for the torques of a kinematic robot); default None: raise.
+
+        Returns
+        -------
+        ndarray, (N, nt)
 
         Raises
         ------
         ValueError
-            If some run's loop has no output or state of that name.
+            If some run's loop has no output or state of that name and
+            `missing` is None.
         """
         def rows(g):
             code = self.groups[g].code
@@ -111,6 +124,9 @@ class BatchResponse:
                 return self._group_outputs(g)[:, code.output_labels.index(label)]
             if label in code.state_labels:
                 return self._outcomes[g].states[:, code.state_labels.index(label)]
+            if missing is not None:
+                return np.full((len(self.groups[g].runs), self.time.size),
+                               float(missing))
             raise ValueError(f"label: no output or state named {label!r} in "
                              f"the loop of run {self.groups[g].runs[0]}")
         return self._stack(rows)

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from ..analysis.uncertainty import STUDY_CONTROLLERS
+from ..analysis.uncertainty import STUDY_CONTROLLERS, STUDY_SIGNALS
 from ..analysis.uncertainty import uncertainty_study as _study
 from .batch import simulate_batch
 
@@ -17,7 +17,7 @@ def batch_runner(runs, controller, T):
     """
     batch = simulate_batch(runs, T, controller=controller,
                            on_divergence="flag")
-    out = {key: batch.signal(key) for key in ("x_e", "y_e", "w_R", "w_L")}
+    out = {key: batch.signal(key, missing=np.nan) for key in STUDY_SIGNALS}
     return dict(out, time=np.asarray(batch.time),
                 diverged=np.asarray(batch.diverged, dtype=bool))
 

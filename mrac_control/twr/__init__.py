@@ -37,8 +37,12 @@ from .controllers import (saturation_aware_controller as
 from .controllers import mrac_controller as mrac_controller
 from .dynamic import DynamicOptions as DynamicOptions
 from .dynamic import dynamic_robot as dynamic_robot
-from .dynamic import dynamic_robot_a as dynamic_robot_a
+from .cascade import DYNAMIC_OUTPUTS as DYNAMIC_OUTPUTS
+from .cascade import INNER_LOOPS as INNER_LOOPS
+from .cascade import DynamicRobot as DynamicRobot
+from .cascade import dynamic_robot_a as dynamic_robot_a
 from .dynamic import velocity_pi as velocity_pi
+from .velocity_mrac import velocity_mrac as velocity_mrac
 from .feasibility import Feasibility as Feasibility
 from .feasibility import Violation as Violation
 from .feasibility import check_feasibility as check_feasibility
@@ -112,4 +116,5 @@ __all__ = [
     "mrac_matched_controller", "mrac_matched_bias_controller",
     "lqi_controller", "kanayama_i_controller", "lqi_law", "kanayama_i_law",
     "DynamicOptions", "dynamic_robot", "dynamic_robot_a", "velocity_pi",
+    "velocity_mrac", "DynamicRobot", "DYNAMIC_OUTPUTS", "INNER_LOOPS",
 ]

@@ -14,10 +14,11 @@ the wheel torques,
 
 with the torques clipped to ``|tau| <= max_torque`` when a limit is
 given. Mass and inertia may change at given times (a payload picked
-up). `velocity_pi` is the inner loop that turns the kinematic
+up). `velocity_pi` is a fixed-gain inner loop that turns the kinematic
 controller's velocity commands ``u_a, r_a`` into torques, designed for
-the nominal m, I; `dynamic_robot_a` joins the two into one block with
-the kinematic robot's inputs and outputs, so that the tracking loop
+the nominal m, I; `pi_robot_a` joins the two into one block with the
+kinematic robot's inputs and outputs (`mrac_control.twr.dynamic_robot_a`
+builds it, or the adaptive inner loop), so that the tracking loop
 becomes a cascade: kinematic controller -> velocity loop -> torques.
 """
 
@@ -31,7 +32,7 @@ from .._validation import as_positive_scalar
 from ..kernel import Kernel, kernel_system
 
 __all__ = ["DynamicOptions", "dynamic_robot", "velocity_pi",
-           "dynamic_robot_a", "dynamic_update", "dynamic_output",
+           "pi_robot_a", "dynamic_update", "dynamic_output", "DYNAMIC_EXTRA_OUTPUTS",
            "velocity_pi_output", "velocity_pi_update", "cascade_update",
            "cascade_output"]
 
@@ -130,17 +131,23 @@ def dynamic_update(t, x, u, theta, dx):
 
 @jitable
 def dynamic_output(t, x, u, theta, y):
-    """Write the posture, the velocities and the applied torques."""
+    """Write the posture, velocities, wheel speeds and applied torques."""
     for i in range(5):
         y[i] = x[i]
+    half = 0.5 * theta[1] * x[4]
+    y[5] = (x[3] + half) / theta[0]
+    y[6] = (x[3] - half) / theta[0]
     tau_R, tau_L = _torques(u, theta)
-    y[5] = tau_R
-    y[6] = tau_L
+    y[7] = tau_R
+    y[8] = tau_L
 
+
+#: Outputs of `dynamic_robot` after the states.
+DYNAMIC_EXTRA_OUTPUTS = ["w_R", "w_L", "tau_R_applied", "tau_L_applied"]
 
 _DYNAMIC = Kernel(dynamic_update, dynamic_output,
                   lambda params, horizon: params["dynamic"].table(),
-                  feedthrough=(5, 6))
+                  feedthrough=(7, 8))
 
 
 def dynamic_robot(options=None, **kwargs):
@@ -157,7 +164,8 @@ def dynamic_robot(options=None, **kwargs):
     -------
     control.NonlinearIOSystem
         Inputs ``tau_R, tau_L``; states and first outputs ``x_a_true,
-        y_a_true, psi_a_true, u_a_true, r_a_true``; then the applied
+        y_a_true, psi_a_true, u_a_true, r_a_true``; then the wheel
+        speeds ``w_R, w_L`` = (v +- b omega / 2) / R and the applied
         torques ``tau_R_applied, tau_L_applied``. ``params['dynamic']``
         holds the options.
     """
@@ -168,7 +176,7 @@ def dynamic_robot(options=None, **kwargs):
     states = ["x_a_true", "y_a_true", "psi_a_true", "u_a_true", "r_a_true"]
     kwargs.setdefault("name", "dynamic")
     kwargs.setdefault("inputs", ["tau_R", "tau_L"])
-    kwargs.setdefault("outputs", states + ["tau_R_applied", "tau_L_applied"])
+    kwargs.setdefault("outputs", states + DYNAMIC_EXTRA_OUTPUTS)
     return kernel_system(_DYNAMIC, {"dynamic": options}, states=states,
                          **kwargs)
 
@@ -275,7 +283,7 @@ def cascade_update(t, x, u, theta, dx):
 
 @jitable
 def cascade_output(t, x, u, theta, y):
-    """Write the posture, the velocities and the applied torques."""
+    """Write the posture, velocities, wheel speeds and applied torques."""
     at = theta.size - 7
     tau = np.empty(2)
     _cascade_torques(x, u, theta, at, tau)
@@ -289,44 +297,31 @@ def _pack_cascade(params, horizon):
 
 #: The posture and velocities are states; only the torques read u.
 _CASCADE = Kernel(cascade_update, cascade_output, _pack_cascade,
-                  feedthrough=(5, 6))
+                  feedthrough=(7, 8))
 
 
-def dynamic_robot_a(options=None, nominal=None, bandwidth=20.0,
-                    name="robot_a"):
+def pi_robot_a(options, nominal, bandwidth, name="robot_a"):
     """Return robot A as the cascade velocity PI -> dynamic robot.
 
-    One block with the kinematic robot's signals (inputs ``u_a, r_a``;
-    outputs ``x_a, y_a, psi_a``, then the true velocities ``u_a_true,
-    r_a_true`` and the applied torques ``tau_R_applied,
-    tau_L_applied``), so that ``tracking_loop(...,
-    robot_a=dynamic_robot_a(...))`` closes any kinematic controller
-    around the inner loop. Its equations are `dynamic_update` driven by
-    `velocity_pi_output` (one kernel, so that the fast paths see that
-    the posture does not read the command). States: ``x_a_true,
-    y_a_true, psi_a_true, u_a_true, r_a_true, z_v, z_w``.
+    One kernel: `dynamic_update` driven by `velocity_pi_output`, so that
+    the fast paths see that the posture does not read the command. Use
+    `mrac_control.twr.dynamic_robot_a`, which checks its arguments.
 
     Parameters
     ----------
-    options : DynamicOptions, optional
-        The true robot (default `DynamicOptions()`).
-    nominal : DynamicOptions, optional
-        The design model of the PI loop; default `options`.
-    bandwidth : float, optional
-        omega_c (rad/s) of `velocity_pi`. Default 20.
+    options, nominal : DynamicOptions
+        The true robot and the PI loop's design model.
+    bandwidth : float
+        omega_c (rad/s) of `velocity_pi`, > 0.
     name : str, optional
         Default ``'robot_a'``.
 
     Returns
     -------
     control.NonlinearIOSystem
+        States ``x_a_true, y_a_true, psi_a_true, u_a_true, r_a_true,
+        z_v, z_w``.
     """
-    options = DynamicOptions() if options is None else options
-    nominal = options if nominal is None else nominal
-    for label, value in (("options", options), ("nominal", nominal)):
-        if not isinstance(value, DynamicOptions):
-            raise TypeError(f"{label}: expected a DynamicOptions, got "
-                            f"{type(value).__name__}")
     params = {"dynamic": options, "pi_nominal": nominal,
               "pi_bandwidth": as_positive_scalar(bandwidth, "bandwidth")}
     return kernel_system(
@@ -334,4 +329,4 @@ def dynamic_robot_a(options=None, nominal=None, bandwidth=20.0,
         states=["x_a_true", "y_a_true", "psi_a_true", "u_a_true", "r_a_true",
                 "z_v", "z_w"],
         outputs=["x_a", "y_a", "psi_a", "u_a_true", "r_a_true",
-                 "tau_R_applied", "tau_L_applied"])
+                 *DYNAMIC_EXTRA_OUTPUTS])

@@ -21,7 +21,7 @@ from .controllers import controller_blocks
 from .kinematics import unicycle
 from .loop import CONTROL_OUTPUTS, TRACKING_OUTPUTS
 from .posture import posture_error
-from .robot import ROBOT_OUTPUTS, realistic_robot
+from .robot_a import robot_a_block
 
 __all__ = ["SampledLoop", "sampled_loop", "digital_controller",
            "simulate_sampled",
@@ -41,7 +41,8 @@ class SampledLoop(NamedTuple):
     plant : control.InterconnectedSystem
         Robots B and A and the posture error (continuous): inputs
         ``u_b, r_b, u_a, r_a``, outputs `TRACKING_OUTPUTS` (and
-        `ROBOT_OUTPUTS` for a realistic robot).
+        `ROBOT_OUTPUTS` for a realistic robot, `DYNAMIC_OUTPUTS` for a
+        dynamic one).
     controller : control.InterconnectedSystem
         Discrete-time (``dt = Ts``): inputs the postures, ``u_b, r_b``
         and ``r[k]``; outputs ``u_a, r_a, u[0], u[1]``.
@@ -84,12 +85,9 @@ def sampled_loop(scenario, Ts, controller="mrac", discretization=None):
     Ts = as_sample_time(Ts, "sample_time", allow_continuous=False)
     digital, Z0, blocks = digital_controller(
         controller_blocks(controller, scenario), Ts, discretization)
-    if scenario.robot is None:
-        robot_a, x0_a, extra = unicycle("a"), scenario.posture_a, []
-    else:
-        robot_a = realistic_robot(scenario.robot)
-        x0_a, extra = scenario.robot.initial_state(scenario.posture_a), \
-            ROBOT_OUTPUTS
+    robot_a, extra = robot_a_block(scenario.robot)
+    x0_a = (scenario.posture_a if scenario.robot is None
+            else scenario.robot.initial_state(scenario.posture_a))
     plant = ct.interconnect(
         [unicycle("b"), robot_a, posture_error()],
         inputs=["u_b", "r_b", "u_a", "r_a"],

@@ -14,6 +14,7 @@ from ..adaptive_law import adaptive_law
 from ..modifications import make_modification
 from ..refmodel import lyapunov_matrix
 from .posture import body_frame_error
+from .cascade import DynamicRobot
 from .robot import RobotOptions
 
 __all__ = ["Scenario", "paper_scenario", "check_law_options",
@@ -124,10 +125,12 @@ class Scenario:
         Spacing of the output time points.
     description : str
         One line for humans.
-    robot : RobotOptions or None
+    robot : RobotOptions, DynamicRobot or None
         Non-ideal effects of robot A (wheel-speed limit, velocity lag,
-        slip, measurement noise), see `mrac_control.twr.RobotOptions`;
-        None (default) is the paper's kinematic robot.
+        slip, measurement noise), see `mrac_control.twr.RobotOptions`,
+        or a torque-driven robot A with an inner velocity loop, see
+        `mrac_control.twr.DynamicRobot`; None (default) is the paper's
+        kinematic robot.
     """
 
     name: str = "scenario"
@@ -226,9 +229,10 @@ class Scenario:
             T=as_positive_scalar(self.T, "T"),
             dt=as_positive_scalar(self.dt, "dt"))
         if self.robot is not None:
-            if not isinstance(self.robot, RobotOptions):
-                raise TypeError(f"robot: expected a RobotOptions or None, "
-                                f"got {type(self.robot).__name__}")
+            if not isinstance(self.robot, (RobotOptions, DynamicRobot)):
+                raise TypeError(f"robot: expected a RobotOptions, a "
+                                f"DynamicRobot or None, got "
+                                f"{type(self.robot).__name__}")
             fields["robot"] = self.robot.check()
         as_learning_rate(self.gamma_x, "gamma_x", 3)
         as_learning_rate(self.gamma_r, "gamma_r", p)

@@ -11,7 +11,8 @@ from .controllers import controller_blocks
 from .guards import velocity_bounds, windup_error
 from .loop import tracking_loop
 from .posture import linearized_plant
-from .robot import ROBOT_OUTPUTS, realistic_robot
+from .robot import RobotOptions
+from .robot_a import robot_a_block
 from .scenario import MAX_OUTPUT_POINTS, Scenario
 from .sampled import simulate_sampled
 
@@ -63,7 +64,8 @@ def build_loop(scenario, controller="mrac"):
     loop : control.InterconnectedSystem
         With ``scenario.robot`` set, robot A is `realistic_robot` and the
         loop also outputs `ROBOT_OUTPUTS` (true posture and velocities,
-        wheel-speed commands).
+        wheel-speed commands), or, for a `DynamicRobot`, robot A is
+        its cascade and the loop also outputs `DYNAMIC_OUTPUTS`.
     x0 : ndarray
         Initial state in the order of ``loop.state_labels``.
     """
@@ -86,9 +88,9 @@ def loop_blocks(scenario, controller="mrac"):
     if scenario.robot is None:
         loop = tracking_loop(*blocks.blocks)
     else:
-        loop = tracking_loop(*blocks.blocks,
-                             robot_a=realistic_robot(scenario.robot),
-                             extra_outputs=ROBOT_OUTPUTS)
+        robot_a, outputs = robot_a_block(scenario.robot)
+        loop = tracking_loop(*blocks.blocks, robot_a=robot_a,
+                             extra_outputs=outputs)
     return loop, blocks
 
 
@@ -248,15 +250,16 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
     loop, x0 = build_loop(scenario, controller)
     timepts = time_points(scenario, T)
     U = loop_inputs(scenario, loop, timepts)
-    bounds = _command_bounds(loop, x0, U[:, 0], scenario.robot,
-                             velocity_bound, windup_factor)
+    wheels = (scenario.robot if isinstance(scenario.robot, RobotOptions)
+              else None)
+    bounds = _command_bounds(loop, x0, U[:, 0], wheels, velocity_bound,
+                             windup_factor)
     response = guarded_response(
         loop, timepts, U, x0, gain_bound=gain_bound, bounds=bounds,
         on_divergence="flag", **options)
     response.scenario = scenario
     if response.diverged:
-        response.divergence = windup_error(response.divergence,
-                                           scenario.robot)
+        response.divergence = windup_error(response.divergence, wheels)
         if on_divergence == "raise":
             raise response.divergence
     return response
