@@ -138,3 +138,21 @@ def test_generated_rhs_of_the_cascade(rng):
 def test_bad_input_names_the_argument(kwargs, name):
     with pytest.raises(ValueError, match=f"^{name}"):
         DynamicOptions(**kwargs)
+
+
+def test_dynamic_robot_runs_under_a_digital_controller():
+    # The sampled loop holds the commands for Ts: it tends to the
+    # continuous loop as Ts -> 0 (first order in Ts, zero-order hold).
+    sc = twr.paper_scenario().replace(T=5.0, robot=twr.DynamicRobot())
+    cont = twr.simulate(sc, controller="lqr", **TIGHT)
+    labels = list(cont.output_labels)
+
+    def gap(Ts):
+        r = twr.simulate(sc, controller="lqr", sample_time=Ts)
+        return max(np.abs(np.interp(cont.time, r.time,
+                                    r.outputs[list(r.output_labels).index(k)])
+                          - cont.outputs[labels.index(k)]).max()
+                   for k in ("x_e", "y_e"))
+    coarse, fine = gap(0.02), gap(0.005)
+    assert fine < 0.4 * coarse
+    assert fine < 0.01

@@ -186,10 +186,12 @@ def test_payload_step_breaks_the_pi_loop_not_the_adaptive_one():
     err = np.hypot(batch.signal("x_e"), batch.signal("y_e"))
     late = err[:, batch.time > 25.0].max(axis=1)
     assert not batch.diverged.any()
-    # the PI loop, tuned for 10 kg, still rings 15 s after the step; the
-    # adaptive one has re-learnt the gains
+    # the PI loop, tuned for 10 kg, is unstable after the step: its error
+    # grows; the adaptive one re-learns its gains and the error decays
+    mid = err[:, (batch.time > 15.0) & (batch.time < 20.0)].max(axis=1)
+    assert late[0] > 10 * mid[0]
+    assert late[1] < mid[1] / 10
     assert late[1] < 1e-4
-    assert late[1] < late[0] / 50
 
 
 def test_fast_path_agrees_with_simulate_on_the_adaptive_cascade():

@@ -36,6 +36,7 @@ from .summary import tracking_summary as tracking_summary
 from .true_error import tracking_error_stats as tracking_error_stats
 from .true_error import true_position_error as true_position_error
 from .uncertainty import STUDY_CONTROLLERS as STUDY_CONTROLLERS
+from .uncertainty import dynamic_grid as dynamic_grid
 from .uncertainty import plot_uncertainty_study as plot_uncertainty_study
 from .uncertainty import uncertainty_grid as uncertainty_grid
 from .uncertainty import uncertainty_study as uncertainty_study
@@ -52,4 +53,5 @@ __all__ = ["settling_time", "plot_gains", "plot_paths", "plot_postures",
            "true_position_error", "DEFAULT_SAMPLE_TIMES", "SampleTimeStudy",
            "plot_sample_time_study", "sample_time_study",
            "STUDY_CONTROLLERS", "plot_uncertainty_study", "uncertainty_grid",
+           "dynamic_grid",
            "uncertainty_study", "uncertainty_table"]
