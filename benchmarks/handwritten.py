@@ -1,7 +1,7 @@
 """Benchmark (b): the paper's loop as a hand-written numpy rhs.
 
-Written from DESIGN.md section 1, independently of the package's
-kernels: robots (eqs. 3-8), posture error (eq. 13), u = -K1 x + K2 r
+Written from the equations of docs/paper_reading.md, independently of
+the package's kernels: robots (eqs. 3-8), posture error (eq. 13), u = -K1 x + K2 r
 (eq. 22), K1' = (B^T B)^-1 B^T P e x^T, K2' = -(B^T B)^-1 B^T P e r^T
 (eqs. 39-43) and x_m' = Am x_m + Bm r (eq. 21), for constant u_b, r_b.
 The state order is that of `mrac_control.twr.build_loop`.

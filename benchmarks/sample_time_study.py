@@ -1,4 +1,4 @@
-"""Regenerate the README's sample-time table and figure.
+"""Regenerate the sample-time table and figure of docs/guide/digital.md.
 
     python benchmarks/sample_time_study.py [--out DIR]
 

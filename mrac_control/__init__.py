@@ -7,7 +7,7 @@ Layer 1 of the package, the generic MRAC blocks, lives at the top level:
 - `adaptive_law` -- the law u = -K1 x + K2 r with gain states (eqs. 39-43),
   with uncertainty features (`rbf`, `shl`, `external_features`,
   `custom_features`) and concurrent learning;
-- the MRAC family (README "The MRAC family"): `indirect_adaptive_law`,
+- the MRAC family (:doc:`/guide/mrac_family`): `indirect_adaptive_law`,
   `mit_rule_law`, `concurrent_learning` with `concurrent_response`,
   `l1_adaptive_law`;
 - `create_mrac_iosystem` -- law and closed loop around a plant;

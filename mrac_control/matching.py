@@ -8,9 +8,9 @@ assumes that ideal gains exist with
     A - B K_1^* = A_m, \\qquad B K_2^* = B_m .
 
 This module computes the best (least-squares) K1*, K2*, says whether and
-in which rows the conditions fail (for the paper's TWR model, row 2:
-DESIGN.md section 2), warns about it, and designs reference models that
-do satisfy them.
+in which rows the conditions fail (for the paper's TWR model, row 2,
+see :doc:`/paper_reading`), warns about it, and designs reference
+models that do satisfy them.
 """
 
 import warnings

@@ -236,7 +236,7 @@ def create_mrac_iosystem(plant, refmodel, Q=None, *, B=None, K1_0=None,
         :math:`A - B K_1^* = A_m`, :math:`B K_2^* = B_m` (see
         `mrac_control.ideal_gains`): the loop is built and runs, but the
         Lyapunov proof of Sec. 3 does not apply. This is the case of the
-        paper's own TWR example (row 2, DESIGN.md section 2);
+        paper's own TWR example (row 2, :doc:`/paper_reading`);
         `mrac_control.matched_reference_model` gives a matched model.
 
     Examples

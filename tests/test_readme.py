@@ -1,14 +1,16 @@
-"""The Python examples of README.md run, and the CI script runs its test command."""
+"""The Python examples of README.md run, its links resolve, and the CI script runs its test command."""
 
 import pathlib
 import re
 
 import numpy as np
+from control import TimeResponseData
 
 ROOT = pathlib.Path(__file__).parent.parent
 
 
 def test_readme_python_examples_run():
+    # The examples of the user guide run in tests/test_docs.py.
     text = (ROOT / "README.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
     assert blocks
@@ -16,17 +18,27 @@ def test_readme_python_examples_run():
     for block in blocks:
         namespace = {}
         exec(compile(block, "README.md", "exec"), namespace)
-        resp = namespace.get("resp")
-        if resp is not None:
-            # The block-by-block example: A ends on B's circle.
-            err = np.hypot(resp.outputs["x_e"][-1], resp.outputs["y_e"][-1])
-            assert err < 0.05
-            tracked += 1
-    assert tracked == 1
+        for value in namespace.values():
+            if isinstance(value, TimeResponseData) and "x_e" in value.output_labels:
+                # Every tracking response of the README ends with A on B's path.
+                err = np.hypot(value.outputs["x_e"][-1], value.outputs["y_e"][-1])
+                assert err < 0.05
+                tracked += 1
+    assert tracked >= 2
+
+
+def test_readme_links_resolve():
+    text = (ROOT / "README.md").read_text()
+    targets = re.findall(r"\]\(([^)#]+)\)", text)
+    local = [t for t in targets if "://" not in t]
+    assert any(t.startswith("docs/guide/") for t in local)
+    missing = [t for t in local if not (ROOT / t).exists()]
+    assert not missing
 
 
 def test_ci_runs_the_readme_test_command():
     readme = (ROOT / "README.md").read_text()
     commands = re.findall(r"```bash\n(.*?)```", readme, re.S)
     test_command = next(c.strip() for c in commands if "pytest" in c)
+    assert '".[test,docs]"' in test_command      # so the docs build is not skipped
     assert test_command in (ROOT / ".ci" / "run").read_text()

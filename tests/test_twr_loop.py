@@ -8,7 +8,7 @@ from mrac_control import analysis, twr
 
 
 def hand_written_rhs(z, ub, rb, r, P, labels):
-    """The closed MRAC tracking loop, written out from DESIGN.md section 1."""
+    """The closed MRAC tracking loop, written out from docs/paper_reading.md."""
     s = dict(zip(labels, z))
     pa = np.array([s["robot_a_x_a"], s["robot_a_y_a"], s["robot_a_psi_a"]])
     pb = np.array([s["robot_b_x_b"], s["robot_b_y_b"], s["robot_b_psi_b"]])
@@ -106,7 +106,7 @@ def test_reference_input_is_zero_so_K2_stays_at_its_initial_value(paper_response
 
 def test_linear_plant_mrac_from_the_initial_error():
     scenario = twr.paper_scenario().replace(T=2.0)
-    with pytest.warns(UserWarning, match="row 2"):     # DESIGN.md: unmatched
+    with pytest.warns(UserWarning, match="row 2"):     # unmatched (docs/paper_reading.md)
         resp = twr.simulate_linear(scenario)
     assert resp.output_labels[:3] == ["x[0]", "x[1]", "x[2]"]
     e0 = scenario.initial_error()

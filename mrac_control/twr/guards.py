@@ -24,7 +24,7 @@ from .wheels import wheel_pair
 __all__ = ["DEFAULT_VELOCITY_BOUND", "DEFAULT_WINDUP_FACTOR",
            "velocity_bounds", "windup_error"]
 
-#: Default bound on the commanded velocities |u_a| (m/s) and |r_a|
+#: Default bound on the commanded velocities ``|u_a|`` (m/s) and ``|r_a|``
 #: (rad/s) of robot A. The paper's scenarios command at most 13.4 m/s
 #: (the circle started 4 m off).
 DEFAULT_VELOCITY_BOUND = 1e3

@@ -45,7 +45,7 @@ def unicycle(robot="a", **kwargs):
 
     (paper eqs. 3-5 for robot A, 6-8 for robot B). The linear velocity u
     and the angular velocity r are inputs: the robot follows its
-    commands at once (DESIGN.md, section 2).
+    commands at once (:doc:`/paper_reading`).
 
     Parameters
     ----------

@@ -93,7 +93,7 @@ def posture_error(wrap=False, **kwargs):
     wrap : bool, optional
         Wrap psi_e to (-pi, pi]. Default False: the robots' headings are
         continuous states, so their difference is already the right error;
-        wrap when a heading comes from outside (DESIGN.md, section 2).
+        wrap when a heading comes from outside (:doc:`/paper_reading`).
     **kwargs
         Passed on to `control.nlsys`; default name ``'posture_error'``.
 

@@ -78,7 +78,7 @@ class RobotOptions:
     time_constant : float, pair of float, or None
         Time constant tau (s) of the first-order velocity lag, > 0: one
         for both velocities or ``(tau_u, tau_r)``. None (default): no
-        lag, the robot follows its commands at once (DESIGN.md, sec. 2).
+        lag, the robot follows its commands at once (:doc:`/paper_reading`).
     slip : float or pair of float
         Gain on the velocities the ground sees, > 0: one for both, or
         ``(kappa_u, kappa_r)``; < 1 is slip. Default 1 (no slip). The

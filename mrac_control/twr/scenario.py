@@ -251,11 +251,12 @@ def paper_scenario():
     of radius 4 m centred at (0, 6). Reference model
     Am = diag(-10, -2, -50), Bm = I3; Q = diag(100, 10, 10).
 
-    Where the paper is silent or inconsistent we use the reading of
-    DESIGN.md, section 2: initial gains ``eye(2, 3)`` (the paper's "I3"
-    cannot multiply a 3-state error into 2 inputs), reference input
-    r = 0, x_m(0) = 0 and unit learning rates (the paper's law). The
-    paper gives no horizon; 30 s shows several laps of the circle.
+    Where the paper is silent or inconsistent we use our reading of
+    the paper (:doc:`/paper_reading`): initial gains ``eye(2, 3)``
+    (the paper's "I3" cannot multiply a 3-state error into 2 inputs),
+    reference input r = 0, x_m(0) = 0 and unit learning rates (the
+    paper's law). The paper gives no horizon; 30 s shows several laps
+    of the circle.
 
     Returns
     -------

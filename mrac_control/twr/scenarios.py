@@ -58,7 +58,7 @@ def circle_reversed_scenario():
     (0.2, 3) but heading 180 deg, opposite to B, so the initial error is
     (x_e, y_e, psi_e) = (0.2, 1, -pi): A has to turn round. The heading
     error is the difference of the continuous headings (not wrapped,
-    DESIGN.md section 2), so the linear laws see -pi and turn by pi.
+    :doc:`/paper_reading`), so the linear laws see -pi and turn by pi.
 
     Returns
     -------

@@ -144,7 +144,7 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
     The loop of `build_loop` (robots, posture error of eq. 13, command
     block and controller) is integrated with
     `control.input_output_response`. For the paper's MRAC we read the
-    paper as DESIGN.md section 2 does: initial gains ``eye(2, 3)``,
+    paper as :doc:`/paper_reading` does: initial gains ``eye(2, 3)``,
     reference input r = 0 (so K2 has no effect), x_m(0) = 0, unit
     learning rates; all are fields of the scenario.
 
