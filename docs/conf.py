@@ -124,13 +124,13 @@ def _defining_docs(name, obj):
         except Exception:            # a module without source
             continue
         if ("", name) in docs:
-            return [line for line in docs[("", name)]], modname
+            return list(docs[("", name)]), modname
     return None, None
 
 
 def _document_constants(app, what, name, obj, options, lines):
     """Give a constant re-exported by a package the comment of its module."""
-    if what not in ("data", "attribute"):
+    if what != "data":
         return
     type_doc = inspect.getdoc(type(obj)) or ""
     if lines and "\n".join(lines).strip() != type_doc.strip():
