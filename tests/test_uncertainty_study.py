@@ -147,3 +147,18 @@ def test_dynamic_study_on_both_runners_and_the_cli(tmp_path, capsys):
     assert main(["compare", "--robot", "dynamic", "--uncertainty",
                  "slip_u=0.5"]) == 2
     assert "--robot dynamic" in capsys.readouterr().err
+
+
+def test_figure_leaves_out_diverged_runs():
+    import pandas as pd
+    frame = pd.DataFrame([
+        {"case": "nominal", "controller": "a", "steady_error": 1e-9,
+         "diverged": False},
+        {"case": "slip_u=0.5", "controller": "a", "steady_error": 0.2,
+         "diverged": False},
+        {"case": "slip_u=0.3", "controller": "a", "steady_error": 5.0,
+         "diverged": True}])
+    line = plot_uncertainty_study(frame).axes[0].get_lines()[0]
+    np.testing.assert_allclose(line.get_xdata(), [0.5, 1.0])
+    np.testing.assert_allclose(line.get_ydata(), [0.2, 1e-6])
+    assert line.get_label() == "a (1 diverged)"

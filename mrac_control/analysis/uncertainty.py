@@ -333,11 +333,16 @@ PLOT_CHANNELS = ("slip_u", "slip_r") + tuple(
 
 
 def _channel_points(rows, channel):
-    """(factor, steady error) of the channel's cases, nominal at 1."""
+    """(factor, steady error) of the channel's cases, nominal at 1.
+
+    Diverged runs are left out (their error is that of a stopped run).
+    """
     nominal = ("nominal" if channel.startswith("slip")
                else f"{channel.split()[0]} nominal")
     points = []
     for _, row in rows.iterrows():
+        if row["diverged"]:
+            continue
         if row["case"] == nominal:
             points.append((1.0, row["steady_error"]))
         elif row["case"].startswith(channel + "="):
@@ -363,21 +368,29 @@ def plot_uncertainty_study(frame, channel="slip_u", ax=None):
     Returns
     -------
     matplotlib.figure.Figure
+        Errors below 1e-6 m are drawn at 1e-6 m (the axis says so);
+        diverged runs are not drawn: a controller's line has a gap there
+        and its label names the diverged cases' count.
     """
     if channel not in PLOT_CHANNELS:
         raise ValueError(f"channel: expected one of {PLOT_CHANNELS}, got "
                          f"{channel!r}")
     fig, ax = figure_and_axes(ax, figsize=(6.5, 4))
     for name in dict.fromkeys(frame["controller"]):
-        points = _channel_points(frame[frame["controller"] == name], channel)
+        rows = frame[frame["controller"] == name]
+        points = _channel_points(rows, channel)
+        lost = len(_channel_points(rows.assign(diverged=False), channel)) \
+            - len(points)
+        label = name if not lost else f"{name} ({lost} diverged)"
         if points:
             k, err = zip(*points)
-            ax.plot(k, np.maximum(err, 1e-6), marker="o", label=name)
+            ax.plot(k, np.maximum(err, 1e-6), marker="o", label=label)
     ax.set_yscale("log")
     ax.set_xlabel(f"{channel} (ground speed / commanded)"
                   if channel.startswith("slip")
                   else f"{channel} (true / nominal)")
-    ax.set_ylabel(f"steady position error [m] (last {STEADY_WINDOW:g} s)")
+    ax.set_ylabel(f"steady position error [m] (last {STEADY_WINDOW:g} s; "
+                  f"floor 1e-6)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize="small", ncol=2)
     return fig
