@@ -248,5 +248,8 @@ def linear_output(t, x, u, theta, y):
         for j in range(n):
             acc += theta[c + i * n + j] * x[j]
         for j in range(m):
-            acc += theta[d + i * m + j] * u[j]
+            # a zero entry does not read u: the generated loops evaluate
+            # a block without feedthrough before its inputs are set
+            if theta[d + i * m + j] != 0.0:
+                acc += theta[d + i * m + j] * u[j]
         y[i] = acc

@@ -350,10 +350,10 @@ def _nested_calls(p, b, inner):
     """Block functions of a nested loop: its rhs and outputs, own buffer."""
     q = inner.prefix
     return [f"def {p}upd{b}(t, x, u, theta, dx):",
-            f"    {q}rhs(t, x, u, theta, dx, np.empty({q}NSIG))",
+            f"    {q}rhs(t, x, u, theta, dx, np.zeros({q}NSIG))",
             "",
             f"def {p}out{b}(t, x, u, theta, y):",
-            f"    {q}out_fn(t, x, u, theta, y, np.empty({q}NSIG))",
+            f"    {q}out_fn(t, x, u, theta, y, np.zeros({q}NSIG))",
             ""]
 
 

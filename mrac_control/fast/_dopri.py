@@ -60,7 +60,9 @@ def integrate_run(z0, theta, table, t_eval, rtol, atol, max_step, watch,
     ytmp = np.empty(n)
     f = np.empty(n)
     uin = np.empty(max(table.shape[0], 1))
-    sig = np.empty(NSIG)
+    # zeros, not empty: a block's early stage may read (and multiply by
+    # zero) inputs that are set later in the same evaluation
+    sig = np.zeros(NSIG)
     for i in range(n):
         for k in range(nt):
             out[i, k] = np.nan
@@ -219,7 +221,7 @@ def outputs_runs(states, theta, table, t_eval, out):
     z = np.empty(nz)
     y = np.empty(NOUT)
     uin = np.empty(max(table.shape[1], 1))
-    sig = np.empty(NSIG)
+    sig = np.zeros(NSIG)
     for i in range(states.shape[0]):
         for k in range(nt):
             for j in range(nz):
