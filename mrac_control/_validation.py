@@ -339,7 +339,7 @@ def check_system_keywords(kwargs, factory, refuse_dt=True):
         check_system_keywords(kwargs, adaptive_law)
     """
     name = getattr(factory, "__name__", str(factory))
-    allowed = list(SYSTEM_KEYWORDS) + keywords_of(factory)
+    allowed = sorted(set(SYSTEM_KEYWORDS) | set(keywords_of(factory)))
     check_keywords(kwargs, allowed, name)
     if refuse_dt:
         refuse_timebase(kwargs, name)

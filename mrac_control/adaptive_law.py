@@ -3,8 +3,8 @@
 import numpy as np
 import scipy.linalg
 
-from ._validation import (as_learning_rate, as_matrix,
-                          check_full_column_rank, check_spd)
+from ._validation import (as_learning_rate, as_matrix, check_full_column_rank,
+                          check_spd, check_system_keywords)
 from .concurrent import check_concurrent, concurrent_kernel
 from .features import resolve_features
 from .gains import gain_labels, pack_gains
@@ -203,6 +203,7 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
     them as arrays. The equations are `mrac_control.law_kernel`'s, the
     functions the fast paths compile.
     """
+    check_system_keywords(kwargs, adaptive_law)
     B = as_matrix(B, "B")
     n, m = B.shape
     check_full_column_rank(B, "B")

@@ -13,7 +13,7 @@ evaluates it at the samples.
 import control as ct
 import numpy as np
 
-from ._validation import as_sample_time, lookup
+from ._validation import as_sample_time, check_system_keywords, lookup
 
 __all__ = ["DISCRETIZATIONS", "discretize_law", "sample_static", "discretize"]
 
@@ -113,6 +113,7 @@ def discretize_law(law, dt, rule=None, **kwargs):
     TypeError
         If `law` is not a `control.NonlinearIOSystem`.
     """
+    check_system_keywords(kwargs, discretize_law)
     Ts = as_sample_time(dt, "dt")
     if Ts is None:
         if rule is not None:

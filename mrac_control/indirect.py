@@ -44,8 +44,9 @@ projection of Ioannou & Sun (1996), Sec. 4.6; it does not increase V
 import numpy as np
 
 from ._jit import jitable
-from ._validation import (as_matrix, as_positive_scalar, check_hurwitz,
-                          check_full_column_rank)
+from ._validation import (as_matrix, as_positive_scalar,
+                          check_full_column_rank, check_hurwitz,
+                          check_system_keywords)
 from .kernel import Kernel, kernel_system
 from .refmodel import lyapunov_matrix
 
@@ -195,6 +196,7 @@ def indirect_adaptive_law(Am, Bm, *, A_0, B_0, Q=None, gamma_A=1.0,
         If Am is not Hurwitz, shapes disagree, B_0 is rank deficient, a
         rate or b_min is not positive, or B_0 violates b_min.
     """
+    check_system_keywords(kwargs, indirect_adaptive_law)
     Am = as_matrix(Am, "Am")
     n = Am.shape[0]
     Am = as_matrix(Am, "Am", (n, n))

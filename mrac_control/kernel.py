@@ -102,24 +102,27 @@ class _KernelFunction:
         return out
 
 
-def kernel_system(kernel, params=None, *, inputs, outputs, states=None,
-                  name=None, **kwargs):
+def kernel_system(kernel, defaults=None, *, inputs, outputs, states=None,
+                  name=None, params=None, **kwargs):
     """Create a `control.NonlinearIOSystem` from a `Kernel`.
 
     Parameters
     ----------
     kernel : Kernel
         The block's equations.
-    params : dict, optional
-        The block's python-control parameters (its defaults); the kernel
-        packs them on every simulation, merged with the loop's and the
-        caller's as python-control does.
+    defaults : dict, optional
+        The block's python-control parameters as its factory computed
+        them; the kernel packs them on every simulation, merged with the
+        loop's and the caller's as python-control does.
     inputs, outputs : list of str
         Signal names (their number sets the sizes).
     states : list of str, optional
         State names; required when `kernel` has an update function.
     name : str, optional
         Block name.
+    params : dict, optional
+        Parameters a factory's caller passed (the standard ``params``
+        keyword); they replace entries of `defaults`.
     **kwargs
         Passed on to `control.nlsys`.
 
@@ -142,7 +145,7 @@ def kernel_system(kernel, params=None, *, inputs, outputs, states=None,
         kwargs["states"] = states
     return ct.nlsys(updfcn, outfcn, inputs=list(inputs),
                     outputs=list(outputs), name=name,
-                    params=dict(params or {}), **kwargs)
+                    params={**(defaults or {}), **(params or {})}, **kwargs)
 
 
 def kernel_of(sys):

@@ -28,7 +28,7 @@ References
 import numpy as np
 
 from ._jit import jitable
-from ._validation import as_positive_scalar
+from ._validation import as_positive_scalar, check_system_keywords
 from .kernel import Kernel, kernel_system
 
 __all__ = ["mit_rule_law"]
@@ -107,6 +107,7 @@ def mit_rule_law(am, *, gamma=1.0, sign_b=1.0, normalised=False, alpha=1.0,
     ValueError
         If am, gamma or alpha is not positive or sign_b is not +-1.
     """
+    check_system_keywords(kwargs, mit_rule_law)
     if sign_b not in (1, -1, 1.0, -1.0):
         raise ValueError(f"sign_b: expected 1 or -1, got {sign_b!r}")
     if not isinstance(normalised, bool):

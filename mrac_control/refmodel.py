@@ -4,7 +4,8 @@ import control as ct
 import numpy as np
 
 from ._validation import (as_matrix, as_sample_time, as_square_matrix,
-                          check_hurwitz, check_schur, check_spd)
+                          check_hurwitz, check_schur, check_spd,
+                          check_system_keywords)
 
 __all__ = ["reference_model", "lyapunov_matrix"]
 
@@ -52,6 +53,7 @@ def reference_model(Am, Bm, *, dt=None, **kwargs):
         offending eigenvalues), if `Bm` does not have n rows, if either
         has non-finite entries, or if `dt` is not a sample time > 0.
     """
+    check_system_keywords(kwargs, reference_model)
     Am = as_square_matrix(Am, "Am")
     n = Am.shape[0]
     Bm = as_matrix(Bm, "Bm", shape=(n, None))

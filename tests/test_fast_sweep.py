@@ -46,7 +46,7 @@ def test_scenario_variant_parameters():
     assert base.posture_a == (0.2, 3.0, np.pi / 2)          # base unchanged
     with pytest.raises(ValueError, match="^Q_scale: must be > 0"):
         fast.scenario_variant(base, Q_scale=-1.0)
-    with pytest.raises(ValueError, match="^speed: not a sweep parameter"):
+    with pytest.raises(TypeError, match="^speed: not a sweep parameter"):
         fast.scenario_variant(base, speed=1.0)
 
 

@@ -69,9 +69,11 @@ def scenario_variant(base, **values):
 
     Raises
     ------
-    ValueError, TypeError
+    TypeError
         For an unknown name (the message lists the known ones) or a
-        value that is not a finite number where one is needed.
+        value that is not a number where one is needed.
+    ValueError
+        For a number that is not finite, or out of its range.
     """
     if not isinstance(base, Scenario):
         raise TypeError(f"base: expected a Scenario, got "
@@ -79,7 +81,7 @@ def scenario_variant(base, **values):
     allowed = set(SWEEP_PARAMETERS) - {"controller"}
     unknown = sorted(set(values) - allowed)
     if unknown:
-        raise ValueError(f"{unknown[0]}: not a sweep parameter of a "
+        raise TypeError(f"{unknown[0]}: not a sweep parameter of a "
                          f"scenario; choose from {sorted(allowed)}")
     changes = {name: values[name] for name in _FIELDS if name in values}
     postures = {}

@@ -27,7 +27,7 @@ input constraints", IEEE Trans. Automatic Control 39(11):2325-2330, 1994.
 import numpy as np
 
 from .._jit import jitable
-from .._validation import as_positive_scalar
+from .._validation import as_positive_scalar, check_system_keywords
 from ..kernel import Kernel, kernel_system
 from .wheels import body_pair
 
@@ -67,6 +67,7 @@ def saturation_deficit(wheel_radius, track_width, **kwargs):
     control.NonlinearIOSystem
         Inputs ``u_a, r_a, w_R, w_L``; outputs ``du[0], du[1]``.
     """
+    check_system_keywords(kwargs, saturation_deficit, refuse_dt=False)
     params = {"wheel_radius": as_positive_scalar(wheel_radius, "wheel_radius"),
               "track_width": as_positive_scalar(track_width, "track_width")}
     kwargs.setdefault("name", "deficit")

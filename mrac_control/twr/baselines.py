@@ -16,8 +16,8 @@ import numpy as np
 
 from .._design import lqr_gain
 from .._jit import jitable
-from .._validation import (as_matrix, as_poles, as_positive_scalar,
-                           as_vector, as_weight)
+from .._validation import (as_matrix, as_poles, as_positive_scalar, as_vector,
+                           as_weight, check_system_keywords)
 from ..kernel import Kernel, kernel_system
 from .posture import ERROR_LABELS, linearized_plant
 
@@ -125,6 +125,7 @@ def lqr_law(u_b, r_b, Q=None, R=None, **kwargs):
     ValueError
         If a weight has the wrong shape or sign, or (u_b, r_b) = (0, 0).
     """
+    check_system_keywords(kwargs, lqr_law, refuse_dt=False)
     plant = _operating_plant(u_b, r_b)
     Q = as_weight(Q, "Q", 3, LQR_Q, definite=False)
     R = as_weight(R, "R", 2, LQR_R)
@@ -169,6 +170,7 @@ def place_law(u_b, r_b, poles, **kwargs):
         If `poles` is not 3 stable poles that can be placed, or
         (u_b, r_b) = (0, 0).
     """
+    check_system_keywords(kwargs, place_law, refuse_dt=False)
     plant = _operating_plant(u_b, r_b)
     poles = as_poles(poles, "poles", 3)
     try:
@@ -223,6 +225,7 @@ def kanayama_law(Kx=None, Ky=None, Ktheta=None, **kwargs):
     control method for an autonomous mobile robot", Proc. IEEE Int.
     Conf. Robotics and Automation, 1990, pp. 384-389.
     """
+    check_system_keywords(kwargs, kanayama_law, refuse_dt=False)
     given = {"Kx": Kx, "Ky": Ky, "Ktheta": Ktheta}
     gains = {key: KANAYAMA_GAINS[key] if value is None
              else as_positive_scalar(value, key)

@@ -3,6 +3,7 @@
 import numpy as np
 
 from .._jit import jitable
+from .._validation import check_system_keywords
 from ..kernel import Kernel, kernel_system
 
 __all__ = ["velocity_command", "command_output", "COMMAND"]
@@ -39,6 +40,7 @@ def velocity_command(**kwargs):
         Static block with inputs ``u_b, r_b, u[0], u[1]`` and outputs
         ``u_a, r_a``.
     """
+    check_system_keywords(kwargs, velocity_command, refuse_dt=False)
     kwargs.setdefault("name", "command")
     kwargs.setdefault("inputs", ["u_b", "r_b", "u[0]", "u[1]"])
     kwargs.setdefault("outputs", ["u_a", "r_a"])

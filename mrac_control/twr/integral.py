@@ -19,7 +19,8 @@ import control as ct
 import numpy as np
 
 from .._jit import jitable
-from .._validation import as_matrix, as_positive_scalar, as_weight
+from .._validation import (as_matrix, as_positive_scalar, as_weight,
+                           check_system_keywords)
 from ..kernel import Kernel, kernel_system
 from .baselines import KANAYAMA_GAINS, LQR_Q, LQR_R, _operating_plant
 from .posture import ERROR_LABELS
@@ -138,6 +139,7 @@ def lqi_law(u_b, r_b, Q=None, R=None, Qi=None, **kwargs):
     ValueError
         If a weight has the wrong shape or sign, or (u_b, r_b) = (0, 0).
     """
+    check_system_keywords(kwargs, lqi_law)
     K, Ki = lqi_gains(u_b, r_b, Q, R, Qi)
     kwargs.setdefault("name", "lqi")
     kwargs.setdefault("inputs", list(ERROR_LABELS))
@@ -217,6 +219,7 @@ def kanayama_i_law(Kx=None, Ky=None, Ktheta=None, Kix=None, Kiy=None,
     ValueError
         If a gain is not a positive number (the message names it).
     """
+    check_system_keywords(kwargs, kanayama_i_law)
     given = {"Kx": Kx, "Ky": Ky, "Ktheta": Ktheta}
     gains = {key: KANAYAMA_GAINS[key] if value is None
              else as_positive_scalar(value, key)

@@ -5,7 +5,7 @@ import math
 import numpy as np
 
 from .._jit import jitable
-from .._validation import refuse_timebase
+from .._validation import check_system_keywords
 from ..kernel import Kernel, kernel_system
 
 __all__ = ["unicycle", "unicycle_update", "states_output", "UNICYCLE"]
@@ -62,11 +62,10 @@ def unicycle(robot="a", **kwargs):
     control.NonlinearIOSystem
         The robot; headings are continuous (not wrapped) angles.
     """
+    check_system_keywords(kwargs, unicycle)
     if not isinstance(robot, str) or not robot.isidentifier():
         raise ValueError(f"robot: expected a short identifier such as 'a', "
                          f"got {robot!r}")
-
-    refuse_timebase(kwargs, "unicycle")
     kwargs.setdefault("name", f"robot_{robot}")
     kwargs.setdefault("inputs", [f"u_{robot}", f"r_{robot}"])
     kwargs.setdefault("states", [f"x_{robot}", f"y_{robot}", f"psi_{robot}"])

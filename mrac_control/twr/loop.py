@@ -2,7 +2,7 @@
 
 import control as ct
 
-from .._validation import as_matrix
+from .._validation import as_matrix, check_keywords, keywords_of
 from ..adaptive_law import adaptive_law
 from .command import velocity_command
 from .kinematics import unicycle
@@ -16,6 +16,9 @@ TRACKING_OUTPUTS = ["x_a", "y_a", "psi_a", "x_b", "y_b", "psi_b",
                     *ERROR_LABELS]
 #: Further outputs: robot A's commands and the controller output.
 CONTROL_OUTPUTS = ["u_a", "r_a", "u[0]", "u[1]"]
+# What tracking_loop passes on to control.interconnect (it sets the rest).
+_LOOP_KEYWORDS = keywords_of(ct.interconnect, exclude=(
+    "syslist", "inputs", "outputs", "name"))
 
 
 def twr_adaptive_law(P, **kwargs):
@@ -77,6 +80,7 @@ def tracking_loop(controller, *extra_blocks, robot_a=None, robot_b=None,
         `TRACKING_OUTPUTS` followed by `CONTROL_OUTPUTS` and
         `extra_outputs`.
     """
+    check_keywords(kwargs, _LOOP_KEYWORDS, "tracking_loop")
     given = {"controller": controller, "robot_a": robot_a, "robot_b": robot_b,
              **{f"extra_blocks[{i}]": b for i, b in enumerate(extra_blocks)}}
     for label, block in given.items():

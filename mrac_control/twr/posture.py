@@ -4,7 +4,7 @@ import control as ct
 import numpy as np
 
 from .._jit import jitable
-from .._validation import as_sample_time, as_vector, refuse_timebase
+from .._validation import as_sample_time, as_vector, check_system_keywords
 from ..kernel import Kernel, kernel_system
 from .kinematics import states_output
 
@@ -103,6 +103,7 @@ def posture_error(wrap=False, **kwargs):
         Static block with inputs ``x_a, y_a, psi_a, x_b, y_b, psi_b`` and
         outputs ``x_e, y_e, psi_e``.
     """
+    check_system_keywords(kwargs, posture_error, refuse_dt=False)
     if not isinstance(wrap, bool):
         raise TypeError(f"wrap: expected a bool, got {type(wrap).__name__}")
 
@@ -139,7 +140,7 @@ def error_dynamics(**kwargs):
         Inputs ``u_a, r_a, u_b, r_b``; states and outputs
         ``x_e, y_e, psi_e``.
     """
-    refuse_timebase(kwargs, "error_dynamics")
+    check_system_keywords(kwargs, error_dynamics)
     kwargs.setdefault("name", "error_dynamics")
     kwargs.setdefault("inputs", ["u_a", "r_a", "u_b", "r_b"])
     kwargs.setdefault("states", list(ERROR_LABELS))
@@ -190,6 +191,7 @@ def linearized_plant(u_b, r_a, **kwargs):
     -------
     control.StateSpace
     """
+    check_system_keywords(kwargs, linearized_plant, refuse_dt=False)
     u_b, r_a = as_vector([u_b, r_a], "u_b, r_a", 2)
     A = np.array([[0.0, r_a, 0.0], [-r_a, 0.0, u_b], [0.0, 0.0, 0.0]])
     kwargs.setdefault("name", "twr_plant")

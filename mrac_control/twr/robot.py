@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._jit import jitable
-from .._validation import (as_positive_scalar, as_vector, ndim_of,
-                           refuse_timebase)
+from .._validation import (as_positive_scalar, as_vector,
+                           check_system_keywords, ndim_of)
 from ..kernel import Kernel, kernel_system
 from .noise import INTERPOLATIONS, NoiseSignal, as_seed, noise_value
 from .schedule import (check_effect, check_schedule, ground_velocities,
@@ -273,13 +273,13 @@ def realistic_robot(options=None, **kwargs):
     ValueError, TypeError
         If a field of `options` is invalid (the message names it).
     """
+    check_system_keywords(kwargs, realistic_robot)
     if options is None:
         options = RobotOptions()
     if not isinstance(options, RobotOptions):
         raise TypeError(f"options: expected a RobotOptions, got "
                         f"{type(options).__name__}")
     opts = options.check()
-    refuse_timebase(kwargs, "realistic_robot")
     params = {key: getattr(opts, key) for key in ROBOT_PARAMS}
     lag = opts.time_constant is not None
     states = ["x_a_true", "y_a_true", "psi_a_true"]

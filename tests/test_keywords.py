@@ -1,0 +1,373 @@
+"""Every public callable rejects an unknown keyword with a TypeError.
+
+python-control's habit (``control/tests/kwargs_test.py``): a misspelt
+keyword that is silently ignored is a bug the user never sees. Every
+public function, factory and class of the package (the ``__all__`` of
+`mrac_control` and of its public subpackages), and every public method
+of those classes that takes ``**kwargs``, is called here with its
+minimal arguments plus ``not_a_keyword=1``:
+
+- a callable with an explicit signature raises Python's own TypeError
+  (``... unexpected keyword argument 'not_a_keyword'``), and so do the
+  ``replace`` methods (through `dataclasses.replace`);
+- one that takes ``**kwargs`` and passes them on must check them itself
+  (`mrac_control._validation.check_system_keywords`/`check_keywords`),
+  so its message starts with the keyword, as every argument error of the
+  package does (``not_a_keyword: unknown keyword of adaptive_law; ...``).
+
+`ARGS` holds the minimal arguments of each callable; a public callable
+missing from it fails `test_every_public_callable_has_a_row`, so a new
+name is covered as soon as it is exported.
+"""
+
+import functools
+import importlib
+import inspect
+import pkgutil
+
+import numpy as np
+import pytest
+
+import mrac_control as mc
+from mrac_control import twr
+
+KEY = "not_a_keyword"
+EYE2, EYE3 = np.eye(2), np.eye(3)
+
+
+def public_packages():
+    """`mrac_control` and its subpackages whose names have no underscore."""
+    names = ["mrac_control"] + [
+        info.name for info in pkgutil.walk_packages(mc.__path__,
+                                                    "mrac_control.")
+        if info.ispkg and not any(part.startswith("_")
+                                  for part in info.name.split("."))]
+    return [importlib.import_module(name) for name in names]
+
+
+def _takes_kwargs(func):
+    try:
+        parameters = inspect.signature(func).parameters.values()
+    except (TypeError, ValueError):       # builtin signature
+        return False
+    return any(par.kind is par.VAR_KEYWORD for par in parameters)
+
+
+def public_callables():
+    """Qualified name -> object, each object once (first export wins)."""
+    found, seen = {}, set()
+    for package in public_packages():
+        for name in package.__all__:
+            obj = getattr(package, name)
+            if not callable(obj) or id(obj) in seen:
+                continue
+            seen.add(id(obj))
+            found[f"{package.__name__}.{name}"] = obj
+            if not inspect.isclass(obj):
+                continue
+            for attr, member in vars(obj).items():
+                if (not attr.startswith("_") and inspect.isfunction(member)
+                        and _takes_kwargs(member)):
+                    found[f"{package.__name__}.{name}.{attr}"] = member
+    return found
+
+
+def a(*args, **kwargs):
+    """One row of `ARGS`: the positional and keyword arguments."""
+    return args, kwargs
+
+
+@functools.cache
+def scenario():
+    return twr.paper_scenario()
+
+
+@functools.cache
+def response():
+    """A short paper run (for the functions that read a response)."""
+    return twr.simulate(scenario(), T=0.2)
+
+
+@functools.cache
+def law():
+    return mc.adaptive_law(EYE2, EYE2)
+
+
+@functools.cache
+def mrac_loop():
+    """The DC motor of the README under MRAC (a closed loop)."""
+    return mc.create_mrac_iosystem(
+        _motor(), mc.reference_model([[0.0, 1.0], [-4.0, -4.0]],
+                                     [[0.0], [4.0]]))[1]
+
+
+def _motor():
+    import control as ct
+    return ct.ss([[0.0, 1.0], [0.0, -1.0]], [[0.0], [16.0]], EYE2,
+                 np.zeros((2, 1)), inputs=["u[0]"],
+                 outputs=["x[0]", "x[1]"], name="motor")
+
+
+P = "mrac_control."
+T, A_, F, E, C = P + "twr.", P + "analysis.", P + "fast.", P + "examples.", \
+    P + "cli."
+
+#: Minimal arguments of every public callable (lambdas: built on use).
+ARGS = {
+    # --- layer 1 --------------------------------------------------------
+    P + "adaptive_law": lambda: a(EYE2, EYE2),
+    P + "gain_labels": lambda: a(2, 2, 2),
+    P + "gain_trajectories": lambda: a(response()),
+    P + "pack_gains": lambda: a(np.eye(2, 3), np.eye(2, 3)),
+    P + "unpack_gains": lambda: a(np.zeros(12), 2, 3, 3),
+    P + "lyapunov_function": lambda: a(response(), EYE2, EYE2, EYE2, EYE2),
+    P + "create_mrac_iosystem": lambda: a(
+        _motor(), mc.reference_model([[0.0, 1.0], [-4.0, -4.0]],
+                                     [[0.0], [4.0]])),
+    P + "initial_state": lambda: a(law()),
+    P + "mrac_response": lambda: a(mrac_loop(), [0.0, 1.0]),
+    P + "lyapunov_matrix": lambda: a(-EYE2, EYE2),
+    P + "reference_model": lambda: a(-EYE2, EYE2),
+    P + "IdealGains": lambda: a(EYE2, EYE2, EYE2, EYE2, (), (), True, 1e-9),
+    P + "MatchedModel": lambda: a(None, EYE2, EYE2),
+    P + "check_matching": lambda: a(-EYE2, EYE2, -EYE2, EYE2),
+    P + "ideal_gains": lambda: a(-EYE2, EYE2, -EYE2, EYE2),
+    P + "matched_reference_model": lambda: a(_motor(), poles=[-1.0, -2.0]),
+    P + "ReferenceModelReport": lambda: a(*([EYE2] * 8), 1.0, 1.0),
+    P + "reference_model_report": lambda: a(mc.reference_model(-EYE2, EYE2)),
+    P + "DivergenceError": lambda: a("diverged", time=1.0, signal="x"),
+    P + "guarded_response": lambda: a(law(), [0.0, 1.0]),
+    P + "Modification": lambda: a(),
+    P + "dead_zone": lambda: a(0.1),
+    P + "e_modification": lambda: a(0.1),
+    P + "projection": lambda: a(10.0),
+    P + "sigma_modification": lambda: a(0.1),
+    P + "discretize_law": lambda: a(law(), 0.1),
+    P + "sampled_response": lambda: a(None, None, 1.0, 0.1),
+    P + "Features": lambda: a("external", 1),
+    P + "rbf": lambda: a([[0.0, 0.0]], 1.0),
+    P + "external_features": lambda: a(1),
+    P + "custom_features": lambda: a(lambda x: x, 2),
+    P + "indirect_adaptive_law": lambda: a(-EYE2, EYE2, A_0=-EYE2,
+                                           B_0=EYE2),
+    P + "mit_rule_law": lambda: a(1.0),
+    P + "ConcurrentLearning": lambda: a(10, 0.1, 1.0, 0.01),
+    P + "HistoryStack": lambda: a(10, 2, 2),
+    P + "concurrent_learning": lambda: a(),
+    P + "concurrent_response": lambda: a(law(), [0.0, 1.0]),
+    P + "l1_adaptive_law": lambda: a(-EYE2, EYE2),
+    P + "shl": lambda: a(3),
+    P + "SHLFeatures": lambda: a("shl", 3),
+    # --- twr --------------------------------------------------------------
+    T + "saturation_deficit": lambda: a(0.1, 0.4),
+    T + "saturation_aware_controller": lambda: a(scenario()),
+    T + "velocity_command": lambda: a(),
+    T + "ControllerBlocks": lambda: a([], {}),
+    T + "controller_blocks": lambda: a("mrac", scenario()),
+    T + "mrac_controller": lambda: a(scenario()),
+    T + "unicycle": lambda: a(),
+    T + "tracking_loop": lambda: a(twr.kanayama_law()),
+    T + "twr_adaptive_law": lambda: a(EYE3),
+    T + "body_frame_error": lambda: a((0.0, 0.0, 0.0), (1.0, 0.0, 0.0)),
+    T + "error_dynamics": lambda: a(),
+    T + "linearized_plant": lambda: a(2.0, 0.5),
+    T + "posture_error": lambda: a(),
+    T + "twr_input_matrix": lambda: a(),
+    T + "wrap_angle": lambda: a(4.0),
+    T + "Scenario": lambda: a(),
+    T + "Scenario.replace": lambda: a(scenario(), T=1.0),
+    T + "paper_scenario": lambda: a(),
+    T + "build_loop": lambda: a(scenario()),
+    T + "simulate": lambda: a(scenario()),
+    T + "simulate_linear": lambda: a(scenario()),
+    T + "time_points": lambda: a(scenario()),
+    T + "kanayama_law": lambda: a(),
+    T + "lqr_law": lambda: a(2.0, 0.5),
+    T + "place_law": lambda: a(2.0, 0.5, [-1.0, -2.0, -3.0]),
+    T + "kanayama_controller": lambda: a(scenario()),
+    T + "lqr_controller": lambda: a(scenario()),
+    T + "place_controller": lambda: a(scenario()),
+    T + "circle_far_scenario": lambda: a(),
+    T + "circle_reversed_scenario": lambda: a(),
+    T + "get_scenario": lambda: a("paper"),
+    T + "line_scenario": lambda: a(),
+    T + "Feasibility": lambda: a(True, (), {}, {}, np.zeros(2)),
+    T + "Violation": lambda: a("speed", 0.0, 1.0, (0, 0), (1, 0), 2.0, 0.5,
+                               1.0),
+    T + "check_feasibility": lambda: a(twr.circle()),
+    T + "NoiseSignal": lambda: a(0.1, 0.1),
+    T + "RobotOptions": lambda: a(),
+    T + "RobotOptions.replace": lambda: a(twr.RobotOptions(), slip=0.5),
+    T + "realistic_robot": lambda: a(),
+    T + "Trajectory": lambda: a(lambda t: (t, 0 * t), 10.0),
+    T + "circle": lambda: a(),
+    T + "figure_eight": lambda: a(),
+    T + "straight_line": lambda: a(),
+    T + "waypoint_path": lambda: a([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)]),
+    T + "trajectory_scenario": lambda: a(twr.circle()),
+    T + "body_velocities": lambda: a(1.0, 1.0, 0.1, 0.4),
+    T + "saturate_wheel_speeds": lambda: a(1.0, 1.0, 0.5),
+    T + "wheel_speeds": lambda: a(1.0, 0.5, 0.1, 0.4),
+    T + "SampledLoop": lambda: a(None, None, np.zeros(1), np.zeros(1), ()),
+    T + "sampled_loop": lambda: a(scenario(), 0.1),
+    T + "simulate_sampled": lambda: a(scenario(), sample_time=0.1),
+    T + "digital_controller": lambda: a([law()], 0.1),
+    T + "TrackingController": lambda: a(scenario(), 0.1),
+    T + "velocity_bounds": lambda: a(),
+    T + "mrac_bias_controller": lambda: a(scenario()),
+    T + "mrac_feedforward_controller": lambda: a(scenario()),
+    T + "mrac_matched_controller": lambda: a(scenario()),
+    T + "mrac_matched_bias_controller": lambda: a(scenario()),
+    T + "lqi_controller": lambda: a(scenario()),
+    T + "kanayama_i_controller": lambda: a(scenario()),
+    T + "lqi_law": lambda: a(2.0, 0.5),
+    T + "kanayama_i_law": lambda: a(),
+    T + "DynamicOptions": lambda: a(),
+    T + "dynamic_robot": lambda: a(),
+    T + "dynamic_robot_a": lambda: a(),
+    T + "velocity_pi": lambda: a(),
+    # --- analysis ---------------------------------------------------------
+    A_ + "settling_time": lambda: a([0.0, 1.0], [1.0, 0.0]),
+    A_ + "plot_gains": lambda: a(response()),
+    A_ + "plot_paths": lambda: a(response()),
+    A_ + "plot_postures": lambda: a(response()),
+    A_ + "heading_error": lambda: a(response()),
+    A_ + "position_error": lambda: a(response()),
+    A_ + "signal": lambda: a(response(), "x_e"),
+    A_ + "tracking_summary": lambda: a(response()),
+    A_ + "compare": lambda: a(),
+    A_ + "comparison_table": lambda: a({}),
+    A_ + "markdown_table": lambda: a(None),
+    A_ + "plot_error_overlay": lambda: a({}),
+    A_ + "plot_path_overlay": lambda: a({}),
+    A_ + "run_comparison": lambda: a(),
+    A_ + "metrics_from_arrays": lambda: a(*([np.zeros(2)] * 8)),
+    A_ + "tracking_metrics": lambda: a(response()),
+    A_ + "Connection": lambda: a("a", "y", "b", "u"),
+    A_ + "connection_table": lambda: a(response()),
+    A_ + "draw_block_diagram": lambda: a(None),
+    A_ + "plot_robot_paths": lambda: a(response()),
+    A_ + "plot_wheel_speeds": lambda: a(response()),
+    A_ + "tracking_error_stats": lambda: a(response()),
+    A_ + "true_position_error": lambda: a(response()),
+    A_ + "SampleTimeStudy": lambda: a(None, {}, "diverged", "paper"),
+    A_ + "plot_sample_time_study": lambda: a(None),
+    A_ + "sample_time_study": lambda: a(),
+    A_ + "plot_uncertainty_study": lambda: a(None),
+    A_ + "uncertainty_grid": lambda: a(),
+    A_ + "uncertainty_study": lambda: a(),
+    A_ + "uncertainty_table": lambda: a(None),
+    # --- fast -------------------------------------------------------------
+    F + "numba_available": lambda: a(),
+    F + "simulate_batch": lambda: a([scenario()]),
+    F + "BatchResponse": lambda: a(np.zeros(2), [], [], []),
+    F + "fused_loop": lambda: a(scenario()),
+    F + "simulate_fused": lambda: a(scenario()),
+    F + "input_output_response": lambda: a(law(), [0.0, 1.0]),
+    F + "monte_carlo": lambda: a(2),
+    F + "sweep": lambda: a({"dx_a": [0.0]}),
+    F + "scenario_variant": lambda: a(scenario()),
+    F + "uncertainty_study": lambda: a(),
+    # --- examples ---------------------------------------------------------
+    E + "rohrs_gains": lambda: a(response()),
+    E + "rohrs_input": lambda: a(),
+    E + "rohrs_law": lambda: a(),
+    E + "rohrs_loop": lambda: a(),
+    E + "rohrs_plant": lambda: a(),
+    E + "rohrs_reference": lambda: a(0.0),
+    E + "rohrs_reference_model": lambda: a(),
+    E + "rohrs_summary": lambda: a(response()),
+    E + "simulate_rohrs": lambda: a(),
+    E + "stability_interval": lambda: a(),
+    E + "BenchmarkSummary": lambda: a("x", 0.0, (0.0, 1.0)),
+    E + "wing_rock": lambda: a(),
+    E + "wing_rock_loop": lambda: a(),
+    E + "wing_rock_steps": lambda: a(),
+    E + "satellite_spin": lambda: a(),
+    E + "mass_spring_damper": lambda: a(),
+    E + "l1_benchmark": lambda: a(),
+    E + "astrom_mit": lambda: a(),
+    E + "astrom_lyapunov": lambda: a(),
+    # --- cli --------------------------------------------------------------
+    C + "main": lambda: a(["--help"]),
+    C + "build_parser": lambda: a(),
+}
+
+#: Callables whose unknown-keyword error is not ours to word.
+NOT_NAMED = {
+    # Warning.__init__ (a builtin) says "takes no keyword arguments".
+    P + "MatchingWarning": "a warning category, built by warnings.warn",
+}
+
+#: Factories in files another branch is editing (issue 10): they reject
+#: the keyword (python-control's nlsys does), but the message does not
+#: start with it yet. strict: passing again means the row can go.
+PENDING = {T + "dynamic_robot", T + "velocity_pi"}
+
+
+def test_every_public_callable_has_a_row():
+    public = set(public_callables())
+    assert sorted(public - set(ARGS) - set(NOT_NAMED)) == []
+    assert sorted(set(ARGS) - public) == []         # no stale rows
+
+
+def _rows():
+    rows = []
+    for name in sorted(ARGS):
+        marks = [pytest.mark.xfail(strict=True, reason="issue 10 branch")
+                 ] if name in PENDING else []
+        rows.append(pytest.param(name, marks=marks, id=name[len(P):]))
+    return rows
+
+
+@pytest.mark.parametrize("name", _rows())
+def test_unknown_keyword_is_a_type_error(name):
+    func = public_callables()[name]
+    args, kwargs = ARGS[name]()
+    with pytest.raises(TypeError) as info:
+        func(*args, **kwargs, **{KEY: 1})
+    # Our own check (the message starts with the keyword) or Python's
+    # (an explicit signature, also behind ``dataclasses.replace``): not a
+    # later failure of the arguments, nor python-control's wording.
+    message = str(info.value)
+    assert (message.startswith(f"{KEY}:")
+            or f"unexpected keyword argument '{KEY}'" in message), message
+
+
+def test_not_named_ones_still_refuse():
+    for name in NOT_NAMED:
+        with pytest.raises(TypeError):
+            public_callables()[name](**{KEY: 1})
+
+
+def test_close_match_is_suggested():
+    with pytest.raises(TypeError, match=r"^gama: unknown keyword of "
+                                        r"adaptive_law; did you mean gamma"):
+        mc.adaptive_law(EYE2, EYE2, gama=1.0)
+    with pytest.raises(TypeError, match=r"^inplst: unknown keyword of "
+                                        r"tracking_loop; did you mean "
+                                        r"inplist"):
+        twr.tracking_loop(twr.kanayama_law(), inplst=["u_b"])
+
+
+def test_params_keyword_sets_the_block_defaults():
+    """The standard ``params`` keyword reaches the block (was a clash)."""
+    law_block = twr.kanayama_law(Kx=2.0, params={"Ky": 5.0})
+    assert law_block.params == {"Kx": 2.0, "Ky": 5.0, "Ktheta": 16.0}
+    # Kanayama's u_2 = -u_b (Ky y_e + Ktheta sin psi_e) = -5 * 0.1 at
+    # (x_e, y_e, psi_e, u_b) = (0, 0.1, 0, 1), and u_1 = 0.
+    out = law_block.output(0.0, [], [0.0, 0.1, 0.0, 1.0])
+    np.testing.assert_allclose(out, [0.0, -0.5])
+
+
+def test_dt_refused_on_continuous_blocks():
+    """A block with continuous states refuses dt (it would reinterpret
+    its equations); a static block takes it as python-control does."""
+    for factory in (lambda **k: twr.lqi_law(2.0, 0.5, **k),
+                    lambda **k: twr.kanayama_i_law(**k),
+                    lambda **k: mc.mit_rule_law(1.0, **k),
+                    lambda **k: mc.indirect_adaptive_law(
+                        -EYE2, EYE2, A_0=-EYE2, B_0=EYE2, **k)):
+        with pytest.raises(ValueError, match="^dt: "):
+            factory(dt=0.1)
+    assert twr.lqr_law(2.0, 0.5, dt=0.1).dt == 0.1
