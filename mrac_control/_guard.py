@@ -16,9 +16,12 @@ class DivergenceError(RuntimeError):
 
     A subclass of `RuntimeError` (what `control.input_output_response`
     raises when the solver fails), so existing handlers still catch it.
+    The parameters are kept as attributes of the same names.
 
-    Attributes
+    Parameters
     ----------
+    message : str
+        The error message.
     time : float
         Time of the divergence (the bound crossing, or the last accepted
         solver step).

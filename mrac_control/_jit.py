@@ -21,7 +21,13 @@ NUMBA = _numba is not None
 
 
 def numba_available():
-    """Return True if numba is installed, so the fast paths compile."""
+    """Return True if numba is installed, so the fast paths compile.
+
+    Returns
+    -------
+    bool
+        Whether ``import numba`` succeeded.
+    """
     return NUMBA
 
 

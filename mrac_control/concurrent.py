@@ -74,7 +74,24 @@ __all__ = ["ConcurrentLearning", "concurrent_learning", "HistoryStack",
 
 @dataclass(frozen=True)
 class ConcurrentLearning:
-    """Settings of concurrent learning, see `concurrent_learning`."""
+    """Settings of concurrent learning, see `concurrent_learning`.
+
+    Parameters
+    ----------
+    size : int
+        Number M of points the history stack holds.
+    sample_time : float
+        Spacing (s) of the instants a point is offered to the stack.
+    gain : float
+        Weight c of the stack's term.
+    threshold : float
+        Novelty threshold of `HistoryStack.add`.
+    A : ndarray or None
+        Known nominal plant matrix (the stack corrects W only).
+    Am, Bm : ndarray or None
+        The reference model, when A is None (the stack corrects all of
+        K1, K2 and W).
+    """
 
     size: int
     sample_time: float
@@ -111,6 +128,8 @@ def concurrent_learning(size=20, *, sample_time=0.1, gain=1.0,
     Returns
     -------
     ConcurrentLearning
+        The checked settings, for ``adaptive_law(...,
+        concurrent_learning=...)``.
 
     Raises
     ------
@@ -176,6 +195,16 @@ class HistoryStack:
         """Return the smallest singular value of the stack (0 if empty).
 
         Of the min(M, N) singular values of the M x N matrix of points.
+
+        Parameters
+        ----------
+        Phi : ndarray, optional
+            A trial matrix of points in place of the stack's own.
+
+        Returns
+        -------
+        float
+            The smallest singular value over the `active` columns.
         """
         Phi = self.Phi if Phi is None else Phi
         if Phi.shape[0] == 0:
@@ -189,6 +218,18 @@ class HistoryStack:
         New points are appended until the stack is full; then a point
         replaces the stored one whose removal leaves the largest
         minimum singular value, if that beats the current one.
+
+        Parameters
+        ----------
+        phibar : array_like, (N,)
+            The stacked regressor of the point.
+        d : array_like, (m,)
+            Its target.
+
+        Returns
+        -------
+        bool
+            Whether the point was stored.
         """
         phibar, d = np.asarray(phibar, float), np.asarray(d, float)
         size = np.linalg.norm(phibar)
@@ -214,7 +255,13 @@ class HistoryStack:
         return True
 
     def as_param(self):
-        """Return the ``cl_stack`` parameter (copies of Phi and D)."""
+        """Return the ``cl_stack`` parameter (copies of Phi and D).
+
+        Returns
+        -------
+        tuple of ndarray
+            ``(Phi, D)``, the points and their targets.
+        """
         return (self.Phi.copy(), self.D.copy())
 
 

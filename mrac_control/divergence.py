@@ -226,7 +226,7 @@ def guarded_response(sys, timepts, inputs=0.0, initial_state=0.0, *,
         The system, e.g. an MRAC loop.
     timepts : array_like
         Strictly increasing output times.
-    inputs, initial_state
+    inputs, initial_state : float or array_like, optional
         As ``U`` and ``X0`` of `control.input_output_response`. Note
         that the initial state of an MRAC loop holds its initial gains:
         see `mrac_control.mrac_response`, which fills them in.

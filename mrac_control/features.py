@@ -34,7 +34,10 @@ __all__ = ["Features", "rbf", "external_features", "custom_features",
 class Features:
     """The features phi(x) of an adaptive law.
 
-    Attributes
+    Built by `rbf`, `external_features`, `custom_features` (or from a
+    name by `adaptive_law`); the parameters are its fields.
+
+    Parameters
     ----------
     kind : str
         A key of `FEATURE_CODES` or ``'custom'``.
@@ -84,6 +87,8 @@ def rbf(centers, width, bias=False):
     Returns
     -------
     Features
+        For ``adaptive_law(..., features=...)``: n_c features, or
+        n_c + 1 with the bias.
     """
     c = np.asarray(centers, dtype=float)
     c = as_matrix(c.reshape(-1, 1) if c.ndim == 1 else c, "centers")
@@ -95,7 +100,19 @@ def rbf(centers, width, bias=False):
 
 
 def external_features(q):
-    """Return q features read from inputs ``phi[k]`` of the law."""
+    """Return q features read from inputs ``phi[k]`` of the law.
+
+    Parameters
+    ----------
+    q : int
+        Number of features, >= 1.
+
+    Returns
+    -------
+    Features
+        The law gets inputs ``phi[0]`` ... ``phi[q-1]``, to be connected
+        to a feature block.
+    """
     return Features("external", as_positive_int(q, "q"))
 
 
@@ -104,6 +121,19 @@ def custom_features(phi, q):
 
     The callable returns q numbers; the fast paths run such a law in
     Python (numba cannot compile an arbitrary callable).
+
+    Parameters
+    ----------
+    phi : callable
+        ``phi(x)`` of the plant state x (an n-vector), returning q
+        numbers.
+    q : int
+        Number of features, >= 1.
+
+    Returns
+    -------
+    Features
+        For ``adaptive_law(..., features=...)``.
     """
     if not callable(phi):
         raise TypeError(f"phi: expected a callable phi(x), got "

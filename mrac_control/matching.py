@@ -40,7 +40,9 @@ class MatchingWarning(UserWarning):
 class IdealGains(NamedTuple):
     """Least-squares ideal gains and the residuals of matching.
 
-    Attributes
+    A named tuple, built by `ideal_gains`; the parameters are its fields.
+
+    Parameters
     ----------
     K1 : ndarray, (m, n)
         :math:`K_1^* = B^+ (A - A_m)`.
@@ -74,7 +76,13 @@ class IdealGains(NamedTuple):
         return tuple(sorted(set(self.rows_A) | set(self.rows_B)))
 
     def message(self):
-        """Describe the result in words, rows numbered from 1."""
+        """Describe the result in words, rows numbered from 1.
+
+        Returns
+        -------
+        str
+            Whether both conditions hold, or which rows fail and why.
+        """
         if self.matched:
             return (f"matching conditions hold: A - B K1* = Am and "
                     f"B K2* = Bm (residuals within {self.tol:.3g})")
@@ -187,6 +195,7 @@ def check_matching(A, B, Am, Bm, *, stacklevel=2):
     Returns
     -------
     IdealGains
+        The ideal gains and the residuals (see `ideal_gains`).
 
     Warns
     -----
@@ -204,7 +213,10 @@ def check_matching(A, B, Am, Bm, *, stacklevel=2):
 class MatchedModel(NamedTuple):
     """A reference model designed to satisfy the matching conditions.
 
-    Attributes
+    A named tuple, built by `matched_reference_model`; the parameters
+    are its fields.
+
+    Parameters
     ----------
     refmodel : control.StateSpace
         The reference model with :math:`A_m = A - B K`,
@@ -244,8 +256,8 @@ def matched_reference_model(plant, method="place", *, poles=None, Q=None,
         Required for ``'place'``: the eigenvalues of Am, all with
         negative real part (complex ones in conjugate pairs).
     Q : array_like, (n, n), optional
-        State weight for ``'lqr'``; default identity. (This is the LQR
-        weight, not the Q of the Lyapunov equation.)
+        State weight for ``'lqr'``; default identity. This is the LQR
+        weight, not the Q of the Lyapunov equation.
     R : array_like, (m, m), optional
         Input weight for ``'lqr'``; default identity.
     L : array_like, (m, p), optional

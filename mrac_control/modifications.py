@@ -95,7 +95,14 @@ class Modification:
         return dict(self.__dict__)
 
     def kernel_params(self):
-        """Return (code, p1, p2) of the law's kernel (`theta_rate`)."""
+        """Return (code, p1, p2) of the law's kernel (`theta_rate`).
+
+        Returns
+        -------
+        tuple
+            The modification's code in `MODIFICATION_CODES` and its two
+            parameters as floats (0 where it has fewer).
+        """
         values = [float(v) for v in self.params.values()]
         values += [0.0] * (2 - len(values))
         return (MODIFICATION_CODES[self.name], values[0], values[1])
@@ -105,6 +112,24 @@ class Modification:
 
         Evaluated by `mrac_control.law_kernel.theta_rate`, the function
         the adaptive law's block and the fast paths call.
+
+        Parameters
+        ----------
+        theta : array_like, (m, N)
+            The stacked gains :math:`\\Theta`.
+        s : array_like, (m,)
+            The law's error signal :math:`s = (B^T B)^{-1} B^T P e`.
+        phi : array_like, (N,)
+            The stacked regressor.
+        e : array_like
+            The tracking error e (the dead zone reads its norm).
+        gamma : array_like, (N, N)
+            The learning rate :math:`\\Gamma`.
+
+        Returns
+        -------
+        ndarray, (m, N)
+            :math:`\\dot\\Theta`.
         """
         theta = np.atleast_2d(np.asarray(theta, dtype=float))
         m, N = theta.shape
@@ -119,7 +144,15 @@ class Modification:
         return out.reshape(m, N)
 
     def check_gains(self, theta, name="K1_0, K2_0"):
-        """Raise `ValueError` if gains `theta` are not admissible."""
+        """Raise `ValueError` if gains `theta` are not admissible.
+
+        Parameters
+        ----------
+        theta : array_like, (m, N)
+            The initial stacked gains.
+        name : str, optional
+            The argument name the message starts with.
+        """
 
 
 @dataclass(frozen=True)
@@ -139,7 +172,6 @@ class SigmaModification(Modification):
 
     sigma: float
     name: ClassVar[str] = "sigma"
-
 
 
 @dataclass(frozen=True)
@@ -235,7 +267,15 @@ class DeadZone(Modification):
 def sigma_modification(sigma):
     """Return the sigma-modification with leakage gain `sigma` >= 0.
 
-    See `SigmaModification`. ``sigma=0`` is the unmodified law.
+    Parameters
+    ----------
+    sigma : float
+        Leakage gain, >= 0; 0 is the unmodified law.
+
+    Returns
+    -------
+    SigmaModification
+        For ``adaptive_law(..., modification=...)``.
     """
     return SigmaModification(as_positive_scalar(sigma, "sigma",
                                                 allow_zero=True))
@@ -244,7 +284,16 @@ def sigma_modification(sigma):
 def e_modification(sigma):
     """Return the e-modification with gain `sigma` >= 0.
 
-    See `EModification`. ``sigma=0`` is the unmodified law.
+    Parameters
+    ----------
+    sigma : float
+        Gain of the leak, >= 0 (scaled by the error norm, see
+        `EModification`); 0 is the unmodified law.
+
+    Returns
+    -------
+    EModification
+        For ``adaptive_law(..., modification=...)``.
     """
     return EModification(as_positive_scalar(sigma, "sigma", allow_zero=True))
 
@@ -261,6 +310,11 @@ def projection(bound, epsilon=0.1):
     epsilon : float, optional
         Boundary-layer width > 0: the projection starts acting at norm
         ``bound / sqrt(1 + epsilon)``. Default 0.1.
+
+    Returns
+    -------
+    Projection
+        For ``adaptive_law(..., modification=...)``.
     """
     return Projection(as_positive_scalar(bound, "bound"),
                       as_positive_scalar(epsilon, "epsilon"))
@@ -269,7 +323,16 @@ def projection(bound, epsilon=0.1):
 def dead_zone(width):
     """Return the dead zone of half-width `width` >= 0 on ``||e||``.
 
-    See `DeadZone`. ``width=0`` is the unmodified law.
+    Parameters
+    ----------
+    width : float
+        Half-width d of the zone, >= 0 (see `DeadZone`); 0 is the
+        unmodified law.
+
+    Returns
+    -------
+    DeadZone
+        For ``adaptive_law(..., modification=...)``.
     """
     return DeadZone(as_positive_scalar(width, "width", allow_zero=True))
 

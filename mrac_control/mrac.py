@@ -187,8 +187,11 @@ def create_mrac_iosystem(plant, refmodel, Q=None, *, B=None, K1_0=None,
         Input matrix the law uses. Default ``plant.B`` (the columns of
         `input_signals`) for a `control.StateSpace` plant; required for a
         nonlinear plant.
-    K1_0, K2_0, gamma_x, gamma_r
-        Initial gains and learning rates, see `adaptive_law`.
+    K1_0, K2_0 : array_like, optional
+        Initial gains, see `adaptive_law`; default ``K2_0``: the first p
+        columns of the identity.
+    gamma_x, gamma_r : float or array_like, optional
+        Learning rates, see `adaptive_law`.
     law_name : str, optional
         Name of the law block (default ``'mrac'``); its gain states are
         named ``<law_name>_K1[j,i]`` in the closed loop. The plant, the

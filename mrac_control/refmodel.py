@@ -100,8 +100,8 @@ def lyapunov_matrix(Am, Q, *, dt=None):
 
     Returns
     -------
-    P : ndarray, (n, n)
-        The unique symmetric positive definite solution.
+    ndarray, (n, n)
+        P, the unique symmetric positive definite solution.
 
     Raises
     ------

@@ -32,7 +32,9 @@ def _join(values):
 class ReferenceModelReport:
     """Poles, Lyapunov matrix and decay bound of a reference model.
 
-    Attributes
+    Built by `reference_model_report`; the parameters are its fields.
+
+    Parameters
     ----------
     Am : ndarray, (n, n)
         Reference-model state matrix (eq. 21).
@@ -90,7 +92,20 @@ class ReferenceModelReport:
         return float(self.P_eigenvalues[-1] / self.P_eigenvalues[0])
 
     def V_bound(self, t, V0=1.0):
-        """Return the bound :math:`V(0) e^{-\\alpha t}` at times `t`."""
+        """Return the bound :math:`V(0) e^{-\\alpha t}` at times `t`.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times (s); for a discrete model, sample times.
+        V0 : float, optional
+            :math:`V(0) = e(0)^T P e(0)`. Default 1.
+
+        Returns
+        -------
+        ndarray
+            The bound on V at each time.
+        """
         return V0 * np.exp(-self.decay_rate * np.asarray(t, dtype=float))
 
     def error_bound(self, t, e0_norm=1.0):
@@ -100,6 +115,18 @@ class ReferenceModelReport:
 
             \\|e(t)\\| \\le \\sqrt{\\lambda_{max}(P)/\\lambda_{min}(P)}\\,
             \\|e(0)\\|\\, e^{-\\alpha t / 2}
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times (s); for a discrete model, sample times.
+        e0_norm : float, optional
+            :math:`\\|e(0)\\|`. Default 1.
+
+        Returns
+        -------
+        ndarray
+            The bound on the error norm at each time.
         """
         t = np.asarray(t, dtype=float)
         return (np.sqrt(self.condition_number) * e0_norm

@@ -58,7 +58,31 @@ __all__ = ["SHLFeatures", "shl", "shl_kernel", "shl_update", "shl_output",
 
 @dataclass(frozen=True)
 class SHLFeatures(Features):
-    """Features of a single-hidden-layer network, see `shl`."""
+    """Features of a single-hidden-layer network, see `shl`.
+
+    Built by `shl`; the parameters are its fields.
+
+    Parameters
+    ----------
+    kind : str
+        ``'shl'``.
+    q : int
+        Number of features, h + 1 (the bias unit first).
+    centers, width, bias, func : None or bool
+        Fields of `Features` that a network does not use (None, None,
+        False, None).
+    hidden : int
+        Number h of sigmoid hidden units.
+    gamma_v : float
+        Learning rate of the hidden layer V.
+    kappa : float
+        Gain of the e-modification of both layers.
+    V_0 : ndarray or None
+        Initial hidden-layer weights, (n + 1) x h; None: drawn from
+        `seed` when the law is built.
+    seed : int
+        Seed of the default V_0.
+    """
 
     hidden: int = 1
     gamma_v: float = 1.0
@@ -94,6 +118,7 @@ def shl(n_hidden, *, gamma_v=1.0, kappa=0.0, V_0=None, seed=0):
     Returns
     -------
     SHLFeatures
+        For ``adaptive_law(..., features=...)``.
     """
     h = as_positive_int(n_hidden, "n_hidden")
     return SHLFeatures("shl", h + 1, hidden=h,

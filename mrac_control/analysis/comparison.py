@@ -139,8 +139,10 @@ def compare(controllers=DEFAULT_CONTROLLERS, scenarios=DEFAULT_SCENARIOS,
 
     Parameters
     ----------
-    controllers, scenarios, T
-        See `run_comparison`.
+    controllers, scenarios : sequence, optional
+        Controllers and scenarios, see `run_comparison`.
+    T : float, optional
+        Horizon (s), see `run_comparison`.
     band : float, optional
         Settling band of the position error (default 0.05 m).
 
@@ -236,6 +238,7 @@ def plot_path_overlay(responses, ax=None, title=None):
     Returns
     -------
     matplotlib.figure.Figure
+        The figure, not shown: the caller shows or saves it.
     """
     responses = _one_scenario(responses)
     fig, ax = figure_and_axes(ax, figsize=(6, 6))
@@ -285,6 +288,7 @@ def plot_error_overlay(responses, ax=None, band=0.05, log=True, ymin=1e-6,
     Returns
     -------
     matplotlib.figure.Figure
+        The figure, not shown: the caller shows or saves it.
     """
     responses = _one_scenario(responses)
     fig, ax = figure_and_axes(ax, figsize=(8, 4.5))

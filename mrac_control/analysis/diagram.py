@@ -22,7 +22,10 @@ __all__ = ["Connection", "connection_table", "draw_block_diagram"]
 class Connection(NamedTuple):
     """One signal path of an interconnected system.
 
-    Attributes
+    A named tuple, built by `connection_table`; the parameters are its
+    fields.
+
+    Parameters
     ----------
     source : str or None
         Name of the block that produces the signal; None for an external

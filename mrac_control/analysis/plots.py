@@ -48,6 +48,7 @@ def plot_paths(response, ax=None, labels=("TWR A", "TWR B (reference)")):
     Returns
     -------
     matplotlib.figure.Figure
+        The figure, not shown: the caller shows or saves it.
     """
     fig, ax = figure_and_axes(ax, figsize=(6, 6))
     for robot, label, style in (("b", labels[1], "--"), ("a", labels[0], "-")):
@@ -77,6 +78,7 @@ def plot_postures(response, fig=None):
     Returns
     -------
     matplotlib.figure.Figure
+        The figure, not shown: the caller shows or saves it.
     """
     if fig is None:
         fig = plt.figure(figsize=(8, 7))
@@ -111,6 +113,7 @@ def plot_gains(response, law=None, fig=None):
     Returns
     -------
     matplotlib.figure.Figure
+        The figure, not shown: the caller shows or saves it.
     """
     K1, K2 = gain_trajectories(response, law)
     if fig is None:

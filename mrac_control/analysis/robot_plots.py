@@ -30,6 +30,7 @@ def plot_robot_paths(response, trajectory=None, ax=None):
     Returns
     -------
     matplotlib.figure.Figure
+        The figure, not shown: the caller shows or saves it.
     """
     fig, ax = figure_and_axes(ax, figsize=(6, 6))
     labels = list(response.output_labels)
@@ -71,6 +72,7 @@ def plot_wheel_speeds(response, limit=None, fig=None):
     Returns
     -------
     matplotlib.figure.Figure
+        The figure, not shown: the caller shows or saves it.
     """
     if fig is None:
         fig = plt.figure(figsize=(8, 5))

@@ -32,7 +32,9 @@ DEFAULT_SAMPLE_TIMES = (0.001, 0.002, 0.005, 0.01, 0.02, 0.03, 0.04, 0.05, 0.1,
 class SampleTimeStudy:
     """Result of `sample_time_study`.
 
-    Attributes
+    The parameters are its fields.
+
+    Parameters
     ----------
     table : pandas.DataFrame
         One row per (controller, sample_time): ``converged``,
@@ -58,6 +60,19 @@ class SampleTimeStudy:
 
         A limit at the end of the grid is shown as ``>= Ts``: the
         controller may converge at larger sample times too.
+
+        Parameters
+        ----------
+        metric : str, optional
+            A column of `table` shown for converged runs; default
+            ``'iae_position'``.
+        digits : int, optional
+            Significant digits of the metric. Default 3.
+
+        Returns
+        -------
+        str
+            The table, one line per controller.
         """
         times = sorted(self.table["sample_time"].unique())
         head = ["controller", "largest stable Ts [s]",
@@ -119,8 +134,12 @@ def sample_time_study(scenario="paper", controllers=DEFAULT_CONTROLLERS,
         Position-error band (m) of the criterion, default 0.05.
     window : float, optional
         Final fraction of the horizon checked, in (0, 1]; default 0.2.
-    discretization, delay, quantization
-        Passed on to `mrac_control.twr.simulate_sampled`.
+    discretization : str, optional
+        Discretisation of the laws, see `mrac_control.twr.simulate_sampled`.
+    delay : float or dict, optional
+        Computation delay (s), see `mrac_control.twr.simulate_sampled`.
+    quantization : float or dict, optional
+        Measurement quantisation, see `mrac_control.twr.simulate_sampled`.
     state_bound : float, optional
         Divergence bound of the states (default 1e6).
     command_bound : float, optional
@@ -131,6 +150,7 @@ def sample_time_study(scenario="paper", controllers=DEFAULT_CONTROLLERS,
     Returns
     -------
     SampleTimeStudy
+        The table of runs, the limits per controller and the criterion.
 
     Raises
     ------
@@ -178,6 +198,7 @@ def plot_sample_time_study(study, metric="iae_position"):
     Parameters
     ----------
     study : SampleTimeStudy
+        The result of `sample_time_study`.
     metric : str, optional
         A column of ``study.table``; default ``'iae_position'``.
 

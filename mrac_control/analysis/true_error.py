@@ -35,7 +35,7 @@ def true_position_error(response):
     Returns
     -------
     ndarray
-        d at every time point (m).
+        The distance d at every time point (m).
     """
     return np.hypot(signal(response, "x_b") - _true(response, "x"),
                     signal(response, "y_b") - _true(response, "y"))
@@ -47,6 +47,7 @@ def tracking_error_stats(response, after=0.0):
     Parameters
     ----------
     response : control.TimeResponseData
+        A response of `mrac_control.twr.simulate`.
     after : float, optional
         Start (s) of the window, >= 0, e.g. the end of the initial
         transient. Default 0.

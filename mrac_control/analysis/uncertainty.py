@@ -53,6 +53,18 @@ def uncertainty_grid(slips=(0.3, 0.5, 0.8, 1.2, 1.5), step_time=10.0):
     ``1.1/0.9`` (unequal wheels); ``step slip 0.5 @ t`` (a wet floor
     from `step_time` on) and ``step bias 0.1 @ t`` (a heading-rate bias
     of 0.1 rad/s from `step_time`). t_change is 0 for constant cases.
+
+    Parameters
+    ----------
+    slips : sequence of float, optional
+        The slips k of the one-channel cases.
+    step_time : float, optional
+        Time (s) of the mid-run steps, > 0. Default 10.
+
+    Returns
+    -------
+    dict
+        Case name -> (`RobotOptions` of robot A, t_change).
     """
     step_time = as_positive_scalar(step_time, "step_time")
     limit = {"max_wheel_speed": STUDY_WHEEL_LIMIT}
@@ -200,6 +212,18 @@ def uncertainty_table(frame, digits=3):
 
     One column per controller with its steady error (m); a diverged run
     shows ``div``.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        From `uncertainty_study`.
+    digits : int, optional
+        Significant digits. Default 3.
+
+    Returns
+    -------
+    str
+        The markdown table.
     """
     controllers = list(dict.fromkeys(frame["controller"]))
     cases = list(dict.fromkeys(frame["case"]))
@@ -225,11 +249,14 @@ def plot_uncertainty_study(frame, channel="slip_u", ax=None):
         From `uncertainty_study`; the cases ``<channel>=k`` and
         ``nominal`` (k = 1) are drawn.
     channel : {'slip_u', 'slip_r'}, optional
+        The slipping channel. Default ``'slip_u'``.
     ax : matplotlib.axes.Axes, optional
+        Axes to draw in; default a new figure.
 
     Returns
     -------
     matplotlib.figure.Figure
+        The figure, not shown: the caller shows or saves it.
     """
     if channel not in ("slip_u", "slip_r"):
         raise ValueError(f"channel: expected 'slip_u' or 'slip_r', got "

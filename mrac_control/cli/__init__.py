@@ -24,7 +24,14 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser():
-    """Return the argument parser of ``mrac-twr``."""
+    """Return the argument parser of ``mrac-twr``.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        One subcommand per module of `SUBCOMMANDS`; its errors are one
+        line and exit with code 2.
+    """
     parser = _Parser(prog="mrac-twr",
                      description="MRAC trajectory tracking of a two-wheeled "
                                  "robot (python-control).")
@@ -38,6 +45,12 @@ def build_parser():
 
 def main(argv=None):
     """Run ``mrac-twr`` with `argv` (default ``sys.argv[1:]``).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program name, e.g. ``['paper',
+        '--json']``; default those of the command line.
 
     Returns
     -------

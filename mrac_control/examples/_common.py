@@ -14,7 +14,9 @@ __all__ = ["BenchmarkSummary", "time_source", "window_rms",
 class BenchmarkSummary:
     """The numbers a benchmark run is judged by.
 
-    Attributes
+    The parameters are its fields.
+
+    Parameters
     ----------
     name : str
         Benchmark and variant, e.g. ``'wing_rock/features'``.

@@ -74,6 +74,18 @@ def astrom_mit(gamma=1.0, *, T=100.0, normalised=False, rtol=1e-6,
                atol=1e-9):
     """Simulate Example 5.2 (MIT rule) at adaptation gain `gamma`.
 
+    Parameters
+    ----------
+    gamma : float, optional
+        Adaptation gain, > 0. Default 1.
+    T : float, optional
+        Horizon (s). Default 100.
+    normalised : bool, optional
+        Use the normalised MIT rule (see `mrac_control.mit_rule_law`).
+        Default False.
+    rtol, atol : float, optional
+        Tolerances of the solver (`scipy.integrate.solve_ivp`).
+
     Returns
     -------
     response : control.TimeResponseData
@@ -90,6 +102,15 @@ def astrom_mit(gamma=1.0, *, T=100.0, normalised=False, rtol=1e-6,
 
 def astrom_lyapunov(gamma=1.0, *, T=100.0, rtol=1e-6, atol=1e-9):
     """Simulate Example 5.7 (Lyapunov rule) at adaptation gain `gamma`.
+
+    Parameters
+    ----------
+    gamma : float, optional
+        Adaptation gain, > 0. Default 1.
+    T : float, optional
+        Horizon (s). Default 100.
+    rtol, atol : float, optional
+        Tolerances of the solver (`scipy.integrate.solve_ivp`).
 
     Returns
     -------

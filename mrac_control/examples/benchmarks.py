@@ -221,6 +221,24 @@ def l1_benchmark(T=20.0, controller="l1", *, gamma=1000.0, lowpass=10.0,
     learning rate `gamma`, reference model :math:`(A_m, B k_g)` -- the
     same target.
 
+    Parameters
+    ----------
+    T : float, optional
+        Horizon (s). Default 20.
+    controller : {'l1', 'mrac'}, optional
+        The controller. Default ``'l1'``.
+    gamma : float, optional
+        Adaptation gain (L1) or every learning rate (MRAC), > 0.
+        Default 1000.
+    lowpass : float, optional
+        Bandwidth (rad/s) of the L1 filter. Default 10.
+    bound : float, optional
+        Projection bound of the L1 estimates. Default 10.
+    dt : float, optional
+        Output spacing (s). Default 0.005.
+    rtol, atol : float, optional
+        Tolerances of the solver (`scipy.integrate.solve_ivp`).
+
     Returns
     -------
     response : control.TimeResponseData

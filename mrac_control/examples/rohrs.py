@@ -95,6 +95,11 @@ _Q = 12.0
 def rohrs_plant(name="plant"):
     """Return the true plant 2/(s+1) * 229/(s^2 + 30 s + 229).
 
+    Parameters
+    ----------
+    name : str, optional
+        Name of the block. Default ``'plant'``.
+
     Returns
     -------
     control.StateSpace
@@ -107,7 +112,14 @@ def rohrs_plant(name="plant"):
 
 
 def rohrs_reference_model():
-    """Return the reference model 3/(s+3) (input r, output ym)."""
+    """Return the reference model 3/(s+3) (input r, output ym).
+
+    Returns
+    -------
+    control.StateSpace
+        `mrac_control.reference_model` with Am = -3, Bm = 3; its one
+        state is named ``ym``.
+    """
     return reference_model(_AM, _BM, inputs=["r"], states=["ym"],
                            outputs=["ym"])
 
@@ -144,7 +156,21 @@ def rohrs_law(modification=None, *, initial_gains=ROHRS_INITIAL_GAINS,
 
 
 def rohrs_reference(t, offset=0.3, amplitude=1.85, frequency=16.1):
-    """Return Rohrs' reference input r(t) = 0.3 + 1.85 sin(16.1 t)."""
+    """Return Rohrs' reference input r(t) = 0.3 + 1.85 sin(16.1 t).
+
+    Parameters
+    ----------
+    t : float or array_like
+        Time (s).
+    offset, amplitude, frequency : float, optional
+        The constant, amplitude and frequency (rad/s) of r; defaults
+        Rohrs' 0.3, 1.85 and 16.1.
+
+    Returns
+    -------
+    float or ndarray
+        The reference at `t`.
+    """
     return offset + amplitude * np.sin(frequency * np.asarray(t, dtype=float))
 
 
@@ -157,7 +183,14 @@ def rohrs_input(reference=None, name="source"):
     Parameters
     ----------
     reference : callable, optional
-        r(t) for scalar t. Default `rohrs_reference`.
+        The reference r(t) for scalar t. Default `rohrs_reference`.
+    name : str, optional
+        Name of the block. Default ``'source'``.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        No inputs, output ``r``.
     """
     reference = rohrs_reference if reference is None else reference
     if not callable(reference):
@@ -181,7 +214,7 @@ def rohrs_loop(modification=None, *, reference=None, **options):
     modification : None, str or Modification, optional
         Robust modification of the law, see `adaptive_law`.
     reference : callable, optional
-        r(t); default `rohrs_reference`.
+        The reference r(t); default `rohrs_reference`.
     **options
         Passed on to `rohrs_law` (modification parameters,
         ``initial_gains``, learning rates).
@@ -230,9 +263,11 @@ def simulate_rohrs(T=100.0, modification=None, *, dt=0.02, gain_bound=100.0,
     on_divergence : {'raise', 'flag'}, optional
         Raise `DivergenceError` (default) or return a flagged response.
     reference : callable, optional
-        r(t); default `rohrs_reference`.
-    method, rtol, atol
-        `scipy.integrate.solve_ivp` settings; defaults RK45, 1e-5, 1e-8
+        The reference r(t); default `rohrs_reference`.
+    method : str, optional
+        Method of `scipy.integrate.solve_ivp`. Default ``'RK45'``.
+    rtol, atol : float, optional
+        Tolerances of the solver; defaults 1e-5, 1e-8
         (the divergence time agrees with rtol = 1e-6 to 0.05 s, see the
         tests).
     **options
@@ -262,6 +297,18 @@ def rohrs_gains(response):
     """Return the classical gains k_y(t), k_r(t) of a response.
 
     :math:`k_y = -K_1`, :math:`k_r = K_2` (eq. 22's signs).
+
+    Parameters
+    ----------
+    response : control.TimeResponseData
+        A response of `simulate_rohrs`.
+
+    Returns
+    -------
+    ky : ndarray
+        The gain k_y at the response's times.
+    kr : ndarray
+        The gain k_r at the response's times.
     """
     K1, K2 = gain_trajectories(response)
     return -K1[0, 0], K2[0, 0]
@@ -294,6 +341,18 @@ def rohrs_summary(response, name=None):
     ``divergence_time``, ``divergence_signal``, ``peak_ky``, ``peak_kr``,
     ``peak_y`` (largest magnitudes), ``final_ky``, ``final_kr``, and
     ``rms_e_last`` (RMS of y - ym over the last 10 s reached).
+
+    Parameters
+    ----------
+    response : control.TimeResponseData
+        A response of `simulate_rohrs`.
+    name : str, optional
+        Value of the ``name`` key (e.g. the modification).
+
+    Returns
+    -------
+    dict
+        The keys above.
     """
     ky, kr = rohrs_gains(response)
     y = np.asarray(response.outputs[0])

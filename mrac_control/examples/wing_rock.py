@@ -144,8 +144,8 @@ def wing_rock_loop(features=True, *, reference=None, W_star=WING_ROCK_W_STAR,
         ``mrac_control.shl(8)`` or an `mrac_control.rbf`), which then
         do not know the form of the uncertainty.
     reference : callable or control.InputOutputSystem, optional
-        r(t), or a block with output ``r[0]``; default the kernel block
-        of `wing_rock_reference`.
+        The reference r(t), or a block with output ``r[0]``; default the
+        kernel block of `wing_rock_reference`.
     W_star : array_like, (6,), optional
         True uncertainty weights.
     **options
@@ -158,7 +158,8 @@ def wing_rock_loop(features=True, *, reference=None, W_star=WING_ROCK_W_STAR,
         No inputs; outputs theta, p, ``xm[0]``, ``xm[1]``, ``u[0]``,
         ``r[0]`` (and ``u_ad[0]`` with features).
     x0 : ndarray
-        x(0) = [0.2, 0], xm(0) = 0, the benchmark's initial gains.
+        The initial state: x(0) = [0.2, 0], xm(0) = 0, the benchmark's
+        initial gains.
     law : control.NonlinearIOSystem
         The adaptive law (named ``'mrac'``).
     """

@@ -179,6 +179,7 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     Returns
     -------
     BatchResponse
+        All runs on one time grid, with their status and stop times.
 
     Raises
     ------

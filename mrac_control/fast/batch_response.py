@@ -20,6 +20,18 @@ class BatchResponse:
     model) form a group; a group's states are in the order of its loop's
     ``state_labels``, the names `mrac_control.twr.build_loop` gives.
 
+    Parameters
+    ----------
+    time : array_like, (nt,)
+        Output times.
+    groups : list of Group
+        The groups of runs, as `simulate_batch` formed them.
+    outcomes : list of Outcome
+        The integration result of each group (states, status, stop
+        times, evaluations).
+    engines : list of str
+        The engine that ran each group.
+
     Attributes
     ----------
     time : ndarray, (nt,)
@@ -99,6 +111,16 @@ class BatchResponse:
 
     def signal(self, label):
         """Return one output or state of every run, (N, nt).
+
+        Parameters
+        ----------
+        label : str
+            An output label, or else a state label, of the loops.
+
+        Returns
+        -------
+        ndarray, (N, nt)
+            The signal of each run (NaN after a diverged run's stop).
 
         Raises
         ------
@@ -192,6 +214,18 @@ class BatchResponse:
     def final_gains(self, law="mrac"):
         """Return the gains K1 (N, m, n) and K2 (N, m, p) at the end.
 
+        Parameters
+        ----------
+        law : str, optional
+            Name of the adaptive-law block. Default ``'mrac'``.
+
+        Returns
+        -------
+        K1 : ndarray, (N, m, n)
+            The final K1 of each run.
+        K2 : ndarray, (N, m, p)
+            The final K2 of each run.
+
         Raises
         ------
         ValueError
@@ -211,7 +245,18 @@ class BatchResponse:
         return K1, K2
 
     def divergence(self, i):
-        """Return the `DivergenceError` of run `i`, or None."""
+        """Return the `DivergenceError` of run `i`, or None.
+
+        Parameters
+        ----------
+        i : int
+            Index of the run.
+
+        Returns
+        -------
+        DivergenceError or None
+            Why and when run `i` stopped; None if it reached the horizon.
+        """
         g, k = self._where[i]
         outcome, code = self._outcomes[g], self.groups[g].code
         status = int(outcome.status[k])
@@ -232,6 +277,22 @@ class BatchResponse:
         response; a diverged run ends at its stop time, as
         ``twr.simulate(..., on_divergence='flag')``'s does, with
         ``diverged`` and ``divergence`` set.
+
+        Parameters
+        ----------
+        i : int
+            Index of the run (negative counts from the end).
+
+        Returns
+        -------
+        control.TimeResponseData
+            The run, with attributes ``scenario``, ``diverged`` and
+            ``divergence``.
+
+        Raises
+        ------
+        ValueError
+            If `i` is not a run index.
         """
         if isinstance(i, bool) or not isinstance(i, (int, np.integer)) \
                 or not -len(self) <= i < len(self):
@@ -258,6 +319,17 @@ class BatchResponse:
 
         A diverged run's metrics are those of its response up to the
         stop (see `diverged`).
+
+        Parameters
+        ----------
+        band : float, optional
+            Settling band of the position error (m). Default 0.05.
+
+        Returns
+        -------
+        list of dict
+            The metrics of each run, keys
+            `mrac_control.analysis.METRIC_NAMES`.
         """
         rows = []
         for i in range(len(self)):

@@ -88,6 +88,7 @@ def fused_loop(scenario, controller="mrac", *, name="twr_loop", jit=None):
     Returns
     -------
     sys : control.NonlinearIOSystem
+        The fused loop.
     x0 : ndarray
         Initial state, in the order of ``sys.state_labels``.
     """
@@ -108,6 +109,7 @@ def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
     Parameters
     ----------
     scenario : Scenario
+        The set-up.
     T : float, optional
         Horizon; default ``scenario.T``; outputs every ``scenario.dt``.
     controller : str or control.InputOutputSystem, optional

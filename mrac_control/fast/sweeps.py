@@ -295,19 +295,27 @@ def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
     seed : int or numpy.random.Generator, optional
         Seed of `numpy.random.default_rng`; the draws do not depend on
         the executor or the chunking.
-    controller, T, band, executor, chunk_size, progress, engine, rtol, atol
+    controller : str or IO system, optional
+        As in `sweep`.
+    T : float, optional
+        As in `sweep`.
+    band : float, optional
+        As in `sweep`.
+    executor : concurrent.futures.Executor, optional
+        As in `sweep`.
+    chunk_size : int, optional
+        As in `sweep`.
+    progress : bool, optional
+        As in `sweep`.
+    engine : {'auto', 'numba', 'python'}, optional
+        As in `sweep`.
+    rtol, atol : float, optional
         As in `sweep`.
     gain_bound, max_steps : optional
         As in `sweep`.
     checkpoint : str or path-like, optional
         As in `sweep`; resume with the same `seed` (the draws do not
         depend on the chunking, so the skipped runs are the same runs).
-
-    Notes
-    -----
-    When robot A of `base` has measurement noise, every run gets its own
-    noise seed, drawn from the same generator after the parameters (a
-    column ``robot.noise_seed``), so that the runs see independent noise.
 
     Returns
     -------
@@ -319,6 +327,12 @@ def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
     ValueError, TypeError
         For a bad `n`, `ranges` (unknown name, ``low > high``, not
         finite), `seed` or option.
+
+    Notes
+    -----
+    When robot A of `base` has measurement noise, every run gets its own
+    noise seed, drawn from the same generator after the parameters (a
+    column ``robot.noise_seed``), so that the runs see independent noise.
     """
     n = _positive_int(n, "n")
     ranges = DEFAULT_RANGES if ranges is None else ranges

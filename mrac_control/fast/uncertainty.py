@@ -28,6 +28,26 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
 
     Same arguments and result; each controller's runs are integrated
     together by `simulate_batch` (compiled with numba when available).
+
+    Parameters
+    ----------
+    controllers : sequence of str, optional
+        Names of `mrac_control.twr.CONTROLLERS`.
+    grid : dict, optional
+        Case name -> (RobotOptions, t_change); default
+        `mrac_control.analysis.uncertainty_grid()`.
+    base : Scenario, optional
+        The scenario every case changes; default `paper_scenario()`.
+    T : float, optional
+        Horizon (s); default 30.
+    progress : bool, optional
+        Show a progress bar over the controllers. Default False.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (controller, case), as
+        `mrac_control.analysis.uncertainty_study`.
     """
     return _study(controllers, grid, base, T, runner=batch_runner,
                   progress=progress)

@@ -55,6 +55,7 @@ def scenario_variant(base, **values):
     Parameters
     ----------
     base : Scenario
+        The scenario to vary (not changed).
     **values
         Keys of `SWEEP_PARAMETERS` except ``controller``: scenario
         fields (``Q=...``), posture components (``psi_a=...``), offsets

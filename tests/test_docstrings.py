@@ -1,0 +1,139 @@
+"""numpydoc validation of every public docstring.
+
+The public names are collected, not listed: the ``__all__`` of
+`mrac_control` and of each public subpackage (`twr`, `analysis`, `fast`,
+`examples`, `cli`, and any added later), and the public methods and
+properties those classes define. Each goes through
+`numpydoc.validate.validate`, and every check fails the test except the
+ones in `IGNORED`:
+
+- GL01-GL10: layout (summary right after the quotes, closing quotes on
+  their own line, no double blank lines, known sections in numpydoc's
+  order, ``::`` after directives), and GL08: a docstring exists;
+- SS01-SS06: a one-line summary that starts with a capital letter, ends
+  with a period and, for functions, starts with an infinitive verb;
+- PR01-PR10: Parameters match the signature (PR01 none undocumented,
+  PR02 none unknown, PR03 in order), each with a type and a sentence;
+  dataclass fields are the class's parameters;
+- RT01-RT05: a function that returns something has a Returns section,
+  each value with a type and a sentence;
+- YD01 (Yields for generators) and SA02-SA04 (a See Also entry, when
+  there is one, has a capitalised description with a period).
+
+Constants (`DEFAULT_*`, tables such as `CONTROLLERS`) have no docstring
+of their own; `test_constants_are_documented` asks for the ``#:``
+comment Sphinx reads instead.
+"""
+
+import importlib
+import inspect
+import pkgutil
+import re
+
+import pytest
+
+numpydoc_validate = pytest.importorskip("numpydoc.validate")
+
+import mrac_control  # noqa: E402
+
+#: numpydoc checks not enforced, each with why.
+IGNORED = {
+    # ES01: short functions need no extended summary.
+    "ES01": "No extended summary found",
+    # EX01: examples live in the notebooks and the docs' user guide; a
+    # docstring example is welcome, not required.
+    "EX01": "No examples section found",
+    # SA01: a See Also section is optional.
+    "SA01": "See Also section not found",
+}
+
+
+def public_packages():
+    """`mrac_control` and its subpackages whose names have no underscore."""
+    names = ["mrac_control"] + [
+        info.name for info in pkgutil.walk_packages(mrac_control.__path__,
+                                                    "mrac_control.")
+        if info.ispkg and not any(part.startswith("_")
+                                  for part in info.name.split("."))]
+    return [importlib.import_module(name) for name in names]
+
+
+def _is_member(value):
+    return (inspect.isfunction(value) or isinstance(value, property)
+            or isinstance(value, (classmethod, staticmethod)))
+
+
+def public_objects():
+    """Qualified names of the public functions, classes and members."""
+    names, seen = [], set()
+    for package in public_packages():
+        for name in package.__all__:
+            obj = getattr(package, name)
+            if not (inspect.isfunction(obj) or inspect.isclass(obj)):
+                continue              # constants: see the test below
+            if id(obj) in seen:
+                continue
+            seen.add(id(obj))
+            qualified = f"{package.__name__}.{name}"
+            names.append(qualified)
+            if inspect.isclass(obj):
+                names += [f"{qualified}.{attr}"
+                          for attr, value in vars(obj).items()
+                          if not attr.startswith("_") and _is_member(value)]
+    return names
+
+
+def public_constants():
+    """(package, name) of the public names that are plain values."""
+    return [(package, name) for package in public_packages()
+            for name in package.__all__
+            if not callable(getattr(package, name))
+            and not inspect.ismodule(getattr(package, name))]
+
+
+PUBLIC = public_objects()
+
+
+def test_collection_finds_the_public_api():
+    # A floor, not a count: the collection must see the subpackages and
+    # the methods, so that a bug in it cannot pass an empty list.
+    assert len(PUBLIC) > 200
+    assert "mrac_control.twr.simulate" in PUBLIC
+    assert "mrac_control.fast.BatchResponse.metrics" in PUBLIC
+    assert "mrac_control.twr.Trajectory.position" in PUBLIC
+
+
+@pytest.mark.parametrize("name", PUBLIC,
+                         ids=[n[len("mrac_control."):] or n for n in PUBLIC])
+def test_docstring_is_valid(name):
+    result = numpydoc_validate.validate(name)
+    errors = [f"{code}: {message}" for code, message in result["errors"]
+              if code not in IGNORED]
+    assert errors == [], f"{name} ({result['file']}:{result['file_line']})"
+
+
+def _documented_by_comment(module_name, name):
+    """Whether ``#:`` comment lines precede ``name =`` in the module."""
+    source = inspect.getsource(importlib.import_module(module_name))
+    return re.search(rf"^#:.*\n(?:#:.*\n)*{re.escape(name)}\s*[:=]",
+                     source, flags=re.MULTILINE) is not None
+
+
+def _defining_module(package, name):
+    """The module of ``package`` whose source assigns ``name``."""
+    source = inspect.getsource(package)
+    match = re.search(rf"from \.(\.?[\w.]+) import {name} as {name}",
+                      source)
+    base = package.__name__
+    if match.group(1).startswith("."):
+        base = base.rsplit(".", 1)[0]
+    return f"{base}.{match.group(1).lstrip('.')}"
+
+
+@pytest.mark.parametrize("package, name", public_constants(),
+                         ids=[f"{p.__name__}.{n}"
+                              for p, n in public_constants()])
+def test_constants_are_documented(package, name):
+    module = _defining_module(package, name)
+    assert _documented_by_comment(module, name), (
+        f"{name}: add a '#:' comment line above its assignment in {module}")
