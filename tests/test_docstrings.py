@@ -27,6 +27,7 @@ comment Sphinx reads instead.
 
 import importlib
 import inspect
+import pathlib
 import pkgutil
 import re
 
@@ -112,28 +113,28 @@ def test_docstring_is_valid(name):
     assert errors == [], f"{name} ({result['file']}:{result['file_line']})"
 
 
-def _documented_by_comment(module_name, name):
-    """Whether ``#:`` comment lines precede ``name =`` in the module."""
-    source = inspect.getsource(importlib.import_module(module_name))
-    return re.search(rf"^#:.*\n(?:#:.*\n)*{re.escape(name)}\s*[:=]",
-                     source, flags=re.MULTILINE) is not None
+def _assignments(name):
+    """(file, commented) for each module-level ``name = ...``.
 
-
-def _defining_module(package, name):
-    """The module of ``package`` whose source assigns ``name``."""
-    source = inspect.getsource(package)
-    match = re.search(rf"from \.(\.?[\w.]+) import {name} as {name}",
-                      source)
-    base = package.__name__
-    if match.group(1).startswith("."):
-        base = base.rsplit(".", 1)[0]
-    return f"{base}.{match.group(1).lstrip('.')}"
+    The sources are read, not imported (a code template of the fast
+    paths is not importable on its own).
+    """
+    found = []
+    for path in sorted(pathlib.Path(mrac_control.__file__).parent.rglob(
+            "*.py")):
+        source = path.read_text(encoding="utf-8")
+        for match in re.finditer(rf"^(.*)\n{re.escape(name)}\s*(?::.*)?=",
+                                 source, flags=re.MULTILINE):
+            found.append((path.name, match.group(1).startswith("#:")))
+    return found
 
 
 @pytest.mark.parametrize("package, name", public_constants(),
                          ids=[f"{p.__name__}.{n}"
                               for p, n in public_constants()])
 def test_constants_are_documented(package, name):
-    module = _defining_module(package, name)
-    assert _documented_by_comment(module, name), (
-        f"{name}: add a '#:' comment line above its assignment in {module}")
+    found = _assignments(name)
+    assert found, f"{name}: no module-level assignment found"
+    assert all(commented for _, commented in found), (
+        f"{name}: add a '#:' comment line above its assignment in "
+        f"{[module for module, commented in found if not commented]}")

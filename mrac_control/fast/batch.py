@@ -15,10 +15,12 @@ __all__ = ["simulate_batch", "ENGINES", "numba_available", "DEFAULT_RTOL",
            "DEFAULT_ATOL", "check_options", "list_of", "run_groups",
            "time_grid"]
 
-#: Default tolerances of `simulate_batch`: tight enough that final
-#: position errors and gains agree with a tightly integrated
-#: interconnected loop to better than 1e-6.
-DEFAULT_RTOL, DEFAULT_ATOL = 1e-9, 1e-11
+#: Default relative tolerance of `simulate_batch`: with `DEFAULT_ATOL`,
+#: tight enough that final position errors and gains agree with a
+#: tightly integrated interconnected loop to better than 1e-6.
+DEFAULT_RTOL = 1e-9
+#: Default absolute tolerance of `simulate_batch` (see `DEFAULT_RTOL`).
+DEFAULT_ATOL = 1e-11
 
 
 def list_of(items, name, kind, expected, noun):

@@ -103,6 +103,7 @@ def mrac_bias_controller(scenario, gamma_w=BIAS_GAMMA_W, name="mrac"):
     Parameters
     ----------
     scenario : Scenario
+        The set-up (operating point, reference model, gains).
     gamma_w : float, optional
         Learning rate of the bias weight; default `BIAS_GAMMA_W`.
     name : str, optional
@@ -111,6 +112,7 @@ def mrac_bias_controller(scenario, gamma_w=BIAS_GAMMA_W, name="mrac"):
     Returns
     -------
     ControllerBlocks
+        The law and reference model, for `tracking_loop`.
     """
     return _paper(scenario, "bias", gamma_w, (), name)
 
@@ -124,6 +126,7 @@ def mrac_feedforward_controller(scenario, gamma_w=FEEDFORWARD_GAMMA_W,
     Parameters
     ----------
     scenario : Scenario
+        The set-up (operating point, reference model, gains).
     gamma_w : float, optional
         Learning rate of W (2 x 2); default `FEEDFORWARD_GAMMA_W`.
     name : str, optional
@@ -132,6 +135,7 @@ def mrac_feedforward_controller(scenario, gamma_w=FEEDFORWARD_GAMMA_W,
     Returns
     -------
     ControllerBlocks
+        The law and reference model, for `tracking_loop`.
     """
     return _paper(scenario, external_features(2), gamma_w, ("u_b", "r_b"),
                   name)
@@ -147,12 +151,14 @@ def mrac_matched_controller(scenario, name="mrac"):
     Parameters
     ----------
     scenario : Scenario
+        The set-up (operating point, reference model, gains).
     name : str, optional
         Name of the law block.
 
     Returns
     -------
     ControllerBlocks
+        The law and reference model, for `tracking_loop`.
     """
     return _matched(scenario, None, None, name)
 
@@ -164,6 +170,7 @@ def mrac_matched_bias_controller(scenario, gamma_w=BIAS_GAMMA_W,
     Parameters
     ----------
     scenario : Scenario
+        The set-up (operating point, reference model, gains).
     gamma_w : float, optional
         Learning rate of the bias weight; default `BIAS_GAMMA_W`.
     name : str, optional
@@ -172,6 +179,7 @@ def mrac_matched_bias_controller(scenario, gamma_w=BIAS_GAMMA_W,
     Returns
     -------
     ControllerBlocks
+        The law and reference model, for `tracking_loop`.
     """
     return _matched(scenario, "bias", gamma_w, name)
 

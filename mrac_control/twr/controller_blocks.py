@@ -6,9 +6,10 @@ __all__ = ["ControllerBlocks"]
 class ControllerBlocks:
     """The blocks a controller adds to the tracking loop.
 
-    Unpacks as ``blocks, initial_state = controller_blocks(...)``.
+    Unpacks as ``blocks, initial_state = controller_blocks(...)``. The
+    parameters are kept as attributes of the same names.
 
-    Attributes
+    Parameters
     ----------
     blocks : tuple of control.InputOutputSystem
         The controller first, then any helper blocks (reference model).

@@ -34,6 +34,7 @@ def mrac_controller(scenario, name="mrac"):
     Returns
     -------
     ControllerBlocks
+        The law and the reference model, for `tracking_loop`.
     """
     scenario = scenario.check()
     law = twr_adaptive_law(scenario.lyapunov_matrix(), K1_0=scenario.K1_0,
@@ -56,6 +57,20 @@ def lqr_controller(scenario, Q=None, R=None, name="lqr"):
 
     See `mrac_control.twr.baselines.lqr_law`; the plant of eq. 19 is
     taken at ``scenario.operating_point()`` (u_b, r_a = r_b at t = 0).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The set-up; its operating point sets the design.
+    Q, R : array_like, optional
+        Weights, see `lqr_law`.
+    name : str, optional
+        Name of the law block.
+
+    Returns
+    -------
+    ControllerBlocks
+        The law, for `tracking_loop`.
     """
     scenario = scenario.check()
     law = lqr_law(*scenario.operating_point(), Q=Q, R=R, name=name)
@@ -67,6 +82,20 @@ def place_controller(scenario, poles=None, name="place"):
 
     See `mrac_control.twr.baselines.place_law`; default poles are the
     eigenvalues of ``scenario.Am``, the poles MRAC aims at.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The set-up; its operating point sets the design.
+    poles : array_like, (3,), optional
+        Closed-loop poles; default the eigenvalues of ``scenario.Am``.
+    name : str, optional
+        Name of the law block.
+
+    Returns
+    -------
+    ControllerBlocks
+        The law, for `tracking_loop`.
     """
     scenario = scenario.check()
     if poles is None:
@@ -80,6 +109,20 @@ def kanayama_controller(scenario, Kx=None, Ky=None, Ktheta=None,
     """Return the Kanayama et al. (1990) baseline (no design needed).
 
     See `mrac_control.twr.baselines.kanayama_law`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The set-up (checked; the law needs no design).
+    Kx, Ky, Ktheta : float, optional
+        Gains, see `kanayama_law`.
+    name : str, optional
+        Name of the law block.
+
+    Returns
+    -------
+    ControllerBlocks
+        The law, for `tracking_loop`.
     """
     scenario.check()
     return ControllerBlocks((kanayama_law(Kx, Ky, Ktheta, name=name),), {})
@@ -92,6 +135,20 @@ def lqi_controller(scenario, Q=None, R=None, Qi=None, name="lqi"):
     `lqr_controller` on the error and the input, `LQI_QI` on the
     integrals of (x_e, y_e), at ``scenario.operating_point()``; the
     integrators start at zero.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The set-up; its operating point sets the design.
+    Q, R, Qi : array_like, optional
+        Weights, see `lqi_law`.
+    name : str, optional
+        Name of the law block.
+
+    Returns
+    -------
+    ControllerBlocks
+        The law, for `tracking_loop`.
     """
     scenario = scenario.check()
     law = lqi_law(*scenario.operating_point(), Q=Q, R=R, Qi=Qi, name=name)
@@ -103,6 +160,20 @@ def kanayama_i_controller(scenario, name="kanayama_i", **gains):
 
     See `mrac_control.twr.integral.kanayama_i_law` (gains ``Kx, Ky,
     Ktheta, Kix, Kiy``); the integrators start at zero.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The set-up (checked; the law needs no design).
+    name : str, optional
+        Name of the law block.
+    **gains
+        Gains of `kanayama_i_law`.
+
+    Returns
+    -------
+    ControllerBlocks
+        The law, for `tracking_loop`.
     """
     scenario.check()
     law = kanayama_i_law(name=name, **gains)
@@ -127,6 +198,18 @@ def saturation_aware_controller(scenario, name="mrac"):
     way where the wheels cannot follow. Needs a realistic robot A
     (``scenario.robot``); without a wheel-speed limit du = 0 and this is
     `mrac_controller`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The set-up, with a realistic robot A.
+    name : str, optional
+        Name of the law block.
+
+    Returns
+    -------
+    ControllerBlocks
+        The law, the shielded reference model and the deficit block.
 
     Raises
     ------

@@ -40,10 +40,10 @@ __all__ = ["DynamicOptions", "dynamic_robot", "velocity_pi",
 class DynamicOptions:
     """Parameters of the dynamic robot, checked at creation.
 
-    Attributes
+    Parameters
     ----------
     mass : float
-        m (kg), > 0. Default 10.
+        Mass m (kg), > 0. Default 10.
     inertia : float
         Yaw inertia I (kg m^2), > 0. Default 0.5.
     wheel_radius, track_width : float
@@ -74,6 +74,11 @@ class DynamicOptions:
 
         Layout: ``[R, b, d_v, d_w, limit (0: none), count, then count
         rows (t_start, m, I)]``, the first row at t = 0.
+
+        Returns
+        -------
+        ndarray
+            The checked parameters in that layout.
         """
         m = as_positive_scalar(self.mass, "mass")
         inertia = as_positive_scalar(self.inertia, "inertia")
@@ -228,7 +233,7 @@ def velocity_pi(nominal=None, bandwidth=20.0, **kwargs):
     nominal : DynamicOptions, optional
         The robot the loop is designed for (its first mass, inertia).
     bandwidth : float, optional
-        omega_c (rad/s), > 0. Default 20.
+        Bandwidth omega_c (rad/s), > 0. Default 20.
     **kwargs
         Passed on to `control.nlsys`; default name ``'velocity_pi'``.
 
@@ -313,13 +318,14 @@ def dynamic_robot_a(options=None, nominal=None, bandwidth=20.0,
     nominal : DynamicOptions, optional
         The design model of the PI loop; default `options`.
     bandwidth : float, optional
-        omega_c (rad/s) of `velocity_pi`. Default 20.
+        Bandwidth omega_c (rad/s) of `velocity_pi`. Default 20.
     name : str, optional
         Default ``'robot_a'``.
 
     Returns
     -------
     control.NonlinearIOSystem
+        Robot A for ``tracking_loop(..., robot_a=...)``.
     """
     options = DynamicOptions() if options is None else options
     nominal = options if nominal is None else nominal

@@ -15,7 +15,10 @@ __all__ = ["Violation", "Feasibility", "check_feasibility"]
 class Violation(NamedTuple):
     """One stretch of a trajectory where a limit is exceeded.
 
-    Attributes
+    A named tuple, built by `check_feasibility`; the parameters are its
+    fields.
+
+    Parameters
     ----------
     constraint : str
         ``'speed'``, ``'yaw_rate'`` or ``'wheel_speed'``.
@@ -51,7 +54,9 @@ class Violation(NamedTuple):
 class Feasibility(NamedTuple):
     """Result of `check_feasibility`.
 
-    Attributes
+    A named tuple (true when feasible); the parameters are its fields.
+
+    Parameters
     ----------
     feasible : bool
         True when no limit is exceeded at any sample.
@@ -111,6 +116,7 @@ def check_feasibility(trajectory, *, max_speed=None, max_yaw_rate=None,
     Parameters
     ----------
     trajectory : Trajectory
+        The reference path of robot B.
     max_speed : float, optional
         Largest linear speed (m/s), > 0.
     max_yaw_rate : float, optional

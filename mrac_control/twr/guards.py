@@ -61,7 +61,8 @@ def velocity_bounds(robot=None, velocity_bound="auto", windup_factor="auto",
     velocity_bound : 'auto', float or None, optional
         :math:`\\bar v`; ``'auto'``: `DEFAULT_VELOCITY_BOUND`; None: none.
     windup_factor : 'auto', float or None, optional
-        f > 1; ``'auto'``: `DEFAULT_WINDUP_FACTOR`; None: no windup bound.
+        The factor f > 1; ``'auto'``: `DEFAULT_WINDUP_FACTOR`; None: no
+        windup bound.
     initial : dict, optional
         The commands at t = 0 by label (``'u_a'``, ``'r_a'``); default 0.
 

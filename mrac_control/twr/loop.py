@@ -37,6 +37,8 @@ def twr_adaptive_law(P, **kwargs):
     Returns
     -------
     control.NonlinearIOSystem
+        The law; inputs ``x_e, y_e, psi_e``, ``xm[0..2]`` and
+        ``r[0..p-1]``, outputs ``u[0], u[1]``.
     """
     K2_0 = kwargs.get("K2_0")
     p = 3 if K2_0 is None else as_matrix(K2_0, "K2_0", (2, None)).shape[1]

@@ -152,7 +152,18 @@ class NoiseSignal:
                 f"seed={self.seed}, interpolation={self.interpolation!r})")
 
     def samples(self, k):
-        """Return the samples n_k at grid indices `k`, (size, len(k))."""
+        """Return the samples n_k at grid indices `k`, (size, len(k)).
+
+        Parameters
+        ----------
+        k : int or array_like of int
+            Grid indices, >= 0 (sample k is the noise at t = k dt).
+
+        Returns
+        -------
+        ndarray, (size, len(k))
+            The samples, the same for the same seed and index.
+        """
         k = np.atleast_1d(np.asarray(k))
         if (k.ndim != 1 or not np.issubdtype(k.dtype, np.integer)
                 or np.any(k < 0)):
@@ -168,6 +179,16 @@ class NoiseSignal:
 
         Enough samples for `noise_value` at every t <= horizon (the cubic
         interpolant reads two samples past the interval).
+
+        Parameters
+        ----------
+        horizon : float
+            End of the interval (s).
+
+        Returns
+        -------
+        ndarray, (size, count)
+            Samples 0 to count - 1.
         """
         count = int(math.floor(float(horizon) / self.dt)) + 4
         if self._table.shape[1] < count:

@@ -55,7 +55,19 @@ def error_dynamics_update(t, x, u, theta, dx):
 
 
 def wrap_angle(angle):
-    """Wrap angles to the interval (-pi, pi]."""
+    """Wrap angles to the interval (-pi, pi].
+
+    Parameters
+    ----------
+    angle : float or array_like
+        Angles (rad).
+
+    Returns
+    -------
+    ndarray
+        The angles plus the multiple of 2 pi that brings them into
+        (-pi, pi].
+    """
     return wrapped(np.asarray(angle, dtype=float))
 
 
@@ -154,7 +166,13 @@ _ERROR_DYNAMICS = Kernel(error_dynamics_update, states_output,
 
 
 def twr_input_matrix():
-    """Return the input matrix B of eq. 19 (3 x 2)."""
+    """Return the input matrix B of eq. 19 (3 x 2).
+
+    Returns
+    -------
+    ndarray, (3, 2)
+        B = [[1, 0], [0, 0], [0, 1]].
+    """
     return np.array([[1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
 
 
@@ -190,6 +208,7 @@ def linearized_plant(u_b, r_a, **kwargs):
     Returns
     -------
     control.StateSpace
+        The plant at (u_b, r_a), C = I, D = 0.
     """
     check_system_keywords(kwargs, linearized_plant, refuse_dt=False)
     u_b, r_a = as_vector([u_b, r_a], "u_b, r_a", 2)

@@ -65,7 +65,7 @@ class RobotOptions:
     checked when the options are created: ``RobotOptions(wheel_radius=-1)``
     raises a `ValueError` naming ``wheel_radius``.
 
-    Attributes
+    Parameters
     ----------
     wheel_radius : float
         Wheel radius R (m), > 0. Default 0.1.
@@ -130,7 +130,18 @@ class RobotOptions:
         self._checked_fields()
 
     def replace(self, **changes):
-        """Return a copy with some fields changed (and checked)."""
+        """Return a copy with some fields changed (and checked).
+
+        Parameters
+        ----------
+        **changes
+            New values of fields, e.g. ``slip=0.5``.
+
+        Returns
+        -------
+        RobotOptions
+            The copy; an unknown field raises `TypeError`.
+        """
         return dataclasses.replace(self, **changes)
 
     def check(self):
@@ -197,7 +208,14 @@ class RobotOptions:
                     initial_velocity=as_tuple(v0))
 
     def noise(self):
-        """Return the `NoiseSignal` of the measurement, or None."""
+        """Return the `NoiseSignal` of the measurement, or None.
+
+        Returns
+        -------
+        NoiseSignal or None
+            None when every standard deviation is 0 (or `noise_std` is
+            None).
+        """
         opts = self.check()
         if opts.noise_std is None or not any(s > 0 for s in opts.noise_std):
             return None

@@ -36,7 +36,10 @@ REFERENCE_POSTURE = ["x_b", "y_b", "psi_b"]
 class SampledLoop(NamedTuple):
     """Plant and digital controller of a sampled tracking loop.
 
-    Attributes
+    A named tuple, built by `sampled_loop`; the parameters are its
+    fields.
+
+    Parameters
     ----------
     plant : control.InterconnectedSystem
         Robots B and A and the posture error (continuous): inputs
@@ -65,6 +68,7 @@ def sampled_loop(scenario, Ts, controller="mrac", discretization=None):
     Parameters
     ----------
     scenario : Scenario
+        The set-up.
     Ts : float
         Sample time > 0.
     controller : str or control.InputOutputSystem, optional
@@ -79,6 +83,8 @@ def sampled_loop(scenario, Ts, controller="mrac", discretization=None):
     Returns
     -------
     SampledLoop
+        The continuous plant, the discrete controller and their initial
+        states.
     """
     scenario = scenario.check()
     Ts = as_sample_time(Ts, "sample_time", allow_continuous=False)
@@ -160,6 +166,7 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
     Parameters
     ----------
     scenario : Scenario
+        The set-up.
     T : float, optional
         Horizon; default ``scenario.T``.
     sample_time : float
@@ -175,8 +182,14 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
         units), or ``{signal: step}``. Default none.
     discretization : str, optional
         Rule of the sampled law; default ``'euler'``.
-    method, rtol, atol, on_divergence, state_bound, command_bound
+    method : str, optional
+        Method of `scipy.integrate.solve_ivp`. Default ``'RK45'``.
+    rtol, atol : float, optional
+        Tolerances of the solver.
+    on_divergence : {'raise', 'flag'}, optional
         See `mrac_control.sampled_response`.
+    state_bound, command_bound : float, optional
+        Divergence bounds, see `mrac_control.sampled_response`.
 
     Returns
     -------

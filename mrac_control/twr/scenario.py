@@ -91,7 +91,7 @@ class Scenario:
     calls). Angles are in radians, lengths in metres, time in
     seconds.
 
-    Attributes
+    Parameters
     ----------
     name : str
         Short name used in tables and plots.
@@ -154,11 +154,35 @@ class Scenario:
         self._checked_fields()
 
     def replace(self, **changes):
-        """Return a copy with some fields changed (and checked)."""
+        """Return a copy with some fields changed (and checked).
+
+        Parameters
+        ----------
+        **changes
+            New values of fields, e.g. ``T=10.0``.
+
+        Returns
+        -------
+        Scenario
+            The copy; an unknown field raises `TypeError`.
+        """
         return dataclasses.replace(self, **changes)
 
     def velocities(self, t):
-        """Return (u_b(t), r_b(t)) as arrays shaped like `t`."""
+        """Return (u_b(t), r_b(t)) as arrays shaped like `t`.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times (s).
+
+        Returns
+        -------
+        u_b : ndarray
+            Robot B's linear velocity at `t`.
+        r_b : ndarray
+            Robot B's angular velocity at `t`.
+        """
         t = np.asarray(t, dtype=float)
         out = []
         for label in ("u_b", "r_b"):
@@ -176,16 +200,37 @@ class Scenario:
         return out[0], out[1]
 
     def operating_point(self):
-        """Return (u_b, r_a) at t = 0, where r_a = r_b on the trajectory."""
+        """Return (u_b, r_a) at t = 0, where r_a = r_b on the trajectory.
+
+        Returns
+        -------
+        u_b : float
+            Robot B's linear velocity at t = 0.
+        r_a : float
+            Robot A's angular velocity at the operating point of the
+            linearised plant (eq. 19).
+        """
         u_b, r_b = self.velocities(np.zeros(1))
         return float(u_b[0]), float(r_b[0])
 
     def initial_error(self):
-        """Return the initial posture error (eq. 13)."""
+        """Return the initial posture error (eq. 13).
+
+        Returns
+        -------
+        ndarray, (3,)
+            (x_e, y_e, psi_e) at t = 0.
+        """
         return body_frame_error(self.posture_a, self.posture_b)
 
     def lyapunov_matrix(self):
-        """Return P solving Am^T P + P Am = -Q."""
+        """Return P solving Am^T P + P Am = -Q.
+
+        Returns
+        -------
+        ndarray, (3, 3)
+            See `mrac_control.lyapunov_matrix`.
+        """
         return lyapunov_matrix(self.Am, self.Q)
 
     def check(self):
@@ -260,6 +305,7 @@ def paper_scenario():
     Returns
     -------
     Scenario
+        The paper's set-up, named ``'paper'``.
     """
     return Scenario(
         name="paper",

@@ -26,6 +26,7 @@ def line_scenario():
     Returns
     -------
     Scenario
+        A new scenario (a fresh copy on every call).
     """
     return paper_scenario().replace(
         name="line", r_b=0.0, T=20.0,
@@ -45,6 +46,7 @@ def circle_far_scenario():
     Returns
     -------
     Scenario
+        A new scenario (a fresh copy on every call).
     """
     return paper_scenario().replace(
         name="circle_far", posture_a=(0.0, -1.0, np.pi / 2),
@@ -63,6 +65,7 @@ def circle_reversed_scenario():
     Returns
     -------
     Scenario
+        A new scenario (a fresh copy on every call).
     """
     return paper_scenario().replace(
         name="circle_reversed", posture_a=(0.2, 3.0, np.pi),
@@ -86,6 +89,7 @@ def get_scenario(name):
     Returns
     -------
     Scenario
+        A new scenario, or `name` itself.
 
     Raises
     ------

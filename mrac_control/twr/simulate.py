@@ -26,6 +26,7 @@ def time_points(scenario, T=None):
     Parameters
     ----------
     scenario : Scenario
+        The set-up.
     T : float, optional
         Horizon (> 0); default ``scenario.T``.
 
@@ -55,6 +56,7 @@ def build_loop(scenario, controller="mrac"):
     Parameters
     ----------
     scenario : Scenario
+        The set-up.
     controller : str or control.InputOutputSystem, optional
         See `mrac_control.twr.controller_blocks`. Default ``'mrac'``.
 
@@ -297,8 +299,15 @@ def simulate_linear(scenario, T=None, *, method="RK45", rtol=1e-6, atol=1e-9,
     Parameters
     ----------
     scenario : Scenario
-    T, method, rtol, atol, max_step, gain_bound, max_steps, max_wall_time
-        As in `simulate`.
+        The set-up.
+    T : float, optional
+        Horizon; default ``scenario.T``.
+    method : str, optional
+        Method of `scipy.integrate.solve_ivp`, as in `simulate`.
+    rtol, atol, max_step : float, optional
+        Solver settings, as in `simulate`.
+    gain_bound, max_steps, max_wall_time : optional
+        Divergence bound and budgets, as in `simulate`.
     on_divergence : {'raise', 'flag'}, optional
         As in `simulate`.
 

@@ -197,7 +197,14 @@ class TrackingController:
         return float(sig[self._out[0]]), float(sig[self._out[1]])
 
     def description(self):
-        """What the state belongs to: sample time, rule, blocks, law."""
+        """Return what the state belongs to: sample time, rule, blocks.
+
+        Returns
+        -------
+        dict
+            ``sample_time``, ``discretization`` and, for each block with
+            states, its name, state names and fingerprint.
+        """
         return {"sample_time": self.Ts, "discretization": self.discretization,
                 "blocks": [{"name": b.name, "states": b.states,
                             "fingerprint": b.fingerprint()}

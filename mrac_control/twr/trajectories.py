@@ -90,19 +90,63 @@ class Trajectory:
         return value.reshape((2,) + t.shape)
 
     def position(self, t):
-        """Return (x, y) at times `t`, shape ``(2,) + shape(t)``."""
+        """Return (x, y) at times `t`, shape ``(2,) + shape(t)``.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times (s).
+
+        Returns
+        -------
+        ndarray
+            The position (m).
+        """
         return self._derivative(t, 0)
 
     def velocity(self, t):
-        """Return (x', y') at times `t`."""
+        """Return (x', y') at times `t`.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times (s).
+
+        Returns
+        -------
+        ndarray
+            The velocity (m/s), shape ``(2,) + shape(t)``.
+        """
         return self._derivative(t, 1)
 
     def acceleration(self, t):
-        """Return (x'', y'') at times `t`."""
+        """Return (x'', y'') at times `t`.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times (s).
+
+        Returns
+        -------
+        ndarray
+            The acceleration (m/s^2), shape ``(2,) + shape(t)``.
+        """
         return self._derivative(t, 2)
 
     def speed(self, t):
-        """Return the linear velocity u_b = |p'(t)| (m/s)."""
+        """Return the linear velocity u_b = |p'(t)| (m/s).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times (s).
+
+        Returns
+        -------
+        ndarray
+            The speed, shaped like `t`.
+        """
         return np.hypot(*self.velocity(t))
 
     def _moving(self, t):
@@ -116,35 +160,107 @@ class Trajectory:
         return vel, speed2
 
     def heading(self, t):
-        """Return psi_b = atan2(y', x') (rad, wrapped)."""
+        """Return psi_b = atan2(y', x') (rad, wrapped).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times (s).
+
+        Returns
+        -------
+        ndarray
+            The heading, shaped like `t`.
+        """
         vel, _ = self._moving(t)
         return np.arctan2(vel[1], vel[0])
 
     def yaw_rate(self, t):
-        """Return r_b = (x' y'' - y' x'') / (x'^2 + y'^2) (rad/s)."""
+        """Return r_b = (x' y'' - y' x'') / (x'^2 + y'^2) (rad/s).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times (s).
+
+        Returns
+        -------
+        ndarray
+            The yaw rate, shaped like `t`.
+        """
         vel, speed2 = self._moving(t)
         acc = self.acceleration(t)
         return (vel[0] * acc[1] - vel[1] * acc[0]) / speed2
 
     def curvature(self, t):
-        """Return the signed curvature r_b / u_b (1/m)."""
+        """Return the signed curvature r_b / u_b (1/m).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times (s).
+
+        Returns
+        -------
+        ndarray
+            The curvature, shaped like `t`.
+        """
         return self.yaw_rate(t) / self.speed(t)
 
     def posture(self, t):
-        """Return (x, y, psi) at times `t`, shape ``(3,) + shape(t)``."""
+        """Return (x, y, psi) at times `t`, shape ``(3,) + shape(t)``.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times (s).
+
+        Returns
+        -------
+        ndarray
+            The posture (m, m, rad).
+        """
         return np.concatenate([self.position(t),
                                self.heading(t)[None]], axis=0)
 
     def initial_posture(self):
-        """Return the posture (x, y, psi) at t = 0 as a tuple."""
+        """Return the posture (x, y, psi) at t = 0 as a tuple.
+
+        Returns
+        -------
+        tuple of float
+            For ``Scenario(posture_b=...)``.
+        """
         return tuple(float(v) for v in self.posture(0.0))
 
     def u_b(self, t):
-        """Linear velocity of the reference robot; for `Scenario.u_b`."""
+        """Return the linear velocity of robot B, for `Scenario.u_b`.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times (s).
+
+        Returns
+        -------
+        ndarray
+            The speed (m/s), shaped like `t`.
+        """
         return self.speed(t)
 
     def r_b(self, t):
-        """Angular velocity of the reference robot; for `Scenario.r_b`."""
+        """Return the angular velocity of robot B, for `Scenario.r_b`.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times (s).
+
+        Returns
+        -------
+        ndarray
+            The yaw rate (rad/s), shaped like `t`.
+        """
         return self.yaw_rate(t)
 
 
@@ -184,6 +300,7 @@ def straight_line(start=(0.0, 0.0), heading=0.0, speed=1.0, duration=10.0):
     Returns
     -------
     Trajectory
+        A line of length ``speed * duration``.
     """
     p0 = _point(start, "start")
     psi = _angle(heading, "heading")
@@ -279,8 +396,8 @@ def figure_eight(center=(0.0, 0.0), half_width=4.0, half_height=2.0,
     center : pair of float, optional
         Centre (crossing point) (m).
     half_width, half_height : float, optional
-        a and b (m), > 0: the path spans [c_x - a, c_x + a] x
-        [c_y - b, c_y + b]. Defaults 4 and 2.
+        The half-sizes a and b (m), > 0: the path spans
+        [c_x - a, c_x + a] x [c_y - b, c_y + b]. Defaults 4 and 2.
     period : float, optional
         Time T of one figure eight (s), > 0. Default 30.
 

@@ -44,8 +44,10 @@ def wheel_speeds(u, r, wheel_radius, track_width):
 
     Returns
     -------
-    w_R, w_L : float or ndarray
-        Right and left wheel speeds (rad/s), shaped like `u` and `r`.
+    w_R : float or ndarray
+        Right wheel speed (rad/s), shaped like `u` and `r`.
+    w_L : float or ndarray
+        Left wheel speed (rad/s).
     """
     R = as_positive_scalar(wheel_radius, "wheel_radius")
     b = as_positive_scalar(track_width, "track_width")
@@ -60,7 +62,23 @@ def body_velocities(w_R, w_L, wheel_radius, track_width):
         u = \\frac{R}{2}(\\omega_R + \\omega_L), \\qquad
         r = \\frac{R}{b}(\\omega_R - \\omega_L)
 
-    The inverse of `wheel_speeds`; parameters as there.
+    The inverse of `wheel_speeds`.
+
+    Parameters
+    ----------
+    w_R, w_L : float or array_like
+        Right and left wheel speeds (rad/s).
+    wheel_radius : float
+        Wheel radius R (m), > 0.
+    track_width : float
+        Distance b between the wheels (m), > 0.
+
+    Returns
+    -------
+    u : float or ndarray
+        Linear velocity (m/s), shaped like `w_R` and `w_L`.
+    r : float or ndarray
+        Angular velocity (rad/s).
     """
     R = as_positive_scalar(wheel_radius, "wheel_radius")
     b = as_positive_scalar(track_width, "track_width")
@@ -86,8 +104,10 @@ def saturate_wheel_speeds(w_R, w_L, max_wheel_speed, mode="clip"):
 
     Returns
     -------
-    w_R, w_L : float or ndarray
-        The limited wheel speeds.
+    w_R : float or ndarray
+        The limited right wheel speed.
+    w_L : float or ndarray
+        The limited left wheel speed.
     """
     limit = as_positive_scalar(max_wheel_speed, "max_wheel_speed")
     if mode not in SATURATION_MODES:
