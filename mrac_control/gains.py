@@ -105,7 +105,7 @@ def gain_trajectories(response, law=None):
         If the response has no gain states, or gains of several blocks
         and `law` is not given.
     """
-    labels = list(response.state_labels)
+    labels = list(response.state_labels or [])
     found = {}
     for row, label in enumerate(labels):
         match = _GAIN.match(label)
