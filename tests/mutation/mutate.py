@@ -1,0 +1,390 @@
+"""Mutation check: plant one realistic bug at a time, run its tests.
+
+Not collected by pytest (the file name has no ``test_`` prefix). Each
+mutant of `MUTANTS` is one small change to the package (a flipped sign,
+a coefficient times 1.01, mean in place of RMS, an off-by-one, a dropped
+term) and the test files that should catch it. For each mutant the
+script writes the changed file into a scratch copy of the repository
+(the files ``git ls-files`` lists), runs ``python -m pytest -x -q`` on
+its test files there, and restores the file:
+
+- ``caught``: the tests failed (or errored, or timed out: reported so);
+- ``survived``: they passed -- a test is missing, or the change is
+  equivalent (`EQUIVALENT` says why for the known ones).
+
+Run from the repository root with the package's venv active::
+
+    python tests/mutation/mutate.py                 # every mutant
+    python tests/mutation/mutate.py --before        # without issue 13's tests
+    python tests/mutation/mutate.py --only NAME ... # some mutants
+    python tests/mutation/mutate.py --list          # the table, no run
+
+One mutant at a time, each with only its own test files (the machine is
+shared). A mutant whose original text is not found exactly once in its
+file stops the run before anything is simulated: the table must follow
+the code. Results go to ``tests/mutation/results[-before].json``.
+"""
+
+import argparse
+import json
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from typing import NamedTuple
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+#: Test files issue 13 added; ``--before`` leaves them out.
+NEW_TESTS = ("tests/test_value_checks.py", "tests/test_keywords.py",
+             "tests/test_docstrings.py")
+
+
+class Mutant(NamedTuple):
+    """One planted change: `old` becomes `new` in `path`."""
+
+    name: str
+    path: str
+    old: str
+    new: str
+    tests: tuple
+
+
+def m(name, path, old, new, *tests):
+    return Mutant(name, "mrac_control/" + path, old, new,
+                  tuple(f"tests/{t}.py" for t in tests))
+
+
+MUTANTS = [
+    # --- the adaptive law's kernel -------------------------------------
+    m("law-output-sign", "law_kernel.py",
+      "        y[j] = -acc\n        if q:",
+      "        y[j] = acc\n        if q:", "test_adaptive_law"),
+    m("law-error-sign", "law_kernel.py",
+      "e[i] = u[i] - u[n + i]", "e[i] = u[n + i] - u[i]",
+      "test_adaptive_law"),
+    m("law-reference-sign", "law_kernel.py",
+      "phibar[n + k] = -u[2 * n + k]", "phibar[n + k] = u[2 * n + k]",
+      "test_adaptive_law", "test_state_feedback"),
+    m("sigma-leak-sign", "law_kernel.py",
+      "out[gain_index(j, c, n, m, p)] -= leak * acc",
+      "out[gain_index(j, c, n, m, p)] += leak * acc", "test_modifications"),
+    m("e-mod-norm-squared", "law_kernel.py",
+      "leak = p1 * math.sqrt(norm)", "leak = p1 * norm",
+      "test_modifications"),
+    m("dead-zone-hard", "law_kernel.py",
+      "mu = 0.0 if size <= p1 else 1.0 - p1 / size",
+      "mu = 0.0 if size <= p1 else 1.0", "test_modifications"),
+    m("projection-threshold-1.01", "law_kernel.py",
+      "f = ((1.0 + eps) * norm2 - bound2) / (eps * bound2)",
+      "f = ((1.0 + eps) * norm2 - 1.01 * bound2) / (eps * bound2)",
+      "test_modifications"),
+    m("rbf-width-1.01", "law_kernel.py",
+      "phi[k] = math.exp(-d2 * scale)", "phi[k] = math.exp(-d2 * scale * 1.01)",
+      "test_features"),
+    m("adapt-switch-dropped", "law_kernel.py",
+      "            dx[k] *= on\n\n\n@jitable\ndef law_output",
+      "            dx[k] *= 1.0\n\n\n@jitable\ndef law_output",
+      "test_features"),
+    m("concurrent-stack-sign", "concurrent.py",
+      "rate = (-gain * on) * ((err.T @ Phi) @ gamma)",
+      "rate = (gain * on) * ((err.T @ Phi) @ gamma)", "test_concurrent"),
+    m("mit-rule-theta2-sign", "mit_rule.py",
+      "dx[3] = gamma * sign_b * yf * e / norm",
+      "dx[3] = -gamma * sign_b * yf * e / norm", "test_mit_rule"),
+    m("indirect-predictor-term", "indirect.py",
+      "xhdot = Am @ (xh - xp) + Ah @ xp + Bh @ uc",
+      "xhdot = Am @ (xh - xp) + Ah @ xp", "test_indirect"),
+    m("l1-error-sign", "l1.py",
+      "s = -(B.T @ (P @ (xh - xs)))", "s = (B.T @ (P @ (xh - xs)))",
+      "test_l1"),
+    # --- layer 1 design and analysis -----------------------------------
+    m("lyapunov-transpose", "refmodel.py",
+      "    P = ct.lyap(Am.T, Q)", "    P = ct.lyap(Am, Q)",
+      "test_refmodel", "test_refmodel_analysis"),
+    m("matching-sign", "matching.py",
+      "K1 = np.linalg.lstsq(B, A - Am, rcond=None)[0]",
+      "K1 = np.linalg.lstsq(B, Am - A, rcond=None)[0]", "test_matching"),
+    m("decay-rate-lambda-min", "refmodel_analysis.py",
+      "alpha = float(np.linalg.eigvalsh(Q).min() / P_eig.max())",
+      "alpha = float(np.linalg.eigvalsh(Q).min() / P_eig.min())",
+      "test_refmodel_analysis"),
+    m("error-bound-exponent-1.01", "refmodel_analysis.py",
+      "* np.exp(-self.decay_rate * t / 2))",
+      "* np.exp(-self.decay_rate * t / 2.02))",
+      "test_refmodel_analysis", "test_value_checks"),
+    m("error-bound-no-sqrt", "refmodel_analysis.py",
+      "return (np.sqrt(self.condition_number) * e0_norm",
+      "return (self.condition_number * e0_norm",
+      "test_refmodel_analysis", "test_value_checks"),
+    m("gain-bound-floor-dropped", "divergence.py",
+      "return factor * max(floor, largest)", "return factor * largest",
+      "test_divergence"),
+    m("discrete-euler-half-step", "discrete.py",
+      "return gains + Ts * rate(t, gains, signals, params)",
+      "return gains + 0.5 * Ts * rate(t, gains, signals, params)",
+      "test_discrete"),
+    # --- the robot and its loop ----------------------------------------
+    m("command-sign", "twr/command.py",
+      "y[0] = u[0] - u[2]", "y[0] = u[0] + u[2]", "test_twr_loop"),
+    m("unicycle-sin-cos", "twr/kinematics.py",
+      "dx[1] = u[0] * math.sin(x[2])", "dx[1] = u[0] * math.cos(x[2])",
+      "test_twr_models"),
+    m("body-frame-sign", "twr/posture.py",
+      "return c * dx + s * dy, -s * dx + c * dy, pb - pa",
+      "return c * dx - s * dy, -s * dx + c * dy, pb - pa",
+      "test_twr_models"),
+    m("error-dynamics-coupling-dropped", "twr/posture.py",
+      "dx[0] = u[1] * x[1] + u[2] * np.cos(x[2]) - u[0]",
+      "dx[0] = u[2] * np.cos(x[2]) - u[0]", "test_twr_models"),
+    m("wrap-boundary", "twr/posture.py",
+      "return w + 2 * np.pi * (w == -np.pi)", "return w",
+      "test_twr_models", "test_trajectories"),
+    m("linearized-plant-sign", "twr/posture.py",
+      "A = np.array([[0.0, r_a, 0.0], [-r_a, 0.0, u_b], [0.0, 0.0, 0.0]])",
+      "A = np.array([[0.0, r_a, 0.0], [r_a, 0.0, u_b], [0.0, 0.0, 0.0]])",
+      "test_twr_models", "test_matching"),
+    m("wheel-track-half", "twr/wheels.py",
+      "return 0.5 * R * (w_R + w_L), R * (w_R - w_L) / b",
+      "return 0.5 * R * (w_R + w_L), R * (w_R - w_L) / (2 * b)",
+      "test_robot"),
+    m("scale-one-wheel", "twr/wheels.py",
+      "factor = np.maximum(1.0, np.maximum(np.abs(w_R), np.abs(w_L)) / limit)",
+      "factor = np.maximum(1.0, np.abs(w_R) / limit)",
+      "test_robot", "test_value_checks"),
+    m("robot-ignores-scale-mode", "twr/robot.py",
+      "w_R, w_L = saturated_pair(w_R, w_L, theta[2], int(theta[3]))",
+      "w_R, w_L = saturated_pair(w_R, w_L, theta[2], 0)",
+      "test_robot", "test_value_checks"),
+    m("lag-rate-1.01", "twr/robot.py",
+      "dx[3] = theta[7] * (u_s - x[3])",
+      "dx[3] = theta[7] * (u_s - 1.01 * x[3])", "test_robot"),
+    m("lag-output-without-slip", "twr/robot.py",
+      "y[6], y[7] = ground_velocities(t, u_s, r_s, theta, _HEADER + 3 * count,",
+      "y[6], y[7] = (u_s, r_s) if theta[6] != 0.0 else ground_velocities("
+      "t, u_s, r_s, theta, _HEADER + 3 * count,",
+      "test_robot", "test_robot_schedule", "test_value_checks"),
+    m("slip-wrong-channel", "twr/schedule.py",
+      "return theta[seg + 1] * u, theta[seg + 2] * r + theta[seg + 5]",
+      "return theta[seg + 1] * u, theta[seg + 1] * r + theta[seg + 5]",
+      "test_robot"),
+    m("schedule-last-change-dropped", "twr/schedule.py",
+      "    for k in range(1, count):", "    for k in range(1, count - 1):",
+      "test_robot_schedule"),
+    m("radius-error-one-wheel", "twr/schedule.py",
+      "u, r = body_pair(rho_R * w_R, rho_L * w_L, R, b)",
+      "u, r = body_pair(rho_R * w_R, rho_R * w_L, R, b)",
+      "test_robot_schedule"),
+    m("noise-linear-slope", "twr/noise.py",
+      "return (y1 - y0) / dt * s + y0", "return (y1 - y0) * s + y0",
+      "test_noise"),
+    m("yaw-rate-not-squared", "twr/trajectories.py",
+      "return (vel[0] * acc[1] - vel[1] * acc[0]) / speed2",
+      "return (vel[0] * acc[1] - vel[1] * acc[0]) / np.sqrt(speed2)",
+      "test_trajectories"),
+    m("deficit-sign", "twr/antiwindup.py",
+      "y[1] = u[1] - r_s", "y[1] = r_s - u[1]", "test_antiwindup"),
+    # --- baselines ------------------------------------------------------
+    m("kanayama-small-angle", "twr/baselines.py",
+      "y[1] = -u[3] * (theta[1] * u[1] + theta[2] * np.sin(u[2]))",
+      "y[1] = -u[3] * (theta[1] * u[1] + theta[2] * u[2])",
+      "test_baselines"),
+    m("state-feedback-sign", "twr/baselines.py",
+      "        y[j] = -acc\n\n\ndef _pack_gain",
+      "        y[j] = acc\n\n\ndef _pack_gain", "test_baselines"),
+    m("lqi-integral-transpose", "twr/integral.py",
+      "acc += theta[6 + 2 * j + i] * x[i]",
+      "acc += theta[6 + 2 * i + j] * x[i]", "test_adaptation_controllers"),
+    m("kanayama-i-speed-once", "twr/integral.py",
+      "- u[3] * u[3] * theta[4] * x[1])", "- u[3] * theta[4] * x[1])",
+      "test_adaptation_controllers"),
+    m("place-poles-real-part", "twr/controllers.py",
+      "        poles = np.linalg.eigvals(scenario.Am)",
+      "        poles = np.linalg.eigvals(scenario.Am).real",
+      "test_baselines", "test_value_checks"),
+    # --- analysis ---------------------------------------------------------
+    m("rms-is-mean", "analysis/metrics.py",
+      '"rms_position": float(np.sqrt(ise / tau[-1])),',
+      '"rms_position": float(trapezoid(dist, time) / tau[-1]),',
+      "test_metrics"),
+    m("heading-metric-unwrapped", "analysis/metrics.py",
+      "head = np.abs(wrap_angle(psi_e))", "head = np.abs(psi_e)",
+      "test_metrics"),
+    m("settling-off-by-one", "analysis/metrics.py",
+      "return float(time[last + 1])", "return float(time[last])",
+      "test_metrics"),
+    m("true-rms-is-mean", "analysis/true_error.py",
+      '"rms": float(np.sqrt(np.mean(d ** 2)))', '"rms": float(np.mean(d))',
+      "test_realistic_tracking", "test_long_horizon", "test_value_checks"),
+    m("true-window-boundary", "analysis/true_error.py",
+      "sel = time >= after", "sel = time > after",
+      "test_realistic_tracking", "test_long_horizon", "test_value_checks"),
+    m("true-error-measured-robot", "analysis/true_error.py",
+      'return np.hypot(signal(response, "x_b") - _true(response, "x"),',
+      'return np.hypot(signal(response, "x_b") - signal(response, "x_a"),',
+      "test_robot", "test_antiwindup", "test_value_checks"),
+    m("summary-heading-off-by-one", "analysis/summary.py",
+      '"final_heading_error": float(head[-1]),',
+      '"final_heading_error": float(head[-2]),',
+      "test_analysis_and_cli", "test_value_checks"),
+    m("summary-first-gains", "analysis/summary.py",
+      'summary["K1"] = K1[:, :, -1].tolist()',
+      'summary["K1"] = K1[:, :, 0].tolist()',
+      "test_analysis_and_cli", "test_value_checks"),
+    m("steady-error-mean", "analysis/uncertainty.py",
+      '"steady_error": float(err[late].max()),',
+      '"steady_error": float(err[late].mean()),',
+      "test_uncertainty_study"),
+    # --- fast paths -------------------------------------------------------
+    m("inputs-held", "fast/_inputs.py",
+      "w = (t - times[idx - 1]) / (times[idx] - times[idx - 1])",
+      "w = 0.0", "test_fast_independent", "test_fast_batch"),
+    m("dopri-dense-output-origin", "fast/_dopri.py",
+      "x = (t_eval[k] - t) / h", "x = (t_eval[k] - t) / (1.01 * h)",
+      "test_fast_independent", "test_fast_batch"),
+    m("dopri-safety-0.8", "fast/_dopri.py",
+      "_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0",
+      "_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.8, 0.2, 10.0",
+      "test_fast_independent", "test_fast_batch"),
+    m("batch-final-error-measured", "fast/batch_response.py",
+      'for label in (f"robot_{robot}_{axis}_{robot}_true",',
+      'for label in (f"robot_{robot}_{axis}_{robot}_measured",',
+      "test_fast_batch", "test_fast_sweep"),
+    m("variant-offset-sign", "fast/variants.py",
+      'posture("posture_a")[index] += _number(values[name], name)',
+      'posture("posture_a")[index] -= _number(values[name], name)',
+      "test_fast_sweep"),
+    # --- cli --------------------------------------------------------------
+    m("compare-json-band", "cli/compare.py",
+      'print(json.dumps({"band": args.band, "rows": _records(frame),',
+      'print(json.dumps({"band": 0.05, "rows": _records(frame),',
+      "test_cli_compare", "test_value_checks"),
+    m("compare-band-ignored", "cli/compare.py",
+      "frame = comparison_table(responses, args.band)",
+      "frame = comparison_table(responses)",
+      "test_cli_compare", "test_value_checks"),
+    m("paper-figures-not-listed", "cli/paper.py",
+      "            written.append(str(out / filename))\n",
+      "", "test_analysis_and_cli", "test_value_checks"),
+]
+
+#: Mutants known to survive, and why that is acceptable.
+EQUIVALENT = {
+    "dopri-safety-0.8": "the step-size safety factor changes the number "
+                        "of steps, not the accuracy the tolerances ask "
+                        "for: equivalent within tolerance",
+}
+
+
+def scratch_copy(dest):
+    """Copy the files git tracks (and the working changes) to `dest`."""
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"],
+                           cwd=ROOT, capture_output=True, text=True,
+                           check=True).stdout.split()
+    for name in files:
+        src = ROOT / name
+        if src.is_file():
+            target = dest / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, target)
+
+
+def check_table(mutants):
+    """Stop unless every original text occurs exactly once."""
+    bad = []
+    for mut in mutants:
+        count = (ROOT / mut.path).read_text().count(mut.old)
+        if count != 1:
+            bad.append(f"{mut.name}: {count} matches in {mut.path}")
+        for test in mut.tests:
+            if not (ROOT / test).is_file():
+                bad.append(f"{mut.name}: no test file {test}")
+    if len({mut.name for mut in mutants}) != len(mutants):
+        bad.append("mutant names repeat")
+    if bad:
+        sys.exit("mutation table out of date:\n  " + "\n  ".join(bad))
+
+
+def run_mutant(mut, tree, env, tests, timeout):
+    """Apply `mut` in `tree`, run `tests`, restore; return the result."""
+    path = tree / mut.path
+    original = path.read_text()
+    path.write_text(original.replace(mut.old, mut.new, 1))
+    start = time.monotonic()
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-m", "pytest", "-x", "-q", "-p",
+             "no:cacheprovider", *tests], cwd=tree, env=env,
+            capture_output=True, text=True, timeout=timeout)
+        code = proc.returncode
+        tail = (proc.stdout.strip().splitlines() or [""])[-1]
+    except subprocess.TimeoutExpired:
+        code, tail = None, f"timeout after {timeout} s"
+    finally:
+        path.write_text(original)
+    status = ("survived" if code == 0 else "caught" if code == 1
+              else "timeout" if code is None else "error")
+    return {"name": mut.name, "file": mut.path, "tests": list(tests),
+            "status": status, "seconds": round(time.monotonic() - start, 1),
+            "summary": tail}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--before", action="store_true",
+                        help="leave out the test files issue 13 added")
+    parser.add_argument("--only", nargs="+", metavar="NAME")
+    parser.add_argument("--list", action="store_true")
+    parser.add_argument("--baseline", action="store_true",
+                        help="run the mutants' test files once, unmutated "
+                             "(they must pass)")
+    parser.add_argument("--timeout", type=float, default=600.0,
+                        help="seconds per mutant (default 600)")
+    args = parser.parse_args(argv)
+    mutants = [mut for mut in MUTANTS
+               if args.only is None or mut.name in args.only]
+    check_table(mutants)
+    if args.list:
+        for mut in mutants:
+            print(f"{mut.name:34s} {mut.path:36s} {' '.join(mut.tests)}")
+        return 0
+    results = []
+    with tempfile.TemporaryDirectory(prefix="mrac-mutants-") as tmp:
+        tree = pathlib.Path(tmp)
+        scratch_copy(tree)
+        env = dict(os.environ, PYTHONPATH=str(tree),
+                   MRAC_CONTROL_CACHE=os.environ.get(
+                       "MRAC_CONTROL_MUTATION_CACHE", str(tree / ".cache")))
+        if args.baseline:
+            tests = sorted({t for mut in mutants for t in mut.tests
+                            if not (args.before and t in NEW_TESTS)})
+            code = subprocess.run([sys.executable, "-m", "pytest", "-q",
+                                   "-p", "no:cacheprovider", *tests],
+                                  cwd=tree, env=env).returncode
+            return code
+        for mut in mutants:
+            tests = [t for t in mut.tests
+                     if not (args.before and t in NEW_TESTS)]
+            result = run_mutant(mut, tree, env, tests, args.timeout)
+            results.append(result)
+            print(f"{result['status']:9s} {result['seconds']:6.1f} s  "
+                  f"{mut.name}", flush=True)
+    caught = sum(r["status"] != "survived" for r in results)
+    print(f"\n{caught} of {len(results)} caught")
+    for r in results:
+        if r["status"] == "survived":
+            print(f"  survived: {r['name']}"
+                  + (f" ({EQUIVALENT[r['name']]})" if r["name"] in EQUIVALENT
+                     else ""))
+    label = "-before" if args.before else ""
+    out = pathlib.Path(__file__).with_name(f"results{label}.json")
+    if args.only is None:
+        out.write_text(json.dumps(results, indent=1) + "\n")
+        print(f"results: {out.relative_to(ROOT)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
