@@ -66,6 +66,18 @@ def uncertainty_grid(slips=(0.3, 0.5, 0.8, 1.2, 1.5), step_time=10.0):
     ``1.1/0.9`` (unequal wheels); ``step slip 0.5 @ t`` (a wet floor
     from `step_time` on) and ``step bias 0.1 @ t`` (a heading-rate bias
     of 0.1 rad/s from `step_time`). t_change is 0 for constant cases.
+
+    Parameters
+    ----------
+    slips : sequence of float, optional
+        The slips k of the one-channel cases.
+    step_time : float, optional
+        Time (s) of the mid-run steps, > 0. Default 10.
+
+    Returns
+    -------
+    dict
+        Case name -> (`RobotOptions` of robot A, t_change).
     """
     step_time = as_positive_scalar(step_time, "step_time")
     limit = {"max_wheel_speed": STUDY_WHEEL_LIMIT}
@@ -306,6 +318,7 @@ def uncertainty_table(frame, metric="steady_error", digits=3):
     Returns
     -------
     str
+        The markdown table.
     """
     if metric not in STUDY_COLUMNS or metric in ("case", "controller",
                                                  "diverged"):
@@ -364,6 +377,7 @@ def plot_uncertainty_study(frame, channel="slip_u", ax=None):
         (`uncertainty_grid`), or ``'pi mass'``, ``'mrac inertia'``, ...
         (`dynamic_grid`).
     ax : matplotlib.axes.Axes, optional
+        Axes to draw in; default a new figure.
 
     Returns
     -------

@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._jit import jitable
-from .._validation import (as_positive_scalar, as_vector, ndim_of,
-                           refuse_timebase)
+from .._validation import (as_positive_scalar, as_vector,
+                           check_system_keywords, ndim_of)
 from ..kernel import Kernel, kernel_system
 from .noise import INTERPOLATIONS, NoiseSignal, as_seed, noise_value
 from .schedule import (check_effect, check_schedule, ground_velocities,
@@ -65,7 +65,7 @@ class RobotOptions:
     checked when the options are created: ``RobotOptions(wheel_radius=-1)``
     raises a `ValueError` naming ``wheel_radius``.
 
-    Attributes
+    Parameters
     ----------
     wheel_radius : float
         Wheel radius R (m), > 0. Default 0.1.
@@ -130,7 +130,18 @@ class RobotOptions:
         self._checked_fields()
 
     def replace(self, **changes):
-        """Return a copy with some fields changed (and checked)."""
+        """Return a copy with some fields changed (and checked).
+
+        Parameters
+        ----------
+        **changes
+            New values of fields, e.g. ``slip=0.5``.
+
+        Returns
+        -------
+        RobotOptions
+            The copy; an unknown field raises `TypeError`.
+        """
         return dataclasses.replace(self, **changes)
 
     def check(self):
@@ -197,7 +208,14 @@ class RobotOptions:
                     initial_velocity=as_tuple(v0))
 
     def noise(self):
-        """Return the `NoiseSignal` of the measurement, or None."""
+        """Return the `NoiseSignal` of the measurement, or None.
+
+        Returns
+        -------
+        NoiseSignal or None
+            None when every standard deviation is 0 (or `noise_std` is
+            None).
+        """
         opts = self.check()
         if opts.noise_std is None or not any(s > 0 for s in opts.noise_std):
             return None
@@ -273,13 +291,13 @@ def realistic_robot(options=None, **kwargs):
     ValueError, TypeError
         If a field of `options` is invalid (the message names it).
     """
+    check_system_keywords(kwargs, realistic_robot)
     if options is None:
         options = RobotOptions()
     if not isinstance(options, RobotOptions):
         raise TypeError(f"options: expected a RobotOptions, got "
                         f"{type(options).__name__}")
     opts = options.check()
-    refuse_timebase(kwargs, "realistic_robot")
     params = {key: getattr(opts, key) for key in ROBOT_PARAMS}
     lag = opts.time_constant is not None
     states = ["x_a_true", "y_a_true", "psi_a_true"]
