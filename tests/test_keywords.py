@@ -226,6 +226,9 @@ ARGS = {
     T + "dynamic_robot": lambda: a(),
     T + "dynamic_robot_a": lambda: a(),
     T + "velocity_pi": lambda: a(),
+    T + "velocity_mrac": lambda: a(),
+    T + "DynamicRobot": lambda: a(),
+    T + "DynamicRobot.replace": lambda: a(twr.DynamicRobot()),
     # --- analysis ---------------------------------------------------------
     A_ + "settling_time": lambda: a([0.0, 1.0], [1.0, 0.0]),
     A_ + "plot_gains": lambda: a(response()),
@@ -255,6 +258,7 @@ ARGS = {
     A_ + "sample_time_study": lambda: a(),
     A_ + "plot_uncertainty_study": lambda: a(None),
     A_ + "uncertainty_grid": lambda: a(),
+    A_ + "dynamic_grid": lambda: a(),
     A_ + "uncertainty_study": lambda: a(),
     A_ + "uncertainty_table": lambda: a(None),
     # --- fast -------------------------------------------------------------
@@ -302,7 +306,7 @@ NOT_NAMED = {
 #: Factories in files another branch is editing (issue 10): they reject
 #: the keyword (python-control's nlsys does), but the message does not
 #: start with it yet. strict: passing again means the row can go.
-PENDING = {T + "dynamic_robot", T + "velocity_pi"}
+PENDING = set()
 
 
 def test_every_public_callable_has_a_row():

@@ -126,6 +126,7 @@ def dynamic_grid(inner=INNER_LOOPS, factors=(0.5, 2.0, 3.0), step_time=10.0,
     Returns
     -------
     dict
+        Case name -> (DynamicRobot, t_change), for `uncertainty_study`.
     """
     nominal = DynamicOptions() if nominal is None else nominal
     if not isinstance(nominal, DynamicOptions):

@@ -33,7 +33,25 @@ def add_arguments(parser):
 
 
 def study_grid(robot, cases):
-    """Return the study's grid for ``--robot`` and ``--uncertainty``."""
+    """Return the study's grid for ``--robot`` and ``--uncertainty``.
+
+    Parameters
+    ----------
+    robot : {'kinematic', 'dynamic', 'both'} or None
+        The ``--robot`` option (None: kinematic).
+    cases : list of str or None
+        The ``--uncertainty`` case names (empty or None: all).
+
+    Returns
+    -------
+    dict
+        Case name -> (robot, t_change) for `uncertainty_study`.
+
+    Raises
+    ------
+    ValueError
+        If a case is not in the robot's grid.
+    """
     robot = robot or "kinematic"
     grid = {}
     if robot in ("kinematic", "both"):

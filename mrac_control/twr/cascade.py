@@ -62,10 +62,10 @@ def dynamic_robot_a(options=None, nominal=None, bandwidth=20.0, inner="pi",
         The design model of the inner loop; default `options` (the
         inner loop knows the robot).
     bandwidth : float, optional
-        omega_c (rad/s) of the inner loop, > 0. Default 20.
+        Bandwidth omega_c (rad/s) of the inner loop, > 0. Default 20.
     inner : {'pi', 'mrac'}, optional
-        ``'pi'`` (default): `velocity_pi`, fixed gains for the nominal
-        m, I (one kernel, states ``x_a_true, ..., r_a_true, z_v,
+        The inner loop. ``'pi'`` (default): `velocity_pi`, fixed gains
+        for the nominal m, I (one kernel, states ``x_a_true, ..., r_a_true, z_v,
         z_w``). ``'mrac'``: `velocity_mrac`, adaptive (an interconnect
         of the robot, block ``dynamic``, and the loop, block
         ``velocity_mrac``).
@@ -73,11 +73,13 @@ def dynamic_robot_a(options=None, nominal=None, bandwidth=20.0, inner="pi",
         Learning rate of ``'mrac'``; default
         `mrac_control.twr.velocity_mrac.DEFAULT_VELOCITY_GAMMA`.
     name : str, optional
-        Default ``'robot_a'``.
+        Block name. Default ``'robot_a'``.
 
     Returns
     -------
     control.InputOutputSystem
+        A kernel block (``'pi'``) or an interconnected system
+        (``'mrac'``) named `name`.
 
     Raises
     ------
@@ -111,7 +113,7 @@ class DynamicRobot:
     ``Scenario(robot=DynamicRobot(...))`` makes robot A
     `dynamic_robot_a` with these arguments, for every controller.
 
-    Attributes
+    Parameters
     ----------
     options : DynamicOptions
         The true robot. Default `DynamicOptions()`.
@@ -141,6 +143,7 @@ class DynamicRobot:
         Returns
         -------
         DynamicRobot
+            The robot itself (its fields need no normalising).
         """
         _options(self.options, "options")
         if self.nominal is not None:
@@ -155,11 +158,33 @@ class DynamicRobot:
         return self
 
     def replace(self, **changes):
-        """Return a copy with some fields changed (and checked)."""
+        """Return a copy with some fields changed (and checked).
+
+        Parameters
+        ----------
+        **changes
+            New values of fields, e.g. ``inner='mrac'``.
+
+        Returns
+        -------
+        DynamicRobot
+            The copy; an unknown field raises `TypeError`.
+        """
         return dataclasses.replace(self, **changes)
 
     def block(self, name="robot_a"):
-        """Return robot A, `dynamic_robot_a` of these fields."""
+        """Return robot A, `dynamic_robot_a` of these fields.
+
+        Parameters
+        ----------
+        name : str, optional
+            Block name. Default ``'robot_a'``.
+
+        Returns
+        -------
+        control.InputOutputSystem
+            See `dynamic_robot_a`.
+        """
         return dynamic_robot_a(self.options, self.nominal, self.bandwidth,
                                self.inner, self.gamma, name=name)
 

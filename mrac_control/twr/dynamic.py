@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._jit import jitable
-from .._validation import as_positive_scalar
+from .._validation import as_positive_scalar, check_system_keywords
 from ..kernel import Kernel, kernel_system
 
 __all__ = ["DynamicOptions", "dynamic_robot", "velocity_pi",
@@ -174,6 +174,7 @@ def dynamic_robot(options=None, **kwargs):
         torques ``tau_R_applied, tau_L_applied``. ``params['dynamic']``
         holds the options.
     """
+    check_system_keywords(kwargs, dynamic_robot)
     options = DynamicOptions() if options is None else options
     if not isinstance(options, DynamicOptions):
         raise TypeError(f"options: expected a DynamicOptions, got "
@@ -251,6 +252,7 @@ def velocity_pi(nominal=None, bandwidth=20.0, **kwargs):
         Inputs ``u_a, r_a, u_a_true, r_a_true``; states ``z_v, z_w``;
         outputs ``tau_R, tau_L``.
     """
+    check_system_keywords(kwargs, velocity_pi)
     nominal = DynamicOptions() if nominal is None else nominal
     if not isinstance(nominal, DynamicOptions):
         raise TypeError(f"nominal: expected a DynamicOptions, got "
@@ -317,7 +319,7 @@ def pi_robot_a(options, nominal, bandwidth, name="robot_a"):
     options, nominal : DynamicOptions
         The true robot and the PI loop's design model.
     bandwidth : float
-        omega_c (rad/s) of `velocity_pi`, > 0.
+        Bandwidth omega_c (rad/s) of `velocity_pi`, > 0.
     name : str, optional
         Default ``'robot_a'``.
 

@@ -33,7 +33,7 @@ import control as ct
 import numpy as np
 
 from .._jit import jitable
-from .._validation import as_positive_scalar
+from .._validation import as_positive_scalar, check_system_keywords
 from ..adaptive_law import adaptive_law
 from ..kernel import Kernel, kernel_system, with_param_prefix
 from ..matching import ideal_gains
@@ -59,8 +59,11 @@ def velocity_model(options):
 
     Returns
     -------
-    A, B : ndarray, (2, 2)
-        :math:`\\dot z = A z + B (F, M)` with z = (v, omega).
+    A : ndarray, (2, 2)
+        The state matrix of :math:`\\dot z = A z + B (F, M)`, z = (v,
+        omega).
+    B : ndarray, (2, 2)
+        Its input matrix.
     """
     if not isinstance(options, DynamicOptions):
         raise TypeError(f"options: expected a DynamicOptions, got "
@@ -105,6 +108,7 @@ def wrench_torques(wheel_radius, track_width, **kwargs):
     control.NonlinearIOSystem
         Inputs ``F, M``; outputs ``tau_R, tau_L``.
     """
+    check_system_keywords(kwargs, wrench_torques)
     params = {"wrench_radius": as_positive_scalar(wheel_radius,
                                                  "wheel_radius"),
               "wrench_track": as_positive_scalar(track_width, "track_width")}
