@@ -153,6 +153,12 @@ def test_scale_saturation_keeps_the_commanded_arc():
     np.testing.assert_allclose(signal(resp, "u_a_true"), 10.0 / 11.0)
     np.testing.assert_allclose(signal(resp, "w_R"), 10.0)
     np.testing.assert_allclose(signal(resp, "w_L"), 90.0 / 11.0)
+    # turning the other way the left wheel is the fast one: (9, 11) ->
+    # (90/11, 10), r = -5/11, y = -2 (1 - cos(5 t/11))
+    mirror = drive(opts, 4.0, 1.0, -0.5)
+    np.testing.assert_allclose(signal(mirror, "y_a_true"),
+                               -2 * (1 - np.cos(w * t)), atol=1e-8)
+    np.testing.assert_allclose(signal(mirror, "w_L"), 10.0)
 
 
 def test_slip_acts_on_the_lagged_velocity():

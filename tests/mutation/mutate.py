@@ -16,6 +16,7 @@ Run from the repository root with the package's venv active::
 
     python tests/mutation/mutate.py                 # every mutant
     python tests/mutation/mutate.py --before        # without issue 13's tests
+    python tests/mutation/mutate.py --survivors-of tests/mutation/results-before.json
     python tests/mutation/mutate.py --only NAME ... # some mutants
     python tests/mutation/mutate.py --list          # the table, no run
 
@@ -39,7 +40,7 @@ from typing import NamedTuple
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 #: Test files issue 13 added; ``--before`` leaves them out.
 NEW_TESTS = ("tests/test_value_checks.py", "tests/test_keywords.py",
-             "tests/test_docstrings.py")
+             "tests/test_docstrings.py", "tests/test_mutation_survivors.py")
 
 
 class Mutant(NamedTuple):
@@ -118,10 +119,10 @@ MUTANTS = [
     m("error-bound-no-sqrt", "refmodel_analysis.py",
       "return (np.sqrt(self.condition_number) * e0_norm",
       "return (self.condition_number * e0_norm",
-      "test_refmodel_analysis", "test_value_checks"),
+      "test_refmodel_analysis", "test_mutation_survivors"),
     m("gain-bound-floor-dropped", "divergence.py",
       "return factor * max(floor, largest)", "return factor * largest",
-      "test_divergence"),
+      "test_divergence", "test_mutation_survivors"),
     m("discrete-euler-half-step", "discrete.py",
       "return gains + Ts * rate(t, gains, signals, params)",
       "return gains + 0.5 * Ts * rate(t, gains, signals, params)",
@@ -236,11 +237,12 @@ MUTANTS = [
     m("steady-error-mean", "analysis/uncertainty.py",
       '"steady_error": float(err[late].max()),',
       '"steady_error": float(err[late].mean()),',
-      "test_uncertainty_study"),
+      "test_uncertainty_study", "test_mutation_survivors"),
     # --- fast paths -------------------------------------------------------
     m("inputs-held", "fast/_inputs.py",
       "w = (t - times[idx - 1]) / (times[idx] - times[idx - 1])",
-      "w = 0.0", "test_fast_independent", "test_fast_batch"),
+      "w = 0.0", "test_fast_independent", "test_fast_batch",
+      "test_mutation_survivors"),
     m("dopri-dense-output-origin", "fast/_dopri.py",
       "x = (t_eval[k] - t) / h", "x = (t_eval[k] - t) / (1.01 * h)",
       "test_fast_independent", "test_fast_batch"),
@@ -251,11 +253,47 @@ MUTANTS = [
     m("batch-final-error-measured", "fast/batch_response.py",
       'for label in (f"robot_{robot}_{axis}_{robot}_true",',
       'for label in (f"robot_{robot}_{axis}_{robot}_measured",',
-      "test_fast_batch", "test_fast_sweep"),
+      "test_fast_batch", "test_fast_sweep", "test_mutation_survivors"),
     m("variant-offset-sign", "fast/variants.py",
       'posture("posture_a")[index] += _number(values[name], name)',
       'posture("posture_a")[index] -= _number(values[name], name)',
       "test_fast_sweep"),
+    # --- second batch: modules not looked at while writing the tests -----
+    m("quantize-floor", "_sampling.py",
+      "steps * np.round(values / np.where(", "steps * np.floor(values / np.where(",
+      "test_sampled", "test_twr_digital"),
+    m("step-count-twice", "twr/stepping.py",
+      "        self.samples += 1", "        self.samples += 2",
+      "test_twr_digital"),
+    m("dynamic-friction-sign", "twr/dynamic.py",
+      "dx[3] = ((tau_R + tau_L) / R - theta[2] * x[3]) / theta[row + 1]",
+      "dx[3] = ((tau_R + tau_L) / R + theta[2] * x[3]) / theta[row + 1]",
+      "test_dynamic_robot"),
+    m("dynamic-yaw-lever", "twr/dynamic.py",
+      "dx[4] = (b / (2.0 * R) * (tau_R - tau_L)",
+      "dx[4] = (b / R * (tau_R - tau_L)", "test_dynamic_robot"),
+    m("shl-hidden-leak-sign", "shl.py",
+      "                                  - kappa * enorm * V[i, k])",
+      "                                  + kappa * enorm * V[i, k])",
+      "test_shl"),
+    m("lyapunov-V-gain-term", "lyapunov.py",
+      '    V += np.einsum("ikt,kl,ilt->t", Bt, gr_inv, Bt)\n',
+      "", "test_lyapunov_features", "test_adaptive_law"),
+    m("q-scale-squared", "fast/variants.py",
+      'changes["Q"] = scale * as_matrix(',
+      'changes["Q"] = scale * scale * as_matrix(', "test_fast_sweep"),
+    m("circle-direction-ignored", "twr/trajectories.py",
+      "omega = (-1.0 if clockwise else 1.0) * v / rho", "omega = v / rho",
+      "test_trajectories"),
+    m("feasibility-slip-ignored", "twr/feasibility.py",
+      "w_R, w_L = wheel_pair(u / opts.slip[0], r / opts.slip[1],",
+      "w_R, w_L = wheel_pair(u, r,", "test_trajectories"),
+    m("sweep-quantile-percent", "cli/sweep.py",
+      "float(np.quantile(values, q))", "float(np.percentile(values, q))",
+      "test_fast_sweep"),
+    m("markdown-precision", "analysis/comparison.py",
+      'return f"{value:.{precision}g}"', 'return f"{value:.{precision + 1}g}"',
+      "test_comparison"),
     # --- cli --------------------------------------------------------------
     m("compare-json-band", "cli/compare.py",
       'print(json.dumps({"band": args.band, "rows": _records(frame),',
@@ -270,12 +308,10 @@ MUTANTS = [
       "", "test_analysis_and_cli", "test_value_checks"),
 ]
 
-#: Mutants known to survive, and why that is acceptable.
-EQUIVALENT = {
-    "dopri-safety-0.8": "the step-size safety factor changes the number "
-                        "of steps, not the accuracy the tolerances ask "
-                        "for: equivalent within tolerance",
-}
+#: Mutants known to survive, and why that is acceptable (none now;
+#: ``dopri-safety-0.8`` looks equivalent but the engine follows
+#: solve_ivp's RK45 step for step, and the tests check that).
+EQUIVALENT = {}
 
 
 def scratch_copy(dest):
@@ -340,9 +376,19 @@ def main(argv=None):
     parser.add_argument("--baseline", action="store_true",
                         help="run the mutants' test files once, unmutated "
                              "(they must pass)")
+    parser.add_argument("--survivors-of", metavar="JSON",
+                        help="re-run only the mutants that survived in a "
+                             "results file (e.g. results-before.json) and "
+                             "write the merged table to results.json")
     parser.add_argument("--timeout", type=float, default=600.0,
                         help="seconds per mutant (default 600)")
     args = parser.parse_args(argv)
+    previous = {}
+    if args.survivors_of:
+        previous = {r["name"]: r for r in
+                    json.loads(pathlib.Path(args.survivors_of).read_text())}
+        args.only = [name for name, r in previous.items()
+                     if r["status"] == "survived"]
     mutants = [mut for mut in MUTANTS
                if args.only is None or mut.name in args.only]
     check_table(mutants)
@@ -371,6 +417,9 @@ def main(argv=None):
             results.append(result)
             print(f"{result['status']:9s} {result['seconds']:6.1f} s  "
                   f"{mut.name}", flush=True)
+    if previous:
+        rerun = {r["name"]: r for r in results}
+        results = [rerun.get(name, r) for name, r in previous.items()]
     caught = sum(r["status"] != "survived" for r in results)
     print(f"\n{caught} of {len(results)} caught")
     for r in results:
@@ -380,7 +429,7 @@ def main(argv=None):
                      else ""))
     label = "-before" if args.before else ""
     out = pathlib.Path(__file__).with_name(f"results{label}.json")
-    if args.only is None:
+    if args.only is None or previous:
         out.write_text(json.dumps(results, indent=1) + "\n")
         print(f"results: {out.relative_to(ROOT)}")
     return 0
