@@ -105,13 +105,15 @@ def cascade_error(bandwidth, inner="pi", T=5.0):
     return np.abs(r.outputs[:3] - k.outputs[:3]).max()
 
 
-@pytest.mark.parametrize("inner", ["pi", "mrac"])
+@pytest.mark.parametrize("inner, bound", [("pi", 0.01), ("mrac", 0.03)])
 def test_cascade_tends_to_the_kinematic_loop_as_the_inner_loop_gets_fast(
-        inner):
-    # A faster inner loop follows the commands more closely: the posture
-    # difference shrinks like 1 / bandwidth (singular perturbation).
+        inner, bound):
+    # A faster inner loop follows the commands more closely (singular
+    # perturbation): the adaptive loop's first-order model lags by about
+    # 1 / bandwidth, so 4x the bandwidth leaves about 1/4 of the
+    # difference; the PI loop's second-order response converges faster.
     slow, fast = cascade_error(25.0, inner), cascade_error(100.0, inner)
-    assert fast < 0.01
+    assert fast < bound
     assert fast < slow / 3
 
 
