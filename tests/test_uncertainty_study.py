@@ -117,6 +117,9 @@ def test_metrics_with_torques_by_hand():
     m = uncertainty_metrics(t, t * 0, t * 0, t, t, 0.0,
                             tau_R=[1.0, -4.0, np.nan], tau_L=[0.5, 2.0, 3.0])
     assert m["peak_torque"] == 4.0
+    m = uncertainty_metrics(t, t * 0, t * 0, t, t, 0.0,
+                            tau_R=[1.0, -4.0, np.nan], tau_L=[0.5, -6.0, 3.0])
+    assert m["peak_torque"] == 6.0          # the left wheel's
     assert np.isnan(uncertainty_metrics(t, t, t, t, t)["peak_torque"])
 
 
