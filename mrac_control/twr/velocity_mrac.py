@@ -23,10 +23,14 @@ and the law :math:`w = -K_1 z + K_2 c`, started at the gains that match
 the nominal robot exactly, so that with the nominal m, I the velocities
 follow the commands through :math:`\\omega_c / (s + \\omega_c)` and the
 gains never move. Lyapunov's argument holds for any positive
-:math:`\\Lambda` (Lavretsky & Wise 2013, sec. 9.2): with a heavier robot
-the velocity error tends to zero and the gains adapt towards
-:math:`K_1^* = \\operatorname{diag}(m \\omega_c - d_v,\\ I \\omega_c -
-d_\\omega)`, :math:`K_2^* = \\omega_c \\operatorname{diag}(m, I)`.
+:math:`\\Lambda` (Lavretsky & Wise 2013, sec. 9.2): with
+:math:`V = e^T P e + \\operatorname{tr}(\\Delta\\Theta^T B_n^T B
+\\Delta\\Theta) / \\gamma`, :math:`\\dot V = -e^T e`, so the
+velocity error tends to zero on a heavier or lighter robot. The gains
+tend to :math:`K_1^* = \\operatorname{diag}(m \\omega_c - d_v,\\ I
+\\omega_c - d_\\omega)`, :math:`K_2^* = \\omega_c
+\\operatorname{diag}(m, I)` only under persistent excitation; on
+tracking commands they move far less (the error vanishes first).
 """
 
 import control as ct
@@ -43,9 +47,9 @@ from .dynamic import DynamicOptions
 __all__ = ["velocity_model", "velocity_mrac", "wrench_torques",
            "wrench_torques_output", "DEFAULT_VELOCITY_GAMMA"]
 
-#: Default learning rate of `velocity_mrac`, relative to the nominal
-#: gains (see there): a payload of 3x the mass is learnt in about 1 s at
-#: the default bandwidth.
+#: Default learning rate gamma of `velocity_mrac`, chosen on a 3x payload
+#: at t = 10 s under Kanayama's controller: the largest position error
+#: 15-20 s after the step is 2.5 cm at gamma = 200, 2e-6 m at 1000.
 DEFAULT_VELOCITY_GAMMA = 1000.0
 
 
