@@ -25,13 +25,13 @@ of their own; `test_constants_are_documented` asks for the ``#:``
 comment Sphinx reads instead.
 """
 
-import importlib
 import inspect
 import pathlib
-import pkgutil
 import re
 
 import pytest
+
+from _public import public_packages
 
 numpydoc_validate = pytest.importorskip("numpydoc.validate")
 
@@ -47,16 +47,6 @@ IGNORED = {
     # SA01: a See Also section is optional.
     "SA01": "See Also section not found",
 }
-
-
-def public_packages():
-    """`mrac_control` and its subpackages whose names have no underscore."""
-    names = ["mrac_control"] + [
-        info.name for info in pkgutil.walk_packages(mrac_control.__path__,
-                                                    "mrac_control.")
-        if info.ispkg and not any(part.startswith("_")
-                                  for part in info.name.split("."))]
-    return [importlib.import_module(name) for name in names]
 
 
 def _is_member(value):

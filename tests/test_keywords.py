@@ -21,28 +21,18 @@ name is covered as soon as it is exported.
 """
 
 import functools
-import importlib
 import inspect
-import pkgutil
 
 import numpy as np
 import pytest
+
+from _public import public_packages
 
 import mrac_control as mc
 from mrac_control import twr
 
 KEY = "not_a_keyword"
 EYE2, EYE3 = np.eye(2), np.eye(3)
-
-
-def public_packages():
-    """`mrac_control` and its subpackages whose names have no underscore."""
-    names = ["mrac_control"] + [
-        info.name for info in pkgutil.walk_packages(mc.__path__,
-                                                    "mrac_control.")
-        if info.ispkg and not any(part.startswith("_")
-                                  for part in info.name.split("."))]
-    return [importlib.import_module(name) for name in names]
 
 
 def _takes_kwargs(func):
