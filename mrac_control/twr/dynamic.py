@@ -30,10 +30,11 @@ import numpy as np
 from .._jit import jitable
 from .._validation import as_positive_scalar, check_system_keywords
 from ..kernel import Kernel, kernel_system
+from .wheels import wheel_pair
 
 __all__ = ["DynamicOptions", "dynamic_robot", "velocity_pi",
            "pi_robot_a", "dynamic_update", "dynamic_output", "DYNAMIC_EXTRA_OUTPUTS",
-           "velocity_pi_output", "velocity_pi_update", "cascade_update",
+           "velocity_pi_output", "velocity_pi_update", "wheel_torques", "cascade_update",
            "cascade_output"]
 
 
@@ -106,6 +107,29 @@ class DynamicOptions:
 
 
 @jitable
+def wheel_torques(force, moment, R, b):
+    """Return (tau_R, tau_L) = R/2 (F +- 2 M / b), unchecked.
+
+    The inverse of :math:`F = (\\tau_R + \\tau_L) / R`, :math:`M =
+    b (\\tau_R - \\tau_L) / (2 R)` of `dynamic_update`.
+
+    Parameters
+    ----------
+    force, moment : float
+        F (N) and M (N m) on the body.
+    R, b : float
+        Wheel radius and track width (m).
+
+    Returns
+    -------
+    tau_R, tau_L : float
+        Wheel torques (N m).
+    """
+    return (0.5 * R * (force + 2.0 * moment / b),
+            0.5 * R * (force - 2.0 * moment / b))
+
+
+@jitable
 def _torques(u, theta):
     limit = theta[4]
     tau_R = u[0]
@@ -139,9 +163,7 @@ def dynamic_output(t, x, u, theta, y):
     """Write the posture, velocities, wheel speeds and applied torques."""
     for i in range(5):
         y[i] = x[i]
-    half = 0.5 * theta[1] * x[4]
-    y[5] = (x[3] + half) / theta[0]
-    y[6] = (x[3] - half) / theta[0]
+    y[5], y[6] = wheel_pair(x[3], x[4], theta[0], theta[1])
     tau_R, tau_L = _torques(u, theta)
     y[7] = tau_R
     y[8] = tau_L
@@ -207,8 +229,7 @@ def velocity_pi_output(t, x, u, theta, y):
         + theta[4] * u[2]
     moment = theta[3] * (2.0 * wc * (u[1] - u[3]) + wc * wc * x[1]) \
         + theta[5] * u[3]
-    y[0] = 0.5 * R * (force + 2.0 * moment / b)
-    y[1] = 0.5 * R * (force - 2.0 * moment / b)
+    y[0], y[1] = wheel_torques(force, moment, R, b)
 
 
 def _pack_pi(params, horizon):

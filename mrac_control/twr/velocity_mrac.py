@@ -42,7 +42,7 @@ from ..adaptive_law import adaptive_law
 from ..kernel import Kernel, kernel_system, with_param_prefix
 from ..matching import ideal_gains
 from ..refmodel import lyapunov_matrix, reference_model
-from .dynamic import DynamicOptions
+from .dynamic import DynamicOptions, wheel_torques
 
 __all__ = ["velocity_model", "velocity_mrac", "wrench_torques",
            "wrench_torques_output", "DEFAULT_VELOCITY_GAMMA"]
@@ -81,8 +81,7 @@ def velocity_model(options):
 @jitable
 def wrench_torques_output(t, x, u, theta, y):
     """Write (tau_R, tau_L) = R/2 (F +- 2 M / b) from u = (F, M)."""
-    y[0] = 0.5 * theta[0] * (u[0] + 2.0 * u[1] / theta[1])
-    y[1] = 0.5 * theta[0] * (u[0] - 2.0 * u[1] / theta[1])
+    y[0], y[1] = wheel_torques(u[0], u[1], theta[0], theta[1])
 
 
 _WRENCH = Kernel(None, wrench_torques_output,
