@@ -134,17 +134,41 @@ def test_fused_drivers_agree():
     assert_close(direct.states, reference.states, 1e-8)
 
 
-#: Clipping each wheel makes the right-hand side non-smooth where a wheel
-#: saturates; the step control of either path is then good to ~1e-5
-#: only (the equations are equal to round-off, see the random-state test).
-NONSMOOTH = {"clip": 3e-5}
+#: Error model of the batch-against-loop comparison.
+#:
+#: Both paths run the same Dormand-Prince 5(4) pair with the same initial
+#: step, error norm and step-size controller, so at the *same* tolerances
+#: (TIGHT) they take the same steps wherever the right-hand side is smooth,
+#: and differ by round-off only: SMOOTH_ROUNDOFF (measured at most 5e-13,
+#: margin 2000x). The cases below have a kink or a jump in the right-hand
+#: side (wheel saturation, projection, interpolated or held noise, the
+#: corners of a waypoint path). At a kink the embedded error estimate is
+#: dominated by the kink, so a round-off difference (FMA or vector code on
+#: the host CPU) can flip one step's acceptance. From then on the two runs
+#: are two valid integrations at rtol 1e-10 and differ by up to their
+#: global errors, which rtol does not bound there. Measured against the
+#: batch at rtol 1e-12 (atol 1e-14), the global error at TIGHT is at most
+#: 1.4e-6 for 'clip' (the wheel clipped on a long stretch) and 6.7e-8 for
+#: the others; the batch and the loop differ by at most 5.9e-7 ('clip') and
+#: 1.7e-7 ('noise-linear'). Each tolerance is twice the larger run's global
+#: error, rounded up: margins 5x ('clip') and 6x (the others).
+#:
+#: The test used to integrate the batch at its default rtol (1e-9) against
+#: loops integrated at 1e-10, so it measured the batch's own global error
+#: at 1e-9, which on 'scale' and 'noise-linear' is 2e-6 relative; whether
+#: it crossed the old 1e-6 depended on those round-off decisions.
+SMOOTH_ROUNDOFF = 1e-12
+NONSMOOTH = {"clip": 3e-6, "scale": 1e-6, "projection": 1e-6,
+             "noise-hold": 1e-6, "noise-linear": 1e-6, "everything": 1e-6,
+             "everything-kanayama": 1e-6, "waypoints": 1e-6}
 
 
 def test_batch_agrees_with_the_loop(references):
-    """One batch of every case: final position errors and gains, 1e-6."""
+    """One batch of every case at the loop's tolerances: see NONSMOOTH."""
     names = list(CASES)
     batch = fast.simulate_batch([CASES[n][0] for n in names], T=T,
-                                controller=[CASES[n][1] for n in names])
+                                controller=[CASES[n][1] for n in names],
+                                **TIGHT)
     for i, name in enumerate(names):
         ref = references[name]
         labels = list(ref.state_labels)
@@ -152,15 +176,38 @@ def test_batch_agrees_with_the_loop(references):
         ay = ax.replace("x_a", "y_a")
         final = np.hypot(ref.outputs["x_b"][-1] - ref.outputs[ax][-1],
                          ref.outputs["y_b"][-1] - ref.outputs[ay][-1])
-        tol = NONSMOOTH.get(name, 1e-6)
+        tol = NONSMOOTH.get(name, SMOOTH_ROUNDOFF)
         assert abs(batch.final_position_error[i] - final) < tol, name
         got = batch.response(i)
         assert list(got.state_labels) == labels
         gains = [k for k, label in enumerate(labels) if "mrac_" in label]
-        np.testing.assert_allclose(got.states[gains, -1],
-                                   ref.states[gains, -1], rtol=0, atol=tol)
+        final_gains = ref.states[gains, -1]
+        scale = max(np.abs(final_gains).max(initial=0.0), 1.0)
+        np.testing.assert_allclose(got.states[gains, -1], final_gains,
+                                   rtol=0, atol=tol * scale, err_msg=name)
         np.testing.assert_allclose(got.inputs, ref.inputs, rtol=1e-14)
         assert_close(got.outputs, ref.outputs, tol)
+
+
+def test_batch_default_tolerance_error_is_the_integrators():
+    """At its default rtol the batch is within the loop's own spread.
+
+    On a smooth case the global error of an adaptive Runge-Kutta run is
+    proportional to rtol (tolerance proportionality), so the batch at its
+    default rtol (1e-9) differs from the loop at 1e-10 by about 10x the
+    loop's own spread between rtol 1e-10 and 1e-11, and far less than
+    the 1e-6 promised to users.
+    """
+    sc, controller = CASES["e-mod"]
+    tight = twr.simulate(sc, T=T, controller=controller, **TIGHT)
+    tighter = twr.simulate(sc, T=T, controller=controller, rtol=1e-11,
+                           atol=1e-13)
+    default = fast.simulate_batch(sc, T=T, controller=controller).response(0)
+    scale = np.abs(tight.outputs).max(axis=-1, keepdims=True)
+    spread = (np.abs(tight.outputs - tighter.outputs) / scale).max()
+    error = (np.abs(default.outputs - tight.outputs) / scale).max()
+    assert 1e-12 < spread < 1e-8
+    assert error < 100 * spread and error < 1e-6
 
 
 def test_python_engine_agrees_with_the_loop(references):
