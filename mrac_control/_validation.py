@@ -7,6 +7,7 @@ input was wrong and why.
 
 import difflib
 import inspect
+import math
 import numbers
 
 import numpy as np
@@ -17,7 +18,8 @@ __all__ = [
     "check_full_column_rank", "as_learning_rate", "lookup",
     "check_keywords", "keywords_of", "refuse_timebase", "as_solver_method",
     "as_tolerance", "as_budget", "as_positive_int", "ndim_of",
-    "as_positive_pair",
+    "as_positive_pair", "as_finite_scalar", "as_sample_vector",
+    "as_real_list",
     "as_sample_time", "check_schur", "check_continuous", "check_discrete",
     "check_system_keywords", "SYSTEM_KEYWORDS",
 ]
@@ -133,6 +135,63 @@ def as_positive_scalar(value, name, allow_zero=False):
         raise ValueError(f"{name}: must be {bound}, got {value}")
     _check_magnitude(np.array([value]), name)
     return value
+
+
+def as_finite_scalar(value, name):
+    """Return `value` as a finite float (any sign; bools refused)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name}: expected a real number, got "
+                        f"{type(value).__name__} {value!r}")
+    try:
+        value = float(value)
+    except OverflowError:
+        raise ValueError(f"{name}: too large for a float") from None
+    if not math.isfinite(value):
+        raise ValueError(f"{name}: must be finite, got {value}")
+    return value
+
+
+def as_sample_vector(value, name, size):
+    """Return a measurement of `size` finite floats, cheaply.
+
+    For values read once per sample (a controller's step), where
+    `as_vector` (about ten microseconds) would add a third to the step: one
+    `numpy.asarray`, a shape check and a finiteness check through the
+    sum (the entries are checked one by one only when the sum is not
+    finite). No magnitude check.
+    """
+    try:
+        vec = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name}: expected {size} numbers ({exc})") from None
+    if vec.shape != (size,):
+        raise ValueError(f"{name}: expected {size} entries, got an array "
+                         f"of shape {vec.shape}")
+    if not math.isfinite(vec.sum()) and not np.isfinite(vec).all():
+        raise ValueError(f"{name}: has non-finite entries (NaN or inf), "
+                         f"got {vec.tolist()}")
+    return vec
+
+
+def as_real_list(value, name, size=None):
+    """Return a list of real numbers read from a file as a float vector.
+
+    Stricter than `as_vector`, for values parsed from JSON: `value` must
+    be a list or tuple whose entries are ints or floats, so that ``"1"``
+    and ``true`` are refused instead of read as 1.0.
+    """
+    if not isinstance(value, (list, tuple)):
+        raise TypeError(f"{name}: expected a list of numbers, got "
+                        f"{type(value).__name__}")
+    for i, entry in enumerate(value):
+        if isinstance(entry, bool) or not isinstance(entry, numbers.Real):
+            raise TypeError(f"{name}[{i}]: expected a real number, got "
+                            f"{type(entry).__name__} {entry!r}")
+    try:
+        return as_vector(value, name, size)
+    except OverflowError:
+        raise ValueError(f"{name}: an entry is too large for a "
+                         f"float") from None
 
 
 def as_positive_pair(value, name):

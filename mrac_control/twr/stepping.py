@@ -7,6 +7,10 @@ blocks' own Python functions (the functions the python-control blocks
 are built from), never python-control itself, so a step costs tens of
 microseconds; the state (gains, reference-model state, sample count)
 lives in the object and can be saved to and loaded from a JSON file.
+
+The controller runs once per sample: each `TrackingController.step`
+must come one sample time after the previous one (see its docstring
+for the tolerance), and a refused call leaves the state unchanged.
 """
 
 import json
@@ -16,15 +20,29 @@ import pathlib
 import control as ct
 import numpy as np
 
-from .._validation import as_sample_time, as_vector
+from .._validation import (as_finite_scalar, as_real_list, as_sample_time,
+                           as_sample_vector, as_vector)
 from .controllers import ControllerBlocks
 from .sampled import SampledLoop, digital_controller, sampled_loop
 from .scenario import Scenario
 
-__all__ = ["TrackingController", "STATE_FORMAT"]
+__all__ = ["TrackingController", "STATE_FORMAT", "TIME_TOLERANCE"]
 
-#: Identifier written in every state file.
-STATE_FORMAT = "mrac_control.twr.TrackingController/1"
+#: Identifier written in every state file. Version 2 added ``time``, the
+#: time of the last sample (null before the first).
+STATE_FORMAT = "mrac_control.twr.TrackingController/2"
+#: Earlier formats `TrackingController.load` still reads (version 1 had
+#: no ``time``: the loaded controller accepts any first time).
+_FORMATS_WITHOUT_TIME = ("mrac_control.twr.TrackingController/1",)
+#: Tolerance on the spacing of `TrackingController.step` calls, relative
+#: to the sample time: t must be within ``TIME_TOLERANCE * Ts`` (plus 4
+#: units in the last place of t) of the previous call's t + Ts.
+TIME_TOLERANCE = 1e-6
+#: What `TrackingController.load` turns into its one `ValueError`: a
+#: missing or unreadable file, invalid JSON (or JSON nested too deep to
+#: parse), and any content of the wrong type, shape or value.
+_UNREADABLE = (OSError, ValueError, TypeError, KeyError, IndexError,
+               AttributeError, RecursionError, OverflowError)
 
 
 class _Block:
@@ -105,6 +123,15 @@ class TrackingController:
     `state` holds each block's state as its sampled block defines it:
     for the trapezoidal rule the gain states lag the gains in use by
     half a step (see `mrac_control.discrete.discretize_law`).
+
+    The contract of `step`: the first call (after creation or `reset`)
+    may be at any finite time; each later call must be one sample time
+    after the previous one, within ``TIME_TOLERANCE * Ts``. A repeated,
+    earlier, non-finite or off-grid time, a gap of several samples, or
+    a posture or reference of the wrong length or with non-finite
+    entries raises an error naming the argument, and leaves the state
+    unchanged. `save` and `load` carry the time of the last sample, so
+    a loaded controller continues at the next one.
     """
 
     def __init__(self, source, Ts, *, controller="mrac", discretization=None,
@@ -153,9 +180,15 @@ class TrackingController:
         return states
 
     def reset(self):
-        """Return to the initial gains and reference-model state."""
+        """Return to the initial state and forget the last sample time."""
         self._state = {name: z.copy() for name, z in self._initial.items()}
         self.samples = 0
+        self._last_time = None
+
+    @property
+    def last_time(self):
+        """Time of the last sample stepped (None before the first)."""
+        return self._last_time
 
     @property
     def state(self):
@@ -169,7 +202,11 @@ class TrackingController:
         Parameters
         ----------
         t : float
-            Time of the sample (s).
+            Time of the sample (s): any finite number at the first call
+            (after creation, `reset` or loading a file without a time),
+            then the previous call's `t` plus `Ts`, within
+            ``TIME_TOLERANCE * Ts`` (1e-6 Ts). Pass the sample's nominal
+            time (``t0 + k * Ts``), not a clock reading with jitter.
         measured_posture : sequence of 3 floats
             Robot A's measured (x_a, y_a, psi_a).
         reference : sequence of 5 floats
@@ -179,9 +216,23 @@ class TrackingController:
         -------
         (float, float)
             The commands (u_a, r_a), to hold until the next sample.
+
+        Raises
+        ------
+        ValueError, TypeError
+            If `t` is not a finite number, repeats or goes back from the
+            previous sample, or is not one sample time after it (a gap
+            of several samples is refused too: the law is not run on
+            samples it did not see; to bridge missed samples call `step`
+            once for each, e.g. with the last measurement, or `reset`);
+            or if `measured_posture` or `reference` has the wrong
+            length or a non-finite entry. The state is then unchanged.
         """
+        t = self._check_time(t)
+        posture = as_sample_vector(measured_posture, "measured_posture", 3)
+        reference = as_sample_vector(reference, "reference", 5)
         sig = self._signals
-        sig[0:3] = measured_posture
+        sig[0:3] = posture
         sig[3:8] = reference
         sig[8:8 + self._n_ref] = self._r
         state = self._state
@@ -194,7 +245,32 @@ class TrackingController:
                 state[block.name] = block.update(t, state[block.name],
                                                  block.value, block.params)
         self.samples += 1
+        self._last_time = t
         return float(sig[self._out[0]]), float(sig[self._out[1]])
+
+    def _check_time(self, t):
+        """Return `t` as a float if it is the next sample's time."""
+        t = as_finite_scalar(t, "t")
+        last = self._last_time
+        if last is None:
+            return t
+        expected = last + self.Ts
+        slack = TIME_TOLERANCE * self.Ts + 4 * np.spacing(abs(expected))
+        if abs(t - expected) <= slack:
+            return t
+        periods = (t - last) / self.Ts
+        if t <= last:
+            what = ("repeats the previous sample's time" if t == last
+                    else "goes back from the previous sample")
+        elif abs(periods - round(periods)) * self.Ts <= slack:
+            what = (f"leaves a gap of {round(periods)} sample times "
+                    f"({round(periods) - 1} samples missed)")
+        else:
+            what = f"is {periods:.6g} sample times after the previous one"
+        raise ValueError(f"t: expected the next sample at {expected!r} (the "
+                         f"previous one, {last!r}, plus Ts = {self.Ts!r}), "
+                         f"got {t!r}, which {what}; step runs once per "
+                         f"sample (call it for each sample, or reset())")
 
     def description(self):
         """Return what the state belongs to: sample time, rule, blocks.
@@ -211,7 +287,7 @@ class TrackingController:
                            for b in self._blocks if b.nstates]}
 
     def save(self, path):
-        """Write the state (gains, model state, sample count) as JSON.
+        """Write the state (gains, model state, samples, time) as JSON.
 
         Parameters
         ----------
@@ -219,7 +295,7 @@ class TrackingController:
             File to write.
         """
         content = {"format": STATE_FORMAT, "law": self.description(),
-                   "samples": self.samples,
+                   "samples": self.samples, "time": self._last_time,
                    "state": {name: z.tolist()
                              for name, z in self.state.items()}}
         pathlib.Path(path).write_text(json.dumps(content, indent=1))
@@ -235,58 +311,84 @@ class TrackingController:
         Raises
         ------
         ValueError
-            If the file is not a state file, belongs to another law
-            (sample time, rule, blocks or law parameters differ), or a
-            state has the wrong size or non-finite entries.
+            For any file that cannot be loaded, with one message that
+            starts with ``path: cannot read a controller state from``
+            and the file name, then the reason: the file is missing or
+            unreadable, is not JSON (or is nested too deeply to parse),
+            is not a state file, belongs to another law (sample time,
+            rule, blocks or law parameters differ), or holds a value of
+            the wrong type (numbers must be JSON numbers, not strings
+            or booleans), size or a non-finite one. The controller is
+            then unchanged.
         """
-        content = _read(path)
+        try:
+            state, samples, last_time = self._parse(_read(path))
+        except _UNREADABLE as exc:
+            raise ValueError(f"path: cannot read a controller state from "
+                             f"{str(path)!r}: {exc}") from None
+        self._state.update(state)
+        self.samples, self._last_time = samples, last_time
+
+    def _parse(self, content):
+        """Return the checked state, sample count and last time."""
         _check_same_law(content["law"], self.description())
         samples = content.get("samples")
         if isinstance(samples, bool) or not isinstance(samples, int) \
                 or samples < 0:
-            raise ValueError(f"path: 'samples' must be an integer >= 0, got "
+            raise ValueError(f"'samples' must be an integer >= 0, got "
                              f"{samples!r}")
+        last_time = content.get("time")
+        if content["format"] == STATE_FORMAT and "time" not in content:
+            raise ValueError("'time' is missing (the last sample's time, "
+                             "or null)")
+        if last_time is not None:
+            last_time = as_finite_scalar(last_time, "'time'")
         stored = content.get("state")
         if not isinstance(stored, dict) or set(stored) != set(self.state):
-            raise ValueError(f"path: 'state' must hold the blocks "
+            raise ValueError(f"'state' must hold the blocks "
                              f"{sorted(self.state)}")
-        new = {name: as_vector(stored[name], f"path: state[{name!r}]",
-                               self._state[name].size) for name in stored}
-        self._state.update(new)
-        self.samples = samples
+        state = {name: as_real_list(stored[name], f"state[{name!r}]",
+                                    self._state[name].size)
+                 for name in stored}
+        return state, samples, last_time
 
 
 def _read(path):
-    try:
-        content = json.loads(pathlib.Path(path).read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ValueError(f"path: cannot read a controller state from "
-                         f"{str(path)!r} ({exc})") from None
-    if not isinstance(content, dict) or content.get("format") != STATE_FORMAT:
-        raise ValueError(f"path: {str(path)!r} is not a state file of "
-                         f"format {STATE_FORMAT!r}")
+    """Parse a state file; check its format and that it has a law."""
+    content = json.loads(pathlib.Path(path).read_text())
+    formats = (STATE_FORMAT, *_FORMATS_WITHOUT_TIME)
+    if not isinstance(content, dict) or content.get("format") not in formats:
+        found = (content.get("format") if isinstance(content, dict)
+                 else type(content).__name__)
+        raise ValueError(f"not a state file of format {STATE_FORMAT!r} "
+                         f"(found {found!r})")
     if not isinstance(content.get("law"), dict):
-        raise ValueError("path: the file has no description of its law")
+        raise ValueError("the file has no description of its law")
     return content
 
 
 def _check_same_law(stored, own):
-    for key in ("sample_time", "discretization"):
-        if stored.get(key) != own[key]:
-            raise ValueError(f"path: the state belongs to another law: "
-                             f"{key} {stored.get(key)!r} != {own[key]!r}")
+    sample_time = stored.get("sample_time")
+    if sample_time is not None:
+        sample_time = as_finite_scalar(sample_time, "law 'sample_time'")
+    for key, value in (("sample_time", sample_time),
+                       ("discretization", stored.get("discretization"))):
+        if value != own[key]:
+            raise ValueError(f"the state belongs to another law: {key} "
+                             f"{value!r} != {own[key]!r}")
     theirs = stored.get("blocks")
     if not isinstance(theirs, list) or [
             (b.get("name"), b.get("states")) for b in theirs
             if isinstance(b, dict)] != [(b["name"], b["states"])
                                         for b in own["blocks"]]:
-        raise ValueError("path: the state belongs to another law: its "
-                         "blocks or state names differ")
+        raise ValueError("the state belongs to another law: its blocks or "
+                         "state names differ")
     for mine, other in zip(own["blocks"], theirs):
-        probe = other.get("fingerprint")
-        if (not isinstance(probe, list) or len(probe) != len(mine["fingerprint"])
-                or not all(math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12)
-                           for a, b in zip(mine["fingerprint"], probe))):
-            raise ValueError(f"path: the state belongs to another law: block "
+        probe = as_real_list(other.get("fingerprint"),
+                             f"fingerprint of {mine['name']!r}",
+                             len(mine["fingerprint"]))
+        if not all(math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12)
+                   for a, b in zip(mine["fingerprint"], probe)):
+            raise ValueError(f"the state belongs to another law: block "
                              f"{mine['name']!r} computes differently "
                              f"(other P, learning rates or modification)")
