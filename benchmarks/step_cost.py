@@ -24,12 +24,13 @@ def per_step(controller, samples, steps):
     n = v.shape[1]
     measured = [tuple(v[0:3, k]) for k in range(n)]
     reference = [tuple(v[3:8, k]) for k in range(n)]
-    times = list(samples.time)
+    # step checks that each call is one sample after the previous one
+    times = [i * controller.Ts for i in range(steps)]
     controller.reset()
     start = time.perf_counter()
     for i in range(steps):
         k = i % n
-        controller.step(times[k], measured[k], reference[k])
+        controller.step(times[i], measured[k], reference[k])
     return (time.perf_counter() - start) / steps
 
 

@@ -155,11 +155,12 @@ def as_sample_vector(value, name, size):
     """Return a measurement of `size` finite floats, cheaply.
 
     For values read once per sample (a controller's step), where
-    `as_vector` (about ten microseconds) would add a third to the step: one
-    `numpy.asarray`, a shape check and a finiteness check through the
-    sum (the entries are checked one by one only when the sum is not
-    finite). No magnitude check.
+    `as_vector` (about ten microseconds) would add a third to the step:
+    one `numpy.asarray`, a shape check and a finiteness check. No
+    magnitude check.
     """
+    if value is None:
+        raise TypeError(f"{name}: expected {size} numbers, got None")
     try:
         vec = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -167,7 +168,7 @@ def as_sample_vector(value, name, size):
     if vec.shape != (size,):
         raise ValueError(f"{name}: expected {size} entries, got an array "
                          f"of shape {vec.shape}")
-    if not math.isfinite(vec.sum()) and not np.isfinite(vec).all():
+    if not np.isfinite(vec).all():
         raise ValueError(f"{name}: has non-finite entries (NaN or inf), "
                          f"got {vec.tolist()}")
     return vec
