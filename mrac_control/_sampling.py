@@ -7,6 +7,7 @@ plant's under the held command.
 """
 
 import math
+import warnings
 from collections import deque
 
 import control as ct
@@ -93,6 +94,24 @@ def _quantizer(quantization, labels):
         steps[labels.index(name)] = as_positive_scalar(
             step, f"quantization[{name!r}]")
     return steps
+
+
+def _warn_swallowed(steps, peaks, labels):
+    """Warn of each quantisation step larger than the signal it rounds.
+
+    A signal whose largest magnitude over the run is below its step
+    (and not 0) is rounded to 0 or +-step throughout: the controller
+    read almost nothing of it (a 100 m step on a 4 m circle leaves the
+    robot's measured position at 0, and a step of 100 on the commands
+    keeps the robot still).
+    """
+    for label, step, peak in zip(labels, steps, peaks):
+        if 0 < peak < step:
+            warnings.warn(f"quantization: the step {step:g} of {label!r} is "
+                          f"larger than the signal it rounds (|{label}| <= "
+                          f"{peak:.3g} over the run), which was read as 0 or "
+                          f"+-{step:g}; use a step below the signal's size",
+                          RuntimeWarning, stacklevel=3)
 
 
 def _quantize(values, steps):
@@ -256,6 +275,8 @@ class _Loop:
         self.exo, self.params, self.solver, self.Ts = exo, params, solver, Ts
         nm = len(wiring.measured)
         self.q_meas, self.q_cmd = steps[:nm], steps[nm:]
+        self.quantized = bool(np.any(steps > 0))
+        self.peaks = np.zeros(len(steps))  # largest |value| before rounding
         self.dense = bool(delays.any())
         self.delays = delays
         self.record = _Recorder()
@@ -271,6 +292,9 @@ class _Loop:
         v = wiring.controller_input(_quantize(measured, self.q_meas),
                                     self.exo(tk))
         yc = np.array(self.controller.output(tk, z, v, self.params), float)
+        if self.quantized:
+            raw = np.abs(np.concatenate([measured, yc[wiring.c_cmd]]))
+            np.fmax(self.peaks, raw, out=self.peaks)
         command = _quantize(yc[wiring.c_cmd], self.q_cmd)
         yc[wiring.c_cmd] = command
         self.record.sample(tk, v, yc, z)

@@ -62,7 +62,7 @@ def _pack(params, horizon):
                      params["mit_alpha"]], dtype=float)
 
 
-def mit_rule_law(am, *, gamma=1.0, sign_b=1.0, normalised=False, alpha=1.0,
+def mit_rule_law(am, *, gamma=1.0, sign_b=1.0, normalised=False, alpha=None,
                  theta_0=(0.0, 0.0), **kwargs):
     """Create the MIT-rule adaptive law of Astrom & Wittenmark 5.2.
 
@@ -86,7 +86,9 @@ def mit_rule_law(am, *, gamma=1.0, sign_b=1.0, normalised=False, alpha=1.0,
     normalised : bool, optional
         Use :math:`N = \\alpha + r_f^2 + y_f^2` (default False: N = 1).
     alpha : float, optional
-        Constant > 0 of the normalisation (default 1).
+        Constant > 0 of the normalisation (default 1); only with
+        ``normalised=True`` (the plain rule has no normalisation, so an
+        `alpha` without it is refused rather than silently unused).
     theta_0 : (float, float), optional
         Initial (theta1, theta2); ``law.initial_state`` holds the
         initial state [0, 0, theta1, theta2].
@@ -105,7 +107,8 @@ def mit_rule_law(am, *, gamma=1.0, sign_b=1.0, normalised=False, alpha=1.0,
     Raises
     ------
     ValueError
-        If am, gamma or alpha is not positive or sign_b is not +-1.
+        If am, gamma or alpha is not positive, sign_b is not +-1, or
+        alpha is given without ``normalised=True``.
     """
     check_system_keywords(kwargs, mit_rule_law)
     if sign_b not in (1, -1, 1.0, -1.0):
@@ -117,10 +120,15 @@ def mit_rule_law(am, *, gamma=1.0, sign_b=1.0, normalised=False, alpha=1.0,
     if theta_0.shape != (2,) or not np.all(np.isfinite(theta_0)):
         raise ValueError(f"theta_0: expected two finite numbers, got "
                          f"{theta_0.tolist()}")
+    alpha_value = 1.0 if alpha is None else as_positive_scalar(alpha, "alpha")
+    if alpha is not None and not normalised:
+        raise ValueError(f"alpha: used only by the normalised rule; pass "
+                         f"normalised=True with alpha={alpha!r}, or leave "
+                         f"alpha out")
     params = {"mit_am": as_positive_scalar(am, "am"),
               "mit_gamma": as_positive_scalar(gamma, "gamma"),
               "mit_sign_b": float(sign_b), "mit_normalised": normalised,
-              "mit_alpha": as_positive_scalar(alpha, "alpha")}
+              "mit_alpha": alpha_value}
     kwargs.setdefault("name", "mit")
     kwargs.setdefault("inputs", ["y", "ym", "r"])
     kwargs.setdefault("outputs", ["u"])

@@ -14,7 +14,8 @@ import math
 import numpy as np
 
 from ._sampling import (_check_systems, _command_diverged, _delays,
-                        _diverged, _exogenous, _Loop, _quantizer, _Wiring)
+                        _diverged, _exogenous, _Loop, _quantizer,
+                        _warn_swallowed, _Wiring)
 from ._validation import as_positive_scalar, as_sample_time, as_vector
 from .divergence import ON_DIVERGENCE
 
@@ -76,7 +77,11 @@ def sampled_response(plant, controller, T, Ts, U=None, X0=None, Z0=None, *,
         shorter than T.
     quantization : float or dict, optional
         Quantisation step > 0 of every measured signal and command, or
-        ``{signal name: step}`` for some of them. Default none.
+        ``{signal name: step}`` for some of them. Default none. A step
+        larger than the largest magnitude its signal reached over the
+        run (the signal was read as 0 or +-step throughout) gives a
+        `RuntimeWarning` naming the signal: a step cannot be checked
+        before the run, as the signal's size is not known until then.
     output_dt : float, optional
         Spacing of the fine grid of continuous signals; default Ts / 10
         (at least one point per sample).
@@ -117,6 +122,11 @@ def sampled_response(plant, controller, T, Ts, U=None, X0=None, Z0=None, *,
         controller output drives the plant.
     DivergenceError
         On divergence with ``on_divergence='raise'``.
+
+    Warns
+    -----
+    RuntimeWarning
+        If a quantisation step is larger than the signal it rounds.
     """
     T = as_positive_scalar(T, "T")
     Ts = as_sample_time(Ts, "Ts", allow_continuous=False)
@@ -162,6 +172,8 @@ def sampled_response(plant, controller, T, Ts, U=None, X0=None, Z0=None, *,
         if error is not None:
             break
         z = z_next
+    _warn_swallowed(np.concatenate([loop.q_meas, loop.q_cmd]), loop.peaks,
+                    wiring.measured + wiring.commands)
     response = loop.record.responses(plant, controller, wiring, plant.nstates)
     response.diverged, response.divergence = error is not None, error
     if error is not None:

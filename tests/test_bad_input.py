@@ -286,7 +286,8 @@ LIBRARY = [
     ("trajectory-scenario-type", lambda: twr.trajectory_scenario("circle"),
      TypeError, "trajectory"),
     ("robot-initial-velocity-above-limit", lambda: twr.RobotOptions(
-        max_wheel_speed=1.0, initial_velocity=(5.0, 0.0)).check(), ValueError,
+        max_wheel_speed=1.0, time_constant=0.1,
+        initial_velocity=(5.0, 0.0)).check(), ValueError,
      "initial_velocity"),
     ("saturate-limit-negative",
      lambda: twr.saturate_wheel_speeds(1.0, 1.0, -5.0), ValueError,

@@ -82,7 +82,8 @@ def test_larger_gamma_adapts_closer_to_the_ideal_parameters():
 
 def test_mit_derivative_and_output_match_the_formula(rng):
     for normalised in (False, True):
-        law = mit_rule_law(3.0, gamma=0.7, sign_b=-1, normalised=normalised, alpha=0.5)
+        extra = {"alpha": 0.5} if normalised else {}   # alpha needs normalised
+        law = mit_rule_law(3.0, gamma=0.7, sign_b=-1, normalised=normalised, **extra)
         for _ in range(3):
             rf, yf, t1, t2 = rng.normal(size=4)
             y, ym, r = rng.normal(size=3)

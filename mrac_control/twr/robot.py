@@ -75,6 +75,8 @@ class RobotOptions:
         Wheel-speed limit (rad/s), > 0; None (default) for no limit.
     saturation : {'clip', 'scale'}
         How the limit is enforced, see `saturate_wheel_speeds`.
+        ``'scale'`` needs `max_wheel_speed` (without a limit it would be
+        unused, so it is refused).
     time_constant : float, pair of float, or None
         Time constant tau (s) of the first-order velocity lag, > 0: one
         for both velocities or ``(tau_u, tau_r)``. None (default): no
@@ -108,7 +110,10 @@ class RobotOptions:
         See `NoiseSignal`. Default ``'cubic'``.
     initial_velocity : pair of float
         Velocity (u, r) of the lag at t = 0; default (0, 0), the robot at
-        rest. Must respect the wheel-speed limit.
+        rest. Must respect the wheel-speed limit. A non-zero value needs
+        `time_constant` (without a lag the robot has no velocity state:
+        it moves at its first command, so the value would be unused, and
+        it is refused).
     """
 
     wheel_radius: float = 0.1
@@ -168,6 +173,10 @@ class RobotOptions:
                 or self.saturation not in SATURATION_MODES):
             raise ValueError(f"saturation: expected one of "
                              f"{SATURATION_MODES}, got {self.saturation!r}")
+        if limit is None and self.saturation != "clip":
+            raise ValueError(f"saturation: {self.saturation!r} needs "
+                             f"max_wheel_speed; without a wheel-speed limit "
+                             f"there is nothing to {self.saturation}")
         tau = (None if self.time_constant is None
                else _pair(self.time_constant, "time_constant"))
         slip = _pair(self.slip, "slip")
@@ -191,6 +200,11 @@ class RobotOptions:
                              f"{INTERPOLATIONS}, got "
                              f"{self.noise_interpolation!r}")
         v0 = as_vector(self.initial_velocity, "initial_velocity", 2)
+        if tau is None and np.any(v0 != 0):
+            raise ValueError(f"initial_velocity: {tuple(v0.tolist())} is the "
+                             f"initial state of the velocity lag and needs "
+                             f"time_constant; without a lag the robot moves "
+                             f"at its first command")
         if limit is not None:
             w0 = np.abs(wheel_pair(v0[0], v0[1], R, b))
             if max(w0) > limit:

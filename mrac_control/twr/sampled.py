@@ -177,7 +177,9 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
     quantization : float or dict, optional
         Quantisation step of robot A's measured posture and of the
         commands ``u_a, r_a`` (one number for all five, in their own
-        units), or ``{signal: step}``. Default none.
+        units), or ``{signal: step}``. Default none. A step larger than
+        its signal over the run (100 m on the paper's 4 m circle) gives
+        a `RuntimeWarning`, see `mrac_control.sampled_response`.
     discretization : str, optional
         Rule of the sampled law; default ``'euler'``.
     method : str, optional
