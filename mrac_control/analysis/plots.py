@@ -4,6 +4,8 @@ Every function returns the `matplotlib.figure.Figure`; none calls
 ``plt.show()``.
 """
 
+import re
+
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -33,7 +35,8 @@ def figure_and_axes(ax=None, **kwargs):
     return ax.figure, ax
 
 
-def plot_paths(response, ax=None, labels=("TWR A", "TWR B (reference)")):
+def plot_paths(response, ax=None, labels=("TWR A", "TWR B (reference)"),
+               title="Trajectories of TWR A and TWR B"):
     """Draw the x-y paths of robots A and B (paper Fig. 3).
 
     Parameters
@@ -44,6 +47,8 @@ def plot_paths(response, ax=None, labels=("TWR A", "TWR B (reference)")):
         Axes to draw into; a new figure when omitted.
     labels : tuple of 2 str, optional
         Legend entries of A and B.
+    title : str, optional
+        Title of the axes.
 
     Returns
     -------
@@ -61,11 +66,12 @@ def plot_paths(response, ax=None, labels=("TWR A", "TWR B (reference)")):
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True)
     ax.legend(loc="best")
-    ax.set_title("Trajectories of TWR A and TWR B")
+    ax.set_title(title)
     return fig
 
 
-def plot_postures(response, fig=None):
+def plot_postures(response, fig=None,
+                  title="Posture of TWR A and TWR B"):
     """Draw x, y, psi of robots A and B against time (paper Fig. 4).
 
     Parameters
@@ -74,6 +80,8 @@ def plot_postures(response, fig=None):
         Response with outputs ``x_a, y_a, psi_a, x_b, y_b, psi_b``.
     fig : matplotlib.figure.Figure, optional
         Figure to draw into (it is cleared); a new one when omitted.
+    title : str, optional
+        Title of the top axes.
 
     Returns
     -------
@@ -93,13 +101,60 @@ def plot_postures(response, fig=None):
         ax.set_ylabel(f"{coord} [{unit}]")
         ax.grid(True)
     axes[0].legend(loc="best")
-    axes[0].set_title("Posture of TWR A and TWR B")
+    axes[0].set_title(title)
     axes[-1].set_xlabel("time [s]")
     return fig
 
 
-def plot_gains(response, law=None, fig=None):
+#: Note drawn on the K2 panel of `plot_gains` when r is identically 0.
+K2_ZERO_REFERENCE_NOTE = "r = 0: K2 does not adapt"
+#: Note drawn on the K2 panel when K2 is constant for another reason.
+K2_CONSTANT_NOTE = "K2 constant: it does not adapt"
+
+
+def _reference_is_zero(response):
+    """True if the response has inputs ``r[k]`` and all are 0; else False."""
+    labels = list(response.input_labels or [])
+    rows = [i for i, label in enumerate(labels)
+            if re.fullmatch(r"r\[\d+\]", label)]
+    inputs = np.asarray(response.inputs).reshape(len(labels), -1)
+    return bool(rows) and not np.any(inputs[rows])
+
+
+def _k2_note(response, K2):
+    """Return the note of the K2 panel of `plot_gains`, or None.
+
+    Parameters
+    ----------
+    response : control.TimeResponseData
+        The response the gains come from.
+    K2 : ndarray, (m, p, len(time))
+        K2(t), from `mrac_control.gains.gain_trajectories`.
+
+    Returns
+    -------
+    str or None
+        `K2_ZERO_REFERENCE_NOTE` if the response's reference inputs
+        ``r[k]`` are identically 0 (K2' is proportional to r, so K2
+        keeps its initial value), `K2_CONSTANT_NOTE` if K2 is constant
+        otherwise, None when K2 moves.
+    """
+    if _reference_is_zero(response):
+        return K2_ZERO_REFERENCE_NOTE
+    if K2.size and np.all(K2 == K2[..., :1]):
+        return K2_CONSTANT_NOTE
+    return None
+
+
+def plot_gains(response, law=None, fig=None, title="Adaptive gains"):
     """Draw the adaptive gains K1 and K2 against time.
+
+    The K2 panel is always drawn, so the figure always has two axes.
+    When the response's reference inputs ``r[k]`` are identically 0 (the
+    paper's scenario), K2' = -(B'B)^-1 B'P e r' is 0 and the panel's
+    lines are flat at K2(0): the panel says so in a text box,
+    "r = 0: K2 does not adapt" ("K2 constant: it does not adapt" when
+    K2 is constant for another reason).
 
     Parameters
     ----------
@@ -109,6 +164,8 @@ def plot_gains(response, law=None, fig=None):
         Name of the law block if the response holds several.
     fig : matplotlib.figure.Figure, optional
         Figure to draw into (it is cleared).
+    title : str, optional
+        Title of the top axes.
 
     Returns
     -------
@@ -128,7 +185,13 @@ def plot_gains(response, law=None, fig=None):
         ax.set_ylabel(name)
         ax.grid(True)
         ax.legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize="small")
-    axes[0].set_title("Adaptive gains")
+    note = _k2_note(response, K2)
+    if note is not None:
+        axes[1].text(0.5, 0.5, note, transform=axes[1].transAxes,
+                     ha="center", va="center",
+                     bbox={"boxstyle": "round", "facecolor": "white",
+                           "alpha": 0.9})
+    axes[0].set_title(title)
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()
     return fig

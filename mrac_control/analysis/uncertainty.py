@@ -365,8 +365,23 @@ def _channel_points(rows, channel):
     return sorted(points)
 
 
+#: Line styles and markers of `plot_uncertainty_study`, one pair per
+#: controller (20 distinct pairs: 4 styles x 10 markers, lcm 20).
+LINE_STYLES = ("-", "--", "-.", ":")
+MARKERS = ("o", "s", "^", "v", "D", "x", "P", "*", "<", ">")
+
+
+def _line_style(index):
+    """The (linestyle, marker) of the index-th controller."""
+    return LINE_STYLES[index % len(LINE_STYLES)], MARKERS[index % len(MARKERS)]
+
+
 def plot_uncertainty_study(frame, channel="slip_u", ax=None):
     """Plot the steady error against the uncertainty of one channel.
+
+    Each controller has its own line style and hollow marker (besides
+    its colour), so lines that overlap stay visible; the legend sits
+    outside the axes, to their right, so it covers no data.
 
     Parameters
     ----------
@@ -385,13 +400,14 @@ def plot_uncertainty_study(frame, channel="slip_u", ax=None):
     matplotlib.figure.Figure
         Errors below 1e-6 m are drawn at 1e-6 m (the axis says so);
         diverged runs are not drawn: a controller's line has a gap there
-        and its label names the diverged cases' count.
+        and its label names the diverged cases' count. Save it with
+        ``bbox_inches="tight"`` to keep the legend in the image.
     """
     if channel not in PLOT_CHANNELS:
         raise ValueError(f"channel: expected one of {PLOT_CHANNELS}, got "
                          f"{channel!r}")
     fig, ax = figure_and_axes(ax, figsize=(6.5, 4))
-    for name in dict.fromkeys(frame["controller"]):
+    for index, name in enumerate(dict.fromkeys(frame["controller"])):
         rows = frame[frame["controller"] == name]
         points = _channel_points(rows, channel)
         lost = len(_channel_points(rows.assign(diverged=False), channel)) \
@@ -399,7 +415,9 @@ def plot_uncertainty_study(frame, channel="slip_u", ax=None):
         label = name if not lost else f"{name} ({lost} diverged)"
         if points:
             k, err = zip(*points)
-            ax.plot(k, np.maximum(err, 1e-6), marker="o", label=label)
+            style, marker = _line_style(index)
+            ax.plot(k, np.maximum(err, 1e-6), linestyle=style, marker=marker,
+                    markerfacecolor="none", label=label)
     ax.set_yscale("log")
     ax.set_xlabel(f"{channel} (ground speed / commanded)"
                   if channel.startswith("slip")
@@ -407,5 +425,6 @@ def plot_uncertainty_study(frame, channel="slip_u", ax=None):
     ax.set_ylabel(f"steady position error [m] (last {STEADY_WINDOW:g} s; "
                   f"floor 1e-6)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize="small", ncol=2)
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.02, 1.0),
+              borderaxespad=0.0)
     return fig

@@ -8,11 +8,12 @@ from ..analysis import plot_gains, plot_paths, plot_postures, tracking_summary
 from ..twr import paper_scenario, simulate
 from .options import check_horizon, check_out_dir, positive_float
 
-__all__ = ["add_parser", "run", "format_summary"]
+__all__ = ["add_parser", "run", "format_summary", "figure_names"]
 
-#: File names of the figures written by ``paper``.
-FIGURES = {"fig3_paths.png": plot_paths, "fig4_postures.png": plot_postures,
-           "gains.png": plot_gains}
+#: Figures written by ``paper``: file stem -> (drawing function, title).
+FIGURES = {"fig3_paths": (plot_paths, "Trajectories of TWR A and TWR B"),
+           "fig4_postures": (plot_postures, "Posture of TWR A and TWR B"),
+           "gains": (plot_gains, "Adaptive gains")}
 
 
 def add_parser(subparsers):
@@ -45,6 +46,41 @@ def figure_folder(args):
     if args.out is None:
         return None if args.json else check_out_dir("figures")
     return check_out_dir(args.out)
+
+
+def figure_names(sample_time=None, delay=0.0):
+    """Return {file name: (drawing function, title)} of one run.
+
+    A continuous run writes ``fig3_paths.png``, ``fig4_postures.png`` and
+    ``gains.png`` with the plain titles. A sampled run adds
+    ``_Ts<sample_time>`` to each name (and ``_delay<delay>`` with a
+    delay) and says so in each title, so that it never overwrites the
+    continuous run's figures: ``--sample-time 0.05`` writes
+    ``fig3_paths_Ts0.05.png`` titled "... (sampled, Ts = 0.05 s)".
+
+    Parameters
+    ----------
+    sample_time : float, optional
+        Sample time of the digital controller (s); None: continuous.
+    delay : float, optional
+        Measurement delay in samples (with `sample_time`).
+
+    Returns
+    -------
+    dict
+        File name -> (function drawing the figure from a response,
+        title passed to it as ``title=``).
+    """
+    suffix, note = "", ""
+    if sample_time is not None:
+        suffix = f"_Ts{sample_time:g}"
+        note = f" (sampled, Ts = {sample_time:g} s"
+        if delay:
+            suffix += f"_delay{delay:g}"
+            note += f", delay {delay:g} samples"
+        note += ")"
+    return {f"{stem}{suffix}.png": (draw, title + note)
+            for stem, (draw, title) in FIGURES.items()}
 
 
 def format_summary(summary):
@@ -83,8 +119,9 @@ def run(args):
     written = []
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        for filename, draw in FIGURES.items():
-            fig = draw(response)
+        for filename, (draw, title) in figure_names(
+                args.sample_time, args.delay).items():
+            fig = draw(response, title=title)
             fig.savefig(out / filename, dpi=120, bbox_inches="tight")
             plt.close(fig)
             written.append(str(out / filename))
