@@ -1,5 +1,12 @@
-"""The Python examples of README.md run, its links resolve, and the CI script runs its test command."""
+"""The Python examples of README.md run and print what their comments say,
+its links resolve, and the CI script runs its test command.
 
+The README's other headline numbers are checked in
+tests/test_headline_numbers.py.
+"""
+
+import contextlib
+import io
 import pathlib
 import re
 
@@ -16,8 +23,10 @@ def test_readme_python_examples_run():
     assert blocks
     tracked = 0
     for block in blocks:
-        namespace = {}
-        exec(compile(block, "README.md", "exec"), namespace)
+        namespace, printed = {}, io.StringIO()
+        with contextlib.redirect_stdout(printed):
+            exec(compile(block, "README.md", "exec"), namespace)
+        assert_prints_as_commented(block, printed.getvalue())
         for value in namespace.values():
             if isinstance(value, TimeResponseData) and "x_e" in value.output_labels:
                 # Every tracking response of the README ends with A on B's path.
@@ -25,6 +34,23 @@ def test_readme_python_examples_run():
                 assert err < 0.05
                 tracked += 1
     assert tracked >= 2
+
+
+def written_tolerance(number):
+    """Half a unit of the last digit written: '17.76' -> 0.005."""
+    mantissa, _, exponent = number.lower().partition("e")
+    decimals = len(mantissa.partition(".")[2])
+    return 0.5 * 10.0 ** (int(exponent or 0) - decimals)
+
+
+def assert_prints_as_commented(block, output):
+    """Each ``print(...)  # <number> ...`` line printed that number."""
+    comments = re.findall(r"^print\(.*#\s*([-+0-9.e]+)", block, re.M)
+    values = output.split()
+    assert len(values) == len(comments)
+    for written, value in zip(comments, values):
+        assert abs(float(value) - float(written)) <= written_tolerance(written), (
+            f"README.md says {written}, the example prints {value}")
 
 
 def test_readme_links_resolve():
