@@ -138,7 +138,7 @@ def test_cli_paper_with_a_sample_time(tmp_path, capsys):
                  "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "sample time: 0.02 s (digital controller)" in out
-    assert (tmp_path / "fig3_paths.png").exists()
+    assert (tmp_path / "fig3_paths_Ts0.02.png").exists()    # its own name
     assert main(["paper", "--delay", "1", "--T", "2",
                  "--out", str(tmp_path)]) == 2
     assert "sample_time: needed" in capsys.readouterr().err
