@@ -8,6 +8,7 @@ from mrac_control._jit import NUMBA
 from mrac_control.examples.wing_rock import (WING_ROCK_A, WING_ROCK_W_STAR, wing_rock_loop,
                                              wing_rock_steps)
 from _compiled import assert_compiled_matches
+from _headline import assert_as_written, written
 
 pytestmark = pytest.mark.filterwarnings("ignore:Unused output")
 
@@ -104,6 +105,9 @@ def test_concurrent_learning_reaches_W_star_where_the_plain_law_does_not():
     # 0.58 without
     _, with_cl = wing_rock_steps(T=20.0)
     _, plain = wing_rock_steps(T=20.0, concurrent=False)
+    before, after = written(r"brings the weight error from # to #")   # README.md
+    assert_as_written(before, plain.relative_error["W"])
+    assert_as_written(after, with_cl.relative_error["W"])
     assert with_cl.relative_error["W"] < 0.05
     assert plain.relative_error["W"] > 0.3
     assert with_cl.rms_error < plain.rms_error

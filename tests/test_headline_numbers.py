@@ -3,9 +3,12 @@
 Each test reads a number from the README's text (a regular expression on
 the sentence that states it, so rewording the sentence without the
 number, or changing the package without the README, fails here) and
-computes it with the package. A number written with d decimals must
-agree to half a unit of its last digit. The README's examples (17.76 s,
-4.58 s) are checked where they run, in tests/test_readme.py.
+computes it with the package (helpers in tests/_headline.py). A number
+written with d decimals must agree to half a unit of its last digit.
+Checked where they are already computed, so that no simulation runs
+twice: the examples' 17.76 s and 4.58 s in tests/test_readme.py, wing
+rock's 0.517 -> 0.040 in tests/test_wing_rock.py, concurrent learning's
+0.65 -> 3.9e-4 in tests/test_concurrent.py.
 
 Left out because they need minutes: the Rohrs runs that stay bounded
 over 100 s (about 30 s each; tests/test_rohrs.py runs two of them), and
@@ -15,45 +18,18 @@ must quote benchmarks/README.md and benchmarks/results/step_cost.md, not
 a timing taken in a test.
 """
 
-import functools
-import pathlib
 import re
 
 import pytest
 
+from _headline import NUMBER, ROOT, assert_as_written, written
+
 from mrac_control import analysis
 from mrac_control.analysis.uncertainty import uncertainty_grid
-from mrac_control.examples import simulate_rohrs, wing_rock, wing_rock_steps
+from mrac_control.examples import simulate_rohrs
 
-ROOT = pathlib.Path(__file__).parent.parent
-NUMBER = r"([0-9]+(?:\.[0-9]+)?(?:e-?[0-9]+)?)"
 SCENARIOS = ("paper", "line", "circle_far", "circle_reversed")
 FAST = ("place", "kanayama")
-
-
-@functools.cache
-def readme():
-    # one paragraph per line, so a sentence split over lines still matches
-    return re.sub(r"\s*\n\s*", " ", (ROOT / "README.md").read_text())
-
-
-def written(pattern, text=None):
-    """The numbers (as written) of the one match of `pattern` in the text."""
-    found = re.findall(pattern.replace("#", NUMBER), text or readme())
-    assert len(found) == 1, f"README.md: {pattern!r} matched {len(found)} times"
-    return found[0] if isinstance(found[0], tuple) else (found[0],)
-
-
-def tolerance(number):
-    """Half a unit of the last digit written: '17.76' -> 0.005."""
-    mantissa, _, exponent = number.partition("e")
-    decimals = len(mantissa.partition(".")[2])
-    return 0.5 * 10.0 ** (int(exponent or 0) - decimals)
-
-
-def assert_as_written(number, value):
-    assert abs(value - float(number)) <= tolerance(number) * (1 + 1e-9), (
-        f"README.md says {number}, the package gives {value:.6g}")
 
 
 @pytest.fixture(scope="module")
@@ -115,16 +91,6 @@ def test_the_slip_step_iae():
     frame = analysis.uncertainty_study(["mrac_matched_bias"],
                                        {case: uncertainty_grid()[case]}, T=30.0)
     assert_as_written(iae, frame["iae_after"].iloc[0])
-
-
-def test_wing_rock_and_concurrent_learning():
-    without, with_features = written(r"cut the RMS error from # to #")
-    assert_as_written(with_features, wing_rock()[1].rms_error)
-    assert_as_written(without, wing_rock(features=False)[1].rms_error)
-    plain, learned = written(r"brings the weight error from # to #")
-    assert_as_written(plain, wing_rock_steps(T=20.0, concurrent=False)[1]
-                      .relative_error["W"])
-    assert_as_written(learned, wing_rock_steps(T=20.0)[1].relative_error["W"])
 
 
 def test_the_sample_times_named():

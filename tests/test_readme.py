@@ -13,6 +13,8 @@ import re
 import numpy as np
 from control import TimeResponseData
 
+from _headline import assert_as_written
+
 ROOT = pathlib.Path(__file__).parent.parent
 
 
@@ -36,21 +38,13 @@ def test_readme_python_examples_run():
     assert tracked >= 2
 
 
-def written_tolerance(number):
-    """Half a unit of the last digit written: '17.76' -> 0.005."""
-    mantissa, _, exponent = number.lower().partition("e")
-    decimals = len(mantissa.partition(".")[2])
-    return 0.5 * 10.0 ** (int(exponent or 0) - decimals)
-
-
 def assert_prints_as_commented(block, output):
     """Each ``print(...)  # <number> ...`` line printed that number."""
     comments = re.findall(r"^print\(.*#\s*([-+0-9.e]+)", block, re.M)
     values = output.split()
     assert len(values) == len(comments)
     for written, value in zip(comments, values):
-        assert abs(float(value) - float(written)) <= written_tolerance(written), (
-            f"README.md says {written}, the example prints {value}")
+        assert_as_written(written, float(value))
 
 
 def test_readme_links_resolve():

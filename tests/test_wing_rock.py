@@ -4,6 +4,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from _headline import assert_as_written, written
+
 from mrac_control.examples import wing_rock
 from mrac_control.examples.wing_rock import WING_ROCK_W_STAR
 
@@ -56,7 +58,10 @@ def test_features_make_the_tracking_error_far_smaller():
     with_w, s_with = wing_rock()
     without, s_without = wing_rock(features=False)
     assert s_with.window == (20.0, 40.0)
-    # measured: 0.0399 with features, 0.517 without (13x)
+    # measured: 0.0399 with features, 0.517 without (13x), as README.md says
+    without_w, with_features = written(r"cut the RMS error from # to #")
+    assert_as_written(with_features, s_with.rms_error)
+    assert_as_written(without_w, s_without.rms_error)
     assert s_with.rms_error < 0.1 * s_without.rms_error
     assert s_without.rms_error > 0.3
     assert set(["theta", "p", "xm[0]", "xm[1]"]) <= set(with_w.output_labels)
