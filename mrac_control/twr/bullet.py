@@ -1,0 +1,272 @@
+"""A physics-engine robot: Clearpath's Husky in Bullet.
+
+A robot the package did not write: `pybullet_data`'s Husky (a four-wheel
+skid-steer robot of about 50 kg), simulated by Bullet headless, driven by
+any `TrackingController` at a sample time Ts. At each sample the
+controller reads the measured posture (Bullet's base position and yaw)
+and the reference of a `Trajectory`; its commands are clipped to the
+robot's limits, turned into wheel speeds from the nominal geometry,
+:math:`\\omega_{R,L} = (u \\pm b r / 2) / R`, and held for the sample
+by the wheel motors (Bullet's velocity control, with a torque limit)
+over several physics steps. The result is a `control.TimeResponseData`
+with the signals of `mrac_control.twr.simulate`, so
+`mrac_control.analysis.tracking_metrics` and the plots read it.
+
+Needs the optional extra ``bullet`` (``pip install
+"mrac_control[bullet]"``); `mrac_control.twr` does not import this
+module.
+"""
+
+import control as ct
+import numpy as np
+
+from .._validation import as_sample_time, as_vector
+from .bullet_world import (HuskyGeometry, HuskyOptions, HuskyWorld,
+                           husky_geometry, _options)
+from .controllers import CONTROLLERS
+from .loop import CONTROL_OUTPUTS, TRACKING_OUTPUTS
+from .posture import body_frame_error, wrapped
+from .stepping import TrackingController
+from .trajectories import Trajectory
+from .trajectory_scenario import trajectory_scenario
+from .wheels import wheel_pair
+
+__all__ = ["simulate_bullet", "husky_geometry", "HuskyOptions",
+           "HuskyGeometry", "BULLET_OUTPUTS"]
+
+#: Outputs after `TRACKING_OUTPUTS` and `CONTROL_OUTPUTS`: true posture
+#: (heading continuous), measured body velocities, the applied (clipped)
+#: commands, the wheel-speed commands and the measured wheel speeds, the
+#: body's tilt from upright (rad) and whether it flipped (0 or 1, kept).
+BULLET_OUTPUTS = ["x_a_true", "y_a_true", "psi_a_true", "u_a_true",
+                  "r_a_true", "u_a_applied", "r_a_applied", "w_R", "w_L",
+                  "w_R_true", "w_L_true", "tilt", "flipped"]
+
+
+def _controller(controller, scenario, Ts, discretization):
+    """A stepping controller: built from a name, or the user's own."""
+    if isinstance(controller, str):
+        if controller not in CONTROLLERS:
+            raise ValueError(f"controller: unknown name {controller!r}; "
+                             f"choose one of {sorted(CONTROLLERS)}")
+        return TrackingController(scenario, 0.02 if Ts is None else Ts,
+                                  controller=controller,
+                                  discretization=discretization)
+    if not callable(getattr(controller, "step", None)):
+        raise TypeError(f"controller: expected a controller name or an "
+                        f"object with step(t, measured_posture, reference)"
+                        f" such as TrackingController, got "
+                        f"{type(controller).__name__}")
+    own = getattr(controller, "Ts", None)
+    if Ts is not None and own is not None and own != Ts:
+        raise ValueError(f"controller: sampled at Ts = {own}, not the "
+                         f"given Ts = {Ts}")
+    if Ts is None and own is None:
+        raise ValueError("Ts: needed for a controller without a Ts")
+    return controller
+
+
+def _reference(trajectory, times, unwrap):
+    """Rows x_b, y_b, psi_b, u_b, r_b at the sample times."""
+    x_b, y_b = trajectory.position(times)
+    psi_b = trajectory.heading(times)
+    if unwrap:
+        psi_b = np.unwrap(psi_b)
+    return np.vstack([x_b, y_b, psi_b, trajectory.speed(times),
+                      trajectory.yaw_rate(times)])
+
+
+def _unwrap_step(previous, angle):
+    """The angle plus the multiple of 2 pi nearest to `previous`."""
+    return previous + float(wrapped(angle - previous))
+
+
+def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
+                    offset=(0.0, 0.0, 0.0), seed=0, discretization=None):
+    """Simulate the Bullet Husky tracking a trajectory, stepped at Ts.
+
+    Robot A is the Husky, started at the trajectory's initial posture
+    plus `offset` and left to settle on the ground for 0.25 s; the
+    reference robot B follows the trajectory. At each sample
+    :math:`t_k = k T_s`, k = 0, ..., N - 1, the controller reads the
+    measured posture and the reference :math:`(x_b, y_b, \\psi_b, u_b,
+    r_b)(t_k)` and returns :math:`(u_a, r_a)`; these are clipped to
+    ``|u| <= robot.max_speed``, ``|r| <= robot.max_turn_rate``, turned
+    into wheel speeds
+
+    .. math::
+
+        \\omega_{R,L} = \\frac{u \\pm b r / 2}{R}
+
+    with the R and b read from the URDF, and held over the sample
+    (``ceil(Ts / robot.time_step)`` equal physics steps). One Bullet
+    client per call, connected and disconnected here.
+
+    Parameters
+    ----------
+    controller : str or TrackingController
+        A key of `CONTROLLERS` (the sampled controller of the
+        trajectory's scenario is built, see `trajectory_scenario`), or
+        an object with ``step(t, measured_posture, reference)``
+        returning ``(u_a, r_a)``, stepped from its current state.
+    trajectory : Trajectory
+        The reference, e.g. ``circle(radius=4, speed=0.8)``.
+    T : float, optional
+        Horizon (s), >= Ts; default the trajectory's duration. The
+        samples run to the last multiple of Ts not beyond T.
+    Ts : float, optional
+        Sample time (s), > 0. Default the controller's ``Ts``, else 0.02.
+    robot : HuskyOptions, optional
+        Limits, motor force, friction, noise. Default ``HuskyOptions()``.
+    offset : sequence of 3 floats, optional
+        Start offset of robot A from the trajectory's start (m, m, rad).
+    seed : int, optional
+        Seed of the measurement noise (`numpy.random.default_rng`).
+        Bullet itself is deterministic: equal arguments give equal
+        results, bit for bit.
+    discretization : str, optional
+        Rule of the sampled law of a named controller (default
+        ``'euler'``).
+
+    Returns
+    -------
+    control.TimeResponseData
+        At the samples: outputs `TRACKING_OUTPUTS` (``x_a, y_a, psi_a``
+        the posture the controller read; ``x_e, y_e, psi_e`` the true
+        error, heading continuous), `CONTROL_OUTPUTS` (``u_a, r_a`` the
+        controller's commands, held from :math:`t_k`; the last sample
+        repeats the one before) and `BULLET_OUTPUTS`; inputs ``u_b,
+        r_b``; states the controller's, by block (``mrac_K1[0,0]``, ...)
+        when it has `TrackingController.description`. Attributes:
+        ``flipped`` (bool) and ``flip_time`` (s or None), ``diverged``
+        (a non-finite command stopped the run there), ``controller``,
+        ``geometry`` (`HuskyGeometry`), ``robot``, ``trajectory`` and
+        ``scenario``.
+
+    Raises
+    ------
+    ValueError, TypeError
+        For a bad controller, trajectory, horizon, Ts or option; the
+        message names the argument.
+
+    Examples
+    --------
+    >>> from mrac_control import twr
+    >>> from mrac_control.twr.bullet import simulate_bullet
+    >>> run = simulate_bullet("kanayama", twr.circle(radius=4, speed=0.8),
+    ...                       T=2.0)
+    >>> bool(run.flipped)
+    False
+    """
+    if not isinstance(trajectory, Trajectory):
+        raise TypeError(f"trajectory: expected a Trajectory, got "
+                        f"{type(trajectory).__name__}")
+    Ts = None if Ts is None else as_sample_time(Ts, "Ts",
+                                                allow_continuous=False)
+    robot = _options(robot)
+    delta = as_vector(offset, "offset", 3)
+    scenario = trajectory_scenario(trajectory, offset=delta, T=T)
+    controller = _controller(controller, scenario, Ts, discretization)
+    Ts = float(controller.Ts) if Ts is None else Ts
+    if scenario.T < Ts:
+        raise ValueError(f"T: shorter than one sample (Ts = {Ts:g} s), got "
+                         f"{scenario.T:g}")
+    count = int(np.floor(scenario.T / Ts * (1 + 1e-12)))
+    substeps = int(np.ceil(Ts / robot.time_step * (1 - 1e-12)))
+    times = Ts * np.arange(count + 1)
+    rng = np.random.default_rng(seed)
+    with HuskyWorld(robot, scenario.posture_a, Ts / substeps) as world:
+        run = _Run(controller, robot, world.geometry, scenario, rng)
+        run.go(world, times, _reference(trajectory, times,
+                                        robot.unwrap_heading), substeps)
+    response = run.response()
+    response.trajectory = trajectory
+    return response
+
+
+class _Run:
+    """The sample loop of `simulate_bullet` and what it records."""
+
+    def __init__(self, controller, robot, geometry, scenario, rng):
+        self.controller, self.robot, self.geometry = controller, robot, \
+            geometry
+        self.scenario, self.rng = scenario, rng
+        describe = getattr(controller, "description", None)
+        self.blocks = ([(b["name"], b["states"]) for b in describe()["blocks"]]
+                       if callable(describe) else [])
+        self.rows, self.states, self.flip_time, self.diverged = [], [], \
+            None, False
+
+    def measure(self, state, heading):
+        """The posture the controller reads: noisy, (un)wrapped."""
+        noise = self.rng.normal(size=3) * [self.robot.position_noise,
+                                           self.robot.position_noise,
+                                           self.robot.heading_noise]
+        psi = float(wrapped(state[2] + noise[2]))
+        if self.robot.unwrap_heading:
+            psi = _unwrap_step(heading, psi)
+        return np.array([state[0] + noise[0], state[1] + noise[1], psi])
+
+    def go(self, world, times, reference, substeps):
+        """Step the controller and the physics over the samples."""
+        R, b = self.geometry.wheel_radius, self.geometry.track_width
+        limits = np.array([self.robot.max_speed, self.robot.max_turn_rate])
+        true_psi = measured_psi = float(self.scenario.posture_a[2])
+        command = np.zeros(2)
+        for k, t in enumerate(times):
+            state = world.state()
+            true_psi = _unwrap_step(true_psi, state[2])
+            measured = self.measure(state, measured_psi)
+            measured_psi = measured[2]
+            if self.flip_time is None and state[5] > self.robot.flip_angle:
+                self.flip_time = float(t)
+            if k < len(times) - 1:
+                command = np.array(self.controller.step(
+                    float(t), measured, reference[:, k]), dtype=float)
+                if not np.all(np.isfinite(command)):
+                    self.diverged = True
+                    break
+            applied = np.clip(command, -limits, limits)
+            wheels = wheel_pair(applied[0], applied[1], R, b)
+            self.rows.append(np.concatenate([
+                [t], measured, reference[:, k], [state[0], state[1], true_psi],
+                state[3:5], command, applied, wheels, state[6:8],
+                [state[5], float(self.flip_time is not None)]]))
+            self.states.append(self._controller_state())
+            if k < len(times) - 1:
+                world.drive(*wheels)
+                world.step(substeps)
+
+    def _controller_state(self):
+        if not self.blocks:
+            return np.zeros(0)
+        state = self.controller.state
+        return np.concatenate([state[name] for name, _ in self.blocks])
+
+    def response(self):
+        """The recorded samples as a TimeResponseData."""
+        rows = np.array(self.rows).T
+        (t, x_a, y_a, psi_a, x_b, y_b, psi_b, u_b, r_b, x_t, y_t, psi_t,
+         u_m, r_m, u_a, r_a, u_c, r_c, w_R, w_L, w_Rm, w_Lm, tilt,
+         flipped) = rows
+        error = body_frame_error([x_t, y_t, psi_t], [x_b, y_b,
+                                                     np.unwrap(psi_b)])
+        outputs = np.vstack([x_a, y_a, psi_a, x_b, y_b, psi_b, *error,
+                             u_a, r_a, u_b - u_a, r_b - r_a,
+                             x_t, y_t, psi_t, u_m, r_m, u_c, r_c, w_R, w_L,
+                             w_Rm, w_Lm, tilt, flipped])
+        labels = [f"{name}_{s}" for name, states in self.blocks
+                  for s in states]
+        response = ct.TimeResponseData(
+            t, outputs, np.array(self.states).reshape(len(t), len(labels)).T,
+            np.vstack([u_b, r_b]),
+            output_labels=TRACKING_OUTPUTS + CONTROL_OUTPUTS + BULLET_OUTPUTS,
+            state_labels=labels, input_labels=["u_b", "r_b"], issiso=False,
+            sysname="bullet_husky")
+        response.flipped = self.flip_time is not None
+        response.flip_time = self.flip_time
+        response.diverged = self.diverged
+        response.controller = self.controller
+        response.geometry, response.robot = self.geometry, self.robot
+        response.scenario = self.scenario
+        return response
