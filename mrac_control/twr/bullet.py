@@ -32,7 +32,7 @@ from .trajectory_scenario import trajectory_scenario
 from .wheels import wheel_pair
 
 __all__ = ["simulate_bullet", "husky_geometry", "HuskyOptions",
-           "HuskyGeometry", "BULLET_OUTPUTS"]
+           "HuskyGeometry", "HeldCommand", "BULLET_OUTPUTS"]
 
 #: Outputs after `TRACKING_OUTPUTS` and `CONTROL_OUTPUTS`: true posture
 #: (heading continuous), measured body velocities, the applied (clipped)
@@ -41,6 +41,45 @@ __all__ = ["simulate_bullet", "husky_geometry", "HuskyOptions",
 BULLET_OUTPUTS = ["x_a_true", "y_a_true", "psi_a_true", "u_a_true",
                   "r_a_true", "u_a_applied", "r_a_applied", "w_R", "w_L",
                   "w_R_true", "w_L_true", "tilt", "flipped"]
+
+
+class HeldCommand:
+    """An open-loop controller: the same command at every sample.
+
+    For open-loop runs of `simulate_bullet` (what the robot does with a
+    given command), in place of a `TrackingController`.
+
+    Parameters
+    ----------
+    u, r : float
+        Forward speed (m/s) and turn rate (rad/s) to command, finite.
+    Ts : float, optional
+        Sample time (s), > 0. Default 0.02.
+    """
+
+    def __init__(self, u, r, Ts=0.02):
+        self.command = (float(as_vector(u, "u", 1)[0]),
+                        float(as_vector(r, "r", 1)[0]))
+        self.Ts = as_sample_time(Ts, "Ts", allow_continuous=False)
+
+    def step(self, t, measured_posture, reference):
+        """Return the held command, whatever the posture.
+
+        Parameters
+        ----------
+        t : float
+            Time of the sample (s), unused.
+        measured_posture : sequence of 3 floats
+            Unused.
+        reference : sequence of 5 floats
+            Unused.
+
+        Returns
+        -------
+        (float, float)
+            The command (u, r).
+        """
+        return self.command
 
 
 def _controller(controller, scenario, Ts, discretization):
