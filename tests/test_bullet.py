@@ -14,6 +14,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pandas as pd
 import pytest
 
 pybullet = pytest.importorskip("pybullet")
@@ -21,21 +22,21 @@ pybullet = pytest.importorskip("pybullet")
 from mrac_control import twr  # noqa: E402
 from mrac_control.analysis import tracking_metrics  # noqa: E402
 from mrac_control.twr import bullet  # noqa: E402
-from mrac_control.twr.bullet import (HuskyOptions, husky_geometry,  # noqa
-                                     simulate_bullet)
+from mrac_control.twr.bullet import (HeldCommand, HuskyOptions,  # noqa
+                                     husky_geometry, simulate_bullet)
+from mrac_control.analysis import husky  # noqa: E402
 
 CIRCLE = twr.circle(radius=4.0, speed=0.8)
 
 
-class Hold:
-    """An open-loop 'controller': the same command at every sample."""
+class Hold(HeldCommand):
+    """The held command, counting its calls."""
 
-    def __init__(self, u, r, Ts=0.02):
-        self.command, self.Ts, self.calls = (u, r), Ts, 0
+    calls = 0
 
     def step(self, t, measured_posture, reference):
         self.calls += 1
-        return self.command
+        return super().step(t, measured_posture, reference)
 
 
 def distance(response):
@@ -243,27 +244,111 @@ def test_twr_does_not_import_pybullet():
     assert out.strip() == "False"
 
 
+# --- efficiency (what the Husky does with a command) ---------------------
+
+def test_efficiency_table_of_a_skid_steer():
+    """A skid steer turns slower than its wheels say: 0 < r / r_c < 1.
+
+    And in Bullet the fraction depends on the heading: its two friction
+    directions per contact lie along the world axes and are solved
+    separately (bullet3 issue 2590), so a wheel sliding sideways meets
+    less friction at 45 degrees than along an axis, and the robot turns
+    more easily there.
+    """
+    table = husky.husky_efficiency(speeds=(0.5,), turn_rates=(0.0, 0.5),
+                                   headings=(0.0, math.pi / 4))
+    assert list(table.columns) == list(husky.EFFICIENCY_COLUMNS)
+    assert len(table) == 4 and not table["flipped"].any()
+    turning = table[table["r_command"] == 0.5].set_index("heading")
+    eta = turning["turning_efficiency"]
+    assert np.all((eta > 0.05) & (eta < 1.0))
+    assert eta[math.pi / 4] > 2 * eta[0.0]
+    assert np.isnan(table[table["r_command"] == 0.0][
+        "turning_efficiency"]).all()
+    straight = table[table["r_command"] == 0.0]["forward_efficiency"]
+    np.testing.assert_allclose(straight, 1.0, rtol=0.02)  # as the line
+
+
+def test_fit_of_a_table_with_known_ratios():
+    """u = 0.9 u_c and r = 0.4 r_c give the slip (0.9, 0.4) exactly."""
+    u_c = np.array([0.2, 0.5, 1.0, 0.0])
+    r_c = np.array([0.5, 0.0, 2.0, 1.0])
+    table = pd.DataFrame({"u_command": u_c, "r_command": r_c,
+                          "u": 0.9 * u_c, "r": 0.4 * r_c})
+    options = husky.fit_husky_options(table, max_wheel_speed=10.0)
+    assert options.slip == pytest.approx((0.9, 0.4))
+    assert options.wheel_radius == pytest.approx(0.17775, abs=1e-6)
+    assert options.track_width == pytest.approx(0.5708, abs=1e-6)
+    assert options.max_wheel_speed == 10.0
+    with pytest.raises(ValueError, match="^table: missing"):
+        husky.fit_husky_options(table.drop(columns="r"))
+    with pytest.raises(ValueError, match="^table: no non-zero r_command"):
+        husky.fit_husky_options(table.assign(r_command=0.0))
+
+
+def test_efficiency_figure():
+    rows = [{"u_command": u, "r_command": r, "heading": h,
+             "window_heading": h, "u": u, "r": 0.3 * r,
+             "forward_efficiency": 1.0, "turning_efficiency": 0.3,
+             "flipped": False}
+            for u in (0.5, 1.0) for r in (0.5, 1.0) for h in (0.0, 0.5)]
+    fig = husky.plot_husky_efficiency(pd.DataFrame(rows))
+    assert len(fig.axes) == 2
+    assert len(fig.axes[0].lines) == 2                  # one per r_c
+    np.testing.assert_allclose(fig.axes[0].lines[0].get_ydata(), 0.3)
+    with pytest.raises(ValueError, match="^table: missing"):
+        husky.plot_husky_efficiency(pd.DataFrame({"u": [1.0]}))
+
+
+def test_efficiency_bad_input():
+    with pytest.raises(ValueError, match="^speeds: beyond"):
+        husky.husky_efficiency(speeds=(1.5,))
+    with pytest.raises(ValueError, match="^turn_rates: needs"):
+        husky.husky_efficiency(turn_rates=())
+    with pytest.raises(ValueError, match="^window: at most"):
+        husky.husky_efficiency(hold=0.2, window=0.3)
+    with pytest.raises(ValueError, match="^u:"):
+        HeldCommand(float("nan"), 0.0)
+
+
 # --- the house checks, for a module twr does not export -------------------
 
 def _public():
-    return [(name, getattr(bullet, name)) for name in bullet.__all__
-            if inspect.isfunction(getattr(bullet, name))
-            or inspect.isclass(getattr(bullet, name))]
+    """Qualified names of the two modules' public functions, classes and
+    the public methods and properties those classes define."""
+    names = []
+    for module in (bullet, husky):
+        for name in module.__all__:
+            obj = getattr(module, name)
+            if not (inspect.isfunction(obj) or inspect.isclass(obj)):
+                continue
+            qualified = f"{module.__name__}.{name}"
+            names.append(qualified)
+            if inspect.isclass(obj) and obj.__module__.startswith(
+                    "mrac_control"):
+                names += [f"{qualified}.{attr}"
+                          for attr, value in vars(obj).items()
+                          if not attr.startswith("_") and (
+                              inspect.isfunction(value)
+                              or isinstance(value, property))]
+    return names
 
 
-@pytest.mark.parametrize("name, obj", _public())
-def test_docstrings_validate(name, obj):
+@pytest.mark.parametrize("qualified", _public())
+def test_docstrings_validate(qualified):
     validate = pytest.importorskip("numpydoc.validate").validate
     ignored = {"ES01", "EX01", "SA01"}
-    errors = [(code, msg) for code, msg in
-              validate(f"mrac_control.twr.bullet.{name}")["errors"]
+    errors = [(code, msg) for code, msg in validate(qualified)["errors"]
               if code not in ignored]
     assert errors == []
 
 
 @pytest.mark.parametrize("func, args", [
     (simulate_bullet, ("kanayama", CIRCLE)), (husky_geometry, ()),
-    (HuskyOptions, ())])
+    (HuskyOptions, ()), (HeldCommand, (0.1, 0.0)),
+    (husky.husky_efficiency, ()), (husky.fit_husky_options, (None,)),
+    (husky.plot_husky_efficiency, (None,))])
 def test_unknown_keyword_is_a_type_error(func, args):
-    with pytest.raises(TypeError, match="unexpected keyword argument"):
+    with pytest.raises(TypeError, match="unexpected keyword argument|"
+                                        "^not_a_keyword: unknown keyword"):
         func(*args, not_a_keyword=1)

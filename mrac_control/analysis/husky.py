@@ -21,11 +21,13 @@ efficiency, varies with the heading modulo 90 degrees (bullet3 issue
 `plot_husky_efficiency` draws it. Needs the ``bullet`` extra.
 """
 
+import dataclasses
+
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from .._validation import as_positive_scalar, as_vector
+from .._validation import as_positive_scalar, as_vector, check_keywords
 from ..twr.bullet import HeldCommand, husky_geometry, simulate_bullet
 from ..twr.bullet_world import _options
 from ..twr.robot import RobotOptions
@@ -169,7 +171,12 @@ def fit_husky_options(table, robot=None, **options):
     ------
     ValueError
         If the table lacks a column or has no non-zero command.
+    TypeError
+        For a keyword that is not a further `RobotOptions` field.
     """
+    check_keywords(options, [f.name for f in dataclasses.fields(RobotOptions)
+                             if f.name not in ("wheel_radius", "track_width",
+                                               "slip")], "fit_husky_options")
     missing = [c for c in ("u_command", "r_command", "u", "r")
                if c not in getattr(table, "columns", ())]
     if missing:
