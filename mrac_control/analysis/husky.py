@@ -29,7 +29,7 @@ import pandas as pd
 
 from .._validation import as_positive_scalar, as_vector, check_keywords
 from ..twr.bullet import HeldCommand, husky_geometry, simulate_bullet
-from ..twr.bullet_world import _options
+from ..twr.bullet_world import as_husky_options
 from ..twr.robot import RobotOptions
 from ..twr.trajectories import straight_line
 
@@ -52,10 +52,10 @@ def _measure(case):
     u = float(np.mean(run.outputs["u_a_true"][late]))
     r = float(np.mean(run.outputs["r_a_true"][late]))
     psi = float(np.mean(run.outputs["psi_a_true"][late]))
-    ratio = lambda achieved, asked: achieved / asked if asked else np.nan
     return {"u_command": u_c, "r_command": r_c, "heading": heading,
-            "window_heading": psi % (np.pi / 2), "u": u, "r": r, "forward_efficiency": ratio(u, u_c),
-            "turning_efficiency": ratio(r, r_c),
+            "window_heading": psi % (np.pi / 2), "u": u, "r": r,
+            "forward_efficiency": u / u_c if u_c else np.nan,
+            "turning_efficiency": r / r_c if r_c else np.nan,
             "flipped": bool(run.flipped)}
 
 
@@ -113,7 +113,7 @@ def husky_efficiency(speeds=(0.2, 0.4, 0.6, 0.8, 1.0),
     """
     from tqdm import tqdm
 
-    robot = _options(robot)
+    robot = as_husky_options(robot)
     speeds = as_vector(speeds, "speeds")
     turn_rates = as_vector(turn_rates, "turn_rates")
     headings = as_vector(headings, "headings")

@@ -22,7 +22,7 @@ import numpy as np
 
 from .._validation import as_sample_time, as_vector
 from .bullet_world import (HuskyGeometry, HuskyOptions, HuskyWorld,
-                           husky_geometry, _options)
+                           husky_geometry, as_husky_options)
 from .controllers import CONTROLLERS
 from .loop import CONTROL_OUTPUTS, TRACKING_OUTPUTS
 from .posture import body_frame_error, wrapped
@@ -91,6 +91,9 @@ def _controller(controller, scenario, Ts, discretization):
         return TrackingController(scenario, 0.02 if Ts is None else Ts,
                                   controller=controller,
                                   discretization=discretization)
+    if discretization is not None:
+        raise ValueError("discretization: only for a controller given by "
+                         "name; a TrackingController has its own")
     if not callable(getattr(controller, "step", None)):
         raise TypeError(f"controller: expected a controller name or an "
                         f"object with step(t, measured_posture, reference)"
@@ -202,7 +205,7 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
                         f"{type(trajectory).__name__}")
     Ts = None if Ts is None else as_sample_time(Ts, "Ts",
                                                 allow_continuous=False)
-    robot = _options(robot)
+    robot = as_husky_options(robot)
     delta = as_vector(offset, "offset", 3)
     scenario = trajectory_scenario(trajectory, offset=delta, T=T)
     controller = _controller(controller, scenario, Ts, discretization)

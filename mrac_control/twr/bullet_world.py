@@ -62,7 +62,8 @@ except ImportError as exc:        # raised again by mrac_control.twr.bullet
         'mrac_control.twr.bullet needs pybullet, the optional extra '
         '"bullet": pip install "mrac_control[bullet]"') from exc
 
-__all__ = ["HuskyOptions", "HuskyGeometry", "HuskyWorld", "husky_geometry"]
+__all__ = ["HuskyOptions", "HuskyGeometry", "HuskyWorld", "husky_geometry",
+           "as_husky_options"]
 
 #: Bullet's default physics step (s); a run uses it or the largest
 #: divisor of the sample time below it.
@@ -172,8 +173,8 @@ class HuskyGeometry(NamedTuple):
 
 def _read_geometry(body, client):
     """Read the wheel joints and sizes of a robot standing at the origin."""
-    wheels, masses, chassis = [], [], None
-    masses.append(pybullet.getDynamicsInfo(body, -1, physicsClientId=client)[0])
+    wheels, chassis = [], None
+    masses = [pybullet.getDynamicsInfo(body, -1, physicsClientId=client)[0]]
     for j in range(pybullet.getNumJoints(body, physicsClientId=client)):
         info = pybullet.getJointInfo(body, j, physicsClientId=client)
         mass = pybullet.getDynamicsInfo(body, j, physicsClientId=client)[0]
@@ -232,12 +233,12 @@ def husky_geometry(robot=None):
     ValueError
         If the URDF cannot be loaded or has not four cylinder wheels.
     """
-    robot = _options(robot)
+    robot = as_husky_options(robot)
     with HuskyWorld(robot, ground=False) as world:
         return world.geometry
 
 
-def _options(robot):
+def as_husky_options(robot):
     if robot is None:
         return HuskyOptions()
     if not isinstance(robot, HuskyOptions):
