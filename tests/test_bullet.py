@@ -303,6 +303,30 @@ def test_efficiency_figure():
         husky.plot_husky_efficiency(pd.DataFrame({"u": [1.0]}))
 
 
+def test_prediction_side_by_side_on_a_straight_line():
+    """On a line from the start both robots stay on it: errors ~0.
+
+    The model (slip 1, no noise) tracks exactly; the Husky drives
+    straight with both sides' wheels equal, so its error stays within a
+    centimetre (the settling of the contacts at the start).
+    """
+    line = twr.straight_line(speed=0.5, duration=3.0)
+    table = husky.husky_prediction(("kanayama",), line, T=1.0,
+                                   offset=(0.0, 0.0, 0.0),
+                                   options=twr.RobotOptions(
+                                       wheel_radius=0.17775,
+                                       track_width=0.5708))
+    assert list(table.columns) == list(husky.PREDICTION_COLUMNS)
+    row = table.iloc[0]
+    assert row["bullet_late_error"] < 0.01
+    assert row["model_late_error"] < 1e-6
+    assert not row["bullet_flipped"] and not row["model_diverged"]
+    with pytest.raises(ValueError, match="^controllers: unknown"):
+        husky.husky_prediction(("nope",))
+    with pytest.raises(ValueError, match="^late_fraction: at most 1"):
+        husky.husky_prediction(late_fraction=1.5)
+
+
 def test_efficiency_bad_input():
     with pytest.raises(ValueError, match="^speeds: beyond"):
         husky.husky_efficiency(speeds=(1.5,))
@@ -350,7 +374,7 @@ def test_docstrings_validate(qualified):
     (simulate_bullet, ("kanayama", CIRCLE)), (husky_geometry, ()),
     (HuskyOptions, ()), (HeldCommand, (0.1, 0.0)),
     (husky.husky_efficiency, ()), (husky.fit_husky_options, (None,)),
-    (husky.plot_husky_efficiency, (None,))])
+    (husky.plot_husky_efficiency, (None,)), (husky.husky_prediction, ())])
 def test_unknown_keyword_is_a_type_error(func, args):
     with pytest.raises(TypeError, match="unexpected keyword argument|"
                                         "^not_a_keyword: unknown keyword"):

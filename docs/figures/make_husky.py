@@ -1,7 +1,7 @@
 """Draw docs/figures/husky_*.png and print the Husky table of docs/guide/physics.md.
 
 python docs/figures/make_husky.py (from the repository root; needs the bullet extra,
-about 2 minutes on 2 cores).
+about 8 minutes on 2 cores: the realistic robot's sampled runs are the slow part).
 """
 from concurrent.futures import ProcessPoolExecutor
 
@@ -12,7 +12,7 @@ import numpy as np
 
 from mrac_control import twr
 from mrac_control.analysis.husky import (fit_husky_options, husky_efficiency,
-                                         plot_husky_efficiency)
+                                         husky_prediction, plot_husky_efficiency)
 from mrac_control.twr.bullet import HuskyOptions, simulate_bullet
 
 CIRCLE = twr.circle(radius=4.0, speed=0.8)
@@ -31,20 +31,31 @@ def run(case):
     return name, unwrap, float(d[late].mean()), path
 
 
+def predict(case):
+    name, options = case
+    return husky_prediction((name,), CIRCLE, 40.0, options=options, offset=(0.0, -1.0, 0.0))
+
+
 if __name__ == "__main__":
     with ProcessPoolExecutor(2) as pool:
         table = husky_efficiency(headings=np.linspace(0, np.pi / 2, 8, endpoint=False),
                                  executor=pool)
         runs = list(pool.map(run, [(n, u) for n in CONTROLLERS for u in (True, False)]))
+        fitted = fit_husky_options(table)
+        model = {frame["controller"][0]: frame.iloc[0]
+                 for frame in pool.map(predict, [(n, fitted) for n in CONTROLLERS])}
     plot_husky_efficiency(table).savefig("docs/figures/husky_efficiency.png", dpi=100)
     eta = table["turning_efficiency"]
     print(f"turning efficiency: {eta.min():.3f} .. {eta.max():.3f}, mean {eta.mean():.3f}")
-    print("fitted:", fit_husky_options(table))
-    print("| controller | late error, heading unwrapped [m] | late error, heading wrapped [m] |")
-    print("|:---|---:|---:|")
+    print("fitted slip:", fitted.slip)
+    print("| controller | Husky, heading unwrapped [m] | Husky, heading wrapped [m] "
+          "| realistic robot, fitted slip [m] |")
+    print("|:---|---:|---:|---:|")
     late = {(n, u): e for n, u, e, _ in runs}
     for name in CONTROLLERS:
-        print(f"| {name} | {late[name, True]:.3f} | {late[name, False]:.3f} |")
+        assert abs(model[name]["bullet_late_error"] - late[name, True]) < 1e-12  # deterministic
+        print(f"| {name} | {late[name, True]:.3f} | {late[name, False]:.3f} "
+              f"| {model[name]['model_late_error']:.3f} |")
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
     axes[0].plot(*CIRCLE.position(np.linspace(0, CIRCLE.duration, 200)), "k--",
                  label="reference")

@@ -18,7 +18,9 @@ axes, so the friction a sliding wheel meets, and with it the turning
 efficiency, varies with the heading modulo 90 degrees (bullet3 issue
 2590). `fit_husky_options` turns the table into the `RobotOptions`
 (wheel radius, track width, slip) of the realistic robot;
-`plot_husky_efficiency` draws it. Needs the ``bullet`` extra.
+`plot_husky_efficiency` draws it; `husky_prediction` compares the
+closed-loop errors of the Husky and of that model. Needs the ``bullet``
+extra.
 """
 
 import dataclasses
@@ -26,6 +28,7 @@ import dataclasses
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from scipy.integrate import trapezoid
 
 from .._validation import as_positive_scalar, as_vector, check_keywords
 from ..twr.bullet import HeldCommand, husky_geometry, simulate_bullet
@@ -34,7 +37,7 @@ from ..twr.robot import RobotOptions
 from ..twr.trajectories import straight_line
 
 __all__ = ["husky_efficiency", "fit_husky_options", "plot_husky_efficiency",
-           "EFFICIENCY_COLUMNS"]
+           "husky_prediction", "EFFICIENCY_COLUMNS", "PREDICTION_COLUMNS"]
 
 #: Columns of the table of `husky_efficiency`.
 EFFICIENCY_COLUMNS = ("u_command", "r_command", "heading", "window_heading",
@@ -250,3 +253,104 @@ def plot_husky_efficiency(table, fig=None):
     axes[0].legend(fontsize="small")
     fig.suptitle("Bullet Husky, open loop: what it does with a command")
     return fig
+
+
+#: Columns of the table of `husky_prediction`.
+PREDICTION_COLUMNS = ("controller", "bullet_late_error", "model_late_error",
+                      "bullet_iae", "model_iae", "bullet_flipped",
+                      "model_diverged")
+
+
+def _late_error(response, late_fraction):
+    """Mean position error over the last fraction of the run, and IAE."""
+    time = np.asarray(response.time)
+    d = np.hypot(response.outputs["x_e"], response.outputs["y_e"])
+    late = time >= time[-1] * (1.0 - late_fraction)
+    return float(np.mean(d[late])), float(trapezoid(d, time))
+
+
+def husky_prediction(controllers=("kanayama", "mrac", "lqr"), trajectory=None,
+                     T=40.0, *, options=None, offset=(0.0, -1.0, 0.0),
+                     Ts=0.02, robot=None, late_fraction=0.25, progress=False):
+    """Compare the Bullet Husky with the realistic robot fitted to it.
+
+    Each controller runs twice on the same trajectory, start offset and
+    sample time: on the Bullet Husky (`simulate_bullet`) and on the
+    realistic robot of `options` (``twr.simulate(..., sample_time=Ts)``),
+    e.g. the `fit_husky_options` of a `husky_efficiency` table. The
+    realistic robot has no command limits (only the wheel-speed limit of
+    its options), the Husky clips to its own.
+
+    Parameters
+    ----------
+    controllers : sequence of str, optional
+        Names of `mrac_control.twr.CONTROLLERS`. Default Kanayama, MRAC
+        and LQR.
+    trajectory : Trajectory, optional
+        Default the 4 m circle at 0.8 m/s.
+    T : float, optional
+        Horizon (s), > 0. Default 40.
+    options : RobotOptions, optional
+        The model; default the Husky's R and b with the slip fitted to
+        the default `husky_efficiency` grid, (0.96, 0.37).
+    offset : sequence of 3 floats, optional
+        Start offset of robot A (m, m, rad). Default 1 m to the right.
+    Ts : float, optional
+        Sample time (s), > 0. Default 0.02.
+    robot : HuskyOptions, optional
+        The Bullet robot. Default ``HuskyOptions()``.
+    late_fraction : float, optional
+        The late error is the mean position error over this last
+        fraction of the horizon, in (0, 1]. Default 0.25.
+    progress : bool, optional
+        Show a progress bar (tqdm). Default False.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per controller, columns `PREDICTION_COLUMNS`: late error
+        [m] and IAE [m s] of each robot, whether the Husky flipped and
+        whether the model's run diverged.
+
+    Raises
+    ------
+    ValueError
+        For an unknown controller, a bad horizon or fraction.
+    """
+    from tqdm import tqdm
+
+    from .._validation import lookup
+    from ..twr import CONTROLLERS, circle, simulate, trajectory_scenario
+
+    trajectory = circle(radius=4.0, speed=0.8) if trajectory is None \
+        else trajectory
+    T = as_positive_scalar(T, "T")
+    late_fraction = as_positive_scalar(late_fraction, "late_fraction")
+    if late_fraction > 1.0:
+        raise ValueError(f"late_fraction: at most 1, got {late_fraction}")
+    controllers = [controllers] if isinstance(controllers, str) \
+        else list(controllers)
+    for name in controllers:
+        lookup(CONTROLLERS, name, "controllers")
+    if options is None:
+        g = husky_geometry(robot)
+        options = RobotOptions(wheel_radius=g.wheel_radius,
+                               track_width=g.track_width, slip=(0.96, 0.37))
+    scenario = trajectory_scenario(trajectory, offset=offset, T=T,
+                                   robot=options)
+    rows = []
+    for name in tqdm(controllers, desc="husky prediction",
+                     disable=not progress):
+        bullet = simulate_bullet(name, trajectory, T, Ts=Ts, robot=robot,
+                                 offset=offset)
+        model = simulate(scenario, controller=name, sample_time=Ts,
+                         on_divergence="flag")
+        rows.append({"controller": name,
+                     **dict(zip(("bullet_late_error", "bullet_iae"),
+                                _late_error(bullet, late_fraction))),
+                     **dict(zip(("model_late_error", "model_iae"),
+                                _late_error(model, late_fraction))),
+                     "bullet_flipped": bool(bullet.flipped),
+                     "model_diverged": bool(getattr(model, "diverged",
+                                                    False))})
+    return pd.DataFrame(rows, columns=list(PREDICTION_COLUMNS))
