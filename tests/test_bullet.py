@@ -218,6 +218,8 @@ def test_other_bad_arguments():
         simulate_bullet("kanayama", CIRCLE, T=1.0, robot="husky")
     with pytest.raises(ValueError, match="^T:"):
         simulate_bullet("kanayama", CIRCLE, T=0.01, Ts=0.02)
+    with pytest.raises(TypeError, match="^seed:"):
+        simulate_bullet("kanayama", CIRCLE, T=1.0, seed=-1)
     with pytest.raises(ValueError, match="^discretization: only"):
         simulate_bullet(HeldCommand(0.1, 0.0), CIRCLE, T=1.0,
                         discretization="euler")

@@ -25,6 +25,7 @@ from .bullet_world import (HuskyGeometry, HuskyOptions, HuskyWorld,
                            husky_geometry, as_husky_options)
 from .controllers import CONTROLLERS
 from .loop import CONTROL_OUTPUTS, TRACKING_OUTPUTS
+from .noise import as_seed
 from .posture import body_frame_error, wrapped
 from .stepping import TrackingController
 from .trajectories import Trajectory
@@ -163,7 +164,7 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
     offset : sequence of 3 floats, optional
         Start offset of robot A from the trajectory's start (m, m, rad).
     seed : int, optional
-        Seed of the measurement noise (`numpy.random.default_rng`).
+        Seed (>= 0) of the measurement noise (`numpy.random.default_rng`).
         Bullet itself is deterministic: equal arguments give equal
         results, bit for bit.
     discretization : str, optional
@@ -216,7 +217,7 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
     count = int(np.floor(scenario.T / Ts * (1 + 1e-12)))
     substeps = int(np.ceil(Ts / robot.time_step * (1 - 1e-12)))
     times = Ts * np.arange(count + 1)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(as_seed(seed, "seed"))
     with HuskyWorld(robot, scenario.posture_a, Ts / substeps) as world:
         run = _Run(controller, robot, world.geometry, scenario, rng)
         run.go(world, times, _reference(trajectory, times,
