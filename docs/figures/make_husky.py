@@ -1,7 +1,7 @@
 """Draw docs/figures/husky_*.png and print the Husky table of docs/guide/physics.md.
 
 python docs/figures/make_husky.py (from the repository root; needs the bullet extra,
-about 8 minutes on 2 cores: the realistic robot's sampled runs are the slow part).
+about 12 minutes on 2 busy cores: the realistic robot's sampled runs are the slow part).
 """
 from concurrent.futures import ProcessPoolExecutor
 
