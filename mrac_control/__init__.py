@@ -22,6 +22,8 @@ Layer 1 of the package, the generic MRAC blocks, lives at the top level:
   modification=...)``, module `mrac_control.modifications`);
 - `guarded_response`, `DivergenceError` -- simulations that stop and say
   when and which signal diverged (`mrac_control.divergence`);
+- `MemoryBudgetError` -- a batch, sweep or noise grid refused before it
+  allocates more than its ``memory_limit``;
 - `discretize_law` -- a sampled version of a continuous law (also
   ``adaptive_law(..., dt=Ts)``, ``reference_model(..., dt=Ts)``);
 - `sampled_response` -- a continuous plant under a discrete controller
@@ -49,6 +51,7 @@ from .concurrent import HistoryStack as HistoryStack
 from .concurrent import concurrent_learning as concurrent_learning
 from .divergence import DivergenceError as DivergenceError
 from .divergence import guarded_response as guarded_response
+from ._memory import MemoryBudgetError as MemoryBudgetError
 from .features import Features as Features
 from .features import custom_features as custom_features
 from .features import external_features as external_features
@@ -96,7 +99,8 @@ __all__ = [
     "IdealGains", "MatchedModel", "MatchingWarning", "check_matching",
     "ideal_gains", "matched_reference_model", "ReferenceModelReport",
     "reference_model_report",
-    "DivergenceError", "guarded_response", "Modification", "dead_zone",
+    "DivergenceError", "guarded_response", "MemoryBudgetError",
+    "Modification", "dead_zone",
     "e_modification", "projection", "sigma_modification",
     "DISCRETIZATIONS", "discretize_law", "sampled_response",
     "Features", "rbf", "external_features", "custom_features",

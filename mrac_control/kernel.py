@@ -67,8 +67,9 @@ class Kernel:
 
 
 #: Horizon (s) a block's parameter vector covers at first; doubled on
-#: demand when a simulation runs longer.
-_FIRST_HORIZON = 100.0
+#: demand when a simulation runs longer. Short, so that a time table
+#: (seeded noise) is sized from the run, not from a fixed guess.
+_FIRST_HORIZON = 1.0
 
 
 class _KernelFunction:

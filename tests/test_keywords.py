@@ -126,6 +126,7 @@ ARGS = {
     P + "ReferenceModelReport": lambda: a(*([EYE2] * 8), 1.0, 1.0),
     P + "reference_model_report": lambda: a(mc.reference_model(-EYE2, EYE2)),
     P + "DivergenceError": lambda: a("diverged", time=1.0, signal="x"),
+    P + "MemoryBudgetError": lambda: a("n: too big", 2.0, 1.0),
     P + "guarded_response": lambda: a(law(), [0.0, 1.0]),
     P + "Modification": lambda: a(),
     P + "dead_zone": lambda: a(0.1),

@@ -14,12 +14,14 @@ import dataclasses
 
 import numpy as np
 
+from .._memory import batch_bytes, check_memory
 from .._validation import as_matrix, as_vector
 from ..twr.scenario import Scenario
 from ..twr.simulate import loop_blocks, loop_initial_state, loop_inputs
 from ._codegen import LoopCode
 
-__all__ = ["Group", "group_runs", "PER_RUN_FIELDS"]
+__all__ = ["Group", "group_runs", "plan_runs", "plan_bytes",
+           "PER_RUN_FIELDS"]
 
 #: Scenario fields that do not change a run's loop.
 PER_RUN_FIELDS = ("name", "description", "posture_a", "posture_b", "K1_0",
@@ -111,22 +113,39 @@ def _reraise(exc, i):
     raise type(exc)(f"scenarios[{i}].{exc}") from None
 
 
-def group_runs(runs, controllers, timepts):
-    """Sort the runs into groups of one loop structure each.
+@dataclasses.dataclass
+class _Design:
+    """A loop built once for the runs that share its design."""
 
-    Parameters
-    ----------
-    runs : list of Scenario
-    controllers : list
-        One controller (name or block) per run.
-    timepts : ndarray
-        Output times (the input tables are sampled there).
+    code: LoopCode
+    loop: object
+    blocks: object
+    checked: Scenario
+    velocities: np.ndarray
+    thetas: dict = dataclasses.field(default_factory=dict)
 
-    Returns
-    -------
-    list of Group
+    def theta(self, seed, horizon):
+        """The parameter vector of the runs with noise seed `seed`."""
+        if seed not in self.thetas:
+            params = {} if seed is None else {"noise_seed": seed}
+            self.thetas[seed] = self.code.theta(params, horizon)
+        return self.thetas[seed]
+
+    def sizes(self):
+        """(states, outputs, inputs, parameters) of one run."""
+        code = self.code
+        return (len(code.state_labels), len(code.output_labels),
+                len(code.input_labels), next(iter(self.thetas.values())).size)
+
+
+def plan_runs(runs, controllers, timepts):
+    """Check the runs and build their loops, before any per-run array.
+
+    Returns a list of (run index, controller, design, checked scenario);
+    each design has packed the parameters of its first run, so that its
+    `sizes` are known.
     """
-    designs, groups = {}, {}
+    designs, plan = {}, []
     horizon = float(timepts[-1])
     for i, (run, controller) in enumerate(zip(runs, controllers)):
         try:
@@ -137,25 +156,64 @@ def group_runs(runs, controllers, timepts):
                 loop, blocks = loop_blocks(checked, controller)
                 # each design packs its own parameters; designs of one
                 # structure share the generated module (and a group)
-                design = (LoopCode(loop), loop, blocks, {}, checked,
-                          loop_inputs(checked, loop, timepts))
+                design = _Design(LoopCode(loop), loop, blocks, checked,
+                                 loop_inputs(checked, loop, timepts))
+                design.theta(_seed_of(checked.robot), horizon)
                 if key is not None:
                     designs[key] = design
             else:
                 if run.robot is not None:
                     run.robot.check()       # the seed is the run's own
-                checked = _per_run_checked(run, design[4])
-            code, loop, blocks, thetas, _, velocities = design
-            seed = _seed_of(checked.robot)
-            if seed not in thetas:
-                params = {} if seed is None else {"noise_seed": seed}
-                thetas[seed] = code.theta(params, horizon)
-            z0 = loop_initial_state(loop, checked, blocks)
-            table = velocities.copy()
+                checked = _per_run_checked(run, design.checked)
+        except (TypeError, ValueError) as exc:
+            _reraise(exc, i)
+        plan.append((i, controller, design, checked))
+    return plan
+
+
+def plan_bytes(plan, points):
+    """Bytes the runs of `plan` allocate on `points` time points."""
+    return sum(batch_bytes(1, *design.sizes(), points)
+               for _, _, design, _ in plan)
+
+
+def group_runs(runs, controllers, timepts, memory_limit=None):
+    """Sort the runs into groups of one loop structure each.
+
+    Parameters
+    ----------
+    runs : list of Scenario
+    controllers : list
+        One controller (name or block) per run.
+    timepts : ndarray
+        Output times (the input tables are sampled there).
+    memory_limit : float, optional
+        Bytes the runs' arrays may take (see `mrac_control._memory`);
+        checked before they are allocated.
+
+    Returns
+    -------
+    list of Group
+    """
+    plan = plan_runs(runs, controllers, timepts)
+    check_memory(plan_bytes(plan, timepts.size), memory_limit, "scenarios",
+                 f"{len(plan):,} runs x {timepts.size:,} time points "
+                 f"(states, outputs, inputs, parameters)",
+                 "simulate fewer runs at a time (fast.sweep and "
+                 "fast.monte_carlo run them in chunks) or on fewer time "
+                 "points (T, timepts)")
+    groups = {}
+    horizon = float(timepts[-1])
+    for i, controller, design, checked in plan:
+        try:
+            theta = design.theta(_seed_of(checked.robot), horizon)
+            z0 = loop_initial_state(design.loop, checked, design.blocks)
+            table = design.velocities.copy()
             table[2:] = np.asarray(checked.r, dtype=float)[:table.shape[0] - 2,
                                                            None]
         except (TypeError, ValueError) as exc:
             _reraise(exc, i)
+        code = design.code
         name = controller if isinstance(controller, str) else controller.name
         shape = (code.key, tuple(code.state_labels), tuple(code.input_labels),
                  tuple(code.output_labels))
@@ -164,19 +222,21 @@ def group_runs(runs, controllers, timepts):
             group = groups[shape] = Group(code, [], [], [], [], [], [])
         group.runs.append(i)
         group.z0.append(z0)
-        group.theta.append(thetas[seed])
+        group.theta.append(theta)
         group.table.append(table)
         group.names.append(name)
         group.scenarios.append(checked)
-    out = []
-    for group in groups.values():
-        widths = {theta.size for theta in group.theta}
-        if len(widths) > 1:      # e.g. noise tables of other lengths
-            width = max(widths)
-            group.theta = [np.pad(theta, (0, width - theta.size))
-                           for theta in group.theta]
-        group.z0 = np.array(group.z0, dtype=float)
-        group.theta = np.array(group.theta, dtype=float)
-        group.table = np.ascontiguousarray(np.array(group.table, dtype=float))
-        out.append(group)
-    return out
+    return [_stacked(group) for group in groups.values()]
+
+
+def _stacked(group):
+    """The group with its per-run lists stacked into arrays."""
+    widths = {theta.size for theta in group.theta}
+    if len(widths) > 1:      # e.g. noise tables of other lengths
+        width = max(widths)
+        group.theta = [np.pad(theta, (0, width - theta.size))
+                       for theta in group.theta]
+    group.z0 = np.array(group.z0, dtype=float)
+    group.theta = np.array(group.theta, dtype=float)
+    group.table = np.ascontiguousarray(np.array(group.table, dtype=float))
+    return group

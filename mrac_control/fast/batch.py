@@ -3,6 +3,7 @@
 import numpy as np
 
 from .._jit import numba_available
+from .._memory import as_memory_limit
 from .._validation import as_budget, as_positive_scalar, as_vector
 from ..divergence import DEFAULT_MAX_STEPS, ON_DIVERGENCE
 from ..twr.scenario import Scenario
@@ -115,7 +116,7 @@ def run_groups(groups, timepts, *, rtol, atol, max_step, gain_bound="auto",
 def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
                    rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, max_step=None,
                    gain_bound="auto", max_steps="auto", on_divergence="raise",
-                   engine="auto", parallel=True):
+                   engine="auto", parallel=True, memory_limit=None):
     """Simulate many variants of the tracking loop at once.
 
     Each run is a `Scenario` -- anything `mrac_control.twr.simulate`
@@ -177,6 +178,12 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     parallel : bool, optional
         Use numba's threads (default True); the sweeps switch it off
         inside executor workers.
+    memory_limit : float, optional
+        Bytes the batch may allocate: its estimate (below) is checked
+        before any per-run array is made, and a batch above the limit
+        is refused with a `MemoryBudgetError` naming ``scenarios``.
+        Default None: a quarter of the machine's physical memory
+        (`mrac_control._memory.default_memory_limit`).
 
     Returns
     -------
@@ -188,8 +195,23 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     ValueError, TypeError
         For bad arguments; a bad field of run i is reported as
         ``scenarios[i].<field>: ...``.
+    MemoryBudgetError
+        A `ValueError`: the batch's estimated memory is above
+        `memory_limit` (or a run's noise grid is, naming ``noise_dt``).
     DivergenceError
         With ``on_divergence='raise'``, for the first diverged run.
+
+    Notes
+    -----
+    The memory estimate: every run holds its states, outputs and inputs
+    at each of the :math:`n_t` output times and its parameter vector
+    (seeded noise samples included); inputs and parameters are built run
+    by run, then stacked, so they count twice, at 8 bytes a number:
+
+    .. math::
+
+        8 \\sum_{\\text{runs}} \\big((n_z + n_y + 2 n_u)\\, n_t
+        + 2 n_\\theta\\big)
 
     Examples
     --------
@@ -209,8 +231,9 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     if not isinstance(parallel, bool):
         raise TypeError(f"parallel: expected a bool, got "
                         f"{type(parallel).__name__}")
+    memory_limit = as_memory_limit(memory_limit)
     grid = time_grid(runs, T, timepts)
-    groups = group_runs(runs, controllers, grid)
+    groups = group_runs(runs, controllers, grid, memory_limit)
     batch = run_groups(groups, grid, rtol=rtol, atol=atol, max_step=max_step,
                        gain_bound=gain_bound, max_steps=max_steps,
                        engine=engine, parallel=parallel)

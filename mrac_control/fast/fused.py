@@ -4,6 +4,7 @@ import control as ct
 import numpy as np
 
 from ..divergence import guarded_response
+from ..kernel import _FIRST_HORIZON
 from ..twr.simulate import build_loop, loop_inputs, time_points
 from ._codegen import LoopCode
 from .batch import check_options
@@ -37,7 +38,7 @@ def _fused(scenario, controller, name, jit):
     def theta(params, t):
         key = id(params)
         if cache.get("key") != key or t > cache["horizon"]:
-            horizon = max(100.0, 2.0 * t, scenario.T)
+            horizon = max(_FIRST_HORIZON, 2.0 * t, scenario.T)
             cache.update(key=key, horizon=horizon,
                          theta=code.theta(params, horizon), params=params)
         return cache["theta"]

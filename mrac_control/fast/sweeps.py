@@ -9,10 +9,12 @@ import pandas as pd
 from tqdm import tqdm
 
 from .._jit import numba_available
+from .._memory import (SWEEP_ROW_BYTES, as_memory_limit, check_memory,
+                       sweep_bytes)
 from .._validation import as_positive_scalar
 from ..analysis.metrics import METRIC_NAMES
 from ..twr.scenario import Scenario, paper_scenario
-from ._runs import group_runs
+from ._runs import group_runs, plan_bytes, plan_runs
 from .batch import (DEFAULT_ATOL, DEFAULT_RTOL, check_options, list_of,
                     run_groups, time_grid)
 from .checkpoint import ERROR_COLUMN, run_chunks
@@ -31,9 +33,9 @@ DEFAULT_CHUNK_SIZE = 250
 
 
 def _chunk_metrics(runs, controllers, timepts, rtol, atol, gain_bound,
-                   max_steps, engine, parallel, band):
+                   max_steps, engine, parallel, band, memory_limit=None):
     """Integrate one chunk and return its rows (runs in a worker)."""
-    groups = group_runs(runs, controllers, timepts)
+    groups = group_runs(runs, controllers, timepts, memory_limit)
     batch = run_groups(groups, timepts, rtol=rtol, atol=atol,
                        max_step=np.inf, gain_bound=gain_bound,
                        max_steps=max_steps, engine=engine, parallel=parallel)
@@ -67,22 +69,35 @@ def _row_metrics(row):
     return values
 
 
+def _grid_columns(grid):
+    """The names and value lists of a dict grid, checked."""
+    if not grid:
+        raise ValueError("grid: needs at least one parameter")
+    names = list(grid)
+    columns = []
+    for name in names:
+        values = grid[name]
+        if isinstance(values, (str, bytes)) or not hasattr(values, "__len__"):
+            raise TypeError(f"grid[{name!r}]: expected a sequence of "
+                            f"values, got {type(values).__name__}")
+        if len(values) == 0:
+            raise ValueError(f"grid[{name!r}]: has no values")
+        columns.append(values)
+    return names, columns
+
+
+def _grid_size(grid):
+    """Number of runs of a grid, before its rows are built."""
+    if isinstance(grid, dict):
+        return math.prod(len(values) for values in _grid_columns(grid)[1])
+    return len(grid) if isinstance(grid, (list, tuple)) else 1
+
+
 def _grid_rows(grid):
     if isinstance(grid, dict):
-        if not grid:
-            raise ValueError("grid: needs at least one parameter")
-        names = list(grid)
-        columns = []
-        for name in names:
-            values = grid[name]
-            if isinstance(values, (str, bytes)) or not hasattr(values,
-                                                                "__len__"):
-                raise TypeError(f"grid[{name!r}]: expected a sequence of "
-                                f"values, got {type(values).__name__}")
-            if len(values) == 0:
-                raise ValueError(f"grid[{name!r}]: has no values")
-            columns.append(list(values))
-        return [dict(zip(names, combo)) for combo in itertools.product(*columns)]
+        names, columns = _grid_columns(grid)
+        return [dict(zip(names, combo)) for combo
+                in itertools.product(*map(list, columns))]
     if isinstance(grid, (list, tuple)):
         return [dict(row) for row in list_of(grid, "grid", dict,
                                               "a dict of parameters", "run")]
@@ -107,9 +122,40 @@ def _positive_int(value, name):
     return int(value)
 
 
+def _check_budget(n, base, controller, T, chunk_size, executor,
+                  memory_limit, arg):
+    """Refuse, before any row is built, a sweep above its memory limit.
+
+    The estimate (`mrac_control._memory.sweep_bytes`): the rows of the
+    `n` runs, and a chunk of runs of `base`'s loop per worker.
+    """
+    base = paper_scenario() if base is None else base
+    if not isinstance(base, Scenario):
+        raise TypeError(f"base: expected a Scenario, got "
+                        f"{type(base).__name__}")
+    chunk = _positive_int(DEFAULT_CHUNK_SIZE if chunk_size is None
+                          else chunk_size, "chunk_size")
+    timepts = time_grid([base], T, None)
+    try:
+        plan = plan_runs([base], [controller], timepts)
+    except (TypeError, ValueError) as exc:
+        raise type(exc)(str(exc).replace("scenarios[0].", "base.", 1)) \
+            from None
+    # a process pool runs one chunk per worker at a time
+    workers = getattr(executor, "_max_workers", None) or 1
+    estimate = sweep_bytes(n, chunk, plan_bytes(plan, timepts.size), workers)
+    check_memory(estimate, memory_limit, arg,
+                 f"{n:,} runs ({SWEEP_ROW_BYTES / 1e3:.3g} kB of rows each, "
+                 f"{timepts.size:,} time points, {min(n, chunk):,} runs a "
+                 f"chunk x {workers} worker(s))",
+                 "run fewer runs per call (several calls, or a checkpoint "
+                 "file to resume), fewer time points (T), a smaller "
+                 "chunk_size, or pass a larger memory_limit")
+
+
 def _run(rows, base, controller, T, band, executor, chunk_size, progress,
          engine, rtol, atol, arg, gain_bound="auto", max_steps="auto",
-         checkpoint=None):
+         checkpoint=None, memory_limit=None):
     if base is None:
         base = paper_scenario()
     if not isinstance(base, Scenario):
@@ -156,7 +202,7 @@ def _run(rows, base, controller, T, band, executor, chunk_size, progress,
     with tqdm(total=n, unit="run", disable=disable, desc="sweep") as bar:
         done = run_chunks(
             chunks, _chunk_rows, timepts, rtol, atol, gain_bound, max_steps,
-            engine, executor is None, band, executor=executor,
+            engine, executor is None, band, memory_limit, executor=executor,
             checkpoint=checkpoint, progress=bar.update,
             chunk_args=lambda idx: ([runs[i] for i in idx],
                                     [controllers[i] for i in idx]))
@@ -195,7 +241,7 @@ def _run(rows, base, controller, T, band, executor, chunk_size, progress,
 def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
           executor=None, chunk_size=None, progress=None, engine="auto",
           rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, gain_bound="auto",
-          max_steps="auto", checkpoint=None):
+          max_steps="auto", checkpoint=None, memory_limit=None):
     """Simulate every combination of a parameter grid.
 
     Each run is `scenario_variant` of `base` with one combination of
@@ -242,6 +288,22 @@ def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
         that raises becomes a row with an ``error`` column; a chunk whose
         process-pool worker died is retried once, then recorded as
         failed. Default None: no file.
+    memory_limit : float, optional
+        Bytes the sweep may use. The runs are simulated in chunks of
+        `chunk_size` (a chunk's arrays are freed before the next), but
+        every run keeps its rows until the DataFrame is built; before
+        any row is built, the estimate
+
+        .. math::
+
+            N\, b_\mathrm{row} + w\, \min(N, c)\, b_\mathrm{run}
+
+        (N runs, `mrac_control._memory.SWEEP_ROW_BYTES` of rows each, w
+        workers of a process pool each holding c runs of `base`'s loop
+        at `simulate_batch`'s estimate per run) is checked against it, and
+        a sweep above it is refused with a `MemoryBudgetError` naming
+        ``grid``; each chunk's batch is checked again. Default None: a
+        quarter of the machine's physical memory.
 
     Returns
     -------
@@ -259,6 +321,8 @@ def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
     ValueError, TypeError
         For an unknown parameter, a bad value (``grid[i].<field>: ...``
         or ``scenarios[i].<field>: ...``) or a bad option.
+    MemoryBudgetError
+        A `ValueError`: the estimate is above `memory_limit`.
 
     Examples
     --------
@@ -268,17 +332,20 @@ def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
     >>> len(frame)
     4
     """
+    memory_limit = as_memory_limit(memory_limit)
+    _check_budget(_grid_size(grid), base, controller, T, chunk_size,
+                  executor, memory_limit, "grid")
     rows = _grid_rows(grid)
     return _run(rows, base, controller, T, band, executor, chunk_size,
                 progress, engine, rtol, atol, "grid", gain_bound, max_steps,
-                checkpoint)
+                checkpoint, memory_limit)
 
 
 def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
                 T=None, band=0.05, executor=None, chunk_size=None,
                 progress=None, engine="auto", rtol=DEFAULT_RTOL,
                 atol=DEFAULT_ATOL, gain_bound="auto", max_steps="auto",
-                checkpoint=None):
+                checkpoint=None, memory_limit=None):
     """Simulate runs with parameters drawn uniformly at random.
 
     Parameters
@@ -316,6 +383,9 @@ def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
     checkpoint : str or path-like, optional
         As in `sweep`; resume with the same `seed` (the draws do not
         depend on the chunking, so the skipped runs are the same runs).
+    memory_limit : float, optional
+        As in `sweep`; a Monte Carlo above it is refused, naming ``n``,
+        before any draw.
 
     Returns
     -------
@@ -327,6 +397,8 @@ def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
     ValueError, TypeError
         For a bad `n`, `ranges` (unknown name, ``low > high``, not
         finite), `seed` or option.
+    MemoryBudgetError
+        A `ValueError`: the estimate is above `memory_limit`.
 
     Notes
     -----
@@ -335,6 +407,9 @@ def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
     column ``robot.noise_seed``), so that the runs see independent noise.
     """
     n = _positive_int(n, "n")
+    memory_limit = as_memory_limit(memory_limit)
+    _check_budget(n, base, controller, T, chunk_size, executor, memory_limit,
+                  "n")
     ranges = DEFAULT_RANGES if ranges is None else ranges
     if not isinstance(ranges, dict) or not ranges:
         raise TypeError("ranges: expected a non-empty dict name -> "
@@ -368,4 +443,4 @@ def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
             row["robot.noise_seed"] = int(seed)
     return _run(rows, base, controller, T, band, executor, chunk_size,
                 progress, engine, rtol, atol, "ranges", gain_bound, max_steps,
-                checkpoint)
+                checkpoint, memory_limit)

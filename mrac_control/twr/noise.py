@@ -6,6 +6,7 @@ import numbers
 import numpy as np
 
 from .._jit import jitable
+from .._memory import as_memory_limit, check_noise_grid, noise_grid_bytes
 from .._validation import as_positive_scalar, as_vector
 
 __all__ = ["NoiseSignal", "INTERPOLATIONS", "noise_value", "grid_index",
@@ -119,6 +120,11 @@ class NoiseSignal:
         Non-negative seed. Default 0.
     interpolation : {'cubic', 'linear', 'hold'}, optional
         See above. Default ``'cubic'``.
+    memory_limit : float, optional
+        Bytes the grid of samples may take (8 per sample and channel);
+        `table` refuses a horizon that needs more, with a
+        `mrac_control.MemoryBudgetError` naming ``dt``. Default None: a
+        quarter of the machine's physical memory.
 
     Examples
     --------
@@ -127,7 +133,8 @@ class NoiseSignal:
     ((3,), (3, 11))
     """
 
-    def __init__(self, std, dt, seed=0, interpolation="cubic"):
+    def __init__(self, std, dt, seed=0, interpolation="cubic", *,
+                 memory_limit=None):
         self.std = as_vector(std, "std")
         if np.any(self.std < 0):
             raise ValueError(f"std: must be >= 0, got {self.std.tolist()}")
@@ -138,6 +145,7 @@ class NoiseSignal:
                              f"{INTERPOLATIONS}, got {interpolation!r}")
         self.interpolation = interpolation
         self.mode = INTERPOLATIONS.index(interpolation)
+        self.memory_limit = as_memory_limit(memory_limit)
         self._samples = {}
         self._table = np.zeros((self.size, 0))
         self._last = (None, None)
@@ -189,11 +197,36 @@ class NoiseSignal:
         -------
         ndarray, (size, count)
             Samples 0 to count - 1.
+
+        Raises
+        ------
+        MemoryBudgetError
+            A `ValueError` naming ``dt``, if the samples would take more
+            than `memory_limit`.
         """
-        count = int(math.floor(float(horizon) / self.dt)) + 4
-        if self._table.shape[1] < count:
-            self._table = self.samples(np.arange(max(count, 2 * self._table.shape[1])))
+        count = check_noise_grid(float(horizon), self.dt, self.size,
+                                 self.memory_limit, "dt")
+        have = self._table.shape[1]
+        if have < count:
+            # grow geometrically when the doubled grid fits
+            double = 2 * have
+            size = (double if double > count and noise_grid_bytes(
+                double, self.size) <= self.memory_limit else count)
+            self._table = self._grown(size)
         return self._table[:, :count]
+
+    def _grown(self, size):
+        """The table extended to `size` samples, chunk by chunk."""
+        old = self._table
+        table = np.empty((self.size, size))
+        table[:, :old.shape[1]] = old
+        for chunk in range(old.shape[1] // _CHUNK,
+                           (size + _CHUNK - 1) // _CHUNK):
+            start = chunk * _CHUNK
+            stop = min(start + _CHUNK, size)
+            # drawn, not cached: the table holds them
+            table[:, start:stop] = self._draw(chunk)[:, :stop - start]
+        return table
 
     def __call__(self, t):
         """Return n(t): shape (size,) for a scalar t, (size, len(t)) else.
@@ -227,9 +260,11 @@ class NoiseSignal:
                 out[c, i] = noise_value(ti, row, 0, self.dt, self.mode)
         return out
 
+    def _draw(self, chunk):
+        rng = np.random.default_rng([self.seed, chunk])
+        return self.std[:, None] * rng.standard_normal((self.size, _CHUNK))
+
     def _chunk_samples(self, chunk):
         if chunk not in self._samples:
-            rng = np.random.default_rng([self.seed, chunk])
-            self._samples[chunk] = (
-                self.std[:, None] * rng.standard_normal((self.size, _CHUNK)))
+            self._samples[chunk] = self._draw(chunk)
         return self._samples[chunk]

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._jit import jitable
+from .._memory import check_noise_grid
 from .._validation import (as_positive_scalar, as_vector,
                            check_system_keywords, ndim_of)
 from ..kernel import Kernel, kernel_system
@@ -101,7 +102,10 @@ class RobotOptions:
         for exact measurements.
     noise_dt : float
         Grid spacing (s) of the noise samples, > 0. Default 0.1 (10 Hz,
-        the rate of a GPS-like position fix).
+        the rate of a GPS-like position fix). A simulation refuses a
+        grid whose samples (3 channels x horizon / noise_dt, 8 bytes
+        each) would take more than a quarter of the machine's memory,
+        with a `mrac_control.MemoryBudgetError` naming ``noise_dt``.
     noise_seed : int
         Seed of the noise, >= 0. Default 0.
     noise_interpolation : {'cubic', 'linear', 'hold'}
@@ -333,6 +337,12 @@ def pack_robot(params, horizon):
                            if key in params}).check()
     lag = opts.time_constant
     noise = opts.noise()
+    if noise is not None:
+        # refused before the samples are drawn; a simulation holds up to
+        # three grids at once: the samples, this vector and the vector of
+        # the block's other function (update or output)
+        check_noise_grid(float(horizon), opts.noise_dt, noise.size, None,
+                         "noise_dt", copies=3)
     table = (np.zeros((3, 0)) if noise is None else noise.table(horizon))
     header = [opts.wheel_radius, opts.track_width,
               0.0 if opts.max_wheel_speed is None else opts.max_wheel_speed,

@@ -1,0 +1,189 @@
+"""Memory budgets: a batch, a sweep and a noise grid are estimated first.
+
+Each is refused with a `MemoryBudgetError` (a `ValueError` whose message
+starts with the argument that makes it big) when the estimate is above
+``memory_limit``, before anything big is allocated; below it, it runs.
+The estimates are checked against hand counts of the paper loop:
+
+- states (21): robot A's and robot B's postures (3 + 3), the reference
+  model's x_m (3), K1 (2 x 3) and K2 (2 x 3);
+- outputs (13): x_a, y_a, psi_a, x_b, y_b, psi_b, x_e, y_e, psi_e,
+  u_a, r_a, u[0], u[1];
+- inputs (5): u_b, r_b, r[0], r[1], r[2].
+"""
+
+import os
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import mrac_control
+from mrac_control import MemoryBudgetError, _memory, fast, twr
+from mrac_control.fast._runs import group_runs
+from mrac_control.twr.simulate import time_points
+
+STATES, OUTPUTS, INPUTS = 21, 13, 5
+
+
+def paper_parameters(T):
+    """Length of the paper loop's parameter vector, as the batch packs it."""
+    scenario = twr.paper_scenario()
+    group = group_runs([scenario], ["mrac"], time_points(scenario, T))[0]
+    return group.theta.shape[1]
+
+
+def hand_batch_bytes(runs, points, params):
+    """8 bytes x runs x ((states + outputs + 2 inputs) points + 2 params)."""
+    return 8 * runs * ((STATES + OUTPUTS + 2 * INPUTS) * points + 2 * params)
+
+
+def test_batch_formula_against_a_hand_count():
+    # 2 runs, 3 states, 4 outputs, 5 inputs, 6 parameters, 7 points:
+    # 8 * 2 * ((3 + 4 + 2*5) * 7 + 2*6) = 16 * (119 + 12) = 2096
+    assert _memory.batch_bytes(2, 3, 4, 5, 6, 7) == 2096
+
+
+def test_noise_grid_formula_against_a_hand_count():
+    # 1 s at 0.1 s: floor(10) + 4 = 14 samples; 3 channels * 14 * 8 = 336
+    assert _memory.noise_points(1.0, 0.1) == 14
+    assert _memory.noise_grid_bytes(14, 3) == 336
+
+
+def test_sweep_formula_against_a_hand_count():
+    # 1000 runs of 4096 B of rows, 2 workers of 250 runs of 100 B
+    assert _memory.sweep_bytes(1000, 250, 100.0, 2) == (
+        1000 * 4096 + 2 * 250 * 100)
+    assert _memory.sweep_bytes(10, 250, 100.0) == 10 * 4096 + 10 * 100
+
+
+def test_error_is_a_value_error_and_a_memory_error():
+    assert issubclass(MemoryBudgetError, ValueError)
+    assert issubclass(MemoryBudgetError, MemoryError)
+
+
+def test_default_limit_is_a_quarter_of_physical_memory():
+    total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    assert _memory.default_memory_limit() == total / 4
+
+
+def test_default_limit_falls_back_without_sysconf(monkeypatch):
+    def unavailable(name):
+        raise ValueError(name)
+    monkeypatch.setattr(_memory.os, "sysconf", unavailable)
+    assert _memory.physical_memory() is None
+    assert _memory.default_memory_limit() == 2 * 2 ** 30  # 8 GiB / 4
+
+
+@pytest.mark.parametrize("bad, error", [(0, ValueError), (-1.0, ValueError),
+                                        ("1GB", TypeError)])
+def test_a_bad_limit_is_refused_by_name(bad, error):
+    with pytest.raises(error, match="^memory_limit"):
+        fast.simulate_batch([twr.paper_scenario()], T=0.1, memory_limit=bad)
+
+
+def test_a_batch_over_its_limit_is_refused_naming_scenarios():
+    runs, T = 3, 1.0
+    points = 101                       # 0, 0.01, ..., 1 s
+    need = hand_batch_bytes(runs, points, paper_parameters(T))
+    with pytest.raises(MemoryBudgetError, match="^scenarios: 3 runs") as info:
+        fast.simulate_batch([twr.paper_scenario()] * runs, T=T,
+                            memory_limit=need - 1)
+    assert info.value.estimate == need
+    assert info.value.limit == need - 1
+    assert "memory limit" in str(info.value)
+
+
+def test_a_batch_under_its_limit_runs():
+    runs, T = 2, 0.1
+    need = hand_batch_bytes(runs, 11, paper_parameters(T))
+    batch = fast.simulate_batch([twr.paper_scenario()] * runs, T=T,
+                                memory_limit=need)
+    assert batch.states.shape == (runs, STATES, 11)
+    assert batch.outputs.shape == (runs, OUTPUTS, 11)
+
+
+def test_a_monte_carlo_over_its_limit_is_refused_before_drawing():
+    n, T = 10, 0.02                    # 3 time points
+    run = hand_batch_bytes(1, 3, paper_parameters(T))
+    need = n * _memory.SWEEP_ROW_BYTES + n * run   # one chunk of 10 runs
+    with pytest.raises(MemoryBudgetError, match="^n: 10 runs") as info:
+        fast.monte_carlo(n, seed=0, T=T, memory_limit=need - 1)
+    assert info.value.estimate == need
+
+
+def test_a_monte_carlo_under_its_limit_runs():
+    n, T = 4, 0.02
+    need = n * (_memory.SWEEP_ROW_BYTES
+                + hand_batch_bytes(1, 3, paper_parameters(T)))
+    frame = fast.monte_carlo(n, seed=0, T=T, memory_limit=need)
+    assert len(frame) == n
+
+
+def test_a_grid_over_its_limit_is_refused_before_its_rows_are_built():
+    # 10^4 x 10^4 = 10^8 runs: refused without building 10^8 rows
+    grid = {"dx_a": np.zeros(10_000), "dy_a": np.zeros(10_000)}
+    with pytest.raises(MemoryBudgetError, match="^grid: 100,000,000 runs"):
+        fast.sweep(grid, T=0.02, memory_limit=1e9)
+
+
+def test_a_noise_signal_over_its_limit_is_refused_naming_dt():
+    noise = twr.NoiseSignal([0.01, 0.01, 0.005], dt=0.1, memory_limit=335)
+    with pytest.raises(MemoryBudgetError, match="^dt: ") as info:
+        noise.table(1.0)
+    assert info.value.estimate == 336
+
+
+def test_a_noise_signal_under_its_limit_gives_the_same_samples():
+    noise = twr.NoiseSignal([0.01, 0.01, 0.005], dt=0.1, seed=3,
+                            memory_limit=336)
+    table = noise.table(1.0)
+    assert table.shape == (3, 14)
+    np.testing.assert_array_equal(table, noise.samples(np.arange(14)))
+    # a longer grid than the limit allows is refused, the short one kept
+    with pytest.raises(MemoryBudgetError, match="^dt: "):
+        noise.table(2.0)
+    np.testing.assert_array_equal(noise.table(1.0), table)
+
+
+def test_a_long_noise_table_grows_in_chunks_with_the_same_samples():
+    noise = twr.NoiseSignal(0.1, dt=1e-3, seed=5)
+    short = noise.table(0.5).copy()
+    long = noise.table(5.0)            # 5004 samples: 5 chunks of 1024
+    np.testing.assert_array_equal(long[:, :short.shape[1]], short)
+    picks = np.array([0, 1023, 1024, 3000, 5003])
+    np.testing.assert_array_equal(long[:, picks], noise.samples(picks))
+
+
+TOO_FINE = twr.RobotOptions(noise_std=0.01, noise_dt=1e-12)
+
+
+def test_a_scenario_with_a_too_fine_noise_grid_is_refused_naming_noise_dt():
+    # 2 s / 1e-12 s = 2e12 samples x 3 channels x 8 B = 48 TB
+    scenario = twr.paper_scenario().replace(robot=TOO_FINE)
+    with pytest.raises(MemoryBudgetError, match="^noise_dt: 1e-12 s"):
+        twr.simulate(scenario, T=2.0)
+
+
+def test_a_batch_with_a_too_fine_noise_grid_is_refused_naming_noise_dt():
+    scenario = twr.paper_scenario().replace(robot=TOO_FINE)
+    with pytest.raises(MemoryBudgetError,
+                       match=r"^scenarios\[0\]\.noise_dt: 1e-12 s"):
+        fast.simulate_batch([scenario], T=2.0)
+
+
+def test_the_cli_refuses_a_runaway_sweep_before_simulating():
+    root = pathlib.Path(mrac_control.__file__).resolve().parents[1]
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    result = subprocess.run(
+        [sys.executable, "-m", "mrac_control", "sweep", "--n", "100000000",
+         "--seed", "0", "--T", "0.02"],
+        capture_output=True, text=True, env=env, timeout=120)
+    assert result.returncode == 2
+    assert result.stdout == ""
+    err = result.stderr.strip().splitlines()
+    assert len(err) == 1
+    assert err[0].startswith("mrac-twr sweep: error: n: 100,000,000 runs")
+    assert "over the memory limit" in err[0]
