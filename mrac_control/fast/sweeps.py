@@ -296,7 +296,7 @@ def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
 
         .. math::
 
-            N\, b_\mathrm{row} + w\, \min(N, c)\, b_\mathrm{run}
+            N\\, b_\\mathrm{row} + w\\, \\min(N, c)\\, b_\\mathrm{run}
 
         (N runs, `mrac_control._memory.SWEEP_ROW_BYTES` of rows each, w
         workers of a process pool each holding c runs of `base`'s loop
