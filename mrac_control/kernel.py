@@ -72,11 +72,23 @@ class Kernel:
 _FIRST_HORIZON = 1.0
 
 
+def _same_values(cached, params):
+    """True if `params` binds the same keys to the same objects."""
+    if cached is None or params is None or len(cached) != len(params):
+        return False
+    return all(key in params and params[key] is value
+               for key, value in cached.items())
+
+
 class _KernelFunction:
     """A block's ``updfcn`` or ``outfcn``: the kernel with its params.
 
-    The parameter vector is packed once per params dict (python-control
-    passes the same dict for a whole simulation) and horizon.
+    The parameter vector is packed once per set of parameter values and
+    horizon. python-control rebuilds a block's params dict whenever the
+    loop's ``output`` or ``dynamics`` is called (a guard's event function
+    does so at every step), but as a shallow copy holding the same value
+    objects, so a dict with the same keys bound to the same objects reuses
+    the packed vector.
     """
 
     def __init__(self, kernel, which, size):
@@ -89,11 +101,11 @@ class _KernelFunction:
     def theta(self, params, t=0.0):
         """Return the packed parameters for `params` at time `t`."""
         cached, theta, horizon = self._cache
-        if cached is not params or t > horizon:
+        if not _same_values(cached, params) or t > horizon:
             horizon = max(_FIRST_HORIZON, 2.0 * float(t))
             theta = np.ascontiguousarray(self.kernel.pack(params, horizon),
                                          dtype=float)
-            self._cache = (params, theta, horizon)
+            self._cache = (dict(params), theta, horizon)
         return theta
 
     def __call__(self, t, x, u, params):
