@@ -35,6 +35,19 @@ def body_frame(xa, ya, pa, xb, yb, pb):
 
 
 @jitable
+def heading_error(difference):
+    """Return a heading difference (a number) wrapped to (-pi, pi].
+
+    Exactly `difference` when it is already in (-pi, pi], so that
+    wrapping changes nothing (not even the last bit) while the headings
+    stay within half a turn of each other.
+    """
+    if -np.pi < difference <= np.pi:
+        return difference
+    return wrapped(difference)
+
+
+@jitable
 def posture_error_output(t, x, u, theta, y):
     """Write eq. 13 for u = (x_a, y_a, psi_a, x_b, y_b, psi_b).
 
@@ -43,7 +56,7 @@ def posture_error_output(t, x, u, theta, y):
     xe, ye, pe = body_frame(u[0], u[1], u[2], u[3], u[4], u[5])
     y[0] = xe
     y[1] = ye
-    y[2] = wrapped(pe) if theta[0] != 0.0 else pe
+    y[2] = heading_error(pe) if theta[0] != 0.0 else pe
 
 
 @jitable
@@ -103,9 +116,18 @@ def posture_error(wrap=False, **kwargs):
     Parameters
     ----------
     wrap : bool, optional
-        Wrap psi_e to (-pi, pi]. Default False: the robots' headings are
-        continuous states, so their difference is already the right error;
-        wrap when a heading comes from outside (:doc:`/paper_reading`).
+        Wrap psi_e to (-pi, pi]. Default False: the simulated robots'
+        headings are continuous states, so their difference is already
+        the right error. Wrap when a heading comes from outside (a
+        robot, an IMU, odometry, ROS or a physics engine reports yaw in
+        (-pi, pi], a waypoint heading is wrapped; :doc:`/paper_reading`):
+        the wrapped psi_e then equals the difference of the continuous
+        headings whenever they are less than half a turn apart, whatever
+        multiple of 2 pi either heading carries, so no law, integrator
+        or adaptive gain downstream sees a 2 pi jump. Inside (-pi, pi]
+        the difference is passed on unchanged, bit for bit. The digital
+        controller (`mrac_control.twr.digital_controller`,
+        `mrac_control.twr.TrackingController`) wraps.
     **kwargs
         Passed on to `control.nlsys`; default name ``'posture_error'``.
 

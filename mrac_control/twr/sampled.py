@@ -63,7 +63,8 @@ class SampledLoop(NamedTuple):
     blocks: tuple
 
 
-def sampled_loop(scenario, Ts, controller="mrac", discretization=None):
+def sampled_loop(scenario, Ts, controller="mrac", discretization=None, *,
+                 wrap=True):
     """Build the plant and the digital controller of a scenario.
 
     Parameters
@@ -80,6 +81,9 @@ def sampled_loop(scenario, Ts, controller="mrac", discretization=None):
     discretization : str, optional
         Rule of the sampled gain update, see
         `mrac_control.discrete.DISCRETIZATIONS`; default ``'euler'``.
+    wrap : bool, optional
+        Wrap the measured heading error to (-pi, pi] (default True),
+        see `digital_controller`.
 
     Returns
     -------
@@ -90,7 +94,8 @@ def sampled_loop(scenario, Ts, controller="mrac", discretization=None):
     scenario = scenario.check()
     Ts = as_sample_time(Ts, "sample_time", allow_continuous=False)
     digital, Z0, blocks = digital_controller(
-        controller_blocks(controller, scenario), Ts, discretization)
+        controller_blocks(controller, scenario), Ts, discretization,
+        wrap=wrap)
     robot_a, extra = robot_a_block(scenario.robot)
     x0_a = (scenario.posture_a if scenario.robot is None
             else scenario.robot.initial_state(scenario.posture_a))
@@ -103,8 +108,17 @@ def sampled_loop(scenario, Ts, controller="mrac", discretization=None):
     return SampledLoop(plant, digital, X0, Z0, blocks)
 
 
-def digital_controller(law_blocks, Ts, discretization=None):
+def digital_controller(law_blocks, Ts, discretization=None, *, wrap=True):
     """Sample the blocks of a controller and join them into one.
+
+    The controller reads robot A's posture as a robot reports it: the
+    heading may be wrapped to (-pi, pi] (as Bullet, an IMU, odometry
+    and ROS give it) or carry any multiple of 2 pi, and so may the
+    reference heading. The posture error it computes from them wraps
+    psi_e to (-pi, pi] (`posture_error` with ``wrap=True``) before any
+    law reads it, so every controller, its integrators and its adaptive
+    gains see the heading error of the continuous headings whenever
+    those are less than half a turn apart, and never a 2 pi jump.
 
     Parameters
     ----------
@@ -115,6 +129,13 @@ def digital_controller(law_blocks, Ts, discretization=None):
         Sample time > 0.
     discretization : str, optional
         Rule of the sampled law; default ``'euler'``.
+    wrap : bool, optional
+        Wrap the measured heading error psi_e to (-pi, pi]. Default
+        True; False keeps the raw difference psi_b - psi_a, which is
+        right only for continuous headings (it differs from the wrapped
+        one only where the two are pi or more apart, e.g. psi_e = -pi
+        exactly at the start of
+        `mrac_control.twr.circle_reversed_scenario`).
 
     Returns
     -------
@@ -128,7 +149,7 @@ def digital_controller(law_blocks, Ts, discretization=None):
     """
     sampled = tuple(discretize(block, Ts, discretization)
                     for block in law_blocks.blocks)
-    blocks = (posture_error(name="measured_error", dt=Ts),
+    blocks = (posture_error(wrap, name="measured_error", dt=Ts),
               velocity_command(dt=Ts), *sampled)
     reference = sorted({label for block in sampled
                         for label in block.input_labels

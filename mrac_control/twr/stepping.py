@@ -79,6 +79,17 @@ class TrackingController:
     `mrac_control.discrete.discretize_law`), the ZOH reference model
     and the command :math:`u_a = u_b - u_1`, :math:`r_a = r_b - u_2`.
 
+    Headings may come wrapped, as a robot reports its yaw (Bullet, an
+    IMU, odometry, ROS: in (-pi, pi]), or carry any multiple of 2 pi,
+    in the measured posture and in the reference alike (a `Trajectory`
+    gives a continuous reference heading): the heading error is wrapped
+    to (-pi, pi] before any law reads it (`posture_error` with
+    ``wrap=True``), so the commands, the integral states and the
+    adaptive gains are those of the continuous headings whenever robot
+    and reference head less than half a turn apart, and never see a
+    2 pi jump. To keep the raw difference, pass a `SampledLoop` built
+    with ``sampled_loop(..., wrap=False)``.
+
     Parameters
     ----------
     source : Scenario, ControllerBlocks or SampledLoop
@@ -171,9 +182,11 @@ class TrackingController:
         t : float
             Time of the sample (s).
         measured_posture : sequence of 3 floats
-            Robot A's measured (x_a, y_a, psi_a).
+            Robot A's measured (x_a, y_a, psi_a); psi_a may be wrapped
+            to (-pi, pi] or offset by any multiple of 2 pi.
         reference : sequence of 5 floats
-            Reference posture and velocities (x_b, y_b, psi_b, u_b, r_b).
+            Reference posture and velocities (x_b, y_b, psi_b, u_b, r_b);
+            psi_b likewise.
 
         Returns
         -------
