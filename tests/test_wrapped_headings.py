@@ -48,8 +48,8 @@ def unicycle_step(posture, u, r, h):
 
 def test_unicycle_step_is_the_exact_arc():
     # A quarter of a circle of radius 2 (u = 1, r = 0.5, h = pi) from the
-    # origin heading 0 ends
-    # at (2, 2) heading pi/2; at r = 0 a straight segment.
+    # origin heading 0 ends at (2, 2) heading pi/2; at r = 0 a straight
+    # segment.
     np.testing.assert_allclose(unicycle_step((0.0, 0.0, 0.0), 1.0, 0.5, np.pi),
                                [2.0, 2.0, np.pi / 2], atol=1e-15)
     np.testing.assert_allclose(unicycle_step((1.0, 1.0, np.pi / 4), 2.0, 0.0,
@@ -142,6 +142,34 @@ def test_wrapping_is_bit_for_bit_silent_on_continuous_headings():
     raw = stepping_run(twr.sampled_loop(sc, TS, wrap=False))
     np.testing.assert_array_equal(wrapped[0], raw[0])
     np.testing.assert_array_equal(wrapped[1], raw[1])
+
+
+@pytest.mark.parametrize("controller", ["mrac", "lqi"])
+def test_stepping_controller_on_a_trajectory_reference(controller):
+    # A Trajectory reports its heading wrapped (atan2); its continuous
+    # version is np.unwrap of the samples (0.025 rad apart). A circle of
+    # radius 1 m at 1 m/s: r_b = 1 rad/s, 1.3 laps in 8 s.
+    path = twr.circle(radius=1.0, speed=1.0)
+    sc = twr.trajectory_scenario(path, offset=(0.3, -0.2, 0.4), T=8.0)
+    t = TS * np.arange(round(8.0 / TS))
+    xb, yb, psi_wrapped = path.posture(t)
+    psi_continuous = np.unwrap(psi_wrapped)
+    assert np.ptp(psi_continuous) > 2 * np.pi > np.ptp(psi_wrapped) - 1e-9
+
+    def run(reference_heading, measured):
+        ctrl = twr.TrackingController(sc, TS, controller=controller)
+        posture, commands = np.array(sc.posture_a, dtype=float), []
+        for k, tk in enumerate(t):
+            seen = (posture[0], posture[1], measured(posture[2]))
+            ref = (xb[k], yb[k], reference_heading[k], 1.0, 1.0)
+            commands.append(ctrl.step(tk, seen, ref))
+            posture = unicycle_step(posture, *commands[-1], TS)
+        return np.array(commands), posture
+
+    continuous, end = run(psi_continuous, continuous_heading)
+    wrapped, wrapped_end = run(psi_wrapped, twr.wrap_angle)
+    np.testing.assert_allclose(wrapped, continuous, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(wrapped_end, end, rtol=0, atol=1e-9)
 
 
 # -- the sampled loop (sampled_response) with a robot reporting wrapped yaw
@@ -240,7 +268,8 @@ def test_compiled_posture_error_wraps_like_python():
         posture_error_output(0.0, np.zeros(0), u, np.array([wrap]), y)
         return y
 
-    for u in ([0.1, 0.2, -3.0, 1.0, -0.5, 3.0], [0.1, 0.2, 0.3, 1.0, -0.5, 1.2],
+    for u in ([0.1, 0.2, -3.0, 1.0, -0.5, 3.0],
+              [0.1, 0.2, 0.3, 1.0, -0.5, 1.2],
               [0.0, 0.0, np.pi, 0.0, 0.0, 0.0]):
         u = np.array(u)
         for wrap in (0.0, 1.0):

@@ -155,10 +155,15 @@ def digital_controller(law_blocks, Ts, discretization=None, *, wrap=True):
                         for label in block.input_labels
                         if label.startswith("r[")},
                        key=lambda s: int(s[2:-1]))
+    # The adaptive term u_ad[j] of a law with features is a diagnostic.
+    diagnostics = sorted({label for block in sampled
+                          for label in block.output_labels
+                          if label.startswith("u_ad[")})
     digital = ct.interconnect(
         blocks, inputs=[*MEASURED_POSTURE, *REFERENCE_POSTURE, "u_b", "r_b",
                         *reference],
-        outputs=CONTROL_OUTPUTS, name="controller", dt=Ts)
+        outputs=CONTROL_OUTPUTS, name="controller", dt=Ts,
+        ignore_outputs=diagnostics)
     return digital, initial_state(digital, law_blocks.initial_state), blocks
 
 
