@@ -115,10 +115,11 @@ def digital_controller(law_blocks, Ts, discretization=None, *, wrap=True):
     heading may be wrapped to (-pi, pi] (as Bullet, an IMU, odometry
     and ROS give it) or carry any multiple of 2 pi, and so may the
     reference heading. The posture error it computes from them wraps
-    psi_e to (-pi, pi] (`posture_error` with ``wrap=True``) before any
-    law reads it, so every controller, its integrators and its adaptive
-    gains see the heading error of the continuous headings whenever
-    those are less than half a turn apart, and never a 2 pi jump.
+    psi_e to (-pi, pi] (`mrac_control.twr.posture_error` with
+    ``wrap=True``) before any law reads it, so every controller, its
+    integrators and its adaptive gains see the heading error of the
+    continuous headings whenever those are less than half a turn apart,
+    and never a 2 pi jump.
 
     Parameters
     ----------

@@ -82,8 +82,9 @@ class TrackingController:
     Headings may come wrapped, as a robot reports its yaw (Bullet, an
     IMU, odometry, ROS: in (-pi, pi]), or carry any multiple of 2 pi,
     in the measured posture and in the reference alike (a `Trajectory`
-    gives a continuous reference heading): the heading error is wrapped
-    to (-pi, pi] before any law reads it (`posture_error` with
+    gives its heading wrapped, a reference robot's integrated heading
+    is continuous): the heading error is wrapped to (-pi, pi] before
+    any law reads it (`mrac_control.twr.posture_error` with
     ``wrap=True``), so the commands, the integral states and the
     adaptive gains are those of the continuous headings whenever robot
     and reference head less than half a turn apart, and never see a
