@@ -53,7 +53,7 @@ if __name__ == "__main__":
     print("|:---|---:|---:|---:|")
     late = {(n, u): e for n, u, e, _ in runs}
     for name in CONTROLLERS:
-        assert abs(model[name]["bullet_late_error"] - late[name, True]) < 1e-12  # deterministic
+        assert abs(model[name]["bullet_late_error"] - late[name, False]) < 1e-12  # deterministic
         print(f"| {name} | {late[name, True]:.3f} | {late[name, False]:.3f} "
               f"| {model[name]['model_late_error']:.3f} |")
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))

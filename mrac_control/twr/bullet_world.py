@@ -95,9 +95,11 @@ class HuskyOptions:
         Tilt of the body from upright (rad), in (0, pi), beyond which
         the robot counts as flipped. Default 60 degrees.
     unwrap_heading : bool
-        Unwrap Bullet's yaw (in (-pi, pi]) and the reference heading
-        continuously before the controller reads them (default True);
-        False hands them over wrapped, as a real robot reports them.
+        False (default) hands Bullet's yaw and the reference heading to
+        the controller wrapped to (-pi, pi], as a real robot reports
+        them (the package's controllers wrap the heading error); True
+        unwraps them continuously first, for a controller of one's own
+        that needs continuous headings.
     position_noise, heading_noise : float
         Standard deviations (m, rad), >= 0, of white noise added to the
         measured posture, drawn from the run's seed. Default 0.
@@ -112,7 +114,7 @@ class HuskyOptions:
     friction: float = 1.0
     time_step: float = BULLET_TIME_STEP
     flip_angle: float = math.radians(60.0)
-    unwrap_heading: bool = True
+    unwrap_heading: bool = False
     position_noise: float = 0.0
     heading_noise: float = 0.0
     urdf: str = "husky/husky.urdf"
