@@ -42,6 +42,8 @@ default_role = "py:obj"      # `name` in a docstring links when it resolves
 autosummary_generate = True
 autodoc_default_options = {"members": False}
 autodoc_typehints = "none"     # the docstrings give the types
+# the Bullet pages build with the docs extra alone (pybullet is the bullet extra's)
+autodoc_mock_imports = ["pybullet", "pybullet_data"]
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
 

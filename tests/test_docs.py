@@ -21,8 +21,10 @@ import mrac_control
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
-#: Public modules that are not subpackages but have their own API page.
-PUBLIC_MODULES = ("mrac_control.kernel",)
+#: Public modules that are not subpackages but have their own API page
+#: (the Bullet ones need the ``bullet`` extra, which the test extra has).
+PUBLIC_MODULES = ("mrac_control.kernel", "mrac_control.twr.bullet",
+                  "mrac_control.analysis.husky")
 DOCS_EXTRA = ("sphinx", "numpydoc", "myst_nb", "pydata_sphinx_theme")
 
 
@@ -66,10 +68,10 @@ def test_public_packages_are_the_documented_ones():
     assert public_packages() == [
         "mrac_control", "mrac_control.analysis", "mrac_control.cli",
         "mrac_control.examples", "mrac_control.fast", "mrac_control.twr",
-        "mrac_control.kernel"]
+        *PUBLIC_MODULES]
     pages = {path.stem for path in (DOCS / "api").glob("*.rst")}
     assert pages == {"index", "core", "twr", "analysis", "fast", "examples",
-                     "cli", "kernel"}
+                     "cli", "kernel", "bullet"}
 
 
 def test_every_public_name_is_in_the_reference():
