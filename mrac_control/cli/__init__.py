@@ -8,12 +8,12 @@ import argparse
 import sys
 
 from ..divergence import DivergenceError
-from . import compare, paper, sweep
+from . import bullet, compare, paper, sweep
 
 __all__ = ["main", "build_parser", "SUBCOMMANDS"]
 
 #: Subcommand modules, in the order ``--help`` lists them.
-SUBCOMMANDS = [paper, compare, sweep]
+SUBCOMMANDS = [paper, compare, sweep, bullet]
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,0 +1,225 @@
+"""The controllers compared on the Bullet Husky, at its limits.
+
+`husky_study` runs each controller on each named trajectory with
+`mrac_control.twr.bullet.simulate_bullet` (no inner velocity loop) and
+tabulates what a user of a real robot asks first: how close it ends,
+how much it commanded, how often the command was beyond the robot's
+limits (and so clipped), and whether the robot flipped. `husky_metrics`
+gives the same numbers for one response. The runs need the ``bullet``
+extra; importing this module does not (the command line lists its
+names without loading Bullet).
+"""
+
+import numpy as np
+import pandas as pd
+
+from .._validation import (as_positive_scalar, as_sample_time, as_vector,
+                           lookup)
+from ..twr.controllers import CONTROLLERS
+from ..twr.trajectories import circle, figure_eight
+
+__all__ = ["husky_study", "husky_metrics", "HUSKY_CONTROLLERS",
+           "HUSKY_TRAJECTORIES", "STUDY_COLUMNS"]
+
+#: Controllers `husky_study` runs by default: every key of
+#: `mrac_control.twr.CONTROLLERS` but ``'mrac_saturation'``, whose
+#: reference model needs the wheel-speed limit of a realistic robot.
+HUSKY_CONTROLLERS = tuple(name for name in CONTROLLERS
+                          if name != "mrac_saturation")
+
+#: The trajectories of `husky_study` by name, with their parameters:
+#: the 4 m circle at 0.8 m/s, and the figure eight of half-sizes 4 m x 2
+#: m and period 40 s (peak speed 0.889 m/s, peak turn rate 0.498 rad/s,
+#: within the Husky's 1.0 m/s and 2.0 rad/s).
+HUSKY_TRAJECTORIES = {
+    "circle": {"factory": "circle", "radius": 4.0, "speed": 0.8},
+    "figure-eight": {"factory": "figure_eight", "half_width": 4.0,
+                     "half_height": 2.0, "period": 40.0},
+}
+
+#: Columns of the table of `husky_study` (after ``controller`` and
+#: ``trajectory``, those of `husky_metrics`).
+STUDY_COLUMNS = ("controller", "trajectory", "late_error", "iae", "peak_u",
+                 "peak_r", "at_limit", "flipped", "diverged")
+
+_FACTORIES = {"circle": circle, "figure_eight": figure_eight}
+
+
+def _trajectory(name):
+    """The `Trajectory` of a key of `HUSKY_TRAJECTORIES`."""
+    spec = dict(HUSKY_TRAJECTORIES[name])
+    return _FACTORIES[spec.pop("factory")](**spec)
+
+
+def husky_metrics(response, late_fraction=0.25):
+    """Return the study's numbers of one `simulate_bullet` response.
+
+    With :math:`d = \\sqrt{x_e^2 + y_e^2}` the true position error at
+    the samples :math:`t_k` and ``(u_a, r_a)`` the commands the
+    controller asked for (before clipping):
+
+    - ``late_error``: mean of d over the samples with
+      :math:`t_k \\ge (1 - f)\\, t_{end}` (f = `late_fraction`) [m];
+    - ``iae``: :math:`\\int |d|\\, dt`, trapezoidal [m s];
+    - ``peak_u``, ``peak_r``: largest :math:`|u_a|`, :math:`|r_a|`;
+    - ``at_limit``: fraction of the samples at which
+      :math:`|u_a| > u_{max}` or :math:`|r_a| > r_{max}` (the robot's
+      limits: the command was clipped);
+    - ``flipped``, ``diverged``: the response's flags.
+
+    Parameters
+    ----------
+    response : control.TimeResponseData
+        From `mrac_control.twr.bullet.simulate_bullet`.
+    late_fraction : float, optional
+        In (0, 1]. Default 0.25 (the last quarter of the run).
+
+    Returns
+    -------
+    dict
+        The keys above, plain Python numbers and bools.
+
+    Raises
+    ------
+    ValueError
+        If `late_fraction` is not in (0, 1].
+    """
+    from .husky import _late_error
+
+    late_fraction = as_positive_scalar(late_fraction, "late_fraction")
+    if late_fraction > 1.0:
+        raise ValueError(f"late_fraction: at most 1, got {late_fraction}")
+    late, iae = _late_error(response, late_fraction)
+    u, r = (np.abs(np.asarray(response.outputs[k], float))
+            for k in ("u_a", "r_a"))
+    robot = response.robot
+    beyond = (u > robot.max_speed) | (r > robot.max_turn_rate)
+    return {"late_error": late, "iae": iae, "peak_u": float(u.max()),
+            "peak_r": float(r.max()), "at_limit": float(np.mean(beyond)),
+            "flipped": bool(response.flipped),
+            "diverged": bool(response.diverged)}
+
+
+def _run(case):
+    """One (controller, trajectory) run: its row, and the response."""
+    from ..twr.bullet import simulate_bullet
+
+    name, trajectory, T, Ts, robot, offset = case
+    response = simulate_bullet(name, _trajectory(trajectory), T, Ts=Ts,
+                               robot=robot, offset=offset)
+    return {"controller": name, "trajectory": trajectory,
+            **husky_metrics(response)}, response
+
+
+def _row(case):
+    """One run's row only (a response does not pickle)."""
+    return _run(case)[0]
+
+
+def _names(value, registry, name):
+    """A tuple of distinct keys of `registry`, checked."""
+    names = (value,) if isinstance(value, str) else tuple(value)
+    if not names:
+        raise ValueError(f"{name}: needs at least one name")
+    for key in names:
+        if not isinstance(key, str):
+            raise TypeError(f"{name}: expected names (str), got "
+                            f"{type(key).__name__}")
+        lookup(registry, key, name)
+    return tuple(dict.fromkeys(names))
+
+
+def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
+                T=40.0, *, Ts=0.02, robot=None, offset=(0.0, -1.0, 0.0),
+                executor=None, progress=True, return_responses=False):
+    """Compare controllers on the Bullet Husky, at its limits.
+
+    Each controller (by name, sampled at `Ts`, no inner velocity loop)
+    drives the Husky on each trajectory for `T` seconds, started
+    `offset` from the trajectory's start, its commands clipped to the
+    limits of `robot`; each run gives one row of `husky_metrics`.
+
+    Parameters
+    ----------
+    controllers : sequence of str, optional
+        Keys of `mrac_control.twr.CONTROLLERS`. Default
+        `HUSKY_CONTROLLERS`: all of them but ``'mrac_saturation'``, which
+        needs a realistic robot's wheel-speed limit and cannot run on the
+        Husky.
+    trajectories : sequence of str, optional
+        Keys of `HUSKY_TRAJECTORIES`: ``'circle'`` (radius 4 m, 0.8 m/s)
+        and ``'figure-eight'`` (4 m x 2 m half-sizes, period 40 s).
+        Default both.
+    T : float, optional
+        Horizon (s), > 0, at least one sample. Default 40.
+    Ts : float, optional
+        Sample time (s), > 0. Default 0.02.
+    robot : HuskyOptions, optional
+        Limits and options of the Husky. Default ``HuskyOptions()``
+        (1.0 m/s, 2.0 rad/s).
+    offset : sequence of 3 floats, optional
+        Start offset of the Husky (m, m, rad). Default 1 m to the right.
+    executor : concurrent.futures.Executor, optional
+        Runs go through ``executor.map`` (each its own Bullet client,
+        returning its row of numbers); default one after another.
+    progress : bool, optional
+        Show a progress bar (tqdm, on stderr). Default True.
+    return_responses : bool, optional
+        Also return the responses, ``{(controller, trajectory):
+        TimeResponseData}``; only without an executor (responses do not
+        pickle). Default False.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (controller, trajectory), columns `STUDY_COLUMNS`;
+        and the dict of responses when `return_responses` is True.
+
+    Raises
+    ------
+    ValueError
+        For an unknown or ``'mrac_saturation'`` controller, an unknown
+        trajectory, a bad horizon, sample time or offset, or
+        `return_responses` with an executor.
+    TypeError
+        For a name that is not a string.
+
+    Examples
+    --------
+    >>> from mrac_control.analysis.husky_study import husky_study
+    >>> table = husky_study(["kanayama"], ["circle"], T=1.0, progress=False)
+    >>> list(table["controller"]), bool(table["flipped"][0])
+    (['kanayama'], False)
+    """
+    from tqdm import tqdm
+
+    from ..twr.bullet_world import as_husky_options
+
+    controllers = HUSKY_CONTROLLERS if controllers is None else _names(
+        controllers, CONTROLLERS, "controllers")
+    if "mrac_saturation" in controllers:
+        raise ValueError("controllers: 'mrac_saturation' needs a realistic "
+                         "robot's wheel-speed limit, not the Husky")
+    trajectories = _names(trajectories, HUSKY_TRAJECTORIES, "trajectories")
+    T = as_positive_scalar(T, "T")
+    Ts = as_sample_time(Ts, "Ts", allow_continuous=False)
+    if T < Ts:
+        raise ValueError(f"T: shorter than one sample (Ts = {Ts:g} s), "
+                         f"got {T:g}")
+    robot = as_husky_options(robot)
+    offset = tuple(float(v) for v in as_vector(offset, "offset", 3))
+    if return_responses and executor is not None:
+        raise ValueError("return_responses: only without an executor "
+                         "(responses do not pickle)")
+    cases = [(name, path, T, Ts, robot, offset) for path in trajectories
+             for name in controllers]
+    runner = map if executor is None else executor.map
+    results = list(tqdm(runner(_run if return_responses else _row, cases),
+                        total=len(cases), desc="husky study",
+                        disable=not progress))
+    rows = [r[0] for r in results] if return_responses else results
+    frame = pd.DataFrame(rows, columns=list(STUDY_COLUMNS))
+    if not return_responses:
+        return frame
+    return frame, {(row["controller"], row["trajectory"]): response
+                   for row, response in results}

@@ -1,0 +1,105 @@
+"""``mrac-twr bullet``: the controllers on the Bullet Husky."""
+
+import json
+import sys
+
+from ..analysis.husky_study import (HUSKY_CONTROLLERS, HUSKY_TRAJECTORIES,
+                                    STUDY_COLUMNS)
+from .compare import _records
+from .options import check_horizon, check_out_dir, positive_float
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(subparsers):
+    """Add the ``bullet`` subcommand."""
+    parser = subparsers.add_parser(
+        "bullet", help="run controllers on the Bullet Husky (extra 'bullet')",
+        description="Drive Clearpath's Husky in the Bullet physics engine "
+                    "(needs the extra 'bullet': pip install "
+                    "\"mrac_control[bullet]\") with each controller on each "
+                    "trajectory, at the Husky's limits (1.0 m/s, 2.0 rad/s), "
+                    "started 1 m off; print the table of late position "
+                    "error (mean over the last quarter), IAE, peak commands, "
+                    "fraction of samples commanded beyond a limit, flipped "
+                    "and diverged; with --out, write a figure of the paths "
+                    "and position errors per trajectory (PNG).")
+    parser.add_argument("--controller", action="extend", nargs="+",
+                        choices=HUSKY_CONTROLLERS, metavar="NAME",
+                        help="controller(s) to run (default all: "
+                             f"{', '.join(HUSKY_CONTROLLERS)})")
+    parser.add_argument("--trajectory", action="extend", nargs="+",
+                        choices=tuple(HUSKY_TRAJECTORIES), metavar="NAME",
+                        help="trajectory(ies): circle (4 m, 0.8 m/s) or "
+                             "figure-eight (4 m x 2 m, period 40 s); "
+                             "default circle")
+    parser.add_argument("--T", type=positive_float, default=40.0,
+                        metavar="SECONDS", help="horizon (default 40)")
+    parser.add_argument("--Ts", type=positive_float, default=0.02,
+                        metavar="SECONDS",
+                        help="sample time of the controllers (default 0.02)")
+    parser.add_argument("--out", default=None, metavar="DIR",
+                        help="folder of the figures (default: no figures)")
+    parser.add_argument("--json", action="store_true",
+                        help="print the table as JSON records")
+    return parser
+
+
+def _figure(responses, trajectory):
+    """Paths and position errors of every controller on one trajectory."""
+    import matplotlib.pyplot as plt
+
+    from ..analysis.comparison import plot_error_overlay, plot_path_overlay
+
+    fig, (left, right) = plt.subplots(1, 2, figsize=(13, 5),
+                                      gridspec_kw={"width_ratios": [1, 1.4]})
+    plot_path_overlay(responses, ax=left, title=f"Husky: {trajectory}")
+    plot_error_overlay(responses, ax=right, band=None,
+                       title="position error")
+    return fig
+
+
+def run(args):
+    """Run the subcommand; return the exit code."""
+    try:
+        from ..analysis.husky_study import husky_study
+        from ..twr import bullet  # noqa: F401  (needs pybullet)
+    except ImportError as exc:
+        print(f"mrac-twr bullet: error: {exc}", file=sys.stderr)
+        return 2
+    controllers = tuple(dict.fromkeys(args.controller or HUSKY_CONTROLLERS))
+    trajectories = tuple(dict.fromkeys(args.trajectory or ("circle",)))
+    check_horizon(args.T, args.Ts)
+    out = None if args.out is None else check_out_dir(args.out)
+    result = husky_study(controllers, trajectories, args.T, Ts=args.Ts,
+                         progress=True, return_responses=out is not None)
+    frame, responses = result if out is not None else (result, {})
+    written = []
+    if out is not None:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        out.mkdir(parents=True, exist_ok=True)
+        for trajectory in trajectories:
+            fig = _figure({name: responses[name, trajectory]
+                           for name in controllers}, trajectory)
+            path = out / f"bullet_{trajectory}.png"
+            fig.savefig(path, dpi=120, bbox_inches="tight")
+            plt.close(fig)
+            written.append(str(path))
+    if args.json:
+        print(json.dumps({"T": args.T, "Ts": args.Ts,
+                          "rows": _records(frame), "figures": written},
+                         indent=2))
+        return 0
+    from ..analysis.comparison import markdown_table
+
+    print(markdown_table(frame, columns=list(STUDY_COLUMNS)))
+    print(f"\nlate_error: mean position error over the last quarter "
+          f"[m]; iae [m s]; peak_u [m/s], peak_r [rad/s]: largest "
+          f"commands; at_limit: fraction of samples commanded beyond "
+          f"1.0 m/s or 2.0 rad/s (clipped)")
+    if written:
+        print("figures: " + ", ".join(written))
+    return 0
