@@ -1,5 +1,6 @@
 """``mrac-twr bullet``: the controllers on the Bullet Husky."""
 
+import importlib
 import json
 import sys
 
@@ -61,9 +62,10 @@ def _figure(responses, trajectory):
 
 def run(args):
     """Run the subcommand; return the exit code."""
-    try:
-        from ..analysis.husky_study import husky_study
-        from ..twr import bullet  # noqa: F401  (needs pybullet)
+    from ..analysis.husky_study import husky_study
+
+    try:                        # the module, not a package attribute
+        importlib.import_module("..twr.bullet_world", __package__)
     except ImportError as exc:
         print(f"mrac-twr bullet: error: {exc}", file=sys.stderr)
         return 2
