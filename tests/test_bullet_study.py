@@ -175,3 +175,18 @@ def test_help_does_not_import_pybullet():
                             capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert "bullet" in result.stdout and "--trajectory" in result.stdout
+
+
+@pytest.mark.parametrize("name", ["husky_study", "husky_metrics"])
+def test_docstrings_validate(name):
+    validate = pytest.importorskip("numpydoc.validate").validate
+    ignored = {"ES01", "EX01", "SA01"}
+    result = validate(f"mrac_control.analysis.husky_study.{name}")
+    assert [e for e in result["errors"] if e[0] not in ignored] == []
+
+
+def test_docstring_example_runs():
+    import doctest
+
+    outcome = doctest.testmod(study, optionflags=doctest.ELLIPSIS)
+    assert outcome.attempted >= 1 and outcome.failed == 0
