@@ -190,3 +190,14 @@ def test_docstring_example_runs():
 
     outcome = doctest.testmod(study, optionflags=doctest.ELLIPSIS)
     assert outcome.attempted >= 1 and outcome.failed == 0
+
+
+def test_executor_rows_are_the_serial_rows():
+    """Each run its own Bullet client: a pool gives the same numbers."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    args = (["kanayama", "lqr"], ["figure-eight"], 1.0)
+    serial = study.husky_study(*args, progress=False)
+    with ThreadPoolExecutor(2) as pool:
+        pooled = study.husky_study(*args, executor=pool, progress=False)
+    assert pooled.equals(serial)
