@@ -148,10 +148,12 @@ def test_fused_drivers_agree():
 #: are two valid integrations at rtol 1e-10 and differ by up to their
 #: global errors, which rtol does not bound there. Measured against the
 #: batch at rtol 1e-12 (atol 1e-14), the global error at TIGHT is at most
-#: 1.4e-6 for 'clip' (the wheel clipped on a long stretch) and 6.7e-8 for
-#: the others; the batch and the loop differ by at most 5.9e-7 ('clip') and
-#: 1.7e-7 ('noise-linear'). Each tolerance is twice the larger run's global
-#: error, rounded up: margins 5x ('clip') and 6x (the others).
+#: 1.4e-6 for 'clip' (the wheel clipped on a long stretch) and 1.5e-7 for
+#: the others ('noise-linear'); the batch and the loop differ by at most
+#: 5.9e-7 ('clip') and 1.7e-7 ('noise-linear'). Each tolerance is at least
+#: twice the larger run's global error (2 x 1.4e-6 -> 3e-6, 2 x 1.5e-7 ->
+#: 1e-6), and the measured differences sit 5x ('clip') and 6x (the others)
+#: below it. `python benchmarks/agreement_error.py` prints these figures.
 #:
 #: The test used to integrate the batch at its default rtol (1e-9) against
 #: loops integrated at 1e-10, so it measured the batch's own global error
