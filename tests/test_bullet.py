@@ -93,9 +93,9 @@ def test_straight_line_at_the_commanded_speed():
 
 def test_commands_are_clipped_to_the_limits():
     hold = Hold(3.0, -5.0)
-    run = simulate_bullet(hold, twr.straight_line(duration=1.0), T=0.2,
-                          robot=HuskyOptions(max_speed=0.5,
-                                             max_turn_rate=0.25))
+    run = simulate_bullet(hold, twr.straight_line(duration=1.0, speed=0.4),
+                          T=0.2, robot=HuskyOptions(max_speed=0.5,
+                                                    max_turn_rate=0.25))
     assert np.all(run.outputs["u_a"] == 3.0)          # what was asked
     assert np.all(run.outputs["u_a_applied"] == 0.5)  # what was applied
     assert np.all(run.outputs["r_a_applied"] == -0.25)
@@ -105,6 +105,20 @@ def test_commands_are_clipped_to_the_limits():
 
 
 # --- determinism ----------------------------------------------------------
+
+def test_a_trajectory_faster_than_the_limits_is_refused():
+    with pytest.raises(ValueError, match="trajectory: its speed"):
+        simulate_bullet("kanayama", twr.circle(radius=4.0, speed=1.5), T=0.2)
+
+
+def test_adaptive_inner_loop_runs_on_the_husky():
+    run = simulate_bullet("mrac", CIRCLE, T=1.0, offset=(0, -0.5, 0),
+                          inner_loop="adaptive")
+    learned = run.outputs["Lambda_r"]
+    assert np.all((learned >= 0.05) & (learned <= 2.0))
+    assert learned[-1] != 1.0           # it adapted
+    assert np.max(np.abs(run.outputs["r_a"])) <= 2.0
+
 
 def test_same_seed_same_result_bit_for_bit():
     noisy = HuskyOptions(position_noise=0.01, heading_noise=0.01)
@@ -149,7 +163,9 @@ def test_response_signals_follow_the_package():
     np.testing.assert_allclose(run.time, np.arange(6) * 0.02, atol=1e-12)
     ref = CIRCLE.position(run.time)
     np.testing.assert_allclose(run.outputs["x_b"], ref[0])
-    np.testing.assert_allclose(run.outputs["u[0]"], 0.8 - run.outputs["u_a"])
+    # u[0] is the law's output: u_b minus the demand before clipping
+    np.testing.assert_allclose(run.outputs["u[0]"],
+                               0.8 - run.outputs["u_demand"])
     assert run.outputs["u_a"][-1] == run.outputs["u_a"][-2]
 
 

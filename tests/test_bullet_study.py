@@ -29,7 +29,8 @@ CONTROLLERS = ("kanayama", "mrac")
 
 @pytest.fixture(scope="module")
 def table():
-    return study.husky_study(CONTROLLERS, ["circle"], T, progress=False)
+    return study.husky_study(CONTROLLERS, ["circle"], T, inner_loops=["none"],
+                             progress=False)
 
 
 @pytest.fixture(scope="module")
@@ -58,16 +59,23 @@ def test_late_error_and_iae_by_hand(table, kanayama_run):
 
 
 def test_at_limit_fraction_and_peaks_by_hand(table, kanayama_run):
-    u, r = kanayama_run.outputs["u_a"], kanayama_run.outputs["r_a"]
+    u, r = kanayama_run.outputs["u_demand"], kanayama_run.outputs["r_demand"]
     beyond = sum(1 for a, b in zip(u, r) if abs(a) > 1.0 or abs(b) > 2.0)
     row = table.iloc[0]
     assert row["at_limit"] == pytest.approx(beyond / len(u), rel=1e-12)
     assert row["peak_u"] == pytest.approx(max(abs(u)))
     assert row["peak_r"] == pytest.approx(max(abs(r)))
-    # the commands went beyond the limits, and what reached the wheels
-    # did not
+    # the demand went beyond the limits; the controller, built for them,
+    # commanded within them
     assert row["peak_r"] > 2.0
-    assert np.max(np.abs(kanayama_run.outputs["r_a_applied"])) <= 2.0
+    assert np.max(np.abs(kanayama_run.outputs["r_a"])) <= 2.0
+    assert np.isnan(row["learned_efficiency"])
+
+
+def test_study_rows_cover_every_inner_loop():
+    rows = study.husky_study(["lqr"], ["circle"], 0.5, progress=False)
+    assert list(rows["inner_loop"]) == ["none", "pi", "adaptive"]
+    assert rows["learned_efficiency"].isna().tolist() == [True, True, False]
 
 
 def test_figure_eight_within_the_husky_limits():
@@ -142,7 +150,7 @@ def test_cli_table_and_figure(tmp_path, capsys):
     assert code == 0
     out = capsys.readouterr().out
     table = [line for line in out.splitlines() if line.startswith("|")]
-    assert table[2].startswith("| kanayama | figure-eight |")
+    assert table[2].startswith("| kanayama | none | figure-eight |")
     png = tmp_path / "bullet_figure-eight.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

@@ -220,6 +220,11 @@ ARGS = {
     T + "velocity_mrac": lambda: a(),
     T + "DynamicRobot": lambda: a(),
     T + "DynamicRobot.replace": lambda: a(twr.DynamicRobot()),
+    T + "CommandLimits": lambda: a(1.0, 2.0),
+    T + "limited_command": lambda: a(twr.CommandLimits(1.0, 2.0)),
+    T + "InnerLoop": lambda: a("pi"),
+    T + "velocity_pi_loop": lambda: a(),
+    T + "velocity_adaptive_loop": lambda: a(),
     # --- analysis ---------------------------------------------------------
     A_ + "settling_time": lambda: a([0.0, 1.0], [1.0, 0.0]),
     A_ + "plot_gains": lambda: a(response()),

@@ -342,6 +342,7 @@ def husky_prediction(controllers=("kanayama", "mrac", "lqr"), trajectory=None,
     for name in tqdm(controllers, desc="husky prediction",
                      disable=not progress):
         bullet = simulate_bullet(name, trajectory, T, Ts=Ts, robot=robot,
+                                 design_limits=False,
                                  offset=offset)
         model = simulate(scenario, controller=name, sample_time=Ts,
                          on_divergence="flag")

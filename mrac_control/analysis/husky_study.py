@@ -1,10 +1,13 @@
 """The controllers compared on the Bullet Husky, at its limits.
 
 `husky_study` runs each controller on each named trajectory with
-`mrac_control.twr.bullet.simulate_bullet` (no inner velocity loop) and
-tabulates what a user of a real robot asks first: how close it ends,
-how much it commanded, how often the command was beyond the robot's
-limits (and so clipped), and whether the robot flipped. `husky_metrics`
+`mrac_control.twr.bullet.simulate_bullet`, with no inner velocity loop,
+the PI one and the adaptive one, each controller built for the Husky's
+limits, and tabulates what a user of a real robot asks first: how close
+it ends, how much the controller asked for, how often that was beyond
+the robot's limits (and so clipped), whether the robot flipped, and, for
+the adaptive inner loop, the turning efficiency it learned next to the
+one measured in the same run. `husky_metrics`
 gives the same numbers for one response. The runs need the ``bullet``
 extra; importing this module does not (the command line lists its
 names without loading Bullet).
@@ -19,7 +22,7 @@ from ..twr.controllers import CONTROLLERS
 from ..twr.trajectories import circle, figure_eight
 
 __all__ = ["husky_study", "husky_metrics", "HUSKY_CONTROLLERS",
-           "HUSKY_TRAJECTORIES", "STUDY_COLUMNS"]
+           "HUSKY_TRAJECTORIES", "HUSKY_INNER_LOOPS", "STUDY_COLUMNS"]
 
 #: Controllers `husky_study` runs by default: every key of
 #: `mrac_control.twr.CONTROLLERS` but ``'mrac_saturation'``, whose
@@ -39,8 +42,12 @@ HUSKY_TRAJECTORIES = {
 
 #: Columns of the table of `husky_study` (after ``controller`` and
 #: ``trajectory``, those of `husky_metrics`).
-STUDY_COLUMNS = ("controller", "trajectory", "late_error", "iae", "peak_u",
-                 "peak_r", "at_limit", "flipped", "diverged")
+STUDY_COLUMNS = ("controller", "inner_loop", "trajectory", "late_error",
+                 "iae", "peak_u", "peak_r", "at_limit", "flipped", "diverged",
+                 "learned_efficiency", "measured_efficiency")
+
+#: Inner loops of `husky_study` by default: none, PI, adaptive.
+HUSKY_INNER_LOOPS = ("none", "pi", "adaptive")
 
 _FACTORIES = {"circle": circle, "figure_eight": figure_eight}
 
@@ -55,17 +62,25 @@ def husky_metrics(response, late_fraction=0.25):
     """Return the study's numbers of one `simulate_bullet` response.
 
     With :math:`d = \\sqrt{x_e^2 + y_e^2}` the true position error at
-    the samples :math:`t_k` and ``(u_a, r_a)`` the commands the
-    controller asked for (before clipping):
+    the samples :math:`t_k`, :math:`(u_d, r_d)` the demand of the outer
+    controller before any clipping (``u_demand, r_demand``) and
+    :math:`(u_a, r_a)` the command sent to the robot:
 
     - ``late_error``: mean of d over the samples with
       :math:`t_k \\ge (1 - f)\\, t_{end}` (f = `late_fraction`) [m];
     - ``iae``: :math:`\\int |d|\\, dt`, trapezoidal [m s];
-    - ``peak_u``, ``peak_r``: largest :math:`|u_a|`, :math:`|r_a|`;
-    - ``at_limit``: fraction of the samples at which
-      :math:`|u_a| > u_{max}` or :math:`|r_a| > r_{max}` (the robot's
-      limits: the command was clipped);
-    - ``flipped``, ``diverged``: the response's flags.
+    - ``peak_u``, ``peak_r``: largest :math:`|u_d|`, :math:`|r_d|`;
+    - ``at_limit``: fraction of the samples at which the demand is
+      beyond a limit (:math:`|u_d| > u_{max}` or :math:`|r_d| >
+      r_{max}`) or the command sits at one (an inner loop asking for
+      more than the limit): the controller needed more than the robot
+      allows;
+    - ``flipped``, ``diverged``: the response's flags;
+    - ``learned_efficiency``: mean of the adaptive inner loop's
+      ``Lambda_r`` over the late samples (NaN without it);
+    - ``measured_efficiency``: the turning efficiency measured in the
+      same samples, the least-squares :math:`\\sum r\\, r_a / \\sum
+      r_a^2` of the measured turn rate r on the applied command.
 
     Parameters
     ----------
@@ -90,24 +105,40 @@ def husky_metrics(response, late_fraction=0.25):
     if late_fraction > 1.0:
         raise ValueError(f"late_fraction: at most 1, got {late_fraction}")
     late, iae = _late_error(response, late_fraction)
-    u, r = (np.abs(np.asarray(response.outputs[k], float))
-            for k in ("u_a", "r_a"))
+    out = response.outputs
+    u_d, r_d, u_a, r_a = (np.abs(np.asarray(out[k], float))
+                          for k in ("u_demand", "r_demand", "u_a", "r_a"))
     robot = response.robot
-    beyond = (u > robot.max_speed) | (r > robot.max_turn_rate)
-    return {"late_error": late, "iae": iae, "peak_u": float(u.max()),
-            "peak_r": float(r.max()), "at_limit": float(np.mean(beyond)),
+    at = 1.0 - 1e-12
+    beyond = ((u_d > robot.max_speed) | (r_d > robot.max_turn_rate)
+              | (u_a >= at * robot.max_speed)
+              | (r_a >= at * robot.max_turn_rate))
+    time = np.asarray(response.time)
+    window = time >= time[-1] * (1.0 - late_fraction)
+    applied = np.asarray(out["r_a_applied"], float)[window]
+    turned = np.asarray(out["r_a_true"], float)[window]
+    power = float(np.sum(applied * applied))
+    measured = float(np.sum(turned * applied) / power) if power > 0 \
+        else float("nan")
+    learned = (float(np.mean(np.asarray(out["Lambda_r"], float)[window]))
+               if "Lambda_r" in response.output_labels else float("nan"))
+    return {"late_error": late, "iae": iae, "peak_u": float(u_d.max()),
+            "peak_r": float(r_d.max()), "at_limit": float(np.mean(beyond)),
             "flipped": bool(response.flipped),
-            "diverged": bool(response.diverged)}
+            "diverged": bool(response.diverged),
+            "learned_efficiency": learned, "measured_efficiency": measured}
 
 
 def _run(case):
     """One (controller, trajectory) run: its row, and the response."""
     from ..twr.bullet import simulate_bullet
 
-    name, trajectory, T, Ts, robot, offset = case
+    name, inner, trajectory, T, Ts, robot, offset, design_limits = case
     response = simulate_bullet(name, _trajectory(trajectory), T, Ts=Ts,
-                               robot=robot, offset=offset)
-    return {"controller": name, "trajectory": trajectory,
+                               robot=robot, offset=offset,
+                               inner_loop=None if inner == "none" else inner,
+                               design_limits=design_limits)
+    return {"controller": name, "inner_loop": inner, "trajectory": trajectory,
             **husky_metrics(response)}, response
 
 
@@ -130,14 +161,16 @@ def _names(value, registry, name):
 
 
 def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
-                T=40.0, *, Ts=0.02, robot=None, offset=(0.0, -1.0, 0.0),
-                executor=None, progress=True, return_responses=False):
+                T=40.0, *, inner_loops=HUSKY_INNER_LOOPS, Ts=0.02, robot=None,
+                offset=(0.0, -1.0, 0.0), design_limits=True, executor=None,
+                progress=True, return_responses=False):
     """Compare controllers on the Bullet Husky, at its limits.
 
-    Each controller (by name, sampled at `Ts`, no inner velocity loop)
+    Each controller (by name, sampled at `Ts`), with each inner loop,
     drives the Husky on each trajectory for `T` seconds, started
-    `offset` from the trajectory's start, its commands clipped to the
-    limits of `robot`; each run gives one row of `husky_metrics`.
+    `offset` from the trajectory's start, built for the limits of
+    `robot` (see `mrac_control.twr.limits`) and clipped to them; each
+    run gives one row of `husky_metrics`.
 
     Parameters
     ----------
@@ -152,6 +185,10 @@ def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
         Default both.
     T : float, optional
         Horizon (s), > 0, at least one sample. Default 40.
+    inner_loops : sequence of str, optional
+        Keys of `HUSKY_INNER_LOOPS`: ``'none'``, ``'pi'`` and
+        ``'adaptive'`` (see `mrac_control.twr.inner_loop`, with its
+        default gains). Default all three.
     Ts : float, optional
         Sample time (s), > 0. Default 0.02.
     robot : HuskyOptions, optional
@@ -159,6 +196,9 @@ def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
         (1.0 m/s, 2.0 rad/s).
     offset : sequence of 3 floats, optional
         Start offset of the Husky (m, m, rad). Default 1 m to the right.
+    design_limits : bool, optional
+        Build the controllers for the limits (default True); False
+        builds them without (the robot clips all the same).
     executor : concurrent.futures.Executor, optional
         Runs go through ``executor.map`` (each its own Bullet client,
         returning its row of numbers); default one after another.
@@ -172,8 +212,10 @@ def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
     Returns
     -------
     pandas.DataFrame
-        One row per (controller, trajectory), columns `STUDY_COLUMNS`;
-        and the dict of responses when `return_responses` is True.
+        One row per (controller, inner loop, trajectory), columns
+        `STUDY_COLUMNS`; and the dict of responses, ``{(controller,
+        inner_loop, trajectory): TimeResponseData}``, when
+        `return_responses` is True.
 
     Raises
     ------
@@ -187,7 +229,8 @@ def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
     Examples
     --------
     >>> from mrac_control.analysis.husky_study import husky_study
-    >>> table = husky_study(["kanayama"], ["circle"], T=1.0, progress=False)
+    >>> table = husky_study(["kanayama"], ["circle"], T=1.0,
+    ...                     inner_loops=["none"], progress=False)
     >>> list(table["controller"]), bool(table["flipped"][0])
     (['kanayama'], False)
     """
@@ -201,6 +244,11 @@ def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
         raise ValueError("controllers: 'mrac_saturation' needs a realistic "
                          "robot's wheel-speed limit, not the Husky")
     trajectories = _names(trajectories, HUSKY_TRAJECTORIES, "trajectories")
+    inner_loops = _names(inner_loops, dict.fromkeys(HUSKY_INNER_LOOPS),
+                         "inner_loops")
+    if not isinstance(design_limits, bool):
+        raise TypeError(f"design_limits: expected a bool, got "
+                        f"{type(design_limits).__name__}")
     T = as_positive_scalar(T, "T")
     Ts = as_sample_time(Ts, "Ts", allow_continuous=False)
     if T < Ts:
@@ -211,8 +259,9 @@ def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
     if return_responses and executor is not None:
         raise ValueError("return_responses: only without an executor "
                          "(responses do not pickle)")
-    cases = [(name, path, T, Ts, robot, offset) for path in trajectories
-             for name in controllers]
+    cases = [(name, inner, path, T, Ts, robot, offset, design_limits)
+             for path in trajectories for name in controllers
+             for inner in inner_loops]
     runner = map if executor is None else executor.map
     results = list(tqdm(runner(_run if return_responses else _row, cases),
                         total=len(cases), desc="husky study",
@@ -221,5 +270,5 @@ def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
     frame = pd.DataFrame(rows, columns=list(STUDY_COLUMNS))
     if not return_responses:
         return frame
-    return frame, {(row["controller"], row["trajectory"]): response
-                   for row, response in results}
+    return frame, {(row["controller"], row["inner_loop"], row["trajectory"]):
+                   response for row, response in results}

@@ -4,8 +4,8 @@ import importlib
 import json
 import sys
 
-from ..analysis.husky_study import (HUSKY_CONTROLLERS, HUSKY_TRAJECTORIES,
-                                    STUDY_COLUMNS)
+from ..analysis.husky_study import (HUSKY_CONTROLLERS, HUSKY_INNER_LOOPS,
+                                    HUSKY_TRAJECTORIES, STUDY_COLUMNS)
 from .compare import _records
 from .options import check_horizon, check_out_dir, positive_float
 
@@ -19,12 +19,14 @@ def add_parser(subparsers):
         description="Drive Clearpath's Husky in the Bullet physics engine "
                     "(needs the extra 'bullet': pip install "
                     "\"mrac_control[bullet]\") with each controller on each "
-                    "trajectory, at the Husky's limits (1.0 m/s, 2.0 rad/s), "
-                    "started 1 m off; print the table of late position "
-                    "error (mean over the last quarter), IAE, peak commands, "
-                    "fraction of samples commanded beyond a limit, flipped "
-                    "and diverged; with --out, write a figure of the paths "
-                    "and position errors per trajectory (PNG).")
+                    "trajectory, built for and clipped to the Husky's limits "
+                    "(1.0 m/s, 2.0 rad/s), started 1 m off, with or without "
+                    "an inner loop on the measured velocities; print the "
+                    "table of late position error (mean over the last "
+                    "quarter), IAE, peak demands, fraction of samples at a "
+                    "limit, flipped, diverged and the learned and measured "
+                    "turning efficiency; with --out, write a figure of the "
+                    "paths and position errors per trajectory (PNG).")
     parser.add_argument("--controller", action="extend", nargs="+",
                         choices=HUSKY_CONTROLLERS, metavar="NAME",
                         help="controller(s) to run (default all: "
@@ -34,6 +36,10 @@ def add_parser(subparsers):
                         help="trajectory(ies): circle (4 m, 0.8 m/s) or "
                              "figure-eight (4 m x 2 m, period 40 s); "
                              "default circle")
+    parser.add_argument("--inner", action="extend", nargs="+",
+                        choices=HUSKY_INNER_LOOPS, metavar="LOOP",
+                        help="inner velocity loop(s): none, pi or adaptive "
+                             "(default none)")
     parser.add_argument("--T", type=positive_float, default=40.0,
                         metavar="SECONDS", help="horizon (default 40)")
     parser.add_argument("--Ts", type=positive_float, default=0.02,
@@ -71,10 +77,12 @@ def run(args):
         return 2
     controllers = tuple(dict.fromkeys(args.controller or HUSKY_CONTROLLERS))
     trajectories = tuple(dict.fromkeys(args.trajectory or ("circle",)))
+    inner_loops = tuple(dict.fromkeys(args.inner or ("none",)))
     check_horizon(args.T, args.Ts)
     out = None if args.out is None else check_out_dir(args.out)
-    result = husky_study(controllers, trajectories, args.T, Ts=args.Ts,
-                         progress=True, return_responses=out is not None)
+    result = husky_study(controllers, trajectories, args.T,
+                         inner_loops=inner_loops, Ts=args.Ts, progress=True,
+                         return_responses=out is not None)
     frame, responses = result if out is not None else (result, {})
     written = []
     if out is not None:
@@ -84,8 +92,10 @@ def run(args):
 
         out.mkdir(parents=True, exist_ok=True)
         for trajectory in trajectories:
-            fig = _figure({name: responses[name, trajectory]
-                           for name in controllers}, trajectory)
+            fig = _figure({(name if inner == "none" else f"{name}+{inner}"):
+                           responses[name, inner, trajectory]
+                           for name in controllers for inner in inner_loops},
+                          trajectory)
             path = out / f"bullet_{trajectory}.png"
             fig.savefig(path, dpi=120, bbox_inches="tight")
             plt.close(fig)
@@ -100,8 +110,11 @@ def run(args):
     print(markdown_table(frame, columns=list(STUDY_COLUMNS)))
     print(f"\nlate_error: mean position error over the last quarter "
           f"[m]; iae [m s]; peak_u [m/s], peak_r [rad/s]: largest "
-          f"commands; at_limit: fraction of samples commanded beyond "
-          f"1.0 m/s or 2.0 rad/s (clipped)")
+          f"demands of the outer controller; at_limit: fraction of "
+          f"samples asking for more than 1.0 m/s or 2.0 rad/s (clipped); "
+          f"learned/measured_efficiency: the adaptive inner loop's "
+          f"Lambda_r and the measured turn rate over the applied one, "
+          f"last quarter")
     if written:
         print("figures: " + ", ".join(written))
     return 0

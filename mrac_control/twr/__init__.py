@@ -92,6 +92,13 @@ from .wheels import body_velocities as body_velocities
 from .wheels import saturate_wheel_speeds as saturate_wheel_speeds
 from .wheels import wheel_speeds as wheel_speeds
 
+from .limits import CommandLimits as CommandLimits
+from .limits import HUSKY_LIMITS as HUSKY_LIMITS
+from .limits import limited_command as limited_command
+from .inner_loop import InnerLoop as InnerLoop
+from .inner_loop import velocity_pi_loop as velocity_pi_loop
+from .inner_loop import velocity_adaptive_loop as velocity_adaptive_loop
+
 __all__ = [
     "saturation_deficit", "saturation_aware_controller",
     "velocity_command", "CONTROLLERS", "ControllerBlocks",
@@ -117,4 +124,6 @@ __all__ = [
     "lqi_controller", "kanayama_i_controller", "lqi_law", "kanayama_i_law",
     "DynamicOptions", "dynamic_robot", "dynamic_robot_a", "velocity_pi",
     "velocity_mrac", "DynamicRobot", "DYNAMIC_OUTPUTS", "INNER_LOOPS",
+    "CommandLimits", "HUSKY_LIMITS", "limited_command", "InnerLoop",
+    "velocity_pi_loop", "velocity_adaptive_loop",
 ]

@@ -24,6 +24,7 @@ from .._validation import as_sample_time, as_vector
 from .bullet_world import (HuskyGeometry, HuskyOptions, HuskyWorld,
                            husky_geometry, as_husky_options)
 from .controllers import CONTROLLERS
+from .limits import CommandLimits
 from .loop import CONTROL_OUTPUTS, TRACKING_OUTPUTS
 from .noise import as_seed
 from .posture import body_frame_error, wrapped
@@ -38,10 +39,15 @@ __all__ = ["simulate_bullet", "husky_geometry", "HuskyOptions",
 #: Outputs after `TRACKING_OUTPUTS` and `CONTROL_OUTPUTS`: true posture
 #: (heading continuous), measured body velocities, the applied (clipped)
 #: commands, the wheel-speed commands and the measured wheel speeds, the
-#: body's tilt from upright (rad) and whether it flipped (0 or 1, kept).
+#: body's tilt from upright (rad), whether it flipped (0 or 1, kept),
+#: and the outer controller's demand before any clipping or inner loop,
+#: :math:`(u_b - u_1, r_b - u_2)` (the command itself for a controller
+#: that does not report its signals). A controller with the adaptive
+#: inner loop adds its learned efficiencies ``Lambda_u, Lambda_r``.
 BULLET_OUTPUTS = ["x_a_true", "y_a_true", "psi_a_true", "u_a_true",
                   "r_a_true", "u_a_applied", "r_a_applied", "w_R", "w_L",
-                  "w_R_true", "w_L_true", "tilt", "flipped"]
+                  "w_R_true", "w_L_true", "tilt", "flipped", "u_demand",
+                  "r_demand"]
 
 
 class HeldCommand:
@@ -92,9 +98,11 @@ def _controller(controller, scenario, Ts, discretization):
         return TrackingController(scenario, 0.02 if Ts is None else Ts,
                                   controller=controller,
                                   discretization=discretization)
-    if discretization is not None:
-        raise ValueError("discretization: only for a controller given by "
-                         "name; a TrackingController has its own")
+    for label, value in (("discretization", discretization),
+                         ("inner_loop", scenario.inner_loop)):
+        if value is not None:
+            raise ValueError(f"{label}: only for a controller given by "
+                             f"name; a TrackingController has its own")
     if not callable(getattr(controller, "step", None)):
         raise TypeError(f"controller: expected a controller name or an "
                         f"object with step(t, measured_posture, reference)"
@@ -119,13 +127,30 @@ def _reference(trajectory, times, unwrap):
                       trajectory.yaw_rate(times)])
 
 
+def _check_feasible(trajectory, times, limits):
+    """Refuse a reference the robot cannot follow within its limits."""
+    for label, value, limit, unit in (
+            ("speed", trajectory.speed(times), limits.speed, "m/s"),
+            ("turn rate", trajectory.yaw_rate(times), limits.turn_rate,
+             "rad/s")):
+        peak = float(np.max(np.abs(value)))
+        if peak > limit:
+            at = float(times[int(np.argmax(np.abs(value)))])
+            raise ValueError(f"trajectory: its {label} reaches {peak:.4g} "
+                             f"{unit} (at t = {at:.4g} s), beyond the "
+                             f"robot's limit {limit:.4g} {unit}: no "
+                             f"controller can follow it; slow the "
+                             f"trajectory down")
+
+
 def _unwrap_step(previous, angle):
     """The angle plus the multiple of 2 pi nearest to `previous`."""
     return previous + float(wrapped(angle - previous))
 
 
 def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
-                    offset=(0.0, 0.0, 0.0), seed=0, discretization=None):
+                    offset=(0.0, 0.0, 0.0), seed=0, discretization=None,
+                    inner_loop=None, design_limits=True):
     """Simulate the Bullet Husky tracking a trajectory, stepped at Ts.
 
     Robot A is the Husky, started at the trajectory's initial posture
@@ -149,9 +174,12 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
     ----------
     controller : str or TrackingController
         A key of `CONTROLLERS` (the sampled controller of the
-        trajectory's scenario is built, see `trajectory_scenario`), or
-        an object with ``step(t, measured_posture, reference)``
-        returning ``(u_a, r_a)``, stepped from its current state.
+        trajectory's scenario is built, see `trajectory_scenario`, with
+        the robot's limits and `inner_loop`), or an object with
+        ``step(t, measured_posture, reference)`` returning ``(u_a,
+        r_a)``, stepped from its current state; a `TrackingController`
+        with an inner loop is also given the measured body velocities
+        (``measured_velocity``).
     trajectory : Trajectory
         The reference, e.g. ``circle(radius=4, speed=0.8)``.
     T : float, optional
@@ -170,6 +198,16 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
     discretization : str, optional
         Rule of the sampled law of a named controller (default
         ``'euler'``).
+    inner_loop : None, {'pi', 'adaptive'} or InnerLoop, optional
+        An inner velocity loop for a named controller, closed on the
+        Husky's measured body velocities (see
+        `mrac_control.twr.inner_loop`). Default None.
+    design_limits : bool, optional
+        Build a named controller for the robot's limits (default True:
+        `CommandLimits` of ``robot.max_speed``, ``robot.max_turn_rate``
+        in its scenario, see `mrac_control.twr.limits`); False builds it
+        without them (the commands are clipped at the robot all the
+        same).
 
     Returns
     -------
@@ -189,8 +227,9 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
     Raises
     ------
     ValueError, TypeError
-        For a bad controller, trajectory, horizon, Ts or option; the
-        message names the argument.
+        For a bad controller, trajectory, horizon, Ts or option, or a
+        trajectory whose speed or turn rate is beyond the robot's
+        limits; the message names the argument.
 
     Examples
     --------
@@ -208,7 +247,12 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
                                                 allow_continuous=False)
     robot = as_husky_options(robot)
     delta = as_vector(offset, "offset", 3)
-    scenario = trajectory_scenario(trajectory, offset=delta, T=T)
+    if not isinstance(design_limits, bool):
+        raise TypeError(f"design_limits: expected a bool, got "
+                        f"{type(design_limits).__name__}")
+    limits = CommandLimits(robot.max_speed, robot.max_turn_rate)
+    scenario = trajectory_scenario(trajectory, offset=delta, T=T).replace(
+        limits=limits if design_limits else None, inner_loop=inner_loop)
     controller = _controller(controller, scenario, Ts, discretization)
     Ts = float(controller.Ts) if Ts is None else Ts
     if scenario.T < Ts:
@@ -217,6 +261,7 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
     count = int(np.floor(scenario.T / Ts * (1 + 1e-12)))
     substeps = int(np.ceil(Ts / robot.time_step * (1 - 1e-12)))
     times = Ts * np.arange(count + 1)
+    _check_feasible(trajectory, times, limits)
     rng = np.random.default_rng(as_seed(seed, "seed"))
     with HuskyWorld(robot, scenario.posture_a, Ts / substeps) as world:
         run = _Run(controller, robot, world.geometry, scenario, rng)
@@ -239,6 +284,7 @@ class _Run:
                        if callable(describe) else [])
         self.rows, self.states, self.flip_time, self.diverged = [], [], \
             None, False
+        self.velocity = bool(getattr(controller, "inner_loop", False))
 
     def measure(self, state, heading):
         """The posture the controller reads: noisy, (un)wrapped."""
@@ -264,21 +310,37 @@ class _Run:
             if self.flip_time is None and state[5] > self.robot.flip_angle:
                 self.flip_time = float(t)
             if k < len(times) - 1:
+                extra = ({"measured_velocity": state[3:5]} if self.velocity
+                         else {})
                 command = np.array(self.controller.step(
-                    float(t), measured, reference[:, k]), dtype=float)
+                    float(t), measured, reference[:, k], **extra),
+                    dtype=float)
                 if not np.all(np.isfinite(command)):
                     self.diverged = True
                     break
             applied = np.clip(command, -limits, limits)
             wheels = wheel_pair(applied[0], applied[1], R, b)
+            demand, learned = self._signals(reference[3:5, k], command)
             self.rows.append(np.concatenate([
                 [t], measured, reference[:, k], [state[0], state[1], true_psi],
                 state[3:5], command, applied, wheels, state[6:8],
-                [state[5], float(self.flip_time is not None)]]))
+                [state[5], float(self.flip_time is not None)], demand,
+                learned]))
             self.states.append(self._controller_state())
             if k < len(times) - 1:
                 world.drive(*wheels)
                 world.step(substeps)
+
+    def _signals(self, velocity_b, command):
+        """The outer demand and any learned efficiencies of this sample."""
+        signals = getattr(self.controller, "last_signals", None) or {}
+        if "u[0]" in signals:
+            demand = velocity_b - [signals["u[0]"], signals["u[1]"]]
+        else:
+            demand = command
+        self.learned = "Lambda_u" in signals
+        return demand, ([signals["Lambda_u"], signals["Lambda_r"]]
+                        if self.learned else [])
 
     def _controller_state(self):
         if not self.blocks:
@@ -291,19 +353,21 @@ class _Run:
         rows = np.array(self.rows).T
         (t, x_a, y_a, psi_a, x_b, y_b, psi_b, u_b, r_b, x_t, y_t, psi_t,
          u_m, r_m, u_a, r_a, u_c, r_c, w_R, w_L, w_Rm, w_Lm, tilt,
-         flipped) = rows
+         flipped, u_d, r_d) = rows[:26]
+        learned = list(rows[26:])
         error = body_frame_error([x_t, y_t, psi_t], [x_b, y_b,
                                                      np.unwrap(psi_b)])
         outputs = np.vstack([x_a, y_a, psi_a, x_b, y_b, psi_b, *error,
-                             u_a, r_a, u_b - u_a, r_b - r_a,
+                             u_a, r_a, u_b - u_d, r_b - r_d,
                              x_t, y_t, psi_t, u_m, r_m, u_c, r_c, w_R, w_L,
-                             w_Rm, w_Lm, tilt, flipped])
+                             w_Rm, w_Lm, tilt, flipped, u_d, r_d, *learned])
         labels = [f"{name}_{s}" for name, states in self.blocks
                   for s in states]
         response = ct.TimeResponseData(
             t, outputs, np.array(self.states).reshape(len(t), len(labels)).T,
             np.vstack([u_b, r_b]),
-            output_labels=TRACKING_OUTPUTS + CONTROL_OUTPUTS + BULLET_OUTPUTS,
+            output_labels=(TRACKING_OUTPUTS + CONTROL_OUTPUTS + BULLET_OUTPUTS
+                           + (["Lambda_u", "Lambda_r"] if learned else [])),
             state_labels=labels, input_labels=["u_b", "r_b"], issiso=False,
             sysname="bullet_husky")
         response.flipped = self.flip_time is not None

@@ -20,12 +20,18 @@ class ControllerBlocks:
         scenario with the same design (other initial gains, x_m(0)):
         the fast paths start many runs from one set of blocks with it.
         None: the initial state does not depend on the scenario.
+    command : tuple of control.InputOutputSystem or None
+        The blocks from the controller output ``u[0], u[1]`` to robot
+        A's commands ``u_a, r_a``: the command block (clipping to the
+        scenario's limits) and an inner velocity loop. None: the loop's
+        default, `velocity_command`.
     """
 
-    def __init__(self, blocks, initial_state, state_of=None):
+    def __init__(self, blocks, initial_state, state_of=None, command=None):
         self.blocks = tuple(blocks)
         self.initial_state = dict(initial_state)
         self.state_of = state_of
+        self.command = None if command is None else tuple(command)
 
     def __iter__(self):
         return iter((self.blocks, self.initial_state))

@@ -8,10 +8,12 @@ from ..refmodel import reference_model
 from .antiwindup import saturation_deficit
 from .baselines import kanayama_law, lqr_law, place_law
 from .adaptive_variants import MRAC_VARIANTS
+from .command import velocity_command
 from .controller_blocks import ControllerBlocks
+from .inner_loop import DEMAND_SIGNALS, as_inner_loop
 from .integral import kanayama_i_law, lqi_law
+from .limits import limited_command, shield_reference_model
 from .loop import twr_adaptive_law
-from .posture import twr_input_matrix
 
 __all__ = ["ControllerBlocks", "mrac_controller", "controller_blocks",
            "CONTROLLERS", "lqr_controller", "place_controller",
@@ -134,7 +136,8 @@ def lqi_controller(scenario, Q=None, R=None, Qi=None, name="lqi"):
     See `mrac_control.twr.integral.lqi_law`: the same weights as
     `lqr_controller` on the error and the input, `LQI_QI` on the
     integrals of (x_e, y_e), at ``scenario.operating_point()``; the
-    integrators start at zero.
+    integrators start at zero and, with ``scenario.limits``, stop while
+    the command is clipped.
 
     Parameters
     ----------
@@ -151,7 +154,8 @@ def lqi_controller(scenario, Q=None, R=None, Qi=None, name="lqi"):
         The law, for `tracking_loop`.
     """
     scenario = scenario.check()
-    law = lqi_law(*scenario.operating_point(), Q=Q, R=R, Qi=Qi, name=name)
+    law = lqi_law(*scenario.operating_point(), Q=Q, R=R, Qi=Qi,
+                  limits=scenario.limits, name=name)
     return ControllerBlocks((law,), {name: np.zeros(2)})
 
 
@@ -159,7 +163,8 @@ def kanayama_i_controller(scenario, name="kanayama_i", **gains):
     """Return Kanayama's law with integral action.
 
     See `mrac_control.twr.integral.kanayama_i_law` (gains ``Kx, Ky,
-    Ktheta, Kix, Kiy``); the integrators start at zero.
+    Ktheta, Kix, Kiy``); the integrators start at zero and, with
+    ``scenario.limits``, stop while the command is clipped.
 
     Parameters
     ----------
@@ -175,8 +180,7 @@ def kanayama_i_controller(scenario, name="kanayama_i", **gains):
     ControllerBlocks
         The law, for `tracking_loop`.
     """
-    scenario.check()
-    law = kanayama_i_law(name=name, **gains)
+    law = kanayama_i_law(name=name, limits=scenario.check().limits, **gains)
     return ControllerBlocks((law,), {name: np.zeros(2)})
 
 
@@ -220,13 +224,14 @@ def saturation_aware_controller(scenario, name="mrac"):
     if scenario.robot is None:
         raise ValueError("robot: 'mrac_saturation' needs a realistic robot A "
                          "(RobotOptions with max_wheel_speed)")
+    if scenario.limits is not None:
+        raise ValueError("limits: 'mrac_saturation' shields its reference "
+                         "model from the wheels' saturation; with command "
+                         "limits every MRAC law is shielded from them, so "
+                         "use 'mrac' with limits")
     blocks = mrac_controller(scenario, name)
     law, refmodel = blocks.blocks
-    shielded = ct.ss(scenario.Am, np.hstack([scenario.Bm, twr_input_matrix()]),
-                     np.eye(3), 0, name=refmodel.name,
-                     inputs=[*refmodel.input_labels, "du[0]", "du[1]"],
-                     states=list(refmodel.state_labels),
-                     outputs=list(refmodel.output_labels))
+    shielded = shield_reference_model(refmodel)
     deficit = saturation_deficit(scenario.robot.wheel_radius,
                                  scenario.robot.track_width)
     return ControllerBlocks((law, shielded, deficit), blocks.initial_state,
@@ -245,6 +250,13 @@ CONTROLLERS = {"mrac": mrac_controller, "lqr": lqr_controller,
 def controller_blocks(controller, scenario):
     """Resolve a controller given by name or as a block.
 
+    With ``scenario.limits`` the commands are clipped to them, the
+    integral laws stop integrating while clipped, and the reference
+    model of every MRAC law reads the deficit (see
+    `mrac_control.twr.limits`); with ``scenario.inner_loop`` an inner
+    velocity loop (`mrac_control.twr.inner_loop`) follows the command
+    block. Both are in ``command`` of the result.
+
     Parameters
     ----------
     controller : str or control.InputOutputSystem
@@ -257,15 +269,42 @@ def controller_blocks(controller, scenario):
     -------
     ControllerBlocks
     """
+    scenario = scenario.check()
     if isinstance(controller, str):
         factory = lookup(CONTROLLERS, controller, "controller",
                          " or pass an IO system")
-        return factory(scenario)
+        return _with_command(factory(scenario), scenario)
     if isinstance(controller, ct.InputOutputSystem):
         if list(controller.output_labels) != ["u[0]", "u[1]"]:
             raise ValueError(f"controller: outputs must be ['u[0]', 'u[1]'], "
                              f"got {list(controller.output_labels)}")
         x0 = getattr(controller, "initial_state", np.zeros(controller.nstates))
-        return ControllerBlocks((controller,), {controller.name: x0})
+        return _with_command(ControllerBlocks((controller,),
+                                              {controller.name: x0}),
+                             scenario)
     raise TypeError(f"controller: expected a name or a control IO system, "
                     f"got {type(controller).__name__}")
+
+
+def _with_command(blocks, scenario):
+    """Add the scenario's command chain (limits, inner loop) to `blocks`."""
+    limits, inner = scenario.limits, as_inner_loop(scenario.inner_loop)
+    if limits is None and inner is None:
+        return blocks
+    law_blocks = tuple(
+        shield_reference_model(block)
+        if limits is not None and isinstance(block, ct.StateSpace)
+        and block.name == "refmodel" and "du[0]" not in block.input_labels
+        else block for block in blocks.blocks)
+    demand = DEMAND_SIGNALS if inner is not None else ["u_a", "r_a"]
+    command = [limited_command(limits, outputs=demand) if limits is not None
+               else velocity_command(outputs=demand)]
+    extra = {}
+    if inner is not None:
+        command.append(inner.block(limits))
+        extra = {"inner": inner.initial_state()}
+    state_of = blocks.state_of
+    return ControllerBlocks(
+        law_blocks, {**blocks.initial_state, **extra},
+        None if state_of is None else (lambda run: {**state_of(run), **extra}),
+        command=command)

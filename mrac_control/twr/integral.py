@@ -13,6 +13,12 @@ blocks integrate the body-frame position errors,
 (two integrators for two inputs; with ``C`` selecting ``x_e`` and
 ``psi_e`` instead, an equilibrium with ``y_e != 0`` would remain), and
 keep their gains in ``params``.
+
+Given a robot's `mrac_control.twr.CommandLimits` (``limits=``), both
+blocks also read ``u_b, r_b`` and stop integrating while the command
+they produce, :math:`(u_b - u_1, r_b - u_2)`, is beyond a limit
+(conditional integration): under clipped commands the integrals then
+stay where they were instead of winding up.
 """
 
 import control as ct
@@ -23,6 +29,7 @@ from .._validation import (as_matrix, as_positive_scalar, as_weight,
                            check_system_keywords)
 from ..kernel import Kernel, kernel_system
 from .baselines import KANAYAMA_GAINS, LQR_Q, LQR_R, _operating_plant
+from .limits import limit_params, pack_limits, windup_gate
 from .posture import ERROR_LABELS
 
 __all__ = ["lqi_law", "lqi_gains", "kanayama_i_law", "INTEGRATED",
@@ -77,9 +84,18 @@ def lqi_gains(u_b, r_b, Q=None, R=None, Qi=None):
 
 @jitable
 def lqi_update(t, x, u, theta, dz):
-    """Write dz = (x_e, y_e)."""
-    dz[0] = u[0]
-    dz[1] = u[1]
+    """Write dz = (x_e, y_e), or 0 while the command is clipped.
+
+    u = (x_e, y_e, psi_e[, u_b, r_b]); theta as `lqi_output`, then
+    ``[on, u_max, r_max]`` of the limits (u_b, r_b are read when on).
+    """
+    gate = 1.0
+    if theta[10] != 0.0:
+        y = np.empty(2)
+        lqi_output(t, x, u, theta, y)
+        gate = windup_gate(u[3] - y[0], u[4] - y[1], theta, 10)
+    dz[0] = gate * u[0]
+    dz[1] = gate * u[1]
 
 
 @jitable
@@ -97,13 +113,13 @@ def lqi_output(t, x, u, theta, y):
 def _pack_lqi(params, horizon):
     K = as_matrix(params["lqi_K"], "lqi_K", (2, 3))
     Ki = as_matrix(params["lqi_Ki"], "lqi_Ki", (2, 2))
-    return np.concatenate([K.ravel(), Ki.ravel()])
+    return np.concatenate([K.ravel(), Ki.ravel(), pack_limits(params)])
 
 
 _LQI = Kernel(lqi_update, lqi_output, _pack_lqi)
 
 
-def lqi_law(u_b, r_b, Q=None, R=None, Qi=None, **kwargs):
+def lqi_law(u_b, r_b, Q=None, R=None, Qi=None, limits=None, **kwargs):
     """Create the LQR law with integral action on the position errors.
 
     .. math::
@@ -124,15 +140,19 @@ def lqi_law(u_b, r_b, Q=None, R=None, Qi=None, **kwargs):
         Operating point of the design.
     Q, R, Qi : float or array_like, optional
         LQR weights, see `lqi_gains`.
+    limits : CommandLimits, optional
+        The robot's limits: the integrators stop while the command is
+        beyond them (the block then also reads ``u_b, r_b``).
     **kwargs
         Passed on to `control.nlsys`. Defaults: name ``'lqi'``, inputs
-        ``x_e, y_e, psi_e``, outputs ``u[0], u[1]``, states ``z[0],
-        z[1]``.
+        ``x_e, y_e, psi_e`` (and ``u_b, r_b`` with `limits`), outputs
+        ``u[0], u[1]``, states ``z[0], z[1]``.
 
     Returns
     -------
     control.NonlinearIOSystem
-        Its ``params`` are ``lqi_K`` (2 x 3) and ``lqi_Ki`` (2 x 2).
+        Its ``params`` are ``lqi_K`` (2 x 3), ``lqi_Ki`` (2 x 2) and
+        the limits ``limit_speed``, ``limit_turn_rate`` (0: none).
 
     Raises
     ------
@@ -142,17 +162,28 @@ def lqi_law(u_b, r_b, Q=None, R=None, Qi=None, **kwargs):
     check_system_keywords(kwargs, lqi_law)
     K, Ki = lqi_gains(u_b, r_b, Q, R, Qi)
     kwargs.setdefault("name", "lqi")
-    kwargs.setdefault("inputs", list(ERROR_LABELS))
+    kwargs.setdefault("inputs", list(ERROR_LABELS) + (
+        [] if limits is None else ["u_b", "r_b"]))
     kwargs.setdefault("outputs", ["u[0]", "u[1]"])
     kwargs.setdefault("states", ["z[0]", "z[1]"])
-    return kernel_system(_LQI, {"lqi_K": K, "lqi_Ki": Ki}, **kwargs)
+    return kernel_system(_LQI, {"lqi_K": K, "lqi_Ki": Ki,
+                                **limit_params(limits)}, **kwargs)
 
 
 @jitable
 def kanayama_i_update(t, x, u, theta, dz):
-    """Write dz = (x_e, y_e)."""
-    dz[0] = u[0]
-    dz[1] = u[1]
+    """Write dz = (x_e, y_e), or 0 while the command is clipped.
+
+    u = (x_e, y_e, psi_e, u_b[, r_b]); theta as `kanayama_i_output`,
+    then ``[on, u_max, r_max]`` of the limits (r_b is read when on).
+    """
+    gate = 1.0
+    if theta[5] != 0.0:
+        y = np.empty(2)
+        kanayama_i_output(t, x, u, theta, y)
+        gate = windup_gate(u[3] - y[0], u[4] - y[1], theta, 5)
+    dz[0] = gate * u[0]
+    dz[1] = gate * u[1]
 
 
 @jitable
@@ -171,15 +202,16 @@ _KANAYAMA_I_KEYS = ("Kx", "Ky", "Ktheta", "Kix", "Kiy")
 
 
 def _pack_kanayama_i(params, horizon):
-    return np.array([as_positive_scalar(params[key], key)
-                     for key in _KANAYAMA_I_KEYS])
+    return np.concatenate([[as_positive_scalar(params[key], key)
+                            for key in _KANAYAMA_I_KEYS],
+                           pack_limits(params)])
 
 
 _KANAYAMA_I = Kernel(kanayama_i_update, kanayama_i_output, _pack_kanayama_i)
 
 
 def kanayama_i_law(Kx=None, Ky=None, Ktheta=None, Kix=None, Kiy=None,
-                   **kwargs):
+                   limits=None, **kwargs):
     """Create Kanayama's law with integral action on the position errors.
 
     .. math::
@@ -204,15 +236,19 @@ def kanayama_i_law(Kx=None, Ky=None, Ktheta=None, Kix=None, Kiy=None,
     Kix, Kiy : float, optional
         Integral gains (> 0); defaults by the rule above from the
         proportional gains.
+    limits : CommandLimits, optional
+        The robot's limits: the integrators stop while the command is
+        beyond them (the block then also reads ``r_b``).
     **kwargs
         Passed on to `control.nlsys`. Defaults: name ``'kanayama_i'``,
-        inputs ``x_e, y_e, psi_e, u_b``, outputs ``u[0], u[1]``, states
-        ``z[0], z[1]``.
+        inputs ``x_e, y_e, psi_e, u_b`` (and ``r_b`` with `limits`),
+        outputs ``u[0], u[1]``, states ``z[0], z[1]``.
 
     Returns
     -------
     control.NonlinearIOSystem
-        Its ``params`` are the five gains.
+        Its ``params`` are the five gains and the limits
+        ``limit_speed``, ``limit_turn_rate`` (0: none).
 
     Raises
     ------
@@ -229,7 +265,9 @@ def kanayama_i_law(Kx=None, Ky=None, Ktheta=None, Kix=None, Kiy=None,
     gains["Kiy"] = (gains["Ky"] * gains["Ktheta"] / 4 if Kiy is None
                     else as_positive_scalar(Kiy, "Kiy"))
     kwargs.setdefault("name", "kanayama_i")
-    kwargs.setdefault("inputs", [*ERROR_LABELS, "u_b"])
+    kwargs.setdefault("inputs", [*ERROR_LABELS, "u_b"] + (
+        [] if limits is None else ["r_b"]))
     kwargs.setdefault("outputs", ["u[0]", "u[1]"])
     kwargs.setdefault("states", ["z[0]", "z[1]"])
-    return kernel_system(_KANAYAMA_I, gains, **kwargs)
+    return kernel_system(_KANAYAMA_I, {**gains, **limit_params(limits)},
+                         **kwargs)

@@ -9,7 +9,7 @@ from .kinematics import unicycle
 from .posture import ERROR_LABELS, posture_error, twr_input_matrix
 
 __all__ = ["twr_adaptive_law", "tracking_loop", "TRACKING_OUTPUTS",
-           "CONTROL_OUTPUTS"]
+           "CONTROL_OUTPUTS", "diagnostic_outputs"]
 
 #: Outputs of every tracking loop: postures of A and B, then the error.
 TRACKING_OUTPUTS = ["x_a", "y_a", "psi_a", "x_b", "y_b", "psi_b",
@@ -19,6 +19,20 @@ CONTROL_OUTPUTS = ["u_a", "r_a", "u[0]", "u[1]"]
 # What tracking_loop passes on to control.interconnect (it sets the rest).
 _LOOP_KEYWORDS = keywords_of(ct.interconnect, exclude=(
     "syslist", "inputs", "outputs", "name"))
+
+
+def diagnostic_outputs(blocks, kept=()):
+    """Return the outputs of `blocks` a loop may leave unconnected.
+
+    The adaptive term ``u_ad[j]`` of a law with features, and the
+    command deficit ``du[j]`` of a limited command block when no block
+    reads it (a controller without a reference model), unless `kept`.
+    """
+    read = {label for block in blocks for label in block.input_labels}
+    return sorted({label for block in blocks for label in block.output_labels
+                   if label.startswith("u_ad[")
+                   or (label.startswith("du[") and label not in read)}
+                  - set(kept))
 
 
 def twr_adaptive_law(P, **kwargs):
@@ -48,7 +62,7 @@ def twr_adaptive_law(P, **kwargs):
 
 
 def tracking_loop(controller, *extra_blocks, robot_a=None, robot_b=None,
-                  extra_outputs=(), name="twr_loop", **kwargs):
+                  extra_outputs=(), command=None, name="twr_loop", **kwargs):
     """Join robots, posture error and a controller into one loop.
 
     Blocks, connected by signal name with `control.interconnect`:
@@ -70,6 +84,10 @@ def tracking_loop(controller, *extra_blocks, robot_a=None, robot_b=None,
     extra_outputs : sequence of str, optional
         Further signals to output after `CONTROL_OUTPUTS`, e.g.
         `ROBOT_OUTPUTS` of a realistic robot A.
+    command : sequence of control.InputOutputSystem, optional
+        The blocks from ``u_b, r_b, u[0], u[1]`` to ``u_a, r_a`` (e.g.
+        ``ControllerBlocks.command``: clipping to limits, an inner
+        velocity loop); default ``[velocity_command()]``.
     name : str, optional
         Name of the loop.
     **kwargs
@@ -89,17 +107,20 @@ def tracking_loop(controller, *extra_blocks, robot_a=None, robot_b=None,
         if block is not None and not isinstance(block, ct.InputOutputSystem):
             raise TypeError(f"{label}: expected a control IO system, got "
                             f"{type(block).__name__}")
+    command = [velocity_command()] if command is None else list(command)
+    for i, block in enumerate(command):
+        if not isinstance(block, ct.InputOutputSystem):
+            raise TypeError(f"command[{i}]: expected a control IO system, "
+                            f"got {type(block).__name__}")
     blocks = [robot_b if robot_b is not None else unicycle("b"),
               robot_a if robot_a is not None else unicycle("a"),
-              posture_error(), velocity_command(), controller, *extra_blocks]
+              posture_error(), *command, controller, *extra_blocks]
     reference = sorted({label for block in blocks
                         for label in block.input_labels
                         if label.startswith("r[")},
                        key=lambda s: int(s[2:-1]))
-    # The adaptive term u_ad[j] of a law with features is a diagnostic.
-    kwargs.setdefault("ignore_outputs", sorted({
-        label for block in blocks for label in block.output_labels
-        if label.startswith("u_ad[")} - set(extra_outputs)))
+    kwargs.setdefault("ignore_outputs", diagnostic_outputs(blocks,
+                                                           extra_outputs))
     return ct.interconnect(blocks, inputs=["u_b", "r_b", *reference],
                            outputs=(TRACKING_OUTPUTS + CONTROL_OUTPUTS
                                     + list(extra_outputs)),

@@ -19,7 +19,8 @@ from ..sampled import sampled_response
 from .command import velocity_command
 from .controllers import controller_blocks
 from .kinematics import unicycle
-from .loop import CONTROL_OUTPUTS, TRACKING_OUTPUTS
+from .inner_loop import DEMAND_SIGNALS, LEARNED_EFFICIENCY, MEASURED_VELOCITY
+from .loop import CONTROL_OUTPUTS, TRACKING_OUTPUTS, diagnostic_outputs
 from .posture import posture_error
 from .robot_a import robot_a_block
 
@@ -47,8 +48,10 @@ class SampledLoop(NamedTuple):
         `ROBOT_OUTPUTS` for a realistic robot, `DYNAMIC_OUTPUTS` for a
         dynamic one).
     controller : control.InterconnectedSystem
-        Discrete-time (``dt = Ts``): inputs the postures, ``u_b, r_b``
-        and ``r[k]``; outputs ``u_a, r_a, u[0], u[1]``.
+        Discrete-time (``dt = Ts``): inputs the postures, ``u_b, r_b``,
+        ``r[k]`` (and the measured velocities ``u_a_true, r_a_true``
+        for an inner velocity loop); outputs ``u_a, r_a, u[0], u[1]``
+        (then an inner loop's, see `digital_controller`).
     X0, Z0 : ndarray
         Initial states of plant and controller.
     blocks : tuple
@@ -93,6 +96,10 @@ def sampled_loop(scenario, Ts, controller="mrac", discretization=None, *,
     """
     scenario = scenario.check()
     Ts = as_sample_time(Ts, "sample_time", allow_continuous=False)
+    if scenario.inner_loop is not None and scenario.robot is None:
+        raise ValueError("inner_loop: the kinematic robot A has no measured "
+                         "velocities to close on; give the scenario a robot "
+                         "(RobotOptions or DynamicRobot)")
     digital, Z0, blocks = digital_controller(
         controller_blocks(controller, scenario), Ts, discretization,
         wrap=wrap)
@@ -141,30 +148,38 @@ def digital_controller(law_blocks, Ts, discretization=None, *, wrap=True):
     Returns
     -------
     controller : control.InterconnectedSystem
-        Inputs `MEASURED_POSTURE`, `REFERENCE_POSTURE`, ``u_b, r_b`` and
-        the ``r[k]`` read by a block; outputs ``u_a, r_a, u[0], u[1]``.
+        Inputs `MEASURED_POSTURE`, `REFERENCE_POSTURE`, ``u_b, r_b``,
+        the ``r[k]`` read by a block and, with an inner velocity loop,
+        `MEASURED_VELOCITY`; outputs ``u_a, r_a, u[0], u[1]``, then the
+        inner loop's demand ``u_d, r_d`` (and learned ``Lambda_u,
+        Lambda_r``).
     Z0 : ndarray
         Its initial state.
     blocks : tuple
-        Posture error, command block, then the sampled law blocks.
+        Posture error, the command blocks (command, inner loop), then
+        the sampled law blocks.
     """
     sampled = tuple(discretize(block, Ts, discretization)
                     for block in law_blocks.blocks)
-    blocks = (posture_error(wrap, name="measured_error", dt=Ts),
-              velocity_command(dt=Ts), *sampled)
+    command = (tuple(discretize(block, Ts, discretization)
+                     for block in law_blocks.command)
+               if law_blocks.command is not None
+               else (velocity_command(dt=Ts),))
+    blocks = (posture_error(wrap, name="measured_error", dt=Ts), *command,
+              *sampled)
     reference = sorted({label for block in sampled
                         for label in block.input_labels
                         if label.startswith("r[")},
                        key=lambda s: int(s[2:-1]))
-    # The adaptive term u_ad[j] of a law with features is a diagnostic.
-    diagnostics = sorted({label for block in sampled
-                          for label in block.output_labels
-                          if label.startswith("u_ad[")})
+    read = {label for block in blocks for label in block.input_labels}
+    velocity = [s for s in MEASURED_VELOCITY if s in read]
+    produced = [s for block in command for s in block.output_labels]
+    extra = [s for s in DEMAND_SIGNALS + LEARNED_EFFICIENCY if s in produced]
     digital = ct.interconnect(
         blocks, inputs=[*MEASURED_POSTURE, *REFERENCE_POSTURE, "u_b", "r_b",
-                        *reference],
-        outputs=CONTROL_OUTPUTS, name="controller", dt=Ts,
-        ignore_outputs=diagnostics)
+                        *reference, *velocity],
+        outputs=CONTROL_OUTPUTS + extra, name="controller", dt=Ts,
+        ignore_outputs=diagnostic_outputs(blocks))
     return digital, initial_state(digital, law_blocks.initial_state), blocks
 
 
@@ -231,7 +246,7 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
     T = scenario.T if T is None else as_positive_scalar(T, "T")
     loop = sampled_loop(scenario, sample_time, controller, discretization)
     Ts = as_sample_time(sample_time, "sample_time", allow_continuous=False)
-    nref = loop.controller.ninputs - 8
+    nref = sum(1 for s in loop.controller.input_labels if s.startswith("r["))
 
     def exogenous(t):
         u_b, r_b = scenario.velocities(np.array([t]))

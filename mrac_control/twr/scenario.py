@@ -15,6 +15,8 @@ from ..modifications import make_modification
 from ..refmodel import lyapunov_matrix
 from .posture import body_frame_error
 from .cascade import DynamicRobot
+from .inner_loop import as_inner_loop
+from .limits import as_limits
 from .robot import RobotOptions
 
 __all__ = ["Scenario", "paper_scenario", "check_law_options",
@@ -131,6 +133,16 @@ class Scenario:
         or a torque-driven robot A with an inner velocity loop, see
         `mrac_control.twr.DynamicRobot`; None (default) is the paper's
         kinematic robot.
+    limits : CommandLimits or None
+        Bounds on robot A's commands (forward speed, turn rate), a
+        design input of every controller (see
+        `mrac_control.twr.limits`): commands clipped, integrators and
+        adaptive gains kept from winding up. None (default): no limits.
+    inner_loop : None, {'pi', 'adaptive'} or InnerLoop
+        An inner velocity loop on robot A's measured velocities under
+        every controller (see `mrac_control.twr.inner_loop`); needs a
+        robot A that outputs them (a realistic robot with a velocity
+        lag, or a `DynamicRobot`). None (default): none.
     """
 
     name: str = "scenario"
@@ -152,6 +164,8 @@ class Scenario:
     dt: float = 0.01
     description: str = ""
     robot: object = None
+    limits: object = None
+    inner_loop: object = None
 
     def __post_init__(self):
         self._checked_fields()
@@ -279,6 +293,8 @@ class Scenario:
                                 f"DynamicRobot or None, got "
                                 f"{type(self.robot).__name__}")
             fields["robot"] = self.robot.check()
+        fields["limits"] = as_limits(self.limits)
+        fields["inner_loop"] = as_inner_loop(self.inner_loop)
         as_learning_rate(self.gamma_x, "gamma_x", 3)
         as_learning_rate(self.gamma_r, "gamma_r", p)
         fields["law_options"] = check_law_options(self.law_options)

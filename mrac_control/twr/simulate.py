@@ -11,6 +11,7 @@ from .controllers import controller_blocks
 from .guards import velocity_bounds, windup_error
 from .loop import tracking_loop
 from .posture import linearized_plant
+from .inner_loop import inner_loop_outputs
 from .robot import RobotOptions
 from .robot_a import robot_a_block
 from .scenario import MAX_OUTPUT_POINTS, Scenario
@@ -88,12 +89,34 @@ def loop_blocks(scenario, controller="mrac"):
     """
     blocks = controller_blocks(controller, scenario)
     if scenario.robot is None:
-        loop = tracking_loop(*blocks.blocks)
+        if scenario.inner_loop is not None:
+            raise ValueError("inner_loop: the kinematic robot A has no "
+                             "measured velocities to close on; give the "
+                             "scenario a robot (RobotOptions with a "
+                             "time_constant, or a DynamicRobot)")
+        loop = tracking_loop(*blocks.blocks, command=blocks.command)
     else:
+        _check_inner_loop(scenario)
         robot_a, outputs = robot_a_block(scenario.robot)
         loop = tracking_loop(*blocks.blocks, robot_a=robot_a,
-                             extra_outputs=outputs)
+                             extra_outputs=outputs + inner_loop_outputs(
+                                 scenario.inner_loop),
+                             command=blocks.command)
     return loop, blocks
+
+
+def _check_inner_loop(scenario):
+    """Refuse a continuous inner loop that would close an algebraic loop."""
+    inner = scenario.inner_loop
+    robot = scenario.robot
+    if (inner is not None and inner.kind == "pi"
+            and isinstance(robot, RobotOptions)
+            and robot.time_constant is None):
+        raise ValueError("inner_loop: the 'pi' loop reads the measured "
+                         "velocities directly, and a realistic robot without "
+                         "a velocity lag outputs them directly from its "
+                         "command (an algebraic loop); give the robot a "
+                         "time_constant, or run it sampled (sample_time)")
 
 
 def loop_initial_state(loop, scenario, blocks):

@@ -22,8 +22,10 @@ import numpy as np
 
 from .._validation import (as_finite_scalar, as_real_list, as_sample_time,
                            as_sample_vector, as_vector)
-from .controllers import ControllerBlocks
-from .sampled import SampledLoop, digital_controller, sampled_loop
+from ..kernel import kernel_of
+from .controllers import ControllerBlocks, controller_blocks
+from .inner_loop import MEASURED_VELOCITY
+from .sampled import SampledLoop, digital_controller
 from .scenario import Scenario
 
 __all__ = ["TrackingController", "STATE_FORMAT", "TIME_TOLERANCE"]
@@ -72,11 +74,25 @@ class _Block:
         return [float(value) for value in values]
 
 
+def _reads_input(block):
+    """False if the block's outputs depend on its state alone."""
+    if isinstance(block, ct.StateSpace):
+        return bool(np.any(np.asarray(block.D) != 0))
+    kernel = kernel_of(block)
+    return kernel is None or kernel.feedthrough is not False
+
+
 def _order(blocks, known):
-    """Order the blocks so that each one's inputs are known."""
+    """Order the blocks so that each one's output can be computed.
+
+    A block is ready when its inputs are known, or at once when its
+    outputs read only its state (a reference model): its inputs are
+    read by its update, after every output of the sample.
+    """
     known, pending, ordered = set(known), list(blocks), []
     while pending:
-        ready = [b for b in pending if set(b.input_labels) <= known]
+        ready = [b for b in pending
+                 if set(b.input_labels) <= known or not _reads_input(b)]
         if not ready:
             raise ValueError(f"source: cannot order the blocks "
                              f"{[b.name for b in pending]}; an input is "
@@ -159,12 +175,15 @@ class TrackingController:
         index = {name: i for i, name in enumerate(names)}
         self._blocks = [_Block(b, index) for b in _order(blocks, inputs)]
         self._signals = np.zeros(len(names))
-        self._n_ref = len(inputs) - 8
+        self._n_ref = sum(1 for s in inputs if s.startswith("r["))
+        self._velocity = np.array([index[s] for s in MEASURED_VELOCITY
+                                   if s in index], int)
         self._r = (np.zeros(self._n_ref) if reference is None
                    else as_vector(reference, "reference", self._n_ref))
         if reference is None and isinstance(source, Scenario):
             self._r = np.asarray(source.check().r[:self._n_ref], float)
         self._out = np.array([index["u_a"], index["r_a"]], int)
+        self._index = index
         self._initial = self._split(blocks, Z0)
         self.reset()
 
@@ -177,8 +196,8 @@ class TrackingController:
         if isinstance(source, ControllerBlocks):
             return digital_controller(source, self.Ts, discretization)
         if isinstance(source, Scenario):
-            loop = sampled_loop(source, self.Ts, controller, discretization)
-            return loop.controller, loop.Z0, loop.blocks
+            return digital_controller(controller_blocks(controller, source),
+                                      self.Ts, discretization)
         raise TypeError(f"source: expected a Scenario, ControllerBlocks or "
                         f"SampledLoop, got {type(source).__name__}")
 
@@ -208,7 +227,26 @@ class TrackingController:
         return {b.name: self._state[b.name].copy() for b in self._blocks
                 if b.nstates}
 
-    def step(self, t, measured_posture, reference):
+    @property
+    def last_signals(self):
+        """Every signal of the last step by name (empty before the first).
+
+        The controller output ``u[0], u[1]`` (so the unclipped demand
+        is ``u_b - u[0]``), the deficit ``du[j]`` of a limited command,
+        an inner loop's demand ``u_d, r_d`` and learned ``Lambda_u,
+        Lambda_r``, and the commands ``u_a, r_a``.
+        """
+        if self._last_time is None:
+            return {}
+        return {name: float(self._signals[i])
+                for name, i in self._index.items()}
+
+    @property
+    def inner_loop(self):
+        """True if the controller closes an inner loop on the velocities."""
+        return self._velocity.size > 0
+
+    def step(self, t, measured_posture, reference, measured_velocity=None):
         """Run one sample: read the posture, return the commands.
 
         Parameters
@@ -225,6 +263,11 @@ class TrackingController:
         reference : sequence of 5 floats
             Reference posture and velocities (x_b, y_b, psi_b, u_b, r_b);
             psi_b likewise.
+        measured_velocity : sequence of 2 floats, optional
+            Robot A's measured body velocities (u, r) (wheel odometry,
+            an IMU): required by, and only by, a controller with an
+            inner velocity loop (a scenario's ``inner_loop``, see
+            `inner_loop`).
 
         Returns
         -------
@@ -239,28 +282,48 @@ class TrackingController:
             of several samples is refused too: the law is not run on
             samples it did not see; to bridge missed samples call `step`
             once for each, e.g. with the last measurement, or `reset`);
-            or if `measured_posture` or `reference` has the wrong
-            length or a non-finite entry. The state is then unchanged.
+            or if `measured_posture`, `reference` or `measured_velocity`
+            has the wrong length or a non-finite entry, or
+            `measured_velocity` is missing for an inner loop or given
+            without one. The state is then unchanged.
         """
         t = self._check_time(t)
         posture = as_sample_vector(measured_posture, "measured_posture", 3)
         reference = as_sample_vector(reference, "reference", 5)
+        velocity = self._check_velocity(measured_velocity)
         sig = self._signals
         sig[0:3] = posture
         sig[3:8] = reference
         sig[8:8 + self._n_ref] = self._r
+        if velocity is not None:
+            sig[self._velocity] = velocity
         state = self._state
         for block in self._blocks:
-            block.value = sig[block.inputs]
             sig[block.outputs] = block.output(t, state[block.name],
-                                              block.value, block.params)
+                                              sig[block.inputs], block.params)
         for block in self._blocks:
             if block.nstates:
                 state[block.name] = block.update(t, state[block.name],
-                                                 block.value, block.params)
+                                                 sig[block.inputs],
+                                                 block.params)
         self.samples += 1
         self._last_time = t
         return float(sig[self._out[0]]), float(sig[self._out[1]])
+
+    def _check_velocity(self, measured_velocity):
+        """Return the measured velocities as an array, or None."""
+        if measured_velocity is None:
+            if self.inner_loop:
+                raise ValueError("measured_velocity: this controller closes "
+                                 "an inner velocity loop and needs robot A's "
+                                 "measured body velocities (u, r) at every "
+                                 "step")
+            return None
+        if not self.inner_loop:
+            raise ValueError("measured_velocity: this controller has no inner "
+                             "velocity loop to use it; build it from a "
+                             "scenario with inner_loop='pi' or 'adaptive'")
+        return as_sample_vector(measured_velocity, "measured_velocity", 2)
 
     def _check_time(self, t):
         """Return `t` as a float if it is the next sample's time."""
