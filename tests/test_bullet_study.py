@@ -209,3 +209,35 @@ def test_executor_rows_are_the_serial_rows():
     with ThreadPoolExecutor(2) as pool:
         pooled = study.husky_study(*args, executor=pool, progress=False)
     assert pooled.equals(serial)
+
+
+def test_metrics_on_a_constructed_response():
+    """Known signals in, the numbers the docstring defines out."""
+    import control as ct
+    from types import SimpleNamespace
+
+    t = np.linspace(0.0, 4.0, 5)                 # late quarter: t >= 3
+    one = np.ones(5)
+    signals = {
+        "x_e": np.array([1.0, 1.0, 1.0, 0.3, 0.1]), "y_e": np.zeros(5),
+        "u_demand": np.array([0.5, 1.5, 0.5, 0.5, 0.5]),   # 1 beyond
+        "r_demand": np.array([0.1, 0.1, 0.1, 0.1, 3.0]),   # 1 beyond
+        "u_a": 0.5 * one, "r_a": np.array([0.1, 0.1, 2.0, 0.1, 0.1]),
+        "r_a_applied": np.array([0.1, 0.1, 0.1, 0.2, 0.04]),
+        "r_a_true": np.array([0.0, 0.0, 0.0, 0.1, 0.01]),
+        "Lambda_r": np.array([1.0, 1.0, 1.0, 0.4, 9.0]),
+    }
+    response = ct.TimeResponseData(t, np.vstack(list(signals.values())),
+                                   output_labels=list(signals),
+                                   issiso=False)
+    response.robot = SimpleNamespace(max_speed=1.0, max_turn_rate=2.0)
+    response.flipped, response.diverged = False, True
+    row = study.husky_metrics(response)
+    assert row["late_error"] == pytest.approx((0.3 + 0.1) / 2)
+    assert row["at_limit"] == pytest.approx(3 / 5)  # demand x2, command x1
+    assert row["peak_u"] == 1.5 and row["peak_r"] == 3.0
+    # only t = 3 counts: at t = 4 |r_a| = 0.04 < EFFICIENCY_MIN_TURN
+    assert row["measured_efficiency"] == pytest.approx(0.5)
+    assert row["learned_efficiency"] == pytest.approx(0.4)
+    assert row["efficiency_tracking"] == pytest.approx(0.2)
+    assert row["diverged"] and not row["flipped"]

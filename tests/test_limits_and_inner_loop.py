@@ -224,3 +224,35 @@ def test_stepping_controller_equals_the_sampled_loop_with_an_inner_loop():
         u_a, r_a = controller.step(t, posture, reference, velocity)
         assert (u_a, r_a) == pytest.approx((wrote["u_a"][k],
                                             wrote["r_a"][k]), abs=1e-12)
+
+
+def test_reference_model_is_shielded_only_when_asked():
+    plain = twr.controller_blocks("mrac", twr.paper_scenario().replace(
+        limits=LIMITS))
+    shielded = twr.controller_blocks("mrac", twr.paper_scenario().replace(
+        limits=CommandLimits(3.0, 2.0, shield=True)))
+    refmodel = {b.name: b for b in plain.blocks}["refmodel"]
+    assert "du[0]" not in refmodel.input_labels
+    refmodel = {b.name: b for b in shielded.blocks}["refmodel"]
+    assert list(refmodel.input_labels)[-2:] == ["du[0]", "du[1]"]
+    with pytest.raises(TypeError, match="shield"):
+        CommandLimits(1.0, 1.0, shield=1)
+
+
+def test_shielded_reference_model_integrates_the_deficit():
+    # finite differences of x_m against A_m x_m + B du, du = raw - clipped
+    scenario = twr.paper_scenario().replace(
+        limits=CommandLimits(2.1, 0.6, shield=True), dt=0.001)
+    response = twr.simulate(scenario, T=2.0, rtol=1e-10, atol=1e-12)
+    labels = list(response.state_labels)
+    xm = np.array([response.states[labels.index(f"refmodel_xm[{i}]")]
+                   for i in range(3)])
+    du = np.vstack([2.0 - _out(response, "u[0]") - _out(response, "u_a"),
+                    0.5 - _out(response, "u[1]") - _out(response, "r_a")])
+    assert np.max(np.abs(du)) > 0.1          # the limits bind
+    t = response.time
+    rate = (xm[:, 2:] - xm[:, :-2]) / (t[2:] - t[:-2])
+    model = scenario.Am @ xm[:, 1:-1] + twr_input_matrix() @ du[:, 1:-1]
+    smooth = np.all(np.abs(np.diff(du, axis=1)) < 0.05, axis=0)
+    keep = smooth[1:] & smooth[:-1]
+    np.testing.assert_allclose(rate[:, keep], model[:, keep], atol=2e-3)

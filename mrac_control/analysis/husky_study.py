@@ -22,7 +22,8 @@ from ..twr.controllers import CONTROLLERS
 from ..twr.trajectories import circle, figure_eight
 
 __all__ = ["husky_study", "husky_metrics", "HUSKY_CONTROLLERS",
-           "HUSKY_TRAJECTORIES", "HUSKY_INNER_LOOPS", "STUDY_COLUMNS"]
+           "HUSKY_TRAJECTORIES", "HUSKY_INNER_LOOPS", "STUDY_COLUMNS",
+           "EFFICIENCY_MIN_TURN"]
 
 #: Controllers `husky_study` runs by default: every key of
 #: `mrac_control.twr.CONTROLLERS` but ``'mrac_saturation'``, whose
@@ -44,7 +45,12 @@ HUSKY_TRAJECTORIES = {
 #: ``trajectory``, those of `husky_metrics`).
 STUDY_COLUMNS = ("controller", "inner_loop", "trajectory", "late_error",
                  "iae", "peak_u", "peak_r", "at_limit", "flipped", "diverged",
-                 "learned_efficiency", "measured_efficiency")
+                 "learned_efficiency", "measured_efficiency",
+                 "efficiency_tracking")
+
+#: Smallest applied turn rate (rad/s) at which `husky_metrics` reads the
+#: turning efficiency r / r_a of a sample (below it the ratio is noise).
+EFFICIENCY_MIN_TURN = 0.05
 
 #: Inner loops of `husky_study` by default: none, PI, adaptive.
 HUSKY_INNER_LOOPS = ("none", "pi", "adaptive")
@@ -76,11 +82,16 @@ def husky_metrics(response, late_fraction=0.25):
       more than the limit): the controller needed more than the robot
       allows;
     - ``flipped``, ``diverged``: the response's flags;
+    - ``measured_efficiency``: mean over the late samples of the
+      turning efficiency :math:`\\eta_k = r_k / r_{a,k}`, the measured
+      turn rate over the applied command, at the samples with
+      :math:`|r_{a,k}| \\ge` `EFFICIENCY_MIN_TURN` (NaN if none);
     - ``learned_efficiency``: mean of the adaptive inner loop's
-      ``Lambda_r`` over the late samples (NaN without it);
-    - ``measured_efficiency``: the turning efficiency measured in the
-      same samples, the least-squares :math:`\\sum r\\, r_a / \\sum
-      r_a^2` of the measured turn rate r on the applied command.
+      :math:`\\hat\\Lambda_r` (``Lambda_r``) over the same samples (NaN
+      without that loop);
+    - ``efficiency_tracking``: mean of :math:`|\\hat\\Lambda_{r,k} -
+      \\eta_k| / \\eta_k` over them: how closely the learned value
+      follows the efficiency sample by sample (NaN without the loop).
 
     Parameters
     ----------
@@ -115,18 +126,22 @@ def husky_metrics(response, late_fraction=0.25):
               | (r_a >= at * robot.max_turn_rate))
     time = np.asarray(response.time)
     window = time >= time[-1] * (1.0 - late_fraction)
-    applied = np.asarray(out["r_a_applied"], float)[window]
-    turned = np.asarray(out["r_a_true"], float)[window]
-    power = float(np.sum(applied * applied))
-    measured = float(np.sum(turned * applied) / power) if power > 0 \
-        else float("nan")
-    learned = (float(np.mean(np.asarray(out["Lambda_r"], float)[window]))
-               if "Lambda_r" in response.output_labels else float("nan"))
+    applied = np.asarray(out["r_a_applied"], float)
+    window &= np.abs(applied) >= EFFICIENCY_MIN_TURN
+    nan = float("nan")
+    eta = np.asarray(out["r_a_true"], float)[window] / applied[window]
+    measured = float(np.mean(eta)) if eta.size else nan
+    learned = tracking = nan
+    if "Lambda_r" in response.output_labels and eta.size:
+        estimate = np.asarray(out["Lambda_r"], float)[window]
+        learned = float(np.mean(estimate))
+        tracking = float(np.mean(np.abs(estimate - eta) / np.abs(eta)))
     return {"late_error": late, "iae": iae, "peak_u": float(u_d.max()),
             "peak_r": float(r_d.max()), "at_limit": float(np.mean(beyond)),
             "flipped": bool(response.flipped),
             "diverged": bool(response.diverged),
-            "learned_efficiency": learned, "measured_efficiency": measured}
+            "learned_efficiency": learned, "measured_efficiency": measured,
+            "efficiency_tracking": tracking}
 
 
 def _run(case):
@@ -196,9 +211,11 @@ def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
         (1.0 m/s, 2.0 rad/s).
     offset : sequence of 3 floats, optional
         Start offset of the Husky (m, m, rad). Default 1 m to the right.
-    design_limits : bool, optional
-        Build the controllers for the limits (default True); False
-        builds them without (the robot clips all the same).
+    design_limits : bool or CommandLimits, optional
+        Build the controllers for the robot's limits (default True), for
+        the given `mrac_control.twr.CommandLimits` (e.g. with
+        ``shield=True``), or without (False; the robot clips all the
+        same); see `mrac_control.twr.bullet.simulate_bullet`.
     executor : concurrent.futures.Executor, optional
         Runs go through ``executor.map`` (each its own Bullet client,
         returning its row of numbers); default one after another.
@@ -246,9 +263,6 @@ def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
     trajectories = _names(trajectories, HUSKY_TRAJECTORIES, "trajectories")
     inner_loops = _names(inner_loops, dict.fromkeys(HUSKY_INNER_LOOPS),
                          "inner_loops")
-    if not isinstance(design_limits, bool):
-        raise TypeError(f"design_limits: expected a bool, got "
-                        f"{type(design_limits).__name__}")
     T = as_positive_scalar(T, "T")
     Ts = as_sample_time(Ts, "Ts", allow_continuous=False)
     if T < Ts:

@@ -34,7 +34,7 @@ from .trajectory_scenario import trajectory_scenario
 from .wheels import wheel_pair
 
 __all__ = ["simulate_bullet", "husky_geometry", "HuskyOptions",
-           "HuskyGeometry", "HeldCommand", "BULLET_OUTPUTS"]
+           "HuskyGeometry", "HeldCommand", "BULLET_OUTPUTS", "DEMAND_BOUND"]
 
 #: Outputs after `TRACKING_OUTPUTS` and `CONTROL_OUTPUTS`: true posture
 #: (heading continuous), measured body velocities, the applied (clipped)
@@ -48,6 +48,12 @@ BULLET_OUTPUTS = ["x_a_true", "y_a_true", "psi_a_true", "u_a_true",
                   "r_a_true", "u_a_applied", "r_a_applied", "w_R", "w_L",
                   "w_R_true", "w_L_true", "tilt", "flipped", "u_demand",
                   "r_demand"]
+
+
+#: A run stops as diverged when the controller's demand (before any
+#: clipping) exceeds this many times the robot's limits: a law whose
+#: gains run away is reported at once, not after the horizon.
+DEMAND_BOUND = 1e3
 
 
 class HeldCommand:
@@ -127,6 +133,16 @@ def _reference(trajectory, times, unwrap):
                       trajectory.yaw_rate(times)])
 
 
+def _design_limits(value, robot_limits):
+    """The limits a named controller is built for (or None)."""
+    if isinstance(value, CommandLimits):
+        return value
+    if isinstance(value, bool):
+        return robot_limits if value else None
+    raise TypeError(f"design_limits: expected a bool or CommandLimits, got "
+                    f"{type(value).__name__}")
+
+
 def _check_feasible(trajectory, times, limits):
     """Refuse a reference the robot cannot follow within its limits."""
     for label, value, limit, unit in (
@@ -202,11 +218,12 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
         An inner velocity loop for a named controller, closed on the
         Husky's measured body velocities (see
         `mrac_control.twr.inner_loop`). Default None.
-    design_limits : bool, optional
+    design_limits : bool or CommandLimits, optional
         Build a named controller for the robot's limits (default True:
         `CommandLimits` of ``robot.max_speed``, ``robot.max_turn_rate``
-        in its scenario, see `mrac_control.twr.limits`); False builds it
-        without them (the commands are clipped at the robot all the
+        in its scenario, see `mrac_control.twr.limits`), for the given
+        `CommandLimits` (e.g. with ``shield=True``), or, with False,
+        without limits (the commands are clipped at the robot all the
         same).
 
     Returns
@@ -220,7 +237,9 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
         r_b``; states the controller's, by block (``mrac_K1[0,0]``, ...)
         when it has `TrackingController.description`. Attributes:
         ``flipped`` (bool) and ``flip_time`` (s or None), ``diverged``
-        (a non-finite command stopped the run there), ``controller``,
+        and ``divergence_time`` (a non-finite command, or a demand
+        beyond `DEMAND_BOUND` times the limits, stopped the run there;
+        the response ends at that sample), ``controller``,
         ``geometry`` (`HuskyGeometry`), ``robot``, ``trajectory`` and
         ``scenario``.
 
@@ -247,12 +266,10 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
                                                 allow_continuous=False)
     robot = as_husky_options(robot)
     delta = as_vector(offset, "offset", 3)
-    if not isinstance(design_limits, bool):
-        raise TypeError(f"design_limits: expected a bool, got "
-                        f"{type(design_limits).__name__}")
     limits = CommandLimits(robot.max_speed, robot.max_turn_rate)
+    design = _design_limits(design_limits, limits)
     scenario = trajectory_scenario(trajectory, offset=delta, T=T).replace(
-        limits=limits if design_limits else None, inner_loop=inner_loop)
+        limits=design, inner_loop=inner_loop)
     controller = _controller(controller, scenario, Ts, discretization)
     Ts = float(controller.Ts) if Ts is None else Ts
     if scenario.T < Ts:
@@ -284,6 +301,7 @@ class _Run:
                        if callable(describe) else [])
         self.rows, self.states, self.flip_time, self.diverged = [], [], \
             None, False
+        self.divergence_time = None
         self.velocity = bool(getattr(controller, "inner_loop", False))
 
     def measure(self, state, heading):
@@ -317,16 +335,22 @@ class _Run:
                     dtype=float)
                 if not np.all(np.isfinite(command)):
                     self.diverged = True
+                    self.divergence_time = float(t)
                     break
             applied = np.clip(command, -limits, limits)
             wheels = wheel_pair(applied[0], applied[1], R, b)
             demand, learned = self._signals(reference[3:5, k], command)
+            if not np.all(np.abs(demand) <= DEMAND_BOUND * limits):
+                self.diverged = True   # recorded, then the run stops
+                self.divergence_time = float(t)
             self.rows.append(np.concatenate([
                 [t], measured, reference[:, k], [state[0], state[1], true_psi],
                 state[3:5], command, applied, wheels, state[6:8],
                 [state[5], float(self.flip_time is not None)], demand,
                 learned]))
             self.states.append(self._controller_state())
+            if self.diverged:
+                break
             if k < len(times) - 1:
                 world.drive(*wheels)
                 world.step(substeps)
@@ -373,6 +397,7 @@ class _Run:
         response.flipped = self.flip_time is not None
         response.flip_time = self.flip_time
         response.diverged = self.diverged
+        response.divergence_time = self.divergence_time
         response.controller = self.controller
         response.geometry, response.robot = self.geometry, self.robot
         response.scenario = self.scenario

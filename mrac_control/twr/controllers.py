@@ -224,11 +224,11 @@ def saturation_aware_controller(scenario, name="mrac"):
     if scenario.robot is None:
         raise ValueError("robot: 'mrac_saturation' needs a realistic robot A "
                          "(RobotOptions with max_wheel_speed)")
-    if scenario.limits is not None:
+    if scenario.limits is not None and scenario.limits.shield:
         raise ValueError("limits: 'mrac_saturation' shields its reference "
-                         "model from the wheels' saturation; with command "
-                         "limits every MRAC law is shielded from them, so "
-                         "use 'mrac' with limits")
+                         "model from the wheels' saturation; with "
+                         "shield=True every MRAC law is shielded from the "
+                         "command limits instead, so use 'mrac' with them")
     blocks = mrac_controller(scenario, name)
     law, refmodel = blocks.blocks
     shielded = shield_reference_model(refmodel)
@@ -251,9 +251,9 @@ def controller_blocks(controller, scenario):
     """Resolve a controller given by name or as a block.
 
     With ``scenario.limits`` the commands are clipped to them, the
-    integral laws stop integrating while clipped, and the reference
-    model of every MRAC law reads the deficit (see
-    `mrac_control.twr.limits`); with ``scenario.inner_loop`` an inner
+    integral laws stop integrating while clipped, and, with
+    ``limits.shield``, the reference model of every MRAC law reads the
+    deficit (see `mrac_control.twr.limits`); with ``scenario.inner_loop`` an inner
     velocity loop (`mrac_control.twr.inner_loop`) follows the command
     block. Both are in ``command`` of the result.
 
@@ -293,7 +293,8 @@ def _with_command(blocks, scenario):
         return blocks
     law_blocks = tuple(
         shield_reference_model(block)
-        if limits is not None and isinstance(block, ct.StateSpace)
+        if limits is not None and limits.shield
+        and isinstance(block, ct.StateSpace)
         and block.name == "refmodel" and "du[0]" not in block.input_labels
         else block for block in blocks.blocks)
     demand = DEMAND_SIGNALS if inner is not None else ["u_a", "r_a"]

@@ -11,11 +11,17 @@ a `Scenario` (field ``limits``); with them, every controller of
   command the robot is not given;
 - the integral laws (``'lqi'``, ``'kanayama_i'``) stop integrating
   while a command is clipped (conditional integration, `windup_gate`);
-- every MRAC law's reference model reads the deficit through B of
-  eq. 19, :math:`\\dot x_m = A_m x_m + B_m r + B\\, du` (Karason &
-  Annaswamy 1994, `shield_reference_model`): the error e = x - x_m
-  then obeys the unsaturated error equation, so the gains do not adapt
-  to what the robot cannot do.
+- an inner velocity loop clips its own command and does not wind up
+  (see `mrac_control.twr.inner_loop`);
+- with ``shield=True``, every MRAC law's reference model reads the
+  deficit through B of eq. 19, :math:`\\dot x_m = A_m x_m + B_m r +
+  B\\, du` (Karason & Annaswamy 1994, `shield_reference_model`): the
+  error e = x - x_m then obeys the unsaturated error equation, so the
+  gains do not adapt to what the robot cannot do -- provided the robot
+  delivers the clipped command. It is off by default: on the Bullet
+  Husky, which turns at 15-60 % of the command, the deficit the model
+  is given is far less than the real one, and the matched MRAC laws
+  built with it diverge (see the physics-engine guide).
 
 With u = (u_b - u_a, r_b - r_a) (eq. 19) the input the robot receives
 is :math:`u_b - \\operatorname{sat}(u_a^{raw}) = u + du`, which is why
@@ -55,11 +61,15 @@ class CommandLimits:
         Largest forward speed :math:`|u_a|` (m/s), > 0.
     turn_rate : float
         Largest turn rate :math:`|r_a|` (rad/s), > 0.
+    shield : bool
+        Shield every MRAC law's reference model from the clipping
+        (`shield_reference_model`). Default False.
 
     Raises
     ------
-    ValueError
-        If a limit is not a finite number > 0 (the message names it).
+    ValueError, TypeError
+        If a limit is not a finite number > 0, or `shield` not a bool
+        (the message names it).
 
     Examples
     --------
@@ -70,8 +80,12 @@ class CommandLimits:
 
     speed: float
     turn_rate: float
+    shield: bool = False
 
     def __post_init__(self):
+        if not isinstance(self.shield, bool):
+            raise TypeError(f"shield: expected a bool, got "
+                            f"{type(self.shield).__name__}")
         object.__setattr__(self, "speed",
                            as_positive_scalar(self.speed, "speed"))
         object.__setattr__(self, "turn_rate",
