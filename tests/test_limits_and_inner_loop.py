@@ -256,3 +256,50 @@ def test_shielded_reference_model_integrates_the_deficit():
     smooth = np.all(np.abs(np.diff(du, axis=1)) < 0.05, axis=0)
     keep = smooth[1:] & smooth[:-1]
     np.testing.assert_allclose(rate[:, keep], model[:, keep], atol=2e-3)
+
+
+@pytest.mark.parametrize("inner", ["pi", "adaptive"])
+def test_generated_rhs_equals_the_loop_with_limits_and_an_inner_loop(inner):
+    from mrac_control.fast._codegen import LoopCode
+
+    scenario = twr.paper_scenario().replace(robot=SKID, limits=LIMITS,
+                                            inner_loop=inner)
+    loop, _ = twr.build_loop(scenario, "kanayama_i")
+    code = LoopCode(loop)
+    theta, module = code.theta({}, 50.0), code.module(False)
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        z = rng.normal(size=loop.nstates)
+        u = np.concatenate([rng.uniform(0.5, 3, 1), rng.uniform(-1, 1, 1),
+                            rng.normal(size=loop.ninputs - 2)])
+        dz, y = np.zeros(loop.nstates), np.zeros(loop.noutputs)
+        sig = np.zeros(module.NSIG)
+        module.rhs(1.0, z, u, theta, dz, sig)
+        module.out_fn(1.0, z, u, theta, y, sig)
+        np.testing.assert_allclose(dz, loop._rhs(1.0, z, u), rtol=1e-12,
+                                   atol=1e-12)
+        np.testing.assert_allclose(y, loop._out(1.0, z, u), rtol=1e-12,
+                                   atol=1e-12)
+
+
+def test_batch_agrees_with_the_loop_with_an_adaptive_inner_loop():
+    from mrac_control import fast
+
+    scenario = twr.paper_scenario().replace(T=5.0, robot=SKID, limits=LIMITS,
+                                            inner_loop="adaptive")
+    loop = twr.simulate(scenario, rtol=1e-10, atol=1e-12)
+    batch = fast.simulate_batch([scenario], rtol=1e-10, atol=1e-12)
+    for name in ("x_e", "y_e", "Lambda_r"):
+        np.testing.assert_allclose(batch.signal(name)[0], _out(loop, name),
+                                   atol=1e-8)
+
+
+def test_inner_loop_runs_on_the_dynamic_robot():
+    # its torque loop delivers the commanded velocities (after a lag):
+    # the efficiency learned on top of it is 1, and LQR tracks
+    scenario = twr.paper_scenario().replace(robot=twr.DynamicRobot(),
+                                            limits=CommandLimits(3.0, 3.0),
+                                            inner_loop="adaptive")
+    response = twr.simulate(scenario, T=10.0, controller="lqr")
+    assert _out(response, "Lambda_r")[-1] == pytest.approx(1.0, abs=1e-3)
+    assert np.hypot(_out(response, "x_e"), _out(response, "y_e"))[-1] < 1e-3
