@@ -253,9 +253,10 @@ def controller_blocks(controller, scenario):
     With ``scenario.limits`` the commands are clipped to them, the
     integral laws stop integrating while clipped, and, with
     ``limits.shield``, the reference model of every MRAC law reads the
-    deficit (see `mrac_control.twr.limits`); with ``scenario.inner_loop`` an inner
-    velocity loop (`mrac_control.twr.inner_loop`) follows the command
-    block. Both are in ``command`` of the result.
+    deficit (see `mrac_control.twr.limits`); with
+    ``scenario.inner_loop`` an inner velocity loop
+    (`mrac_control.twr.inner_loop`) follows the command block. Both are
+    in ``command`` of the result.
 
     Parameters
     ----------

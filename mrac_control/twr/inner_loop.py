@@ -60,8 +60,8 @@ from .limits import as_limits, clip_pair, limit_params, pack_limits
 __all__ = ["InnerLoop", "velocity_pi_loop", "velocity_adaptive_loop",
            "VELOCITY_LOOPS", "DEMAND_SIGNALS", "MEASURED_VELOCITY",
            "LEARNED_EFFICIENCY", "PI_GAINS", "ADAPTIVE_DEFAULTS",
-           "inner_loop_block", "inner_loop_outputs", "pi_loop_update", "pi_loop_output",
-           "adaptive_loop_update", "adaptive_loop_output"]
+           "inner_loop_block", "inner_loop_outputs", "pi_loop_update",
+           "pi_loop_output", "adaptive_loop_update", "adaptive_loop_output"]
 
 #: Signals the inner loop reads from the outer controller: the demand.
 DEMAND_SIGNALS = ["u_d", "r_d"]
@@ -74,7 +74,9 @@ LEARNED_EFFICIENCY = ["Lambda_u", "Lambda_r"]
 #: turns at a small, varying fraction of the commanded rate.
 PI_GAINS = {"kp": (0.5, 1.0), "ki": (10.0, 20.0)}
 #: Defaults of `velocity_adaptive_loop`: lag a (1/s), learning rates
-#: (gamma_u, gamma_r) and the bounds of the learned efficiency.
+#: (gamma_u, gamma_r) and the bounds of the learned efficiency. On the
+#: Bullet Husky gamma_r = 2000 follows its heading-dependent efficiency
+#: more closely on the circle but loses the figure eight; 200 keeps both.
 ADAPTIVE_DEFAULTS = {"bandwidth": 10.0, "gamma": (20.0, 200.0),
                      "efficiency_bounds": (0.05, 2.0)}
 
@@ -229,7 +231,8 @@ def velocity_pi_loop(kp=None, ki=None, limits=None, name="inner"):
     ki = _positive_pair(PI_GAINS["ki"] if ki is None else ki, "ki")
     params = {"inner_kp": kp, "inner_ki": ki,
               **limit_params(as_limits(limits))}
-    return kernel_system(_PI, params, inputs=DEMAND_SIGNALS + MEASURED_VELOCITY,
+    return kernel_system(_PI, params,
+                         inputs=DEMAND_SIGNALS + MEASURED_VELOCITY,
                          outputs=["u_a", "r_a"], states=["z_u", "z_r"],
                          name=name)
 
