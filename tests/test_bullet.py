@@ -397,3 +397,9 @@ def test_unknown_keyword_is_a_type_error(func, args):
     with pytest.raises(TypeError, match="unexpected keyword argument|"
                                         "^not_a_keyword: unknown keyword"):
         func(*args, not_a_keyword=1)
+
+
+def test_design_limits_only_for_a_named_controller():
+    controller = twr.TrackingController(twr.paper_scenario(), 0.02)
+    with pytest.raises(ValueError, match="design_limits"):
+        simulate_bullet(controller, CIRCLE, T=0.1, design_limits=False)

@@ -224,7 +224,8 @@ def test_metrics_on_a_constructed_response():
         "r_demand": np.array([0.1, 0.1, 0.1, 0.1, 3.0]),   # 1 beyond
         "u_a": 0.5 * one, "r_a": np.array([0.1, 0.1, 2.0, 0.1, 0.1]),
         "r_a_applied": np.array([0.1, 0.1, 0.1, 0.2, 0.04]),
-        "r_a_true": np.array([0.0, 0.0, 0.0, 0.1, 0.01]),
+        # r at the next sample answers r_a held from this one
+        "r_a_true": np.array([0.0, 0.0, 0.0, 0.3, 0.1]),
         "Lambda_r": np.array([1.0, 1.0, 1.0, 0.4, 9.0]),
     }
     response = ct.TimeResponseData(t, np.vstack(list(signals.values())),
@@ -236,7 +237,7 @@ def test_metrics_on_a_constructed_response():
     assert row["late_error"] == pytest.approx((0.3 + 0.1) / 2)
     assert row["at_limit"] == pytest.approx(3 / 5)  # demand x2, command x1
     assert row["peak_u"] == 1.5 and row["peak_r"] == 3.0
-    # only t = 3 counts: at t = 4 |r_a| = 0.04 < EFFICIENCY_MIN_TURN
+    # only t = 3 counts (t = 4 has no next sample): 0.1 / 0.2
     assert row["measured_efficiency"] == pytest.approx(0.5)
     assert row["learned_efficiency"] == pytest.approx(0.4)
     assert row["efficiency_tracking"] == pytest.approx(0.2)

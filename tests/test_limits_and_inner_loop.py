@@ -303,3 +303,29 @@ def test_inner_loop_runs_on_the_dynamic_robot():
     response = twr.simulate(scenario, T=10.0, controller="lqr")
     assert _out(response, "Lambda_r")[-1] == pytest.approx(1.0, abs=1e-3)
     assert np.hypot(_out(response, "x_e"), _out(response, "y_e"))[-1] < 1e-3
+
+
+def test_mrac_saturation_refuses_command_limits_and_inner_loops():
+    robot = twr.RobotOptions(max_wheel_speed=10.0, time_constant=0.1)
+    for extra in ({"limits": LIMITS}, {"inner_loop": "pi"}):
+        scenario = twr.paper_scenario().replace(robot=robot, **extra)
+        with pytest.raises(ValueError, match="mrac_saturation"):
+            twr.controller_blocks("mrac_saturation", scenario)
+
+
+def test_integral_laws_refuse_too_few_inputs_for_their_limits():
+    with pytest.raises(ValueError, match="inputs"):
+        lqi_law(2.0, 0.5, limits=LIMITS, inputs=["x_e", "y_e", "psi_e"])
+    with pytest.raises(ValueError, match="inputs"):
+        kanayama_i_law(limits=LIMITS, inputs=["x_e", "y_e", "psi_e", "u_b"])
+
+
+def test_last_signals_are_cleared_by_reset_and_load(tmp_path):
+    controller = twr.TrackingController(twr.paper_scenario(), 0.01)
+    controller.step(0.0, [0.2, 3.0, 1.5], [0.0, 2.0, 0.0, 2.0, 0.5])
+    assert controller.last_signals
+    controller.save(tmp_path / "state.json")
+    controller.load(tmp_path / "state.json")
+    assert controller.last_signals == {}
+    controller.reset()
+    assert controller.last_signals == {}

@@ -83,14 +83,15 @@ def husky_metrics(response, late_fraction=0.25):
       allows;
     - ``flipped``, ``diverged``: the response's flags;
     - ``measured_efficiency``: mean over the late samples of the
-      turning efficiency :math:`\\eta_k = r_k / r_{a,k}`, the measured
-      turn rate over the applied command, at the samples with
+      turning efficiency :math:`\\eta_k = r_{k+1} / r_{a,k}`, the turn
+      rate measured at the next sample over the command applied from
+      this one (held over the sample), at the samples with
       :math:`|r_{a,k}| \\ge` `EFFICIENCY_MIN_TURN` (NaN if none);
     - ``learned_efficiency``: mean of the adaptive inner loop's
       :math:`\\hat\\Lambda_r` (``Lambda_r``) over the same samples (NaN
       without that loop);
     - ``efficiency_tracking``: mean of :math:`|\\hat\\Lambda_{r,k} -
-      \\eta_k| / \\eta_k` over them: how closely the learned value
+      \\eta_k| / |\\eta_k|` over them: how closely the learned value
       follows the efficiency sample by sample (NaN without the loop).
 
     Parameters
@@ -126,14 +127,15 @@ def husky_metrics(response, late_fraction=0.25):
               | (r_a >= at * robot.max_turn_rate))
     time = np.asarray(response.time)
     window = time >= time[-1] * (1.0 - late_fraction)
-    applied = np.asarray(out["r_a_applied"], float)
-    window &= np.abs(applied) >= EFFICIENCY_MIN_TURN
+    applied = np.asarray(out["r_a_applied"], float)[:-1]
+    turned = np.asarray(out["r_a_true"], float)[1:]   # at the next sample
+    window = window[:-1] & (np.abs(applied) >= EFFICIENCY_MIN_TURN)
     nan = float("nan")
-    eta = np.asarray(out["r_a_true"], float)[window] / applied[window]
+    eta = turned[window] / applied[window]
     measured = float(np.mean(eta)) if eta.size else nan
     learned = tracking = nan
     if "Lambda_r" in response.output_labels and eta.size:
-        estimate = np.asarray(out["Lambda_r"], float)[window]
+        estimate = np.asarray(out["Lambda_r"], float)[:-1][window]
         learned = float(np.mean(estimate))
         tracking = float(np.mean(np.abs(estimate - eta) / np.abs(eta)))
     return {"late_error": late, "iae": iae, "peak_u": float(u_d.max()),

@@ -95,7 +95,7 @@ class HeldCommand:
         return self.command
 
 
-def _controller(controller, scenario, Ts, discretization):
+def _controller(controller, scenario, Ts, discretization, design):
     """A stepping controller: built from a name, or the user's own."""
     if isinstance(controller, str):
         if controller not in CONTROLLERS:
@@ -105,7 +105,8 @@ def _controller(controller, scenario, Ts, discretization):
                                   controller=controller,
                                   discretization=discretization)
     for label, value in (("discretization", discretization),
-                         ("inner_loop", scenario.inner_loop)):
+                         ("inner_loop", scenario.inner_loop),
+                         ("design_limits", design)):
         if value is not None:
             raise ValueError(f"{label}: only for a controller given by "
                              f"name; a TrackingController has its own")
@@ -137,8 +138,8 @@ def _design_limits(value, robot_limits):
     """The limits a named controller is built for (or None)."""
     if isinstance(value, CommandLimits):
         return value
-    if isinstance(value, bool):
-        return robot_limits if value else None
+    if value is None or isinstance(value, bool):
+        return robot_limits if value in (None, True) else None
     raise TypeError(f"design_limits: expected a bool or CommandLimits, got "
                     f"{type(value).__name__}")
 
@@ -166,7 +167,7 @@ def _unwrap_step(previous, angle):
 
 def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
                     offset=(0.0, 0.0, 0.0), seed=0, discretization=None,
-                    inner_loop=None, design_limits=True):
+                    inner_loop=None, design_limits=None):
     """Simulate the Bullet Husky tracking a trajectory, stepped at Ts.
 
     Robot A is the Husky, started at the trajectory's initial posture
@@ -218,13 +219,13 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
         An inner velocity loop for a named controller, closed on the
         Husky's measured body velocities (see
         `mrac_control.twr.inner_loop`). Default None.
-    design_limits : bool or CommandLimits, optional
-        Build a named controller for the robot's limits (default True:
-        `CommandLimits` of ``robot.max_speed``, ``robot.max_turn_rate``
-        in its scenario, see `mrac_control.twr.limits`), for the given
-        `CommandLimits` (e.g. with ``shield=True``), or, with False,
-        without limits (the commands are clipped at the robot all the
-        same).
+    design_limits : None, bool or CommandLimits, optional
+        The limits a named controller is built for: None (default) or
+        True, the robot's (`CommandLimits` of ``robot.max_speed``,
+        ``robot.max_turn_rate`` in its scenario, see
+        `mrac_control.twr.limits`); a `CommandLimits` (e.g. with
+        ``shield=True``); False, none (the commands are clipped at the
+        robot all the same). Only for a named controller.
 
     Returns
     -------
@@ -269,8 +270,10 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
     limits = CommandLimits(robot.max_speed, robot.max_turn_rate)
     design = _design_limits(design_limits, limits)
     scenario = trajectory_scenario(trajectory, offset=delta, T=T).replace(
-        limits=design, inner_loop=inner_loop)
-    controller = _controller(controller, scenario, Ts, discretization)
+        limits=design if isinstance(controller, str) else None,
+        inner_loop=inner_loop)
+    controller = _controller(controller, scenario, Ts, discretization,
+                             design_limits)
     Ts = float(controller.Ts) if Ts is None else Ts
     if scenario.T < Ts:
         raise ValueError(f"T: shorter than one sample (Ts = {Ts:g} s), got "

@@ -224,11 +224,13 @@ def saturation_aware_controller(scenario, name="mrac"):
     if scenario.robot is None:
         raise ValueError("robot: 'mrac_saturation' needs a realistic robot A "
                          "(RobotOptions with max_wheel_speed)")
-    if scenario.limits is not None and scenario.limits.shield:
+    if scenario.limits is not None or scenario.inner_loop is not None:
         raise ValueError("limits: 'mrac_saturation' shields its reference "
-                         "model from the wheels' saturation; with "
-                         "shield=True every MRAC law is shielded from the "
-                         "command limits instead, so use 'mrac' with them")
+                         "model from the wheels' saturation, read from the "
+                         "command robot A receives; with command limits or "
+                         "an inner loop use 'mrac' (with "
+                         "CommandLimits(..., shield=True) for a shielded "
+                         "reference model)")
     blocks = mrac_controller(scenario, name)
     law, refmodel = blocks.blocks
     shielded = shield_reference_model(refmodel)

@@ -82,6 +82,14 @@ def lqi_gains(u_b, r_b, Q=None, R=None, Qi=None):
     return K[:, :3], K[:, 3:]
 
 
+def _check_inputs(inputs, count, factory):
+    """Refuse an ``inputs=`` list the law's kernel would read past."""
+    if len(inputs) != count:
+        raise ValueError(f"inputs: {factory} reads {count} inputs here "
+                         f"(the error{', u_b, r_b' if count == 5 else ''}"
+                         f"...), got {len(inputs)}: {list(inputs)}")
+
+
 @jitable
 def lqi_update(t, x, u, theta, dz):
     """Write dz = (x_e, y_e), or 0 while the command is clipped.
@@ -166,6 +174,7 @@ def lqi_law(u_b, r_b, Q=None, R=None, Qi=None, limits=None, **kwargs):
         [] if limits is None else ["u_b", "r_b"]))
     kwargs.setdefault("outputs", ["u[0]", "u[1]"])
     kwargs.setdefault("states", ["z[0]", "z[1]"])
+    _check_inputs(kwargs["inputs"], 3 if limits is None else 5, "lqi_law")
     return kernel_system(_LQI, {"lqi_K": K, "lqi_Ki": Ki,
                                 **limit_params(limits)}, **kwargs)
 
@@ -269,5 +278,7 @@ def kanayama_i_law(Kx=None, Ky=None, Ktheta=None, Kix=None, Kiy=None,
         [] if limits is None else ["r_b"]))
     kwargs.setdefault("outputs", ["u[0]", "u[1]"])
     kwargs.setdefault("states", ["z[0]", "z[1]"])
+    _check_inputs(kwargs["inputs"], 4 if limits is None else 5,
+                  "kanayama_i_law")
     return kernel_system(_KANAYAMA_I, {**gains, **limit_params(limits)},
                          **kwargs)

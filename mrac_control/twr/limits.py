@@ -10,7 +10,10 @@ a `Scenario` (field ``limits``); with them, every controller of
   :math:`du = (u_a^{raw} - u_a, r_a^{raw} - r_a)`, the part of the
   command the robot is not given;
 - the integral laws (``'lqi'``, ``'kanayama_i'``) stop integrating
-  while a command is clipped (conditional integration, `windup_gate`);
+  while their command is clipped (conditional integration,
+  `windup_gate`); behind an inner velocity loop they see only the
+  clipping of their own demand, not the inner loop's (which asks the
+  robot for more than the demand when it turns less than asked);
 - an inner velocity loop clips its own command and does not wind up
   (see `mrac_control.twr.inner_loop`);
 - with ``shield=True``, every MRAC law's reference model reads the

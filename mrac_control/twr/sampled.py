@@ -199,7 +199,10 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
     """Simulate a scenario with a digital controller (sampled data).
 
     Robot A's posture is measured every `sample_time` seconds, `delay`
-    samples late and quantised; the controller's commands are held
+    samples late and quantised (an inner velocity loop's measured
+    velocities ``u_a_true, r_a_true`` are read at the sample, without
+    delay or quantisation, unless `delay` or `quantization` is a dict
+    naming them); the controller's commands are held
     between samples; robot B's posture (the reference) is known to the
     controller at each sample without delay.
 

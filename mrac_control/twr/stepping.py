@@ -89,6 +89,10 @@ def _order(blocks, known):
     outputs read only its state (a reference model): its inputs are
     read by its update, after every output of the sample.
     """
+    produced = set(known) | {s for b in blocks for s in b.output_labels}
+    missing = sorted({s for b in blocks for s in b.input_labels} - produced)
+    if missing:
+        raise ValueError(f"source: no block produces the inputs {missing}")
     known, pending, ordered = set(known), list(blocks), []
     while pending:
         ready = [b for b in pending
@@ -215,6 +219,7 @@ class TrackingController:
         self._state = {name: z.copy() for name, z in self._initial.items()}
         self.samples = 0
         self._last_time = None
+        self._stepped = False
 
     @property
     def last_time(self):
@@ -229,14 +234,16 @@ class TrackingController:
 
     @property
     def last_signals(self):
-        """Every signal of the last step by name (empty before the first).
+        """Every signal of the last step by name.
+
+        Empty before the first step, after `reset` and after `load`.
 
         The controller output ``u[0], u[1]`` (so the unclipped demand
         is ``u_b - u[0]``), the deficit ``du[j]`` of a limited command,
         an inner loop's demand ``u_d, r_d`` and learned ``Lambda_u,
         Lambda_r``, and the commands ``u_a, r_a``.
         """
-        if self._last_time is None:
+        if not self._stepped:
             return {}
         return {name: float(self._signals[i])
                 for name, i in self._index.items()}
@@ -308,6 +315,7 @@ class TrackingController:
                                                  block.params)
         self.samples += 1
         self._last_time = t
+        self._stepped = True
         return float(sig[self._out[0]]), float(sig[self._out[1]])
 
     def _check_velocity(self, measured_velocity):
@@ -405,6 +413,7 @@ class TrackingController:
                              f"{str(path)!r}: {exc}") from None
         self._state.update(state)
         self.samples, self._last_time = samples, last_time
+        self._stepped = False
 
     def _parse(self, content):
         """Return the checked state, sample count and last time."""
