@@ -24,6 +24,7 @@ from .._validation import as_sample_time, as_vector
 from .bullet_world import (HuskyGeometry, HuskyOptions, HuskyWorld,
                            husky_geometry, as_husky_options)
 from .controllers import CONTROLLERS
+from .feasibility import check_feasibility
 from .limits import CommandLimits
 from .loop import CONTROL_OUTPUTS, TRACKING_OUTPUTS
 from .noise import as_seed
@@ -146,18 +147,17 @@ def _design_limits(value, robot_limits):
 
 def _check_feasible(trajectory, times, limits):
     """Refuse a reference the robot cannot follow within its limits."""
-    for label, value, limit, unit in (
-            ("speed", trajectory.speed(times), limits.speed, "m/s"),
-            ("turn rate", trajectory.yaw_rate(times), limits.turn_rate,
-             "rad/s")):
-        peak = float(np.max(np.abs(value)))
-        if peak > limit:
-            at = float(times[int(np.argmax(np.abs(value)))])
-            raise ValueError(f"trajectory: its {label} reaches {peak:.4g} "
-                             f"{unit} (at t = {at:.4g} s), beyond the "
-                             f"robot's limit {limit:.4g} {unit}: no "
-                             f"controller can follow it; slow the "
-                             f"trajectory down")
+    report = check_feasibility(trajectory, max_speed=limits.speed,
+                               max_yaw_rate=limits.turn_rate, T=times[-1],
+                               dt=times[1] - times[0])   # the sample times
+    if not report:
+        worst = report.violations[0]
+        what = worst.constraint.replace("_", " ")
+        raise ValueError(f"trajectory: its {what} reaches {worst.peak:.4g} "
+                         f"(at t = {worst.t_peak:.4g} s), beyond the "
+                         f"robot's limit {worst.limit:.4g}: no controller "
+                         f"can follow it; "
+                         f"slow the trajectory down ({report})")
 
 
 def _unwrap_step(previous, angle):

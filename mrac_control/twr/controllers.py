@@ -272,7 +272,6 @@ def controller_blocks(controller, scenario):
     -------
     ControllerBlocks
     """
-    scenario = scenario.check()
     if isinstance(controller, str):
         factory = lookup(CONTROLLERS, controller, "controller",
                          " or pass an IO system")
