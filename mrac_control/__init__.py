@@ -11,6 +11,9 @@ Layer 1 of the package, the generic MRAC blocks, lives at the top level:
   `mit_rule_law`, `concurrent_learning` with `concurrent_response`,
   `l1_adaptive_law`;
 - `create_mrac_iosystem` -- law and closed loop around a plant;
+- `simulate`, `Guards` -- the simulation service: any loop of blocks
+  on the ``'python'``, ``'generated'`` or ``'compiled'`` engine, from
+  each block's own initial state, with one set of guards;
 - `mrac_response`, `initial_state` -- simulate a loop from each block's
   own initial state (the law's initial gains), guarded;
 - `lyapunov_function` -- V of Sec. 3 along a response;
@@ -57,6 +60,7 @@ from .features import custom_features as custom_features
 from .features import external_features as external_features
 from .features import rbf as rbf
 from .gains import gain_labels as gain_labels
+from .gains import gain_layout as gain_layout
 from .history import concurrent_response as concurrent_response
 from .indirect import indirect_adaptive_law as indirect_adaptive_law
 from .gains import gain_trajectories as gain_trajectories
@@ -83,6 +87,11 @@ from .refmodel import lyapunov_matrix as lyapunov_matrix
 from .refmodel import reference_model as reference_model
 from .refmodel_analysis import ReferenceModelReport as ReferenceModelReport
 from .refmodel_analysis import reference_model_report as reference_model_report
+from .response import DEFAULT_ATOL as DEFAULT_ATOL
+from .response import DEFAULT_RTOL as DEFAULT_RTOL
+from .response import ENGINES as ENGINES
+from .response import Guards as Guards
+from .response import simulate as simulate
 from .sampled import sampled_response as sampled_response
 from .shl import SHLFeatures as SHLFeatures
 from .shl import shl as shl
@@ -93,7 +102,7 @@ except _metadata.PackageNotFoundError:  # running from a source tree
     __version__ = "0+unknown"
 
 __all__ = [
-    "adaptive_law", "gain_labels", "gain_trajectories", "pack_gains",
+    "adaptive_law", "gain_labels", "gain_layout", "gain_trajectories", "pack_gains",
     "unpack_gains", "lyapunov_function", "create_mrac_iosystem",
     "initial_state", "mrac_response", "lyapunov_matrix", "reference_model",
     "IdealGains", "MatchedModel", "MatchingWarning", "check_matching",
@@ -107,4 +116,5 @@ __all__ = [
     "indirect_adaptive_law", "mit_rule_law", "ConcurrentLearning",
     "HistoryStack", "concurrent_learning", "concurrent_response",
     "l1_adaptive_law", "shl", "SHLFeatures",
+    "simulate", "Guards", "ENGINES", "DEFAULT_RTOL", "DEFAULT_ATOL",
 ]

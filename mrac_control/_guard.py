@@ -8,7 +8,17 @@ import time
 
 import numpy as np
 
-__all__ = ["DivergenceError", "Watch", "divergence"]
+__all__ = ["DivergenceError", "Watch", "divergence", "STATUS_REASONS",
+           "stop_error", "fastest_state"]
+
+#: Why a run of a generated engine stopped, by its status code (0: it
+#: reached the horizon). The python-control engine reports the same
+#: reasons, so the same run gives the same `DivergenceError` on each.
+STATUS_REASONS = {1: "solver", 2: "bound", 3: "steps", 4: "nonfinite"}
+
+_ADVICE = ("Lower the learning rates, use an implicit solver "
+           "(solve_ivp_method='LSODA' or 'Radau'), or raise max_steps "
+           "/ max_wall_time (None: no budget)")
 
 
 class DivergenceError(RuntimeError):
@@ -52,6 +62,73 @@ class DivergenceError(RuntimeError):
         self.bound = bound
         self.response = response
         self.reason = reason
+
+
+def fastest_state(x, dx):
+    """Index of the state that changes fastest, relative to its size.
+
+    The rate :math:`|\\dot x_k| / (1 + |x_k|)`, a non-finite derivative
+    counting as infinitely fast: the state a budget-spending (stiff)
+    run names.
+    """
+    x, dx = np.asarray(x, dtype=float), np.asarray(dx, dtype=float)
+    rate = np.where(np.isfinite(dx), np.abs(dx), np.inf) / (1.0 + np.abs(x))
+    return int(np.argmax(rate))
+
+
+def stop_error(reason, *, time, signal, value=np.nan, bound=None,
+               response=None, budget=None, rate=None, detail=None,
+               cause=None, prefix="simulation"):
+    """Return the `DivergenceError` of a run that stopped early.
+
+    The one place a stop is worded, for every engine.
+
+    Parameters
+    ----------
+    reason : str
+        ``'bound'``, ``'nonfinite'``, ``'solver'``, ``'steps'`` or
+        ``'wall_time'`` (see `DivergenceError`).
+    time, signal, value, bound, response
+        As the attributes of `DivergenceError`.
+    budget : str, optional
+        The budget spent, e.g. ``'10000 solver steps'`` (``'steps'``,
+        ``'wall_time'``).
+    rate : float, optional
+        d/dt of `signal` where a budget ran out.
+    detail : str, optional
+        The solver's message (``'solver'``) or the mean step (budgets).
+    cause : str, optional
+        Why `signal` is named (``'solver'``), e.g. ``'has a non-finite
+        derivative'``.
+    prefix : str, optional
+        What stopped, e.g. ``'run 3'``. Default ``'simulation'``.
+
+    Returns
+    -------
+    DivergenceError
+    """
+    t = f"t = {float(time):.6g}"
+    if reason == "bound":
+        shown = f" = {value:.6g}" if np.isfinite(value) else ""
+        message = (f"{prefix} diverged at {t}: {signal}{shown} reached its "
+                   f"bound {bound:.6g}")
+    elif reason == "nonfinite":
+        message = f"{prefix} diverged at {t}: {signal} is not finite"
+    elif reason == "solver":
+        message = (f"{prefix} diverged at {t}: the solver stopped"
+                   + (f" ({detail})" if detail else "")
+                   + f"; {signal} = {value:.6g}"
+                   + (f" {cause}" if cause else ""))
+    elif reason in ("steps", "wall_time"):
+        message = (f"{prefix} stopped at {t}: its budget of {budget} ran out"
+                   + (f" ({detail})" if detail else "")
+                   + f"; the loop is stiff, {signal} changes fastest"
+                   + (f" (d/dt = {rate:.3g})" if rate is not None else "")
+                   + f". {_ADVICE}")
+    else:
+        raise ValueError(f"reason: unknown stop reason {reason!r}")
+    return DivergenceError(message, time=time, signal=signal, value=value,
+                           bound=bound, response=response, reason=reason)
 
 
 class Watch:
@@ -137,20 +214,13 @@ def _budget_error(watch, response, t0):
     """The error of a run whose step or wall-clock budget ran out."""
     t, x = watch.found["t"], watch.last_x
     dx = _derivative(watch, t, x)
-    rate = np.where(np.isfinite(dx), np.abs(dx), np.inf) / (1.0 + np.abs(x))
-    k = int(np.argmax(rate))
+    k = fastest_state(x, dx)
     mean_step = (t - t0) / max(watch.steps, 1)
     spent = (f"{watch.max_steps} solver steps" if watch.found["reason"] ==
              "steps" else f"{watch.max_wall_time:g} s of wall-clock time")
-    message = (f"simulation stopped at t = {t:.6g}: its budget of {spent} "
-               f"ran out (mean step {mean_step:.3g}); the loop is stiff, "
-               f"{watch.labels[k]} changes fastest (d/dt = {dx[k]:.3g}). "
-               f"Lower the learning rates, use an implicit solver "
-               f"(solve_ivp_method='LSODA' or 'Radau'), or raise max_steps "
-               f"/ max_wall_time (None: no budget)")
-    return DivergenceError(message, time=t, signal=watch.labels[k],
-                           value=x[k], response=response,
-                           reason=watch.found["reason"])
+    return stop_error(watch.found["reason"], time=t, signal=watch.labels[k],
+                      value=x[k], response=response, budget=spent,
+                      rate=dx[k], detail=f"mean step {mean_step:.3g}")
 
 
 def _solver_error(watch, response, timepts):
@@ -166,12 +236,10 @@ def _solver_error(watch, response, timepts):
         if bad.size:
             break
     k = int(bad[0]) if bad.size else int(np.argmax(np.abs(x)))
-    message = (f"simulation diverged at t = {t:.6g}: the solver stopped "
-               f"({response.message}); {watch.labels[k]} = {x[k]:.6g}"
-               + (" has a non-finite derivative" if bad.size else
-                  " is the largest state"))
-    return DivergenceError(message, time=t, signal=watch.labels[k],
-                           value=x[k], response=response, reason="solver")
+    return stop_error("solver", time=t, signal=watch.labels[k], value=x[k],
+                      response=response, detail=response.message,
+                      cause="has a non-finite derivative" if bad.size
+                      else "is the largest state")
 
 
 def divergence(watch, response, timepts):
@@ -180,17 +248,11 @@ def divergence(watch, response, timepts):
     if found and found["reason"] in ("steps", "wall_time"):
         return _budget_error(watch, response, float(timepts[0]))
     if found:
-        t, signal = found["t"], found["signal"]
-        if found["bound"] is None or not np.isfinite(found["value"]):
-            message = (f"simulation diverged at t = {t:.6g}: {signal} "
-                       f"is not finite")
-        else:
-            message = (f"simulation diverged at t = {t:.6g}: {signal} = "
-                       f"{found['value']:.6g} reached its bound "
-                       f"{found['bound']:.6g}")
-        return DivergenceError(message, time=t, signal=signal,
-                               value=found["value"], bound=found["bound"],
-                               response=response, reason=found["reason"])
+        reason = ("nonfinite" if found["bound"] is None
+                  or not np.isfinite(found["value"]) else found["reason"])
+        return stop_error(reason, time=found["t"], signal=found["signal"],
+                          value=found["value"], bound=found["bound"],
+                          response=response)
     if not response.success:
         return _solver_error(watch, response, timepts)
     return None

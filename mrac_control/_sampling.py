@@ -16,7 +16,7 @@ from scipy.integrate import solve_ivp
 
 from ._validation import (as_positive_scalar, as_vector, check_continuous,
                           check_discrete)
-from .divergence import DivergenceError
+from ._guard import stop_error
 
 __all__ = []
 
@@ -239,29 +239,37 @@ def _command_diverged(k, t, command, labels, bound):
     if not bad.size:
         return None
     i = int(bad[0])
-    return DivergenceError(f"simulation diverged at t = {t:.6g} (sample "
-                           f"{k}): command {labels[i]} = {command[i]:.4g}",
-                           time=t, signal=labels[i], value=command[i],
-                           bound=bound)
+    return stop_error("bound" if np.isfinite(command[i]) else "nonfinite",
+                      time=t, signal=labels[i], value=command[i],
+                      bound=bound, prefix=f"simulation (sample {k})")
 
 
-def _diverged(k, t, x, z, plant, controller, bound, solution):
-    """Return a DivergenceError if the loop left its bounds."""
+def _diverged(k, t, x, z, plant, controller, bound, solution,
+              gain_bound=((), None)):
+    """Return a DivergenceError if the loop left its bounds.
+
+    `gain_bound` is (indices of the controller's gains, their bound or
+    None).
+    """
     labels = [*plant.state_labels, *controller.state_labels]
     values = np.concatenate([x, z])
     if not solution.success:
-        return DivergenceError(f"simulation diverged at t = {t:.6g}: the "
-                               f"solver stopped ({solution.message})",
-                               time=t, signal=labels[int(np.nanargmax(
-                                   np.abs(values)))] if labels else "")
-    bad = ~np.isfinite(values) | (np.abs(values) > bound)
+        i = int(np.nanargmax(np.abs(values))) if labels else 0
+        return stop_error("solver", time=t, signal=labels[i] if labels
+                          else "state", value=values[i] if labels else np.nan,
+                          detail=solution.message)
+    limits = np.full(values.size, float(bound))
+    gains, gain_limit = gain_bound
+    if gain_limit is not None:
+        limits[plant.nstates + np.asarray(gains, dtype=int)] = gain_limit
+    bad = ~np.isfinite(values) | (np.abs(values) >= limits)
     if not bad.any():
         return None
     i = int(np.flatnonzero(bad)[0])
-    return DivergenceError(f"simulation diverged at t = {t:.6g} (sample "
-                           f"{k}): {labels[i]} = {values[i]:.4g}",
-                           time=t, signal=labels[i], value=values[i],
-                           bound=bound)
+    return stop_error("bound" if np.isfinite(values[i]) else "nonfinite",
+                      time=t, signal=labels[i], value=values[i],
+                      bound=float(limits[i]),
+                      prefix=f"simulation (sample {k})")
 
 
 

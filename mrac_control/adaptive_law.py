@@ -30,9 +30,14 @@ def law_error_gain(B, P, law_form="paper"):
     if law_form not in LAW_FORMS:
         raise ValueError(f"law_form: expected one of {LAW_FORMS}, got "
                          f"{law_form!r}")
-    if law_form == "transpose":
-        return B.T @ P
-    return np.linalg.solve(B.T @ B, B.T) @ P
+    S = B.T @ P if law_form == "transpose" else \
+        np.linalg.solve(B.T @ B, B.T) @ P
+    try:
+        return as_matrix(S, "law_gain")
+    except ValueError as exc:     # B and P are fine, their S is not
+        what = str(exc).split(": ", 1)[-1]
+        raise ValueError(f"B: with P it gives the law's error gain S "
+                         f"({law_form!r} form), and S: {what}") from None
 
 
 def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
@@ -267,7 +272,7 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
     kwargs.setdefault("inputs", inputs)
     kwargs.setdefault("outputs", outputs)
     kwargs.setdefault("states", states)
-    law = kernel_system(kernel, params, **kwargs)
+    law = kernel_system(kernel, params, gains=True, **kwargs)
     law.initial_gains = np.concatenate(
         [pack_gains(K1_0, K2_0), np.ravel(W_0)]
         + ([np.ravel(shl_initial_V(feats, n))] if shl_net else []))

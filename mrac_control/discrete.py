@@ -14,6 +14,7 @@ import control as ct
 import numpy as np
 
 from ._validation import as_sample_time, check_system_keywords, lookup
+from .gains import gain_layout
 
 __all__ = ["DISCRETIZATIONS", "discretize_law", "sample_static", "discretize"]
 
@@ -134,6 +135,7 @@ def discretize_law(law, dt, rule=None, **kwargs):
         raise ValueError("law: has no states to discretise; use "
                          "sample_static for a static block")
     updfcn, outfcn = make(law, Ts)
+    updfcn.gain_flags = tuple(gain_layout(law))   # the sampled law's gains
     kwargs.setdefault("name", law.name)
     kwargs.setdefault("inputs", list(law.input_labels))
     kwargs.setdefault("outputs", list(law.output_labels))

@@ -8,7 +8,8 @@ smaller steps or returns non-finite numbers. `guarded_response` wraps
 *which signal*:
 
 - a state or output leaves its bound (``gain_bound`` for every adaptive
-  gain ``K1[j,i]``/``K2[j,k]``, ``bounds`` for named signals): detected by a
+  gain a law declares, see `mrac_control.gain_layout`; ``bounds`` for
+  named signals): detected by a
   terminal `scipy.integrate.solve_ivp` event, so the reported time is
   the crossing time, located by the solver's root finder;
 - a state becomes non-finite, or the solver fails (it cannot take a
@@ -33,20 +34,20 @@ batch paths of `mrac_control.fast` import and apply the same ones):
 Pass a number to change a default, None to switch it off.
 """
 
-import re
 import time
 
 import control as ct
 import numpy as np
 
-from ._guard import DivergenceError, Watch, divergence
+from ._guard import STATUS_REASONS, DivergenceError, Watch, divergence
+from .gains import gain_layout
 from ._validation import (as_budget, as_positive_scalar, as_vector,
                           check_keywords, keywords_of)
 
 __all__ = ["DivergenceError", "guarded_response", "ON_DIVERGENCE",
            "DEFAULT_GAIN_BOUND_FACTOR", "DEFAULT_GAIN_BOUND_FLOOR",
            "DEFAULT_MAX_STEPS", "DEFAULT_MAX_WALL_TIME", "default_gain_bound",
-           "gain_states", "GAIN_STATE"]
+           "gain_bound_value", "STATUS_REASONS"]
 
 #: Accepted values of ``on_divergence``.
 ON_DIVERGENCE = ("raise", "flag")
@@ -68,20 +69,6 @@ DEFAULT_MAX_STEPS = 10_000
 #: Default wall-clock budget of one run (s); None: no limit (the result
 #: would depend on the machine's speed).
 DEFAULT_MAX_WALL_TIME = None
-
-#: Names of adaptive-gain states (``K1[j,i]``, ``K2[j,k]``, ``W[k,j]``,
-#: with any ``<block>_`` prefix).
-GAIN_STATE = re.compile(r"^(?:.+_)?(?:K[12]|W)\[\d+,\d+\]$")
-
-
-def gain_states(labels):
-    """Return the indices of the adaptive-gain states among `labels`.
-
-    Gains are the states named ``K1[j,i]``, ``K2[j,k]`` or ``W[k,j]``,
-    with any ``<block>_`` prefix (as `control.interconnect` names them).
-    """
-    return [k for k, label in enumerate(labels) if GAIN_STATE.match(label)]
-
 
 def default_gain_bound(initial_gains, factor=DEFAULT_GAIN_BOUND_FACTOR,
                        floor=DEFAULT_GAIN_BOUND_FLOOR):
@@ -122,20 +109,49 @@ def default_gain_bound(initial_gains, factor=DEFAULT_GAIN_BOUND_FACTOR,
     return factor * max(floor, largest)
 
 
-def _watch_list(states, outputs, gain_bound, bounds, x0):
+def gain_bound_value(gain_bound, initial_gains):
+    """Return the bound of a run's gains, or None for no bound.
+
+    Parameters
+    ----------
+    gain_bound : 'auto', float or None
+        As the ``gain_bound`` of `guarded_response`.
+    initial_gains : ndarray
+        The run's initial gains (the states `gain_layout` flags).
+
+    Returns
+    -------
+    float or None
+
+    Raises
+    ------
+    ValueError
+        If `gain_bound` is a number but the system has no gains, or is
+        not a positive number or ``'auto'``.
+    """
+    if isinstance(gain_bound, str):
+        if gain_bound != "auto":
+            raise ValueError(f"gain_bound: expected 'auto', a number > 0 or "
+                             f"None, got {gain_bound!r}")
+        return default_gain_bound(initial_gains) if initial_gains.size \
+            else None
+    if gain_bound is None:
+        return None
+    gain_bound = as_positive_scalar(gain_bound, "gain_bound")
+    if not initial_gains.size:
+        raise ValueError("gain_bound: the system has no adaptive gains (no "
+                         "block declares any, see mrac_control.gain_layout)")
+    return gain_bound
+
+
+def _watch_list(sys, states, outputs, gain_bound, bounds, x0):
     """Return the watched state and output indices and their limits.
 
     A tuple (state index, state limits, output index, output limits).
     """
     limits = {}, {}
-    gains = gain_states(states)
-    if isinstance(gain_bound, str) and gain_bound == "auto":
-        gain_bound = default_gain_bound(x0[gains]) if gains else None
-    elif gain_bound is not None:
-        gain_bound = as_positive_scalar(gain_bound, "gain_bound")
-        if not gains:
-            raise ValueError("gain_bound: the system has no gain states "
-                             "named K1[j,i]/K2[j,k]")
+    gains = [int(k) for k in np.flatnonzero(gain_layout(sys))]
+    gain_bound = gain_bound_value(gain_bound, x0[gains])
     if gain_bound is not None:
         limits[0].update({k: gain_bound for k in gains})
     if bounds is not None:
@@ -231,8 +247,8 @@ def guarded_response(sys, timepts, inputs=0.0, initial_state=0.0, *,
         that the initial state of an MRAC loop holds its initial gains:
         see `mrac_control.mrac_response`, which fills them in.
     gain_bound : 'auto', float or None, optional
-        Bound > 0 on the magnitude of every adaptive gain (states named
-        ``K1[j,i]``, ``K2[j,k]``, with any ``<block>_`` prefix).
+        Bound > 0 on the magnitude of every adaptive gain (the states
+        `mrac_control.gain_layout` flags: each law declares its own).
         Default ``'auto'``: `default_gain_bound` of the initial gains
         (no bound when the system has no gain states); None: unbounded.
     bounds : dict, optional
@@ -294,8 +310,8 @@ def guarded_response(sys, timepts, inputs=0.0, initial_state=0.0, *,
     labels = list(sys.state_labels)
     outputs = list(sys.output_labels)
     x0 = _initial_vector(initial_state, sys, labels)
-    sidx, slim, oidx, olim = _watch_list(labels, outputs, gain_bound, bounds,
-                                         x0)
+    sidx, slim, oidx, olim = _watch_list(sys, labels, outputs, gain_bound,
+                                         bounds, x0)
     names = [labels[k] for k in sidx] + [outputs[k] for k in oidx]
     u_at = _input_at(timepts, inputs, sys.ninputs)
     watch = Watch(sys, labels, names, sidx, oidx,

@@ -7,9 +7,51 @@ python-control prefixes them with the block name, e.g. ``mrac_K1[0,0]``.
 
 import re
 
+import control as ct
 import numpy as np
 
-__all__ = ["gain_labels", "pack_gains", "unpack_gains", "gain_trajectories"]
+__all__ = ["gain_labels", "pack_gains", "unpack_gains", "gain_trajectories",
+           "gain_layout"]
+
+
+def gain_layout(sys):
+    """Return which states of a system are adaptive gains.
+
+    Each law declares its gains when it is built (``gains=`` of
+    `mrac_control.kernel.kernel_system`): K1, K2, W and V of
+    `adaptive_law`, theta of `mit_rule_law`, the estimates of
+    `indirect_adaptive_law`, Omega of `l1_adaptive_law`. A sampled law
+    keeps its layout. The divergence guards (``gain_bound``) watch
+    exactly these states, on every engine.
+
+    Parameters
+    ----------
+    sys : control.InputOutputSystem
+        A block or an interconnected system (searched block by block).
+
+    Returns
+    -------
+    ndarray of bool
+        One flag per entry of ``sys.state_labels``.
+
+    Examples
+    --------
+    >>> law = mc.mit_rule_law(am=2.0, gamma=1.0)
+    >>> [s for s, g in zip(law.state_labels, mc.gain_layout(law)) if g]
+    ['theta1', 'theta2']
+    """
+    if not isinstance(sys, ct.InputOutputSystem):
+        raise TypeError(f"sys: expected a control IO system, got "
+                        f"{type(sys).__name__}")
+    if isinstance(sys, ct.InterconnectedSystem):
+        flags = np.zeros(sys.nstates, dtype=bool)
+        for block, offset in zip(sys.syslist, sys.state_offset):
+            flags[offset:offset + block.nstates] = gain_layout(block)
+        return flags
+    declared = getattr(getattr(sys, "updfcn", None), "gain_flags", None)
+    if declared is None or len(declared) != sys.nstates:
+        return np.zeros(sys.nstates, dtype=bool)
+    return np.array(declared, dtype=bool)
 
 
 def gain_labels(m, n, p):

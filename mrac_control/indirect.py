@@ -229,7 +229,8 @@ def indirect_adaptive_law(Am, Bm, *, A_0, B_0, Q=None, gamma_A=1.0,
                       + [f"B_hat[{i},{j}]" for i in range(n)
                          for j in range(m)]
                       + [f"xhat[{i}]" for i in range(n)])
-    law = kernel_system(kernel, params, **kwargs)
+    law = kernel_system(kernel, params,
+                        gains=list(kwargs["states"])[:n * (n + m)], **kwargs)
     law.initial_state = np.concatenate([A_0.ravel(), B_0.ravel(),
                                         np.zeros(n)])
     return law

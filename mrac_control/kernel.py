@@ -91,10 +91,11 @@ class _KernelFunction:
     the packed vector.
     """
 
-    def __init__(self, kernel, which, size):
+    def __init__(self, kernel, which, size, gain_flags=()):
         self.kernel = kernel
         self.which = which
         self.size = size
+        self.gain_flags = tuple(gain_flags)
         self._func = kernel.update if which == "update" else kernel.output
         self._cache = (None, None, -np.inf)
 
@@ -115,8 +116,60 @@ class _KernelFunction:
         return out
 
 
+def _gain_flags(gains, states):
+    """One flag per state: True for the adaptive gains."""
+    if gains is None or gains is False:
+        return (False,) * len(states)
+    if gains is True:
+        return (True,) * len(states)
+    gains = [gains] if isinstance(gains, str) else list(gains)
+    unknown = [g for g in gains if g not in states]
+    if unknown:
+        raise ValueError(f"gains: {unknown} are not states of the block "
+                         f"(states are {states})")
+    return tuple(label in gains for label in states)
+
+
+def _probe_outputs(kernel, params, x, u, noutputs):
+    y = np.zeros(noutputs)
+    kernel.output(0.5, x, u, kernel.pack(params, _FIRST_HORIZON), y)
+    return y
+
+
+def _check_feedthrough(kernel, params, nstates, ninputs, noutputs, name):
+    """Refuse a kernel whose undeclared outputs change with the input.
+
+    The generated engines evaluate an output declared not to read u
+    before u is known, so a wrong declaration would silently give a
+    different answer there than python-control gives. The probe
+    evaluates the outputs at a generic state for two generic inputs; a
+    kernel that cannot be evaluated with its defaults is not probed.
+    """
+    ft = kernel.feedthrough
+    quiet = [k for k in range(noutputs)
+             if ft is False or (ft is not True and k not in set(ft))]
+    if not quiet or not ninputs:
+        return
+    x = 0.3 + 0.1 * np.arange(nstates)
+    try:
+        with np.errstate(all="ignore"):
+            y0 = _probe_outputs(kernel, params, x, np.zeros(ninputs),
+                                noutputs)
+            y1 = _probe_outputs(kernel, params, x,
+                                0.7 + 0.2 * np.arange(ninputs), noutputs)
+    except Exception:           # noqa: BLE001 - defaults a run completes
+        return
+    moved = [k for k in quiet if np.isfinite(y0[k]) and np.isfinite(y1[k])
+             and y0[k] != y1[k]]
+    if moved:
+        raise ValueError(f"feedthrough: the kernel of block {name!r} "
+                         f"declares outputs {moved} independent of the "
+                         f"input, but they change with it; declare "
+                         f"feedthrough=True or the indices that read it")
+
+
 def kernel_system(kernel, defaults=None, *, inputs, outputs, states=None,
-                  name=None, params=None, **kwargs):
+                  name=None, params=None, gains=None, **kwargs):
     """Create a `control.NonlinearIOSystem` from a `Kernel`.
 
     Parameters
@@ -136,6 +189,11 @@ def kernel_system(kernel, defaults=None, *, inputs, outputs, states=None,
     params : dict, optional
         Parameters a factory's caller passed (the standard ``params``
         keyword); they replace entries of `defaults`.
+    gains : bool or list of str, optional
+        The states that are adaptive gains (estimates a law adapts), as
+        `mrac_control.gain_layout` reports them and ``gain_bound``
+        guards them: True for every state, a list of state names, or
+        None (default) for none.
     **kwargs
         Passed on to `control.nlsys`.
 
@@ -151,8 +209,11 @@ def kernel_system(kernel, defaults=None, *, inputs, outputs, states=None,
     if (kernel.update is None) != (not states):
         raise ValueError("states: a kernel with an update function needs "
                          "state names, a static one none")
+    flags = _gain_flags(gains, states)
+    _check_feedthrough(kernel, {**(defaults or {}), **(params or {})},
+                       len(states), len(inputs), len(outputs), name)
     updfcn = (None if kernel.update is None
-              else _KernelFunction(kernel, "update", len(states)))
+              else _KernelFunction(kernel, "update", len(states), flags))
     outfcn = _KernelFunction(kernel, "output", len(outputs))
     if states:
         kwargs["states"] = states
@@ -217,7 +278,10 @@ def with_param_prefix(sys, prefix):
                          inputs=list(sys.input_labels),
                          outputs=list(sys.output_labels),
                          states=list(sys.state_labels) or None,
-                         name=sys.name)
+                         name=sys.name,
+                         gains=[label for label, flag in zip(
+                             sys.state_labels, sys.updfcn.gain_flags) if flag]
+                         if sys.nstates else None)
     for key, value in vars(sys).items():
         if key not in vars(copy):
             setattr(copy, key, value)

@@ -147,14 +147,14 @@ def l1_predictor(Am, B, *, gamma, bound, epsilon=0.1, Q=None,
               "l1_gamma": as_positive_scalar(gamma, "gamma"),
               "l1_bound": as_positive_scalar(bound, "bound"),
               "l1_epsilon": as_positive_scalar(epsilon, "epsilon")}
+    estimates = [f"Omega[{j},{c}]" for j in range(m) for c in range(n + 1)]
     return kernel_system(
         Kernel(l1_update, l1_output, lambda prm, h: _pack(n, m, prm)),
         params, name=name,
         inputs=[f"x[{i}]" for i in range(n)] + [f"u[{j}]" for j in range(m)],
         outputs=[f"eta_hat[{j}]" for j in range(m)]
         + [f"xhat[{i}]" for i in range(n)],
-        states=[f"xhat[{i}]" for i in range(n)]
-        + [f"Omega[{j},{c}]" for j in range(m) for c in range(n + 1)])
+        states=[f"xhat[{i}]" for i in range(n)] + estimates, gains=estimates)
 
 
 def l1_filter(lowpass, m, name="filter"):

@@ -134,6 +134,6 @@ def mit_rule_law(am, *, gamma=1.0, sign_b=1.0, normalised=False, alpha=None,
     kwargs.setdefault("outputs", ["u"])
     kwargs.setdefault("states", ["r_f", "y_f", "theta1", "theta2"])
     law = kernel_system(Kernel(mit_update, mit_output, _pack), params,
-                        **kwargs)
+                        gains=list(kwargs["states"])[2:], **kwargs)
     law.initial_state = np.concatenate([[0.0, 0.0], theta_0])
     return law

@@ -17,7 +17,8 @@ from ._sampling import (_check_systems, _command_diverged, _delays,
                         _diverged, _exogenous, _Loop, _quantizer,
                         _warn_swallowed, _Wiring)
 from ._validation import as_positive_scalar, as_sample_time, as_vector
-from .divergence import ON_DIVERGENCE
+from .divergence import ON_DIVERGENCE, gain_bound_value
+from .gains import gain_layout
 
 __all__ = ["sampled_response"]
 
@@ -26,7 +27,7 @@ def sampled_response(plant, controller, T, Ts, U=None, X0=None, Z0=None, *,
                      delay=0.0, quantization=None, output_dt=None,
                      method="RK45", rtol=1e-8, atol=1e-10, params=None,
                      state_bound=1e8, command_bound=None,
-                     on_divergence="raise"):
+                     gain_bound="auto", on_divergence="raise"):
     """Simulate a continuous plant under a sampled controller.
 
     At each sample :math:`t_k = k T_s < T` the controller reads the
@@ -96,6 +97,11 @@ def sampled_response(plant, controller, T, Ts, U=None, X0=None, Z0=None, *,
         A command beyond this magnitude counts as divergence too
         (default None: no bound). Exploding commands make the plant
         stiff, so a bound ends such runs early.
+    gain_bound : 'auto', float or None, optional
+        Bound on the controller's adaptive gains (`gain_layout`), as in
+        `guarded_response`: default ``'auto'``,
+        `mrac_control.divergence.default_gain_bound` of their values in
+        `Z0`; None: unbounded.
     on_divergence : {'raise', 'flag'}, optional
         Raise `DivergenceError` (default), or return the response up to
         the divergence with ``response.diverged`` True.
@@ -148,6 +154,8 @@ def sampled_response(plant, controller, T, Ts, U=None, X0=None, Z0=None, *,
          else as_vector(Z0, "Z0", controller.nstates))
     if command_bound is not None:
         command_bound = as_positive_scalar(command_bound, "command_bound")
+    gains = np.flatnonzero(gain_layout(controller))
+    gain_bound = gain_bound_value(gain_bound, z[gains])
     output_dt = Ts / 10 if output_dt is None else as_positive_scalar(
         output_dt, "output_dt")
     loop = _Loop(plant, controller, wiring, _exogenous(U, wiring.exogenous),
@@ -168,7 +176,7 @@ def sampled_response(plant, controller, T, Ts, U=None, X0=None, Z0=None, *,
         x, solution = loop.hold(k, t1, x, z, yc, command, nsub,
                                 k == nsamples - 1)
         error = _diverged(k, t1, x, z_next, plant, controller, state_bound,
-                          solution)
+                          solution, (gains, gain_bound))
         if error is not None:
             break
         z = z_next

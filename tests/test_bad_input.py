@@ -159,7 +159,7 @@ LIBRARY = [
      ValueError, "bounds"),
     ("guard-bounds-negative", guarded(bounds={"x[0]": -1.0}), ValueError,
      "bounds"),
-    ("guard-start-outside-bound", guarded(gain_bound=0.1), ValueError,
+    ("guard-start-outside-bound", guarded(bounds={"x[0]": 0.5}), ValueError,
      "initial_state"),
     ("guard-start-nan", guarded(x0=(np.nan, 0.0)), ValueError,
      "initial_state"),

@@ -10,6 +10,8 @@ import control as ct
 import numpy as np
 import pytest
 
+import mrac_control as mc
+
 from mrac_control import twr
 from mrac_control.divergence import DivergenceError, guarded_response
 
@@ -39,18 +41,45 @@ def test_state_bound_time_matches_closed_form():
     assert isinstance(err, RuntimeError)
 
 
-def test_gain_bound_watches_gain_states_with_any_prefix():
-    # K' = 3 (constant): |K| = 12 at t = (12 - 0.5) / 3
-    sys = ct.nlsys(lambda t, x, u, p: np.array([3.0, 0.0]), None, inputs=0,
-                   states=["law_K1[0,0]", "other"], outputs=2, name="gain")
+def _constant_rate(t, x, u, theta, dx):
+    dx[0] = 3.0
+    dx[1] = 0.0
+
+
+def _state_output(t, x, u, theta, y):
+    y[0] = x[0]
+    y[1] = x[1]
+
+
+def test_gain_bound_watches_the_states_a_block_declares_gains():
+    # theta' = 3 (constant): |theta| = 12 at t = (12 - 0.5) / 3; the
+    # name says nothing: the block declares which states are gains
+    from mrac_control.kernel import Kernel, kernel_system
+
+    sys = kernel_system(Kernel(_constant_rate, _state_output,
+                               lambda params, horizon: np.zeros(0),
+                               feedthrough=False),
+                        inputs=[], outputs=["y[0]", "y[1]"],
+                        states=["theta", "K1[0,0]"], gains=["theta"],
+                        name="gain")
+    assert mc.gain_layout(sys).tolist() == [True, False]
     t = np.linspace(0, 10, 11)
     response = guarded_response(sys, t, 0.0, [0.5, 100.0], gain_bound=12.0,
                                 on_divergence="flag")
     assert response.diverged
-    assert response.divergence.signal == "law_K1[0,0]"
+    assert response.divergence.signal == "theta"
     assert response.divergence.time == pytest.approx(11.5 / 3, rel=1e-9)
-    # 'other' = 100 is not a gain: not bounded by gain_bound
+    # 'K1[0,0]' = 100 is not declared a gain: not bounded by gain_bound
     assert response.time[-1] == 3.0
+
+
+def test_a_block_that_declares_no_gains_refuses_a_gain_bound():
+    sys = ct.nlsys(lambda t, x, u, p: np.array([3.0]), None, inputs=0,
+                   states=["K1[0,0]"], outputs=1, name="plain")
+    assert mc.gain_layout(sys).tolist() == [False]
+    with pytest.raises(ValueError, match="^gain_bound: the system has no "
+                       "adaptive gains"):
+        guarded_response(sys, [0.0, 1.0], 0.0, [0.5], gain_bound=12.0)
 
 
 def test_output_bound_uses_the_output_function():

@@ -283,9 +283,19 @@ def test_divergence_has_the_semantics_of_twr_simulate():
 
 def test_step_budget_ends_a_stiff_run():
     sc = PAPER.replace(gamma_x=1e9)
-    batch = fast.simulate_batch(sc, T=5.0, max_steps=3000,
-                                on_divergence="flag", gain_bound=None)
-    assert batch.status[0] == 3 and batch.nfev[0] == 6 * 3000 + 2
+    stops = []
+    for engine in ("numba", "python"):
+        batch = fast.simulate_batch(sc, T=5.0, max_steps=3000, engine=engine,
+                                    on_divergence="flag", gain_bound=None)
+        error = batch.divergence(0)
+        # 3000 accepted steps, six evaluations each, and the rejected ones
+        assert batch.status[0] == 3 and batch.nfev[0] > 6 * 3000
+        assert error.reason == "steps" and "3000 solver steps" in str(error)
+        stops.append((error.signal, error.time))
+    # the two integrators take the same steps up to round-off, which the
+    # stiff loop amplifies a little
+    assert stops[0][0] == stops[1][0]
+    assert stops[0][1] == pytest.approx(stops[1][1], rel=1e-3)
     # and by default (twr.simulate's budget and gain bound) it stops too
     default = fast.simulate_batch(sc, T=5.0, on_divergence="flag")
     assert default.diverged[0]

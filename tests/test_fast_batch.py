@@ -92,7 +92,11 @@ def test_non_finite_state_is_flagged_not_nan(engine):
                                     on_divergence="flag")
         assert list(batch.diverged) == [False, True]
         assert batch.status[1] == 1
-        assert "not finite" in str(batch.divergence(1))
+        error = batch.divergence(1)
+        assert error.reason == "solver" and error.time == 0.0
+        assert "the solver stopped" in str(error)
+        # the largest state at t = 0: robot A's y_a = 3 (the paper's start)
+        assert error.signal == "robot_a_y_a"
         with pytest.raises(RuntimeError, match="^run 1 diverged"):
             fast.simulate_batch(runs, T=2.0, engine=engine)
 

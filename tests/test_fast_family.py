@@ -45,7 +45,12 @@ def capture(monkeypatch, run):
     original = ct.input_output_response
 
     def recording(sys, T, U=0.0, X0=0.0, params=None, **kwargs):
-        calls.append((sys, np.asarray(T), U, X0, params, kwargs))
+        # the guards' event and error handling are not the loop's
+        plain = {k: v for k, v in kwargs.items() if k != "ignore_errors"}
+        plain["solve_ivp_kwargs"] = {
+            k: v for k, v in kwargs.get("solve_ivp_kwargs", {}).items()
+            if k != "events"}
+        calls.append((sys, np.asarray(T), U, X0, params, plain))
         return original(sys, T, U, X0, params, **kwargs)
 
     monkeypatch.setattr(ct, "input_output_response", recording)

@@ -145,6 +145,6 @@ def test_cli_paper_with_a_sample_time(tmp_path, capsys):
 
 
 def test_continuous_only_options_are_refused_with_a_sample_time():
-    with pytest.raises(ValueError, match=r"^gain_bound: not used"):
+    with pytest.raises(ValueError, match=r"^max_step: not used"):
         twr.simulate(twr.paper_scenario(), T=1.0, sample_time=TS,
-                     gain_bound=10.0)
+                     max_step=0.01)

@@ -108,7 +108,7 @@ def run(args):
     from ..analysis.comparison import markdown_table
 
     print(markdown_table(frame, columns=list(STUDY_COLUMNS)))
-    print(f"\nlate_error: mean position error over the last quarter "
+    print("\nlate_error: mean position error over the last quarter "
           f"[m]; iae [m s]; peak_u [m/s], peak_r [rad/s]: largest "
           f"demands of the outer controller; at_limit: fraction of "
           f"samples asking for more than 1.0 m/s or 2.0 rad/s (clipped); "

@@ -23,6 +23,7 @@ from .._validation import as_positive_scalar
 from ..adaptive_law import adaptive_law
 from ..mit_rule import mit_rule_law
 from ..mrac import initial_state
+from ..response import simulate
 from ._common import BenchmarkSummary, relative_error, window_rms
 
 __all__ = ["astrom_time", "astrom_reference", "astrom_mit",
@@ -58,9 +59,9 @@ def _run(law, x0_law, T, rtol, atol, name, theta_labels):
     loop = ct.interconnect([plant, model, law], inputs=["r"],
                            outputs=["y", "ym", "u"], name="astrom")
     t = astrom_time(T)
-    resp = ct.input_output_response(
-        loop, t, astrom_reference(t), initial_state(loop, {law.name: x0_law}),
-        solve_ivp_kwargs={"rtol": rtol, "atol": atol})
+    resp = simulate(loop, t, astrom_reference(t),
+                    initial_state(loop, {law.name: x0_law}), rtol=rtol,
+                    atol=atol)
     rows = [resp.state_labels.index(label) for label in theta_labels]
     theta = np.asarray(resp.states)[rows, -1]
     summary = BenchmarkSummary(

@@ -28,6 +28,7 @@ from ..adaptive_law import adaptive_law
 from ..gains import gain_trajectories
 from ..indirect import indirect_adaptive_law, indirect_gains
 from ..mrac import initial_state
+from ..response import simulate
 from ..refmodel import lyapunov_matrix, reference_model
 from .._jit import jitable
 from ..kernel import Kernel, kernel_system
@@ -100,9 +101,7 @@ def satellite_spin(T=20.0, *, a=10.0, gamma=100.0, dt=0.01, **options):
         outputs=["x[0]", "x[1]", "xm[0]", "xm[1]", "u[0]", "u[1]", "r[0]",
                  "r[1]"], name="satellite")
     x0 = initial_state(loop, {law.name: law.initial_gains})
-    resp = ct.input_output_response(loop, _grid(T, dt), 0.0, x0,
-                                    solve_ivp_kwargs={"rtol": 1e-6,
-                                                      "atol": 1e-8})
+    resp = simulate(loop, _grid(T, dt), 0.0, x0, rtol=1e-6, atol=1e-8)
     K1, K2 = gain_trajectories(resp)
     final = {"K1": K1[:, :, -1], "K2": K2[:, :, -1]}
     true = {"K1": A - Am, "K2": Bm}
@@ -151,9 +150,7 @@ def mass_spring_damper(T=60.0, *, gamma_A=10.0, gamma_B=10.0, dt=0.02,
         outputs=["x[0]", "x[1]", "xm[0]", "xm[1]", "u[0]", "r[0]",
                  "xhat[0]", "xhat[1]"], name="msd")
     x0 = initial_state(loop, {law.name: law.initial_state})
-    resp = ct.input_output_response(loop, _grid(T, dt), 0.0, x0,
-                                    solve_ivp_kwargs={"rtol": 1e-6,
-                                                      "atol": 1e-8})
+    resp = simulate(loop, _grid(T, dt), 0.0, x0, rtol=1e-6, atol=1e-8)
     labels = list(resp.state_labels)
     end = resp.states[:, -1]
     Ah = np.array([[end[labels.index(f"indirect_A_hat[{i},{j}]")]
@@ -272,9 +269,7 @@ def l1_benchmark(T=20.0, controller="l1", *, gamma=1000.0, lowpass=10.0,
     loop = ct.interconnect([source, _l1_plant(), model, law], inputs=[],
                            outputs=outputs, name="l1_benchmark")
     x0 = initial_state(loop, x0_law)
-    resp = ct.input_output_response(loop, _grid(T, dt), 0.0, x0,
-                                    solve_ivp_kwargs={"rtol": rtol,
-                                                      "atol": atol})
+    resp = simulate(loop, _grid(T, dt), 0.0, x0, rtol=rtol, atol=atol)
     summary = BenchmarkSummary(
         f"l1_benchmark/{controller}",
         window_rms(resp, ["x[0]"], ["xm[0]"], (T / 2, T)), (T / 2, T),

@@ -39,6 +39,7 @@ from ..adaptive_law import adaptive_law
 from ..features import Features, external_features
 from ..kernel import Kernel, kernel_system
 from ..mrac import initial_state
+from ..response import simulate
 from ..refmodel import lyapunov_matrix, reference_model
 from ._common import BenchmarkSummary, relative_error, time_source, window_rms
 from ._sources import sine_source, step_source
@@ -226,9 +227,7 @@ def wing_rock(T=40.0, features=True, *, dt=0.01, rtol=1e-6, atol=1e-8,
     dt = as_positive_scalar(dt, "dt")
     loop, x0, _ = wing_rock_loop(features, reference=reference, **options)
     timepts = np.linspace(0.0, T, int(round(T / dt)) + 1)
-    response = ct.input_output_response(
-        loop, timepts, 0.0, x0, solve_ivp_method="RK45",
-        solve_ivp_kwargs={"rtol": rtol, "atol": atol})
+    response = simulate(loop, timepts, 0.0, x0, rtol=rtol, atol=atol)
     name = "wing_rock/" + (features.kind if isinstance(features, Features)
                            else "features" if features else "no features")
     return response, wing_rock_summary(response, name)
@@ -318,6 +317,6 @@ def wing_rock_steps(T=40.0, concurrent=True, *, size=10, sample_time=0.2,
         response = concurrent_response(loop, timepts, 0.0, x0, law=law.name,
                                        **kwargs)
     else:
-        response = ct.input_output_response(loop, timepts, 0.0, x0, **kwargs)
+        response = simulate(loop, timepts, 0.0, x0, rtol=rtol, atol=atol)
     name = "wing_rock_steps/" + ("concurrent" if concurrent else "plain")
     return response, wing_rock_summary(response, name)

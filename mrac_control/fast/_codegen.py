@@ -1,6 +1,6 @@
 """One right-hand side for a whole interconnected loop, generated.
 
-`loop_code` reads an `control.InterconnectedSystem` -- its blocks, their
+`LoopCode` reads an `control.InterconnectedSystem` -- its blocks, their
 order and sizes, and the connection, input and output maps of
 `control.interconnect` -- and writes the Python source of two functions
 that evaluate the loop at once:
@@ -20,12 +20,17 @@ fixed-point iteration converges to.
 The source is written to a cache directory and imported as a module, in
 two variants: plain Python, and compiled by numba together with the
 integrator of `_dopri` (numba caches the compiled code next to the
-file, so a loop of the same structure compiles once per machine).
+file, so a loop of the same structure compiles once per machine). A
+module's name is the hash of its text, which holds the package's
+version and the hash of every source it calls, so a changed equation
+compiles anew; entries unused for `CACHE_MAX_AGE` days are evicted.
 """
 
 import functools
 import hashlib
 import importlib.util
+import inspect
+import marshal
 import os
 import pathlib
 import sys
@@ -35,12 +40,13 @@ import control as ct
 import numpy as np
 
 from .._jit import NUMBA
+from ._dopri import SOURCE as INTEGRATOR
 from ..kernel import kernel_of, linear_output, linear_update, pack_linear
 
-__all__ = ["LoopCode", "loop_code", "cache_dir"]
+__all__ = ["LoopCode", "cache_dir", "evict_old_entries", "CACHE_MAX_AGE"]
 
-#: The integrator's source, copied into compiled modules (never imported).
-_TEMPLATE = pathlib.Path(__file__).with_name("_dopri.py")
+#: Days after its last use that a generated module is evicted.
+CACHE_MAX_AGE = 30.0
 
 
 def cache_dir():
@@ -325,6 +331,22 @@ class LoopCode:
             self._modules[jit] = _load(self, jit)
         return self._modules[jit]
 
+    def bind_params(self, module, params=None):
+        """Give the blocks `module` runs in Python the call's `params`.
+
+        Kernel blocks read theta; a block that is not a kernel is
+        evaluated through its own python-control functions, with its
+        parameters merged with the loop's and the call's as
+        `control.input_output_response` merges them.
+        """
+        for b, block in enumerate(self.blocks):
+            if not block.named:
+                merged = dict(block.sys.params)
+                merged.update(self.loop.params)
+                merged.update(params or {})
+                module._OPAQUE[b] = _Opaque(block.sys, merged)
+        return module
+
     def theta(self, params=None, horizon=0.0):
         """Return the loop's parameter vector theta.
 
@@ -390,25 +412,29 @@ def _load(code, jit):
     if not all(b.named for b in code.blocks):
         parts.append(_opaque_source(code))
     if jit:
-        template = _TEMPLATE.read_text().split("# --- template ---", 1)[1]
         parts = ["from numba import njit, prange",
                  "from scipy.integrate import RK45 as _RK45",
                  "_RK45_C = _RK45.C.copy()"] + parts
         for name in code.defined:
             parts.append(f"{name} = njit(cache=True, nogil=True, "
                          f"error_model='numpy')({name})")
-        parts.append(template)
+        parts.append(INTEGRATOR)
     # numba's cache checks only this file: name the sources of the
     # functions it calls, so that a changed equation compiles anew.
-    parts.insert(0, f"# equations: {_sources_digest(code)}")
+    parts.insert(0, f"# mrac_control {_version()}, equations: "
+                    f"{_sources_digest(code)}")
     text = "\n".join(parts)
     digest = hashlib.sha1(text.encode()).hexdigest()[:16]
     name = f"mrac_loop_{digest}_{'jit' if jit else 'py'}"
-    path = cache_dir() / f"{name}.py"
+    folder = cache_dir()
+    _evict_once(folder)
+    path = folder / f"{name}.py"
     if not path.exists():
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_text(text)
         os.replace(tmp, path)
+    else:
+        _touch(path)
     if name in sys.modules and not hasattr(sys.modules[name], "_OPAQUE"):
         return sys.modules[name]
     spec = importlib.util.spec_from_file_location(name, path)
@@ -417,30 +443,46 @@ def _load(code, jit):
     sys.modules[name] = module
     spec.loader.exec_module(module)
     if hasattr(module, "_OPAQUE"):
-        for b, block in enumerate(code.blocks):
-            if not block.named:
-                merged = dict(block.sys.params)
-                merged.update(code.loop.params)
-                module._OPAQUE[b] = _Opaque(block.sys, merged)
+        code.bind_params(module)
     return module
 
 
 def _sources_digest(code):
-    """Hash of the source files of every function the module calls.
+    """Hash of the code of every function the module calls.
 
     The package's own files (where the equations and their helpers live)
-    are hashed once per process; a user's kernel adds its module's file.
+    are hashed once per process; a user's kernel adds its module's file,
+    or, for a function defined outside a file (a notebook cell,
+    ``python -``), its source or else its compiled code. (A helper such
+    a function calls, defined in another cell, is not part of the key:
+    restart the kernel after changing one.)
     """
-    files = set()
+    package = pathlib.Path(__file__).resolve().parents[1]
+    own = {}
     for block in _all_blocks(code):
         for func in (block.update, block.output):
             if func is not None and block.named:
-                files.add(pathlib.Path(sys.modules[func.__module__].__file__))
-    package = pathlib.Path(__file__).resolve().parents[1]
+                path = getattr(sys.modules.get(func.__module__), "__file__",
+                               None)
+                if path is None or package not in \
+                        pathlib.Path(path).resolve().parents:
+                    own[f"{func.__module__}.{func.__qualname__}"] = func
     digest = hashlib.sha1(_package_digest().encode())
-    for path in sorted(f for f in files if package not in f.parents):
-        digest.update(path.read_bytes())
+    for name in sorted(own):
+        digest.update(name.encode())
+        digest.update(_function_code(own[name]))
     return digest.hexdigest()[:16]
+
+
+def _function_code(func):
+    """The bytes that identify a function: its file, source or bytecode."""
+    path = getattr(sys.modules.get(func.__module__), "__file__", None)
+    if path is not None and os.path.isfile(path):
+        return pathlib.Path(path).read_bytes()
+    try:
+        return inspect.getsource(func).encode()
+    except (OSError, TypeError):
+        return marshal.dumps(func.__code__)
 
 
 def _all_blocks(code):
@@ -452,14 +494,77 @@ def _all_blocks(code):
 
 @functools.lru_cache(maxsize=1)
 def _package_digest():
-    """Hash of the package's source files and the integrator template."""
+    """Hash of the package's source files (the integrator is one)."""
     package = pathlib.Path(__file__).resolve().parents[1]
     digest = hashlib.sha1()
-    for path in sorted({_TEMPLATE, *package.rglob("*.py")}):
+    for path in sorted(package.rglob("*.py")):
         digest.update(path.read_bytes())
     return digest.hexdigest()
 
 
-def loop_code(loop):
-    """Return the `LoopCode` of an interconnected loop (cached by key)."""
-    return LoopCode(loop)
+@functools.lru_cache(maxsize=1)
+def _version():
+    from importlib import metadata
+
+    try:
+        return metadata.version("mrac_control")
+    except metadata.PackageNotFoundError:     # a source tree
+        return "0+unknown"
+
+
+def _touch(path):
+    try:
+        os.utime(path)          # its last use, for the eviction
+    except OSError:
+        pass
+
+
+def evict_old_entries(folder=None, max_age=CACHE_MAX_AGE, now=None):
+    """Remove generated modules unused for `max_age` days.
+
+    A module and numba's cache files of it (in ``__pycache__``) go
+    together; a module's modification time is its last use.
+
+    Parameters
+    ----------
+    folder : path-like, optional
+        The cache folder; default `cache_dir`.
+    max_age : float, optional
+        Days; default `CACHE_MAX_AGE`.
+    now : float, optional
+        The time to measure from (seconds since the epoch); default now.
+
+    Returns
+    -------
+    list of str
+        The names of the modules removed.
+    """
+    import time
+
+    folder = pathlib.Path(cache_dir() if folder is None else folder)
+    limit = (time.time() if now is None else now) - 86400.0 * max_age
+    removed = []
+    for path in folder.glob("mrac_loop_*.py"):
+        try:
+            if path.stat().st_mtime >= limit:
+                continue
+            path.unlink()
+        except OSError:
+            continue
+        removed.append(path.stem)
+        for compiled in (folder / "__pycache__").glob(f"{path.stem}.*"):
+            try:
+                compiled.unlink()
+            except OSError:
+                pass
+    return sorted(removed)
+
+
+_EVICTED = set()
+
+
+def _evict_once(folder):
+    """Evict old entries the first time a process writes to `folder`."""
+    if folder not in _EVICTED:
+        _EVICTED.add(folder)
+        evict_old_entries(folder)

@@ -1,25 +1,30 @@
 """Template of the compiled integrator (Dormand-Prince 5(4)).
 
-This module is not imported for its functions: the source below the
-marker is copied into every generated loop module (`_codegen`), after
-the loop's ``rhs`` and ``out``, so that numba compiles the integrator
-with that right-hand side built in and caches the result on disk. It
+`SOURCE` is the integrator's source, a template copied into every
+generated loop module (`_codegen`) after the loop's ``rhs`` and
+``out_fn``, so that numba compiles the integrator with that right-hand
+side built in and caches the result on disk. It
 follows `scipy.integrate.solve_ivp` with ``method='RK45'`` step for step
 (tableau from `scipy.integrate.RK45`; the same initial step, error norm,
 step-size controller and quartic dense output), with the loop's inputs
 interpolated linearly between the output times as
 `control.input_output_response` does.
 
-The module is never imported (`_codegen` reads its text): its names
-``np``, ``njit``, ``prange``, ``_RK45``, ``rhs``, ``out_fn``, ``NSIG`` and
-``NOUT`` are those of the generated module.
+The template's free names ``np``, ``njit``, ``prange``, ``_RK45``,
+``_RK45_C``, ``rhs``, ``out_fn``, ``NSIG`` and ``NOUT`` are those of the
+generated module, which defines them before it.
 
-Status of a run: 0 success, 1 a step size below the spacing of floats
-(a non-finite state), 2 a watched state reached its bound, 3 the budget
-of step attempts is spent.
+Status of a run (`mrac_control.divergence.STATUS_REASONS`): 0 success,
+1 the solver stopped (a step size below the spacing of floats: a
+non-finite or exploding state), 2 a watched state reached its bound, 3
+the budget of accepted steps is spent (the watched index is then the
+state that changes fastest, as `guarded_response` names it).
 """
 
-# --- template ---
+__all__ = ["SOURCE"]
+
+#: The integrator, as the text of a module (see above).
+SOURCE = '''\
 from mrac_control.fast._inputs import inputs_at
 _A = np.ascontiguousarray(_RK45.A)
 _B = np.ascontiguousarray(_RK45.B)
@@ -45,11 +50,24 @@ def _rms_scaled(a, y, atol, rtol):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
+def _fastest(y, f):
+    # mrac_control._guard.fastest_state, for the budget report
+    best, k = -1.0, 0
+    for i in range(y.size):
+        rate = abs(f[i]) / (1.0 + abs(y[i]))
+        if not rate <= best:
+            best, k = rate, i
+    return k
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def integrate_run(z0, theta, table, t_eval, rtol, atol, max_step, watch,
                   bounds, max_steps, out):
-    """Integrate one run; return (status, t_stop, watched index, nfev).
+    """Integrate one run; return (status, t_stop, signal index, nfev).
 
-    `max_steps` bounds the step attempts (accepted or rejected).
+    `watch` holds the bounded signals: a state by its index, an output
+    by n + its index. `max_steps` bounds the accepted steps, as
+    `guarded_response`'s: the run stops after the step that exceeds it.
     """
     n = z0.size
     nt = t_eval.size
@@ -59,6 +77,7 @@ def integrate_run(z0, theta, table, t_eval, rtol, atol, max_step, watch,
     y_new = np.empty(n)
     ytmp = np.empty(n)
     f = np.empty(n)
+    y_out = np.empty(max(NOUT, 1))
     uin = np.empty(max(table.shape[0], 1))
     # zeros, not empty: a block's early stage may read (and multiply by
     # zero) inputs that are set later in the same evaluation
@@ -106,9 +125,6 @@ def integrate_run(z0, theta, table, t_eval, rtol, atol, max_step, watch,
             h_abs = min_step
         rejected = False
         while True:
-            if steps >= max_steps:
-                return 3, t, -1, nfev
-            steps += 1
             if not h_abs >= min_step:        # also NaN
                 return 1, t, -1, nfev
             t_new = t + h_abs
@@ -176,10 +192,22 @@ def integrate_run(z0, theta, table, t_eval, rtol, atol, max_step, watch,
         for i in range(n):
             y[i] = y_new[i]
             f[i] = K[6, i]
+        have_outputs = False
         for w in range(watch.size):
-            value = y[watch[w]]
+            index = watch[w]
+            if index < n:
+                value = y[index]
+            else:                   # an output, n + its index
+                if not have_outputs:
+                    inputs_at(t, t_eval, table, uin)
+                    out_fn(t, y, uin, theta, y_out, sig)
+                    have_outputs = True
+                value = y_out[index - n]
             if not abs(value) < bounds[w]:
-                return 2, t, watch[w], nfev
+                return 2, t, index, nfev
+        steps += 1
+        if steps > max_steps:
+            return 3, t, _fastest(y, f), nfev
     return 0, t, -1, nfev
 
 
@@ -231,3 +259,4 @@ def outputs_runs(states, theta, table, t_eval, out):
             out_fn(t_eval[k], z, uin, theta[i], y, sig)
             for j in range(NOUT):
                 out[i, j, k] = y[j]
+'''

@@ -5,25 +5,47 @@ Both integrate every run with the Dormand-Prince 5(4) pair of
 the compiled copy of `_dopri`, the Python engine with `solve_ivp`
 itself, so that the two agree step for step. A run stops early, flagged,
 when a watched state (an adaptive gain) reaches its bound, when a state
-stops being finite, or when its budget of step attempts is spent; the
+stops being finite, or when its budget of accepted steps is spent; the
 defaults are those of `twr.simulate` (`mrac_control.divergence`).
 """
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..divergence import default_gain_bound, gain_states
+from .._guard import STATUS_REASONS, fastest_state, stop_error
+from .._validation import as_budget, as_positive_scalar
+from ..divergence import DEFAULT_MAX_STEPS, ON_DIVERGENCE, gain_bound_value
+from ..gains import gain_layout
 from ._inputs import inputs_at
 
 __all__ = ["ENGINES", "resolve_engine", "integrate_group", "Outcome",
-           "STATUS", "watched_states", "solve_run", "input_function"]
+           "watched_states", "solve_run", "run_error", "input_function",
+           "check_options"]
 
 #: Integration engines.
 ENGINES = ("auto", "numba", "python")
 #: Runs per chunk of the numba engine's parallel loop.
 PARALLEL_CHUNK = 4
-#: Meaning of the status codes of a run.
-STATUS = {0: "ok", 1: "not finite", 2: "bound", 3: "step budget"}
+
+
+def check_options(rtol, atol, max_step, gain_bound, max_steps, on_divergence,
+                  engine):
+    """Validate the solver and divergence options; return them."""
+    rtol = as_positive_scalar(rtol, "rtol")
+    atol = as_positive_scalar(atol, "atol")
+    max_step = (np.inf if max_step is None
+                else as_positive_scalar(max_step, "max_step"))
+    if gain_bound is not None and not (isinstance(gain_bound, str)
+                                       and gain_bound == "auto"):
+        gain_bound = as_positive_scalar(gain_bound, "gain_bound")
+    max_steps = as_budget(max_steps, "max_steps", DEFAULT_MAX_STEPS,
+                          integer=True)
+    if on_divergence not in ON_DIVERGENCE:
+        raise ValueError(f"on_divergence: must be one of {ON_DIVERGENCE}, "
+                         f"got {on_divergence!r}")
+    if engine not in ENGINES:
+        raise ValueError(f"engine: expected one of {ENGINES}, got {engine!r}")
+    return rtol, atol, max_step, gain_bound, max_steps
 
 
 def resolve_engine(engine, code):
@@ -44,33 +66,40 @@ def resolve_engine(engine, code):
     return "python"
 
 
-def watched_states(code, gain_bound, z0):
-    """Return the watched (gain) states and each run's bounds.
+def watched_states(code, gain_bound, z0, signal_bounds=None):
+    """Return the watched signals and each run's bounds on them.
+
+    A state is watched by its index, an output by the number of states
+    plus its index.
 
     Parameters
     ----------
     code : LoopCode
     gain_bound : 'auto', float or None
-        ``'auto'``: `mrac_control.divergence.default_gain_bound` of each
-        run's initial gains, as `twr.simulate`; None: no bound.
+        Bound on the gains (`mrac_control.gain_layout`); ``'auto'``:
+        `mrac_control.divergence.default_gain_bound` of each run's
+        initial gains, as `twr.simulate`; None: no bound.
     z0 : ndarray, (M, nz)
         Initial states of the runs.
+    signal_bounds : dict, optional
+        Further bounds by state or output label (they replace a gain's
+        bound).
 
     Returns
     -------
     index : ndarray of int
     bounds : ndarray, (M, len(index))
     """
-    index = np.array(gain_states(code.state_labels), dtype=np.int64)
-    if gain_bound is None or index.size == 0:
-        if gain_bound is not None and not isinstance(gain_bound, str):
-            raise ValueError("gain_bound: the loop has no gain states")
-        return np.zeros(0, dtype=np.int64), np.zeros((len(z0), 0))
-    if isinstance(gain_bound, str):
-        values = [default_gain_bound(row[index]) for row in z0]
-    else:
-        values = [float(gain_bound)] * len(z0)
-    return index, np.repeat(np.array(values)[:, None], index.size, axis=1)
+    gains = np.flatnonzero(gain_layout(code.loop))
+    values = [gain_bound_value(gain_bound, row[gains]) for row in z0]
+    labels = code.state_labels + code.output_labels
+    limits = np.full((len(z0), len(labels)), np.inf)
+    if len(z0) and values[0] is not None:
+        limits[:, gains] = np.array(values)[:, None]
+    for label, bound in (signal_bounds or {}).items():
+        limits[:, labels.index(label)] = bound
+    index = np.flatnonzero(np.isfinite(limits).any(axis=0)).astype(np.int64)
+    return index, np.ascontiguousarray(limits[:, index])
 
 
 class Outcome:
@@ -82,11 +111,34 @@ class Outcome:
         NaN after a run's stop time.
     status, which, nfev : ndarray of int, (M,)
     t_stop : ndarray, (M,)
+    watch : ndarray of int
+        The watched states.
+    bounds : ndarray, (M, len(watch))
+        Each run's bounds on them.
+    max_steps : int or None
+        The budget of accepted steps.
     """
 
-    def __init__(self, states, status, t_stop, which, nfev):
+    def __init__(self, states, status, t_stop, which, nfev, watch=(),
+                 bounds=None, max_steps=None):
         self.states, self.status = states, status
         self.t_stop, self.which, self.nfev = t_stop, which, nfev
+        self.watch, self.bounds = np.asarray(watch, dtype=int), bounds
+        self.max_steps = max_steps
+
+    def error(self, k, labels, prefix, t0=None):
+        """The `DivergenceError` of run `k` of the group, or None."""
+        return run_error(int(self.status[k]), int(self.which[k]),
+                         float(self.t_stop[k]), labels, self.states[k],
+                         bound=bound_of(int(self.which[k]), self.watch,
+                                        self.bounds[k]),
+                         max_steps=self.max_steps, prefix=prefix, t0=t0)
+
+
+def bound_of(which, watch, bounds):
+    """The bound of watched state `which`, or None."""
+    hit = np.flatnonzero(np.asarray(watch) == which)
+    return float(bounds[hit[0]]) if hit.size else None
 
 
 def integrate_group(group, timepts, *, rtol, atol, max_step, gain_bound,
@@ -118,18 +170,16 @@ def integrate_group(group, timepts, *, rtol, atol, max_step, gain_bound,
                 set_parallel_chunksize(previous)
         else:
             module.integrate_serial(*args)
-        return Outcome(states, status, t_stop, which, nfev)
+        return Outcome(states, status, t_stop, which, nfev, watch, bounds,
+                       max_steps)
     module = code.module(False)
     for i in range(M):
         result = solve_run(module, group.z0[i], group.theta[i],
                            group.table[i], timepts, rtol, atol, max_step,
                            watch, bounds[i], budget)
         states[i], status[i], t_stop[i], which[i], nfev[i] = result
-    return Outcome(states, status, t_stop, which, nfev)
-
-
-class _Budget(Exception):
-    pass
+    return Outcome(states, status, t_stop, which, nfev, watch, bounds,
+                   max_steps)
 
 
 def input_function(timepts, table):
@@ -141,62 +191,144 @@ def input_function(timepts, table):
     return uin
 
 
+class _Budget:
+    """The budget and finiteness event of `solve_run`.
+
+    It counts accepted steps as `guarded_response`'s event does: after
+    the step that exceeds the budget at :math:`t_b` its value is
+    :math:`t_b - t`, so the solver stops there.
+    """
+
+    terminal = True
+
+    def __init__(self, z0, budget):
+        self.budget = budget
+        self.steps, self.stop_at = 0, None
+        self.last_t, self.last_z = -np.inf, np.array(z0, dtype=float)
+        self.bad = -1
+
+    def __call__(self, t, z):
+        if not np.all(np.isfinite(z)):
+            self.bad = int(np.flatnonzero(~np.isfinite(z))[0])
+            return -1.0
+        if t > self.last_t:
+            if self.last_t > -np.inf:
+                self.steps += 1
+            self.last_t, self.last_z = t, np.array(z)
+            if self.stop_at is None and self.steps > self.budget:
+                self.stop_at = t
+        return 1.0 if self.stop_at is None else self.stop_at - t
+
+
 def solve_run(module, z0, theta, table, timepts, rtol, atol, max_step,
               watch, bounds, budget=None, method="RK45"):
     """Integrate one run with `solve_ivp` on a generated rhs.
 
-    Returns (states with NaN after a stop, status, stop time, index of
-    the watched state that reached its bound or -1, nfev). `budget`
-    bounds the step attempts, counted as in the compiled engine (six
-    right-hand-side evaluations each).
+    Returns (states with NaN after a stop, status, stop time, signal
+    index, nfev), with the status codes of
+    `mrac_control.divergence.STATUS_REASONS`; the index is the watched
+    signal that reached its bound (an output as the number of states
+    plus its index, see `watched_states`), the fastest state when the
+    budget of accepted steps ran out, the non-finite state, or -1.
     """
-    budget = np.inf if budget is None else 6 * budget + 2
     uin = input_function(timepts, table)
     sig = np.zeros(module.NSIG)
-    count = [0]
 
     def fun(t, z):
-        count[0] += 1
-        if count[0] > budget:
-            raise _Budget
         dz = np.zeros(z.size)
         module.rhs(t, z, uin(t), theta, dz, sig)
         return dz
 
+    n = z0.size
+    y_out = np.zeros(module.NOUT)
+
+    def watched(t, z):
+        if np.any(watch >= n):
+            module.out_fn(t, z, uin(t), theta, y_out, sig)
+        return np.abs(np.concatenate([z, y_out])[watch])
+
     events = []
     if len(watch):
         def margin(t, z):      # one event for all bounds: one call a step
-            values = np.abs(z[watch])
+            values = watched(t, z)
             return float(np.min(bounds - values)) if np.all(
                 np.isfinite(values)) else -1.0
         margin.terminal = True
         events.append(margin)
-
-    def finite(t, z):
-        return 1.0 if np.all(np.isfinite(z)) else -1.0
-    finite.terminal = True
-    events.append(finite)
+    stop = _Budget(z0, np.inf if budget is None else budget)
+    events.append(stop)
     out = np.full((z0.size, timepts.size), np.nan)
-    try:
-        sol = solve_ivp(fun, (timepts[0], timepts[-1]), z0, method=method,
-                        t_eval=timepts, rtol=rtol, atol=atol,
-                        max_step=max_step, events=events)
-    except _Budget:
-        return out, 3, np.nan, -1, count[0]
+    sol = solve_ivp(fun, (timepts[0], timepts[-1]), z0, method=method,
+                    t_eval=timepts, rtol=rtol, atol=atol,
+                    max_step=max_step, events=events)
     y = np.asarray(sol.y, dtype=float).reshape(z0.size, -1)
     out[:, :y.shape[1]] = y
+    out[:, 0] = z0               # t_eval starts at t0, as the compiled
+                                 # engine records it even when it fails
     times = np.asarray(sol.t, dtype=float)
     status, which, t_stop = 0, -1, float(times[-1]) if times.size else 0.0
     hit = [k for k, times in enumerate(sol.t_events or []) if times.size]
     if hit:
         k = hit[0]
         t_stop = float(sol.t_events[k][0])
-        if k == len(events) - 1:
-            status, which = 1, -1
-        else:               # the watched state nearest its bound
-            z_stop = sol.y_events[k][0][watch]
-            status, which = 2, int(watch[int(np.argmax(np.abs(z_stop)
-                                                        - bounds))])
+        if events[k] is not stop:     # the watched signal nearest its bound
+            values = watched(t_stop, sol.y_events[k][0])
+            status, which = 2, int(watch[int(np.argmax(values - bounds))])
+        elif stop.stop_at is not None:
+            status, t_stop = 3, stop.stop_at
+            which = fastest_state(stop.last_z, fun(t_stop, stop.last_z))
+        else:
+            status, which = 4, stop.bad
     elif not sol.success:
-        status = 1
+        status, t_stop = 1, stop.last_t
     return out, status, t_stop, which, sol.nfev
+
+
+def run_error(status, which, t_stop, labels, states, *, bound=None,
+              max_steps=None, response=None, prefix="simulation", t0=None):
+    """Return the `DivergenceError` of a generated run, or None.
+
+    Parameters
+    ----------
+    status, which, t_stop
+        As `solve_run` and the compiled integrator return them.
+    labels : list of str
+        The loop's state labels, then its output labels.
+    states : ndarray, (nz, nt)
+        The run's states (NaN after its stop).
+    bound : float, optional
+        The gain bound (status 2).
+    max_steps : int, optional
+        The budget (status 3).
+    response, prefix
+        As `mrac_control._guard.stop_error`.
+    t0 : float, optional
+        The start time (for the mean step of a spent budget).
+
+    Returns
+    -------
+    DivergenceError or None
+    """
+    if status == 0:
+        return None
+    reason = STATUS_REASONS[int(status)]
+    value = np.nan
+    if reason == "solver":       # the largest state at the last output
+        done = np.flatnonzero(np.isfinite(states).all(axis=0))
+        last = (states[:, done[-1]] if done.size
+                else np.zeros(states.shape[0]))
+        which = int(np.argmax(np.abs(last)))
+        value = float(last[which])
+    signal = labels[which] if which >= 0 else "state"
+    detail = None
+    if reason == "solver":
+        detail = "a step size below the spacing of floats"
+    elif reason == "steps" and t0 is not None:
+        # the budget is spent on the step after the last one allowed
+        detail = f"mean step {(t_stop - t0) / (max_steps + 1):.3g}"
+    return stop_error(reason, time=t_stop, signal=signal, value=value,
+                      bound=bound if reason == "bound" else None,
+                      response=response, prefix=prefix,
+                      budget=f"{max_steps} solver steps", detail=detail,
+                      cause="is the largest state" if reason == "solver"
+                      else None)

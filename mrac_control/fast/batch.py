@@ -4,11 +4,11 @@ import numpy as np
 
 from .._jit import numba_available
 from .._memory import as_memory_limit
-from .._validation import as_budget, as_positive_scalar, as_vector
-from ..divergence import DEFAULT_MAX_STEPS, ON_DIVERGENCE
+from .._validation import as_positive_scalar, as_vector
+from ..divergence import DEFAULT_MAX_STEPS
 from ..twr.scenario import Scenario
 from ..twr.simulate import time_points
-from ._engines import ENGINES, integrate_group, resolve_engine
+from ._engines import ENGINES, check_options, integrate_group, resolve_engine
 from ._runs import group_runs
 from .batch_response import BatchResponse
 
@@ -77,26 +77,6 @@ def time_grid(runs, T, timepts):
         raise ValueError(f"timepts: the scenarios have different dt "
                          f"{sorted(steps)}; pass timepts")
     return time_points(runs[0], T)
-
-
-def check_options(rtol, atol, max_step, gain_bound, max_steps, on_divergence,
-                  engine):
-    """Validate the solver and divergence options; return them."""
-    rtol = as_positive_scalar(rtol, "rtol")
-    atol = as_positive_scalar(atol, "atol")
-    max_step = (np.inf if max_step is None
-                else as_positive_scalar(max_step, "max_step"))
-    if gain_bound is not None and not (isinstance(gain_bound, str)
-                                       and gain_bound == "auto"):
-        gain_bound = as_positive_scalar(gain_bound, "gain_bound")
-    max_steps = as_budget(max_steps, "max_steps", DEFAULT_MAX_STEPS,
-                          integer=True)
-    if on_divergence not in ON_DIVERGENCE:
-        raise ValueError(f"on_divergence: must be one of {ON_DIVERGENCE}, "
-                         f"got {on_divergence!r}")
-    if engine not in ENGINES:
-        raise ValueError(f"engine: expected one of {ENGINES}, got {engine!r}")
-    return rtol, atol, max_step, gain_bound, max_steps
 
 
 def run_groups(groups, timepts, *, rtol, atol, max_step, gain_bound="auto",

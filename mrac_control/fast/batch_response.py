@@ -4,8 +4,6 @@ import control as ct
 import numpy as np
 
 from ..analysis.metrics import metrics_from_arrays
-from ..divergence import DivergenceError
-from ._engines import STATUS
 
 __all__ = ["BatchResponse", "METRIC_SIGNALS"]
 
@@ -269,13 +267,9 @@ class BatchResponse:
         status = int(outcome.status[k])
         if status == 0:
             return None
-        which = int(outcome.which[k])
-        signal = code.state_labels[which] if which >= 0 else None
-        t = float(outcome.t_stop[k])
-        message = (f"run {i} diverged at t = {t:.6g}: "
-                   + (f"{signal} reached its bound" if status == 2 else
-                      STATUS[status]))
-        return DivergenceError(message, time=t, signal=signal or STATUS[status])
+        return outcome.error(k, code.state_labels + code.output_labels,
+                             f"run {i}",
+                             float(self.time[0]))
 
     def response(self, i):
         """Return run `i` as a `control.TimeResponseData`.

@@ -3,23 +3,36 @@
 import control as ct
 import numpy as np
 
-from ..divergence import DivergenceError, ON_DIVERGENCE
-from .._validation import as_vector
+from ..divergence import ON_DIVERGENCE
+from .._validation import as_positive_scalar, as_vector
 from ._codegen import LoopCode
-from ._engines import STATUS, solve_run, watched_states
+from ._engines import (bound_of, check_options, run_error, solve_run,
+                       watched_states)
 
 __all__ = ["input_output_response", "direct_response"]
 
 
 def direct_response(code, module, theta, x0, U, timepts, *, rtol, atol,
                     max_step, gain_bound, max_steps, on_divergence,
-                    method="RK45", sysname=None):
+                    method="RK45", sysname=None, signal_bounds=None):
     """Integrate a generated loop with solve_ivp; a TimeResponseData.
 
     The response has the loop's labels; a diverged run ends at its stop
     (``diverged``, ``divergence`` set, as `guarded_response` does).
     """
-    watch, bounds = watched_states(code, gain_bound, np.asarray(x0)[None])
+    watch, bounds = watched_states(code, gain_bound, np.asarray(x0)[None],
+                                   signal_bounds)
+    on_states = watch < len(x0)
+    over = np.flatnonzero(on_states & ~(np.abs(
+        np.asarray(x0)[np.where(on_states, watch, 0)]) < bounds[0]))
+    if over.size:
+        k = int(watch[over[0]])
+        label = code.state_labels[k]
+        source = (f"bounds[{label!r}]" if label in (signal_bounds or {})
+                  else "gain_bound")
+        raise ValueError(f"{source}: initial_state has {label} = "
+                         f"{x0[k]:.4g}, already outside the bound "
+                         f"{bounds[0, over[0]]:.4g}")
     states, status, t_stop, which, nfev = solve_run(
         module, x0, theta, U, timepts, rtol, atol, max_step, watch, bounds[0],
         max_steps, method)
@@ -36,15 +49,11 @@ def direct_response(code, module, theta, x0, U, timepts, *, rtol, atol,
         input_labels=code.input_labels, sysname=name,
         title=f"Input/output response for {name}", return_x=True,
         issiso=len(code.input_labels) == 1 and len(code.output_labels) == 1)
-    error = None
-    if status:
-        signal = code.state_labels[which] if which >= 0 else STATUS[status]
-        error = DivergenceError(
-            f"simulation diverged at t = {t_stop:.6g}: {signal} "
-            + ("reached its bound" if status == 2 else "is not finite"
-               if status == 1 else "spent the step budget"),
-            time=t_stop, signal=signal, response=response,
-            bound=float(bounds[0, 0]) if status == 2 else None)
+    error = run_error(status, which, t_stop,
+                      code.state_labels + code.output_labels, states,
+                      bound=bound_of(which, watch, bounds[0]),
+                      max_steps=max_steps, response=response,
+                      t0=float(timepts[0]))
     response.diverged = error is not None
     response.divergence = error
     response.nfev = int(nfev)
@@ -66,10 +75,35 @@ def _inputs(U, ninputs, timepts):
     return U
 
 
+def _signal_bounds(bounds, code, x0):
+    """Check `bounds` (signal label -> bound) against the loop and x0."""
+    if bounds is None:
+        return None
+    if not isinstance(bounds, dict):
+        raise TypeError(f"bounds: expected a dict of signal label to bound, "
+                        f"got {type(bounds).__name__}")
+    checked = {}
+    for label, bound in bounds.items():
+        if label not in code.state_labels + code.output_labels:
+            raise ValueError(f"bounds: no state or output named {label!r}; "
+                             f"states are {code.state_labels}, outputs "
+                             f"{code.output_labels}")
+        checked[label] = as_positive_scalar(bound, f"bounds[{label!r}]")
+        if label not in code.state_labels:
+            continue
+        value = x0[code.state_labels.index(label)]
+        if not abs(value) < checked[label]:
+            raise ValueError(f"bounds[{label!r}]: initial_state has {label} "
+                             f"= {value:.4g}, already outside the bound "
+                             f"{checked[label]:.4g}")
+    return checked
+
+
 def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
                           params=None, *, method="RK45", rtol=1e-6,
                           atol=1e-9, max_step=None, gain_bound=None,
-                          max_steps="auto", on_divergence="raise", jit=None):
+                          max_steps="auto", on_divergence="raise", jit=None,
+                          bounds=None):
     """Simulate any interconnected system on generated code.
 
     The same call and result as `control.input_output_response` for a
@@ -106,14 +140,15 @@ def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
         Raise `DivergenceError` (default) or flag the response.
     jit : bool, optional
         Compiled (True), Python (False) or compiled when possible (None).
+    bounds : dict, optional
+        Further bounds by state or output label, as in
+        `guarded_response`.
 
     Returns
     -------
     control.TimeResponseData
         With ``diverged`` and ``divergence``.
     """
-    from .batch import check_options   # the one check of these options
-
     if not isinstance(sys, ct.InterconnectedSystem):
         raise TypeError(f"sys: expected a control.InterconnectedSystem, got "
                         f"{type(sys).__name__}")
@@ -140,10 +175,12 @@ def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
                         f"{type(jit).__name__}")
     if jit and not code.jit:
         raise ImportError("jit: True needs numba and a loop of kernel blocks")
-    module = code.module(code.jit if jit is None else jit)
+    module = code.bind_params(code.module(code.jit if jit is None else jit),
+                              params)
     theta = code.theta(params, float(timepts[-1]))
     U = _inputs(inputs, sys.ninputs, timepts)
     return direct_response(code, module, theta, x0, U, timepts, rtol=rtol,
                            atol=atol, max_step=max_step,
                            gain_bound=gain_bound, max_steps=max_steps,
-                           on_divergence=on_divergence, method=method)
+                           on_divergence=on_divergence, method=method,
+                           signal_bounds=_signal_bounds(bounds, code, x0))

@@ -282,7 +282,8 @@ def velocity_adaptive_loop(bandwidth=None, gamma=None, efficiency_bounds=None,
     return kernel_system(_ADAPTIVE, params,
                          inputs=DEMAND_SIGNALS + MEASURED_VELOCITY,
                          outputs=["u_a", "r_a", *LEARNED_EFFICIENCY],
-                         states=["u_m", "r_m", "k_u", "k_r"], name=name)
+                         states=["u_m", "r_m", "k_u", "k_r"],
+                         gains=["k_u", "k_r"], name=name)
 
 
 #: The inner loops by name.

@@ -12,12 +12,13 @@ from typing import NamedTuple
 import control as ct
 import numpy as np
 
-from .._validation import as_positive_scalar, as_sample_time
+from .._validation import as_budget, as_positive_scalar, as_sample_time
 from ..discrete import discretize
 from ..mrac import initial_state
 from ..sampled import sampled_response
 from .command import velocity_command
 from .controllers import controller_blocks
+from .guards import DEFAULT_VELOCITY_BOUND
 from .kinematics import unicycle
 from .inner_loop import DEMAND_SIGNALS, LEARNED_EFFICIENCY, MEASURED_VELOCITY
 from .loop import CONTROL_OUTPUTS, TRACKING_OUTPUTS, diagnostic_outputs
@@ -195,7 +196,7 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
                      delay=0.0, quantization=None, discretization=None,
                      method="RK45", rtol=1e-6, atol=1e-9,
                      on_divergence="raise", state_bound=1e8,
-                     command_bound=None):
+                     command_bound="auto", gain_bound="auto"):
     """Simulate a scenario with a digital controller (sampled data).
 
     Robot A's posture is measured every `sample_time` seconds, `delay`
@@ -233,8 +234,15 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
         Tolerances of the solver.
     on_divergence : {'raise', 'flag'}, optional
         See `mrac_control.sampled_response`.
-    state_bound, command_bound : float, optional
-        Divergence bounds, see `mrac_control.sampled_response`.
+    state_bound : float, optional
+        Divergence bound on every state, see
+        `mrac_control.sampled_response`. Default 1e8.
+    command_bound : 'auto', float or None, optional
+        Bound on the commands ``u_a, r_a``; ``'auto'`` (default):
+        `mrac_control.twr.guards.DEFAULT_VELOCITY_BOUND`, as `simulate`
+        bounds them; None: none.
+    gain_bound : 'auto', float or None, optional
+        Bound on the adaptive gains, as in `simulate`.
 
     Returns
     -------
@@ -265,6 +273,8 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
                                  MEASURED_POSTURE + ["u_a", "r_a"]),
         output_dt=min(scenario.dt, Ts), method=method, rtol=rtol, atol=atol,
         on_divergence=on_divergence, state_bound=state_bound,
-        command_bound=command_bound)
+        command_bound=as_budget(command_bound, "command_bound",
+                                DEFAULT_VELOCITY_BOUND),
+        gain_bound=gain_bound)
     response.scenario = scenario
     return response

@@ -28,7 +28,7 @@ import numbers
 import numpy as np
 
 from .._jit import jitable
-from .._validation import as_positive_pair, as_positive_scalar, as_vector
+from .._validation import as_positive_pair, as_positive_scalar
 from .wheels import body_pair, wheel_pair
 
 __all__ = ["SCHEDULED", "check_schedule", "schedule_table",

@@ -6,6 +6,8 @@ from .._validation import (as_positive_scalar, as_solver_method,
                            as_tolerance)
 from ..divergence import ON_DIVERGENCE, guarded_response
 from ..mrac import create_mrac_iosystem, initial_state
+from ..response import ENGINES, Guards
+from ..response import simulate as run_loop
 from ..refmodel import reference_model
 from .controllers import controller_blocks
 from .guards import velocity_bounds, windup_error
@@ -165,12 +167,13 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
              rtol=1e-6, atol=1e-9, max_step=None, gain_bound="auto",
              velocity_bound="auto", windup_factor="auto", max_steps="auto",
              max_wall_time="auto", on_divergence="raise", sample_time=None,
-             delay=0.0, quantization=None, discretization=None):
+             delay=0.0, quantization=None, discretization=None,
+             engine="python"):
     """Simulate robot A tracking robot B on the nonlinear kinematics.
 
     The loop of `build_loop` (robots, posture error of eq. 13, command
-    block and controller) is integrated with
-    `control.input_output_response`. For the paper's MRAC we read the
+    block and controller) is integrated by `mrac_control.simulate` on
+    the engine asked for (`control.input_output_response` by default). For the paper's MRAC we read the
     paper as :doc:`/paper_reading` does: initial gains ``eye(2, 3)``,
     reference input r = 0 (so K2 has no effect), x_m(0) = 0, unit
     learning rates; all are fields of the scenario.
@@ -195,10 +198,12 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
         Stop when an adaptive gain's magnitude reaches this bound.
         Default ``'auto'``: `mrac_control.divergence.default_gain_bound`
         of the initial gains (100 for the paper's); None: unbounded.
+        With `sample_time`, checked at every sample.
     velocity_bound : 'auto', float or None, optional
         Stop when a commanded velocity :math:`|u_a|` or :math:`|r_a|`
         reaches it; ``'auto'``: `DEFAULT_VELOCITY_BOUND` (1e3); None:
-        no bound. See `mrac_control.twr.guards`.
+        no bound. See `mrac_control.twr.guards`. With `sample_time`,
+        checked at every sample (the held commands).
     windup_factor : 'auto', float or None, optional
         With a wheel-speed limit, stop when a command exceeds this many
         times what the wheels can deliver (or the command at t = 0, if
@@ -237,6 +242,12 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
         kept in ``response.scenario``. With `sample_time`, see
         `simulate_sampled`.
 
+    engine : {'python', 'generated', 'compiled'}, optional
+        The engine of `mrac_control.simulate`: python-control (default),
+        the loop's generated right-hand side, or that code compiled by
+        numba; the same guards on each. The sampled loop runs on
+        python-control.
+
     Raises
     ------
     DivergenceError
@@ -245,13 +256,18 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
         For a bad scenario field, horizon (shorter than one output step)
         or option; the message names it.
     """
+    if engine not in ENGINES:
+        raise ValueError(f"engine: expected one of {ENGINES}, got "
+                         f"{engine!r}")
     if sample_time is not None or delay or quantization or discretization:
+        if engine != "python":
+            raise ValueError(f"engine: the sampled loop runs on "
+                             f"python-control ('python'), got {engine!r}")
         if sample_time is None:
             raise ValueError("sample_time: needed for delay, quantization "
                              "or discretization")
         for label, value, default in (
-                ("max_step", max_step, None), ("gain_bound", gain_bound, "auto"),
-                ("velocity_bound", velocity_bound, "auto"),
+                ("max_step", max_step, None),
                 ("windup_factor", windup_factor, "auto"),
                 ("max_steps", max_steps, "auto"),
                 ("max_wall_time", max_wall_time, "auto")):
@@ -263,7 +279,8 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
             scenario, T, sample_time=sample_time, controller=controller,
             delay=delay, quantization=quantization,
             discretization=discretization, method=method, rtol=rtol,
-            atol=atol, on_divergence=on_divergence)
+            atol=atol, on_divergence=on_divergence, gain_bound=gain_bound,
+            command_bound=velocity_bound)
     scenario = _as_scenario(scenario)
     if on_divergence not in ON_DIVERGENCE:
         raise ValueError(f"on_divergence: must be one of {ON_DIVERGENCE}, "
@@ -279,9 +296,14 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
               else None)
     bounds = _command_bounds(loop, x0, U[:, 0], wheels, velocity_bound,
                              windup_factor)
-    response = guarded_response(
-        loop, timepts, U, x0, gain_bound=gain_bound, bounds=bounds,
-        on_divergence="flag", **options)
+    guards = Guards(gain_bound=gain_bound, bounds=bounds or None,
+                    max_steps=options["max_steps"],
+                    max_wall_time=options["max_wall_time"],
+                    on_divergence="flag")
+    ivp = options["solve_ivp_kwargs"]
+    response = run_loop(loop, timepts, U, x0, engine=engine, guards=guards,
+                        method=options["solve_ivp_method"], rtol=ivp["rtol"],
+                        atol=ivp["atol"], max_step=ivp.get("max_step"))
     response.scenario = scenario
     if response.diverged:
         response.divergence = windup_error(response.divergence, wheels)

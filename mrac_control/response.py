@@ -1,0 +1,218 @@
+"""One simulation service for any loop of blocks, on three engines.
+
+`simulate` runs a python-control system, a loop of the package's blocks
+or a user's, on the engine asked for:
+
+- ``'python'``: `control.input_output_response` (every block's own
+  Python functions), guarded by `guarded_response`;
+- ``'generated'``: one right-hand side generated from the blocks'
+  equations (`mrac_control.kernel`), in Python, integrated by
+  `scipy.integrate.solve_ivp`;
+- ``'compiled'``: the same right-hand side and a Dormand-Prince 5(4)
+  integrator compiled together by numba.
+
+The three take the same arguments, with python-control 0.10's names,
+and the same `Guards`; the same run gives the same response (to the
+solver tolerance) and the same `DivergenceError` (reason, signal, time)
+on each. The default tolerances are one pair for every engine,
+`DEFAULT_RTOL` and `DEFAULT_ATOL` (tighter than `solve_ivp`'s own
+defaults of 1e-3 and 1e-6, so that the engines agree).
+"""
+
+from dataclasses import dataclass
+from typing import Optional
+
+import control as ct
+import numpy as np
+
+from ._validation import as_budget, as_positive_scalar
+from .divergence import (DEFAULT_MAX_STEPS, DEFAULT_MAX_WALL_TIME,
+                         ON_DIVERGENCE, guarded_response)
+from .mrac import initial_state as block_initial_state
+
+__all__ = ["simulate", "Guards", "ENGINES", "DEFAULT_RTOL", "DEFAULT_ATOL"]
+
+#: The engines of `simulate`.
+ENGINES = ("python", "generated", "compiled")
+#: Relative tolerance of every engine.
+DEFAULT_RTOL = 1e-6
+#: Absolute tolerance of every engine.
+DEFAULT_ATOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Guards:
+    """What stops a run early, the same on every engine.
+
+    The parameters are its fields; each is checked on construction.
+
+    Parameters
+    ----------
+    gain_bound : 'auto', float or None, optional
+        Bound > 0 on every adaptive gain (the states
+        `mrac_control.gain_layout` flags). Default ``'auto'``:
+        `mrac_control.divergence.default_gain_bound` of the initial
+        gains; None: unbounded.
+    bounds : dict, optional
+        Further bounds by state or output label, e.g. ``{'x[0]': 1e3}``
+        (outputs are evaluated at every accepted solver step).
+    max_steps : 'auto', int or None, optional
+        Budget of accepted solver steps; ``'auto'``:
+        `mrac_control.divergence.DEFAULT_MAX_STEPS` (10,000); None: no
+        budget. A run that needs more stops with ``reason='steps'``.
+    max_wall_time : 'auto', float or None, optional
+        Wall-clock budget (s) of the ``'python'`` engine; default
+        ``'auto'``: `mrac_control.divergence.DEFAULT_MAX_WALL_TIME`
+        (none). The generated engines refuse a number.
+    on_divergence : {'raise', 'flag'}, optional
+        Raise `DivergenceError` (default), or return the response up to
+        the stop with ``diverged`` True and the error in ``divergence``.
+
+    Examples
+    --------
+    >>> mc.Guards(gain_bound=50.0).max_steps
+    'auto'
+    """
+
+    gain_bound: object = "auto"
+    bounds: Optional[dict] = None
+    max_steps: object = "auto"
+    max_wall_time: object = "auto"
+    on_divergence: str = "raise"
+
+    def __post_init__(self):
+        if self.gain_bound is not None and not (
+                isinstance(self.gain_bound, str) and self.gain_bound == "auto"):
+            as_positive_scalar(self.gain_bound, "gain_bound")
+        if self.bounds is not None and not isinstance(self.bounds, dict):
+            raise TypeError(f"bounds: expected a dict of signal label to "
+                            f"bound, got {type(self.bounds).__name__}")
+        for label, bound in (self.bounds or {}).items():
+            as_positive_scalar(bound, f"bounds[{label!r}]")
+        as_budget(self.max_steps, "max_steps", DEFAULT_MAX_STEPS,
+                  integer=True)
+        as_budget(self.max_wall_time, "max_wall_time", DEFAULT_MAX_WALL_TIME)
+        if self.on_divergence not in ON_DIVERGENCE:
+            raise ValueError(f"on_divergence: must be one of {ON_DIVERGENCE},"
+                             f" got {self.on_divergence!r}")
+
+
+def _initial_state(sys, initial_state):
+    """Each block's own initial state, unless given."""
+    if initial_state is not None and not isinstance(initial_state, dict):
+        return initial_state
+    if isinstance(sys, ct.InterconnectedSystem):
+        return block_initial_state(sys, initial_state)
+    if isinstance(initial_state, dict):
+        raise TypeError("initial_state: a dict of block names needs an "
+                        "interconnected system")
+    own = getattr(sys, "initial_gains", getattr(sys, "initial_state", None))
+    return np.zeros(sys.nstates) if own is None else own
+
+
+def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
+             engine="python", guards=None, method="RK45", rtol=DEFAULT_RTOL,
+             atol=DEFAULT_ATOL, max_step=None):
+    """Simulate a system on one of three engines, guarded.
+
+    .. math::
+
+        \\dot x = f(t, x, u(t); \\theta), \\quad y = g(t, x, u(t); \\theta),
+        \\qquad x(t_0) = x_0
+
+    with u interpolated linearly between `timepts` (as
+    `control.input_output_response`), until the last time point or the
+    first stop of `guards`.
+
+    Parameters
+    ----------
+    sys : control.NonlinearIOSystem
+        The system; for the generated engines a
+        `control.InterconnectedSystem` (a loop of blocks).
+    timepts : array_like
+        Strictly increasing output times.
+    inputs : float or array_like, optional
+        The system's inputs: a scalar or one row per input. Default 0.
+    initial_state : None, dict or array_like, optional
+        None (default): every block's own initial state (an adaptive
+        law's initial gains, see `mrac_control.initial_state`); a dict:
+        block name -> initial state, the others at their own; an array:
+        the whole state, in ``sys.state_labels`` order.
+    params : dict, optional
+        Parameters of the blocks, as python-control's ``params``: they
+        reach every block on every engine.
+    engine : {'python', 'generated', 'compiled'}, optional
+        Default ``'python'`` (`control.input_output_response`).
+        ``'compiled'`` needs numba and a loop of kernel blocks.
+    guards : Guards, optional
+        What stops the run; default ``Guards()`` (the safe defaults).
+    method : str, optional
+        `scipy.integrate.solve_ivp` method of the ``'python'`` and
+        ``'generated'`` engines (the compiled one is RK45). Default
+        ``'RK45'``.
+    rtol, atol : float, optional
+        Solver tolerances, the same on every engine. Defaults
+        `DEFAULT_RTOL` (1e-6) and `DEFAULT_ATOL` (1e-9).
+    max_step : float, optional
+        Largest solver step; default none.
+
+    Returns
+    -------
+    control.TimeResponseData
+        With the system's labels, ``diverged`` and ``divergence``.
+
+    Raises
+    ------
+    DivergenceError
+        When a guard stops the run and ``guards.on_divergence='raise'``.
+    ValueError, TypeError
+        For a bad argument, an unknown engine, or a guard the engine
+        cannot apply; the message names it.
+
+    Examples
+    --------
+    >>> plant = ct.ss([[0, 1], [0, -1]], [[0], [16]], np.eye(2), 0)
+    >>> ref = mc.reference_model([[0, 1], [-4, -4]], [[0], [4]])
+    >>> law, clsys = mc.create_mrac_iosystem(
+    ...     plant, ref, state_signals=['y[0]', 'y[1]'],
+    ...     input_signals=['u[0]'])
+    >>> T = np.linspace(0, 10, 101)
+    >>> a = mc.simulate(clsys, T, 1.0)
+    >>> b = mc.simulate(clsys, T, 1.0, engine='generated')
+    >>> bool(np.allclose(a.states, b.states, atol=1e-4))
+    True
+    """
+    guards = Guards() if guards is None else guards
+    if not isinstance(guards, Guards):
+        raise TypeError(f"guards: expected a Guards, got "
+                        f"{type(guards).__name__}")
+    if engine not in ENGINES:
+        raise ValueError(f"engine: expected one of {ENGINES}, got "
+                         f"{engine!r}")
+    if params is not None and not isinstance(params, dict):
+        raise TypeError(f"params: expected a dict, got "
+                        f"{type(params).__name__}")
+    rtol = as_positive_scalar(rtol, "rtol")
+    atol = as_positive_scalar(atol, "atol")
+    x0 = _initial_state(sys, initial_state)
+    if engine == "python":
+        ivp = {"rtol": rtol, "atol": atol}
+        if max_step is not None:
+            ivp["max_step"] = as_positive_scalar(max_step, "max_step")
+        return guarded_response(
+            sys, timepts, inputs, x0, params=params,
+            gain_bound=guards.gain_bound, bounds=guards.bounds,
+            max_steps=guards.max_steps, max_wall_time=guards.max_wall_time,
+            on_divergence=guards.on_divergence, solve_ivp_method=method,
+            solve_ivp_kwargs=ivp)
+    if as_budget(guards.max_wall_time, "max_wall_time",
+                 DEFAULT_MAX_WALL_TIME) is not None:
+        raise ValueError(f"guards: max_wall_time is a guard of the 'python' "
+                         f"engine only (engine={engine!r})")
+    from .fast.response import input_output_response
+
+    return input_output_response(
+        sys, timepts, inputs, x0, params, method=method, rtol=rtol,
+        atol=atol, max_step=max_step, gain_bound=guards.gain_bound,
+        max_steps=guards.max_steps, on_divergence=guards.on_divergence,
+        jit=engine == "compiled", bounds=guards.bounds)
