@@ -15,7 +15,7 @@ __all__ = ["paper_rhs", "solve_paper"]
 
 def paper_rhs(scenario):
     """Return rhs(t, z) of the paper's loop for a (checked) scenario."""
-    from mrac_control.refmodel import lyapunov_matrix
+    from mrac_control.blocks.refmodel import lyapunov_matrix
 
     P = lyapunov_matrix(scenario.Am, scenario.Q)
     B = np.array([[1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])

@@ -20,7 +20,7 @@ import mrac_control as mc
 from mrac_control import twr
 from mrac_control.fast._runs import group_runs
 from mrac_control.fast.batch import time_grid
-from mrac_control.law_kernel import HEADER, law_update
+from mrac_control.kernel.law_equations import HEADER, law_update
 
 
 def best(func, *args, n=200_000, repeat=5):

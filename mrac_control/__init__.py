@@ -19,9 +19,9 @@ Layer 1 of the package, the generic MRAC blocks, lives at the top level:
 - `reference_model_report` -- poles, P and the decay bound of a model;
 - `sigma_modification`, `e_modification`, `projection`, `dead_zone` --
   robust modifications of the law (``adaptive_law(...,
-  modification=...)``, module `mrac_control.modifications`);
+  modification=...)``, module `mrac_control.blocks.modifications`);
 - `guarded_response`, `DivergenceError` -- simulations that stop and say
-  when and which signal diverged (`mrac_control.divergence`);
+  when and which signal diverged (`mrac_control.sim.guards`);
 - `MemoryBudgetError` -- a batch, sweep or noise grid refused before it
   allocates more than its ``memory_limit``;
 - `discretize_law` -- a sampled version of a continuous law (also
@@ -43,49 +43,49 @@ The docstring examples assume::
 
 from importlib import metadata as _metadata
 
-from .adaptive_law import adaptive_law as adaptive_law
-from .discrete import DISCRETIZATIONS as DISCRETIZATIONS
-from .discrete import discretize_law as discretize_law
-from .concurrent import ConcurrentLearning as ConcurrentLearning
-from .concurrent import HistoryStack as HistoryStack
-from .concurrent import concurrent_learning as concurrent_learning
-from .divergence import DivergenceError as DivergenceError
-from .divergence import guarded_response as guarded_response
+from .blocks.law import adaptive_law as adaptive_law
+from .blocks.discrete import DISCRETIZATIONS as DISCRETIZATIONS
+from .blocks.discrete import discretize_law as discretize_law
+from .blocks.concurrent import ConcurrentLearning as ConcurrentLearning
+from .blocks.concurrent import HistoryStack as HistoryStack
+from .blocks.concurrent import concurrent_learning as concurrent_learning
+from .sim.guards import DivergenceError as DivergenceError
+from .sim.guards import guarded_response as guarded_response
 from ._memory import MemoryBudgetError as MemoryBudgetError
-from .features import Features as Features
-from .features import custom_features as custom_features
-from .features import external_features as external_features
-from .features import rbf as rbf
-from .gains import gain_labels as gain_labels
-from .history import concurrent_response as concurrent_response
-from .indirect import indirect_adaptive_law as indirect_adaptive_law
-from .gains import gain_trajectories as gain_trajectories
-from .gains import pack_gains as pack_gains
-from .gains import unpack_gains as unpack_gains
-from .l1 import l1_adaptive_law as l1_adaptive_law
-from .lyapunov import lyapunov_function as lyapunov_function
-from .matching import IdealGains as IdealGains
-from .matching import MatchedModel as MatchedModel
-from .matching import MatchingWarning as MatchingWarning
-from .matching import check_matching as check_matching
-from .matching import ideal_gains as ideal_gains
-from .matching import matched_reference_model as matched_reference_model
-from .mit_rule import mit_rule_law as mit_rule_law
-from .modifications import Modification as Modification
-from .modifications import dead_zone as dead_zone
-from .modifications import e_modification as e_modification
-from .modifications import projection as projection
-from .modifications import sigma_modification as sigma_modification
-from .mrac import create_mrac_iosystem as create_mrac_iosystem
-from .mrac import initial_state as initial_state
-from .mrac import mrac_response as mrac_response
-from .refmodel import lyapunov_matrix as lyapunov_matrix
-from .refmodel import reference_model as reference_model
-from .refmodel_analysis import ReferenceModelReport as ReferenceModelReport
-from .refmodel_analysis import reference_model_report as reference_model_report
-from .sampled import sampled_response as sampled_response
-from .shl import SHLFeatures as SHLFeatures
-from .shl import shl as shl
+from .blocks.features import Features as Features
+from .blocks.features import custom_features as custom_features
+from .blocks.features import external_features as external_features
+from .blocks.features import rbf as rbf
+from .blocks.gains import gain_labels as gain_labels
+from .sim.history import concurrent_response as concurrent_response
+from .blocks.indirect import indirect_adaptive_law as indirect_adaptive_law
+from .blocks.gains import gain_trajectories as gain_trajectories
+from .blocks.gains import pack_gains as pack_gains
+from .blocks.gains import unpack_gains as unpack_gains
+from .blocks.l1 import l1_adaptive_law as l1_adaptive_law
+from .design.lyapunov import lyapunov_function as lyapunov_function
+from .design.matching import IdealGains as IdealGains
+from .design.matching import MatchedModel as MatchedModel
+from .design.matching import MatchingWarning as MatchingWarning
+from .design.matching import check_matching as check_matching
+from .design.matching import ideal_gains as ideal_gains
+from .design.matching import matched_reference_model as matched_reference_model
+from .blocks.mit_rule import mit_rule_law as mit_rule_law
+from .blocks.modifications import Modification as Modification
+from .blocks.modifications import dead_zone as dead_zone
+from .blocks.modifications import e_modification as e_modification
+from .blocks.modifications import projection as projection
+from .blocks.modifications import sigma_modification as sigma_modification
+from .sim.loop import create_mrac_iosystem as create_mrac_iosystem
+from .sim.loop import initial_state as initial_state
+from .sim.loop import mrac_response as mrac_response
+from .blocks.refmodel import lyapunov_matrix as lyapunov_matrix
+from .blocks.refmodel import reference_model as reference_model
+from .design.report import ReferenceModelReport as ReferenceModelReport
+from .design.report import reference_model_report as reference_model_report
+from .sim.sampled import sampled_response as sampled_response
+from .blocks.shl import SHLFeatures as SHLFeatures
+from .blocks.shl import shl as shl
 
 try:
     __version__ = _metadata.version("mrac_control")

@@ -1,9 +1,9 @@
 """Check that a kernel block's equations compile with numba."""
 
 import numpy as np
-from mrac_control._jit import njit
+from mrac_control.kernel.jit import njit
 
-from mrac_control.kernel import kernel_of
+from mrac_control.kernel.kernel import kernel_of
 
 
 def assert_compiled_matches(block, x, u, rtol=1e-12):

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from mrac_control import fast, twr
-from mrac_control.fast._codegen import LoopCode
+from mrac_control.engine.codegen import LoopCode
 from mrac_control.twr.integral import (INTEGRATED, KANAYAMA_I_GAINS,
                                        kanayama_i_law, lqi_gains, lqi_law)
 from mrac_control.twr.posture import error_dynamics

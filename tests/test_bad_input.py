@@ -17,11 +17,11 @@ import pytest
 
 import mrac_control as mc
 from mrac_control import fast
-from mrac_control import modifications as mods
+from mrac_control.blocks import modifications as mods
 from mrac_control import twr
 from mrac_control.analysis import settling_time
 from mrac_control.cli import main
-from mrac_control.divergence import (DivergenceError, default_gain_bound,
+from mrac_control.sim.guards import (DivergenceError, default_gain_bound,
                                      guarded_response)
 from mrac_control.examples import rohrs_input, simulate_rohrs
 

@@ -15,7 +15,7 @@ import pandas as pd
 import pytest
 
 from mrac_control import fast
-from mrac_control.fast.checkpoint import read_checkpoint, run_chunks
+from mrac_control.engine.checkpoint import read_checkpoint, run_chunks
 
 CHUNKS = [[0, 1, 2], [3, 4, 5], [6, 7, 8], [9]]
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import mrac_control as mc
-from mrac_control._jit import NUMBA
+from mrac_control.kernel.jit import NUMBA
 from mrac_control.examples.wing_rock import (WING_ROCK_A, WING_ROCK_W_STAR, wing_rock_loop,
                                              wing_rock_steps)
 from _compiled import assert_compiled_matches

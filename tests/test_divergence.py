@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from mrac_control import twr
-from mrac_control.divergence import DivergenceError, guarded_response
+from mrac_control.sim.guards import DivergenceError, guarded_response
 
 
 def exponential(a=0.8, states=("x[0]",)):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from mrac_control import DivergenceError, fast, twr
-from mrac_control.fast._codegen import LoopCode
+from mrac_control.engine.codegen import LoopCode
 
 T = 4.0
 TIGHT = {"rtol": 1e-10, "atol": 1e-12}

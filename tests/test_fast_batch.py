@@ -11,7 +11,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from mrac_control import fast, twr
-from mrac_control.fast._codegen import LoopCode
+from mrac_control.engine.codegen import LoopCode
 
 ENGINES = ["python", pytest.param("numba", marks=pytest.mark.skipif(
     not fast.numba_available(), reason="numba is not installed"))]
@@ -55,8 +55,8 @@ def test_a_run_does_not_depend_on_the_other_runs(engine):
 
 def test_python_engine_works_without_numba(monkeypatch):
     """The fallback for machines without numba: same answer, no compiler."""
-    from mrac_control import _jit
-    from mrac_control.fast import _codegen
+    from mrac_control.kernel import jit as _jit
+    from mrac_control.engine import codegen as _codegen
     monkeypatch.setattr(_jit, "NUMBA", False)
     monkeypatch.setattr(_codegen, "NUMBA", False)
     batch = fast.simulate_batch(PAPER, T=1.0)

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from mrac_control import twr
-from mrac_control.fast._codegen import LoopCode
+from mrac_control.engine.codegen import LoopCode
 from mrac_control.twr.simulate import (loop_blocks, loop_initial_state,
                                        loop_inputs)
 

@@ -15,7 +15,7 @@ import pytest
 
 import mrac_control as mc
 from mrac_control import examples, fast
-from mrac_control.fast._codegen import LoopCode
+from mrac_control.engine.codegen import LoopCode
 
 TIGHT = {"rtol": 1e-10, "atol": 1e-12}
 

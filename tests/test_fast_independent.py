@@ -61,7 +61,7 @@ def test_realistic_robot_in_closed_form_on_both_paths():
                                                  slip=kappa))
     loop = twr.tracking_loop(twr.lqr_law(1.0, 0.0), robot_a=robot,
                              extra_outputs=twr.ROBOT_OUTPUTS)
-    from mrac_control.fast._codegen import LoopCode
+    from mrac_control.engine.codegen import LoopCode
     code = LoopCode(loop)
     t = 1.7
     uc, rc = 1.5, 0.4

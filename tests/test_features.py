@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import mrac_control as mc
-from mrac_control._jit import NUMBA
-from mrac_control.kernel import kernel_of
+from mrac_control.kernel.jit import NUMBA
+from mrac_control.kernel.kernel import kernel_of
 from _compiled import assert_compiled_matches
 
 

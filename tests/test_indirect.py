@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from mrac_control import lyapunov_matrix
-from mrac_control._jit import NUMBA
+from mrac_control.kernel.jit import NUMBA
 from mrac_control.examples.benchmarks import (MSD_A, MSD_AM, MSD_B, MSD_BM,
                                               mass_spring_damper, satellite_spin)
-from mrac_control.indirect import indirect_adaptive_law
+from mrac_control.blocks.indirect import indirect_adaptive_law
 from _compiled import assert_compiled_matches
 
 pytestmark = pytest.mark.filterwarnings("ignore:Unused output")

@@ -9,9 +9,9 @@ still follow a real change of a value, given at the call or in place.
 
 import numpy as np
 
-import mrac_control.kernel as kernel_module
+import mrac_control.kernel.kernel as kernel_module
 from mrac_control import twr
-from mrac_control.kernel import Kernel, kernel_system
+from mrac_control.kernel.kernel import Kernel, kernel_system
 
 
 def _scale_output(t, x, u, theta, y):

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 import mrac_control as mc
-from mrac_control._jit import NUMBA
+from mrac_control.kernel.jit import NUMBA
 from mrac_control.examples.benchmarks import L1_AM, L1_B, L1_SIGMA, L1_THETA, l1_benchmark
-from mrac_control.l1 import l1_predictor
+from mrac_control.blocks.l1 import l1_predictor
 from _compiled import assert_compiled_matches
 
 pytestmark = pytest.mark.filterwarnings("ignore:Unused output")

@@ -260,7 +260,7 @@ def test_shielded_reference_model_integrates_the_deficit():
 
 @pytest.mark.parametrize("inner", ["pi", "adaptive"])
 def test_generated_rhs_equals_the_loop_with_limits_and_an_inner_loop(inner):
-    from mrac_control.fast._codegen import LoopCode
+    from mrac_control.engine.codegen import LoopCode
 
     scenario = twr.paper_scenario().replace(robot=SKID, limits=LIMITS,
                                             inner_loop=inner)

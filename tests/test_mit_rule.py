@@ -12,7 +12,7 @@ import scipy.signal
 from scipy.integrate import solve_ivp
 
 from mrac_control import mit_rule_law
-from mrac_control._jit import NUMBA
+from mrac_control.kernel.jit import NUMBA
 from mrac_control.examples.astrom import ASTROM_GAMMAS, astrom_lyapunov, astrom_mit
 from _compiled import assert_compiled_matches
 

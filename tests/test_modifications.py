@@ -13,7 +13,7 @@ import pytest
 import scipy.linalg
 
 import mrac_control as mc
-from mrac_control import modifications as mods
+from mrac_control.blocks import modifications as mods
 from mrac_control import twr
 
 

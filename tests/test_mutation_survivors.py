@@ -13,8 +13,8 @@ from mrac_control import fast, twr
 from mrac_control.analysis import position_error, true_position_error
 from mrac_control.analysis.uncertainty import (STEADY_WINDOW,
                                                uncertainty_metrics)
-from mrac_control.divergence import default_gain_bound
-from mrac_control.fast._inputs import inputs_at
+from mrac_control.sim.guards import default_gain_bound
+from mrac_control.sim.inputs import inputs_at
 
 
 def test_error_bound_formula_for_unequal_rates():

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from mrac_control import twr
-from mrac_control.fast._codegen import LoopCode
+from mrac_control.engine.codegen import LoopCode
 from _compiled import assert_step_matches
 
 TIGHT = {"rtol": 1e-10, "atol": 1e-12}

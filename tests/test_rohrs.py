@@ -9,7 +9,7 @@ same divergence time as a tight tolerance.
 import numpy as np
 import pytest
 
-from mrac_control.divergence import DivergenceError
+from mrac_control.sim.guards import DivergenceError
 from mrac_control.examples import rohrs
 from mrac_control.examples import (rohrs_gains, rohrs_law, rohrs_loop,
                                    rohrs_plant, rohrs_reference_model,

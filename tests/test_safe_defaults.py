@@ -14,7 +14,7 @@ from mrac_control import adaptive_law, twr
 from mrac_control._validation import (as_budget, as_solver_method,
                                       check_keywords, check_system_keywords,
                                       refuse_timebase)
-from mrac_control.divergence import (DEFAULT_GAIN_BOUND_FACTOR,
+from mrac_control.sim.guards import (DEFAULT_GAIN_BOUND_FACTOR,
                                      DEFAULT_MAX_STEPS, default_gain_bound,
                                      guarded_response)
 

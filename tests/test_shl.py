@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import mrac_control as mc
-from mrac_control._jit import NUMBA
+from mrac_control.kernel.jit import NUMBA
 from mrac_control.examples.wing_rock import wing_rock
 from _compiled import assert_compiled_matches
 

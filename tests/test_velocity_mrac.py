@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from mrac_control import fast, twr
-from mrac_control.adaptive_law import adaptive_law
-from mrac_control.kernel import with_param_prefix
-from mrac_control.mrac import initial_state
+from mrac_control.blocks.law import adaptive_law
+from mrac_control.kernel.kernel import with_param_prefix
+from mrac_control.sim.loop import initial_state
 from mrac_control.twr.velocity_mrac import velocity_model, wrench_torques
 
 from _compiled import assert_step_matches
@@ -165,7 +165,7 @@ def test_generated_rhs_of_the_nested_adaptive_cascade(rng):
         nominal=twr.DynamicOptions())
     loop = twr.tracking_loop(*blocks.blocks, robot_a=robot,
                              extra_outputs=twr.DYNAMIC_OUTPUTS)
-    from mrac_control.fast._codegen import LoopCode
+    from mrac_control.engine.codegen import LoopCode
     code = LoopCode(loop)
     theta = code.theta({}, 50.0)
     module = code.module(False)

@@ -13,9 +13,9 @@ from .comparison import markdown_table as markdown_table
 from .comparison import plot_error_overlay as plot_error_overlay
 from .comparison import plot_path_overlay as plot_path_overlay
 from .comparison import run_comparison as run_comparison
-from .diagram import Connection as Connection
-from .diagram import connection_table as connection_table
-from .diagram import draw_block_diagram as draw_block_diagram
+from ..sim.diagram import Connection as Connection
+from ..sim.diagram import connection_table as connection_table
+from ..sim.diagram import draw_block_diagram as draw_block_diagram
 from .metrics import METRIC_NAMES as METRIC_NAMES
 from .metrics import metrics_from_arrays as metrics_from_arrays
 from .metrics import settling_time as settling_time

@@ -9,7 +9,7 @@ import re
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..gains import gain_trajectories
+from ..blocks.gains import gain_trajectories
 from .signals import signal
 
 __all__ = ["plot_paths", "plot_postures", "plot_gains", "figure_and_axes"]
@@ -129,7 +129,7 @@ def _k2_note(response, K2):
     response : control.TimeResponseData
         The response the gains come from.
     K2 : ndarray, (m, p, len(time))
-        K2(t), from `mrac_control.gains.gain_trajectories`.
+        K2(t), from `mrac_control.blocks.gains.gain_trajectories`.
 
     Returns
     -------

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from ..gains import gain_trajectories
+from ..blocks.gains import gain_trajectories
 from .metrics import settling_time
 from .signals import heading_error, position_error
 

@@ -7,7 +7,7 @@ Each subcommand lives in its own module, which provides
 import argparse
 import sys
 
-from ..divergence import DivergenceError
+from ..sim.guards import DivergenceError
 from . import bullet, compare, paper, sweep
 
 __all__ = ["main", "build_parser", "SUBCOMMANDS"]
@@ -56,7 +56,7 @@ def main(argv=None):
     -------
     int
         The exit code: 0 on success, 2 on bad arguments or input, 1
-        when a simulation diverged (`mrac_control.divergence`).
+        when a simulation diverged (`mrac_control.sim.guards`).
     """
     parser = build_parser()
     args = parser.parse_args(argv)

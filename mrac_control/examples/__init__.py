@@ -2,7 +2,7 @@
 
 - `mrac_control.examples.rohrs` -- the Rohrs counterexample (Rohrs et
   al. 1985): the unmodified law loses stability under unmodelled
-  dynamics; the robust modifications of `mrac_control.modifications`
+  dynamics; the robust modifications of `mrac_control.blocks.modifications`
   compared.
 - `mrac_control.examples.wing_rock` -- wing rock (Chowdhary & Johnson
   2010): a matched nonlinear uncertainty cancelled by W^T phi(x); on a

@@ -9,9 +9,9 @@ import math
 
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._validation import as_matrix, as_positive_scalar, as_vector
-from ..kernel import Kernel, kernel_system
+from ..kernel.kernel import Kernel, kernel_system
 
 __all__ = ["sine_source", "step_source"]
 

@@ -20,9 +20,9 @@ import numpy as np
 import scipy.signal
 
 from .._validation import as_positive_scalar
-from ..adaptive_law import adaptive_law
-from ..mit_rule import mit_rule_law
-from ..mrac import initial_state
+from ..blocks.law import adaptive_law
+from ..blocks.mit_rule import mit_rule_law
+from ..sim.loop import initial_state
 from ._common import BenchmarkSummary, relative_error, window_rms
 
 __all__ = ["astrom_time", "astrom_reference", "astrom_mit",

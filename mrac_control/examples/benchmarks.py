@@ -24,13 +24,13 @@ import control as ct
 import numpy as np
 
 from .._validation import as_positive_scalar
-from ..adaptive_law import adaptive_law
-from ..gains import gain_trajectories
-from ..indirect import indirect_adaptive_law, indirect_gains
-from ..mrac import initial_state
-from ..refmodel import lyapunov_matrix, reference_model
-from .._jit import jitable
-from ..kernel import Kernel, kernel_system
+from ..blocks.law import adaptive_law
+from ..blocks.gains import gain_trajectories
+from ..blocks.indirect import indirect_adaptive_law, indirect_gains
+from ..sim.loop import initial_state
+from ..blocks.refmodel import lyapunov_matrix, reference_model
+from ..kernel.jit import jitable
+from ..kernel.kernel import Kernel, kernel_system
 from ._common import BenchmarkSummary, relative_error, window_rms
 from ._sources import sine_source
 
@@ -249,7 +249,7 @@ def l1_benchmark(T=20.0, controller="l1", *, gamma=1000.0, lowpass=10.0,
         model :math:`(A_m, B k_g)` (L1 tracks it only up to the
         filter's lag).
     """
-    from ..l1 import l1_adaptive_law
+    from ..blocks.l1 import l1_adaptive_law
 
     kg = -1.0 / float(np.linalg.solve(L1_AM, L1_B)[0, 0])
     model = reference_model(L1_AM, L1_B * kg)

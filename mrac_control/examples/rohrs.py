@@ -72,11 +72,11 @@ import control as ct
 import numpy as np
 
 from .._validation import as_positive_scalar, as_vector
-from ..adaptive_law import adaptive_law
-from ..divergence import guarded_response
-from ..gains import gain_trajectories
-from ..mrac import initial_state
-from ..refmodel import lyapunov_matrix, reference_model
+from ..blocks.law import adaptive_law
+from ..sim.guards import guarded_response
+from ..blocks.gains import gain_trajectories
+from ..sim.loop import initial_state
+from ..blocks.refmodel import lyapunov_matrix, reference_model
 
 __all__ = ["ROHRS_INITIAL_GAINS", "rohrs_plant", "rohrs_reference_model",
            "rohrs_law", "rohrs_reference", "rohrs_input", "rohrs_loop",
@@ -251,7 +251,7 @@ def simulate_rohrs(T=100.0, modification=None, *, dt=0.02, gain_bound=100.0,
         Output spacing (default 0.02 s, about 20 samples per period of
         the 16.1 rad/s component of r).
     gain_bound : float or None, optional
-        Stop (see `mrac_control.divergence.guarded_response`) when
+        Stop (see `mrac_control.sim.guards.guarded_response`) when
         :math:`|k_y|` or :math:`|k_r|` reaches it. Default 100, six
         times the frozen-gain stability limit :math:`|k_y| = 17.03`,
         far past the loss of stability; None lets the run go on until

@@ -33,13 +33,13 @@ References
 import control as ct
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._validation import as_positive_scalar, as_vector
-from ..adaptive_law import adaptive_law
-from ..features import Features, external_features
-from ..kernel import Kernel, kernel_system
-from ..mrac import initial_state
-from ..refmodel import lyapunov_matrix, reference_model
+from ..blocks.law import adaptive_law
+from ..blocks.features import Features, external_features
+from ..kernel.kernel import Kernel, kernel_system
+from ..sim.loop import initial_state
+from ..blocks.refmodel import lyapunov_matrix, reference_model
 from ._common import BenchmarkSummary, relative_error, time_source, window_rms
 from ._sources import sine_source, step_source
 
@@ -276,7 +276,7 @@ def wing_rock_steps(T=40.0, concurrent=True, *, size=10, sample_time=0.2,
     (`WING_ROCK_LEVELS`, a new level every 5 s): not persistently
     exciting, so the plain law's W stops short of W*. With
     ``concurrent=True`` the law adds the history-stack term of
-    `mrac_control.concurrent` (nominal A known, so the stack corrects
+    `mrac_control.blocks.concurrent` (nominal A known, so the stack corrects
     W), recorded by `mrac_control.concurrent_response`.
 
     Parameters
@@ -301,8 +301,8 @@ def wing_rock_steps(T=40.0, concurrent=True, *, size=10, sample_time=0.2,
     summary : BenchmarkSummary
         ``relative_error['W']`` is :math:`\\|W - W^*\\| / \\|W^*\\|` at T.
     """
-    from ..concurrent import concurrent_learning
-    from ..history import concurrent_response
+    from ..blocks.concurrent import concurrent_learning
+    from ..sim.history import concurrent_response
 
     T = as_positive_scalar(T, "T")
     timepts = np.linspace(0.0, T, int(round(T / as_positive_scalar(dt, "dt")))

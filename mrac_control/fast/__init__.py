@@ -20,7 +20,7 @@ right-hand side is generated from the blocks' own equations
 soon as it is a kernel block.
 """
 
-from .._jit import numba_available as numba_available
+from ..kernel.jit import numba_available as numba_available
 from .batch import DEFAULT_ATOL as DEFAULT_ATOL
 from .batch import DEFAULT_RTOL as DEFAULT_RTOL
 from .batch import ENGINES as ENGINES

@@ -18,7 +18,7 @@ from .._memory import batch_bytes, check_memory
 from .._validation import as_matrix, as_vector
 from ..twr.scenario import Scenario
 from ..twr.simulate import loop_blocks, loop_initial_state, loop_inputs
-from ._codegen import LoopCode
+from ..engine.codegen import LoopCode
 
 __all__ = ["Group", "group_runs", "plan_runs", "plan_bytes",
            "PER_RUN_FIELDS"]

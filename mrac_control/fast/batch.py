@@ -2,13 +2,13 @@
 
 import numpy as np
 
-from .._jit import numba_available
+from ..kernel.jit import numba_available
 from .._memory import as_memory_limit
 from .._validation import as_budget, as_positive_scalar, as_vector
-from ..divergence import DEFAULT_MAX_STEPS, ON_DIVERGENCE
+from ..sim.guards import DEFAULT_MAX_STEPS, ON_DIVERGENCE
 from ..twr.scenario import Scenario
 from ..twr.simulate import time_points
-from ._engines import ENGINES, integrate_group, resolve_engine
+from ..engine.runners import ENGINES, integrate_group, resolve_engine
 from ._runs import group_runs
 from .batch_response import BatchResponse
 
@@ -161,13 +161,13 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     gain_bound : 'auto', float or None, optional
         Stop a run when an adaptive gain's magnitude reaches this bound,
         as `twr.simulate` does. Default ``'auto'``: the bound
-        `mrac_control.divergence.default_gain_bound` gives each run from
+        `mrac_control.sim.guards.default_gain_bound` gives each run from
         its initial gains (100 times the largest, at least 100); None:
         unbounded.
     max_steps : 'auto', int or None, optional
         Budget of step attempts per run (accepted or rejected); a run that
         spends it stops, flagged. Default ``'auto'``:
-        `mrac_control.divergence.DEFAULT_MAX_STEPS` (10,000), as
+        `mrac_control.sim.guards.DEFAULT_MAX_STEPS` (10,000), as
         `twr.simulate`; None: no budget.
     on_divergence : {'raise', 'flag'}, optional
         When a run diverges (a gain at its bound, a non-finite state, the

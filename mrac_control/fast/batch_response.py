@@ -4,8 +4,8 @@ import control as ct
 import numpy as np
 
 from ..analysis.metrics import metrics_from_arrays
-from ..divergence import DivergenceError
-from ._engines import STATUS
+from ..sim.guards import DivergenceError
+from ..engine.runners import STATUS
 
 __all__ = ["BatchResponse", "METRIC_SIGNALS"]
 

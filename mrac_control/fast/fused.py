@@ -3,10 +3,10 @@
 import control as ct
 import numpy as np
 
-from ..divergence import guarded_response
-from ..kernel import _FIRST_HORIZON
+from ..sim.guards import guarded_response
+from ..kernel.kernel import _FIRST_HORIZON
 from ..twr.simulate import build_loop, loop_inputs, time_points
-from ._codegen import LoopCode
+from ..engine.codegen import LoopCode
 from .batch import check_options
 from .response import direct_response
 

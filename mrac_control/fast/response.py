@@ -3,10 +3,10 @@
 import control as ct
 import numpy as np
 
-from ..divergence import DivergenceError, ON_DIVERGENCE
+from ..sim.guards import DivergenceError, ON_DIVERGENCE
 from .._validation import as_vector
-from ._codegen import LoopCode
-from ._engines import STATUS, solve_run, watched_states
+from ..engine.codegen import LoopCode
+from ..engine.runners import STATUS, solve_run, watched_states
 
 __all__ = ["input_output_response", "direct_response"]
 

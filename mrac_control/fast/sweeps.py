@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from .._jit import numba_available
+from ..kernel.jit import numba_available
 from .._memory import (SWEEP_ROW_BYTES, as_memory_limit, check_memory,
                        sweep_bytes)
 from .._validation import as_positive_scalar
@@ -17,7 +17,7 @@ from ..twr.scenario import Scenario, paper_scenario
 from ._runs import group_runs, plan_bytes, plan_runs
 from .batch import (DEFAULT_ATOL, DEFAULT_RTOL, check_options, list_of,
                     run_groups, time_grid)
-from .checkpoint import ERROR_COLUMN, run_chunks
+from ..engine.checkpoint import ERROR_COLUMN, run_chunks
 from .variants import SWEEP_PARAMETERS, cell_value, scenario_variant
 
 __all__ = ["sweep", "monte_carlo", "DEFAULT_RANGES", "DEFAULT_CHUNK_SIZE"]

@@ -33,9 +33,9 @@ the bias weight that does it is :math:`W = -u^T`, the feedforward one
 
 import numpy as np
 
-from ..features import external_features
-from ..matching import matched_reference_model
-from ..refmodel import lyapunov_matrix, reference_model
+from ..blocks.features import external_features
+from ..design.matching import matched_reference_model
+from ..blocks.refmodel import lyapunov_matrix, reference_model
 from .baselines import LQR_Q, LQR_R
 from .controller_blocks import ControllerBlocks
 from .loop import twr_adaptive_law

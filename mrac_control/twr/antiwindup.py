@@ -26,9 +26,9 @@ input constraints", IEEE Trans. Automatic Control 39(11):2325-2330, 1994.
 
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._validation import as_positive_scalar, check_system_keywords
-from ..kernel import Kernel, kernel_system
+from ..kernel.kernel import Kernel, kernel_system
 from .wheels import body_pair
 
 __all__ = ["saturation_deficit", "deficit_output", "DEFICIT_INPUTS"]

@@ -14,11 +14,11 @@ law with no other change:
 import control as ct
 import numpy as np
 
-from .._design import lqr_gain
-from .._jit import jitable
+from ..design.lqr import lqr_gain
+from ..kernel.jit import jitable
 from .._validation import (as_matrix, as_poles, as_positive_scalar, as_vector,
                            as_weight, check_system_keywords)
-from ..kernel import Kernel, kernel_system
+from ..kernel.kernel import Kernel, kernel_system
 from .posture import ERROR_LABELS, linearized_plant
 
 __all__ = ["lqr_law", "place_law", "kanayama_law", "LQR_Q", "LQR_R",

@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._validation import check_system_keywords
-from ..kernel import Kernel, kernel_system
+from ..kernel.kernel import Kernel, kernel_system
 
 __all__ = ["velocity_command", "command_output", "COMMAND"]
 

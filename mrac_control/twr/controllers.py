@@ -4,7 +4,7 @@ import control as ct
 import numpy as np
 
 from .._validation import lookup
-from ..refmodel import reference_model
+from ..blocks.refmodel import reference_model
 from .antiwindup import saturation_deficit
 from .baselines import kanayama_law, lqr_law, place_law
 from .adaptive_variants import MRAC_VARIANTS

@@ -27,9 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._validation import as_positive_scalar, check_system_keywords
-from ..kernel import Kernel, kernel_system
+from ..kernel.kernel import Kernel, kernel_system
 from .wheels import wheel_pair
 
 __all__ = ["DynamicOptions", "dynamic_robot", "velocity_pi",

@@ -1,7 +1,7 @@
 """Safe defaults of a tracking run: velocity bounds and windup.
 
 `simulate` stops a run whose commanded velocities run away, on top of
-the gain bound and step budget of `mrac_control.divergence`:
+the gain bound and step budget of `mrac_control.sim.guards`:
 
 - without a wheel-speed limit, :math:`|u_a|` (m/s) and :math:`|r_a|`
   (rad/s) stay below `DEFAULT_VELOCITY_BOUND`;
@@ -18,7 +18,7 @@ The fast batch paths import the same constants and `velocity_bounds`.
 import numpy as np
 
 from .._validation import as_budget
-from ..divergence import DivergenceError
+from ..sim.guards import DivergenceError
 from .wheels import wheel_pair
 
 __all__ = ["DEFAULT_VELOCITY_BOUND", "DEFAULT_WINDUP_FACTOR",
@@ -70,7 +70,7 @@ def velocity_bounds(robot=None, velocity_bound="auto", windup_factor="auto",
     -------
     dict
         Bound by signal label (``'u_a'``, ``'r_a'``), for the ``bounds``
-        of `mrac_control.divergence.guarded_response`; may be empty.
+        of `mrac_control.sim.guards.guarded_response`; may be empty.
 
     Raises
     ------

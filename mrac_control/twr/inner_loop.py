@@ -52,9 +52,9 @@ import dataclasses
 
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._validation import as_positive_scalar, as_vector, lookup
-from ..kernel import Kernel, kernel_system
+from ..kernel.kernel import Kernel, kernel_system
 from .limits import as_limits, clip_pair, limit_params, pack_limits
 
 __all__ = ["InnerLoop", "velocity_pi_loop", "velocity_adaptive_loop",

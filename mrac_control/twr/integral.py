@@ -24,10 +24,10 @@ stay where they were instead of winding up.
 import control as ct
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._validation import (as_matrix, as_positive_scalar, as_weight,
                            check_system_keywords)
-from ..kernel import Kernel, kernel_system
+from ..kernel.kernel import Kernel, kernel_system
 from .baselines import KANAYAMA_GAINS, LQR_Q, LQR_R, _operating_plant
 from .limits import limit_params, pack_limits, windup_gate
 from .posture import ERROR_LABELS

@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._validation import check_system_keywords
-from ..kernel import Kernel, kernel_system
+from ..kernel.kernel import Kernel, kernel_system
 
 __all__ = ["unicycle", "unicycle_update", "states_output", "UNICYCLE"]
 

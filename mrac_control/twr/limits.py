@@ -41,9 +41,9 @@ import dataclasses
 import control as ct
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._validation import as_positive_scalar, check_system_keywords
-from ..kernel import Kernel, kernel_system
+from ..kernel.kernel import Kernel, kernel_system
 from .posture import twr_input_matrix
 
 __all__ = ["CommandLimits", "HUSKY_LIMITS", "limited_command",

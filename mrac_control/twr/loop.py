@@ -3,7 +3,7 @@
 import control as ct
 
 from .._validation import as_matrix, check_keywords, keywords_of
-from ..adaptive_law import adaptive_law
+from ..blocks.law import adaptive_law
 from .command import velocity_command
 from .kinematics import unicycle
 from .posture import ERROR_LABELS, posture_error, twr_input_matrix

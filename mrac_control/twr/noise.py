@@ -5,7 +5,7 @@ import numbers
 
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._memory import as_memory_limit, check_noise_grid, noise_grid_bytes
 from .._validation import as_positive_scalar, as_vector
 

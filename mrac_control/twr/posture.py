@@ -3,9 +3,9 @@
 import control as ct
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._validation import as_sample_time, as_vector, check_system_keywords
-from ..kernel import Kernel, kernel_system
+from ..kernel.kernel import Kernel, kernel_system
 from .kinematics import states_output
 
 __all__ = ["body_frame_error", "posture_error", "error_dynamics",

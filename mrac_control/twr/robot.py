@@ -29,11 +29,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._memory import check_noise_grid
 from .._validation import (as_positive_scalar, as_vector,
                            check_system_keywords, ndim_of)
-from ..kernel import Kernel, kernel_system
+from ..kernel.kernel import Kernel, kernel_system
 from .noise import INTERPOLATIONS, NoiseSignal, as_seed, noise_value
 from .schedule import (check_effect, check_schedule, ground_velocities,
                        schedule_table)

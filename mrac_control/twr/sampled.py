@@ -13,9 +13,9 @@ import control as ct
 import numpy as np
 
 from .._validation import as_positive_scalar, as_sample_time
-from ..discrete import discretize
-from ..mrac import initial_state
-from ..sampled import sampled_response
+from ..blocks.discrete import discretize
+from ..sim.loop import initial_state
+from ..sim.sampled import sampled_response
 from .command import velocity_command
 from .controllers import controller_blocks
 from .kinematics import unicycle
@@ -78,12 +78,12 @@ def sampled_loop(scenario, Ts, controller="mrac", discretization=None, *,
         Sample time > 0.
     controller : str or control.InputOutputSystem, optional
         As in `mrac_control.twr.controller_blocks`; continuous blocks are
-        sampled with `mrac_control.discrete.discretize` (the law by
+        sampled with `mrac_control.blocks.discrete.discretize` (the law by
         `discretization`, the reference model exactly), a block already
         at ``dt = Ts`` is kept.
     discretization : str, optional
         Rule of the sampled gain update, see
-        `mrac_control.discrete.DISCRETIZATIONS`; default ``'euler'``.
+        `mrac_control.blocks.discrete.DISCRETIZATIONS`; default ``'euler'``.
     wrap : bool, optional
         Wrap the measured heading error to (-pi, pi] (default True),
         see `digital_controller`.

@@ -10,9 +10,9 @@ import numpy as np
 
 from .._validation import (as_learning_rate, as_matrix, as_positive_scalar,
                            as_vector)
-from ..adaptive_law import adaptive_law
-from ..modifications import make_modification
-from ..refmodel import lyapunov_matrix
+from ..blocks.law import adaptive_law
+from ..blocks.modifications import make_modification
+from ..blocks.refmodel import lyapunov_matrix
 from .posture import body_frame_error
 from .cascade import DynamicRobot
 from .inner_loop import as_inner_loop

@@ -27,7 +27,7 @@ import numbers
 
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._validation import as_positive_pair, as_positive_scalar, as_vector
 from .wheels import body_pair, wheel_pair
 

@@ -4,9 +4,9 @@ import numpy as np
 
 from .._validation import (as_positive_scalar, as_solver_method,
                            as_tolerance)
-from ..divergence import ON_DIVERGENCE, guarded_response
-from ..mrac import create_mrac_iosystem, initial_state
-from ..refmodel import reference_model
+from ..sim.guards import ON_DIVERGENCE, guarded_response
+from ..sim.loop import create_mrac_iosystem, initial_state
+from ..blocks.refmodel import reference_model
 from .controllers import controller_blocks
 from .guards import velocity_bounds, windup_error
 from .loop import tracking_loop
@@ -193,7 +193,7 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
         Largest solver step, finite and > 0.
     gain_bound : 'auto', float or None, optional
         Stop when an adaptive gain's magnitude reaches this bound.
-        Default ``'auto'``: `mrac_control.divergence.default_gain_bound`
+        Default ``'auto'``: `mrac_control.sim.guards.default_gain_bound`
         of the initial gains (100 for the paper's); None: unbounded.
     velocity_bound : 'auto', float or None, optional
         Stop when a commanded velocity :math:`|u_a|` or :math:`|r_a|`
@@ -206,13 +206,13 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
         (10); None: off. See `mrac_control.twr.velocity_bounds`.
     max_steps, max_wall_time : 'auto', int/float or None, optional
         Step and wall-clock budgets of the solver, see
-        `mrac_control.divergence.guarded_response` (defaults 10,000
+        `mrac_control.sim.guards.guarded_response` (defaults 10,000
         steps and no time limit); a stiff run stops with
         ``reason='steps'``.
     on_divergence : {'raise', 'flag'}, optional
         On divergence (a bound reached, a non-finite state, a solver
         failure or an exhausted budget) raise
-        `mrac_control.divergence.DivergenceError` with ``.time``,
+        `mrac_control.sim.guards.DivergenceError` with ``.time``,
         ``.signal`` and ``.reason`` (default), or return the response
         up to that time with ``response.diverged`` True and the error in
         ``response.divergence``. When the wheels were saturated the

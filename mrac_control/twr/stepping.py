@@ -22,7 +22,7 @@ import numpy as np
 
 from .._validation import (as_finite_scalar, as_real_list, as_sample_time,
                            as_sample_vector, as_vector)
-from ..kernel import kernel_of
+from ..kernel.kernel import kernel_of
 from .controllers import ControllerBlocks, controller_blocks
 from .inner_loop import MEASURED_VELOCITY
 from .sampled import SampledLoop, digital_controller
@@ -114,7 +114,7 @@ class TrackingController:
     The same discrete law as `simulate(..., sample_time=Ts)`: at sample
     k the posture error of the measured posture (eq. 13), the sampled
     law (e.g. the Euler or trapezoidal MRAC of
-    `mrac_control.discrete.discretize_law`), the ZOH reference model
+    `mrac_control.blocks.discrete.discretize_law`), the ZOH reference model
     and the command :math:`u_a = u_b - u_1`, :math:`r_a = r_b - u_2`.
 
     Headings may come wrapped, as a robot reports its yaw (Bullet, an
@@ -154,7 +154,7 @@ class TrackingController:
     -----
     `state` holds each block's state as its sampled block defines it:
     for the trapezoidal rule the gain states lag the gains in use by
-    half a step (see `mrac_control.discrete.discretize_law`).
+    half a step (see `mrac_control.blocks.discrete.discretize_law`).
 
     The contract of `step`: the first call (after creation or `reset`)
     may be at any finite time; each later call must be one sample time

@@ -36,12 +36,12 @@ tracking commands they move far less (the error vanishes first).
 import control as ct
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._validation import as_positive_scalar, check_system_keywords
-from ..adaptive_law import adaptive_law
-from ..kernel import Kernel, kernel_system, with_param_prefix
-from ..matching import ideal_gains
-from ..refmodel import lyapunov_matrix, reference_model
+from ..blocks.law import adaptive_law
+from ..kernel.kernel import Kernel, kernel_system, with_param_prefix
+from ..design.matching import ideal_gains
+from ..blocks.refmodel import lyapunov_matrix, reference_model
 from .dynamic import DynamicOptions, wheel_torques
 
 __all__ = ["velocity_model", "velocity_mrac", "wrench_torques",

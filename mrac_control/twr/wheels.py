@@ -15,7 +15,7 @@ and back, :math:`\\omega_{R,L} = (u \\pm b r / 2) / R`.
 
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 from .._validation import as_positive_scalar
 
 __all__ = ["wheel_speeds", "body_velocities", "saturate_wheel_speeds",

@@ -61,10 +61,10 @@ from typing import Optional
 
 import numpy as np
 
-from ._jit import jitable
-from ._validation import as_matrix, as_positive_int, as_positive_scalar
-from .kernel import Kernel
-from .law_kernel import (HEADER, gain_index, law_output, law_sizes,
+from ..kernel.jit import jitable
+from .._validation import as_matrix, as_positive_int, as_positive_scalar
+from ..kernel.kernel import Kernel
+from ..kernel.law_equations import (HEADER, gain_index, law_output, law_sizes,
                          law_update)
 
 __all__ = ["ConcurrentLearning", "concurrent_learning", "HistoryStack",

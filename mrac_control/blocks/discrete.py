@@ -13,7 +13,7 @@ evaluates it at the samples.
 import control as ct
 import numpy as np
 
-from ._validation import as_sample_time, check_system_keywords, lookup
+from .._validation import as_sample_time, check_system_keywords, lookup
 
 __all__ = ["DISCRETIZATIONS", "discretize_law", "sample_static", "discretize"]
 

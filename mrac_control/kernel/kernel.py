@@ -12,7 +12,7 @@ their result into an array given by the caller,
     \\text{output}(t, x, u, \\theta, y), \\qquad
     \\theta = \\text{pack}(\\text{params}),
 
-so that numba can compile them (see `mrac_control._jit`). `kernel_system`
+so that numba can compile them (see `mrac_control.kernel.jit`). `kernel_system`
 wraps a kernel into a plain `control.NonlinearIOSystem` whose
 ``params`` are python-control parameters (``input_output_response(...,
 params=...)`` varies them); the fast paths of `mrac_control.fast`
@@ -29,7 +29,7 @@ from typing import Callable, Optional
 import control as ct
 import numpy as np
 
-from ._jit import jitable
+from .jit import jitable
 
 __all__ = ["Kernel", "kernel_system", "kernel_of", "with_param_prefix",
            "pack_linear", "linear_update", "linear_output"]

@@ -6,14 +6,14 @@ the compiled copy of `_dopri`, the Python engine with `solve_ivp`
 itself, so that the two agree step for step. A run stops early, flagged,
 when a watched state (an adaptive gain) reaches its bound, when a state
 stops being finite, or when its budget of step attempts is spent; the
-defaults are those of `twr.simulate` (`mrac_control.divergence`).
+defaults are those of `twr.simulate` (`mrac_control.sim.guards`).
 """
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..divergence import default_gain_bound, gain_states
-from ._inputs import inputs_at
+from ..sim.guards import default_gain_bound, gain_states
+from ..sim.inputs import inputs_at
 
 __all__ = ["ENGINES", "resolve_engine", "integrate_group", "Outcome",
            "STATUS", "watched_states", "solve_run", "input_function"]
@@ -35,7 +35,7 @@ def resolve_engine(engine, code):
     if code.jit:
         return "numba"
     if engine == "numba":
-        from .._jit import NUMBA
+        from ..kernel.jit import NUMBA
         if not NUMBA:
             raise ImportError("engine: 'numba' needs numba "
                               "(pip install numba)")
@@ -51,7 +51,7 @@ def watched_states(code, gain_bound, z0):
     ----------
     code : LoopCode
     gain_bound : 'auto', float or None
-        ``'auto'``: `mrac_control.divergence.default_gain_bound` of each
+        ``'auto'``: `mrac_control.sim.guards.default_gain_bound` of each
         run's initial gains, as `twr.simulate`; None: no bound.
     z0 : ndarray, (M, nz)
         Initial states of the runs.

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from .._jit import jitable
+from ..kernel.jit import jitable
 
 __all__ = ["inputs_at"]
 

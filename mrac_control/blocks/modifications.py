@@ -66,8 +66,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from ._validation import as_positive_scalar, lookup
-from .law_kernel import MODIFICATION_CODES, theta_rate
+from .._validation import as_positive_scalar, lookup
+from ..kernel.law_equations import MODIFICATION_CODES, theta_rate
 
 __all__ = ["Modification", "SigmaModification", "EModification",
            "Projection", "DeadZone", "sigma_modification", "e_modification",
@@ -110,7 +110,7 @@ class Modification:
     def rate(self, theta, s, phi, e, gamma):
         """Return the derivative of the stacked gains (m x q).
 
-        Evaluated by `mrac_control.law_kernel.theta_rate`, the function
+        Evaluated by `mrac_control.kernel.law_equations.theta_rate`, the function
         the adaptive law's block and the fast paths call.
 
         Parameters

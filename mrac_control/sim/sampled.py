@@ -16,8 +16,8 @@ import numpy as np
 from ._sampling import (_check_systems, _command_diverged, _delays,
                         _diverged, _exogenous, _Loop, _quantizer,
                         _warn_swallowed, _Wiring)
-from ._validation import as_positive_scalar, as_sample_time, as_vector
-from .divergence import ON_DIVERGENCE
+from .._validation import as_positive_scalar, as_sample_time, as_vector
+from .guards import ON_DIVERGENCE
 
 __all__ = ["sampled_response"]
 

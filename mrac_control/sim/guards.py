@@ -39,8 +39,8 @@ import time
 import control as ct
 import numpy as np
 
-from ._guard import DivergenceError, Watch, divergence
-from ._validation import (as_budget, as_positive_scalar, as_vector,
+from ._watch import DivergenceError, Watch, divergence
+from .._validation import (as_budget, as_positive_scalar, as_vector,
                           check_keywords, keywords_of)
 
 __all__ = ["DivergenceError", "guarded_response", "ON_DIVERGENCE",

@@ -43,11 +43,11 @@ projection of Ioannou & Sun (1996), Sec. 4.6; it does not increase V
 
 import numpy as np
 
-from ._jit import jitable
-from ._validation import (as_matrix, as_positive_scalar,
+from ..kernel.jit import jitable
+from .._validation import (as_matrix, as_positive_scalar,
                           check_full_column_rank, check_hurwitz,
                           check_system_keywords)
-from .kernel import Kernel, kernel_system
+from ..kernel.kernel import Kernel, kernel_system
 from .refmodel import lyapunov_matrix
 
 __all__ = ["indirect_adaptive_law", "indirect_gains"]

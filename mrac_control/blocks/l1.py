@@ -24,7 +24,7 @@ joined with `control.interconnect`:
        \\hat\\eta = \\hat\\Theta^T x + \\hat\\sigma;
 
    the projection keeps each row of Omega in the ball of radius
-   ``bound`` (the operator of `mrac_control.modifications.Projection`,
+   ``bound`` (the operator of `mrac_control.blocks.modifications.Projection`,
    the same kernel function);
 2. the **reference gain and sum** :math:`v = k_g r - \\hat\\eta`,
    :math:`k_g = -(C A_m^{-1} B)^{-1}` (unit DC gain from r to y);
@@ -48,10 +48,10 @@ References
 import control as ct
 import numpy as np
 
-from ._jit import jitable
-from ._validation import as_matrix, as_positive_scalar, check_hurwitz
-from .kernel import Kernel, kernel_system
-from .law_kernel import theta_rate
+from ..kernel.jit import jitable
+from .._validation import as_matrix, as_positive_scalar, check_hurwitz
+from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.law_equations import theta_rate
 from .refmodel import lyapunov_matrix
 
 __all__ = ["l1_adaptive_law", "l1_predictor", "l1_filter",

@@ -34,13 +34,13 @@ import tempfile
 import control as ct
 import numpy as np
 
-from .._jit import NUMBA
-from ..kernel import kernel_of, linear_output, linear_update, pack_linear
+from ..kernel.jit import NUMBA
+from ..kernel.kernel import kernel_of, linear_output, linear_update, pack_linear
 
 __all__ = ["LoopCode", "loop_code", "cache_dir"]
 
 #: The integrator's source, copied into compiled modules (never imported).
-_TEMPLATE = pathlib.Path(__file__).with_name("_dopri.py")
+_TEMPLATE = pathlib.Path(__file__).with_name("dopri.py")
 
 
 def cache_dir():

@@ -3,12 +3,12 @@
 import control as ct
 import numpy as np
 
-from ._validation import (as_matrix, as_vector, check_keywords, keywords_of,
+from .._validation import (as_matrix, as_vector, check_keywords, keywords_of,
                           refuse_timebase)
-from .adaptive_law import adaptive_law
-from .divergence import guarded_response
-from .matching import check_matching
-from .refmodel import lyapunov_matrix
+from ..blocks.law import adaptive_law
+from .guards import guarded_response
+from ..design.matching import check_matching
+from ..blocks.refmodel import lyapunov_matrix
 
 __all__ = ["create_mrac_iosystem", "initial_state", "mrac_response"]
 

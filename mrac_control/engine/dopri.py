@@ -20,7 +20,7 @@ of step attempts is spent.
 """
 
 # --- template ---
-from mrac_control.fast._inputs import inputs_at
+from mrac_control.sim.inputs import inputs_at
 _A = np.ascontiguousarray(_RK45.A)
 _B = np.ascontiguousarray(_RK45.B)
 _E = np.ascontiguousarray(_RK45.E)

@@ -14,9 +14,9 @@ import control as ct
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ._validation import (as_positive_scalar, as_vector, check_continuous,
+from .._validation import (as_positive_scalar, as_vector, check_continuous,
                           check_discrete)
-from .divergence import DivergenceError
+from .guards import DivergenceError
 
 __all__ = []
 

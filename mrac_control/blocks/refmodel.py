@@ -3,7 +3,7 @@
 import control as ct
 import numpy as np
 
-from ._validation import (as_matrix, as_sample_time, as_square_matrix,
+from .._validation import (as_matrix, as_sample_time, as_square_matrix,
                           check_hurwitz, check_schur, check_spd,
                           check_system_keywords)
 

@@ -1,7 +1,7 @@
 """Recording the history stack of concurrent learning during a run.
 
 `concurrent_response` is the discrete helper of
-`mrac_control.concurrent`: it integrates a loop holding a law with
+`mrac_control.blocks.concurrent`: it integrates a loop holding a law with
 concurrent learning from one sample instant to the next with
 `control.input_output_response`, and at each instant offers the
 current point to the law's `HistoryStack`, which the next segment sees
@@ -11,10 +11,10 @@ through the law's parameter ``cl_stack``.
 import control as ct
 import numpy as np
 
-from ._validation import as_vector
-from .concurrent import HistoryStack
-from .kernel import kernel_of
-from .law_kernel import feature_values, law_sizes
+from .._validation import as_vector
+from ..blocks.concurrent import HistoryStack
+from ..kernel.kernel import kernel_of
+from ..kernel.law_equations import feature_values, law_sizes
 
 __all__ = ["concurrent_response"]
 
@@ -93,7 +93,7 @@ def concurrent_response(loop, timepts, U=0.0, X0=0.0, *, law="mrac",
     between the sample instants :math:`t_0 + k T_s` of the law's
     `concurrent_learning` settings; at each instant the point of the
     current state is offered to the stack (see
-    `mrac_control.concurrent`) before the next segment.
+    `mrac_control.blocks.concurrent`) before the next segment.
 
     Parameters
     ----------

@@ -3,15 +3,15 @@
 import numpy as np
 import scipy.linalg
 
-from ._validation import (as_learning_rate, as_matrix, check_full_column_rank,
+from .._validation import (as_learning_rate, as_matrix, check_full_column_rank,
                           check_spd, check_system_keywords)
 from .concurrent import check_concurrent, concurrent_kernel
 from .features import resolve_features
 from .gains import gain_labels, pack_gains
-from .kernel import Kernel, kernel_system
-from .law_kernel import law_output, law_update, pack_law
+from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.law_equations import law_output, law_update, pack_law
 from .discrete import discretize_law
-from .matching import check_matching
+from ..design.matching import check_matching
 from .modifications import kernel_modification, make_modification
 from .shl import shl_initial_V, shl_kernel
 
@@ -77,7 +77,7 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
     and for a matched plant :math:`\\dot V = -e^T Q e` for both.
 
     A robust `modification` replaces the gain derivative
-    (`mrac_control.modifications`); with the stacked gains
+    (`mrac_control.blocks.modifications`); with the stacked gains
     :math:`\\Theta = [K_1\\; K_2\\; W^T]`, :math:`\\bar\\phi = [x; -r;
     \\phi]` and :math:`\\Gamma = \\operatorname{blkdiag}(\\Gamma_x,
     \\Gamma_r, \\Gamma_w)`:
@@ -92,7 +92,7 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
             \\, s \\bar\\phi^T \\Gamma
 
     and ``'projection'`` keeps each row of :math:`\\Theta` in the ball
-    of radius ``bound`` (see `mrac_control.modifications.Projection`).
+    of radius ``bound`` (see `mrac_control.blocks.modifications.Projection`).
 
     Parameters
     ----------
@@ -123,7 +123,7 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         (e-modification, Narendra & Annaswamy 1987), ``'projection'``
         (Pomet & Praly 1992; Lavretsky & Wise 2013) or ``'deadzone'``
         (Peterson & Narendra 1982) with the parameters below, or an
-        object from `mrac_control.modifications` (e.g.
+        object from `mrac_control.blocks.modifications` (e.g.
         ``projection(5.0)``).
     sigma : float, optional
         Leakage gain >= 0 of ``'sigma'`` and ``'e'``.
@@ -158,14 +158,14 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         the error of its gains on a history stack of recorded points
         (parameter ``cl_stack``, empty by default, filled by
         `mrac_control.concurrent_response`; see
-        `mrac_control.concurrent`). Default None.
+        `mrac_control.blocks.concurrent`). Default None.
     dt : float, optional
         Sample time Ts > 0: return the sampled law of
-        `mrac_control.discrete.discretize_law` (python-control's ``dt``).
+        `mrac_control.blocks.discrete.discretize_law` (python-control's ``dt``).
         Default None (or 0): continuous time.
     discretization : {'euler', 'trapezoidal'}, optional
         Rule of the sampled gain update (default ``'euler'``); see
-        `mrac_control.discrete.DISCRETIZATIONS`. Needs `dt`.
+        `mrac_control.blocks.discrete.DISCRETIZATIONS`. Needs `dt`.
     **kwargs
         Passed on to `control.nlsys`. Defaults: ``name='mrac'``, inputs
         ``x[i]``, ``xm[i]``, ``r[k]`` (then ``phi[k]``, ``adapt``),
@@ -182,7 +182,7 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         The attribute ``initial_gains`` holds the packed initial state
         ``[K1_0.ravel(), K2_0.ravel(), W_0.ravel()]``: pass it as the
         law's part of ``X0`` (python-control starts every state at 0
-        otherwise); `mrac_control.gains.unpack_gains` undoes the packing.
+        otherwise); `mrac_control.blocks.gains.unpack_gains` undoes the packing.
 
     Raises
     ------
@@ -199,8 +199,8 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
     Notes
     -----
     The gains are states, so they appear in a response as
-    ``<name>_K1[j,i]``; `mrac_control.gains.gain_trajectories` returns
-    them as arrays. The equations are `mrac_control.law_kernel`'s, the
+    ``<name>_K1[j,i]``; `mrac_control.blocks.gains.gain_trajectories` returns
+    them as arrays. The equations are `mrac_control.kernel.law_equations`'s, the
     functions the fast paths compile.
     """
     check_system_keywords(kwargs, adaptive_law)

@@ -28,7 +28,7 @@ e-modification, which bounds the weights against the remaining
 higher-order terms (kappa = 0 by default).
 
 Equations: `shl_update`/`shl_output` call the adaptive law's kernel
-(`mrac_control.law_kernel`) with the network's outputs as external
+(`mrac_control.kernel.law_equations`) with the network's outputs as external
 features, then add the Taylor correction of W and the derivative of V
 (states ``V[i,k]`` after W, row-major). V starts at seeded random
 values (a network with equal hidden units stays symmetric forever).
@@ -46,11 +46,11 @@ from typing import Optional
 
 import numpy as np
 
-from ._jit import jitable
-from ._validation import as_matrix, as_positive_int, as_positive_scalar
+from ..kernel.jit import jitable
+from .._validation import as_matrix, as_positive_int, as_positive_scalar
 from .features import Features
-from .kernel import Kernel
-from .law_kernel import FEATURE_CODES, HEADER, law_output, law_sizes, law_update
+from ..kernel.kernel import Kernel
+from ..kernel.law_equations import FEATURE_CODES, HEADER, law_output, law_sizes, law_update
 
 __all__ = ["SHLFeatures", "shl", "shl_kernel", "shl_update", "shl_output",
            "shl_initial_V"]

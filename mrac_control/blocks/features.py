@@ -23,8 +23,8 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from ._validation import as_matrix, as_positive_scalar, as_positive_int
-from .law_kernel import FEATURE_CODES
+from .._validation import as_matrix, as_positive_scalar, as_positive_int
+from ..kernel.law_equations import FEATURE_CODES
 
 __all__ = ["Features", "rbf", "external_features", "custom_features",
            "resolve_features"]

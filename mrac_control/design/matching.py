@@ -19,10 +19,10 @@ from typing import NamedTuple
 import control as ct
 import numpy as np
 
-from ._design import lqr_gain
-from ._validation import (as_matrix, as_poles, as_positive_scalar,
+from .lqr import lqr_gain
+from .._validation import (as_matrix, as_poles, as_positive_scalar,
                           as_square_matrix, as_weight)
-from .refmodel import reference_model
+from ..blocks.refmodel import reference_model
 
 __all__ = ["MatchingWarning", "IdealGains", "ideal_gains", "check_matching",
            "MatchedModel", "matched_reference_model"]

@@ -7,10 +7,10 @@ import control as ct
 import numpy as np
 import scipy.linalg
 
-from ._validation import (as_matrix, as_sample_time, as_square_matrix,
+from .._validation import (as_matrix, as_sample_time, as_square_matrix,
                           check_hurwitz, check_schur)
 from .matching import IdealGains, ideal_gains
-from .refmodel import lyapunov_matrix
+from ..blocks.refmodel import lyapunov_matrix
 
 __all__ = ["ReferenceModelReport", "reference_model_report"]
 

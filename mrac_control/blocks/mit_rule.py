@@ -27,9 +27,9 @@ References
 
 import numpy as np
 
-from ._jit import jitable
-from ._validation import as_positive_scalar, check_system_keywords
-from .kernel import Kernel, kernel_system
+from ..kernel.jit import jitable
+from .._validation import as_positive_scalar, check_system_keywords
+from ..kernel.kernel import Kernel, kernel_system
 
 __all__ = ["mit_rule_law"]
 

@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from ._validation import as_learning_rate, as_matrix
-from .gains import gain_trajectories
+from .._validation import as_learning_rate, as_matrix
+from ..blocks.gains import gain_trajectories
 
 __all__ = ["lyapunov_function"]
 

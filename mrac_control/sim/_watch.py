@@ -1,6 +1,6 @@
 """The event and the error reports of `guarded_response`.
 
-Internal: `mrac_control.divergence` is the public face (it re-exports
+Internal: `mrac_control.sim.guards` is the public face (it re-exports
 `DivergenceError`).
 """
 
@@ -41,7 +41,7 @@ class DivergenceError(RuntimeError):
         (saturation windup, see `mrac_control.twr.simulate`).
     """
 
-    __module__ = "mrac_control.divergence"
+    __module__ = "mrac_control"
 
     def __init__(self, message, *, time, signal, value=np.nan, bound=None,
                  response=None, reason="bound"):

@@ -22,7 +22,7 @@ where S is :math:`(B^T B)^{-1} B^T P` (the paper's form) or
 :math:`B^T P` (the textbook form), :math:`\\Gamma =
 \\operatorname{blkdiag}(\\Gamma_x, \\Gamma_r, \\Gamma_w)`, a the
 adaptation switch (1 without one) and :math:`\\mathcal{M}` a robust
-modification (`mrac_control.modifications`; the identity for the
+modification (`mrac_control.blocks.modifications`; the identity for the
 paper's law).
 
 Parameter vector theta (`pack_law`): a header ``[n, m, p, q, feature,
@@ -39,7 +39,7 @@ import math
 
 import numpy as np
 
-from ._jit import jitable
+from .jit import jitable
 
 __all__ = ["FEATURE_CODES", "MODIFICATION_CODES", "HEADER", "pack_law",
            "law_update", "law_output", "feature_values", "theta_rate",
@@ -156,7 +156,7 @@ def theta_rate(code, p1, p2, gains, s, g, e, gamma, g0, n, m, p, out):
     (N x N, row-major). `code` is a value of
     `MODIFICATION_CODES` with parameters `p1`, `p2` (sigma; bound and
     epsilon of the projection; dead-zone width). See
-    `mrac_control.modifications` for the laws.
+    `mrac_control.blocks.modifications` for the laws.
     """
     N = g.size
     for j in range(m):
