@@ -1,6 +1,7 @@
 """Model reference adaptive control (MRAC) for python-control.
 
-Layer 1 of the package, the generic MRAC blocks, lives at the top level:
+The generic MRAC layers (folders ``kernel``, ``blocks``, ``design``,
+``sim`` and ``engine``) are re-exported at the top level:
 
 - `reference_model` -- the reference model x_m' = Am x_m + Bm r (eq. 21);
 - `lyapunov_matrix` -- P of Am^T P + P Am = -Q (eq. 32);

@@ -23,7 +23,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 #: Public modules that are not subpackages but have their own API page
 #: (the Bullet ones need the ``bullet`` extra, which the test extra has).
-PUBLIC_MODULES = ("mrac_control.kernel", "mrac_control.twr.bullet",
+PUBLIC_MODULES = ("mrac_control.twr.bullet",
                   "mrac_control.analysis.husky",
                   "mrac_control.analysis.husky_study")
 DOCS_EXTRA = ("sphinx", "numpydoc", "myst_nb", "pydata_sphinx_theme")
@@ -65,14 +65,20 @@ def reference_entries():
 
 
 def test_public_packages_are_the_documented_ones():
-    # A new public subpackage needs its own API page.
+    # A new public subpackage needs its place in the API reference.
     assert public_packages() == [
-        "mrac_control", "mrac_control.analysis", "mrac_control.cli",
-        "mrac_control.examples", "mrac_control.fast", "mrac_control.twr",
-        *PUBLIC_MODULES]
+        "mrac_control", "mrac_control.analysis", "mrac_control.blocks",
+        "mrac_control.cli", "mrac_control.design", "mrac_control.engine",
+        "mrac_control.examples", "mrac_control.fast", "mrac_control.kernel",
+        "mrac_control.sim", "mrac_control.twr", *PUBLIC_MODULES]
     pages = {path.stem for path in (DOCS / "api").glob("*.rst")}
     assert pages == {"index", "core", "twr", "analysis", "fast", "examples",
-                     "cli", "kernel", "bullet"}
+                     "cli", "kernel", "bullet", "layers"}
+    documented = {line.split("::")[1].strip()
+                  for path in (DOCS / "api").glob("*.rst")
+                  for line in path.read_text().splitlines()
+                  if line.startswith(".. automodule::")}
+    assert set(public_packages()) <= documented
 
 
 def test_every_public_name_is_in_the_reference():

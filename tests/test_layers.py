@@ -1,9 +1,16 @@
 """The package's layers and import graph (an import-linter contract).
 
-Layer order: the generic MRAC blocks (``mrac_control`` top level) ->
-``twr`` -> ``analysis`` -> ``fast`` -> ``cli``; ``examples`` sit beside
-``twr`` on the generic blocks. A module imports only from its own layer
-and the layers before it, and the import graph has no cycle.
+Layer order: the private utilities at the top level (``core``:
+``_validation``, ``_memory``) -> ``kernel`` (block equations) ->
+``blocks`` and ``design`` (the generic MRAC blocks and their design
+tools) -> ``sim`` and ``engine`` (simulation service, generated code) ->
+``twr`` and ``examples`` -> ``analysis`` -> ``fast`` -> ``cli``. A module
+imports only from its own folder, the layers before it and the folders
+of its own layer listed in `SIBLINGS` (``blocks`` and ``design`` use each
+other, ``engine`` uses ``sim``, ``examples`` never use ``twr``); the
+import graph has no cycle. ``mrac_control`` itself (its ``__init__``,
+the package's face) re-exports the public names of the generic layers:
+it sits above them and below ``twr``.
 """
 
 import ast
@@ -12,15 +19,18 @@ import pathlib
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1] / "mrac_control"
-ORDER = {"core": 0, "twr": 1, "examples": 1, "analysis": 2, "fast": 3,
-         "cli": 4}
-#: Layers each layer may import from besides the earlier ones.
-SIBLINGS = {"examples": {"examples"}, "twr": {"twr"}}
+ORDER = {"core": 0, "kernel": 1, "blocks": 2, "design": 2, "sim": 3,
+         "engine": 3, "face": 4, "twr": 5, "examples": 5, "analysis": 6,
+         "fast": 7, "cli": 8}
+#: Folders of the same layer that a folder may import from.
+SIBLINGS = {"blocks": {"design"}, "design": {"blocks"}, "engine": {"sim"}}
 
 
 def layer(module):
     if module == "mrac_control.__main__":     # ``python -m mrac_control``
         return "cli"
+    if module == "mrac_control":              # the re-exports
+        return "face"
     parts = module.split(".")
     return parts[1] if len(parts) > 1 and parts[1] in ORDER else "core"
 
@@ -70,8 +80,6 @@ def test_module_imports_only_earlier_layers(name):
         theirs = layer(target)
         ok = (ORDER[theirs] < ORDER[mine] or theirs == mine
               or theirs in SIBLINGS.get(mine, ()))
-        if mine == "examples" and theirs == "twr":
-            ok = False
         assert ok, f"{name} ({mine}) imports {target} ({theirs})"
 
 
@@ -100,15 +108,36 @@ def test_import_graph_has_no_cycle():
             visit(name, [name])
 
 
-def test_a_planted_violation_is_caught():
-    """The check itself can fail: a core module importing twr."""
-    bad = ROOT / "_planted_layer_violation.py"
-    bad.write_text("from .twr import simulate\n")
+PLANTED = [
+    # a kernel equation that runs a simulation: the lowest layer reaching up
+    ("kernel", "from ..sim.guards import guarded_response\n",
+     "imports mrac_control.sim.guards"),
+    # a simulation service that uses the code generator: same layer, but
+    # only engine may use sim, not the other way round
+    ("sim", "from ..engine.codegen import LoopCode\n",
+     "imports mrac_control.engine.codegen"),
+    # a core utility importing the robot
+    (None, "from .twr import simulate\n", "imports mrac_control.twr"),
+]
+
+
+@pytest.mark.parametrize("folder, source, message", PLANTED,
+                         ids=["kernel-imports-sim", "sim-imports-engine",
+                              "core-imports-twr"])
+def test_a_planted_violation_is_caught(folder, source, message):
+    """The check itself can fail."""
+    bad = (ROOT / folder if folder else ROOT) / "_planted_layer_violation.py"
+    bad.write_text(source)
     name = module_name(bad)
     MODULES[name] = bad
     try:
-        with pytest.raises(AssertionError, match="imports mrac_control.twr"):
+        with pytest.raises(AssertionError, match=message):
             test_module_imports_only_earlier_layers(name)
     finally:
         del MODULES[name]
         bad.unlink()
+
+
+def test_every_folder_has_a_layer():
+    folders = {path.parent.name for path in ROOT.glob("*/__init__.py")}
+    assert folders == set(ORDER) - {"core", "face"}

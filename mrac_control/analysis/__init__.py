@@ -1,4 +1,4 @@
-"""Analysis and presentation of tracking responses (layer 3).
+"""Analysis and presentation of tracking responses (layer 5).
 
 Signals, metrics, summaries and the figures of the paper; the
 sample-time study of digital controllers (`sample_time_study`).

@@ -108,7 +108,7 @@ def shl(n_hidden, *, gamma_v=1.0, kappa=0.0, V_0=None, seed=0):
         Learning rate > 0 of the hidden layer V (default 1). That of W
         is the law's ``gamma_w``.
     kappa : float, optional
-        e-modification gain >= 0 of both layers (default 0).
+        Gain >= 0 of the e-modification of both layers (default 0).
     V_0 : array_like, (n + 1, h), optional
         Initial hidden-layer weights; default normal with standard
         deviation 1/sqrt(n + 1), from `seed`.

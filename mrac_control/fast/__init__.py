@@ -1,4 +1,4 @@
-"""Speed and scale (layer 4): fused and batch simulation, sweeps.
+"""Speed and scale (layer 6): fused and batch simulation, sweeps.
 
 - `fused_loop`, `simulate_fused` -- the tracking loop as one
   `control.nlsys` whose right-hand side evaluates the whole closed loop

@@ -39,7 +39,7 @@ __all__ = ["Kernel", "kernel_system", "kernel_of", "with_param_prefix",
 class Kernel:
     """The equations of one block, as plain functions on numbers.
 
-    Attributes
+    Parameters
     ----------
     update : callable or None
         ``update(t, x, u, theta, dx)`` writes the state derivative into
@@ -162,7 +162,19 @@ def kernel_system(kernel, defaults=None, *, inputs, outputs, states=None,
 
 
 def kernel_of(sys):
-    """Return the `Kernel` of a block made by `kernel_system`, or None."""
+    """Return the `Kernel` of a block made by `kernel_system`, or None.
+
+    Parameters
+    ----------
+    sys : control.InputOutputSystem
+        Any block.
+
+    Returns
+    -------
+    Kernel or None
+        The block's equations; None for a block not made by
+        `kernel_system`.
+    """
     outfcn = getattr(sys, "outfcn", None)
     if isinstance(outfcn, _KernelFunction):
         return outfcn.kernel
@@ -229,6 +241,16 @@ def pack_linear(sys):
 
     Layout: ``[n, m, p, A (n x n), B (n x m), C (p x n), D (p x m)]``,
     row-major, read by `linear_update` and `linear_output`.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        A linear block.
+
+    Returns
+    -------
+    ndarray
+        The parameter vector, 1D float.
     """
     n, m, p = sys.nstates, sys.ninputs, sys.noutputs
     return np.concatenate([[n, m, p], np.ravel(sys.A), np.ravel(sys.B),
@@ -237,7 +259,19 @@ def pack_linear(sys):
 
 @jitable
 def linear_update(t, x, u, theta, dx):
-    """Write dx = A x + B u (layout of `pack_linear`)."""
+    """Write dx = A x + B u (layout of `pack_linear`).
+
+    Parameters
+    ----------
+    t : float
+        Time (unused).
+    x, u : ndarray
+        State and input.
+    theta : ndarray
+        Parameter vector from `pack_linear`.
+    dx : ndarray
+        Written: the state derivative.
+    """
     n = int(theta[0])
     m = int(theta[1])
     a = 3
@@ -253,7 +287,19 @@ def linear_update(t, x, u, theta, dx):
 
 @jitable
 def linear_output(t, x, u, theta, y):
-    """Write y = C x + D u (layout of `pack_linear`)."""
+    """Write y = C x + D u (layout of `pack_linear`).
+
+    Parameters
+    ----------
+    t : float
+        Time (unused).
+    x, u : ndarray
+        State and input.
+    theta : ndarray
+        Parameter vector from `pack_linear`.
+    y : ndarray
+        Written: the outputs.
+    """
     n = int(theta[0])
     m = int(theta[1])
     p = int(theta[2])

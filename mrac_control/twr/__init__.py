@@ -1,6 +1,6 @@
 """Two-wheeled robot (TWR) trajectory tracking with MRAC.
 
-Layer 2 of mrac_control: the robot kinematics (paper eqs. 3-8), the
+Layer 4 of mrac_control: the robot kinematics (paper eqs. 3-8), the
 body-frame posture error (eq. 13), its nonlinear and linearised dynamics
 (eqs. 15, 19), the tracking loop, the scenarios and their simulation;
 the digital (sampled) loop (`simulate_sampled`, ``simulate(...,
