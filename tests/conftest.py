@@ -1,4 +1,11 @@
-"""Shared fixtures: a seeded generator and matplotlib without a screen."""
+"""Shared fixtures, and the markers of the fast subset.
+
+A seeded generator and matplotlib without a screen; the markers
+``slow``, ``numba``, ``notebooks`` and ``docs`` (``python -m pytest -m
+"not slow"`` runs the fast subset).
+"""
+
+import pathlib
 
 import matplotlib
 
@@ -19,3 +26,31 @@ def _close_figures():
     yield
     import matplotlib.pyplot as plt
     plt.close("all")
+
+
+_HERE = pathlib.Path(__file__).parent
+#: Measured slow tests (see the file's header).
+SLOW = {line.strip() for line in (_HERE / "slow_tests.txt").read_text(
+    ).splitlines() if line.strip() and not line.startswith("#")}
+#: Files whose every test is of one kind.
+FILE_MARKS = {"test_notebooks.py": ("notebooks", "slow"),
+              "test_docs.py": ("docs", "slow")}
+#: Files that compile generated code with numba (on first use per machine).
+NUMBA_FILES = {"test_fast_agreement.py", "test_fast_batch.py",
+               "test_fast_family.py", "test_fast_sweep.py",
+               "test_fast_independent.py", "test_velocity_mrac.py",
+               "test_uncertainty_study.py", "test_checkpoint.py"}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark tests slow, numba, notebooks or docs (see pyproject.toml)."""
+    for item in items:
+        name = item.path.name
+        node = f"{name}::{item.name}"
+        for mark in FILE_MARKS.get(name, ()):
+            item.add_marker(mark)
+        if node in SLOW:
+            item.add_marker("slow")
+        if name in NUMBA_FILES or "numba" in item.name \
+                or "compiled" in item.name:
+            item.add_marker("numba")

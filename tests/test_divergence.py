@@ -13,7 +13,7 @@ import pytest
 import mrac_control as mc
 
 from mrac_control import twr
-from mrac_control.divergence import DivergenceError, guarded_response
+from mrac_control.sim.guards import DivergenceError, guarded_response
 
 
 def exponential(a=0.8, states=("x[0]",)):
@@ -54,7 +54,7 @@ def _state_output(t, x, u, theta, y):
 def test_gain_bound_watches_the_states_a_block_declares_gains():
     # theta' = 3 (constant): |theta| = 12 at t = (12 - 0.5) / 3; the
     # name says nothing: the block declares which states are gains
-    from mrac_control.kernel import Kernel, kernel_system
+    from mrac_control.kernel.kernel import Kernel, kernel_system
 
     sys = kernel_system(Kernel(_constant_rate, _state_output,
                                lambda params, horizon: np.zeros(0),

@@ -21,7 +21,7 @@ import scipy.linalg
 import mrac_control as mc
 from mrac_control import fast, twr
 from mrac_control.examples.astrom import _siso_blocks
-from mrac_control.kernel import Kernel, kernel_system
+from mrac_control.kernel.kernel import Kernel, kernel_system
 
 ENGINES = [pytest.param(e, marks=pytest.mark.skipif(
     e == "compiled" and not fast.numba_available(), reason="needs numba"))
@@ -310,7 +310,7 @@ USER_KERNEL = textwrap.dedent("""
     import numpy as np, control as ct
     import mrac_control as mc
     from mrac_control.kernel import Kernel, kernel_system
-    from mrac_control._jit import jitable
+    from mrac_control.kernel.jit import jitable
 
     @jitable
     def decay(t, x, u, theta, dx):
@@ -375,7 +375,7 @@ def test_a_kernel_from_a_notebook_cell_runs_on_the_generated_engine(
 # -- the generated modules' cache ----------------------------------------
 
 def test_old_cache_entries_are_evicted_with_their_compiled_files(tmp_path):
-    from mrac_control.fast._codegen import CACHE_MAX_AGE, evict_old_entries
+    from mrac_control.engine.codegen import CACHE_MAX_AGE, evict_old_entries
 
     cache = tmp_path / "__pycache__"
     cache.mkdir()
@@ -396,7 +396,7 @@ def test_old_cache_entries_are_evicted_with_their_compiled_files(tmp_path):
 
 
 def test_a_generated_module_names_the_package_version(tmp_path, monkeypatch):
-    from mrac_control.fast._codegen import LoopCode
+    from mrac_control.engine.codegen import LoopCode
 
     monkeypatch.setenv("MRAC_CONTROL_CACHE", str(tmp_path))
     module = LoopCode(motor_loop()).module(False)
@@ -405,7 +405,7 @@ def test_a_generated_module_names_the_package_version(tmp_path, monkeypatch):
 
 
 def test_the_integrator_template_is_a_string_with_no_marker():
-    from mrac_control.fast import _dopri
+    from mrac_control.engine import dopri as _dopri
 
     assert "def integrate_run(" in _dopri.SOURCE
     assert "# --- template ---" not in _dopri.SOURCE

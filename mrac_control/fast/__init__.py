@@ -1,4 +1,4 @@
-"""Speed and scale (layer 4): fused and batch simulation, sweeps.
+"""Speed and scale (layer 6): fused and batch simulation, sweeps.
 
 - `fused_loop`, `simulate_fused` -- the tracking loop as one
   `control.nlsys` whose right-hand side evaluates the whole closed loop
@@ -20,7 +20,7 @@ right-hand side is generated from the blocks' own equations
 soon as it is a kernel block.
 """
 
-from .._jit import numba_available as numba_available
+from ..kernel.jit import numba_available as numba_available
 from .batch import DEFAULT_ATOL as DEFAULT_ATOL
 from .batch import DEFAULT_RTOL as DEFAULT_RTOL
 from .batch import ENGINES as ENGINES
@@ -28,7 +28,7 @@ from .batch import simulate_batch as simulate_batch
 from .batch_response import BatchResponse as BatchResponse
 from .fused import fused_loop as fused_loop
 from .fused import simulate_fused as simulate_fused
-from .response import input_output_response as input_output_response
+from ..engine.response import input_output_response as input_output_response
 from .sweeps import DEFAULT_CHUNK_SIZE as DEFAULT_CHUNK_SIZE
 from .sweeps import DEFAULT_RANGES as DEFAULT_RANGES
 from .sweeps import monte_carlo as monte_carlo

@@ -1,0 +1,381 @@
+"""Blocks whose equations are plain functions on numbers.
+
+A python-control block is a pair of Python functions ``f(t, x, u,
+params)`` and ``g(t, x, u, params)``. Here each block's arithmetic is
+written once, as a `Kernel`: an update and an output function that take
+the state, the input and a flat float vector of parameters, and write
+their result into an array given by the caller,
+
+.. math::
+
+    \\text{update}(t, x, u, \\theta, \\dot x), \\qquad
+    \\text{output}(t, x, u, \\theta, y), \\qquad
+    \\theta = \\text{pack}(\\text{params}),
+
+so that numba can compile them (see `mrac_control.kernel.jit`). `kernel_system`
+wraps a kernel into a plain `control.NonlinearIOSystem` whose
+``params`` are python-control parameters (``input_output_response(...,
+params=...)`` varies them); the fast paths of `mrac_control.fast`
+recover the kernel from the block (`kernel_of`) and call the very same
+functions, compiled, inside one generated right-hand side.
+
+`control.StateSpace` blocks need no kernel: their equation is their
+matrices, evaluated by `linear_update` and `linear_output`.
+"""
+
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import control as ct
+import numpy as np
+
+from .jit import jitable
+
+__all__ = ["Kernel", "kernel_system", "kernel_of", "with_param_prefix",
+           "pack_linear", "linear_update", "linear_output"]
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """The equations of one block, as plain functions on numbers.
+
+    Parameters
+    ----------
+    update : callable or None
+        ``update(t, x, u, theta, dx)`` writes the state derivative into
+        `dx`; None for a static block.
+    output : callable
+        ``output(t, x, u, theta, y)`` writes the outputs into `y`.
+    pack : callable
+        ``pack(params, horizon)`` returns the parameter vector theta (a
+        1D float array) from the block's python-control ``params`` (a
+        dict) and the last time the run needs (blocks with time tables,
+        such as seeded noise, size them from it; others ignore it).
+    feedthrough : bool or tuple of int
+        True if `output` reads the input u, False if only the state; or
+        the indices of the outputs that read u (the others do not).
+    jit : bool
+        False if the functions cannot be compiled (e.g. they call a
+        user's Python callable); the fast paths then run them in Python.
+    """
+
+    update: Optional[Callable]
+    output: Callable
+    pack: Callable
+    feedthrough: object = True
+    jit: bool = True
+
+
+#: Horizon (s) a block's parameter vector covers at first; doubled on
+#: demand when a simulation runs longer. Short, so that a time table
+#: (seeded noise) is sized from the run, not from a fixed guess.
+_FIRST_HORIZON = 1.0
+
+
+def _same_values(cached, params):
+    """True if `params` binds the same keys to the same objects."""
+    if cached is None or params is None or len(cached) != len(params):
+        return False
+    return all(key in params and params[key] is value
+               for key, value in cached.items())
+
+
+class _KernelFunction:
+    """A block's ``updfcn`` or ``outfcn``: the kernel with its params.
+
+    The parameter vector is packed once per set of parameter values and
+    horizon. python-control rebuilds a block's params dict whenever the
+    loop's ``output`` or ``dynamics`` is called (a guard's event function
+    does so at every step), but as a shallow copy holding the same value
+    objects, so a dict with the same keys bound to the same objects reuses
+    the packed vector.
+    """
+
+    def __init__(self, kernel, which, size, gain_flags=()):
+        self.kernel = kernel
+        self.which = which
+        self.size = size
+        self.gain_flags = tuple(gain_flags)
+        self._func = kernel.update if which == "update" else kernel.output
+        self._cache = (None, None, -np.inf)
+
+    def theta(self, params, t=0.0):
+        """Return the packed parameters for `params` at time `t`."""
+        cached, theta, horizon = self._cache
+        if not _same_values(cached, params) or t > horizon:
+            horizon = max(_FIRST_HORIZON, 2.0 * float(t))
+            theta = np.ascontiguousarray(self.kernel.pack(params, horizon),
+                                         dtype=float)
+            self._cache = (dict(params), theta, horizon)
+        return theta
+
+    def __call__(self, t, x, u, params):
+        out = np.zeros(self.size)
+        self._func(t, np.asarray(x, dtype=float), np.asarray(u, dtype=float),
+                   self.theta(params, t), out)
+        return out
+
+
+def _gain_flags(gains, states):
+    """One flag per state: True for the adaptive gains."""
+    if gains is None or gains is False:
+        return (False,) * len(states)
+    if gains is True:
+        return (True,) * len(states)
+    gains = [gains] if isinstance(gains, str) else list(gains)
+    unknown = [g for g in gains if g not in states]
+    if unknown:
+        raise ValueError(f"gains: {unknown} are not states of the block "
+                         f"(states are {states})")
+    return tuple(label in gains for label in states)
+
+
+def _probe_outputs(kernel, params, x, u, noutputs):
+    y = np.zeros(noutputs)
+    kernel.output(0.5, x, u, kernel.pack(params, _FIRST_HORIZON), y)
+    return y
+
+
+def _check_feedthrough(kernel, params, nstates, ninputs, noutputs, name):
+    """Refuse a kernel whose undeclared outputs change with the input.
+
+    The generated engines evaluate an output declared not to read u
+    before u is known, so a wrong declaration would silently give a
+    different answer there than python-control gives. The probe
+    evaluates the outputs at a generic state for two generic inputs; a
+    kernel that cannot be evaluated with its defaults is not probed.
+    """
+    ft = kernel.feedthrough
+    quiet = [k for k in range(noutputs)
+             if ft is False or (ft is not True and k not in set(ft))]
+    if not quiet or not ninputs:
+        return
+    x = 0.3 + 0.1 * np.arange(nstates)
+    try:
+        with np.errstate(all="ignore"):
+            y0 = _probe_outputs(kernel, params, x, np.zeros(ninputs),
+                                noutputs)
+            y1 = _probe_outputs(kernel, params, x,
+                                0.7 + 0.2 * np.arange(ninputs), noutputs)
+    except Exception:           # noqa: BLE001 - defaults a run completes
+        return
+    moved = [k for k in quiet if np.isfinite(y0[k]) and np.isfinite(y1[k])
+             and y0[k] != y1[k]]
+    if moved:
+        raise ValueError(f"feedthrough: the kernel of block {name!r} "
+                         f"declares outputs {moved} independent of the "
+                         f"input, but they change with it; declare "
+                         f"feedthrough=True or the indices that read it")
+
+
+def kernel_system(kernel, defaults=None, *, inputs, outputs, states=None,
+                  name=None, params=None, gains=None, **kwargs):
+    """Create a `control.NonlinearIOSystem` from a `Kernel`.
+
+    Parameters
+    ----------
+    kernel : Kernel
+        The block's equations.
+    defaults : dict, optional
+        The block's python-control parameters as its factory computed
+        them; the kernel packs them on every simulation, merged with the
+        loop's and the caller's as python-control does.
+    inputs, outputs : list of str
+        Signal names (their number sets the sizes).
+    states : list of str, optional
+        State names; required when `kernel` has an update function.
+    name : str, optional
+        Block name.
+    params : dict, optional
+        Parameters a factory's caller passed (the standard ``params``
+        keyword); they replace entries of `defaults`.
+    gains : bool or list of str, optional
+        The states that are adaptive gains (estimates a law adapts), as
+        `mrac_control.gain_layout` reports them and ``gain_bound``
+        guards them: True for every state, a list of state names, or
+        None (default) for none.
+    **kwargs
+        Passed on to `control.nlsys`.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        A plain system; `kernel_of` returns its kernel.
+    """
+    if not isinstance(kernel, Kernel):
+        raise TypeError(f"kernel: expected a Kernel, got "
+                        f"{type(kernel).__name__}")
+    states = [] if states is None else list(states)
+    if (kernel.update is None) != (not states):
+        raise ValueError("states: a kernel with an update function needs "
+                         "state names, a static one none")
+    flags = _gain_flags(gains, states)
+    _check_feedthrough(kernel, {**(defaults or {}), **(params or {})},
+                       len(states), len(inputs), len(outputs), name)
+    updfcn = (None if kernel.update is None
+              else _KernelFunction(kernel, "update", len(states), flags))
+    outfcn = _KernelFunction(kernel, "output", len(outputs))
+    if states:
+        kwargs["states"] = states
+    return ct.nlsys(updfcn, outfcn, inputs=list(inputs),
+                    outputs=list(outputs), name=name,
+                    params={**(defaults or {}), **(params or {})}, **kwargs)
+
+
+def kernel_of(sys):
+    """Return the `Kernel` of a block made by `kernel_system`, or None.
+
+    Parameters
+    ----------
+    sys : control.InputOutputSystem
+        Any block.
+
+    Returns
+    -------
+    Kernel or None
+        The block's equations; None for a block not made by
+        `kernel_system`.
+    """
+    outfcn = getattr(sys, "outfcn", None)
+    if isinstance(outfcn, _KernelFunction):
+        return outfcn.kernel
+    return None
+
+
+class _PrefixedPack:
+    """A kernel's pack reading its own keys under a prefix."""
+
+    def __init__(self, pack, prefix):
+        self.pack, self.prefix = pack, prefix
+
+    def __call__(self, params, horizon):
+        n = len(self.prefix)
+        own = {key[n:]: value for key, value in params.items()
+               if key.startswith(self.prefix)}
+        return self.pack({**params, **own}, horizon)
+
+
+def with_param_prefix(sys, prefix):
+    """Return a copy of a kernel block whose parameters carry a prefix.
+
+    python-control's parameters are global by name: `control.interconnect`
+    passes every block the union of the blocks' ``params``, so two blocks
+    with a parameter of the same name (two adaptive laws, each with
+    ``law_gain``) would both see one value. The copy stores each
+    parameter ``k`` as ``prefix + k`` and reads it back from there.
+
+    Parameters
+    ----------
+    sys : control.NonlinearIOSystem
+        A block made by `kernel_system`.
+    prefix : str
+        Non-empty, e.g. ``'inner_'``.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        The same block (signals, name, attributes such as
+        ``initial_gains``) with ``params`` renamed.
+    """
+    kernel = kernel_of(sys)
+    if kernel is None:
+        raise TypeError(f"sys: expected a block made by kernel_system, got "
+                        f"{type(sys).__name__} {getattr(sys, 'name', '')!r}")
+    if not isinstance(prefix, str) or not prefix:
+        raise ValueError(f"prefix: expected a non-empty str, got {prefix!r}")
+    renamed = Kernel(kernel.update, kernel.output,
+                     _PrefixedPack(kernel.pack, prefix), kernel.feedthrough,
+                     kernel.jit)
+    copy = kernel_system(renamed, {prefix + k: v for k, v in sys.params.items()},
+                         inputs=list(sys.input_labels),
+                         outputs=list(sys.output_labels),
+                         states=list(sys.state_labels) or None,
+                         name=sys.name,
+                         gains=[label for label, flag in zip(
+                             sys.state_labels, sys.updfcn.gain_flags) if flag]
+                         if sys.nstates else None)
+    for key, value in vars(sys).items():
+        if key not in vars(copy):
+            setattr(copy, key, value)
+    return copy
+
+
+def pack_linear(sys):
+    """Return the parameter vector of a `control.StateSpace` block.
+
+    Layout: ``[n, m, p, A (n x n), B (n x m), C (p x n), D (p x m)]``,
+    row-major, read by `linear_update` and `linear_output`.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        A linear block.
+
+    Returns
+    -------
+    ndarray
+        The parameter vector, 1D float.
+    """
+    n, m, p = sys.nstates, sys.ninputs, sys.noutputs
+    return np.concatenate([[n, m, p], np.ravel(sys.A), np.ravel(sys.B),
+                           np.ravel(sys.C), np.ravel(sys.D)]).astype(float)
+
+
+@jitable
+def linear_update(t, x, u, theta, dx):
+    """Write dx = A x + B u (layout of `pack_linear`).
+
+    Parameters
+    ----------
+    t : float
+        Time (unused).
+    x, u : ndarray
+        State and input.
+    theta : ndarray
+        Parameter vector from `pack_linear`.
+    dx : ndarray
+        Written: the state derivative.
+    """
+    n = int(theta[0])
+    m = int(theta[1])
+    a = 3
+    b = a + n * n
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += theta[a + i * n + j] * x[j]
+        for j in range(m):
+            acc += theta[b + i * m + j] * u[j]
+        dx[i] = acc
+
+
+@jitable
+def linear_output(t, x, u, theta, y):
+    """Write y = C x + D u (layout of `pack_linear`).
+
+    Parameters
+    ----------
+    t : float
+        Time (unused).
+    x, u : ndarray
+        State and input.
+    theta : ndarray
+        Parameter vector from `pack_linear`.
+    y : ndarray
+        Written: the outputs.
+    """
+    n = int(theta[0])
+    m = int(theta[1])
+    p = int(theta[2])
+    c = 3 + n * n + n * m
+    d = c + p * n
+    for i in range(p):
+        acc = 0.0
+        for j in range(n):
+            acc += theta[c + i * n + j] * x[j]
+        for j in range(m):
+            # a zero entry does not read u: the generated loops evaluate
+            # a block without feedthrough before its inputs are set
+            if theta[d + i * m + j] != 0.0:
+                acc += theta[d + i * m + j] * u[j]
+        y[i] = acc
