@@ -177,7 +177,11 @@ def place_law(u_b, r_b, poles, **kwargs):
         K = ct.place(plant.A, plant.B, poles)
     except ValueError as exc:
         raise ValueError(f"poles: cannot be placed ({exc})") from None
-    return _gain_block(np.asarray(K), kwargs, "place")
+    try:
+        K = as_matrix(np.asarray(K), "K")
+    except ValueError as exc:     # the poles are numbers, their gain not
+        raise ValueError(f"poles: give the gain K, and {exc}") from None
+    return _gain_block(K, kwargs, "place")
 
 
 def kanayama_law(Kx=None, Ky=None, Ktheta=None, **kwargs):
