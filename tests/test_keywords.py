@@ -324,7 +324,7 @@ NOT_NAMED = {
 #: package (it passes ``**kwargs`` to `control.nlsys` unchecked): they
 #: reject the keyword (python-control's nlsys does), but the message does
 #: not start with it yet. strict: passing again means the row can go.
-PENDING = {K + "kernel_system"}
+PENDING = set()
 
 
 def test_every_public_callable_has_a_row():

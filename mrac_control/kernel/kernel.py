@@ -29,6 +29,7 @@ from typing import Callable, Optional
 import control as ct
 import numpy as np
 
+from .._validation import check_system_keywords
 from .jit import jitable
 
 __all__ = ["Kernel", "kernel_system", "kernel_of", "with_param_prefix",
@@ -205,6 +206,7 @@ def kernel_system(kernel, defaults=None, *, inputs, outputs, states=None,
     if not isinstance(kernel, Kernel):
         raise TypeError(f"kernel: expected a Kernel, got "
                         f"{type(kernel).__name__}")
+    check_system_keywords(kwargs, kernel_system, refuse_dt=False)
     states = [] if states is None else list(states)
     if (kernel.update is None) != (not states):
         raise ValueError("states: a kernel with an update function needs "
