@@ -3,8 +3,8 @@
 import control as ct
 import numpy as np
 
-from ..sim.guards import ON_DIVERGENCE
-from .._validation import as_positive_scalar, as_vector
+from ..sim.guards import ON_DIVERGENCE, checked_bounds, start_outside_error
+from .._validation import as_vector
 from .codegen import LoopCode
 from .runners import (bound_of, check_options, run_error, solve_run,
                        watched_states)
@@ -27,12 +27,8 @@ def direct_response(code, module, theta, x0, U, timepts, *, rtol, atol,
         np.asarray(x0)[np.where(on_states, watch, 0)]) < bounds[0]))
     if over.size:
         k = int(watch[over[0]])
-        label = code.state_labels[k]
-        source = (f"bounds[{label!r}]" if label in (signal_bounds or {})
-                  else "gain_bound")
-        raise ValueError(f"{source}: initial_state has {label} = "
-                         f"{x0[k]:.4g}, already outside the bound "
-                         f"{bounds[0, over[0]]:.4g}")
+        raise start_outside_error(code.state_labels[k], x0[k],
+                                  bounds[0, over[0]], signal_bounds)
     states, status, t_stop, which, nfev = solve_run(
         module, x0, theta, U, timepts, rtol, atol, max_step, watch, bounds[0],
         max_steps, method)
@@ -73,30 +69,6 @@ def _inputs(U, ninputs, timepts):
     if not np.all(np.isfinite(U)):
         raise ValueError("inputs: has non-finite entries (NaN or inf)")
     return U
-
-
-def _signal_bounds(bounds, code, x0):
-    """Check `bounds` (signal label -> bound) against the loop and x0."""
-    if bounds is None:
-        return None
-    if not isinstance(bounds, dict):
-        raise TypeError(f"bounds: expected a dict of signal label to bound, "
-                        f"got {type(bounds).__name__}")
-    checked = {}
-    for label, bound in bounds.items():
-        if label not in code.state_labels + code.output_labels:
-            raise ValueError(f"bounds: no state or output named {label!r}; "
-                             f"states are {code.state_labels}, outputs "
-                             f"{code.output_labels}")
-        checked[label] = as_positive_scalar(bound, f"bounds[{label!r}]")
-        if label not in code.state_labels:
-            continue
-        value = x0[code.state_labels.index(label)]
-        if not abs(value) < checked[label]:
-            raise ValueError(f"bounds[{label!r}]: initial_state has {label} "
-                             f"= {value:.4g}, already outside the bound "
-                             f"{checked[label]:.4g}")
-    return checked
 
 
 def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
@@ -183,4 +155,5 @@ def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
                            atol=atol, max_step=max_step,
                            gain_bound=gain_bound, max_steps=max_steps,
                            on_divergence=on_divergence, method=method,
-                           signal_bounds=_signal_bounds(bounds, code, x0))
+                           signal_bounds=checked_bounds(
+                               bounds, code.state_labels, code.output_labels))

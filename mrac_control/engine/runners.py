@@ -241,10 +241,12 @@ def solve_run(module, z0, theta, table, timepts, rtol, atol, max_step,
 
     n = z0.size
     y_out = np.zeros(module.NOUT)
+    reads_outputs = bool(np.any(watch >= n))
 
     def watched(t, z):
-        if np.any(watch >= n):
-            module.out_fn(t, z, uin(t), theta, y_out, sig)
+        if not reads_outputs:
+            return np.abs(z[watch])
+        module.out_fn(t, z, uin(t), theta, y_out, sig)
         return np.abs(np.concatenate([z, y_out])[watch])
 
     events = []

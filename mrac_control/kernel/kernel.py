@@ -131,12 +131,6 @@ def _gain_flags(gains, states):
     return tuple(label in gains for label in states)
 
 
-def _probe_outputs(kernel, params, x, u, noutputs):
-    y = np.zeros(noutputs)
-    kernel.output(0.5, x, u, kernel.pack(params, _FIRST_HORIZON), y)
-    return y
-
-
 def _check_feedthrough(kernel, params, nstates, ninputs, noutputs, name):
     """Refuse a kernel whose undeclared outputs change with the input.
 
@@ -152,12 +146,12 @@ def _check_feedthrough(kernel, params, nstates, ninputs, noutputs, name):
     if not quiet or not ninputs:
         return
     x = 0.3 + 0.1 * np.arange(nstates)
+    y0, y1 = np.zeros(noutputs), np.zeros(noutputs)
     try:
         with np.errstate(all="ignore"):
-            y0 = _probe_outputs(kernel, params, x, np.zeros(ninputs),
-                                noutputs)
-            y1 = _probe_outputs(kernel, params, x,
-                                0.7 + 0.2 * np.arange(ninputs), noutputs)
+            theta = kernel.pack(params, _FIRST_HORIZON)
+            kernel.output(0.5, x, np.zeros(ninputs), theta, y0)
+            kernel.output(0.5, x, 0.7 + 0.2 * np.arange(ninputs), theta, y1)
     except Exception:           # noqa: BLE001 - defaults a run completes
         return
     moved = [k for k in quiet if np.isfinite(y0[k]) and np.isfinite(y1[k])

@@ -144,6 +144,34 @@ def gain_bound_value(gain_bound, initial_gains):
     return gain_bound
 
 
+def checked_bounds(bounds, states, outputs):
+    """Check `bounds` (signal label -> bound > 0) against a system's labels.
+
+    Returns the bounds as floats (an empty dict for None); raises
+    `TypeError`/`ValueError` naming ``bounds`` or the entry.
+    """
+    if bounds is None:
+        return {}
+    if not isinstance(bounds, dict):
+        raise TypeError(f"bounds: expected a dict of signal label to "
+                        f"bound, got {type(bounds).__name__}")
+    checked = {}
+    for label, limit in bounds.items():
+        if label not in states and label not in outputs:
+            raise ValueError(f"bounds: no state or output named {label!r}; "
+                             f"states are {states}, outputs {outputs}")
+        checked[label] = as_positive_scalar(limit, f"bounds[{label!r}]")
+    return checked
+
+
+def start_outside_error(label, value, limit, bounds):
+    """The `ValueError` of a run that starts outside a bound."""
+    source = (f"bounds[{label!r}]" if isinstance(bounds, dict)
+              and label in bounds else "gain_bound")
+    return ValueError(f"{source}: initial_state has {label} = {value:.4g}, "
+                      f"already outside the bound {limit:.4g}")
+
+
 def _watch_list(sys, states, outputs, gain_bound, bounds, x0):
     """Return the watched state and output indices and their limits.
 
@@ -154,20 +182,11 @@ def _watch_list(sys, states, outputs, gain_bound, bounds, x0):
     gain_bound = gain_bound_value(gain_bound, x0[gains])
     if gain_bound is not None:
         limits[0].update({k: gain_bound for k in gains})
-    if bounds is not None:
-        if not isinstance(bounds, dict):
-            raise TypeError(f"bounds: expected a dict of signal label to "
-                            f"bound, got {type(bounds).__name__}")
-        for label, limit in bounds.items():
-            if label in states:
-                kind, k = 0, states.index(label)
-            elif label in outputs:
-                kind, k = 1, outputs.index(label)
-            else:
-                raise ValueError(f"bounds: no state or output named "
-                                 f"{label!r}; states are {states}, outputs "
-                                 f"{outputs}")
-            limits[kind][k] = as_positive_scalar(limit, f"bounds[{label!r}]")
+    for label, limit in checked_bounds(bounds, states, outputs).items():
+        if label in states:
+            limits[0][states.index(label)] = limit
+        else:
+            limits[1][outputs.index(label)] = limit
     out = []
     for kind in (0, 1):
         index = np.array(sorted(limits[kind]), dtype=int)
@@ -322,11 +341,8 @@ def guarded_response(sys, timepts, inputs=0.0, initial_state=0.0, *,
         over = ~(np.abs(start) < watch.limits)
         if np.any(over):
             k = int(np.flatnonzero(over)[0])
-            source = (f"bounds[{names[k]!r}]" if isinstance(bounds, dict)
-                      and names[k] in bounds else "gain_bound")
-            raise ValueError(f"{source}: initial_state has {names[k]} = "
-                             f"{start[k]:.4g}, already outside the bound "
-                             f"{watch.limits[k]:.4g}")
+            raise start_outside_error(names[k], start[k], watch.limits[k],
+                                      bounds)
     ivp = dict(solve_ivp_kwargs or {})
     user_events = ivp.get("events")
     if user_events is None:

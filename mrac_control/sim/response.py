@@ -23,11 +23,11 @@ from dataclasses import dataclass
 from typing import Optional
 
 import control as ct
-import numpy as np
 
 from .._validation import as_budget, as_positive_scalar
 from .guards import (DEFAULT_MAX_STEPS, DEFAULT_MAX_WALL_TIME,
                          ON_DIVERGENCE, guarded_response)
+from .loop import _own_initial_state as own_initial_state
 from .loop import initial_state as block_initial_state
 
 __all__ = ["simulate", "Guards", "ENGINES", "DEFAULT_RTOL", "DEFAULT_ATOL"]
@@ -106,8 +106,7 @@ def _initial_state(sys, initial_state):
     if isinstance(initial_state, dict):
         raise TypeError("initial_state: a dict of block names needs an "
                         "interconnected system")
-    own = getattr(sys, "initial_gains", getattr(sys, "initial_state", None))
-    return np.zeros(sys.nstates) if own is None else own
+    return own_initial_state(sys)
 
 
 def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
