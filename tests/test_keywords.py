@@ -296,22 +296,22 @@ ARGS = {
     C + "main": lambda: a(["--help"]),
     C + "build_parser": lambda: a(),
     # --- kernel -----------------------------------------------------------
-    K + "Kernel": lambda: a(None, mc.kernel.linear_output, _pack_nothing),
+    K + "Kernel": lambda: a(None, _output_nothing, _pack_nothing),
     K + "kernel_system": lambda: a(
-        mc.kernel.Kernel(None, mc.kernel.linear_output, _pack_nothing),
+        mc.kernel.Kernel(None, _output_nothing, _pack_nothing),
         inputs=["u"], outputs=["y"]),
     K + "kernel_of": lambda: a(law()),
     K + "with_param_prefix": lambda: a(law(), "inner_"),
-    K + "pack_linear": lambda: a(_motor()),
-    K + "linear_update": lambda: a(0.0, np.zeros(2), np.zeros(1),
-                                   np.zeros(11), np.zeros(2)),
-    K + "linear_output": lambda: a(0.0, np.zeros(2), np.zeros(1),
-                                   np.zeros(11), np.zeros(2)),
+    K + "Layout": lambda: a("gain", mc.kernel.layout.real("k")),
 }
 
 
 def _pack_nothing(params, horizon):
     return np.zeros(0)
+
+
+def _output_nothing(t, x, u, theta, y):
+    y[0] = 0.0
 
 #: Callables whose unknown-keyword error is not ours to word.
 NOT_NAMED = {

@@ -64,12 +64,22 @@ import numpy as np
 from ..kernel.jit import jitable
 from .._validation import as_matrix, as_positive_int, as_positive_scalar
 from ..kernel.kernel import Kernel
-from ..kernel.law_equations import (HEADER, gain_index, law_output, law_sizes,
-                         law_update)
+from ..kernel.law_equations import (LAW_LAYOUT, adapt_index, gain_index,
+                                    law_output, law_sizes, law_update)
+from ..kernel.layout import Layout, array, matrix, nested, real, size
 
 __all__ = ["ConcurrentLearning", "concurrent_learning", "HistoryStack",
            "concurrent_kernel", "cl_law_update", "cl_law_output",
            "check_concurrent"]
+
+#: The parameter vector of a law with concurrent learning: the law's,
+#: the stack's gain and its points Phi (count x N) and targets D
+#: (count x m).
+CL_LAYOUT = Layout("concurrent_learning", nested("law", LAW_LAYOUT),
+                   real("cl_gain"), size("count"), size("N"), size("m"),
+                   array("Phi", "count", "N"), array("D", "count", "m"))
+_C = CL_LAYOUT.slots
+_LAW = LAW_LAYOUT.slots
 
 
 @dataclass(frozen=True)
@@ -268,26 +278,22 @@ class HistoryStack:
 @jitable
 def _cl_add(x, u, theta, dx):
     """Add the stack's term -c sum (Theta phi_j - d_j) phi_j' Gamma."""
-    L = int(theta[0])
-    law = theta[1:1 + L]
+    law = theta[int(theta[_C.law]):]
     n, m, p, q = law_sizes(law)
     N = n + p + q
-    at = 1 + L
-    gain, count = theta[at], int(theta[at + 1])
+    gain, count = theta[_C.cl_gain], int(theta[_C.count])
     if count == 0:
         return
     on = 1.0
-    if law[8] != 0.0:
-        on = u[2 * n + p + (q if int(law[4]) == 4 else 0)]
+    if law[_LAW.adapt_input] != 0.0:
+        on = u[adapt_index(law)]
     stack = np.empty((m, N))
     for j in range(m):
         for c in range(N):
             stack[j, c] = x[gain_index(j, c, n, m, p)]
-    g0 = HEADER + m * n
-    gamma = law[g0:g0 + N * N].copy().reshape((N, N))
-    Phi = theta[at + 2:at + 2 + count * N].copy().reshape((count, N))
-    D = theta[at + 2 + count * N:at + 2 + count * (N + m)].copy().reshape(
-        (count, m))
+    gamma = matrix(law, _LAW.gamma, N, N).copy()
+    Phi = matrix(theta, _C.Phi, count, N).copy()
+    D = matrix(theta, _C.D, count, m).copy()
     err = Phi @ stack.T - D
     rate = (-gain * on) * ((err.T @ Phi) @ gamma)
     for j in range(m):
@@ -298,35 +304,32 @@ def _cl_add(x, u, theta, dx):
 @jitable
 def cl_law_update(t, x, u, theta, dx):
     """Write the law's gain derivative plus the stack's term."""
-    L = int(theta[0])
-    law_update(t, x, u, theta[1:1 + L], dx)
+    law_update(t, x, u, theta[int(theta[_C.law]):], dx)
     _cl_add(x, u, theta, dx)
 
 
 @jitable
 def cl_law_output(t, x, u, theta, y):
     """Write the law's outputs (the stack does not change them)."""
-    L = int(theta[0])
-    law_output(t, x, u, theta[1:1 + L], y)
+    law_output(t, x, u, theta[int(theta[_C.law]):], y)
 
 
 def concurrent_kernel(base, spec, N, m):
     """Return the `Kernel` of a law with concurrent learning.
 
-    Theta is ``[len(law theta), law theta, gain, count, Phi, D]``; the
-    stack comes from the parameter ``cl_stack`` (empty: the plain law).
+    Its parameter vector is `CL_LAYOUT`; the stack comes from the
+    parameter ``cl_stack`` (empty: the plain law).
     """
     if not base.jit:
         raise ValueError("concurrent_learning: not available with "
                          "custom_features (use external_features)")
 
-    def pack(params, horizon):
-        law = np.asarray(base.pack(params, horizon), dtype=float)
+    def values(params, horizon):
         Phi, D = params.get("cl_stack") or (np.zeros((0, N)), np.zeros((0, m)))
         Phi = as_matrix(Phi, "cl_stack", (None, N)) if len(Phi) else np.zeros((0, N))
         D = as_matrix(D, "cl_stack", (Phi.shape[0], m)) if len(D) else np.zeros((0, m))
-        return np.concatenate([[law.size], law,
-                               [params.get("cl_gain", spec.gain),
-                                Phi.shape[0]], Phi.ravel(), D.ravel()])
+        return dict(law=base.pack(params, horizon), N=N, m=m,
+                    cl_gain=params.get("cl_gain", spec.gain), Phi=Phi, D=D)
 
+    pack = CL_LAYOUT.packing(values)
     return Kernel(cl_law_update, cl_law_output, pack)

@@ -48,32 +48,28 @@ from .._validation import (as_matrix, as_positive_scalar,
                           check_full_column_rank, check_hurwitz,
                           check_system_keywords)
 from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.layout import Layout, array, matrix, real, size
 from .refmodel import lyapunov_matrix
 
 __all__ = ["indirect_adaptive_law", "indirect_gains"]
 
-_HEAD = 6
-
-
-def _pack(n, m, p, params):
-    return np.concatenate([
-        [n, m, p, params["gamma_A"], params["gamma_B"], params["b_min"]],
-        np.ravel(params["indirect_Am"]), np.ravel(params["indirect_Bm"]),
-        np.ravel(params["indirect_P"]),
-        np.ravel(params["indirect_B0"])]).astype(float)
+#: The parameter vector of `indirect_adaptive_law`, named as its
+#: ``params``.
+INDIRECT_LAYOUT = Layout(
+    "indirect", size("n"), size("m"), size("p"), real("gamma_A"),
+    real("gamma_B"), real("b_min"), array("indirect_Am", "n", "n"),
+    array("indirect_Bm", "n", "p"), array("indirect_P", "n", "n"),
+    array("indirect_B0", "n", "m"))
+_L = INDIRECT_LAYOUT.slots
 
 
 @jitable
 def _unpack(x, theta):
-    n, m, p = int(theta[0]), int(theta[1]), int(theta[2])
-    at = _HEAD
-    Am = theta[at:at + n * n].copy().reshape((n, n))
-    at += n * n
-    Bm = theta[at:at + n * p].copy().reshape((n, p))
-    at += n * p
-    P = theta[at:at + n * n].copy().reshape((n, n))
-    at += n * n
-    B0 = theta[at:at + n * m].copy().reshape((n, m))
+    n, m, p = int(theta[_L.n]), int(theta[_L.m]), int(theta[_L.p])
+    Am = matrix(theta, _L.indirect_Am, n, n).copy()
+    Bm = matrix(theta, _L.indirect_Bm, n, p).copy()
+    P = matrix(theta, _L.indirect_P, n, n).copy()
+    B0 = matrix(theta, _L.indirect_B0, n, m).copy()
     Ah = x[:n * n].copy().reshape((n, n))
     Bh = x[n * n:n * n + n * m].copy().reshape((n, m))
     xh = x[n * n + n * m:n * n + n * m + n].copy()
@@ -119,8 +115,9 @@ def indirect_update(t, x, u, theta, dx):
     r = u[n:n + p].copy()
     uc = _control(xp, r, Ah, Bh, Am, Bm)
     Pe = P @ (xp - xh)
-    Adot = theta[3] * np.outer(Pe, xp)
-    Bdot = _project(theta[4] * np.outer(Pe, uc), Bh, B0, theta[5])
+    Adot = theta[_L.gamma_A] * np.outer(Pe, xp)
+    Bdot = _project(theta[_L.gamma_B] * np.outer(Pe, uc), Bh, B0,
+                    theta[_L.b_min])
     xhdot = Am @ (xh - xp) + Ah @ xp + Bh @ uc
     k = 0
     for i in range(n):
@@ -218,7 +215,7 @@ def indirect_adaptive_law(Am, Bm, *, A_0, B_0, Q=None, gamma_A=1.0,
               "gamma_B": as_positive_scalar(gamma_B, "gamma_B"),
               "b_min": b_min}
     kernel = Kernel(indirect_update, indirect_output,
-                    lambda prm, horizon: _pack(n, m, p, prm))
+                    INDIRECT_LAYOUT.packing(None))
     kwargs.setdefault("name", "indirect")
     kwargs.setdefault("inputs", [f"x[{i}]" for i in range(n)]
                       + [f"r[{k}]" for k in range(p)])

@@ -52,28 +52,27 @@ from ..kernel.jit import jitable
 from .._validation import as_matrix, as_positive_scalar, check_hurwitz
 from ..kernel.kernel import Kernel, kernel_system
 from ..kernel.law_equations import theta_rate
+from ..kernel.layout import Layout, array, matrix, real, size
 from .refmodel import lyapunov_matrix
 
 __all__ = ["l1_adaptive_law", "l1_predictor", "l1_filter",
            "predictor_error_bound"]
 
 
-def _pack(n, m, params):
-    return np.concatenate([[n, m, params["l1_gamma"], params["l1_bound"],
-                            params["l1_epsilon"]],
-                           np.ravel(params["l1_Am"]), np.ravel(params["l1_B"]),
-                           np.ravel(params["l1_P"])]).astype(float)
+#: The parameter vector of `l1_adaptive_law`, named as its ``params``.
+L1_LAYOUT = Layout("l1", size("n"), size("m"), real("l1_gamma"),
+                   real("l1_bound"), real("l1_epsilon"),
+                   array("l1_Am", "n", "n"), array("l1_B", "n", "m"),
+                   array("l1_P", "n", "n"))
+_L = L1_LAYOUT.slots
 
 
 @jitable
 def _unpack(x, theta):
-    n, m = int(theta[0]), int(theta[1])
-    at = 5
-    Am = theta[at:at + n * n].copy().reshape((n, n))
-    at += n * n
-    B = theta[at:at + n * m].copy().reshape((n, m))
-    at += n * m
-    P = theta[at:at + n * n].copy().reshape((n, n))
+    n, m = int(theta[_L.n]), int(theta[_L.m])
+    Am = matrix(theta, _L.l1_Am, n, n).copy()
+    B = matrix(theta, _L.l1_B, n, m).copy()
+    P = matrix(theta, _L.l1_P, n, n).copy()
     xh = x[:n].copy()
     omega = x[n:n + m * (n + 1)].copy().reshape((m, n + 1))
     return n, m, Am, B, P, xh, omega
@@ -104,11 +103,11 @@ def l1_update(t, x, u, theta, dx):
     phi = np.ones(n + 1)
     phi[:n] = xs
     N = n + 1
-    gamma = theta[2] * np.eye(N)
+    gamma = theta[_L.l1_gamma] * np.eye(N)
     rate = np.zeros(m * N)
     # Theta row-major is the law layout with n = N, p = 0 (theta_rate)
-    theta_rate(3, theta[3], theta[4], omega.ravel(), s, phi @ gamma, xs,
-               gamma.ravel(), 0, N, m, 0, rate)
+    theta_rate(3, theta[_L.l1_bound], theta[_L.l1_epsilon], omega.ravel(), s,
+               phi @ gamma, xs, gamma, N, m, 0, rate)
     rate = rate.reshape((m, N))
     for i in range(n):
         dx[i] = xhdot[i]
@@ -149,7 +148,7 @@ def l1_predictor(Am, B, *, gamma, bound, epsilon=0.1, Q=None,
               "l1_epsilon": as_positive_scalar(epsilon, "epsilon")}
     estimates = [f"Omega[{j},{c}]" for j in range(m) for c in range(n + 1)]
     return kernel_system(
-        Kernel(l1_update, l1_output, lambda prm, h: _pack(n, m, prm)),
+        Kernel(l1_update, l1_output, L1_LAYOUT.packing(None)),
         params, name=name,
         inputs=[f"x[{i}]" for i in range(n)] + [f"u[{j}]" for j in range(m)],
         outputs=[f"eta_hat[{j}]" for j in range(m)]

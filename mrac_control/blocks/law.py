@@ -9,7 +9,7 @@ from .concurrent import check_concurrent, concurrent_kernel
 from .features import resolve_features
 from .gains import gain_labels, pack_gains
 from ..kernel.kernel import Kernel, kernel_system
-from ..kernel.law_equations import law_output, law_update, pack_law
+from ..kernel.law_equations import LAW_LAYOUT, law_output, law_update
 from .discrete import discretize_law
 from ..design.matching import check_matching
 from .modifications import kernel_modification, make_modification
@@ -283,23 +283,28 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
 
 def _law_kernel(feats, n, m, p, q, adapt_input):
     """Return the law's `Kernel` for its (fixed) sizes and features."""
-    centers = None if feats is None else feats.centers
+    centers = () if feats is None or feats.centers is None else feats.centers
+    nc = len(centers)
     inv_two_width2 = (0.0 if feats is None or feats.width is None
                       else 1.0 / (2.0 * feats.width ** 2))
     code = 0 if feats is None else feats.code
 
-    def pack(params, horizon):
+    def values(params, horizon):
         S = as_matrix(params["law_gain"], "law_gain", (m, n))
         gamma = scipy.linalg.block_diag(
             as_learning_rate(params["gamma_x"], "gamma_x", n),
             as_learning_rate(params["gamma_r"], "gamma_r", p),
             *([as_learning_rate(params["gamma_w"], "gamma_w", q)] if q
               else []))
-        mod = make_modification(params.get("modification"))
-        return pack_law(S, gamma, n, m, p, q, code, kernel_modification(mod),
-                        adapt_input, centers, inv_two_width2,
-                        False if feats is None else feats.bias)
+        mod, mod_1, mod_2 = kernel_modification(
+            make_modification(params.get("modification")))
+        return dict(n=n, m=m, p=p, q=q, feature=code, modification=mod,
+                    mod_1=mod_1, mod_2=mod_2, adapt_input=adapt_input,
+                    S=S, gamma=gamma, centers=centers, nc=nc,
+                    inv_two_width2=inv_two_width2,
+                    rbf_bias=False if feats is None else feats.bias)
 
+    pack = LAW_LAYOUT.packing(values)
     if feats is None or feats.kind != "custom":
         return Kernel(law_update, law_output, pack)
     func, at = feats.func, 2 * n + p

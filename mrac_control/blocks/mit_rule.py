@@ -30,15 +30,23 @@ import numpy as np
 from ..kernel.jit import jitable
 from .._validation import as_positive_scalar, check_system_keywords
 from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.layout import Layout, flag, real
 
 __all__ = ["mit_rule_law"]
+
+#: The parameter vector of `mit_rule_law`, named as its ``params``.
+MIT_LAYOUT = Layout("mit_rule", real("mit_am"), real("mit_gamma"),
+                    real("mit_sign_b"), flag("mit_normalised"),
+                    real("mit_alpha"))
+_L = MIT_LAYOUT.slots
 
 
 @jitable
 def mit_update(t, x, u, theta, dx):
     """Write the derivative of [r_f, y_f, theta1, theta2]."""
-    am, gamma, sign_b, normalised, alpha = (theta[0], theta[1], theta[2],
-                                            theta[3], theta[4])
+    am, gamma, sign_b = theta[_L.mit_am], theta[_L.mit_gamma], theta[
+        _L.mit_sign_b]
+    normalised, alpha = theta[_L.mit_normalised], theta[_L.mit_alpha]
     y, ym, r = u[0], u[1], u[2]
     rf, yf = x[0], x[1]
     e = y - ym
@@ -53,13 +61,6 @@ def mit_update(t, x, u, theta, dx):
 def mit_output(t, x, u, theta, y):
     """Write u = theta1 r - theta2 y."""
     y[0] = x[2] * u[2] - x[3] * u[0]
-
-
-def _pack(params, horizon):
-    return np.array([params["mit_am"], params["mit_gamma"],
-                     params["mit_sign_b"],
-                     float(bool(params["mit_normalised"])),
-                     params["mit_alpha"]], dtype=float)
 
 
 def mit_rule_law(am, *, gamma=1.0, sign_b=1.0, normalised=False, alpha=None,
@@ -133,7 +134,7 @@ def mit_rule_law(am, *, gamma=1.0, sign_b=1.0, normalised=False, alpha=None,
     kwargs.setdefault("inputs", ["y", "ym", "r"])
     kwargs.setdefault("outputs", ["u"])
     kwargs.setdefault("states", ["r_f", "y_f", "theta1", "theta2"])
-    law = kernel_system(Kernel(mit_update, mit_output, _pack), params,
+    law = kernel_system(Kernel(mit_update, mit_output, MIT_LAYOUT.packing(None)), params,
                         gains=list(kwargs["states"])[2:], **kwargs)
     law.initial_state = np.concatenate([[0.0, 0.0], theta_0])
     return law

@@ -139,7 +139,7 @@ class Modification:
         theta_rate(*self.kernel_params(), theta.ravel(),
                    np.asarray(s, dtype=float),
                    np.asarray(phi, dtype=float) @ gamma,
-                   np.asarray(e, dtype=float), gamma.ravel(), 0, N, m, 0,
+                   np.asarray(e, dtype=float), gamma, N, m, 0,
                    out)
         return out.reshape(m, N)
 

@@ -50,10 +50,19 @@ from ..kernel.jit import jitable
 from .._validation import as_matrix, as_positive_int, as_positive_scalar
 from .features import Features
 from ..kernel.kernel import Kernel
-from ..kernel.law_equations import FEATURE_CODES, HEADER, law_output, law_sizes, law_update
+from ..kernel.law_equations import (FEATURE_CODES, LAW_LAYOUT, law_output,
+                                    law_sizes, law_update)
+from ..kernel.layout import Layout, matrix, nested, real
 
 __all__ = ["SHLFeatures", "shl", "shl_kernel", "shl_update", "shl_output",
            "shl_initial_V"]
+
+#: The SHL law's parameter vector: the inner law's, then the learning
+#: rate of V and the e-modification gain kappa.
+SHL_LAYOUT = Layout("shl", nested("law", LAW_LAYOUT), real("gamma_v"),
+                    real("shl_kappa"))
+_S = SHL_LAYOUT.slots
+_LAW = LAW_LAYOUT.slots
 
 
 @dataclass(frozen=True)
@@ -157,8 +166,7 @@ def _network(xs, V):
 @jitable
 def _split(x, u, theta):
     """Return the inner law's theta, sizes, V and the extended input."""
-    L = int(theta[0])
-    law = theta[1:1 + L]
+    law = theta[int(theta[_S.law]):]
     n, m, p, q = law_sizes(law)
     h = q - 1
     nk = m * (n + p + q)
@@ -177,24 +185,21 @@ def shl_update(t, x, u, theta, dx):
     law, n, m, p, q, h, nk, V, xbar, sig, dsig, z, ext = _split(x, u, theta)
     law_update(t, x[:nk], ext, law, dx[:nk])
     on = 1.0
-    if law[8] != 0.0:
+    if law[_LAW.adapt_input] != 0.0:
         on = ext[2 * n + p + q]
     s = np.zeros(m)
     enorm = 0.0
+    S = matrix(law, _LAW.S, m, n)
     for i in range(n):
         d = u[i] - u[n + i]
         enorm += d * d
         for j in range(m):
-            s[j] += law[HEADER + j * n + i] * d
+            s[j] += S[j, i] * d
     enorm = math.sqrt(enorm)
     N = n + p + q
-    g0 = HEADER + m * n + (n + p) * N + n + p
-    gw = np.zeros((q, q))
-    for a in range(q):
-        for b in range(q):
-            gw[a, b] = law[g0 + a * N + b]
+    gw = matrix(law, _LAW.gamma, N, N)[n + p:, n + p:].copy()
     W = x[m * (n + p):nk].copy().reshape((q, m))
-    gamma_v, kappa = theta[1 + int(theta[0])], theta[2 + int(theta[0])]
+    gamma_v, kappa = theta[_S.gamma_v], theta[_S.shl_kappa]
     corr = np.zeros(q)                       # sigma_bar' V^T xbar
     for k in range(h):
         corr[k + 1] = dsig[k] * z[k]
@@ -223,15 +228,14 @@ def shl_output(t, x, u, theta, y):
 def shl_kernel(base, feats):
     """Return the SHL law's `Kernel` around the inner law's `base`.
 
-    Theta is ``[len(law theta), law theta, gamma_v, kappa]``; the
-    python-control parameters ``gamma_v`` and ``shl_kappa`` hold them.
+    Its parameter vector is `SHL_LAYOUT`: the inner law's and the
+    python-control parameters ``gamma_v`` and ``shl_kappa``.
     """
-    def pack(params, horizon):
-        law = np.asarray(base.pack(params, horizon), dtype=float)
-        return np.concatenate([[law.size], law,
-                               [as_positive_scalar(params["gamma_v"],
-                                                   "gamma_v"),
-                                as_positive_scalar(params["shl_kappa"],
-                                                   "kappa", allow_zero=True)]])
+    def values(params, horizon):
+        return dict(law=base.pack(params, horizon),
+                    gamma_v=as_positive_scalar(params["gamma_v"], "gamma_v"),
+                    shl_kappa=as_positive_scalar(params["shl_kappa"], "kappa",
+                                                 allow_zero=True))
 
+    pack = SHL_LAYOUT.packing(values)
     return Kernel(shl_update, shl_output, pack)

@@ -3,7 +3,8 @@
 The lowest layer of the package above its private utilities: each
 block's arithmetic written once as numba-compilable functions on floats
 and arrays (`Kernel`, `kernel_system`; the adaptive law's equations in
-``law_equations``; optional numba in ``jit``), so that python-control's
+``law_equations``; the parameter vectors they read declared as named
+slices, `Layout`; optional numba in ``jit``), so that python-control's
 blocks and the compiled fast paths call the very same functions. It
 imports nothing else of the package.
 """
@@ -12,9 +13,7 @@ from .kernel import Kernel as Kernel
 from .kernel import kernel_system as kernel_system
 from .kernel import kernel_of as kernel_of
 from .kernel import with_param_prefix as with_param_prefix
-from .kernel import pack_linear as pack_linear
-from .kernel import linear_update as linear_update
-from .kernel import linear_output as linear_output
+from .layout import Layout as Layout
 
 __all__ = ["Kernel", "kernel_system", "kernel_of", "with_param_prefix",
-           "pack_linear", "linear_update", "linear_output"]
+           "Layout"]

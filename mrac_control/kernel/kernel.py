@@ -31,9 +31,10 @@ import numpy as np
 
 from .._validation import check_system_keywords
 from .jit import jitable
+from .layout import Layout, array, matrix, size
 
 __all__ = ["Kernel", "kernel_system", "kernel_of", "with_param_prefix",
-           "pack_linear", "linear_update", "linear_output"]
+           "pack_linear", "linear_update", "linear_output", "LINEAR_LAYOUT"]
 
 
 @dataclass(frozen=True)
@@ -51,7 +52,9 @@ class Kernel:
         ``pack(params, horizon)`` returns the parameter vector theta (a
         1D float array) from the block's python-control ``params`` (a
         dict) and the last time the run needs (blocks with time tables,
-        such as seeded noise, size them from it; others ignore it).
+        such as seeded noise, size them from it; others ignore it):
+        ``LAYOUT.packing(values)`` of the kernel's declared
+        `mrac_control.kernel.Layout`.
     feedthrough : bool or tuple of int
         True if `output` reads the input u, False if only the state; or
         the indices of the outputs that read u (the others do not).
@@ -65,6 +68,11 @@ class Kernel:
     pack: Callable
     feedthrough: object = True
     jit: bool = True
+
+    @property
+    def layout(self):
+        """The declared `Layout` of theta, or None for a hand-packed one."""
+        return getattr(self.pack, "layout", None)
 
 
 #: Horizon (s) a block's parameter vector covers at first; doubled on
@@ -243,6 +251,7 @@ class _PrefixedPack:
 
     def __init__(self, pack, prefix):
         self.pack, self.prefix = pack, prefix
+        self.layout = getattr(pack, "layout", None)
 
     def __call__(self, params, horizon):
         n = len(self.prefix)
@@ -296,11 +305,16 @@ def with_param_prefix(sys, prefix):
     return copy
 
 
+#: The parameter vector of a `control.StateSpace` block: its sizes and
+#: matrices, read by `linear_update` and `linear_output`.
+LINEAR_LAYOUT = Layout("linear", size("n"), size("m"), size("p"),
+                       array("A", "n", "n"), array("B", "n", "m"),
+                       array("C", "p", "n"), array("D", "p", "m"))
+_L = LINEAR_LAYOUT.slots
+
+
 def pack_linear(sys):
     """Return the parameter vector of a `control.StateSpace` block.
-
-    Layout: ``[n, m, p, A (n x n), B (n x m), C (p x n), D (p x m)]``,
-    row-major, read by `linear_update` and `linear_output`.
 
     Parameters
     ----------
@@ -310,16 +324,15 @@ def pack_linear(sys):
     Returns
     -------
     ndarray
-        The parameter vector, 1D float.
+        The block's `LINEAR_LAYOUT` vector, 1D float.
     """
-    n, m, p = sys.nstates, sys.ninputs, sys.noutputs
-    return np.concatenate([[n, m, p], np.ravel(sys.A), np.ravel(sys.B),
-                           np.ravel(sys.C), np.ravel(sys.D)]).astype(float)
+    return LINEAR_LAYOUT.pack(n=sys.nstates, m=sys.ninputs, p=sys.noutputs,
+                              A=sys.A, B=sys.B, C=sys.C, D=sys.D)
 
 
 @jitable
 def linear_update(t, x, u, theta, dx):
-    """Write dx = A x + B u (layout of `pack_linear`).
+    """Write dx = A x + B u (`LINEAR_LAYOUT`).
 
     Parameters
     ----------
@@ -332,22 +345,20 @@ def linear_update(t, x, u, theta, dx):
     dx : ndarray
         Written: the state derivative.
     """
-    n = int(theta[0])
-    m = int(theta[1])
-    a = 3
-    b = a + n * n
+    n, m = int(theta[_L.n]), int(theta[_L.m])
+    A, B = matrix(theta, _L.A, n, n), matrix(theta, _L.B, n, m)
     for i in range(n):
         acc = 0.0
         for j in range(n):
-            acc += theta[a + i * n + j] * x[j]
+            acc += A[i, j] * x[j]
         for j in range(m):
-            acc += theta[b + i * m + j] * u[j]
+            acc += B[i, j] * u[j]
         dx[i] = acc
 
 
 @jitable
 def linear_output(t, x, u, theta, y):
-    """Write y = C x + D u (layout of `pack_linear`).
+    """Write y = C x + D u (`LINEAR_LAYOUT`).
 
     Parameters
     ----------
@@ -360,18 +371,15 @@ def linear_output(t, x, u, theta, y):
     y : ndarray
         Written: the outputs.
     """
-    n = int(theta[0])
-    m = int(theta[1])
-    p = int(theta[2])
-    c = 3 + n * n + n * m
-    d = c + p * n
+    n, m, p = int(theta[_L.n]), int(theta[_L.m]), int(theta[_L.p])
+    C, D = matrix(theta, _L.C, p, n), matrix(theta, _L.D, p, m)
     for i in range(p):
         acc = 0.0
         for j in range(n):
-            acc += theta[c + i * n + j] * x[j]
+            acc += C[i, j] * x[j]
         for j in range(m):
             # a zero entry does not read u: the generated loops evaluate
             # a block without feedthrough before its inputs are set
-            if theta[d + i * m + j] != 0.0:
-                acc += theta[d + i * m + j] * u[j]
+            if D[i, j] != 0.0:
+                acc += D[i, j] * u[j]
         y[i] = acc

@@ -25,14 +25,10 @@ adaptation switch (1 without one) and :math:`\\mathcal{M}` a robust
 modification (`mrac_control.blocks.modifications`; the identity for the
 paper's law).
 
-Parameter vector theta (`pack_law`): a header ``[n, m, p, q, feature,
-modification, mod_1, mod_2, adapt_input, n_centers]``, then S (m x n),
-Gamma (N x N), then the feature's numbers (RBF: the inverse of
-:math:`2 w^2`, the bias flag, the centres row-major), then a scratch
-area of n + m + 2N numbers that the kernel overwrites (e, s, phibar,
-phibar^T Gamma): it spares an allocation per call in compiled code. A
-parameter vector therefore serves one evaluation at a time (each run
-of a batch has its own).
+Parameter vector theta: `LAW_LAYOUT` (sizes, codes, S, Gamma, the
+feature's numbers and a scratch area the kernel overwrites, which spares
+an allocation per call in compiled code; a parameter vector therefore
+serves one evaluation at a time, and each run of a batch has its own).
 """
 
 import math
@@ -40,95 +36,70 @@ import math
 import numpy as np
 
 from .jit import jitable
+from .layout import Layout, array, code, flag, matrix, real, scratch, size, \
+    vector
 
-__all__ = ["FEATURE_CODES", "MODIFICATION_CODES", "HEADER", "pack_law",
+__all__ = ["FEATURE_CODES", "MODIFICATION_CODES", "LAW_LAYOUT",
            "law_update", "law_output", "feature_values", "theta_rate",
-           "law_sizes", "gain_index"]
+           "law_sizes", "gain_index", "adapt_index"]
 
 #: Feature kinds of the law, by code.
 FEATURE_CODES = {"none": 0, "bias": 1, "states": 2, "rbf": 3, "external": 4}
 #: Modification codes, by `Modification.name`.
 MODIFICATION_CODES = {"none": 0, "sigma": 1, "e": 2, "projection": 3,
                       "deadzone": 4}
-#: Length of the header of theta.
-HEADER = 10
-
-
-def pack_law(S, gamma, n, m, p, q, feature=0, modification=(0, 0.0, 0.0),
-             adapt_input=False, centers=None, inv_two_width2=0.0,
-             rbf_bias=False):
-    """Return the parameter vector theta of the law's kernel.
-
-    Parameters
-    ----------
-    S : ndarray, (m, n)
-        Error gain of the law, s = S e.
-    gamma : ndarray, (N, N)
-        Block-diagonal learning rate, N = n + p + q.
-    n, m, p, q : int
-        Sizes of x, u, r and of the features phi.
-    feature : int, optional
-        A value of `FEATURE_CODES`.
-    modification : (int, float, float), optional
-        Code of `MODIFICATION_CODES` and its two parameters.
-    adapt_input : bool, optional
-        Whether the law reads an adaptation switch (its last input).
-    centers : ndarray, (nc, n), optional
-        RBF centres.
-    inv_two_width2 : float, optional
-        :math:`1 / (2 w^2)` of the RBF.
-    rbf_bias : bool, optional
-        Whether the RBF features end with a constant 1.
-
-    Returns
-    -------
-    ndarray
-    """
-    centers = np.zeros((0, n)) if centers is None else np.asarray(centers)
-    header = [n, m, p, q, feature, modification[0], modification[1],
-              modification[2], float(bool(adapt_input)), centers.shape[0]]
-    N = n + p + q
-    return np.concatenate([np.asarray(header, dtype=float), np.ravel(S),
-                           np.ravel(gamma), [inv_two_width2, float(rbf_bias)],
-                           np.ravel(centers),
-                           np.zeros(n + m + 2 * N)]).astype(float)
-
-
-@jitable(inline=True)
-def _work(theta, n, m, N):
-    """The scratch area at the end of theta (see the module docstring)."""
-    return theta[theta.size - (n + m + 2 * N):]
+#: The law's parameter vector: sizes of x, u, r, the features phi and
+#: the RBF centres; the feature kind, the modification and its two
+#: numbers, whether an adaptation switch is the last input; S (m x n),
+#: Gamma (N x N, N = n + p + q), the RBF's 1 / (2 w^2), bias flag and
+#: centres; the work area (e, s, phibar, phibar^T Gamma).
+LAW_LAYOUT = Layout(
+    "law", size("n"), size("m"), size("p"), size("q"), size("nc", 0),
+    code("feature", FEATURE_CODES, "none"),
+    code("modification", MODIFICATION_CODES, "none"),
+    real("mod_1", 0.0), real("mod_2", 0.0), flag("adapt_input"),
+    real("inv_two_width2", 0.0), flag("rbf_bias"),
+    array("S", "m", "n"), array("gamma", "n + p + q", "n + p + q"),
+    array("centers", "nc", "n", default=()),
+    scratch("work", "n + m + 2 * (n + p + q)"))
+_L = LAW_LAYOUT.slots
 
 
 @jitable(inline=True)
 def law_sizes(theta):
     """Return (n, m, p, q) from theta."""
-    return int(theta[0]), int(theta[1]), int(theta[2]), int(theta[3])
+    return (int(theta[_L.n]), int(theta[_L.m]), int(theta[_L.p]),
+            int(theta[_L.q]))
+
+
+@jitable(inline=True)
+def adapt_index(theta):
+    """Return the index of the adaptation switch among the law's inputs."""
+    n, m, p, q = law_sizes(theta)
+    return 2 * n + p + (q if int(theta[_L.feature]) == 4 else 0)
 
 
 @jitable
 def feature_values(x, u, theta, phi):
     """Write the features phi(x) (q entries) of the law into `phi`."""
     n, m, p, q = law_sizes(theta)
-    kind = int(theta[4])
+    kind = int(theta[_L.feature])
     if kind == 1:
         phi[0] = 1.0
     elif kind == 2:
         for i in range(n):
             phi[i] = x[i]
     elif kind == 3:
-        N = n + p + q
-        at = HEADER + m * n + N * N
-        scale = theta[at]
-        nc = int(theta[9])
-        c0 = at + 2
+        scale = theta[_L.inv_two_width2]
+        nc = int(theta[_L.nc])
+        centers = matrix(theta, _L.centers, nc, n)
         for k in range(nc):
             d2 = 0.0
             for i in range(n):
-                d = x[i] - theta[c0 + k * n + i]
+                d = x[i] - centers[k, i]
                 d2 += d * d
             phi[k] = math.exp(-d2 * scale)
-        if theta[at + 1] != 0.0:
+        if theta[_L.rbf_bias] != 0.0:
             phi[nc] = 1.0
     elif kind == 4:
         for k in range(q):
@@ -146,14 +117,13 @@ def gain_index(j, c, n, m, p):
 
 
 @jitable(inline=True)
-def theta_rate(code, p1, p2, gains, s, g, e, gamma, g0, n, m, p, out):
+def theta_rate(code, p1, p2, gains, s, g, e, gamma, n, m, p, out):
     """Write the modified derivative of the stacked gains into `out`.
 
     `gains` and `out` hold Theta (m x N) in the law's state layout
     (`gain_index`; with n = N and p = 0 that is Theta row-major); `s` is
     the error signal (m), `g` the product phibar^T Gamma (N), `e` the
-    tracking error (n') and ``gamma[g0:g0 + N * N]`` the learning rate
-    (N x N, row-major). `code` is a value of
+    tracking error (n') and `gamma` the learning rate (N x N). `code` is a value of
     `MODIFICATION_CODES` with parameters `p1`, `p2` (sigma; bound and
     epsilon of the projection; dead-zone width). See
     `mrac_control.blocks.modifications` for the laws.
@@ -173,8 +143,7 @@ def theta_rate(code, p1, p2, gains, s, g, e, gamma, g0, n, m, p, out):
             for c in range(N):
                 acc = 0.0
                 for k in range(N):
-                    acc += gains[gain_index(j, k, n, m, p)] * gamma[
-                        g0 + k * N + c]
+                    acc += gains[gain_index(j, k, n, m, p)] * gamma[k, c]
                 out[gain_index(j, c, n, m, p)] -= leak * acc
     elif code == 3:
         bound2 = p1 * p1
@@ -194,7 +163,7 @@ def theta_rate(code, p1, p2, gains, s, g, e, gamma, g0, n, m, p, out):
                 for c in range(N):
                     acc = 0.0
                     for k in range(N):
-                        acc += gamma[g0 + c * N + k] * scale * gains[
+                        acc += gamma[c, k] * scale * gains[
                             gain_index(j, k, n, m, p)]
                     ggrad[c] = acc
                     quad += scale * gains[gain_index(j, c, n, m, p)] * acc
@@ -231,29 +200,30 @@ def law_update(t, x, u, theta, dx):
     """
     n, m, p, q = law_sizes(theta)
     N = n + p + q
-    work = _work(theta, n, m, N)
+    work = vector(theta, _L.work, n + m + 2 * N)
     e = work[:n]
     s = work[n:n + m]
     phibar = work[n + m:n + m + N]
     g = work[n + m + N:]
     for i in range(n):
         e[i] = u[i] - u[n + i]
+    S = matrix(theta, _L.S, m, n)
     for j in range(m):
         acc = 0.0
         for i in range(n):
-            acc += theta[HEADER + j * n + i] * e[i]
+            acc += S[j, i] * e[i]
         s[j] = acc
     _regressor(u, theta, phibar)
-    g0 = HEADER + m * n
+    gamma = matrix(theta, _L.gamma, N, N)
     for c in range(N):
         acc = 0.0
         for k in range(N):
-            acc += phibar[k] * theta[g0 + k * N + c]
+            acc += phibar[k] * gamma[k, c]
         g[c] = acc
-    theta_rate(int(theta[5]), theta[6], theta[7], x, s, g, e, theta, g0, n, m,
-               p, dx)
-    if theta[8] != 0.0:
-        on = u[2 * n + p + (q if int(theta[4]) == 4 else 0)]
+    theta_rate(int(theta[_L.modification]), theta[_L.mod_1],
+               theta[_L.mod_2], x, s, g, e, gamma, n, m, p, dx)
+    if theta[_L.adapt_input] != 0.0:
+        on = u[adapt_index(theta)]
         for k in range(dx.size):
             dx[k] *= on
 
@@ -263,7 +233,7 @@ def law_output(t, x, u, theta, y):
     """Write u = -K1 x + K2 r - W^T phi, then W^T phi when q > 0."""
     n, m, p, q = law_sizes(theta)
     N = n + p + q
-    phibar = _work(theta, n, m, N)[n + m:n + m + N]
+    phibar = vector(theta, _L.work, n + m + 2 * N)[n + m:n + m + N]
     _regressor(u, theta, phibar)
     for j in range(m):
         acc = 0.0

@@ -1,0 +1,379 @@
+"""Parameter vectors declared as named, typed slices.
+
+A kernel reads its parameters from one flat float vector theta, so that
+compiled code can take them as one array. `Layout` declares that vector:
+its sizes, codes, flags and real numbers (one number each, in a header
+at fixed places) and its arrays (each in the body, with its start in the
+header), and packs it from named values,
+
+>>> from mrac_control.kernel import layout as lay
+>>> GAIN = lay.Layout("gain", lay.size("m"), lay.size("n"),
+...                   lay.array("K", "m", "n"))
+>>> theta = GAIN.pack(K=[[1.0, 2.0, 3.0]])
+>>> GAIN.unpack(theta)["n"], GAIN.slots.K
+(3, 2)
+
+A kernel reads a value by its slot, a compile-time constant:
+``n = int(theta[GAIN.slots.n])`` and ``K = matrix(theta, GAIN.slots.K,
+m, n)``. Sizes not given to `Layout.pack` are read off the arrays'
+shapes; a value of the wrong shape, an unknown code or an unknown name
+is refused with the field's name. Codes and flags are stored as floats
+(the vector is one float array) but given and unpacked as names and
+bools.
+"""
+
+from collections import namedtuple
+
+import numpy as np
+
+from .jit import jitable
+
+__all__ = ["Layout", "size", "code", "flag", "real", "array", "scratch",
+           "nested", "vector", "matrix"]
+
+
+class _Field:
+    """One declared entry of a layout."""
+
+    scalar = True
+
+    def __init__(self, name, default=None):
+        if not isinstance(name, str) or not name.isidentifier():
+            raise ValueError(f"name: expected an identifier, got {name!r}")
+        self.name, self.default = name, default
+
+    def encode(self, value):
+        return float(value)
+
+    def decode(self, number):
+        return float(number)
+
+
+class _Size(_Field):
+    kind = "size"
+
+    def encode(self, value):
+        if isinstance(value, bool) or int(value) != value or value < 0:
+            raise ValueError(f"{self.name}: expected a size (int >= 0), got "
+                             f"{value!r}")
+        return float(int(value))
+
+    def decode(self, number):
+        return int(number)
+
+
+class _Code(_Field):
+    kind = "code"
+
+    def __init__(self, name, codes, default=None):
+        super().__init__(name, default)
+        self.codes = dict(codes)
+        self.names = {number: key for key, number in self.codes.items()}
+
+    def encode(self, value):
+        if isinstance(value, str):
+            if value not in self.codes:
+                raise ValueError(f"{self.name}: expected one of "
+                                 f"{sorted(self.codes)}, got {value!r}")
+            return float(self.codes[value])
+        if value not in self.names:
+            raise ValueError(f"{self.name}: expected a code of "
+                             f"{self.codes}, got {value!r}")
+        return float(value)
+
+    def decode(self, number):
+        return self.names[int(number)]
+
+
+class _Flag(_Field):
+    kind = "flag"
+
+    def encode(self, value):
+        return 1.0 if value else 0.0
+
+    def decode(self, number):
+        return bool(number)
+
+
+class _Real(_Field):
+    kind = "real"
+
+
+class _Array(_Field):
+    kind = "array"
+    scalar = False
+
+    def __init__(self, name, shape, default=None):
+        super().__init__(name, default)
+        self.shape = tuple(shape)
+
+    def dims(self, sizes):
+        return tuple(int(eval(dim, {}, dict(sizes)))  # noqa: S307 - declared
+                     if isinstance(dim, str) else int(dim)
+                     for dim in self.shape)
+
+    def encode_array(self, value, sizes):
+        dims = self.dims(sizes)
+        arr = np.asarray(value, dtype=float)
+        if arr.size == int(np.prod(dims)) and arr.ndim <= 1 < len(dims):
+            arr = arr.reshape(dims)   # a flat vector of the right length
+        if arr.shape != dims and not (arr.size == 0 == np.prod(dims)):
+            raise ValueError(f"{self.name}: expected shape {dims}, got "
+                             f"{arr.shape}")
+        return np.ravel(arr)
+
+
+class _Scratch(_Array):
+    kind = "scratch"
+
+    def __init__(self, name, length):
+        super().__init__(name, (length,), default=0.0)
+
+    def encode_array(self, value, sizes):
+        return np.zeros(self.dims(sizes))
+
+
+class _Nested(_Array):
+    kind = "nested"
+
+    def __init__(self, name, layout):
+        super().__init__(name, ())
+        self.layout = layout
+
+    def encode_array(self, value, sizes):
+        if isinstance(value, dict):
+            return self.layout.pack(value)
+        theta = np.asarray(value, dtype=float)
+        if theta.ndim != 1 or theta.size < len(self.layout.fields):
+            raise ValueError(f"{self.name}: expected a {self.layout.name} "
+                             f"parameter vector, got shape {theta.shape}")
+        return theta
+
+
+def size(name, default=None):
+    """Declare a size (a non-negative int, read with ``int(...)``)."""
+    return _Size(name, default)
+
+
+def code(name, codes, default=None):
+    """Declare a code: one of `codes` (a name -> int mapping), by name."""
+    return _Code(name, codes, default)
+
+
+def flag(name, default=False):
+    """Declare a bool flag (1.0 or 0.0 in theta)."""
+    return _Flag(name, default)
+
+
+def real(name, default=None):
+    """Declare one real number."""
+    return _Real(name, default)
+
+
+def array(name, *shape, default=None):
+    """Declare an array; each dimension is an int, a size or an expression.
+
+    An expression is a string over the layout's sizes (``"n + p + q"``).
+    The array is stored row-major.
+    """
+    return _Array(name, shape, default)
+
+
+def scratch(name, length):
+    """Declare a work area of `length` numbers the kernel overwrites.
+
+    A compiled kernel writes its intermediate vectors there instead of
+    allocating them at every call, so one parameter vector serves one
+    evaluation at a time.
+    """
+    return _Scratch(name, length)
+
+
+def nested(name, layout):
+    """Declare the whole parameter vector of another `Layout`.
+
+    Its slots are relative to its own start: pass
+    ``theta[int(theta[slot]):]`` to the kernel that reads it.
+    """
+    return _Nested(name, layout)
+
+
+class Layout:
+    """The declared parameter vector of one kernel.
+
+    Parameters
+    ----------
+    name : str
+        What the vector parametrises (used in messages).
+    *fields
+        Made by `size`, `code`, `flag`, `real`, `array`, `scratch` and
+        `nested`; names are unique.
+
+    Attributes
+    ----------
+    slots : namedtuple
+        The header index of each field: its value for a scalar, its start
+        for an array.
+    fields : tuple
+        The declared fields, in order.
+    """
+
+    def __init__(self, name, *fields):
+        names = [f.name for f in fields]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ValueError(f"fields: names {dup} are declared twice")
+        self.name, self.fields = name, tuple(fields)
+        self.slots = namedtuple(f"{name.title().replace('_', '')}Slots",
+                                names)(*range(len(fields)))
+
+    def __repr__(self):
+        rows = ", ".join(
+            f"{f.name}{list(f.shape) if isinstance(f, _Array) else ''}"
+            f":{f.kind}" for f in self.fields)
+        return f"Layout({self.name!r}: {rows})"
+
+    def _sizes(self, values):
+        sizes = {f.name: values[f.name] for f in self.fields
+                 if f.kind == "size" and values.get(f.name) is not None}
+        for f in self.fields:
+            if f.kind != "array" or values.get(f.name) is None:
+                continue
+            shape = np.shape(values[f.name])
+            if len(shape) != len(f.shape):
+                continue
+            for dim, length in zip(f.shape, shape):
+                if isinstance(dim, str) and dim.isidentifier():
+                    sizes.setdefault(dim, length)
+        return sizes
+
+    def pack(self, values=None, /, **kwargs):
+        """Return theta for named values (a dict, keywords, or both).
+
+        Sizes may be omitted where an array's shape gives them; a field
+        with a default may be omitted.
+
+        Returns
+        -------
+        ndarray
+            1D float, C-contiguous.
+        """
+        values = {**(values or {}), **kwargs}
+        known = {f.name for f in self.fields}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise TypeError(f"{self.name}: unknown parameters {unknown} "
+                            f"(the layout has {sorted(known)})")
+        sizes = self._sizes(values)
+        values = {f.name: sizes.get(f.name, values.get(f.name, f.default))
+                  if f.kind == "size" else values.get(f.name, f.default)
+                  for f in self.fields}
+        missing = [f.name for f in self.fields if values[f.name] is None
+                   and f.kind not in ("scratch", "nested")]
+        if missing:
+            raise TypeError(f"{self.name}: missing parameters {missing}")
+        sizes = {f.name: int(values[f.name]) for f in self.fields
+                 if f.kind == "size"}
+        header = np.zeros(len(self.fields))
+        body, at = [], len(self.fields)
+        for k, f in enumerate(self.fields):
+            if f.scalar:
+                header[k] = f.encode(values[f.name])
+                continue
+            part = f.encode_array(values[f.name], sizes)
+            header[k] = at
+            body.append(part)
+            at += part.size
+        return np.ascontiguousarray(np.concatenate([header, *body]),
+                                    dtype=float)
+
+    def unpack(self, theta):
+        """Return the named values of a vector `pack` made.
+
+        Returns
+        -------
+        dict
+            Sizes as int, codes as names, flags as bool, arrays in their
+            declared shapes (nested layouts as dicts); scratch areas are
+            left out.
+        """
+        theta = np.asarray(theta, dtype=float)
+        if theta.ndim != 1 or theta.size < len(self.fields):
+            raise ValueError(f"theta: not a {self.name} parameter vector "
+                             f"(shape {theta.shape})")
+        out = {}
+        for k, f in enumerate(self.fields):
+            if f.scalar:
+                out[f.name] = f.decode(theta[k])
+        sizes = {f.name: out[f.name] for f in self.fields
+                 if f.kind == "size"}
+        for k, f in enumerate(self.fields):
+            if f.kind == "array":
+                start, dims = int(theta[k]), f.dims(sizes)
+                out[f.name] = theta[start:start + int(np.prod(dims))] \
+                    .reshape(dims).copy()
+            elif f.kind == "nested":
+                out[f.name] = f.layout.unpack(theta[int(theta[k]):])
+        return out
+
+    def structure(self, theta):
+        """Return the sizes, codes and flags of `theta` (its structure).
+
+        Two vectors with the same structure differ only in their real
+        numbers and arrays, so one compiled loop serves both.
+
+        Returns
+        -------
+        tuple of (str, object)
+        """
+        theta = np.asarray(theta, dtype=float)
+        items = []
+        for k, f in enumerate(self.fields):
+            if f.kind in ("size", "code", "flag"):
+                items.append((f.name, f.decode(theta[k])))
+            elif f.kind == "nested":
+                items.append((f.name, f.layout.structure(
+                    theta[int(theta[k]):])))
+        return tuple(items)
+
+    def packing(self, values):
+        """Return ``pack(params, horizon)`` for a `Kernel`.
+
+        Parameters
+        ----------
+        values : callable or None
+            ``values(params, horizon)`` returns the named values from a
+            block's python-control parameters; None takes each field
+            from the parameter of the same name.
+        """
+        return _Packing(self, values)
+
+
+class _Packing:
+    """A kernel's ``pack(params, horizon)`` made from its `Layout`."""
+
+    def __init__(self, layout, values):
+        self.layout, self.values = layout, values
+
+    def __call__(self, params, horizon):
+        if self.values is None:
+            # sizes come from the arrays' shapes, never from a parameter
+            # of the same name that another block of the loop may have
+            names = {f.name for f in self.layout.fields if f.kind != "size"}
+            return self.layout.pack({k: v for k, v in params.items()
+                                     if k in names})
+        return self.layout.pack(self.values(params, horizon))
+
+
+@jitable(inline=True)
+def vector(theta, slot, length):
+    """Return the `length` numbers of the array at `slot` (a view)."""
+    start = int(theta[slot])
+    return theta[start:start + length]
+
+
+@jitable(inline=True)
+def matrix(theta, slot, rows, cols):
+    """Return the row-major (rows x cols) array at `slot` (a view)."""
+    start = int(theta[slot])
+    return theta[start:start + rows * cols].reshape((rows, cols))

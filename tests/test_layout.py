@@ -1,0 +1,114 @@
+"""Declared parameter layouts: packing, unpacking and refusals."""
+
+import numpy as np
+import pytest
+
+import mrac_control as mc
+from mrac_control.kernel import layout as lay
+from mrac_control.kernel.law_equations import LAW_LAYOUT, law_update
+
+GAIN = lay.Layout("gain", lay.size("m"), lay.size("n"), lay.real("k", 2.0),
+                  lay.code("mode", {"off": 0, "on": 1}, "off"),
+                  lay.flag("clip"), lay.array("K", "m", "n"),
+                  lay.array("G", "n + m", 2), lay.scratch("work", "2 * n"))
+
+
+def test_a_vector_is_the_header_then_the_arrays_in_declared_order():
+    theta = GAIN.pack(K=[[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]],
+                      G=np.arange(10.0).reshape(5, 2), mode="on", clip=True)
+    # header: m, n, k, mode, clip, start of K, G, work (8 slots)
+    np.testing.assert_array_equal(theta[:8], [2, 3, 2.0, 1, 1, 8, 14, 24])
+    np.testing.assert_array_equal(theta[8:14], [1, 2, 3, 4, 5, 6])
+    np.testing.assert_array_equal(theta[14:24], np.arange(10.0))
+    np.testing.assert_array_equal(theta[24:], np.zeros(6))
+
+
+def test_unpack_returns_what_was_packed_with_names_and_types():
+    K = np.array([[1.0, -2.0]])
+    values = GAIN.unpack(GAIN.pack(K=K, G=np.ones((3, 2)), k=0.5))
+    assert values["m"] == 1 and values["n"] == 2
+    assert isinstance(values["m"], int)
+    assert values["mode"] == "off" and values["clip"] is False
+    assert values["k"] == 0.5
+    np.testing.assert_array_equal(values["K"], K)
+    assert "work" not in values
+
+
+def test_the_slots_are_the_header_indices_in_declared_order():
+    assert GAIN.slots == (0, 1, 2, 3, 4, 5, 6, 7)
+    assert GAIN.slots.K == 5 and GAIN.slots.work == 7
+
+
+def test_structure_is_the_sizes_codes_and_flags_only():
+    a = GAIN.pack(K=np.ones((1, 2)), G=np.ones((3, 2)), k=1.0)
+    b = GAIN.pack(K=5 * np.ones((1, 2)), G=np.zeros((3, 2)), k=9.0)
+    c = GAIN.pack(K=np.ones((1, 2)), G=np.ones((3, 2)), mode="on")
+    assert GAIN.structure(a) == GAIN.structure(b)
+    assert GAIN.structure(a) != GAIN.structure(c)
+    assert GAIN.structure(a) == (("m", 1), ("n", 2), ("mode", "off"),
+                                 ("clip", False))
+
+
+def test_a_value_of_the_wrong_shape_is_refused_with_its_name():
+    with pytest.raises(ValueError, match=r"G: expected shape \(5, 2\)"):
+        GAIN.pack(K=np.ones((2, 3)), G=np.ones((4, 2)))
+
+
+def test_a_size_that_contradicts_an_array_is_refused():
+    with pytest.raises(ValueError, match=r"K: expected shape \(2, 3\)"):
+        GAIN.pack(m=2, n=3, K=np.ones((1, 3)), G=np.ones((5, 2)))
+
+
+def test_an_unknown_or_missing_name_is_refused():
+    with pytest.raises(TypeError, match=r"unknown parameters \['kk'\]"):
+        GAIN.pack(K=np.ones((1, 2)), G=np.ones((3, 2)), kk=1.0)
+    with pytest.raises(TypeError, match=r"missing parameters \['G'\]"):
+        GAIN.pack(K=np.ones((1, 2)))
+
+
+def test_an_unknown_code_or_a_bad_size_is_refused():
+    with pytest.raises(ValueError, match=r"mode: expected one of \['off', "
+                                         r"'on'\], got 'auto'"):
+        GAIN.pack(K=np.ones((1, 2)), G=np.ones((3, 2)), mode="auto")
+    with pytest.raises(ValueError, match="m: expected a size"):
+        GAIN.pack(m=1.5, n=2, K=np.ones((1, 2)), G=np.ones((3, 2)))
+
+
+def test_a_name_declared_twice_is_refused():
+    with pytest.raises(ValueError, match=r"names \['k'\] are declared twice"):
+        lay.Layout("bad", lay.real("k"), lay.real("k"))
+
+
+def test_a_nested_vector_keeps_its_own_slots():
+    OUTER = lay.Layout("outer", lay.real("a"), lay.nested("inner", GAIN))
+    inner = GAIN.pack(K=[[3.0, 4.0]], G=np.ones((3, 2)))
+    theta = OUTER.pack(a=7.0, inner=inner)
+    start = int(theta[OUTER.slots.inner])
+    assert theta[start + GAIN.slots.n] == 2
+    K_at = start + int(theta[start + GAIN.slots.K])
+    np.testing.assert_array_equal(theta[K_at:K_at + 2], [3.0, 4.0])
+    assert OUTER.unpack(theta)["inner"]["n"] == 2
+
+
+def test_vector_and_matrix_read_the_declared_arrays():
+    theta = GAIN.pack(K=[[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]],
+                      G=np.zeros((5, 2)))
+    np.testing.assert_array_equal(lay.matrix(theta, GAIN.slots.K, 2, 3),
+                                  [[1, 2, 3], [4, 5, 6]])
+    np.testing.assert_array_equal(lay.vector(theta, GAIN.slots.K, 2), [1, 2])
+
+
+def test_the_law_kernel_reads_its_declared_vector():
+    # one gain, scalar plant: dK1/dt = s * x * gamma_x with s = S e
+    S, gx, gr = 2.0, 3.0, 5.0
+    theta = LAW_LAYOUT.pack(S=[[S]], gamma=np.diag([gx, gr]), p=1, q=0)
+    x_plant, x_model, r = 0.7, 0.2, 1.5
+    dx = np.zeros(2)
+    law_update(0.0, np.zeros(2), np.array([x_plant, x_model, r]), theta, dx)
+    s = S * (x_plant - x_model)
+    np.testing.assert_allclose(dx, [s * x_plant * gx, -s * r * gr])
+
+
+def test_the_adaptive_law_declares_its_layout():
+    law = mc.adaptive_law([[0.0], [1.0]], np.eye(2))
+    assert mc.kernel.kernel_of(law).layout is LAW_LAYOUT
