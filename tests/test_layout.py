@@ -1,5 +1,6 @@
 """Declared parameter layouts: packing, unpacking and refusals."""
 
+import control as ct
 import numpy as np
 import pytest
 
@@ -112,3 +113,53 @@ def test_the_law_kernel_reads_its_declared_vector():
 def test_the_adaptive_law_declares_its_layout():
     law = mc.adaptive_law([[0.0], [1.0]], np.eye(2))
     assert mc.kernel.kernel_of(law).layout is LAW_LAYOUT
+
+
+def _law_loop(modification=None):
+    # a scalar plant x' = -x + u under the adaptive law
+    plant = ct.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]], inputs=["u[0]"],
+                  outputs=["x[0]"], states=["x_p"], name="plant")
+    refm = mc.reference_model([[-2.0]], [[2.0]])
+    options = {} if modification is None else {"modification": modification}
+    law, loop = mc.create_mrac_iosystem(plant, refm, gamma_x=3.0,
+                                        gamma_r=3.0, law_options=options)
+    return loop
+
+
+@pytest.mark.numba
+def test_a_specialised_module_serves_one_structure_only():
+    from mrac_control.engine.codegen import LoopCode
+    plain = LoopCode(_law_loop())
+    sigma = LoopCode(_law_loop(mc.sigma_modification(0.1)))
+    theta_plain, theta_sigma = plain.theta({}, 1.0), sigma.theta({}, 1.0)
+    assert plain.structure(theta_plain) != sigma.structure(theta_sigma)
+    a = plain.module(True, theta_plain)
+    b = sigma.module(True, theta_sigma)
+    assert a.__name__ != b.__name__
+    assert plain.module(True).__name__ not in (a.__name__, b.__name__)
+    # the same structure with other numbers shares the module
+    other = plain.theta({"gamma_x": 7.0}, 1.0)
+    assert plain.module(True, other) is a
+    # rows of two structures fall back to the module that reads them
+    law = [b for b, block in enumerate(plain.blocks)
+           if block.layout is LAW_LAYOUT][0]
+    rows = np.vstack([theta_plain, theta_plain])
+    rows[1, int(rows[1, law]) + LAW_LAYOUT.slots.modification] = 1.0
+    assert plain.module(True, rows) is plain.module(True)
+
+
+@pytest.mark.numba
+def test_a_specialised_rhs_computes_what_the_general_one_does():
+    from mrac_control.engine.codegen import LoopCode
+    code = LoopCode(_law_loop(mc.sigma_modification(0.1)))
+    theta = code.theta({}, 1.0)
+    z = 0.1 + 0.05 * np.arange(code.loop.nstates)
+    u = np.array([0.8])
+    out = []
+    for module in (code.module(True, theta), code.module(True),
+                   code.module(False)):
+        dz, sig = np.zeros(z.size), np.zeros(module.NSIG)
+        module.rhs(0.3, z, u, theta, dz, sig)
+        out.append(dz)
+    np.testing.assert_allclose(out[0], out[1], rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(out[0], out[2], rtol=1e-14, atol=1e-14)

@@ -76,10 +76,12 @@ __all__ = ["ConcurrentLearning", "concurrent_learning", "HistoryStack",
 #: the stack's gain and its points Phi (count x N) and targets D
 #: (count x m).
 CL_LAYOUT = Layout("concurrent_learning", nested("law", LAW_LAYOUT),
-                   real("cl_gain"), size("count"), size("N"), size("m"),
+                   real("cl_gain"), size("count", static=False), size("N"),
+                   size("m"),
                    array("Phi", "count", "N"), array("D", "count", "m"))
 _C = CL_LAYOUT.slots
 _LAW = LAW_LAYOUT.slots
+_law_static = LAW_LAYOUT.static
 
 
 @dataclass(frozen=True)
@@ -285,7 +287,7 @@ def _cl_add(x, u, theta, dx):
     if count == 0:
         return
     on = 1.0
-    if law[_LAW.adapt_input] != 0.0:
+    if _law_static(law, _LAW.adapt_input):
         on = u[adapt_index(law)]
     stack = np.empty((m, N))
     for j in range(m):

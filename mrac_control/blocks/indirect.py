@@ -61,11 +61,13 @@ INDIRECT_LAYOUT = Layout(
     array("indirect_Bm", "n", "p"), array("indirect_P", "n", "n"),
     array("indirect_B0", "n", "m"))
 _L = INDIRECT_LAYOUT.slots
+_static = INDIRECT_LAYOUT.static
 
 
 @jitable
 def _unpack(x, theta):
-    n, m, p = int(theta[_L.n]), int(theta[_L.m]), int(theta[_L.p])
+    n, m = _static(theta, _L.n), _static(theta, _L.m)
+    p = _static(theta, _L.p)
     Am = matrix(theta, _L.indirect_Am, n, n).copy()
     Bm = matrix(theta, _L.indirect_Bm, n, p).copy()
     P = matrix(theta, _L.indirect_P, n, n).copy()

@@ -65,11 +65,12 @@ L1_LAYOUT = Layout("l1", size("n"), size("m"), real("l1_gamma"),
                    array("l1_Am", "n", "n"), array("l1_B", "n", "m"),
                    array("l1_P", "n", "n"))
 _L = L1_LAYOUT.slots
+_static = L1_LAYOUT.static
 
 
 @jitable
 def _unpack(x, theta):
-    n, m = int(theta[_L.n]), int(theta[_L.m])
+    n, m = _static(theta, _L.n), _static(theta, _L.m)
     Am = matrix(theta, _L.l1_Am, n, n).copy()
     B = matrix(theta, _L.l1_B, n, m).copy()
     P = matrix(theta, _L.l1_P, n, n).copy()

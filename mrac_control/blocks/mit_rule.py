@@ -39,6 +39,7 @@ MIT_LAYOUT = Layout("mit_rule", real("mit_am"), real("mit_gamma"),
                     real("mit_sign_b"), flag("mit_normalised"),
                     real("mit_alpha"))
 _L = MIT_LAYOUT.slots
+_static = MIT_LAYOUT.static
 
 
 @jitable
@@ -46,11 +47,11 @@ def mit_update(t, x, u, theta, dx):
     """Write the derivative of [r_f, y_f, theta1, theta2]."""
     am, gamma, sign_b = theta[_L.mit_am], theta[_L.mit_gamma], theta[
         _L.mit_sign_b]
-    normalised, alpha = theta[_L.mit_normalised], theta[_L.mit_alpha]
+    normalised, alpha = _static(theta, _L.mit_normalised), theta[_L.mit_alpha]
     y, ym, r = u[0], u[1], u[2]
     rf, yf = x[0], x[1]
     e = y - ym
-    norm = alpha + rf * rf + yf * yf if normalised != 0.0 else 1.0
+    norm = alpha + rf * rf + yf * yf if normalised else 1.0
     dx[0] = am * (r - rf)
     dx[1] = am * (y - yf)
     dx[2] = -gamma * sign_b * rf * e / norm

@@ -63,6 +63,7 @@ SHL_LAYOUT = Layout("shl", nested("law", LAW_LAYOUT), real("gamma_v"),
                     real("shl_kappa"))
 _S = SHL_LAYOUT.slots
 _LAW = LAW_LAYOUT.slots
+_law_static = LAW_LAYOUT.static
 
 
 @dataclass(frozen=True)
@@ -185,7 +186,7 @@ def shl_update(t, x, u, theta, dx):
     law, n, m, p, q, h, nk, V, xbar, sig, dsig, z, ext = _split(x, u, theta)
     law_update(t, x[:nk], ext, law, dx[:nk])
     on = 1.0
-    if law[_LAW.adapt_input] != 0.0:
+    if _law_static(law, _LAW.adapt_input):
         on = ext[2 * n + p + q]
     s = np.zeros(m)
     enorm = 0.0

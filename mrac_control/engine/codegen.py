@@ -41,7 +41,9 @@ import numpy as np
 
 from ..kernel.jit import NUMBA
 from .dopri import SOURCE as INTEGRATOR
-from ..kernel.kernel import kernel_of, linear_output, linear_update, pack_linear
+from ..kernel.kernel import (LINEAR_LAYOUT, kernel_of, linear_output,
+                             linear_update, pack_linear)
+from .specialise import structure_tables
 
 __all__ = ["LoopCode", "cache_dir", "evict_old_entries", "CACHE_MAX_AGE"]
 
@@ -97,14 +99,17 @@ class _Block:
             self.through = self.sub.through()
             self.feedthrough = tuple(sorted(self.through))
             return
+        self.layout = None
         if isinstance(sys_, ct.StateSpace):
             self.update, self.output = linear_update, linear_output
             self.feedthrough = bool(np.any(sys_.D != 0))
             self.jit = True
+            self.layout = LINEAR_LAYOUT
         elif self.kernel is not None:
             self.update, self.output = self.kernel.update, self.kernel.output
             self.feedthrough = self.kernel.feedthrough
             self.jit = self.kernel.jit
+            self.layout = self.kernel.layout
         else:
             self.update = self.output = None
             self.feedthrough, self.jit = True, False
@@ -280,16 +285,41 @@ class LoopCode:
                     b, "out", f"sig[{yo[b]}:{yo[b + 1]}]"))
         return lines
 
-    def _source(self):
+    def structure(self, theta):
+        """Return the structure of each block's part of `theta`.
+
+        One entry per block: the tables of `structure_tables` (the
+        sizes, codes and flags of its declared layout), the tuple of a
+        nested loop's entries, or None for a block with no layout. Two
+        parameter vectors of the same structure run the same
+        specialised module.
+        """
+        theta = np.asarray(theta, dtype=float)
+        entries = []
+        for b, block in enumerate(self.blocks):
+            part = theta[int(theta[b]):int(theta[b + 1])]
+            if block.sub is not None:
+                entries.append(block.sub.structure(part))
+            elif block.layout is not None and part.size:
+                tables = structure_tables(block.layout, part)
+                entries.append(None if tables is None else tuple(
+                    (name, tuple(sorted(values.items())))
+                    for name, values in sorted(tables.items())))
+            else:
+                entries.append(None)
+        return tuple(entries)
+
+    def _source(self, structure=None):
         p = self.prefix
         head = ["import math", "import numpy as np", ""]
         nested = []
         #: names of the functions this source defines (numba wraps them)
         self.defined = [f"{p}rhs", f"{p}out_fn"]
         for b, block in enumerate(self.blocks):
+            tables = None if structure is None else structure[b]
             if block.sub is not None:
                 inner = block.sub
-                nested += [inner.source, *_nested_calls(p, b, inner)]
+                nested += [inner._source(tables), *_nested_calls(p, b, inner)]
                 self.defined = inner.defined + [f"{p}upd{b}", f"{p}out{b}"] \
                     + self.defined
                 continue
@@ -298,8 +328,13 @@ class LoopCode:
                     continue
                 if block.named:
                     module, name = _importable(func)
-                    head.append(f"from {module} import {name} as "
-                                f"{p}{which}{b}")
+                    alias = f"{p}{which}{b}"
+                    if tables is None:
+                        head.append(f"from {module} import {name} as {alias}")
+                        continue
+                    head += [f"from {module} import {name} as _{alias}",
+                             f"{alias} = _specialise(_{alias}, "
+                             f"{_tables_source(tables)})"]
         rhs = ["", "", f"def {p}rhs(t, z, uin, theta, dz, sig):"]
         rhs += self._outputs_src()
         xo = self.offsets["x"]
@@ -322,14 +357,30 @@ class LoopCode:
 
     # --- modules -------------------------------------------------------
 
-    def module(self, jit):
-        """Return the generated module, compiled (jit) or plain Python."""
+    def module(self, jit, theta=None):
+        """Return the generated module, compiled (jit) or plain Python.
+
+        With `theta` (one vector, or one per run: rows of the same
+        structure) the compiled module is specialised on its structure
+        (`structure`): the blocks' sizes, codes and flags are literals,
+        so numba unrolls what they bound. Without it, or for rows of
+        different structures, the module reads them from theta.
+        """
         if jit and not self.jit:
             raise ValueError("jit: this loop has blocks numba cannot "
                              "compile; use the Python engine")
-        if jit not in self._modules:
-            self._modules[jit] = _load(self, jit)
-        return self._modules[jit]
+        structure = None
+        if jit and theta is not None:
+            rows = np.atleast_2d(np.asarray(theta, dtype=float))
+            first = self.structure(rows[0])
+            header = rows[:, :len(self.blocks) + 1]
+            if np.all(header == header[0]) and all(
+                    self.structure(row) == first for row in rows[1:]):
+                structure = first
+        key = (jit, structure)
+        if key not in self._modules:
+            self._modules[key] = _load(self, jit, structure)
+        return self._modules[key]
 
     def bind_params(self, module, params=None):
         """Give the blocks `module` runs in Python the call's `params`.
@@ -406,9 +457,21 @@ class _Opaque:
         return self.sys.outfcn(t, np.array(x), np.array(u), self.params)
 
 
-def _load(code, jit):
+def _tables_source(entry):
+    """The literal ``{layout: {slot: value}}`` of a block's structure."""
+    return "{" + ", ".join(
+        f"{name!r}: {{" + ", ".join(f"{slot}: {value}"
+                                    for slot, value in values) + "}"
+        for name, values in entry) + "}"
+
+
+def _load(code, jit, structure=None):
     """Write (if needed) and import the module of `code`."""
-    parts = [code.source]
+    source = code.source if structure is None else code._source(structure)
+    if structure is not None:
+        source = ("from mrac_control.engine.specialise import specialise "
+                  "as _specialise\n" + source)
+    parts = [source]
     if not all(b.named for b in code.blocks):
         parts.append(_opaque_source(code))
     if jit:

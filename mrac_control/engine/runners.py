@@ -142,8 +142,13 @@ def bound_of(which, watch, bounds):
 
 
 def integrate_group(group, timepts, *, rtol, atol, max_step, gain_bound,
-                    max_steps, engine, parallel=True):
-    """Integrate the runs of a `Group`; return an `Outcome`."""
+                    max_steps, engine, parallel=True, specialise=False):
+    """Integrate the runs of a `Group`; return an `Outcome`.
+
+    With `specialise` the compiled module is specialised on the runs'
+    structure (`LoopCode.module`): faster per run, one more compile per
+    structure (cached on disk).
+    """
     code = group.code
     M, nz = group.z0.shape
     watch, bounds = watched_states(code, gain_bound, group.z0)
@@ -155,7 +160,7 @@ def integrate_group(group, timepts, *, rtol, atol, max_step, gain_bound,
     budget = np.iinfo(np.int64).max if max_steps is None else int(max_steps)
     bounds = np.ascontiguousarray(bounds)
     if engine == "numba":
-        module = code.module(True)
+        module = code.module(True, group.theta if specialise else None)
         args = (group.z0, group.theta, group.table, timepts, rtol, atol,
                 max_step, watch, bounds, budget, states, status, t_stop,
                 which, nfev)

@@ -42,6 +42,7 @@ def jitable(func=None, *, inline=False):
     """
     if func is None:
         return lambda f: jitable(f, inline=inline)
+    func._jit_inline = inline
     if NUMBA:
         _register_jitable(inline="always" if inline else "never")(func)
     return func

@@ -311,6 +311,7 @@ LINEAR_LAYOUT = Layout("linear", size("n"), size("m"), size("p"),
                        array("A", "n", "n"), array("B", "n", "m"),
                        array("C", "p", "n"), array("D", "p", "m"))
 _L = LINEAR_LAYOUT.slots
+_static = LINEAR_LAYOUT.static
 
 
 def pack_linear(sys):
@@ -345,7 +346,7 @@ def linear_update(t, x, u, theta, dx):
     dx : ndarray
         Written: the state derivative.
     """
-    n, m = int(theta[_L.n]), int(theta[_L.m])
+    n, m = _static(theta, _L.n), _static(theta, _L.m)
     A, B = matrix(theta, _L.A, n, n), matrix(theta, _L.B, n, m)
     for i in range(n):
         acc = 0.0
@@ -371,7 +372,8 @@ def linear_output(t, x, u, theta, y):
     y : ndarray
         Written: the outputs.
     """
-    n, m, p = int(theta[_L.n]), int(theta[_L.m]), int(theta[_L.p])
+    n, m = _static(theta, _L.n), _static(theta, _L.m)
+    p = _static(theta, _L.p)
     C, D = matrix(theta, _L.C, p, n), matrix(theta, _L.D, p, m)
     for i in range(p):
         acc = 0.0

@@ -63,27 +63,28 @@ LAW_LAYOUT = Layout(
     array("centers", "nc", "n", default=()),
     scratch("work", "n + m + 2 * (n + p + q)"))
 _L = LAW_LAYOUT.slots
+_static = LAW_LAYOUT.static
 
 
 @jitable(inline=True)
 def law_sizes(theta):
     """Return (n, m, p, q) from theta."""
-    return (int(theta[_L.n]), int(theta[_L.m]), int(theta[_L.p]),
-            int(theta[_L.q]))
+    return (_static(theta, _L.n), _static(theta, _L.m),
+            _static(theta, _L.p), _static(theta, _L.q))
 
 
 @jitable(inline=True)
 def adapt_index(theta):
     """Return the index of the adaptation switch among the law's inputs."""
     n, m, p, q = law_sizes(theta)
-    return 2 * n + p + (q if int(theta[_L.feature]) == 4 else 0)
+    return 2 * n + p + (q if _static(theta, _L.feature) == 4 else 0)
 
 
 @jitable
 def feature_values(x, u, theta, phi):
     """Write the features phi(x) (q entries) of the law into `phi`."""
     n, m, p, q = law_sizes(theta)
-    kind = int(theta[_L.feature])
+    kind = _static(theta, _L.feature)
     if kind == 1:
         phi[0] = 1.0
     elif kind == 2:
@@ -91,7 +92,7 @@ def feature_values(x, u, theta, phi):
             phi[i] = x[i]
     elif kind == 3:
         scale = theta[_L.inv_two_width2]
-        nc = int(theta[_L.nc])
+        nc = _static(theta, _L.nc)
         centers = matrix(theta, _L.centers, nc, n)
         for k in range(nc):
             d2 = 0.0
@@ -99,7 +100,7 @@ def feature_values(x, u, theta, phi):
                 d = x[i] - centers[k, i]
                 d2 += d * d
             phi[k] = math.exp(-d2 * scale)
-        if theta[_L.rbf_bias] != 0.0:
+        if _static(theta, _L.rbf_bias):
             phi[nc] = 1.0
     elif kind == 4:
         for k in range(q):
@@ -220,9 +221,9 @@ def law_update(t, x, u, theta, dx):
         for k in range(N):
             acc += phibar[k] * gamma[k, c]
         g[c] = acc
-    theta_rate(int(theta[_L.modification]), theta[_L.mod_1],
+    theta_rate(_static(theta, _L.modification), theta[_L.mod_1],
                theta[_L.mod_2], x, s, g, e, gamma, n, m, p, dx)
-    if theta[_L.adapt_input] != 0.0:
+    if _static(theta, _L.adapt_input):
         on = u[adapt_index(theta)]
         for k in range(dx.size):
             dx[k] *= on

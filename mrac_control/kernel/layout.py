@@ -13,9 +13,12 @@ header), and packs it from named values,
 >>> GAIN.unpack(theta)["n"], GAIN.slots.K
 (3, 2)
 
-A kernel reads a value by its slot, a compile-time constant:
-``n = int(theta[GAIN.slots.n])`` and ``K = matrix(theta, GAIN.slots.K,
-m, n)``. Sizes not given to `Layout.pack` are read off the arrays'
+A kernel reads a value by its slot, a compile-time constant: its
+structure (sizes, codes, flags) as ``n = GAIN.static(theta,
+GAIN.slots.n)``, so that a compiled loop can be specialised on it
+(`mrac_control.engine.specialise`), real numbers as
+``theta[GAIN.slots.k]`` and arrays as ``K = matrix(theta,
+GAIN.slots.K, m, n)``. Sizes not given to `Layout.pack` are read off the arrays'
 shapes; a value of the wrong shape, an unknown code or an unknown name
 is refused with the field's name. Codes and flags are stored as floats
 (the vector is one float array) but given and unpacked as names and
@@ -150,9 +153,17 @@ class _Nested(_Array):
         return theta
 
 
-def size(name, default=None):
-    """Declare a size (a non-negative int, read with ``int(...)``)."""
-    return _Size(name, default)
+def size(name, default=None, *, static=True):
+    """Declare a size (a non-negative int).
+
+    A static size is part of the vector's structure (`Layout.structure`):
+    a compiled loop may be specialised on it. A size that changes from
+    run to run of one loop (the length of a data table) is declared
+    ``static=False`` and read with ``int(theta[slot])``.
+    """
+    field = _Size(name, default)
+    field.static = bool(static)
+    return field
 
 
 def code(name, codes, default=None):
@@ -214,9 +225,17 @@ class Layout:
     slots : namedtuple
         The header index of each field: its value for a scalar, its start
         for an array.
+    static : function
+        ``static(theta, slot)`` returns a size, code or flag as an int.
+        Kernels read their structure through it, so that a compiled loop
+        can be specialised on it (`mrac_control.engine.specialise`
+        replaces it by the structure's literal values).
     fields : tuple
         The declared fields, in order.
     """
+
+    #: Every layout by name (the specialised engine finds them here).
+    registry = {}
 
     def __init__(self, name, *fields):
         names = [f.name for f in fields]
@@ -226,6 +245,8 @@ class Layout:
         self.name, self.fields = name, tuple(fields)
         self.slots = namedtuple(f"{name.title().replace('_', '')}Slots",
                                 names)(*range(len(fields)))
+        self.static = _static_reader()
+        Layout.registry[name] = self
 
     def __repr__(self):
         rows = ", ".join(
@@ -329,7 +350,8 @@ class Layout:
         theta = np.asarray(theta, dtype=float)
         items = []
         for k, f in enumerate(self.fields):
-            if f.kind in ("size", "code", "flag"):
+            if f.kind in ("code", "flag") or (f.kind == "size"
+                                              and getattr(f, "static", True)):
                 items.append((f.name, f.decode(theta[k])))
             elif f.kind == "nested":
                 items.append((f.name, f.layout.structure(
@@ -365,6 +387,13 @@ class _Packing:
         return self.layout.pack(self.values(params, horizon))
 
 
+def _static_reader():
+    """Return a new ``static(theta, slot)`` (one per layout)."""
+    def static(theta, slot):
+        return int(theta[slot])
+    return jitable(inline=True)(static)
+
+
 @jitable(inline=True)
 def vector(theta, slot, length):
     """Return the `length` numbers of the array at `slot` (a view)."""
@@ -377,3 +406,4 @@ def matrix(theta, slot, rows, cols):
     """Return the row-major (rows x cols) array at `slot` (a view)."""
     start = int(theta[slot])
     return theta[start:start + rows * cols].reshape((rows, cols))
+
