@@ -15,8 +15,12 @@ The generic MRAC layers (folders ``kernel``, ``blocks``, ``design``,
 - `simulate`, `Guards` -- the simulation service: any loop of blocks
   on the ``'python'``, ``'generated'`` or ``'compiled'`` engine, from
   each block's own initial state, with one set of guards;
-- `mrac_response`, `initial_state` -- simulate a loop from each block's
-  own initial state (the law's initial gains), guarded;
+  `SimulationResponse` -- what every simulation returns: python-control's
+  response with what the run found out (divergence, scenario, samples,
+  counts) as read-only data;
+- `initial_state` -- a block's declared initial state (a law's initial
+  gains), or a loop's, block by block; `mrac_response` simulates a loop
+  from it, guarded;
 - `lyapunov_function` -- V of Sec. 3 along a response;
 - `ideal_gains`, `matched_reference_model` -- the matching condition and
   reference models that satisfy it;
@@ -82,7 +86,7 @@ from .blocks.modifications import e_modification as e_modification
 from .blocks.modifications import projection as projection
 from .blocks.modifications import sigma_modification as sigma_modification
 from .sim.loop import create_mrac_iosystem as create_mrac_iosystem
-from .sim.loop import initial_state as initial_state
+from .blocks.gains import initial_state as initial_state
 from .sim.loop import mrac_response as mrac_response
 from .blocks.refmodel import lyapunov_matrix as lyapunov_matrix
 from .blocks.refmodel import reference_model as reference_model
@@ -93,6 +97,7 @@ from .sim.response import DEFAULT_RTOL as DEFAULT_RTOL
 from .sim.response import ENGINES as ENGINES
 from .sim.response import Guards as Guards
 from .sim.response import simulate as simulate
+from .sim.results import SimulationResponse as SimulationResponse
 from .sim.sampled import sampled_response as sampled_response
 from .blocks.shl import SHLFeatures as SHLFeatures
 from .blocks.shl import shl as shl
@@ -118,4 +123,5 @@ __all__ = [
     "HistoryStack", "concurrent_learning", "concurrent_response",
     "l1_adaptive_law", "shl", "SHLFeatures",
     "simulate", "Guards", "ENGINES", "DEFAULT_RTOL", "DEFAULT_ATOL",
+    "SimulationResponse",
 ]

@@ -47,7 +47,7 @@ def test_law_signal_names_and_default_gains():
     assert law.output_labels == ["u[0]", "u[1]"]
     assert law.state_labels[:3] == ["K1[0,0]", "K1[0,1]", "K1[0,2]"]
     assert law.state_labels[6:9] == ["K2[0,0]", "K2[0,1]", "K2[0,2]"]
-    K1, K2 = mc.unpack_gains(law.initial_gains, 2, 3, 3)
+    K1, K2 = mc.unpack_gains(mc.initial_state(law), 2, 3, 3)
     np.testing.assert_array_equal(K1, np.eye(2, 3))
     np.testing.assert_array_equal(K2, np.eye(2, 3))
 
@@ -122,7 +122,7 @@ def test_create_mrac_iosystem_returns_law_and_loop():
     assert loop.input_labels == ["r[0]"]
     assert loop.output_labels == ["x[0]", "x[1]", "xm[0]", "xm[1]", "u[0]"]
     assert "mrac_K1[0,1]" in loop.state_labels
-    K1, K2 = mc.unpack_gains(law.initial_gains, 1, 2, 1)
+    K1, K2 = mc.unpack_gains(mc.initial_state(law), 1, 2, 1)
     np.testing.assert_array_equal(K1, np.eye(1, 2))
     np.testing.assert_array_equal(K2, np.eye(1, 1))
 
@@ -150,7 +150,7 @@ def test_matched_mrac_tracks_and_lyapunov_function_does_not_increase():
                                         gamma_x=gx, gamma_r=gr)
     t = np.linspace(0, 30, 3001)
     r = np.sin(0.5 * t) + 0.5 * np.sin(1.3 * t)
-    x0 = mc.initial_state(loop, {"plant": [1.0, -0.5], "mrac": law.initial_gains})
+    x0 = mc.initial_state(loop, {"plant": [1.0, -0.5]})
     resp = ct.input_output_response(loop, t, r, x0, solve_ivp_method="RK45",
                                     solve_ivp_kwargs=dict(rtol=1e-8, atol=1e-10))
     e = resp.outputs[:2] - resp.outputs[2:4]

@@ -88,7 +88,7 @@ def test_straight_line_at_the_commanded_speed():
     assert run.outputs["w_R"][0] == pytest.approx(0.6 / 0.17775)
     assert np.mean(run.outputs["w_L_true"][late]) == pytest.approx(
         0.6 / 0.17775, rel=0.01)
-    assert not run.flipped
+    assert not run.info["flipped"]
 
 
 def test_commands_are_clipped_to_the_limits():
@@ -146,7 +146,7 @@ def test_controllers_track_a_short_circle_upright(name, final):
     assert d[0] == pytest.approx(0.5, abs=0.01)
     assert d.max() < 0.55
     assert d[-1] < final
-    assert not run.flipped and run.flip_time is None
+    assert not run.info["flipped"] and run.info["flip_time"] is None
     assert run.outputs["tilt"].max() < math.radians(10)
     assert not run.diverged
     metrics = tracking_metrics(run)               # the analysis reads it
@@ -182,13 +182,13 @@ def test_tipping_is_reported():
     tipped = simulate_bullet(Hold(5.0, 0.0), line, T=2.0,
                              robot=HuskyOptions(flip_angle=0.3, **strong))
     tilt, flag = tipped.outputs["tilt"], tipped.outputs["flipped"]
-    assert tipped.flipped
+    assert tipped.info["flipped"]
     k = int(np.flatnonzero(tilt > 0.3)[0])
-    assert tipped.flip_time == tipped.time[k]
+    assert tipped.info["flip_time"] == tipped.time[k]
     assert np.all(flag[:k] == 0) and np.all(flag[k:] == 1)
     upright = simulate_bullet(Hold(5.0, 0.0), line, T=2.0,
                               robot=HuskyOptions(**strong))
-    assert not upright.flipped and upright.flip_time is None
+    assert not upright.info["flipped"] and upright.info["flip_time"] is None
     assert upright.outputs["tilt"].max() < math.radians(60)
     # at rest nearly level: the chassis' centre of mass sits 8.7 cm ahead
     # of the axles' midpoint, so the front contacts (stiffness 3e4 N/m

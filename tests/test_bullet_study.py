@@ -213,7 +213,7 @@ def test_executor_rows_are_the_serial_rows():
 
 def test_metrics_on_a_constructed_response():
     """Known signals in, the numbers the docstring defines out."""
-    import control as ct
+    import mrac_control as mc
     from types import SimpleNamespace
 
     t = np.linspace(0.0, 4.0, 5)                 # late quarter: t >= 3
@@ -228,11 +228,12 @@ def test_metrics_on_a_constructed_response():
         "r_a_true": np.array([0.0, 0.0, 0.0, 0.3, 0.1]),
         "Lambda_r": np.array([1.0, 1.0, 1.0, 0.4, 9.0]),
     }
-    response = ct.TimeResponseData(t, np.vstack(list(signals.values())),
-                                   output_labels=list(signals),
-                                   issiso=False)
-    response.robot = SimpleNamespace(max_speed=1.0, max_turn_rate=2.0)
-    response.flipped, response.diverged = False, True
+    stop = mc.DivergenceError("stopped", time=4.0, signal="u_demand")
+    response = mc.SimulationResponse(
+        t, np.vstack(list(signals.values())), output_labels=list(signals),
+        issiso=False, divergence=stop, extra={
+            "robot": SimpleNamespace(max_speed=1.0, max_turn_rate=2.0),
+            "flipped": False})
     row = study.husky_metrics(response)
     assert row["late_error"] == pytest.approx((0.3 + 0.1) / 2)
     assert row["at_limit"] == pytest.approx(3 / 5)  # demand x2, command x1

@@ -141,7 +141,7 @@ def test_trapezoidal_law_is_the_tustin_integrator_of_the_rate():
     law = mc.adaptive_law([[1.0]], [[p]], K1_0=[[0.3]], K2_0=[[0.0]], dt=Ts,
                           discretization="trapezoidal")
     xs = np.sin(np.arange(30) * 0.4) + 1.5
-    z, used = law.initial_gains.copy(), []
+    z, used = mc.initial_state(law).copy(), []
     for x in xs:
         v = np.array([x, 0.0, 0.0])
         used.append(-law.output(0, z, v)[0] / x)

@@ -6,7 +6,7 @@ import pytest
 
 from mrac_control import twr
 from mrac_control.engine.codegen import LoopCode
-from mrac_control.sim.loop import initial_state
+from mrac_control.blocks.gains import initial_state
 from mrac_control.twr import dynamic_robot_a
 from mrac_control.twr.dynamic import DynamicOptions, dynamic_robot
 

@@ -111,8 +111,8 @@ def test_adaptive_law(data, n, m):
     law = outcome(lambda: mc.adaptive_law(B, P, **kwargs),
                   {"B", "P", *kwargs})
     if law is not None:
-        finite(law.initial_gains)
-        u = law.output(0.0, law.initial_gains, np.ones(law.ninputs))
+        finite(mc.initial_state(law))
+        u = law.output(0.0, mc.initial_state(law), np.ones(law.ninputs))
         finite(u)
 
 
@@ -138,7 +138,7 @@ def test_create_mrac_iosystem(data, n):
                      {"plant", "refmodel", "B", *kwargs})
     if result is not None:
         law, loop = result
-        finite(law.initial_gains, mc.initial_state(loop))
+        finite(mc.initial_state(law), mc.initial_state(loop))
 
 
 SCENARIO_FIELDS = {"posture_a": (3,), "posture_b": (3,), "u_b": None,

@@ -51,7 +51,7 @@ def test_V_decreases_by_the_integral_of_eQe(rng, form, n, m):
     loop = ct.interconnect([source, plant, mc.reference_model(Am, Bm), law],
                            inputs=[], outputs=[f"x[{i}]" for i in range(n)]
                            + [f"xm[{i}]" for i in range(n)])
-    x0 = mc.initial_state(loop, {"plant": rng.normal(size=n), "mrac": law.initial_gains})
+    x0 = mc.initial_state(loop, {"plant": rng.normal(size=n)})
     t = np.linspace(0.0, 8.0, 1601)
     resp = ct.input_output_response(loop, t, 0.0, x0, solve_ivp_kwargs={"rtol": 1e-10, "atol": 1e-12})
     V = mc.lyapunov_function(resp, B, P, K1s, K2s, gamma_x=gx, gamma_r=gr,
@@ -80,7 +80,7 @@ def test_V_of_the_wrong_form_is_not_a_Lyapunov_function(rng):
     loop = ct.interconnect([plant, mc.reference_model(Am, Bm), law], inputs=["r[0]"],
                            outputs=["x[0]", "x[1]", "xm[0]", "xm[1]"])
     t = np.linspace(0, 5, 1001)
-    resp = ct.input_output_response(loop, t, np.sin(t), mc.initial_state(loop, {"mrac": law.initial_gains}),
+    resp = ct.input_output_response(loop, t, np.sin(t), mc.initial_state(loop),
                                     solve_ivp_kwargs={"rtol": 1e-9, "atol": 1e-11})
     e = np.array([resp.outputs["x[0]"] - resp.outputs["xm[0]"], resp.outputs["x[1]"] - resp.outputs["xm[1]"]])
     integral = cumulative_trapezoid(np.sum(e * e, axis=0), t, initial=0)
@@ -96,7 +96,7 @@ def test_lyapunov_function_rejects_a_response_without_W(rng):
     law = mc.adaptive_law(B, np.eye(2), K2_0=np.zeros((1, 1)))
     loop = ct.interconnect([plant, mc.reference_model(Am, Bm), law], inputs=["r[0]"],
                            outputs=["x[0]", "x[1]", "xm[0]", "xm[1]"])
-    resp = ct.input_output_response(loop, [0, 0.1], 0.0, mc.initial_state(loop, {"mrac": law.initial_gains}))
+    resp = ct.input_output_response(loop, [0, 0.1], 0.0, mc.initial_state(loop))
     with pytest.raises(ValueError, match=r"response: needs one state W\[0,0\]"):
         mc.lyapunov_function(resp, B, np.eye(2), K1s, K2s, W_star=[[1.0]])
     with pytest.raises(ValueError, match="law_form: expected"):

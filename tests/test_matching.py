@@ -188,7 +188,7 @@ def _lyapunov_along(refmodel, K1_star, K2_star, r, T):
         warnings.simplefilter("ignore", mc.MatchingWarning)
         law, loop = mc.create_mrac_iosystem(plant, refmodel, Q_PAPER)
     x0 = mc.initial_state(loop, {plant.name: [-1.0, 0.2, -np.pi / 2],
-                                 law.name: law.initial_gains})
+                                 law.name: mc.initial_state(law)})
     t = np.linspace(0.0, T, 401)
     resp = ct.input_output_response(
         loop, t, np.outer(r, np.ones_like(t)), x0,

@@ -9,6 +9,7 @@ same divergence time as a tight tolerance.
 import numpy as np
 import pytest
 
+from mrac_control import initial_state
 from mrac_control.sim.guards import DivergenceError
 from mrac_control.examples import rohrs
 from mrac_control.examples import (rohrs_gains, rohrs_law, rohrs_loop,
@@ -27,7 +28,7 @@ KY_MIN, KY_MAX, W180 = -7800 / 458, 0.5, np.sqrt(259)
 
 def test_law_is_the_classical_rohrs_law(rng):
     law = rohrs_law()
-    np.testing.assert_array_equal(law.initial_gains, [0.65, 1.14])
+    np.testing.assert_array_equal(initial_state(law), [0.65, 1.14])
     for _ in range(10):
         ky, kr, y, ym, r = rng.normal(size=5)
         gains = np.array([-ky, kr])          # K1 = -ky, K2 = kr

@@ -157,7 +157,7 @@ def test_sampled_loop_converges_to_the_continuous_one_at_first_order():
     sc, lin, law, ref = mrac_linear()
     _, loop = mc.create_mrac_iosystem(lin, ref, sc.Q)
     x0 = mc.initial_state(loop, {lin.name: sc.initial_error(),
-                                 "mrac": law.initial_gains})
+                                 "mrac": mc.initial_state(law)})
     exact = ct.input_output_response(
         loop, [0, T_end], np.zeros((3, 2)), x0, solve_ivp_method="RK45",
         solve_ivp_kwargs={"rtol": 1e-11, "atol": 1e-12}).states[:, -1]
@@ -169,7 +169,7 @@ def test_sampled_loop_converges_to_the_continuous_one_at_first_order():
             *(f"x[{i}]" for i in range(3)), *(f"r[{k}]" for k in range(3))],
             outputs=["u[0]", "u[1]"], dt=Ts)
         resp = mc.sampled_response(lin, digital, T_end, Ts, X0=sc.initial_error(),
-                                   Z0=np.concatenate([law.initial_gains,
+                                   Z0=np.concatenate([mc.initial_state(law),
                                                       np.zeros(3)]))
         errors.append(np.abs(resp.states[:15, -1] - exact).max())
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))

@@ -55,10 +55,10 @@ def test_default_V0_is_seeded_and_V0_can_be_given(rng):
     B = np.array([[0.0], [1.0]])
     a = mc.adaptive_law(B, np.eye(2), K2_0=[[0.0]], features=mc.shl(3))
     b = mc.adaptive_law(B, np.eye(2), K2_0=[[0.0]], features=mc.shl(3))
-    np.testing.assert_array_equal(a.initial_gains, b.initial_gains)
+    np.testing.assert_array_equal(mc.initial_state(a), mc.initial_state(b))
     V0 = rng.normal(size=(3, 3))
     c = mc.adaptive_law(B, np.eye(2), K2_0=[[0.0]], features=mc.shl(3, V_0=V0))
-    np.testing.assert_array_equal(c.initial_gains[-9:], V0.ravel())
+    np.testing.assert_array_equal(mc.initial_state(c)[-9:], V0.ravel())
 
 
 def test_adapt_switch_freezes_both_layers(rng):

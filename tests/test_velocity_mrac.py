@@ -9,7 +9,7 @@ import pytest
 from mrac_control import fast, twr
 from mrac_control.blocks.law import adaptive_law
 from mrac_control.kernel.kernel import with_param_prefix
-from mrac_control.sim.loop import initial_state
+from mrac_control.blocks.gains import initial_state
 from mrac_control.twr.velocity_mrac import velocity_model, wrench_torques
 
 from _compiled import assert_step_matches
@@ -147,10 +147,10 @@ def test_two_laws_in_one_diagram_need_their_own_parameter_names():
     def rates(law_a, law_b):
         sys = ct.interconnect([law_a, law_b], inputs=list(a.input_labels),
                               outputs=["ua", "ub"])
-        return sys.dynamics(0.0, np.r_[a.initial_gains, b.initial_gains], x)
+        return sys.dynamics(0.0, np.r_[initial_state(a), initial_state(b)], x)
 
-    alone = np.r_[a.dynamics(0.0, a.initial_gains, x),
-                  b.dynamics(0.0, b.initial_gains, x)]
+    alone = np.r_[a.dynamics(0.0, initial_state(a), x),
+                  b.dynamics(0.0, initial_state(b), x)]
     assert not np.allclose(rates(a, b), alone)      # the collision
     np.testing.assert_allclose(
         rates(with_param_prefix(a, "a_"), with_param_prefix(b, "b_")), alone,

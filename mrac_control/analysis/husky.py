@@ -59,7 +59,7 @@ def _measure(case):
             "window_heading": psi % (np.pi / 2), "u": u, "r": r,
             "forward_efficiency": u / u_c if u_c else np.nan,
             "turning_efficiency": r / r_c if r_c else np.nan,
-            "flipped": bool(run.flipped)}
+            "flipped": bool(run.info["flipped"])}
 
 
 def husky_efficiency(speeds=(0.2, 0.4, 0.6, 0.8, 1.0),
@@ -351,7 +351,6 @@ def husky_prediction(controllers=("kanayama", "mrac", "lqr"), trajectory=None,
                                 _late_error(bullet, late_fraction))),
                      **dict(zip(("model_late_error", "model_iae"),
                                 _late_error(model, late_fraction))),
-                     "bullet_flipped": bool(bullet.flipped),
-                     "model_diverged": bool(getattr(model, "diverged",
-                                                    False))})
+                     "bullet_flipped": bool(bullet.info["flipped"]),
+                     "model_diverged": bool(model.diverged)})
     return pd.DataFrame(rows, columns=list(PREDICTION_COLUMNS))

@@ -81,7 +81,8 @@ def husky_metrics(response, late_fraction=0.25):
       r_{max}`) or the command sits at one (an inner loop asking for
       more than the limit): the controller needed more than the robot
       allows;
-    - ``flipped``, ``diverged``: the response's flags;
+    - ``flipped``, ``diverged``: the response's flags (``info['flipped']``
+      and ``diverged``);
     - ``measured_efficiency``: mean over the late samples of the
       turning efficiency :math:`\\eta_k = r_{k+1} / r_{a,k}`, the turn
       rate measured at the next sample over the command applied from
@@ -96,7 +97,7 @@ def husky_metrics(response, late_fraction=0.25):
 
     Parameters
     ----------
-    response : control.TimeResponseData
+    response : SimulationResponse
         From `mrac_control.twr.bullet.simulate_bullet`.
     late_fraction : float, optional
         In (0, 1]. Default 0.25 (the last quarter of the run).
@@ -120,7 +121,7 @@ def husky_metrics(response, late_fraction=0.25):
     out = response.outputs
     u_d, r_d, u_a, r_a = (np.abs(np.asarray(out[k], float))
                           for k in ("u_demand", "r_demand", "u_a", "r_a"))
-    robot = response.robot
+    robot = response.info["robot"]
     at = 1.0 - 1e-12
     beyond = ((u_d > robot.max_speed) | (r_d > robot.max_turn_rate)
               | (u_a >= at * robot.max_speed)
@@ -140,7 +141,7 @@ def husky_metrics(response, late_fraction=0.25):
         tracking = float(np.mean(np.abs(estimate - eta) / np.abs(eta)))
     return {"late_error": late, "iae": iae, "peak_u": float(u_d.max()),
             "peak_r": float(r_d.max()), "at_limit": float(np.mean(beyond)),
-            "flipped": bool(response.flipped),
+            "flipped": bool(response.info["flipped"]),
             "diverged": bool(response.diverged),
             "learned_efficiency": learned, "measured_efficiency": measured,
             "efficiency_tracking": tracking}

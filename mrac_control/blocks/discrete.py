@@ -14,7 +14,7 @@ import control as ct
 import numpy as np
 
 from .._validation import as_sample_time, check_system_keywords, lookup
-from .gains import gain_layout
+from .gains import gain_layout, initial_state
 
 __all__ = ["DISCRETIZATIONS", "discretize_law", "sample_static", "discretize"]
 
@@ -62,6 +62,22 @@ def _trapezoidal(law, Ts):
 _RULES = {"euler": _euler, "trapezoidal": _trapezoidal}
 
 
+class _SampledUpdate:
+    """A sampled law's update, with the law's declarations.
+
+    `mrac_control.gain_layout` and `mrac_control.initial_state` read
+    ``gain_flags`` and ``initial_state``, as from a kernel block.
+    """
+
+    def __init__(self, update, gain_flags, initial_state):
+        self.update = update
+        self.gain_flags = tuple(gain_flags)
+        self.initial_state = tuple(initial_state)
+
+    def __call__(self, t, x, u, params):
+        return self.update(t, x, u, params)
+
+
 def discretize_law(law, dt, rule=None, **kwargs):
     """Turn a continuous adaptive law into a sampled (discrete) one.
 
@@ -102,8 +118,8 @@ def discretize_law(law, dt, rule=None, **kwargs):
     Returns
     -------
     control.NonlinearIOSystem
-        Discrete-time block with ``dt = Ts``. The attributes
-        ``initial_gains`` and ``modification`` of `law` are kept;
+        Discrete-time block with ``dt = Ts``; its gains and initial
+        state are `law`'s (`gain_layout`, `initial_state`);
         ``sampling`` holds ``{'dt': Ts, 'rule': rule}``.
 
     Raises
@@ -135,16 +151,13 @@ def discretize_law(law, dt, rule=None, **kwargs):
         raise ValueError("law: has no states to discretise; use "
                          "sample_static for a static block")
     updfcn, outfcn = make(law, Ts)
-    updfcn.gain_flags = tuple(gain_layout(law))   # the sampled law's gains
+    updfcn = _SampledUpdate(updfcn, gain_layout(law), initial_state(law))
     kwargs.setdefault("name", law.name)
     kwargs.setdefault("inputs", list(law.input_labels))
     kwargs.setdefault("outputs", list(law.output_labels))
     kwargs.setdefault("states", list(law.state_labels))
     kwargs.setdefault("params", dict(law.params))
     block = ct.nlsys(updfcn, outfcn, dt=Ts, **kwargs)
-    for attribute in ("initial_gains", "modification"):
-        if hasattr(law, attribute):
-            setattr(block, attribute, getattr(law, attribute))
     block.sampling = {"dt": Ts, "rule": rule}
     return block
 

@@ -3,6 +3,10 @@
 The adaptive law stores K1 (m x n) and K2 (m x p) as states named
 ``K1[j,i]`` and ``K2[j,k]``, row-major. Inside an interconnected system
 python-control prefixes them with the block name, e.g. ``mrac_K1[0,0]``.
+A block declares which of its states are gains and where its states
+start when it is built (``gains=`` and ``initial_state=`` of
+`mrac_control.kernel.kernel_system`); `gain_layout` and `initial_state`
+read the declarations, of a block or of a loop block by block.
 """
 
 import re
@@ -10,8 +14,10 @@ import re
 import control as ct
 import numpy as np
 
+from .._validation import as_vector
+
 __all__ = ["gain_labels", "pack_gains", "unpack_gains", "gain_trajectories",
-           "gain_layout"]
+           "gain_layout", "initial_state"]
 
 
 def gain_layout(sys):
@@ -52,6 +58,75 @@ def gain_layout(sys):
     if declared is None or len(declared) != sys.nstates:
         return np.zeros(sys.nstates, dtype=bool)
     return np.array(declared, dtype=bool)
+
+
+def initial_state(sys, values=None):
+    """Return where a block's states start, or a loop's, by block.
+
+    A block starts at the initial state it declares (``initial_state=``
+    of `mrac_control.kernel.kernel_system`: `adaptive_law` its initial
+    gains K1_0, K2_0, W_0, `mit_rule_law` [0, 0, theta_0],
+    `indirect_adaptive_law` [A_0, B_0, 0]; a sampled law keeps its
+    law's), any other block at zero. An interconnected system stacks its
+    blocks' (nested ones by the same rule) unless `values` says
+    otherwise.
+
+    Parameters
+    ----------
+    sys : control.NonlinearIOSystem or control.StateSpace
+        A block, or the interconnected system to simulate.
+    values : dict, optional
+        Maps a subsystem name to the initial state of that subsystem
+        (array_like of its state size); only for an interconnected
+        system.
+
+    Returns
+    -------
+    ndarray
+        The initial state, in the order of ``sys.state_labels``.
+
+    Raises
+    ------
+    ValueError
+        If a name is not a subsystem with states, or a vector has the
+        wrong size.
+    TypeError
+        If `sys` is not a system with a state (e.g. a transfer
+        function), or `values` is not a dict or is given for a single
+        block.
+
+    Examples
+    --------
+    >>> law = mc.mit_rule_law(am=2.0, gamma=1.0, theta_0=(0.5, 1.0))
+    >>> mc.initial_state(law).tolist()
+    [0.0, 0.0, 0.5, 1.0]
+    """
+    if not isinstance(sys, (ct.NonlinearIOSystem, ct.StateSpace)):
+        raise TypeError(f"sys: expected a control.NonlinearIOSystem or "
+                        f"StateSpace (a system with a state), got "
+                        f"{type(sys).__name__}")
+    if values is not None and not isinstance(values, dict):
+        raise TypeError(f"values: expected a dict of block name to initial "
+                        f"state, got {type(values).__name__}")
+    if not isinstance(sys, ct.InterconnectedSystem):
+        if values is not None:
+            raise TypeError("values: a dict of block names needs an "
+                            "interconnected system")
+        declared = getattr(getattr(sys, "updfcn", None), "initial_state",
+                           None)
+        return (np.zeros(sys.nstates) if declared is None
+                else np.array(declared, dtype=float))
+    values = dict(values or {})
+    x0 = []
+    for block in sys.syslist:
+        value = values.pop(block.name, None)
+        x0.append(initial_state(block) if value is None else as_vector(
+            np.ravel(value), f"values[{block.name!r}]", block.nstates))
+    if values:
+        raise ValueError(f"values: no subsystem with states named "
+                         f"{sorted(values)}; subsystems are "
+                         f"{sorted(s.name for s in sys.syslist)}")
+    return np.concatenate(x0) if x0 else np.zeros(0)
 
 
 def gain_labels(m, n, p):

@@ -187,8 +187,8 @@ def indirect_adaptive_law(Am, Bm, *, A_0, B_0, Q=None, gamma_A=1.0,
     control.NonlinearIOSystem
         The law; parameters ``indirect_Am``, ``indirect_Bm``,
         ``indirect_P``, ``indirect_B0`` (the projection's B_0),
-        ``gamma_A``, ``gamma_B``, ``b_min``. ``law.initial_state`` holds
-        ``[A_0, B_0, 0]`` (pass it as the law's part of X0).
+        ``gamma_A``, ``gamma_B``, ``b_min``. Its declared initial state
+        (`mrac_control.initial_state`) is ``[A_0, B_0, 0]``.
 
     Raises
     ------
@@ -229,8 +229,9 @@ def indirect_adaptive_law(Am, Bm, *, A_0, B_0, Q=None, gamma_A=1.0,
                       + [f"B_hat[{i},{j}]" for i in range(n)
                          for j in range(m)]
                       + [f"xhat[{i}]" for i in range(n)])
-    law = kernel_system(kernel, params,
-                        gains=list(kwargs["states"])[:n * (n + m)], **kwargs)
-    law.initial_state = np.concatenate([A_0.ravel(), B_0.ravel(),
-                                        np.zeros(n)])
-    return law
+    return kernel_system(kernel, params,
+                         gains=list(kwargs["states"])[:n * (n + m)],
+                         initial_state=np.concatenate([A_0.ravel(),
+                                                       B_0.ravel(),
+                                                       np.zeros(n)]),
+                         **kwargs)

@@ -184,10 +184,12 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         ``input_output_response(..., params=...)``) are ``law_gain``
         (S), ``gamma_x``, ``gamma_r``, ``modification`` and, with
         features, ``gamma_w``.
-        The attribute ``initial_gains`` holds the packed initial state
-        ``[K1_0.ravel(), K2_0.ravel(), W_0.ravel()]``: pass it as the
-        law's part of ``X0`` (python-control starts every state at 0
-        otherwise); `mrac_control.blocks.gains.unpack_gains` undoes the packing.
+        Its declared initial state, `mrac_control.initial_state` of the
+        law, is the packed ``[K1_0.ravel(), K2_0.ravel(), W_0.ravel()]``
+        (then V_0 with ``shl`` features): `mrac_control.simulate` starts
+        the law there (python-control starts every state at 0 unless
+        ``X0`` says otherwise); `mrac_control.unpack_gains` undoes the
+        packing.
 
     Raises
     ------
@@ -272,10 +274,10 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
     kwargs.setdefault("inputs", inputs)
     kwargs.setdefault("outputs", outputs)
     kwargs.setdefault("states", states)
-    law = kernel_system(kernel, params, gains=True, **kwargs)
-    law.initial_gains = np.concatenate(
-        [pack_gains(K1_0, K2_0), np.ravel(W_0)]
-        + ([np.ravel(shl_initial_V(feats, n))] if shl_net else []))
+    start = np.concatenate([pack_gains(K1_0, K2_0), np.ravel(W_0)] + (
+        [np.ravel(shl_initial_V(feats, n))] if shl_net else []))
+    law = kernel_system(kernel, params, gains=True, initial_state=start,
+                        **kwargs)
     if concurrent_learning is not None:
         law.concurrent_learning, law.input_matrix = concurrent_learning, B
     return discretize_law(law, dt, discretization)

@@ -90,8 +90,8 @@ def mit_rule_law(am, *, gamma=1.0, sign_b=1.0, normalised=False, alpha=None,
         ``normalised=True`` (the plain rule has no normalisation, so an
         `alpha` without it is refused rather than silently unused).
     theta_0 : (float, float), optional
-        Initial (theta1, theta2); ``law.initial_state`` holds the
-        initial state [0, 0, theta1, theta2].
+        Initial (theta1, theta2); the law's declared initial state
+        (`mrac_control.initial_state`) is [0, 0, theta1, theta2].
     **kwargs
         Passed on to `control.nlsys`. Defaults: ``name='mit'``, inputs
         ``y``, ``ym``, ``r``; output ``u``; states ``r_f``, ``y_f``,
@@ -133,7 +133,7 @@ def mit_rule_law(am, *, gamma=1.0, sign_b=1.0, normalised=False, alpha=None,
     kwargs.setdefault("inputs", ["y", "ym", "r"])
     kwargs.setdefault("outputs", ["u"])
     kwargs.setdefault("states", ["r_f", "y_f", "theta1", "theta2"])
-    law = kernel_system(Kernel(mit_update, mit_output, _pack), params,
-                        gains=list(kwargs["states"])[2:], **kwargs)
-    law.initial_state = np.concatenate([[0.0, 0.0], theta_0])
-    return law
+    return kernel_system(Kernel(mit_update, mit_output, _pack), params,
+                         gains=list(kwargs["states"])[2:],
+                         initial_state=np.concatenate([[0.0, 0.0], theta_0]),
+                         **kwargs)

@@ -4,6 +4,7 @@ import control as ct
 import numpy as np
 
 from ..sim.guards import ON_DIVERGENCE, checked_bounds, start_outside_error
+from ..sim.results import SimulationResponse
 from .._validation import as_vector
 from .codegen import LoopCode
 from .runners import (bound_of, check_options, run_error, solve_run,
@@ -14,11 +15,13 @@ __all__ = ["input_output_response", "direct_response"]
 
 def direct_response(code, module, theta, x0, U, timepts, *, rtol, atol,
                     max_step, gain_bound, max_steps, on_divergence,
-                    method="RK45", sysname=None, signal_bounds=None):
-    """Integrate a generated loop with solve_ivp; a TimeResponseData.
+                    method="RK45", sysname=None, signal_bounds=None,
+                    engine="generated"):
+    """Integrate a generated loop with solve_ivp; a SimulationResponse.
 
-    The response has the loop's labels; a diverged run ends at its stop
-    (``diverged``, ``divergence`` set, as `guarded_response` does).
+    The response has the loop's labels, `engine` and ``nfev``; a
+    diverged run ends at its stop, with its ``divergence``, as
+    `guarded_response`'s does.
     """
     watch, bounds = watched_states(code, gain_bound, np.asarray(x0)[None],
                                    signal_bounds)
@@ -39,20 +42,17 @@ def direct_response(code, module, theta, x0, U, timepts, *, rtol, atol,
         module.out_fn(timepts[i], states[:, i], U[:, i], theta, outputs[:, k],
                       sig)
     name = sysname or code.loop.name
-    response = ct.TimeResponseData(
+    error = run_error(status, which, t_stop,
+                      code.state_labels + code.output_labels, states,
+                      bound=bound_of(which, watch, bounds[0]),
+                      max_steps=max_steps, t0=float(timepts[0]))
+    response = SimulationResponse(
         timepts[keep], outputs, states[:, keep], U[:, keep],
         output_labels=code.output_labels, state_labels=code.state_labels,
         input_labels=code.input_labels, sysname=name,
         title=f"Input/output response for {name}", return_x=True,
-        issiso=len(code.input_labels) == 1 and len(code.output_labels) == 1)
-    error = run_error(status, which, t_stop,
-                      code.state_labels + code.output_labels, states,
-                      bound=bound_of(which, watch, bounds[0]),
-                      max_steps=max_steps, response=response,
-                      t0=float(timepts[0]))
-    response.diverged = error is not None
-    response.divergence = error
-    response.nfev = int(nfev)
+        issiso=len(code.input_labels) == 1 and len(code.output_labels) == 1,
+        engine=engine, divergence=error, nfev=nfev)
     if error is not None and on_divergence == "raise":
         raise error
     return response
@@ -118,8 +118,8 @@ def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
 
     Returns
     -------
-    control.TimeResponseData
-        With ``diverged`` and ``divergence``.
+    SimulationResponse
+        With ``diverged``, ``divergence``, ``engine`` and ``nfev``.
     """
     if not isinstance(sys, ct.InterconnectedSystem):
         raise TypeError(f"sys: expected a control.InterconnectedSystem, got "
@@ -147,8 +147,8 @@ def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
                         f"{type(jit).__name__}")
     if jit and not code.jit:
         raise ImportError("jit: True needs numba and a loop of kernel blocks")
-    module = code.bind_params(code.module(code.jit if jit is None else jit),
-                              params)
+    compiled = code.jit if jit is None else jit
+    module = code.bind_params(code.module(compiled), params)
     theta = code.theta(params, float(timepts[-1]))
     U = _inputs(inputs, sys.ninputs, timepts)
     return direct_response(code, module, theta, x0, U, timepts, rtol=rtol,
@@ -156,4 +156,5 @@ def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
                            gain_bound=gain_bound, max_steps=max_steps,
                            on_divergence=on_divergence, method=method,
                            signal_bounds=checked_bounds(
-                               bounds, code.state_labels, code.output_labels))
+                               bounds, code.state_labels, code.output_labels),
+                           engine="compiled" if compiled else "generated")

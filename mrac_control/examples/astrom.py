@@ -22,7 +22,7 @@ import scipy.signal
 from .._validation import as_positive_scalar
 from ..blocks.law import adaptive_law
 from ..blocks.mit_rule import mit_rule_law
-from ..sim.loop import initial_state
+from ..blocks.gains import initial_state
 from ..sim.response import simulate
 from ._common import BenchmarkSummary, relative_error, window_rms
 
@@ -54,14 +54,13 @@ def _siso_blocks():
     return plant, model
 
 
-def _run(law, x0_law, T, rtol, atol, name, theta_labels):
+def _run(law, T, rtol, atol, name, theta_labels):
     plant, model = _siso_blocks()
     loop = ct.interconnect([plant, model, law], inputs=["r"],
                            outputs=["y", "ym", "u"], name="astrom")
     t = astrom_time(T)
-    resp = simulate(loop, t, astrom_reference(t),
-                    initial_state(loop, {law.name: x0_law}), rtol=rtol,
-                    atol=atol)
+    resp = simulate(loop, t, astrom_reference(t), initial_state(loop),
+                    rtol=rtol, atol=atol)
     rows = [resp.state_labels.index(label) for label in theta_labels]
     theta = np.asarray(resp.states)[rows, -1]
     summary = BenchmarkSummary(
@@ -97,8 +96,7 @@ def astrom_mit(gamma=1.0, *, T=100.0, normalised=False, rtol=1e-6,
         (4, 2).
     """
     law = mit_rule_law(-_AM, gamma=gamma, normalised=normalised)
-    return _run(law, law.initial_state, T, rtol, atol,
-                f"astrom_5.2/gamma={gamma}", ["mit_theta1", "mit_theta2"])
+    return _run(law, T, rtol, atol, f"astrom_5.2/gamma={gamma}", ["mit_theta1", "mit_theta2"])
 
 
 def astrom_lyapunov(gamma=1.0, *, T=100.0, rtol=1e-6, atol=1e-9):
@@ -124,5 +122,4 @@ def astrom_lyapunov(gamma=1.0, *, T=100.0, rtol=1e-6, atol=1e-9):
     law = adaptive_law(_B, 2.0, K1_0=0.0, K2_0=0.0, gamma_x=gamma,
                        gamma_r=gamma, law_form="transpose",
                        inputs=["y", "ym", "r"], outputs=["u"], name="mrac")
-    return _run(law, law.initial_gains, T, rtol, atol,
-                f"astrom_5.7/gamma={gamma}", ["mrac_K2[0,0]", "mrac_K1[0,0]"])
+    return _run(law, T, rtol, atol, f"astrom_5.7/gamma={gamma}", ["mrac_K2[0,0]", "mrac_K1[0,0]"])

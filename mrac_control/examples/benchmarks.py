@@ -27,7 +27,7 @@ from .._validation import as_positive_scalar
 from ..blocks.law import adaptive_law
 from ..blocks.gains import gain_trajectories
 from ..blocks.indirect import indirect_adaptive_law, indirect_gains
-from ..sim.loop import initial_state
+from ..blocks.gains import initial_state
 from ..sim.response import simulate
 from ..blocks.refmodel import lyapunov_matrix, reference_model
 from ..kernel.jit import jitable
@@ -100,7 +100,7 @@ def satellite_spin(T=20.0, *, a=10.0, gamma=100.0, dt=0.01, **options):
          reference_model(Am, Bm), law], inputs=[],
         outputs=["x[0]", "x[1]", "xm[0]", "xm[1]", "u[0]", "u[1]", "r[0]",
                  "r[1]"], name="satellite")
-    x0 = initial_state(loop, {law.name: law.initial_gains})
+    x0 = initial_state(loop)
     resp = simulate(loop, _grid(T, dt), 0.0, x0, rtol=1e-6, atol=1e-8)
     K1, K2 = gain_trajectories(resp)
     final = {"K1": K1[:, :, -1], "K2": K2[:, :, -1]}
@@ -149,7 +149,7 @@ def mass_spring_damper(T=60.0, *, gamma_A=10.0, gamma_B=10.0, dt=0.02,
          law], inputs=[],
         outputs=["x[0]", "x[1]", "xm[0]", "xm[1]", "u[0]", "r[0]",
                  "xhat[0]", "xhat[1]"], name="msd")
-    x0 = initial_state(loop, {law.name: law.initial_state})
+    x0 = initial_state(loop)
     resp = simulate(loop, _grid(T, dt), 0.0, x0, rtol=1e-6, atol=1e-8)
     labels = list(resp.state_labels)
     end = resp.states[:, -1]
@@ -256,19 +256,17 @@ def l1_benchmark(T=20.0, controller="l1", *, gamma=1000.0, lowpass=10.0,
         law = l1_adaptive_law(L1_AM, L1_B, gamma=gamma, bound=bound,
                               lowpass=lowpass)
         outputs += ["xhat[0]", "xhat[1]"]
-        x0_law = {}
     elif controller == "mrac":
         law = adaptive_law(L1_B, lyapunov_matrix(L1_AM, np.eye(2)),
                            K1_0=np.zeros((1, 2)), K2_0=[[kg]],
                            gamma_x=gamma, gamma_r=gamma, gamma_w=gamma,
                            features="bias", law_form="transpose")
-        x0_law = {law.name: law.initial_gains}
     else:
         raise ValueError(f"controller: expected 'l1' or 'mrac', got "
                          f"{controller!r}")
     loop = ct.interconnect([source, _l1_plant(), model, law], inputs=[],
                            outputs=outputs, name="l1_benchmark")
-    x0 = initial_state(loop, x0_law)
+    x0 = initial_state(loop)
     resp = simulate(loop, _grid(T, dt), 0.0, x0, rtol=rtol, atol=atol)
     summary = BenchmarkSummary(
         f"l1_benchmark/{controller}",

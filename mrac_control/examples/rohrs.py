@@ -75,7 +75,7 @@ from .._validation import as_positive_scalar, as_vector
 from ..blocks.law import adaptive_law
 from ..sim.guards import guarded_response
 from ..blocks.gains import gain_trajectories
-from ..sim.loop import initial_state
+from ..blocks.gains import initial_state
 from ..blocks.refmodel import lyapunov_matrix, reference_model
 
 __all__ = ["ROHRS_INITIAL_GAINS", "rohrs_plant", "rohrs_reference_model",
@@ -233,7 +233,7 @@ def rohrs_loop(modification=None, *, reference=None, **options):
     loop = ct.interconnect([rohrs_input(reference), plant, refmodel, law],
                            inputs=[], outputs=["y", "ym", "u", "r"],
                            name="rohrs")
-    return loop, initial_state(loop, {law.name: law.initial_gains})
+    return loop, initial_state(loop)
 
 
 def simulate_rohrs(T=100.0, modification=None, *, dt=0.02, gain_bound=100.0,

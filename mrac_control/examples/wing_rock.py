@@ -38,7 +38,7 @@ from .._validation import as_positive_scalar, as_vector
 from ..blocks.law import adaptive_law
 from ..blocks.features import Features, external_features
 from ..kernel.kernel import Kernel, kernel_system
-from ..sim.loop import initial_state
+from ..blocks.gains import initial_state
 from ..sim.response import simulate
 from ..blocks.refmodel import lyapunov_matrix, reference_model
 from ._common import BenchmarkSummary, relative_error, time_source, window_rms
@@ -191,8 +191,7 @@ def wing_rock_loop(features=True, *, reference=None, W_star=WING_ROCK_W_STAR,
         outputs.append("u_ad[0]")
     loop = ct.interconnect(blocks, inputs=[], outputs=outputs,
                            name="wing_rock")
-    x0 = initial_state(loop, {"plant": [0.2, 0.0],
-                              law.name: law.initial_gains})
+    x0 = initial_state(loop, {"plant": [0.2, 0.0]})
     return loop, x0, law
 
 

@@ -1,9 +1,9 @@
 """The result of a batch simulation: many runs on one time grid."""
 
-import control as ct
 import numpy as np
 
 from ..analysis.metrics import metrics_from_arrays
+from ..sim.results import SimulationResponse
 
 __all__ = ["BatchResponse", "METRIC_SIGNALS"]
 
@@ -272,12 +272,12 @@ class BatchResponse:
                              float(self.time[0]))
 
     def response(self, i):
-        """Return run `i` as a `control.TimeResponseData`.
+        """Return run `i` as a `mrac_control.SimulationResponse`.
 
         It has the signal, state and input names of `twr.simulate`'s
         response; a diverged run ends at its stop time, as
-        ``twr.simulate(..., on_divergence='flag')``'s does, with
-        ``diverged`` and ``divergence`` set.
+        ``twr.simulate(..., on_divergence='flag')``'s does, with its
+        ``divergence``.
 
         Parameters
         ----------
@@ -286,9 +286,9 @@ class BatchResponse:
 
         Returns
         -------
-        control.TimeResponseData
-            The run, with attributes ``scenario``, ``diverged`` and
-            ``divergence``.
+        SimulationResponse
+            The run, with ``scenario``, ``diverged``, ``divergence``,
+            ``nfev`` and ``engine`` (``'compiled'`` or ``'generated'``).
 
         Raises
         ------
@@ -303,17 +303,16 @@ class BatchResponse:
         g, k = self._where[i]
         group, outcome = self.groups[g], self._outcomes[g]
         keep = ~np.isnan(outcome.states[k]).any(axis=0)
-        response = ct.TimeResponseData(
+        return SimulationResponse(
             self.time[keep], self._group_outputs(g)[k][:, keep],
             outcome.states[k][:, keep], group.table[k][:, keep],
             output_labels=group.code.output_labels,
             state_labels=group.code.state_labels,
             input_labels=group.code.input_labels, sysname="twr_loop",
-            title=f"Batch run {i} ({self.controllers[i]})", return_x=True)
-        response.scenario = self.scenarios[i]
-        response.divergence = self.divergence(i)
-        response.diverged = response.divergence is not None
-        return response
+            title=f"Batch run {i} ({self.controllers[i]})", return_x=True,
+            scenario=self.scenarios[i], divergence=self.divergence(i),
+            nfev=self.nfev[i], engine="compiled" if self.engine[i] == "numba"
+            else "generated")
 
     def metrics(self, band=0.05):
         """Return `metrics_from_arrays` of every run, a list of dicts.

@@ -137,7 +137,7 @@ def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
 
     Returns
     -------
-    control.TimeResponseData
+    SimulationResponse
         As `twr.simulate`, with ``scenario``, ``diverged`` and
         ``divergence``.
     """
@@ -150,6 +150,7 @@ def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
         scenario, controller, "twr_loop", jit)
     timepts = time_points(scenario, T)
     U = loop_inputs(scenario, loop, timepts)
+    engine = "compiled" if code.jit and jit is not False else "generated"
     if driver == "input_output_response":
         kwargs = {"rtol": rtol, "atol": atol}
         if np.isfinite(max_step):
@@ -158,12 +159,11 @@ def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
             sys_, timepts, U, x0, gain_bound=gain_bound,
             max_steps=max_steps, on_divergence=on_divergence,
             solve_ivp_method=method, solve_ivp_kwargs=kwargs)
-        response.scenario = scenario
-        return response
+        return response.replace(scenario=scenario, engine=engine)
     theta = code.theta({}, float(timepts[-1]))
     response = direct_response(
         code, module, theta, x0, U, timepts, rtol=rtol, atol=atol,
         max_step=max_step, gain_bound=gain_bound, max_steps=max_steps,
-        on_divergence=on_divergence, method=method, sysname="twr_loop")
-    response.scenario = scenario
-    return response
+        on_divergence=on_divergence, method=method, sysname="twr_loop",
+        engine=engine)
+    return response.replace(scenario=scenario)

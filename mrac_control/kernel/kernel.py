@@ -29,7 +29,7 @@ from typing import Callable, Optional
 import control as ct
 import numpy as np
 
-from .._validation import check_system_keywords
+from .._validation import as_vector, check_system_keywords
 from .jit import jitable
 
 __all__ = ["Kernel", "kernel_system", "kernel_of", "with_param_prefix",
@@ -92,11 +92,13 @@ class _KernelFunction:
     the packed vector.
     """
 
-    def __init__(self, kernel, which, size, gain_flags=()):
+    def __init__(self, kernel, which, size, gain_flags=(), initial_state=None):
         self.kernel = kernel
         self.which = which
         self.size = size
         self.gain_flags = tuple(gain_flags)
+        self.initial_state = (None if initial_state is None else tuple(
+            as_vector(np.ravel(initial_state), "initial_state", size)))
         self._func = kernel.update if which == "update" else kernel.output
         self._cache = (None, None, -np.inf)
 
@@ -164,7 +166,8 @@ def _check_feedthrough(kernel, params, nstates, ninputs, noutputs, name):
 
 
 def kernel_system(kernel, defaults=None, *, inputs, outputs, states=None,
-                  name=None, params=None, gains=None, **kwargs):
+                  name=None, params=None, gains=None, initial_state=None,
+                  **kwargs):
     """Create a `control.NonlinearIOSystem` from a `Kernel`.
 
     Parameters
@@ -189,6 +192,11 @@ def kernel_system(kernel, defaults=None, *, inputs, outputs, states=None,
         `mrac_control.gain_layout` reports them and ``gain_bound``
         guards them: True for every state, a list of state names, or
         None (default) for none.
+    initial_state : array_like, optional
+        Where the block's states start (one entry per state, e.g. a
+        law's initial gains), as `mrac_control.initial_state` reads it
+        and `mrac_control.simulate` starts the block. Default None:
+        at zero.
     **kwargs
         Passed on to `control.nlsys`.
 
@@ -205,11 +213,14 @@ def kernel_system(kernel, defaults=None, *, inputs, outputs, states=None,
     if (kernel.update is None) != (not states):
         raise ValueError("states: a kernel with an update function needs "
                          "state names, a static one none")
+    if initial_state is not None and not states:
+        raise ValueError("initial_state: a static block has no states")
     flags = _gain_flags(gains, states)
     _check_feedthrough(kernel, {**(defaults or {}), **(params or {})},
                        len(states), len(inputs), len(outputs), name)
     updfcn = (None if kernel.update is None
-              else _KernelFunction(kernel, "update", len(states), flags))
+              else _KernelFunction(kernel, "update", len(states), flags,
+                                   initial_state))
     outfcn = _KernelFunction(kernel, "output", len(outputs))
     if states:
         kwargs["states"] = states
@@ -270,8 +281,8 @@ def with_param_prefix(sys, prefix):
     Returns
     -------
     control.NonlinearIOSystem
-        The same block (signals, name, attributes such as
-        ``initial_gains``) with ``params`` renamed.
+        The same block (signals, name, declared gains and initial
+        state, attributes) with ``params`` renamed.
     """
     kernel = kernel_of(sys)
     if kernel is None:
@@ -289,6 +300,8 @@ def with_param_prefix(sys, prefix):
                          name=sys.name,
                          gains=[label for label, flag in zip(
                              sys.state_labels, sys.updfcn.gain_flags) if flag]
+                         if sys.nstates else None,
+                         initial_state=sys.updfcn.initial_state
                          if sys.nstates else None)
     for key, value in vars(sys).items():
         if key not in vars(copy):

@@ -17,6 +17,7 @@ from scipy.integrate import solve_ivp
 from .._validation import (as_positive_scalar, as_vector, check_continuous,
                           check_discrete)
 from ._watch import stop_error
+from .results import SimulationResponse
 
 __all__ = []
 
@@ -189,27 +190,27 @@ class _Recorder:
         self.fine["z"].append(np.repeat(np.asarray(z)[:, None], n, axis=1))
         self.fine["yc"].append(np.repeat(np.asarray(yc)[:, None], n, axis=1))
 
-    def responses(self, plant, controller, wiring, nx):
+    def responses(self, plant, controller, wiring, divergence):
         fine = {key: np.concatenate(value, axis=-1) if value else
                 np.zeros((0, 0)) for key, value in self.fine.items()}
         count = len(self.samples["t"])
         samples = {key: np.array(value).reshape(count, -1).T
                    for key, value in self.samples.items() if key != "t"}
-        response = ct.TimeResponseData(
-            fine["t"], np.vstack([fine["y"], fine["yc"]]),
-            np.vstack([fine["x"], fine["z"]]), fine["u"],
-            output_labels=[*plant.output_labels, *controller.output_labels],
-            state_labels=[*plant.state_labels, *controller.state_labels],
-            input_labels=list(wiring.exogenous), issiso=False,
-            sysname=f"{plant.name}+{controller.name}")
-        response.samples = ct.TimeResponseData(
+        at_samples = ct.TimeResponseData(
             np.array(self.samples["t"]), samples["yc"], samples["z"],
             samples["v"],
             output_labels=list(controller.output_labels),
             state_labels=list(controller.state_labels),
             input_labels=list(controller.input_labels), issiso=False,
             sysname=controller.name)
-        return response
+        return SimulationResponse(
+            fine["t"], np.vstack([fine["y"], fine["yc"]]),
+            np.vstack([fine["x"], fine["z"]]), fine["u"],
+            output_labels=[*plant.output_labels, *controller.output_labels],
+            state_labels=[*plant.state_labels, *controller.state_labels],
+            input_labels=list(wiring.exogenous), issiso=False,
+            sysname=f"{plant.name}+{controller.name}", engine="python",
+            divergence=divergence, samples=at_samples)
 
 
 def _fine_signals(plant, wiring, exo, command, times, states, params):

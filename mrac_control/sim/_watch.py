@@ -63,6 +63,18 @@ class DivergenceError(RuntimeError):
         self.response = response
         self.reason = reason
 
+    def __reduce__(self):
+        # copy, deepcopy and pickle rebuild the error from its attributes
+        # (the keyword-only parameters are not in ``args``)
+        return _rebuilt_error, (type(self), self.args), self.__dict__
+
+
+def _rebuilt_error(cls, args):
+    """A `DivergenceError` of `args`, its attributes restored after."""
+    error = RuntimeError.__new__(cls, *args)
+    error.args = args
+    return error
+
 
 def fastest_state(x, dx):
     """Index of the state that changes fastest, relative to its size.

@@ -40,6 +40,7 @@ import control as ct
 import numpy as np
 
 from ._watch import STATUS_REASONS, DivergenceError, Watch, divergence
+from .results import SimulationResponse
 from ..blocks.gains import gain_layout
 from .._validation import (as_budget, as_positive_scalar, as_vector,
                           check_keywords, keywords_of)
@@ -275,8 +276,8 @@ def guarded_response(sys, timepts, inputs=0.0, initial_state=0.0, *,
         (outputs are evaluated at every accepted solver step).
     on_divergence : {'raise', 'flag'}, optional
         Raise `DivergenceError` (default), or return the truncated
-        response with ``response.diverged = True`` and the (unraised)
-        error in ``response.divergence``.
+        response, whose ``diverged`` is True and ``divergence`` the
+        (unraised) error.
     max_steps : 'auto', int or None, optional
         Largest number of accepted solver steps; default ``'auto'``:
         `DEFAULT_MAX_STEPS`; None: no limit. A run that needs more is
@@ -293,9 +294,10 @@ def guarded_response(sys, timepts, inputs=0.0, initial_state=0.0, *,
 
     Returns
     -------
-    control.TimeResponseData
-        The response, with attributes ``diverged`` (bool) and
-        ``divergence`` (`DivergenceError` or None).
+    SimulationResponse
+        The response of `control.input_output_response`, with
+        ``diverged`` (bool), ``divergence`` (`DivergenceError` or None),
+        ``steps`` (accepted solver steps) and ``engine='python'``.
 
     Raises
     ------
@@ -352,12 +354,13 @@ def guarded_response(sys, timepts, inputs=0.0, initial_state=0.0, *,
     else:
         ivp["events"] = [*user_events, watch]
     watch.clock = time.perf_counter()
-    response = ct.input_output_response(
+    raw = ct.input_output_response(
         sys, timepts, inputs, x0, solve_ivp_kwargs=ivp, ignore_errors=True,
         **kwargs)
-    error = divergence(watch, response, timepts)
-    response.diverged = error is not None
-    response.divergence = error
+    response = SimulationResponse.from_response(
+        raw, engine="python", divergence=divergence(watch, raw, timepts),
+        steps=watch.steps)
+    error = response.divergence
     if error is not None and on_divergence == "raise":
         raise error
     return response

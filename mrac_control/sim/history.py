@@ -15,6 +15,7 @@ from .._validation import as_vector
 from ..blocks.concurrent import HistoryStack
 from ..kernel.kernel import kernel_of
 from ..kernel.law_equations import feature_values, law_sizes
+from .results import SimulationResponse
 
 __all__ = ["concurrent_response"]
 
@@ -120,8 +121,8 @@ def concurrent_response(loop, timepts, U=0.0, X0=0.0, *, law="mrac",
 
     Returns
     -------
-    control.TimeResponseData
-        The response at `timepts`; attribute ``history`` is the final
+    SimulationResponse
+        The response at `timepts`; its ``history`` is the final
         `HistoryStack`.
 
     Raises
@@ -163,9 +164,8 @@ def concurrent_response(loop, timepts, U=0.0, X0=0.0, *, law="mrac",
             loop.noutputs, -1)[:, keep]
         states[:, inside] = np.asarray(resp.states)[:, keep]
         x = np.asarray(resp.states)[:, -1]
-    response = ct.TimeResponseData(
+    return SimulationResponse(
         timepts, outputs, states, u_of(timepts),
         output_labels=loop.output_labels, state_labels=loop.state_labels,
-        input_labels=loop.input_labels, sysname=loop.name, issiso=False)
-    response.history = stack
-    return response
+        input_labels=loop.input_labels, sysname=loop.name, issiso=False,
+        engine="python", history=stack)

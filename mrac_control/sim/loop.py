@@ -3,14 +3,15 @@
 import control as ct
 import numpy as np
 
-from .._validation import (as_matrix, as_vector, check_keywords, keywords_of,
+from .._validation import (as_matrix, check_keywords, keywords_of,
                           refuse_timebase)
+from ..blocks.gains import initial_state as block_initial_state
 from ..blocks.law import adaptive_law
 from .guards import guarded_response
 from ..design.matching import check_matching
 from ..blocks.refmodel import lyapunov_matrix
 
-__all__ = ["create_mrac_iosystem", "initial_state", "mrac_response"]
+__all__ = ["create_mrac_iosystem", "mrac_response"]
 
 #: Keywords of `create_mrac_iosystem` passed on to `control.interconnect`.
 _INTERCONNECT_KEYWORDS = keywords_of(ct.interconnect, exclude=(
@@ -166,7 +167,7 @@ def create_mrac_iosystem(plant, refmodel, Q=None, *, B=None, K1_0=None,
 
     **The gains are states of the loop.** Simulate it with
     `mrac_response`, which starts the law at its initial gains
-    (``law.initial_gains``, i.e. `K1_0`, `K2_0`); a plain
+    (``mc.initial_state(law)``, i.e. `K1_0`, `K2_0`); a plain
     ``control.input_output_response(clsys, T, U)`` starts every gain at
     **zero** unless its ``X0`` says otherwise (see `initial_state`).
 
@@ -216,7 +217,8 @@ def create_mrac_iosystem(plant, refmodel, Q=None, *, B=None, K1_0=None,
     Returns
     -------
     law : control.NonlinearIOSystem
-        The adaptive law; ``law.initial_gains`` holds its initial state.
+        The adaptive law; `initial_state` reads its initial state (the
+        initial gains).
     clsys : control.InterconnectedSystem
         The closed loop with inputs ``r[k]`` and outputs ``x[i]``,
         ``xm[i]``, ``u[j]`` (whatever the plant's own names); states: the
@@ -302,73 +304,6 @@ def create_mrac_iosystem(plant, refmodel, Q=None, *, B=None, K1_0=None,
     return law, clsys
 
 
-def _own_initial_state(block):
-    """A block's own initial state: its initial gains, else zero."""
-    if isinstance(block, ct.InterconnectedSystem):
-        return _stacked_initial_state(block, None)
-    for attribute in ("initial_gains", "initial_state"):
-        value = getattr(block, attribute, None)
-        if value is not None and not callable(value):
-            return as_vector(np.ravel(value), f"{block.name}.{attribute}",
-                             block.nstates)
-    return np.zeros(block.nstates)
-
-
-def initial_state(sys, values=None):
-    """Build the initial state of an interconnected system by block.
-
-    Each block starts where it says unless `values` says otherwise: an
-    adaptive law at its ``initial_gains`` (`K1_0`, `K2_0`), a block with
-    an ``initial_state`` array at that, a nested interconnected system
-    by the same rule, any other block at zero.
-
-    Parameters
-    ----------
-    sys : control.InterconnectedSystem
-        The system to simulate.
-    values : dict, optional
-        Maps a subsystem name to the initial state of that subsystem
-        (array_like of its state size).
-
-    Returns
-    -------
-    ndarray
-        The stacked initial state, in the order of ``sys.state_labels``.
-
-    Raises
-    ------
-    ValueError
-        If a name is not a subsystem with states, or a vector has the
-        wrong size.
-    TypeError
-        If `sys` is not an interconnected system or `values` not a dict.
-    """
-    return _stacked_initial_state(sys, values)
-
-
-def _stacked_initial_state(sys, values):
-    if not isinstance(sys, ct.InterconnectedSystem):
-        raise TypeError(f"sys: expected a control.InterconnectedSystem, got "
-                        f"{type(sys).__name__}")
-    if values is not None and not isinstance(values, dict):
-        raise TypeError(f"values: expected a dict of block name to initial "
-                        f"state, got {type(values).__name__}")
-    values = dict(values or {})
-    blocks = {s.name: s for s in sys.syslist}
-    x0 = []
-    for block in sys.syslist:
-        value = values.pop(block.name, None)
-        if value is None:
-            x0.append(_own_initial_state(block))
-            continue
-        x0.append(as_vector(np.ravel(value), f"values[{block.name!r}]",
-                            block.nstates))
-    if values:
-        raise ValueError(f"values: no subsystem with states named "
-                         f"{sorted(values)}; subsystems are {sorted(blocks)}")
-    return np.concatenate(x0) if x0 else np.zeros(0)
-
-
 def mrac_response(sys, timepts, inputs=0.0, initial_state=None, **kwargs):
     """Simulate an MRAC loop, each block starting where it says.
 
@@ -408,7 +343,7 @@ def mrac_response(sys, timepts, inputs=0.0, initial_state=None, **kwargs):
         For a bad argument; the message names it.
     """
     if initial_state is None or isinstance(initial_state, dict):
-        x0 = _stacked_initial_state(sys, initial_state)
+        x0 = block_initial_state(sys, initial_state)
     else:
         x0 = initial_state
     return guarded_response(sys, timepts, inputs, x0, **kwargs)

@@ -27,8 +27,7 @@ import control as ct
 from .._validation import as_budget, as_positive_scalar
 from .guards import (DEFAULT_MAX_STEPS, DEFAULT_MAX_WALL_TIME,
                          ON_DIVERGENCE, guarded_response)
-from .loop import _own_initial_state as own_initial_state
-from .loop import initial_state as block_initial_state
+from ..blocks.gains import initial_state as block_initial_state
 
 __all__ = ["simulate", "Guards", "ENGINES", "DEFAULT_RTOL", "DEFAULT_ATOL"]
 
@@ -101,12 +100,11 @@ def _initial_state(sys, initial_state):
     """Each block's own initial state, unless given."""
     if initial_state is not None and not isinstance(initial_state, dict):
         return initial_state
-    if isinstance(sys, ct.InterconnectedSystem):
-        return block_initial_state(sys, initial_state)
-    if isinstance(initial_state, dict):
+    if isinstance(initial_state, dict) and not isinstance(
+            sys, ct.InterconnectedSystem):
         raise TypeError("initial_state: a dict of block names needs an "
                         "interconnected system")
-    return own_initial_state(sys)
+    return block_initial_state(sys, initial_state)
 
 
 def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
@@ -157,8 +155,10 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
 
     Returns
     -------
-    control.TimeResponseData
-        With the system's labels, ``diverged`` and ``divergence``.
+    SimulationResponse
+        With the system's labels; its ``engine``, ``diverged`` and
+        ``divergence``, and the engine's counts (``steps`` on
+        ``'python'``, ``nfev`` on the generated engines).
 
     Raises
     ------

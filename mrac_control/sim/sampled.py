@@ -104,15 +104,15 @@ def sampled_response(plant, controller, T, Ts, U=None, X0=None, Z0=None, *,
         `Z0`; None: unbounded.
     on_divergence : {'raise', 'flag'}, optional
         Raise `DivergenceError` (default), or return the response up to
-        the divergence with ``response.diverged`` True.
+        the divergence, whose ``diverged`` is True.
 
     Returns
     -------
-    control.TimeResponseData
+    SimulationResponse
         On the fine grid: outputs = plant outputs (continuous) then
         controller outputs (held); states = plant states then controller
-        states (held); inputs = the exogenous inputs. The attribute
-        ``samples`` is a `control.TimeResponseData` at the samples:
+        states (held); inputs = the exogenous inputs. Its ``samples``
+        is a `control.TimeResponseData` at the samples:
         inputs = what the controller read, outputs = what it wrote
         (commands after quantisation), states = its state at each
         sample. ``diverged`` and ``divergence`` as in
@@ -182,10 +182,7 @@ def sampled_response(plant, controller, T, Ts, U=None, X0=None, Z0=None, *,
         z = z_next
     _warn_swallowed(np.concatenate([loop.q_meas, loop.q_cmd]), loop.peaks,
                     wiring.measured + wiring.commands)
-    response = loop.record.responses(plant, controller, wiring, plant.nstates)
-    response.diverged, response.divergence = error is not None, error
-    if error is not None:
-        error.response = response
-        if on_divergence == "raise":
-            raise error
+    response = loop.record.responses(plant, controller, wiring, error)
+    if error is not None and on_divergence == "raise":
+        raise error
     return response

@@ -34,6 +34,7 @@ the bias weight that does it is :math:`W = -u^T`, the feedforward one
 import numpy as np
 
 from ..blocks.features import external_features
+from ..blocks.gains import initial_state
 from ..design.matching import matched_reference_model
 from ..blocks.refmodel import lyapunov_matrix, reference_model
 from .baselines import LQR_Q, LQR_R
@@ -71,7 +72,7 @@ def _variant(scenario, Am, Bm, K1_0, K2_0, features, gamma_w, extra_inputs,
                            name=name, inputs=_law_inputs(p, extra_inputs),
                            **options)
     refmodel = reference_model(Am, Bm)
-    W_0 = law.initial_gains[K1_0.size + K2_0.size:]
+    W_0 = initial_state(law)[K1_0.size + K2_0.size:]
 
     def state_of(run):
         K1, K2 = ((K1_0, K2_0) if fixed_gains

@@ -17,10 +17,11 @@ Needs the optional extra ``bullet`` (``pip install
 module.
 """
 
-import control as ct
 import numpy as np
 
 from .._validation import as_sample_time, as_vector
+from ..sim._watch import stop_error
+from ..sim.results import SimulationResponse
 from .bullet_world import (HuskyGeometry, HuskyOptions, HuskyWorld,
                            husky_geometry, as_husky_options)
 from .controllers import CONTROLLERS
@@ -229,20 +230,23 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
 
     Returns
     -------
-    control.TimeResponseData
+    SimulationResponse
         At the samples: outputs `TRACKING_OUTPUTS` (``x_a, y_a, psi_a``
         the posture the controller read; ``x_e, y_e, psi_e`` the true
         error, heading continuous), `CONTROL_OUTPUTS` (``u_a, r_a`` the
         controller's commands, held from :math:`t_k`; the last sample
         repeats the one before) and `BULLET_OUTPUTS`; inputs ``u_b,
         r_b``; states the controller's, by block (``mrac_K1[0,0]``, ...)
-        when it has `TrackingController.description`. Attributes:
-        ``flipped`` (bool) and ``flip_time`` (s or None), ``diverged``
-        and ``divergence_time`` (a non-finite command, or a demand
-        beyond `DEMAND_BOUND` times the limits, stopped the run there;
-        the response ends at that sample), ``controller``,
-        ``geometry`` (`HuskyGeometry`), ``robot``, ``trajectory`` and
-        ``scenario``.
+        when it has `TrackingController.description`. ``engine`` is
+        ``'bullet'``, ``scenario`` the run's scenario, ``divergence``
+        the `mrac_control.DivergenceError` of a non-finite command
+        (``reason='nonfinite'``, signal ``u_a`` or ``r_a``) or a demand
+        beyond `DEMAND_BOUND` times the limits (``reason='bound'``,
+        signal ``u_demand`` or ``r_demand``), which stopped the run
+        there (the response ends at that sample), else None. Its
+        ``info`` also holds ``flipped`` (bool), ``flip_time`` (s or
+        None), ``controller``, ``geometry`` (`HuskyGeometry`),
+        ``robot`` and ``trajectory``.
 
     Raises
     ------
@@ -287,9 +291,7 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
         run = _Run(controller, robot, world.geometry, scenario, rng)
         run.go(world, times, _reference(trajectory, times,
                                         robot.unwrap_heading), substeps)
-    response = run.response()
-    response.trajectory = trajectory
-    return response
+    return run.response(trajectory)
 
 
 class _Run:
@@ -302,9 +304,8 @@ class _Run:
         describe = getattr(controller, "description", None)
         self.blocks = ([(b["name"], b["states"]) for b in describe()["blocks"]]
                        if callable(describe) else [])
-        self.rows, self.states, self.flip_time, self.diverged = [], [], \
-            None, False
-        self.divergence_time = None
+        self.rows, self.states, self.flip_time = [], [], None
+        self.divergence = None
         self.velocity = bool(getattr(controller, "inner_loop", False))
 
     def measure(self, state, heading):
@@ -337,22 +338,22 @@ class _Run:
                     float(t), measured, reference[:, k], **extra),
                     dtype=float)
                 if not np.all(np.isfinite(command)):
-                    self.diverged = True
-                    self.divergence_time = float(t)
+                    self.divergence = _stop(t, command, ("u_a", "r_a"))
                     break
             applied = np.clip(command, -limits, limits)
             wheels = wheel_pair(applied[0], applied[1], R, b)
             demand, learned = self._signals(reference[3:5, k], command)
             if not np.all(np.abs(demand) <= DEMAND_BOUND * limits):
-                self.diverged = True   # recorded, then the run stops
-                self.divergence_time = float(t)
+                # recorded, then the run stops
+                self.divergence = _stop(t, demand, ("u_demand", "r_demand"),
+                                        DEMAND_BOUND * limits)
             self.rows.append(np.concatenate([
                 [t], measured, reference[:, k], [state[0], state[1], true_psi],
                 state[3:5], command, applied, wheels, state[6:8],
                 [state[5], float(self.flip_time is not None)], demand,
                 learned]))
             self.states.append(self._controller_state())
-            if self.diverged:
+            if self.divergence is not None:
                 break
             if k < len(times) - 1:
                 world.drive(*wheels)
@@ -375,8 +376,8 @@ class _Run:
         state = self.controller.state
         return np.concatenate([state[name] for name, _ in self.blocks])
 
-    def response(self):
-        """The recorded samples as a TimeResponseData."""
+    def response(self, trajectory):
+        """The recorded samples as a SimulationResponse."""
         rows = np.array(self.rows).T
         (t, x_a, y_a, psi_a, x_b, y_b, psi_b, u_b, r_b, x_t, y_t, psi_t,
          u_m, r_m, u_a, r_a, u_c, r_c, w_R, w_L, w_Rm, w_Lm, tilt,
@@ -390,18 +391,26 @@ class _Run:
                              w_Rm, w_Lm, tilt, flipped, u_d, r_d, *learned])
         labels = [f"{name}_{s}" for name, states in self.blocks
                   for s in states]
-        response = ct.TimeResponseData(
+        return SimulationResponse(
             t, outputs, np.array(self.states).reshape(len(t), len(labels)).T,
             np.vstack([u_b, r_b]),
             output_labels=(TRACKING_OUTPUTS + CONTROL_OUTPUTS + BULLET_OUTPUTS
                            + (["Lambda_u", "Lambda_r"] if learned else [])),
             state_labels=labels, input_labels=["u_b", "r_b"], issiso=False,
-            sysname="bullet_husky")
-        response.flipped = self.flip_time is not None
-        response.flip_time = self.flip_time
-        response.diverged = self.diverged
-        response.divergence_time = self.divergence_time
-        response.controller = self.controller
-        response.geometry, response.robot = self.geometry, self.robot
-        response.scenario = self.scenario
-        return response
+            sysname="bullet_husky", engine="bullet",
+            divergence=self.divergence, scenario=self.scenario,
+            extra={"flipped": self.flip_time is not None,
+                   "flip_time": self.flip_time,
+                   "controller": self.controller, "geometry": self.geometry,
+                   "robot": self.robot, "trajectory": trajectory})
+
+
+def _stop(t, values, labels, bounds=None):
+    """The `DivergenceError` of the first of `values` beyond its bound."""
+    k = int(np.flatnonzero(~np.isfinite(values) if bounds is None
+                           else ~(np.abs(values) <= bounds))[0])
+    bound = (float(bounds[k]) if bounds is not None
+             and np.isfinite(values[k]) else None)
+    return stop_error("nonfinite" if bound is None else "bound",
+                      time=float(t), signal=labels[k], value=float(values[k]),
+                      bound=bound, prefix="Bullet run")

@@ -15,7 +15,7 @@ import control as ct
 import numpy as np
 
 from .._validation import as_positive_scalar, as_vector
-from ..sim.loop import initial_state
+from ..blocks.gains import initial_state
 from .dynamic import (DYNAMIC_EXTRA_OUTPUTS, DynamicOptions, dynamic_robot,
                       pi_robot_a)
 from .velocity_mrac import velocity_mrac

@@ -4,6 +4,7 @@ import control as ct
 import numpy as np
 
 from .._validation import lookup
+from ..blocks.gains import initial_state
 from ..blocks.refmodel import reference_model
 from .antiwindup import saturation_deficit
 from .baselines import kanayama_law, lqr_law, place_law
@@ -44,7 +45,8 @@ def mrac_controller(scenario, name="mrac"):
                            gamma_r=scenario.gamma_r, name=name,
                            **scenario.law_options)
     refmodel = reference_model(scenario.Am, scenario.Bm)
-    W_0 = law.initial_gains[np.size(scenario.K1_0) + np.size(scenario.K2_0):]
+    W_0 = initial_state(law)[np.size(scenario.K1_0)
+                             + np.size(scenario.K2_0):]
 
     def state_of(run):
         return {name: np.concatenate([np.ravel(run.K1_0), np.ravel(run.K2_0),
@@ -264,8 +266,9 @@ def controller_blocks(controller, scenario):
     ----------
     controller : str or control.InputOutputSystem
         A key of `CONTROLLERS`, or a user's block with outputs ``u[0],
-        u[1]``; its states start at ``controller.initial_state`` when it
-        has that attribute, else at zero.
+        u[1]``; its states start at its declared initial state
+        (`mrac_control.initial_state`: a law's initial gains), else at
+        zero.
     scenario : Scenario
 
     Returns
@@ -280,9 +283,8 @@ def controller_blocks(controller, scenario):
         if list(controller.output_labels) != ["u[0]", "u[1]"]:
             raise ValueError(f"controller: outputs must be ['u[0]', 'u[1]'], "
                              f"got {list(controller.output_labels)}")
-        x0 = getattr(controller, "initial_state", np.zeros(controller.nstates))
-        return _with_command(ControllerBlocks((controller,),
-                                              {controller.name: x0}),
+        return _with_command(ControllerBlocks(
+            (controller,), {controller.name: initial_state(controller)}),
                              scenario)
     raise TypeError(f"controller: expected a name or a control IO system, "
                     f"got {type(controller).__name__}")

@@ -14,7 +14,7 @@ import numpy as np
 
 from .._validation import as_budget, as_positive_scalar, as_sample_time
 from ..blocks.discrete import discretize
-from ..sim.loop import initial_state
+from ..blocks.gains import initial_state
 from ..sim.sampled import sampled_response
 from .command import velocity_command
 from .controllers import controller_blocks
@@ -246,12 +246,12 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
 
     Returns
     -------
-    control.TimeResponseData
+    SimulationResponse
         As `mrac_control.sampled_response`, with the outputs of
         `simulate` (``x_e, y_e, psi_e`` are the true continuous errors,
         ``u_a, r_a, u[0], u[1]`` the held commands) on a grid of spacing
-        ``min(scenario.dt, Ts)``; ``response.samples`` holds what the
-        controller read and wrote; ``response.scenario`` the scenario.
+        ``min(scenario.dt, Ts)``; its ``samples`` hold what the
+        controller read and wrote, its ``scenario`` the scenario.
     """
     scenario = scenario.check()
     T = scenario.T if T is None else as_positive_scalar(T, "T")
@@ -276,5 +276,4 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
         command_bound=as_budget(command_bound, "command_bound",
                                 DEFAULT_VELOCITY_BOUND),
         gain_bound=gain_bound)
-    response.scenario = scenario
-    return response
+    return response.replace(scenario=scenario)

@@ -5,7 +5,8 @@ import numpy as np
 from .._validation import (as_positive_scalar, as_solver_method,
                            as_tolerance)
 from ..sim.guards import ON_DIVERGENCE, guarded_response
-from ..sim.loop import create_mrac_iosystem, initial_state
+from ..blocks.gains import initial_state
+from ..sim.loop import create_mrac_iosystem
 from ..sim.response import ENGINES, Guards
 from ..sim.response import simulate as run_loop
 from ..blocks.refmodel import reference_model
@@ -229,24 +230,23 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
     delay, quantization, discretization : optional
         Measurement delay (samples), quantisation steps and the rule of
         the sampled law; see `simulate_sampled`. Need `sample_time`.
-
-    Returns
-    -------
-    control.TimeResponseData
-        Outputs ``x_a, y_a, psi_a, x_b, y_b, psi_b, x_e, y_e, psi_e,
-        u_a, r_a, u[0], u[1]``; states include the gains
-        (``mrac_K1[j,i]``, ``mrac_K2[j,k]``). With ``scenario.robot``
-        set, ``x_a, y_a, psi_a`` are robot A's *measured* posture and
-        `ROBOT_OUTPUTS` follow (true posture ``x_a_true, ...``, true
-        velocities, wheel-speed commands ``w_R, w_L``). The scenario is
-        kept in ``response.scenario``. With `sample_time`, see
-        `simulate_sampled`.
-
     engine : {'python', 'generated', 'compiled'}, optional
         The engine of `mrac_control.simulate`: python-control (default),
         the loop's generated right-hand side, or that code compiled by
         numba; the same guards on each. The sampled loop runs on
         python-control.
+
+    Returns
+    -------
+    SimulationResponse
+        Outputs ``x_a, y_a, psi_a, x_b, y_b, psi_b, x_e, y_e, psi_e,
+        u_a, r_a, u[0], u[1]``; states include the gains
+        (``mrac_K1[j,i]``, ``mrac_K2[j,k]``). With ``scenario.robot``
+        set, ``x_a, y_a, psi_a`` are robot A's *measured* posture and
+        `ROBOT_OUTPUTS` follow (true posture ``x_a_true, ...``, true
+        velocities, wheel-speed commands ``w_R, w_L``). Its ``scenario``
+        is the checked scenario, its ``engine`` the engine. With
+        `sample_time`, see `simulate_sampled`.
 
     Raises
     ------
@@ -304,11 +304,12 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
     response = run_loop(loop, timepts, U, x0, engine=engine, guards=guards,
                         method=options["solve_ivp_method"], rtol=ivp["rtol"],
                         atol=ivp["atol"], max_step=ivp.get("max_step"))
-    response.scenario = scenario
-    if response.diverged:
-        response.divergence = windup_error(response.divergence, wheels)
-        if on_divergence == "raise":
-            raise response.divergence
+    error = response.divergence
+    if error is not None:
+        error = windup_error(error, wheels)
+    response = response.replace(scenario=scenario, divergence=error)
+    if error is not None and on_divergence == "raise":
+        raise error
     return response
 
 
@@ -361,9 +362,10 @@ def simulate_linear(scenario, T=None, *, method="RK45", rtol=1e-6, atol=1e-9,
 
     Returns
     -------
-    control.TimeResponseData
+    SimulationResponse
         Outputs ``x[0..2]`` (x_e, y_e, psi_e), ``xm[0..2]``, ``u[0..1]``;
-        the gains are the states ``mrac_K1[j,i]``, ``mrac_K2[j,k]``.
+        the gains are the states ``mrac_K1[j,i]``, ``mrac_K2[j,k]``; its
+        ``scenario`` is the checked scenario.
 
     Raises
     ------
@@ -383,12 +385,10 @@ def simulate_linear(scenario, T=None, *, method="RK45", rtol=1e-6, atol=1e-9,
         gamma_x=scenario.gamma_x, gamma_r=scenario.gamma_r,
         law_options=scenario.law_options)
     x0 = initial_state(loop, {plant.name: scenario.initial_error(),
-                              refmodel.name: scenario.xm0,
-                              law.name: law.initial_gains})
+                              refmodel.name: scenario.xm0})
     timepts = time_points(scenario, T)
     U = np.outer(scenario.r, np.ones_like(timepts))
     response = guarded_response(
         loop, timepts, U, x0, gain_bound=gain_bound,
         on_divergence=on_divergence, **options)
-    response.scenario = scenario
-    return response
+    return response.replace(scenario=scenario)

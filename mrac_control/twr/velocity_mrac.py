@@ -153,8 +153,9 @@ def velocity_mrac(nominal=None, bandwidth=20.0, gamma=None, *,
     control.InterconnectedSystem
         Inputs ``u_a, r_a, u_a_true, r_a_true`` (commands, then the
         measured velocities); outputs ``tau_R, tau_L``; the signals of
-        `velocity_pi`, so either closes the cascade. ``initial_gains``
-        of the law block are the matching gains of `nominal`.
+        `velocity_pi`, so either closes the cascade. The initial state
+        of the law block (`mrac_control.initial_state`) is the matching
+        gains of `nominal`.
     """
     nominal = DynamicOptions() if nominal is None else nominal
     A, B = velocity_model(nominal)
