@@ -306,6 +306,8 @@ ARGS = {
     K + "kernel_of": lambda: a(law()),
     K + "with_param_prefix": lambda: a(law(), "inner_"),
     K + "Layout": lambda: a("gain", mc.kernel.layout.real("k")),
+    K + "Layout.pack": lambda: a(mc.kernel.Layout(
+        "keywords", mc.kernel.layout.real("k")), k=1.0),
 }
 
 

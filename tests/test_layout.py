@@ -61,7 +61,8 @@ def test_a_size_that_contradicts_an_array_is_refused():
 
 
 def test_an_unknown_or_missing_name_is_refused():
-    with pytest.raises(TypeError, match=r"unknown parameters \['kk'\]"):
+    with pytest.raises(TypeError, match=r"^kk: unknown parameter of layout "
+                                        r"'gain'"):
         GAIN.pack(K=np.ones((1, 2)), G=np.ones((3, 2)), kk=1.0)
     with pytest.raises(TypeError, match=r"missing parameters \['G'\]"):
         GAIN.pack(K=np.ones((1, 2)))

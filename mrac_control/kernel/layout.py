@@ -283,8 +283,10 @@ class Layout:
         known = {f.name for f in self.fields}
         unknown = sorted(set(values) - known)
         if unknown:
-            raise TypeError(f"{self.name}: unknown parameters {unknown} "
-                            f"(the layout has {sorted(known)})")
+            also = f" (and {unknown[1:]})" if len(unknown) > 1 else ""
+            raise TypeError(f"{unknown[0]}: unknown parameter of layout "
+                            f"{self.name!r}{also}; its fields are "
+                            f"{sorted(known)}")
         sizes = self._sizes(values)
         values = {f.name: sizes.get(f.name, values.get(f.name, f.default))
                   if f.kind == "size" else values.get(f.name, f.default)
