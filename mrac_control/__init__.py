@@ -9,18 +9,18 @@ The generic MRAC layers (folders ``kernel``, ``blocks``, ``design``,
   with uncertainty features (`rbf`, `shl`, `external_features`,
   `custom_features`) and concurrent learning;
 - the MRAC family (:doc:`/guide/mrac_family`): `indirect_adaptive_law`,
-  `mit_rule_law`, `concurrent_learning` with `concurrent_response`,
+  `mit_rule_law`, `concurrent_learning` (recorded by `simulate`),
   `l1_adaptive_law`;
 - `create_mrac_iosystem` -- law and closed loop around a plant;
 - `simulate`, `Guards` -- the simulation service: any loop of blocks
   on the ``'python'``, ``'generated'`` or ``'compiled'`` engine, from
-  each block's own initial state, with one set of guards;
+  each block's own initial state, with one set of guards; a loop with
+  a concurrent-learning law records its stack as it runs;
   `SimulationResponse` -- what every simulation returns: python-control's
   response with what the run found out (divergence, scenario, samples,
   counts) as read-only data;
 - `initial_state` -- a block's declared initial state (a law's initial
-  gains), or a loop's, block by block; `mrac_response` simulates a loop
-  from it, guarded;
+  gains), or a loop's, block by block (where `simulate` starts);
 - `lyapunov_function` -- V of Sec. 3 along a response;
 - `ideal_gains`, `matched_reference_model` -- the matching condition and
   reference models that satisfy it;
@@ -28,8 +28,8 @@ The generic MRAC layers (folders ``kernel``, ``blocks``, ``design``,
 - `sigma_modification`, `e_modification`, `projection`, `dead_zone` --
   robust modifications of the law (``adaptive_law(...,
   modification=...)``, module `mrac_control.blocks.modifications`);
-- `guarded_response`, `DivergenceError` -- simulations that stop and say
-  when and which signal diverged (`mrac_control.sim.guards`);
+- `DivergenceError` -- what a guard raises: when and which signal
+  diverged, and the response up to there;
 - `MemoryBudgetError` -- a batch, sweep or noise grid refused before it
   allocates more than its ``memory_limit``;
 - `discretize_law` -- a sampled version of a continuous law (also
@@ -58,7 +58,6 @@ from .blocks.concurrent import ConcurrentLearning as ConcurrentLearning
 from .blocks.concurrent import HistoryStack as HistoryStack
 from .blocks.concurrent import concurrent_learning as concurrent_learning
 from .sim.guards import DivergenceError as DivergenceError
-from .sim.guards import guarded_response as guarded_response
 from ._memory import MemoryBudgetError as MemoryBudgetError
 from .blocks.features import Features as Features
 from .blocks.features import custom_features as custom_features
@@ -66,7 +65,6 @@ from .blocks.features import external_features as external_features
 from .blocks.features import rbf as rbf
 from .blocks.gains import gain_labels as gain_labels
 from .blocks.gains import gain_layout as gain_layout
-from .sim.history import concurrent_response as concurrent_response
 from .blocks.indirect import indirect_adaptive_law as indirect_adaptive_law
 from .blocks.gains import gain_trajectories as gain_trajectories
 from .blocks.gains import pack_gains as pack_gains
@@ -87,7 +85,6 @@ from .blocks.modifications import projection as projection
 from .blocks.modifications import sigma_modification as sigma_modification
 from .sim.loop import create_mrac_iosystem as create_mrac_iosystem
 from .blocks.gains import initial_state as initial_state
-from .sim.loop import mrac_response as mrac_response
 from .blocks.refmodel import lyapunov_matrix as lyapunov_matrix
 from .blocks.refmodel import reference_model as reference_model
 from .design.report import ReferenceModelReport as ReferenceModelReport
@@ -110,18 +107,17 @@ except _metadata.PackageNotFoundError:  # running from a source tree
 __all__ = [
     "adaptive_law", "gain_labels", "gain_layout", "gain_trajectories", "pack_gains",
     "unpack_gains", "lyapunov_function", "create_mrac_iosystem",
-    "initial_state", "mrac_response", "lyapunov_matrix", "reference_model",
+    "initial_state", "lyapunov_matrix", "reference_model",
     "IdealGains", "MatchedModel", "MatchingWarning", "check_matching",
     "ideal_gains", "matched_reference_model", "ReferenceModelReport",
     "reference_model_report",
-    "DivergenceError", "guarded_response", "MemoryBudgetError",
+    "DivergenceError", "MemoryBudgetError",
     "Modification", "dead_zone",
     "e_modification", "projection", "sigma_modification",
     "DISCRETIZATIONS", "discretize_law", "sampled_response",
     "Features", "rbf", "external_features", "custom_features",
     "indirect_adaptive_law", "mit_rule_law", "ConcurrentLearning",
-    "HistoryStack", "concurrent_learning", "concurrent_response",
-    "l1_adaptive_law", "shl", "SHLFeatures",
+    "HistoryStack", "concurrent_learning", "l1_adaptive_law", "shl", "SHLFeatures",
     "simulate", "Guards", "ENGINES", "DEFAULT_RTOL", "DEFAULT_ATOL",
     "SimulationResponse",
 ]

@@ -349,7 +349,7 @@ LIBRARY = [
      "refmodel"),
     ("initial-state-values-type", lambda: mc.initial_state(
         twr.build_loop(PAPER)[0], [0.0]), TypeError, "values"),
-    ("mrac-response-sys-type", lambda: mc.mrac_response(
+    ("simulate-sys-type", lambda: mc.simulate(
         ct.tf(1, [1, 1]), [0.0, 1.0]), TypeError, "sys"),
     # --- issue 12: validated where the value enters ----------------------
     ("robot-wheel-radius-at-creation",
@@ -514,9 +514,9 @@ def test_a_stiff_dc_motor_loop_stops_on_its_step_budget():
         law, loop = mc.create_mrac_iosystem(
             motor(), mc.reference_model(*MOTOR_MODEL), gamma_x=1e9,
             gamma_r=1e9)
-    resp = mc.mrac_response(loop, np.linspace(0, 10, 1001), 1.0,
-                            gain_bound=None, max_steps=2000,
-                            on_divergence="flag")
+    resp = mc.simulate(loop, np.linspace(0, 10, 1001), 1.0,
+                       guards=mc.Guards(gain_bound=None, max_steps=2000,
+                                        on_divergence="flag"))
     err = resp.divergence
     assert resp.diverged and err.reason == "steps"
     assert "2000 solver steps" in str(err) and "stiff" in str(err)
@@ -530,9 +530,10 @@ def test_a_wall_clock_budget_also_stops_a_stiff_run():
         law, loop = mc.create_mrac_iosystem(
             motor(), mc.reference_model(*MOTOR_MODEL), gamma_x=1e9,
             gamma_r=1e9)
-    resp = mc.mrac_response(loop, np.linspace(0, 10, 1001), 1.0,
-                            gain_bound=None, max_steps=None,
-                            max_wall_time=0.5, on_divergence="flag")
+    resp = mc.simulate(loop, np.linspace(0, 10, 1001), 1.0,
+                       guards=mc.Guards(gain_bound=None, max_steps=None,
+                                        max_wall_time=0.5,
+                                        on_divergence="flag"))
     # the run would take minutes; where it stopped is the evidence, not the
     # wall clock (machines are shared)
     assert resp.divergence.reason == "wall_time"

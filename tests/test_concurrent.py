@@ -117,13 +117,14 @@ def test_history_continues_or_resets():
     loop, x0, law = wing_rock_loop(True, concurrent_learning=mc.concurrent_learning(
         4, sample_time=0.5, threshold=0.0, A=WING_ROCK_A))
     t = np.linspace(0, 2.0, 21)
-    first = mc.concurrent_response(loop, t, 0.0, x0)
+    first = mc.simulate(loop, t, 0.0, x0)
     assert len(first.history) == 4
     kept = first.history.Phi.copy()
-    again = mc.concurrent_response(loop, t, 0.0, x0)          # fresh stack
+    again = mc.simulate(loop, t, 0.0, x0)          # fresh stack
     np.testing.assert_array_equal(again.history.Phi, kept)
     assert again.history is not first.history
-    more = mc.concurrent_response(loop, t, 0.0, first.states[:, -1], history=first.history)
+    more = mc.simulate(loop, t, 0.0, first.states[:, -1],
+                       params={"cl_stack": first.history})
     assert more.history is first.history
     np.testing.assert_allclose(first.outputs, again.outputs)
 
@@ -153,9 +154,19 @@ def test_law_rejects_bad_concurrent_learning(kwargs, exc, message):
         mc.adaptive_law(np.array([[0.0], [1.0]]), np.eye(2), K2_0=[[0.0]], **kwargs)
 
 
-def test_concurrent_response_rejects_a_law_without_a_stack():
+def test_simulate_runs_a_concurrent_law_on_the_python_engine_only():
+    loop, x0, law = wing_rock_loop(True, concurrent_learning=mc.concurrent_learning(
+        4, sample_time=0.5, threshold=0.0, A=WING_ROCK_A))
+    for engine in ("generated", "compiled"):
+        with pytest.raises(ValueError, match="engine: the law 'mrac' records a "
+                                             "concurrent-learning stack"):
+            mc.simulate(loop, [0, 1], 0.0, x0, engine=engine)
+    with pytest.raises(TypeError, match="params: 'cl_stack' is the stack to "
+                                        "continue from"):
+        mc.simulate(loop, [0, 1], 0.0, x0, params={"cl_stack": [1.0]})
+
+
+def test_a_loop_without_a_stack_runs_as_any_loop():
     loop, x0, _ = wing_rock_loop(True)
-    with pytest.raises(ValueError, match="law: block 'mrac' has no concurrent_learning"):
-        mc.concurrent_response(loop, [0, 1], 0.0, x0)
-    with pytest.raises(ValueError, match="law: no block named 'x'"):
-        mc.concurrent_response(loop, [0, 1], 0.0, x0, law="x")
+    resp = mc.simulate(loop, [0.0, 0.5, 1.0], 0.0, x0)
+    assert resp.history is None

@@ -190,8 +190,7 @@ def test_concurrent_learning_keeps_its_history():
 
     loop, x0, law = wing_rock_loop(True, concurrent_learning=(
         mc.concurrent_learning(4, sample_time=0.5, A=WING_ROCK_A)))
-    resp = mc.concurrent_response(loop, np.linspace(0.0, 1.0, 11), 0.0, x0,
-                                  law=law.name)
+    resp = mc.simulate(loop, np.linspace(0.0, 1.0, 11), 0.0, x0)
     assert isinstance(resp, mc.SimulationResponse)
     assert isinstance(resp.history, mc.HistoryStack)
     assert resp.engine == "python"

@@ -23,6 +23,7 @@ BM = np.array([[0.0], [4.0]])
 K1_STAR, K2_STAR = np.array([[0.25, 3 / 16]]), np.array([[0.25]])
 T = np.linspace(0.0, 10.0, 201)
 SOLVER = {"solve_ivp_kwargs": {"rtol": 1e-9, "atol": 1e-12}}
+TOLERANCES = {"rtol": 1e-9, "atol": 1e-12}
 
 
 def refmodel():
@@ -50,7 +51,7 @@ def test_default_python_control_names_are_mapped():
         input_signals=["u[0]"], K1_0=K1_STAR, K2_0=K2_STAR)
     assert clsys.input_labels == ["r[0]"]
     assert clsys.output_labels == ["x[0]", "x[1]", "xm[0]", "xm[1]", "u[0]"]
-    resp = mc.mrac_response(clsys, T, np.sin(T), **SOLVER)
+    resp = mc.simulate(clsys, T, np.sin(T), **TOLERANCES)
     e = resp.outputs[:2] - resp.outputs[2:4]
     # theorem: at the ideal gains with e(0) = 0 the error stays zero
     assert np.abs(e).max() < 1e-7
@@ -59,7 +60,7 @@ def test_default_python_control_names_are_mapped():
     np.testing.assert_allclose(resp.outputs[4], u[0], atol=1e-7)
 
 
-def test_mrac_response_starts_the_law_at_its_initial_gains():
+def test_simulate_starts_the_law_at_its_initial_gains():
     plant = named_motor()
     law, clsys = mc.create_mrac_iosystem(plant, refmodel(), K1_0=K1_STAR,
                                          K2_0=K2_STAR)
@@ -67,7 +68,7 @@ def test_mrac_response_starts_the_law_at_its_initial_gains():
     gains = [k for k, s in enumerate(clsys.state_labels) if "_K" in s]
     np.testing.assert_array_equal(x0[gains], [0.25, 3 / 16, 0.25])
     np.testing.assert_array_equal(np.delete(x0, gains), 0.0)
-    own = mc.mrac_response(clsys, T, 1.0, **SOLVER)
+    own = mc.simulate(clsys, T, 1.0, **TOLERANCES)
     # a plain input_output_response starts the gains at zero instead:
     # u = 0 at first, the motor lags the model (e(0.5) is large)
     zero = ct.input_output_response(clsys, T, 1.0, **SOLVER)
@@ -76,7 +77,7 @@ def test_mrac_response_starts_the_law_at_its_initial_gains():
     assert np.abs(e_own).max() < 1e-7
     assert np.abs(e_zero).max() > 0.05
     # a dict overrides one block, the others keep their own state
-    part = mc.mrac_response(clsys, T[:3], 1.0, {"motor": [1.0, 0.0]})
+    part = mc.simulate(clsys, T[:3], 1.0, {"motor": [1.0, 0.0]})
     np.testing.assert_array_equal(part.states[:, 0][gains],
                                   [0.25, 3 / 16, 0.25])
     assert part.states[0, 0] == 1.0
@@ -148,7 +149,7 @@ def test_nonlinear_plant_outputs_must_be_named_states_or_declared():
     law, clsys = mc.create_mrac_iosystem(
         _nonlinear_motor(("p", "v")), refmodel(), B=B, K1_0=K1_STAR,
         K2_0=K2_STAR, state_signals=["x[0]", "x[1]"])
-    resp = mc.mrac_response(clsys, T, 1.0, **SOLVER)
+    resp = mc.simulate(clsys, T, 1.0, **TOLERANCES)
     assert np.abs(resp.outputs[:2] - resp.outputs[2:4]).max() < 1e-7
     with pytest.raises(ValueError, match=r"^plant: its outputs .* depend on "
                                          r"its inputs directly"):

@@ -35,16 +35,16 @@ python-control parameter ``cl_stack`` (arrays ``(Phi, D)``); with a
 given stack the law is an ordinary kernel block, pure and
 numba-compilable, and the fast paths run it with that stack fixed (a
 stack recorded earlier, or the empty default, which is the plain law).
-Recording happens in `concurrent_response`, a discrete helper that
-integrates the loop from one sample instant :math:`t_k = k T_s` to the
+Recording happens in `mrac_control.simulate` (its concurrent-learning
+mode, python engine), which integrates the loop from one sample instant :math:`t_k = k T_s` to the
 next, and at each instant offers the current point to the
 `HistoryStack`, which keeps it when it differs enough from the last
 point kept and, once full, when swapping it for a stored point raises
 the stack's minimum singular value (Chowdhary & Johnson 2011). The
 state derivative at the recorded point is the loop's right-hand side
 at that instant (in simulation exact; on hardware a fixed-point
-smoother supplies it). Each `concurrent_response` call starts from the
-stack in its ``params`` (empty unless given): passing no stack resets
+smoother supplies it). Each run starts from the stack in its
+``params['cl_stack']`` (empty unless given): passing no stack resets
 it; the final stack is ``response.history``.
 
 References

@@ -162,7 +162,7 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         Settings from `mrac_control.concurrent_learning`: the law adds
         the error of its gains on a history stack of recorded points
         (parameter ``cl_stack``, empty by default, filled by
-        `mrac_control.concurrent_response`; see
+        `mrac_control.simulate`; see
         `mrac_control.blocks.concurrent`). Default None.
     dt : float, optional
         Sample time Ts > 0: return the sampled law of

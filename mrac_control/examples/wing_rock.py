@@ -275,7 +275,7 @@ def wing_rock_steps(T=40.0, concurrent=True, *, size=10, sample_time=0.2,
     exciting, so the plain law's W stops short of W*. With
     ``concurrent=True`` the law adds the history-stack term of
     `mrac_control.blocks.concurrent` (nominal A known, so the stack corrects
-    W), recorded by `mrac_control.concurrent_response`.
+    W), recorded by `mrac_control.simulate`.
 
     Parameters
     ----------

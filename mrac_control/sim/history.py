@@ -8,16 +8,16 @@ current point to the law's `HistoryStack`, which the next segment sees
 through the law's parameter ``cl_stack``.
 """
 
-import control as ct
 import numpy as np
 
 from .._validation import as_vector
 from ..blocks.concurrent import CL_LAYOUT, HistoryStack
 from ..kernel.kernel import kernel_of
 from ..kernel.law_equations import feature_values, law_sizes
+from .guards import guarded_response
 from .results import SimulationResponse
 
-__all__ = ["concurrent_response"]
+__all__ = ["concurrent_response", "concurrent_law"]
 
 #: Step of the central difference along the flow for x' at a record.
 _H = 1e-6
@@ -85,16 +85,34 @@ class _Recorder:
         return phibar, d
 
 
+def concurrent_law(loop):
+    """Return the name of the loop's law with concurrent learning, or None.
+
+    Raises
+    ------
+    ValueError
+        If more than one block of the loop records a stack.
+    """
+    names = [block.name for block in getattr(loop, "syslist", ())
+             if getattr(block, "concurrent_learning", None) is not None]
+    if len(names) > 1:
+        raise ValueError(f"sys: the blocks {names} all record a "
+                         f"concurrent-learning stack; simulate runs one")
+    return names[0] if names else None
+
+
 def concurrent_response(loop, timepts, U=0.0, X0=0.0, *, law="mrac",
                         params=None, history=None, solve_ivp_method="RK45",
-                        solve_ivp_kwargs=None):
+                        solve_ivp_kwargs=None, **guards):
     """Simulate a loop whose law records a concurrent-learning stack.
 
-    Like `control.input_output_response`, integrated in segments
-    between the sample instants :math:`t_0 + k T_s` of the law's
+    The concurrent-learning mode of `mrac_control.simulate`: like
+    `control.input_output_response`, integrated in segments between the
+    sample instants :math:`t_0 + k T_s` of the law's
     `concurrent_learning` settings; at each instant the point of the
     current state is offered to the stack (see
-    `mrac_control.blocks.concurrent`) before the next segment.
+    `mrac_control.blocks.concurrent`) before the next segment. Each
+    segment is guarded by `guarded_response` with `guards`.
 
     Parameters
     ----------
@@ -118,11 +136,15 @@ def concurrent_response(loop, timepts, U=0.0, X0=0.0, *, law="mrac",
         Method of `scipy.integrate.solve_ivp`.
     solve_ivp_kwargs : dict, optional
         Further solver keywords (``rtol``, ``atol``).
+    **guards
+        ``gain_bound``, ``bounds``, ``max_steps`` (per segment),
+        ``max_wall_time``, ``on_divergence`` of `guarded_response`.
 
     Returns
     -------
     SimulationResponse
-        The response at `timepts`; its ``history`` is the final
+        The response at `timepts` (up to a divergence flagged with
+        ``on_divergence='flag'``); its ``history`` is the final
         `HistoryStack`.
 
     Raises
@@ -130,6 +152,8 @@ def concurrent_response(loop, timepts, U=0.0, X0=0.0, *, law="mrac",
     ValueError
         If `law` names no block with concurrent learning, or U has the
         wrong size.
+    DivergenceError
+        When a guard stops a segment (unless ``on_divergence='flag'``).
     """
     index, block = _law_block(loop, law)
     timepts = np.asarray(timepts, dtype=float)
@@ -148,6 +172,7 @@ def concurrent_response(loop, timepts, U=0.0, X0=0.0, *, law="mrac",
     outputs = np.zeros((loop.noutputs, timepts.size))
     states = np.zeros((loop.nstates, timepts.size))
     base = dict(params or {})
+    divergence = None
     for a, b in zip(bounds[:-1], bounds[1:]):
         seg_params = dict(base, cl_stack=stack.as_param())
         loop._update_params(seg_params)
@@ -155,17 +180,27 @@ def concurrent_response(loop, timepts, U=0.0, X0=0.0, *, law="mrac",
         seg_params = dict(base, cl_stack=stack.as_param())
         inside = (timepts >= a) & ((timepts < b) | (b == bounds[-1]))
         seg = np.unique(np.concatenate([[a], timepts[inside], [b]]))
-        resp = ct.input_output_response(
+        resp = guarded_response(
             loop, seg, u_of(seg), x, params=seg_params,
             solve_ivp_method=solve_ivp_method,
-            solve_ivp_kwargs=dict(solve_ivp_kwargs or {}))
+            solve_ivp_kwargs=dict(solve_ivp_kwargs or {}), **guards)
         keep = np.searchsorted(seg, timepts[inside])
+        if resp.diverged:
+            # the flagged segment ends early: keep the times it reached
+            inside &= timepts <= resp.time[-1]
+            keep = np.searchsorted(resp.time, timepts[inside])
+            divergence = resp.divergence
         outputs[:, inside] = np.asarray(resp.outputs).reshape(
             loop.noutputs, -1)[:, keep]
         states[:, inside] = np.asarray(resp.states)[:, keep]
         x = np.asarray(resp.states)[:, -1]
+        if resp.diverged:
+            last = int(np.searchsorted(timepts, resp.time[-1], side="right"))
+            timepts, outputs, states = (timepts[:last], outputs[:, :last],
+                                        states[:, :last])
+            break
     return SimulationResponse(
         timepts, outputs, states, u_of(timepts),
         output_labels=loop.output_labels, state_labels=loop.state_labels,
         input_labels=loop.input_labels, sysname=loop.name, issiso=False,
-        engine="python", history=stack)
+        engine="python", history=stack, divergence=divergence)

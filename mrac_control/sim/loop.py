@@ -5,13 +5,11 @@ import numpy as np
 
 from .._validation import (as_matrix, check_keywords, keywords_of,
                           refuse_timebase)
-from ..blocks.gains import initial_state as block_initial_state
 from ..blocks.law import adaptive_law
-from .guards import guarded_response
 from ..design.matching import check_matching
 from ..blocks.refmodel import lyapunov_matrix
 
-__all__ = ["create_mrac_iosystem", "mrac_response"]
+__all__ = ["create_mrac_iosystem"]
 
 #: Keywords of `create_mrac_iosystem` passed on to `control.interconnect`.
 _INTERCONNECT_KEYWORDS = keywords_of(ct.interconnect, exclude=(
@@ -166,7 +164,7 @@ def create_mrac_iosystem(plant, refmodel, Q=None, *, B=None, K1_0=None,
     with P from :math:`A_m^T P + P A_m = -Q` (paper eq. 32).
 
     **The gains are states of the loop.** Simulate it with
-    `mrac_response`, which starts the law at its initial gains
+    `mrac_control.simulate`, which starts the law at its initial gains
     (``mc.initial_state(law)``, i.e. `K1_0`, `K2_0`); a plain
     ``control.input_output_response(clsys, T, U)`` starts every gain at
     **zero** unless its ``X0`` says otherwise (see `initial_state`).
@@ -251,7 +249,7 @@ def create_mrac_iosystem(plant, refmodel, Q=None, *, B=None, K1_0=None,
     >>> law, clsys = mc.create_mrac_iosystem(
     ...     plant, ref, state_signals=['y[0]', 'y[1]'],
     ...     input_signals=['u[0]'])
-    >>> resp = mc.mrac_response(clsys, np.linspace(0, 10, 101), 1.0)
+    >>> resp = mc.simulate(clsys, np.linspace(0, 10, 101), 1.0)
     """
     _check_blocks(plant, refmodel, law_name)
     law_options = _check_loop_keywords(kwargs, law_options, refmodel)
@@ -302,48 +300,3 @@ def create_mrac_iosystem(plant, refmodel, Q=None, *, B=None, K1_0=None,
                       + [f"u[{j}]" for j in range(len(us))])
     clsys = ct.interconnect([plant, refmodel, law], **kwargs)
     return law, clsys
-
-
-def mrac_response(sys, timepts, inputs=0.0, initial_state=None, **kwargs):
-    """Simulate an MRAC loop, each block starting where it says.
-
-    Like `control.input_output_response`, but the initial state defaults
-    to each block's own (the law's initial gains, see `initial_state`)
-    instead of zero, and the run is guarded: it stops with a
-    `DivergenceError` naming the time and the signal when a gain runs
-    away or the solver's step budget runs out (see `guarded_response`
-    and its safe defaults).
-
-    Parameters
-    ----------
-    sys : control.InterconnectedSystem
-        E.g. the ``clsys`` of `create_mrac_iosystem`.
-    timepts : array_like
-        Strictly increasing output times.
-    inputs : float or array_like, optional
-        As ``U`` of `control.input_output_response`. Default 0.
-    initial_state : None, dict or array_like, optional
-        None (default): every block's own initial state; a dict: block
-        name -> initial state, the other blocks at their own; an array:
-        the whole state, as ``X0`` of `control.input_output_response`.
-    **kwargs
-        Passed on to `guarded_response` (``params``, ``gain_bound``,
-        ``on_divergence``, ``solve_ivp_method``, ...).
-
-    Returns
-    -------
-    control.TimeResponseData
-        With ``diverged`` and ``divergence`` (see `guarded_response`).
-
-    Raises
-    ------
-    DivergenceError
-        On divergence (unless ``on_divergence='flag'``).
-    ValueError, TypeError
-        For a bad argument; the message names it.
-    """
-    if initial_state is None or isinstance(initial_state, dict):
-        x0 = block_initial_state(sys, initial_state)
-    else:
-        x0 = initial_state
-    return guarded_response(sys, timepts, inputs, x0, **kwargs)

@@ -27,7 +27,9 @@ import control as ct
 from .._validation import as_budget, as_positive_scalar
 from .guards import (DEFAULT_MAX_STEPS, DEFAULT_MAX_WALL_TIME,
                          ON_DIVERGENCE, guarded_response)
+from ..blocks.concurrent import HistoryStack
 from ..blocks.gains import initial_state as block_initial_state
+from .history import concurrent_law, concurrent_response
 
 __all__ = ["simulate", "Guards", "ENGINES", "DEFAULT_RTOL", "DEFAULT_ATOL"]
 
@@ -137,10 +139,16 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
         the whole state, in ``sys.state_labels`` order.
     params : dict, optional
         Parameters of the blocks, as python-control's ``params``: they
-        reach every block on every engine.
+        reach every block on every engine. For a loop whose law records
+        a concurrent-learning stack, ``'cl_stack'`` may be the stack to
+        continue from (``response.history`` of an earlier run; default
+        an empty stack).
     engine : {'python', 'generated', 'compiled'}, optional
         Default ``'python'`` (`control.input_output_response`).
-        ``'compiled'`` needs numba and a loop of kernel blocks.
+        ``'compiled'`` needs numba and a loop of kernel blocks. A loop
+        with a concurrent-learning law (`mrac_control.concurrent_learning`)
+        runs on ``'python'`` only, in segments between the law's sample
+        instants, each offering a point to the stack.
     guards : Guards, optional
         What stops the run; default ``Guards()`` (the safe defaults).
     method : str, optional
@@ -158,7 +166,8 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
     SimulationResponse
         With the system's labels; its ``engine``, ``diverged`` and
         ``divergence``, and the engine's counts (``steps`` on
-        ``'python'``, ``nfev`` on the generated engines).
+        ``'python'``, ``nfev`` on the generated engines); for a
+        concurrent-learning law its ``history``, the final stack.
 
     Raises
     ------
@@ -194,10 +203,30 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
     rtol = as_positive_scalar(rtol, "rtol")
     atol = as_positive_scalar(atol, "atol")
     x0 = _initial_state(sys, initial_state)
+    law = concurrent_law(sys)
+    if law is not None and engine != "python":
+        raise ValueError(f"engine: the law {law!r} records a concurrent-"
+                         f"learning stack between segments, which only the "
+                         f"'python' engine runs (engine={engine!r})")
     if engine == "python":
         ivp = {"rtol": rtol, "atol": atol}
         if max_step is not None:
             ivp["max_step"] = as_positive_scalar(max_step, "max_step")
+        if law is not None:
+            params = dict(params or {})
+            history = params.pop("cl_stack", None)
+            if history is not None and not isinstance(history, HistoryStack):
+                raise TypeError(f"params: 'cl_stack' is the stack to "
+                                f"continue from, a HistoryStack (the "
+                                f"history of an earlier response), got "
+                                f"{type(history).__name__}")
+            return concurrent_response(
+                sys, timepts, inputs, x0, law=law, params=params,
+                history=history, solve_ivp_method=method,
+                solve_ivp_kwargs=ivp, gain_bound=guards.gain_bound,
+                bounds=guards.bounds, max_steps=guards.max_steps,
+                max_wall_time=guards.max_wall_time,
+                on_divergence=guards.on_divergence)
         return guarded_response(
             sys, timepts, inputs, x0, params=params,
             gain_bound=guards.gain_bound, bounds=guards.bounds,
