@@ -18,8 +18,8 @@ import numpy as np
 
 import mrac_control as mc
 from mrac_control import twr
-from mrac_control.fast._runs import group_runs
-from mrac_control.fast.batch import time_grid
+from mrac_control.twr.batch._runs import group_runs
+from mrac_control.twr.batch.simulate import time_grid
 from mrac_control.kernel.law_equations import HEADER, law_update
 
 

@@ -14,9 +14,9 @@ import pytest
 
 from mrac_control import fast, twr
 from mrac_control.engine.codegen import LoopCode
-from mrac_control.twr.integral import (INTEGRATED, KANAYAMA_I_GAINS,
+from mrac_control.twr.control.integral import (INTEGRATED, KANAYAMA_I_GAINS,
                                        kanayama_i_law, lqi_gains, lqi_law)
-from mrac_control.twr.posture import error_dynamics
+from mrac_control.twr.models.posture import error_dynamics
 from _compiled import assert_step_matches
 
 NEW = ["lqi", "kanayama_i", "mrac_bias", "mrac_feedforward", "mrac_matched",

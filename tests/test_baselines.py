@@ -10,7 +10,7 @@ from mrac_control.twr import (CONTROLLERS, error_dynamics, kanayama_law,
                               line_scenario, lqr_law, paper_scenario,
                               place_controller, place_law, simulate,
                               velocity_command)
-from mrac_control.twr.baselines import KANAYAMA_GAINS
+from mrac_control.twr.control.baselines import KANAYAMA_GAINS
 
 ERRORS = ["x_e", "y_e", "psi_e"]
 

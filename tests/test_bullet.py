@@ -24,7 +24,7 @@ from mrac_control.analysis import tracking_metrics  # noqa: E402
 from mrac_control.twr import bullet  # noqa: E402
 from mrac_control.twr.bullet import (HeldCommand, HuskyOptions,  # noqa
                                      husky_geometry, simulate_bullet)
-from mrac_control.analysis import husky  # noqa: E402
+from mrac_control.twr.studies import husky  # noqa: E402
 
 CIRCLE = twr.circle(radius=4.0, speed=0.8)
 
@@ -249,7 +249,7 @@ def test_other_bad_arguments():
 
 def test_missing_pybullet_gives_the_extra(monkeypatch):
     """With pybullet hidden the import names the extra to install."""
-    for name in ("mrac_control.twr.bullet", "mrac_control.twr.bullet_world"):
+    for name in ("mrac_control.twr.bullet", "mrac_control.twr.models.bullet_world"):
         monkeypatch.delitem(sys.modules, name, raising=False)
     monkeypatch.setitem(sys.modules, "pybullet", None)
     with pytest.raises(ImportError, match=r'pip install "mrac_control\['

@@ -18,7 +18,7 @@ import pytest
 pybullet = pytest.importorskip("pybullet")
 
 from mrac_control import twr  # noqa: E402
-from mrac_control.analysis import husky_study as study  # noqa: E402
+from mrac_control.twr.studies import husky_study as study  # noqa: E402
 from mrac_control.cli import main  # noqa: E402
 from mrac_control.twr.bullet import simulate_bullet  # noqa: E402
 
@@ -163,7 +163,7 @@ def test_cli_unknown_trajectory(capsys):
 
 
 def test_cli_missing_pybullet_names_the_extra(monkeypatch, capsys):
-    for name in ("mrac_control.twr.bullet", "mrac_control.twr.bullet_world"):
+    for name in ("mrac_control.twr.bullet", "mrac_control.twr.models.bullet_world"):
         monkeypatch.delitem(sys.modules, name, raising=False)
     monkeypatch.setitem(sys.modules, "pybullet", None)
     code = main(["bullet", "--controller", "kanayama", "--T", "1"])
@@ -189,7 +189,7 @@ def test_help_does_not_import_pybullet():
 def test_docstrings_validate(name):
     validate = pytest.importorskip("numpydoc.validate").validate
     ignored = {"ES01", "EX01", "SA01"}
-    result = validate(f"mrac_control.analysis.husky_study.{name}")
+    result = validate(f"mrac_control.twr.studies.husky_study.{name}")
     assert [e for e in result["errors"] if e[0] not in ignored] == []
 
 

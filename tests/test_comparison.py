@@ -12,7 +12,7 @@ from mrac_control.analysis import (METRIC_NAMES, compare, comparison_table,
                                    markdown_table, plot_error_overlay,
                                    plot_path_overlay, run_comparison,
                                    tracking_metrics)
-from mrac_control.analysis import comparison as comparison_module
+from mrac_control.twr.studies import comparison as comparison_module
 from mrac_control.twr import lqr_law, paper_scenario, simulate
 
 T = 2.0

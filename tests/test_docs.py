@@ -24,8 +24,8 @@ DOCS = ROOT / "docs"
 #: Public modules that are not subpackages but have their own API page
 #: (the Bullet ones need the ``bullet`` extra, which the test extra has).
 PUBLIC_MODULES = ("mrac_control.twr.bullet",
-                  "mrac_control.analysis.husky",
-                  "mrac_control.analysis.husky_study")
+                  "mrac_control.twr.studies.husky",
+                  "mrac_control.twr.studies.husky_study")
 DOCS_EXTRA = ("sphinx", "numpydoc", "myst_nb", "pydata_sphinx_theme")
 
 

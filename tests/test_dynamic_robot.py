@@ -8,7 +8,7 @@ from mrac_control import twr
 from mrac_control.engine.codegen import LoopCode
 from mrac_control.sim.loop import initial_state
 from mrac_control.twr import dynamic_robot_a
-from mrac_control.twr.dynamic import DynamicOptions, dynamic_robot
+from mrac_control.twr.models.dynamic import DynamicOptions, dynamic_robot
 
 from _compiled import assert_step_matches
 

@@ -25,7 +25,7 @@ import pytest
 from _headline import NUMBER, ROOT, assert_as_written, written
 
 from mrac_control import analysis
-from mrac_control.analysis.uncertainty import uncertainty_grid
+from mrac_control.twr.studies.uncertainty import uncertainty_grid
 from mrac_control.examples import simulate_rohrs
 
 SCENARIOS = ("paper", "line", "circle_far", "circle_reversed")

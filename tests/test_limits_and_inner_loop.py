@@ -6,14 +6,14 @@ import pytest
 from scipy.linalg import expm
 
 from mrac_control import twr
-from mrac_control.twr.inner_loop import (InnerLoop, adaptive_loop_update,
+from mrac_control.twr.control.inner_loop import (InnerLoop, adaptive_loop_update,
                                          velocity_adaptive_loop,
                                          velocity_pi_loop)
-from mrac_control.twr.integral import (kanayama_i_law, kanayama_i_update,
+from mrac_control.twr.control.integral import (kanayama_i_law, kanayama_i_update,
                                        lqi_law, lqi_update)
-from mrac_control.twr.limits import (CommandLimits, limited_command,
+from mrac_control.twr.models.limits import (CommandLimits, limited_command,
                                      shield_reference_model)
-from mrac_control.twr.posture import twr_input_matrix
+from mrac_control.twr.models.posture import twr_input_matrix
 
 LIMITS = CommandLimits(speed=3.0, turn_rate=2.0)
 #: A robot that turns at 40 % of the commanded rate, with a 0.1 s lag.

@@ -22,7 +22,7 @@ import pytest
 
 import mrac_control
 from mrac_control import MemoryBudgetError, _memory, fast, twr
-from mrac_control.fast._runs import group_runs
+from mrac_control.twr.batch._runs import group_runs
 from mrac_control.twr.simulate import time_points
 
 STATES, OUTPUTS, INPUTS = 21, 13, 5

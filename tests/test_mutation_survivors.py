@@ -11,7 +11,7 @@ from scipy.interpolate import interp1d
 import mrac_control as mc
 from mrac_control import fast, twr
 from mrac_control.analysis import position_error, true_position_error
-from mrac_control.analysis.uncertainty import (STEADY_WINDOW,
+from mrac_control.twr.studies.uncertainty import (STEADY_WINDOW,
                                                uncertainty_metrics)
 from mrac_control.sim.guards import default_gain_bound
 from mrac_control.sim.inputs import inputs_at

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from mrac_control import analysis, fast
-from mrac_control.analysis.uncertainty import (plot_uncertainty_study,
+from mrac_control.twr.studies.uncertainty import (plot_uncertainty_study,
                                                uncertainty_grid,
                                                uncertainty_metrics,
                                                uncertainty_table)
@@ -93,7 +93,7 @@ def test_cli_json_and_unknown_case(tmp_path, capsys):
 
 
 def test_dynamic_grid_cases():
-    from mrac_control.analysis.uncertainty import dynamic_grid
+    from mrac_control.twr.studies.uncertainty import dynamic_grid
     from mrac_control import twr
     grid = dynamic_grid(inner="mrac", factors=(3.0,), step_time=8.0,
                         payload=2.0)
@@ -124,7 +124,7 @@ def test_metrics_with_torques_by_hand():
 
 
 def test_dynamic_study_on_both_runners_and_the_cli(tmp_path, capsys):
-    from mrac_control.analysis.uncertainty import dynamic_grid
+    from mrac_control.twr.studies.uncertainty import dynamic_grid
     grid = {case: dynamic_grid()[case]
             for case in ("pi mass=3x", "mrac payload 3x @ 10")}
     want = analysis.uncertainty_study(["lqr"], grid, T=20.0)

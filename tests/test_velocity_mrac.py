@@ -10,7 +10,7 @@ from mrac_control import fast, twr
 from mrac_control.blocks.law import adaptive_law
 from mrac_control.kernel.kernel import with_param_prefix
 from mrac_control.sim.loop import initial_state
-from mrac_control.twr.velocity_mrac import velocity_model, wrench_torques
+from mrac_control.twr.models.velocity_mrac import velocity_model, wrench_torques
 
 from _compiled import assert_step_matches
 

@@ -21,7 +21,7 @@ import pytest
 
 import mrac_control as mc
 from mrac_control import twr
-from mrac_control.twr.posture import heading_error, posture_error_output
+from mrac_control.twr.models.posture import heading_error, posture_error_output
 
 TS = 0.025                  # below place's and Kanayama's largest stable Ts
 LAPS = 30.0                 # the paper circle: r_b = 0.5 rad/s, 12.6 s a lap

@@ -1,4 +1,4 @@
-"""Move the generic layers of mrac_control into folders by layer.
+"""Move the modules of mrac_control into folders by layer.
 
 Run from anywhere inside the repository::
 
@@ -95,6 +95,54 @@ MOVES = {
     "mrac_control.fast.checkpoint": "mrac_control.engine.checkpoint",
     "mrac_control.fast.response": "mrac_control.engine.response",
     "mrac_control.response": "mrac_control.sim.response",
+    # twr/models/: the robots, their posture error, wheels, noise, limits
+    "mrac_control.twr.kinematics": "mrac_control.twr.models.kinematics",
+    "mrac_control.twr.posture": "mrac_control.twr.models.posture",
+    "mrac_control.twr.wheels": "mrac_control.twr.models.wheels",
+    "mrac_control.twr.noise": "mrac_control.twr.models.noise",
+    "mrac_control.twr.schedule": "mrac_control.twr.models.schedule",
+    "mrac_control.twr.robot": "mrac_control.twr.models.robot",
+    "mrac_control.twr.dynamic": "mrac_control.twr.models.dynamic",
+    "mrac_control.twr.velocity_mrac": "mrac_control.twr.models.velocity_mrac",
+    "mrac_control.twr.cascade": "mrac_control.twr.models.cascade",
+    "mrac_control.twr.robot_a": "mrac_control.twr.models.robot_a",
+    "mrac_control.twr.limits": "mrac_control.twr.models.limits",
+    "mrac_control.twr.bullet_world": "mrac_control.twr.models.bullet_world",
+    # twr/control/: the controllers, their registry and command chain
+    "mrac_control.twr.controllers": "mrac_control.twr.control.registry",
+    "mrac_control.twr.controller_blocks":
+        "mrac_control.twr.control.controller_blocks",
+    "mrac_control.twr.command": "mrac_control.twr.control.command",
+    "mrac_control.twr.antiwindup": "mrac_control.twr.control.antiwindup",
+    "mrac_control.twr.inner_loop": "mrac_control.twr.control.inner_loop",
+    "mrac_control.twr.baselines": "mrac_control.twr.control.baselines",
+    "mrac_control.twr.integral": "mrac_control.twr.control.integral",
+    "mrac_control.twr.adaptive_variants":
+        "mrac_control.twr.control.adaptive_variants",
+    # twr/metrics/, twr/plots/: what a response says, and its figures
+    "mrac_control.analysis.signals": "mrac_control.twr.metrics.signals",
+    "mrac_control.analysis.metrics": "mrac_control.twr.metrics.tracking",
+    "mrac_control.analysis.summary": "mrac_control.twr.metrics.summary",
+    "mrac_control.analysis.true_error": "mrac_control.twr.metrics.true_error",
+    "mrac_control.analysis.plots": "mrac_control.twr.plots.responses",
+    "mrac_control.analysis.robot_plots": "mrac_control.twr.plots.robot",
+    # twr/batch/, twr/sweeps/: many runs of the generated loop
+    "mrac_control.fast._runs": "mrac_control.twr.batch._runs",
+    "mrac_control.fast.batch": "mrac_control.twr.batch.simulate",
+    "mrac_control.fast.batch_response": "mrac_control.twr.batch.response",
+    "mrac_control.fast.fused": "mrac_control.twr.batch.fused",
+    "mrac_control.fast.variants": "mrac_control.twr.sweeps.variants",
+    "mrac_control.fast.sweeps": "mrac_control.twr.sweeps.sweep",
+    # twr/studies/: the studies (mrac_control.fast.uncertainty, the same
+    # study on the batch path, was merged into its engine argument)
+    "mrac_control.analysis.uncertainty":
+        "mrac_control.twr.studies.uncertainty",
+    "mrac_control.analysis.sample_time":
+        "mrac_control.twr.studies.sample_time",
+    "mrac_control.analysis.comparison": "mrac_control.twr.studies.comparison",
+    "mrac_control.analysis.husky": "mrac_control.twr.studies.husky",
+    "mrac_control.analysis.husky_study":
+        "mrac_control.twr.studies.husky_study",
 }
 
 #: New packages and the text of their ``__init__.py`` (written if missing).
@@ -167,11 +215,19 @@ Beside `mrac_control.sim`: the code generator that fuses a loop's
 kernels into one right-hand side, the Dormand-Prince template compiled
 with it, the engines that run the generated code (numba or Python) and
 the checkpointed runner of chunks. Generic in the loop; the robot's
-batches and sweeps on top of it live in `mrac_control.fast`.
+batches and sweeps on top of it live in `mrac_control.twr.batch` and
+`mrac_control.twr.sweeps`.
 """
 
 __all__ = []
 ''',
+    "mrac_control.twr.models": '"""The robots of the TWR application."""\n\n__all__ = []\n',
+    "mrac_control.twr.control": '"""The controllers of the TWR application."""\n\n__all__ = []\n',
+    "mrac_control.twr.metrics": '"""Metrics of tracking responses."""\n\n__all__ = []\n',
+    "mrac_control.twr.plots": '"""Figures of tracking responses."""\n\n__all__ = []\n',
+    "mrac_control.twr.batch": '"""Many runs of the robot at once."""\n\n__all__ = []\n',
+    "mrac_control.twr.sweeps": '"""Sweeps and Monte Carlo draws."""\n\n__all__ = []\n',
+    "mrac_control.twr.studies": '"""Studies of the robot application."""\n\n__all__ = []\n',
 }
 
 #: Files that name modules by their path relative to the package

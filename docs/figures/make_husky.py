@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from mrac_control import twr
-from mrac_control.analysis.husky import (fit_husky_options, husky_efficiency,
+from mrac_control.twr.studies.husky import (fit_husky_options, husky_efficiency,
                                          husky_prediction, plot_husky_efficiency)
 from mrac_control.twr.bullet import HuskyOptions, simulate_bullet
 

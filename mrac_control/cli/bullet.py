@@ -4,7 +4,7 @@ import importlib
 import json
 import sys
 
-from ..analysis.husky_study import (HUSKY_CONTROLLERS, HUSKY_INNER_LOOPS,
+from ..twr.studies.husky_study import (HUSKY_CONTROLLERS, HUSKY_INNER_LOOPS,
                                     HUSKY_TRAJECTORIES, STUDY_COLUMNS)
 from .compare import _records
 from .options import check_horizon, check_out_dir, positive_float
@@ -56,7 +56,7 @@ def _figure(responses, trajectory):
     """Paths and position errors of every controller on one trajectory."""
     import matplotlib.pyplot as plt
 
-    from ..analysis.comparison import plot_error_overlay, plot_path_overlay
+    from ..twr.studies.comparison import plot_error_overlay, plot_path_overlay
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(13, 5),
                                       gridspec_kw={"width_ratios": [1, 1.4]})
@@ -68,7 +68,7 @@ def _figure(responses, trajectory):
 
 def run(args):
     """Run the subcommand; return the exit code."""
-    from ..analysis.husky_study import husky_study
+    from ..twr.studies.husky_study import husky_study
 
     try:                        # the module, not a package attribute
         importlib.import_module("..twr.bullet_world", __package__)
@@ -105,7 +105,7 @@ def run(args):
                           "rows": _records(frame), "figures": written},
                          indent=2))
         return 0
-    from ..analysis.comparison import markdown_table
+    from ..twr.studies.comparison import markdown_table
 
     print(markdown_table(frame, columns=list(STUDY_COLUMNS)))
     print("\nlate_error: mean position error over the last quarter "

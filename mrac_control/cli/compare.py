@@ -3,11 +3,11 @@
 import json
 import math
 
-from ..analysis.comparison import (DEFAULT_CONTROLLERS, DEFAULT_SCENARIOS,
+from ..twr.studies.comparison import (DEFAULT_CONTROLLERS, DEFAULT_SCENARIOS,
                                    comparison_table, markdown_table,
                                    plot_error_overlay, plot_path_overlay,
                                    run_comparison)
-from ..twr.controllers import CONTROLLERS
+from ..twr.control.registry import CONTROLLERS
 from ..twr.scenarios import SCENARIOS
 from .options import check_horizon, positive_float
 from .paper import figure_folder

@@ -3,7 +3,7 @@
 import json
 import math
 
-from ..analysis.uncertainty import (PLOT_CHANNELS, STUDY_CONTROLLERS,
+from ..twr.studies.uncertainty import (PLOT_CHANNELS, STUDY_CONTROLLERS,
                                     dynamic_grid, plot_uncertainty_study,
                                     uncertainty_grid, uncertainty_table)
 from ..fast.uncertainty import uncertainty_study

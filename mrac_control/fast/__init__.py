@@ -21,21 +21,21 @@ soon as it is a kernel block.
 """
 
 from ..kernel.jit import numba_available as numba_available
-from .batch import DEFAULT_ATOL as DEFAULT_ATOL
-from .batch import DEFAULT_RTOL as DEFAULT_RTOL
-from .batch import ENGINES as ENGINES
-from .batch import simulate_batch as simulate_batch
-from .batch_response import BatchResponse as BatchResponse
-from .fused import fused_loop as fused_loop
-from .fused import simulate_fused as simulate_fused
+from ..twr.batch.simulate import DEFAULT_ATOL as DEFAULT_ATOL
+from ..twr.batch.simulate import DEFAULT_RTOL as DEFAULT_RTOL
+from ..twr.batch.simulate import ENGINES as ENGINES
+from ..twr.batch.simulate import simulate_batch as simulate_batch
+from ..twr.batch.response import BatchResponse as BatchResponse
+from ..twr.batch.fused import fused_loop as fused_loop
+from ..twr.batch.fused import simulate_fused as simulate_fused
 from ..engine.response import input_output_response as input_output_response
-from .sweeps import DEFAULT_CHUNK_SIZE as DEFAULT_CHUNK_SIZE
-from .sweeps import DEFAULT_RANGES as DEFAULT_RANGES
-from .sweeps import monte_carlo as monte_carlo
-from .sweeps import sweep as sweep
+from ..twr.sweeps.sweep import DEFAULT_CHUNK_SIZE as DEFAULT_CHUNK_SIZE
+from ..twr.sweeps.sweep import DEFAULT_RANGES as DEFAULT_RANGES
+from ..twr.sweeps.sweep import monte_carlo as monte_carlo
+from ..twr.sweeps.sweep import sweep as sweep
 from .uncertainty import uncertainty_study as uncertainty_study
-from .variants import SWEEP_PARAMETERS as SWEEP_PARAMETERS
-from .variants import scenario_variant as scenario_variant
+from ..twr.sweeps.variants import SWEEP_PARAMETERS as SWEEP_PARAMETERS
+from ..twr.sweeps.variants import scenario_variant as scenario_variant
 
 __all__ = [
     "DEFAULT_ATOL", "DEFAULT_RTOL", "ENGINES", "numba_available",

@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from ..analysis.uncertainty import STUDY_CONTROLLERS, STUDY_SIGNALS
-from ..analysis.uncertainty import uncertainty_study as _study
-from .batch import simulate_batch
+from ..twr.studies.uncertainty import STUDY_CONTROLLERS, STUDY_SIGNALS
+from ..twr.studies.uncertainty import uncertainty_study as _study
+from ..twr.batch.simulate import simulate_batch
 
 __all__ = ["uncertainty_study", "batch_runner"]
 
@@ -12,7 +12,7 @@ __all__ = ["uncertainty_study", "batch_runner"]
 def batch_runner(runs, controller, T):
     """Integrate the runs of one controller with `simulate_batch`.
 
-    Returns the dict `mrac_control.analysis.uncertainty.simulate_runs`
+    Returns the dict `mrac_control.twr.studies.uncertainty.simulate_runs`
     returns (diverged runs flagged, NaN after their stop).
     """
     batch = simulate_batch(runs, T, controller=controller,

@@ -12,60 +12,60 @@ pole-placement and Kanayama baselines, and LQI and Kanayama with
 integral action (`integral`).
 """
 
-from .antiwindup import saturation_deficit as saturation_deficit
-from .adaptive_variants import mrac_bias_controller as mrac_bias_controller
-from .adaptive_variants import (
+from .control.antiwindup import saturation_deficit as saturation_deficit
+from .control.adaptive_variants import mrac_bias_controller as mrac_bias_controller
+from .control.adaptive_variants import (
     mrac_feedforward_controller as mrac_feedforward_controller)
-from .adaptive_variants import (
+from .control.adaptive_variants import (
     mrac_matched_bias_controller as mrac_matched_bias_controller)
-from .adaptive_variants import (
+from .control.adaptive_variants import (
     mrac_matched_controller as mrac_matched_controller)
-from .baselines import kanayama_law as kanayama_law
-from .baselines import lqr_law as lqr_law
-from .baselines import place_law as place_law
-from .command import velocity_command as velocity_command
-from .controllers import CONTROLLERS as CONTROLLERS
-from .controllers import ControllerBlocks as ControllerBlocks
-from .controllers import controller_blocks as controller_blocks
-from .controllers import kanayama_controller as kanayama_controller
-from .controllers import kanayama_i_controller as kanayama_i_controller
-from .controllers import lqi_controller as lqi_controller
-from .controllers import lqr_controller as lqr_controller
-from .controllers import place_controller as place_controller
-from .controllers import (saturation_aware_controller as
+from .control.baselines import kanayama_law as kanayama_law
+from .control.baselines import lqr_law as lqr_law
+from .control.baselines import place_law as place_law
+from .control.command import velocity_command as velocity_command
+from .control.registry import CONTROLLERS as CONTROLLERS
+from .control.registry import ControllerBlocks as ControllerBlocks
+from .control.registry import controller_blocks as controller_blocks
+from .control.registry import kanayama_controller as kanayama_controller
+from .control.registry import kanayama_i_controller as kanayama_i_controller
+from .control.registry import lqi_controller as lqi_controller
+from .control.registry import lqr_controller as lqr_controller
+from .control.registry import place_controller as place_controller
+from .control.registry import (saturation_aware_controller as
                           saturation_aware_controller)
-from .controllers import mrac_controller as mrac_controller
-from .dynamic import DynamicOptions as DynamicOptions
-from .dynamic import dynamic_robot as dynamic_robot
-from .cascade import DYNAMIC_OUTPUTS as DYNAMIC_OUTPUTS
-from .cascade import INNER_LOOPS as INNER_LOOPS
-from .cascade import DynamicRobot as DynamicRobot
-from .cascade import dynamic_robot_a as dynamic_robot_a
-from .dynamic import velocity_pi as velocity_pi
-from .velocity_mrac import velocity_mrac as velocity_mrac
+from .control.registry import mrac_controller as mrac_controller
+from .models.dynamic import DynamicOptions as DynamicOptions
+from .models.dynamic import dynamic_robot as dynamic_robot
+from .models.cascade import DYNAMIC_OUTPUTS as DYNAMIC_OUTPUTS
+from .models.cascade import INNER_LOOPS as INNER_LOOPS
+from .models.cascade import DynamicRobot as DynamicRobot
+from .models.cascade import dynamic_robot_a as dynamic_robot_a
+from .models.dynamic import velocity_pi as velocity_pi
+from .models.velocity_mrac import velocity_mrac as velocity_mrac
 from .feasibility import Feasibility as Feasibility
 from .feasibility import Violation as Violation
 from .feasibility import check_feasibility as check_feasibility
 from .guards import DEFAULT_VELOCITY_BOUND as DEFAULT_VELOCITY_BOUND
 from .guards import DEFAULT_WINDUP_FACTOR as DEFAULT_WINDUP_FACTOR
 from .guards import velocity_bounds as velocity_bounds
-from .integral import kanayama_i_law as kanayama_i_law
-from .integral import lqi_law as lqi_law
-from .kinematics import unicycle as unicycle
+from .control.integral import kanayama_i_law as kanayama_i_law
+from .control.integral import lqi_law as lqi_law
+from .models.kinematics import unicycle as unicycle
 from .loop import CONTROL_OUTPUTS as CONTROL_OUTPUTS
 from .loop import TRACKING_OUTPUTS as TRACKING_OUTPUTS
 from .loop import tracking_loop as tracking_loop
 from .loop import twr_adaptive_law as twr_adaptive_law
-from .noise import NoiseSignal as NoiseSignal
-from .posture import body_frame_error as body_frame_error
-from .posture import error_dynamics as error_dynamics
-from .posture import linearized_plant as linearized_plant
-from .posture import posture_error as posture_error
-from .posture import twr_input_matrix as twr_input_matrix
-from .posture import wrap_angle as wrap_angle
-from .robot import ROBOT_OUTPUTS as ROBOT_OUTPUTS
-from .robot import RobotOptions as RobotOptions
-from .robot import realistic_robot as realistic_robot
+from .models.noise import NoiseSignal as NoiseSignal
+from .models.posture import body_frame_error as body_frame_error
+from .models.posture import error_dynamics as error_dynamics
+from .models.posture import linearized_plant as linearized_plant
+from .models.posture import posture_error as posture_error
+from .models.posture import twr_input_matrix as twr_input_matrix
+from .models.posture import wrap_angle as wrap_angle
+from .models.robot import ROBOT_OUTPUTS as ROBOT_OUTPUTS
+from .models.robot import RobotOptions as RobotOptions
+from .models.robot import realistic_robot as realistic_robot
 from .sampled import SampledLoop as SampledLoop
 from .sampled import digital_controller as digital_controller
 from .sampled import sampled_loop as sampled_loop
@@ -88,16 +88,16 @@ from .trajectories import figure_eight as figure_eight
 from .trajectories import straight_line as straight_line
 from .trajectories import waypoint_path as waypoint_path
 from .trajectory_scenario import trajectory_scenario as trajectory_scenario
-from .wheels import body_velocities as body_velocities
-from .wheels import saturate_wheel_speeds as saturate_wheel_speeds
-from .wheels import wheel_speeds as wheel_speeds
+from .models.wheels import body_velocities as body_velocities
+from .models.wheels import saturate_wheel_speeds as saturate_wheel_speeds
+from .models.wheels import wheel_speeds as wheel_speeds
 
-from .limits import CommandLimits as CommandLimits
-from .limits import HUSKY_LIMITS as HUSKY_LIMITS
-from .limits import limited_command as limited_command
-from .inner_loop import InnerLoop as InnerLoop
-from .inner_loop import velocity_pi_loop as velocity_pi_loop
-from .inner_loop import velocity_adaptive_loop as velocity_adaptive_loop
+from .models.limits import CommandLimits as CommandLimits
+from .models.limits import HUSKY_LIMITS as HUSKY_LIMITS
+from .models.limits import limited_command as limited_command
+from .control.inner_loop import InnerLoop as InnerLoop
+from .control.inner_loop import velocity_pi_loop as velocity_pi_loop
+from .control.inner_loop import velocity_adaptive_loop as velocity_adaptive_loop
 
 __all__ = [
     "saturation_deficit", "saturation_aware_controller",

@@ -21,18 +21,18 @@ import control as ct
 import numpy as np
 
 from .._validation import as_sample_time, as_vector
-from .bullet_world import (HuskyGeometry, HuskyOptions, HuskyWorld,
+from .models.bullet_world import (HuskyGeometry, HuskyOptions, HuskyWorld,
                            husky_geometry, as_husky_options)
-from .controllers import CONTROLLERS
+from .control.registry import CONTROLLERS
 from .feasibility import check_feasibility
-from .limits import CommandLimits
+from .models.limits import CommandLimits
 from .loop import CONTROL_OUTPUTS, TRACKING_OUTPUTS
-from .noise import as_seed
-from .posture import body_frame_error, wrapped
+from .models.noise import as_seed
+from .models.posture import body_frame_error, wrapped
 from .stepping import TrackingController
 from .trajectories import Trajectory
 from .trajectory_scenario import trajectory_scenario
-from .wheels import wheel_pair
+from .models.wheels import wheel_pair
 
 __all__ = ["simulate_bullet", "husky_geometry", "HuskyOptions",
            "HuskyGeometry", "HeldCommand", "BULLET_OUTPUTS", "DEMAND_BOUND"]
@@ -218,12 +218,12 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
     inner_loop : None, {'pi', 'adaptive'} or InnerLoop, optional
         An inner velocity loop for a named controller, closed on the
         Husky's measured body velocities (see
-        `mrac_control.twr.inner_loop`). Default None.
+        `mrac_control.twr.control.inner_loop`). Default None.
     design_limits : None, bool or CommandLimits, optional
         The limits a named controller is built for: None (default) or
         True, the robot's (`CommandLimits` of ``robot.max_speed``,
         ``robot.max_turn_rate`` in its scenario, see
-        `mrac_control.twr.limits`); a `CommandLimits` (e.g. with
+        `mrac_control.twr.models.limits`); a `CommandLimits` (e.g. with
         ``shield=True``); False, none (the commands are clipped at the
         robot all the same). Only for a named controller.
 

@@ -5,9 +5,9 @@ from typing import NamedTuple
 import numpy as np
 
 from .._validation import as_positive_scalar
-from .robot import RobotOptions
+from .models.robot import RobotOptions
 from .trajectories import Trajectory
-from .wheels import wheel_pair
+from .models.wheels import wheel_pair
 
 __all__ = ["Violation", "Feasibility", "check_feasibility"]
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from .._validation import as_budget
 from ..sim.guards import DivergenceError
-from .wheels import wheel_pair
+from .models.wheels import wheel_pair
 
 __all__ = ["DEFAULT_VELOCITY_BOUND", "DEFAULT_WINDUP_FACTOR",
            "velocity_bounds", "windup_error"]

@@ -4,9 +4,9 @@ import control as ct
 
 from .._validation import as_matrix, check_keywords, keywords_of
 from ..blocks.law import adaptive_law
-from .command import velocity_command
-from .kinematics import unicycle
-from .posture import ERROR_LABELS, posture_error, twr_input_matrix
+from .control.command import velocity_command
+from .models.kinematics import unicycle
+from .models.posture import ERROR_LABELS, posture_error, twr_input_matrix
 
 __all__ = ["twr_adaptive_law", "tracking_loop", "TRACKING_OUTPUTS",
            "CONTROL_OUTPUTS", "diagnostic_outputs"]

@@ -16,14 +16,14 @@ from .._validation import as_budget, as_positive_scalar, as_sample_time
 from ..blocks.discrete import discretize
 from ..sim.loop import initial_state
 from ..sim.sampled import sampled_response
-from .command import velocity_command
-from .controllers import controller_blocks
+from .control.command import velocity_command
+from .control.registry import controller_blocks
 from .guards import DEFAULT_VELOCITY_BOUND
-from .kinematics import unicycle
-from .inner_loop import DEMAND_SIGNALS, LEARNED_EFFICIENCY, MEASURED_VELOCITY
+from .models.kinematics import unicycle
+from .control.inner_loop import DEMAND_SIGNALS, LEARNED_EFFICIENCY, MEASURED_VELOCITY
 from .loop import CONTROL_OUTPUTS, TRACKING_OUTPUTS, diagnostic_outputs
-from .posture import posture_error
-from .robot_a import robot_a_block
+from .models.posture import posture_error
+from .models.robot_a import robot_a_block
 
 __all__ = ["SampledLoop", "sampled_loop", "digital_controller",
            "simulate_sampled",

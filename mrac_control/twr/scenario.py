@@ -13,11 +13,11 @@ from .._validation import (as_learning_rate, as_matrix, as_positive_scalar,
 from ..blocks.law import adaptive_law
 from ..blocks.modifications import make_modification
 from ..blocks.refmodel import lyapunov_matrix
-from .posture import body_frame_error
-from .cascade import DynamicRobot
-from .inner_loop import as_inner_loop
-from .limits import as_limits
-from .robot import RobotOptions
+from .models.posture import body_frame_error
+from .models.cascade import DynamicRobot
+from .control.inner_loop import as_inner_loop
+from .models.limits import as_limits
+from .models.robot import RobotOptions
 
 __all__ = ["Scenario", "paper_scenario", "check_law_options",
            "SCENARIO_LAW_FIELDS"]
@@ -136,11 +136,11 @@ class Scenario:
     limits : CommandLimits or None
         Bounds on robot A's commands (forward speed, turn rate), a
         design input of every controller (see
-        `mrac_control.twr.limits`): commands clipped, integrators and
+        `mrac_control.twr.models.limits`): commands clipped, integrators and
         adaptive gains kept from winding up. None (default): no limits.
     inner_loop : None, {'pi', 'adaptive'} or InnerLoop
         An inner velocity loop on robot A's measured velocities under
-        every controller (see `mrac_control.twr.inner_loop`); needs a
+        every controller (see `mrac_control.twr.control.inner_loop`); needs a
         robot A that outputs them (a realistic robot with a velocity
         lag, or a `DynamicRobot`). None (default): none.
     """

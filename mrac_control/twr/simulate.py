@@ -9,13 +9,13 @@ from ..sim.loop import create_mrac_iosystem, initial_state
 from ..sim.response import ENGINES, Guards
 from ..sim.response import simulate as run_loop
 from ..blocks.refmodel import reference_model
-from .controllers import controller_blocks
+from .control.registry import controller_blocks
 from .guards import velocity_bounds, windup_error
 from .loop import tracking_loop
-from .posture import linearized_plant
-from .inner_loop import inner_loop_outputs
-from .robot import RobotOptions
-from .robot_a import robot_a_block
+from .models.posture import linearized_plant
+from .control.inner_loop import inner_loop_outputs
+from .models.robot import RobotOptions
+from .models.robot_a import robot_a_block
 from .scenario import MAX_OUTPUT_POINTS, Scenario
 from .sampled import simulate_sampled
 

@@ -23,8 +23,8 @@ import numpy as np
 from .._validation import (as_finite_scalar, as_real_list, as_sample_time,
                            as_sample_vector, as_vector)
 from ..kernel.kernel import kernel_of
-from .controllers import ControllerBlocks, controller_blocks
-from .inner_loop import MEASURED_VELOCITY
+from .control.registry import ControllerBlocks, controller_blocks
+from .control.inner_loop import MEASURED_VELOCITY
 from .sampled import SampledLoop, digital_controller
 from .scenario import Scenario
 

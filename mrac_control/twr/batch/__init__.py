@@ -1,0 +1,3 @@
+"""Many runs of the robot at once."""
+
+__all__ = []

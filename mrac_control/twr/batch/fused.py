@@ -1,0 +1,169 @@
+"""The tracking loop as one IO system with a generated rhs."""
+
+import control as ct
+import numpy as np
+
+from ...sim.guards import guarded_response
+from ...kernel.kernel import _FIRST_HORIZON
+from ..simulate import build_loop, loop_inputs, time_points
+from ...engine.codegen import LoopCode
+from .simulate import check_options
+from ...engine.response import direct_response
+
+__all__ = ["fused_loop", "simulate_fused", "DRIVERS"]
+
+#: Ways `simulate_fused` integrates the fused system.
+DRIVERS = ("direct", "input_output_response")
+
+
+def _module(code, jit):
+    if jit is not None and not isinstance(jit, bool):
+        raise TypeError(f"jit: expected None or a bool, got "
+                        f"{type(jit).__name__}")
+    if jit and not code.jit:
+        raise ImportError("jit: True needs numba and a loop of kernel "
+                          "blocks")
+    return code.module(code.jit if jit is None else jit)
+
+
+def _fused(scenario, controller, name, jit):
+    if not isinstance(name, str):
+        raise TypeError(f"name: expected a str, got {type(name).__name__}")
+    scenario = scenario.check()
+    loop, x0 = build_loop(scenario, controller)
+    code = LoopCode(loop)
+    module = _module(code, jit)
+    cache = {}
+
+    def theta(params, t):
+        key = id(params)
+        if cache.get("key") != key or t > cache["horizon"]:
+            horizon = max(_FIRST_HORIZON, 2.0 * t, scenario.T)
+            cache.update(key=key, horizon=horizon,
+                         theta=code.theta(params, horizon), params=params)
+        return cache["theta"]
+
+    sig = np.zeros(module.NSIG)
+
+    def updfcn(t, z, u, params):
+        dz = np.zeros(z.size)
+        module.rhs(t, np.asarray(z, float), np.asarray(u, float),
+                   theta(params, t), dz, sig)
+        return dz
+
+    def outfcn(t, z, u, params):
+        y = np.zeros(loop.noutputs)
+        module.out_fn(t, np.asarray(z, float), np.asarray(u, float),
+                      theta(params, t), y, sig)
+        return y
+
+    sys_ = ct.nlsys(updfcn, outfcn, name=name, inputs=code.input_labels,
+                    outputs=code.output_labels, states=code.state_labels,
+                    params=dict(loop.params))
+    return sys_, x0, code, module, scenario, loop
+
+
+def fused_loop(scenario, controller="mrac", *, name="twr_loop", jit=None):
+    """Create the tracking loop as one fused `control.nlsys`.
+
+    The system has the inputs, outputs and state names of the loop of
+    `mrac_control.twr.build_loop` -- it *is* that loop, with the
+    right-hand side generated from its blocks' equations
+    (`mrac_control.kernel`) instead of walking the block diagram, which
+    calls every block's output function several times per evaluation.
+    Every scenario `twr.simulate` accepts works (realistic robot,
+    modifications, features, time-varying velocities).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The set-up.
+    controller : str or control.InputOutputSystem, optional
+        As in `twr.simulate`. Default ``'mrac'``.
+    name : str, optional
+        System name; default ``'twr_loop'`` like `tracking_loop`.
+    jit : bool, optional
+        Evaluate the compiled code (True), the plain Python one (False),
+        or compiled when possible (None, default).
+
+    Returns
+    -------
+    sys : control.NonlinearIOSystem
+        The fused loop.
+    x0 : ndarray
+        Initial state, in the order of ``sys.state_labels``.
+    """
+    sys_, x0, *_ = _fused(scenario, controller, name, jit)
+    return sys_, x0
+
+
+def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
+                   rtol=1e-6, atol=1e-9, max_step=None, gain_bound="auto",
+                   max_steps="auto", on_divergence="raise", jit=None,
+                   driver="direct"):
+    """Simulate a scenario on the fused loop (like `twr.simulate`).
+
+    Same call and result as `mrac_control.twr.simulate`: the response
+    has the same signal and state names, times and values to solver
+    tolerance.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The set-up.
+    T : float, optional
+        Horizon; default ``scenario.T``; outputs every ``scenario.dt``.
+    controller : str or control.InputOutputSystem, optional
+        As in `twr.simulate`.
+    method : str, optional
+        `scipy.integrate.solve_ivp` method. Default ``'RK45'``.
+    rtol, atol : float, optional
+        Solver tolerances. Defaults 1e-6 and 1e-9 (as `twr.simulate`).
+    max_step : float, optional
+        Largest solver step.
+    gain_bound, max_steps : optional
+        Divergence bound and step budget, as in `simulate_batch` (the
+        defaults are `twr.simulate`'s).
+    on_divergence : {'raise', 'flag'}, optional
+        As in `twr.simulate`.
+    jit : bool, optional
+        See `fused_loop`.
+    driver : {'direct', 'input_output_response'}, optional
+        ``'direct'`` (default) integrates the generated right-hand side
+        with `scipy.integrate.solve_ivp` itself, interpolating the
+        inputs as python-control does; ``'input_output_response'`` runs
+        the fused system through python-control's driver
+        (`mrac_control.guarded_response`), the reference.
+
+    Returns
+    -------
+    control.TimeResponseData
+        As `twr.simulate`, with ``scenario``, ``diverged`` and
+        ``divergence``.
+    """
+    if driver not in DRIVERS:
+        raise ValueError(f"driver: expected one of {DRIVERS}, got "
+                         f"{driver!r}")
+    rtol, atol, max_step, gain_bound, max_steps = check_options(
+        rtol, atol, max_step, gain_bound, max_steps, on_divergence, "auto")
+    sys_, x0, code, module, scenario, loop = _fused(
+        scenario, controller, "twr_loop", jit)
+    timepts = time_points(scenario, T)
+    U = loop_inputs(scenario, loop, timepts)
+    if driver == "input_output_response":
+        kwargs = {"rtol": rtol, "atol": atol}
+        if np.isfinite(max_step):
+            kwargs["max_step"] = max_step
+        response = guarded_response(
+            sys_, timepts, U, x0, gain_bound=gain_bound,
+            max_steps=max_steps, on_divergence=on_divergence,
+            solve_ivp_method=method, solve_ivp_kwargs=kwargs)
+        response.scenario = scenario
+        return response
+    theta = code.theta({}, float(timepts[-1]))
+    response = direct_response(
+        code, module, theta, x0, U, timepts, rtol=rtol, atol=atol,
+        max_step=max_step, gain_bound=gain_bound, max_steps=max_steps,
+        on_divergence=on_divergence, method=method, sysname="twr_loop")
+    response.scenario = scenario
+    return response

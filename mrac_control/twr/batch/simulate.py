@@ -1,0 +1,222 @@
+"""Simulation of many variants of the tracking loop at once."""
+
+import numpy as np
+
+from ...kernel.jit import numba_available
+from ..._memory import as_memory_limit
+from ..._validation import as_positive_scalar, as_vector
+from ...sim.guards import DEFAULT_MAX_STEPS
+from ..scenario import Scenario
+from ..simulate import time_points
+from ...engine.runners import ENGINES, check_options, integrate_group, resolve_engine
+from ._runs import group_runs
+from .response import BatchResponse
+
+__all__ = ["simulate_batch", "ENGINES", "numba_available", "DEFAULT_RTOL",
+           "DEFAULT_ATOL", "check_options", "list_of", "run_groups",
+           "time_grid"]
+
+#: Default relative tolerance of `simulate_batch`: with `DEFAULT_ATOL`,
+#: tight enough that final position errors and gains agree with a
+#: tightly integrated interconnected loop to better than 1e-6.
+DEFAULT_RTOL = 1e-9
+#: Default absolute tolerance of `simulate_batch` (see `DEFAULT_RTOL`).
+DEFAULT_ATOL = 1e-11
+
+
+def list_of(items, name, kind, expected, noun):
+    """Return `items` as a non-empty list of `kind` instances."""
+    items = list(items)
+    if not items:
+        raise ValueError(f"{name}: needs at least one {noun}")
+    for i, item in enumerate(items):
+        if not isinstance(item, kind):
+            raise TypeError(f"{name}[{i}]: expected {expected}, got "
+                            f"{type(item).__name__}")
+    return items
+
+
+def _runs(scenarios):
+    if isinstance(scenarios, Scenario):
+        return [scenarios]
+    if isinstance(scenarios, (str, bytes)) or not hasattr(scenarios, "__len__"):
+        raise TypeError(f"scenarios: expected a Scenario or a sequence of "
+                        f"them, got {type(scenarios).__name__}")
+    return list_of(scenarios, "scenarios", Scenario, "a Scenario",
+                    "scenario")
+
+
+def _controllers(controller, n):
+    if isinstance(controller, (list, tuple)):
+        if len(controller) != n:
+            raise ValueError(f"controller: expected one controller or {n} "
+                             f"(one per scenario), got {len(controller)}")
+        return list(controller)
+    return [controller] * n
+
+
+def time_grid(runs, T, timepts):
+    """Return the common output times of the runs."""
+    if timepts is not None:
+        if T is not None:
+            raise ValueError("T: give T or timepts, not both")
+        grid = as_vector(timepts, "timepts")
+        if grid.size < 2 or np.any(np.diff(grid) <= 0):
+            raise ValueError("timepts: needs at least 2 strictly increasing "
+                             "times")
+        return grid
+    if T is None:
+        horizons = {as_positive_scalar(run.T, f"scenarios[{i}].T")
+                    for i, run in enumerate(runs)}
+        if len(horizons) > 1:
+            raise ValueError(f"T: the scenarios have different horizons "
+                             f"{sorted(horizons)}; pass T or timepts")
+    steps = {as_positive_scalar(run.dt, f"scenarios[{i}].dt")
+             for i, run in enumerate(runs)}
+    if len(steps) > 1:
+        raise ValueError(f"timepts: the scenarios have different dt "
+                         f"{sorted(steps)}; pass timepts")
+    return time_points(runs[0], T)
+
+
+def run_groups(groups, timepts, *, rtol, atol, max_step, gain_bound="auto",
+               max_steps=DEFAULT_MAX_STEPS, engine="auto", parallel=True):
+    """Integrate groups of runs; return a `BatchResponse`."""
+    outcomes, engines = [], []
+    for group in groups:
+        which = resolve_engine(engine, group.code)
+        outcomes.append(integrate_group(
+            group, timepts, rtol=rtol, atol=atol, max_step=max_step,
+            gain_bound=gain_bound, max_steps=max_steps, engine=which,
+            parallel=parallel))
+        engines.append(which)
+    return BatchResponse(timepts, groups, outcomes, engines)
+
+
+def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
+                   rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, max_step=None,
+                   gain_bound="auto", max_steps="auto", on_divergence="raise",
+                   engine="auto", parallel=True, memory_limit=None):
+    """Simulate many variants of the tracking loop at once.
+
+    Each run is a `Scenario` -- anything `mrac_control.twr.simulate`
+    accepts: any controller, robust modification or features of the law,
+    a realistic robot (`RobotOptions`, seeded noise), time-varying
+    reference velocities (trajectories) -- closed by a controller. The
+    loop of each run is the one `twr.simulate` integrates
+    (`twr.build_loop`); its right-hand side is generated from the blocks'
+    own equations (`mrac_control.kernel`), so the two paths compute the
+    same thing. Runs that share a design share one loop and differ in
+    their initial state, inputs and noise seed.
+
+    **Integrator.** Every run is integrated by the Dormand-Prince 5(4)
+    pair with its *own* adaptive step, exactly the algorithm of
+    `scipy.integrate.solve_ivp` with ``method='RK45'`` (same initial
+    step, error norm, step-size controller and dense output), and the
+    inputs are interpolated between the output times as
+    `control.input_output_response` does. A run is integrated as if it
+    were alone.
+
+    **Engines.** ``'numba'`` compiles the generated loop and the
+    integrator (numba ``prange`` over the runs; numba caches the code on
+    disk, so a loop structure compiles once per machine); ``'python'``
+    runs `solve_ivp` on the generated Python right-hand side run by run
+    (slow, no compiler needed); ``'auto'`` (default) takes numba when it
+    is installed and every block is a kernel.
+
+    Parameters
+    ----------
+    scenarios : Scenario or sequence of Scenario
+        The runs.
+    T : float, optional
+        Horizon; default the scenarios' common ``T``.
+    controller : str, IO system or sequence of them, optional
+        One controller for all runs or one per run. Default ``'mrac'``.
+    timepts : array_like, optional
+        Output times (default 0, dt, ..., T of the scenarios).
+    rtol, atol : float, optional
+        Tolerances; defaults `DEFAULT_RTOL` = 1e-9, `DEFAULT_ATOL` = 1e-11.
+    max_step : float, optional
+        Largest step.
+    gain_bound : 'auto', float or None, optional
+        Stop a run when an adaptive gain's magnitude reaches this bound,
+        as `twr.simulate` does. Default ``'auto'``: the bound
+        `mrac_control.sim.guards.default_gain_bound` gives each run from
+        its initial gains (100 times the largest, at least 100); None:
+        unbounded.
+    max_steps : 'auto', int or None, optional
+        Budget of step attempts per run (accepted or rejected); a run that
+        spends it stops, flagged. Default ``'auto'``:
+        `mrac_control.sim.guards.DEFAULT_MAX_STEPS` (10,000), as
+        `twr.simulate`; None: no budget.
+    on_divergence : {'raise', 'flag'}, optional
+        When a run diverges (a gain at its bound, a non-finite state, the
+        budget spent), raise `DivergenceError` naming the run, time and
+        signal (default), or flag it in ``BatchResponse.diverged`` (its
+        states are NaN after the stop).
+    engine : {'auto', 'numba', 'python'}, optional
+    parallel : bool, optional
+        Use numba's threads (default True); the sweeps switch it off
+        inside executor workers.
+    memory_limit : float, optional
+        Bytes the batch may allocate: its estimate (below) is checked
+        before any per-run array is made, and a batch above the limit
+        is refused with a `MemoryBudgetError` naming ``scenarios``.
+        Default None: a quarter of the machine's physical memory
+        (`mrac_control._memory.default_memory_limit`).
+
+    Returns
+    -------
+    BatchResponse
+        All runs on one time grid, with their status and stop times.
+
+    Raises
+    ------
+    ValueError, TypeError
+        For bad arguments; a bad field of run i is reported as
+        ``scenarios[i].<field>: ...``.
+    MemoryBudgetError
+        A `ValueError`: the batch's estimated memory is above
+        `memory_limit` (or a run's noise grid is, naming ``noise_dt``).
+    DivergenceError
+        With ``on_divergence='raise'``, for the first diverged run.
+
+    Notes
+    -----
+    The memory estimate: every run holds its states, outputs and inputs
+    at each of the :math:`n_t` output times and its parameter vector
+    (seeded noise samples included); inputs and parameters are built run
+    by run, then stacked, so they count twice, at 8 bytes a number:
+
+    .. math::
+
+        8 \\sum_{\\text{runs}} \\big((n_z + n_y + 2 n_u)\\, n_t
+        + 2 n_\\theta\\big)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mrac_control import fast, twr
+    >>> base = twr.paper_scenario()
+    >>> runs = [base.replace(posture_a=(0.2, 3.0, psi))
+    ...         for psi in np.linspace(0, np.pi, 4)]
+    >>> batch = fast.simulate_batch(runs, T=10)
+    >>> batch.final_position_error.shape
+    (4,)
+    """
+    runs = _runs(scenarios)
+    controllers = _controllers(controller, len(runs))
+    rtol, atol, max_step, gain_bound, max_steps = check_options(
+        rtol, atol, max_step, gain_bound, max_steps, on_divergence, engine)
+    if not isinstance(parallel, bool):
+        raise TypeError(f"parallel: expected a bool, got "
+                        f"{type(parallel).__name__}")
+    memory_limit = as_memory_limit(memory_limit)
+    grid = time_grid(runs, T, timepts)
+    groups = group_runs(runs, controllers, grid, memory_limit)
+    batch = run_groups(groups, grid, rtol=rtol, atol=atol, max_step=max_step,
+                       gain_bound=gain_bound, max_steps=max_steps,
+                       engine=engine, parallel=parallel)
+    if on_divergence == "raise" and batch.diverged.any():
+        raise batch.divergence(int(np.flatnonzero(batch.diverged)[0]))
+    return batch

@@ -1,0 +1,3 @@
+"""The controllers of the TWR application."""
+
+__all__ = []

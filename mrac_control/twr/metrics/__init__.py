@@ -1,0 +1,3 @@
+"""Metrics of tracking responses."""
+
+__all__ = []

@@ -1,0 +1,3 @@
+"""The robots of the TWR application."""
+
+__all__ = []

@@ -1,0 +1,360 @@
+"""A torque-driven differential-drive robot and its inner velocity loop.
+
+The dynamic model of Fierro & Lewis (1997) and Fukao, Nakagawa & Adachi
+(2000) with the centre of mass on the wheel axle: mass m, yaw inertia
+I, wheel radius R, track width b, viscous friction d_v, d_w, driven by
+the wheel torques,
+
+.. math::
+
+    \\dot x = v \\cos\\psi, \\quad \\dot y = v \\sin\\psi, \\quad
+    \\dot\\psi = \\omega, \\qquad
+    m \\dot v = \\frac{\\tau_R + \\tau_L}{R} - d_v v, \\quad
+    I \\dot\\omega = \\frac{b}{2R}(\\tau_R - \\tau_L) - d_\\omega \\omega,
+
+with the torques clipped to ``|tau| <= max_torque`` when a limit is
+given. Mass and inertia may change at given times (a payload picked
+up). `velocity_pi` is a fixed-gain inner loop that turns the kinematic
+controller's velocity commands ``u_a, r_a`` into torques, designed for
+the nominal m, I; `pi_robot_a` joins the two into one block with the
+kinematic robot's inputs and outputs (`mrac_control.twr.dynamic_robot_a`
+builds it, or the adaptive inner loop), so that the tracking loop
+becomes a cascade: kinematic controller -> velocity loop -> torques.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...kernel.jit import jitable
+from ..._validation import as_positive_scalar, check_system_keywords
+from ...kernel.kernel import Kernel, kernel_system
+from .wheels import wheel_pair
+
+__all__ = ["DynamicOptions", "dynamic_robot", "velocity_pi",
+           "pi_robot_a", "dynamic_update", "dynamic_output", "DYNAMIC_EXTRA_OUTPUTS",
+           "velocity_pi_output", "velocity_pi_update", "wheel_torques", "cascade_update",
+           "cascade_output"]
+
+
+@dataclass(frozen=True)
+class DynamicOptions:
+    """Parameters of the dynamic robot, checked at creation.
+
+    Parameters
+    ----------
+    mass : float
+        Mass m (kg), > 0. Default 10.
+    inertia : float
+        Yaw inertia I (kg m^2), > 0. Default 0.5.
+    wheel_radius, track_width : float
+        R and b (m), > 0. Defaults 0.1 and 0.4.
+    friction_v, friction_w : float
+        Viscous friction d_v (N s/m) and d_w (N m s), >= 0. Default 0.
+    max_torque : float or None
+        Wheel-torque limit (N m), > 0; None (default) for none.
+    payload : sequence of (float, float, float)
+        ``(time, mass, inertia)`` changes, times strictly increasing
+        and > 0. Default () (constant).
+    """
+
+    mass: float = 10.0
+    inertia: float = 0.5
+    wheel_radius: float = 0.1
+    track_width: float = 0.4
+    friction_v: float = 0.0
+    friction_w: float = 0.0
+    max_torque: object = None
+    payload: tuple = ()
+
+    def __post_init__(self):
+        self.table()
+
+    def table(self):
+        """Return the parameter vector of `dynamic_update`.
+
+        Layout: ``[R, b, d_v, d_w, limit (0: none), count, then count
+        rows (t_start, m, I)]``, the first row at t = 0.
+
+        Returns
+        -------
+        ndarray
+            The checked parameters in that layout.
+        """
+        m = as_positive_scalar(self.mass, "mass")
+        inertia = as_positive_scalar(self.inertia, "inertia")
+        R = as_positive_scalar(self.wheel_radius, "wheel_radius")
+        b = as_positive_scalar(self.track_width, "track_width")
+        d_v = as_positive_scalar(self.friction_v, "friction_v", allow_zero=True)
+        d_w = as_positive_scalar(self.friction_w, "friction_w", allow_zero=True)
+        limit = (0.0 if self.max_torque is None
+                 else as_positive_scalar(self.max_torque, "max_torque"))
+        rows, last = [(0.0, m, inertia)], 0.0
+        for i, entry in enumerate(self.payload):
+            if not (isinstance(entry, (tuple, list)) and len(entry) == 3):
+                raise TypeError(f"payload[{i}]: expected (time, mass, "
+                                f"inertia), got {entry!r}")
+            t = as_positive_scalar(entry[0], f"payload[{i}]")
+            if t <= last:
+                raise ValueError(f"payload[{i}]: times must increase "
+                                 f"strictly; got {t:g} after {last:g}")
+            rows.append((t, as_positive_scalar(entry[1], f"payload[{i}]"),
+                         as_positive_scalar(entry[2], f"payload[{i}]")))
+            last = t
+        return np.concatenate([[R, b, d_v, d_w, limit, float(len(rows))],
+                               np.ravel(rows)])
+
+
+@jitable
+def wheel_torques(force, moment, R, b):
+    """Return (tau_R, tau_L) = R/2 (F +- 2 M / b), unchecked.
+
+    The inverse of :math:`F = (\\tau_R + \\tau_L) / R`, :math:`M =
+    b (\\tau_R - \\tau_L) / (2 R)` of `dynamic_update`.
+
+    Parameters
+    ----------
+    force, moment : float
+        F (N) and M (N m) on the body.
+    R, b : float
+        Wheel radius and track width (m).
+
+    Returns
+    -------
+    tau_R, tau_L : float
+        Wheel torques (N m).
+    """
+    return (0.5 * R * (force + 2.0 * moment / b),
+            0.5 * R * (force - 2.0 * moment / b))
+
+
+@jitable
+def _torques(u, theta):
+    limit = theta[4]
+    tau_R = u[0]
+    tau_L = u[1]
+    if limit > 0.0:
+        tau_R = min(max(tau_R, -limit), limit)
+        tau_L = min(max(tau_L, -limit), limit)
+    return tau_R, tau_L
+
+
+@jitable
+def dynamic_update(t, x, u, theta, dx):
+    """Write the derivative of (x, y, psi, v, omega) under torques u."""
+    R = theta[0]
+    b = theta[1]
+    count = int(theta[5])
+    row = 6
+    for k in range(1, count):
+        if t >= theta[6 + 3 * k]:
+            row = 6 + 3 * k
+    tau_R, tau_L = _torques(u, theta)
+    dx[0] = x[3] * math.cos(x[2])
+    dx[1] = x[3] * math.sin(x[2])
+    dx[2] = x[4]
+    dx[3] = ((tau_R + tau_L) / R - theta[2] * x[3]) / theta[row + 1]
+    dx[4] = (b / (2.0 * R) * (tau_R - tau_L) - theta[3] * x[4]) / theta[row + 2]
+
+
+@jitable
+def dynamic_output(t, x, u, theta, y):
+    """Write the posture, velocities, wheel speeds and applied torques."""
+    for i in range(5):
+        y[i] = x[i]
+    y[5], y[6] = wheel_pair(x[3], x[4], theta[0], theta[1])
+    tau_R, tau_L = _torques(u, theta)
+    y[7] = tau_R
+    y[8] = tau_L
+
+
+#: Outputs of `dynamic_robot` after the states.
+DYNAMIC_EXTRA_OUTPUTS = ["w_R", "w_L", "tau_R_applied", "tau_L_applied"]
+
+_DYNAMIC = Kernel(dynamic_update, dynamic_output,
+                  lambda params, horizon: params["dynamic"].table(),
+                  feedthrough=(7, 8))
+
+
+def dynamic_robot(options=None, **kwargs):
+    """Create the torque-driven robot (see the module's equations).
+
+    Parameters
+    ----------
+    options : DynamicOptions, optional
+        Default `DynamicOptions()`.
+    **kwargs
+        Passed on to `control.nlsys`; default name ``'dynamic'``.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``tau_R, tau_L``; states and first outputs ``x_a_true,
+        y_a_true, psi_a_true, u_a_true, r_a_true``; then the wheel
+        speeds ``w_R, w_L`` = (v +- b omega / 2) / R and the applied
+        torques ``tau_R_applied, tau_L_applied``. ``params['dynamic']``
+        holds the options.
+    """
+    check_system_keywords(kwargs, dynamic_robot)
+    options = DynamicOptions() if options is None else options
+    if not isinstance(options, DynamicOptions):
+        raise TypeError(f"options: expected a DynamicOptions, got "
+                        f"{type(options).__name__}")
+    states = ["x_a_true", "y_a_true", "psi_a_true", "u_a_true", "r_a_true"]
+    kwargs.setdefault("name", "dynamic")
+    kwargs.setdefault("inputs", ["tau_R", "tau_L"])
+    kwargs.setdefault("outputs", states + DYNAMIC_EXTRA_OUTPUTS)
+    return kernel_system(_DYNAMIC, {"dynamic": options}, states=states,
+                         **kwargs)
+
+
+@jitable
+def velocity_pi_update(t, x, u, theta, dz):
+    """Integrate the velocity errors; u = (u_a, r_a, v, omega)."""
+    dz[0] = u[0] - u[2]
+    dz[1] = u[1] - u[3]
+
+
+@jitable
+def velocity_pi_output(t, x, u, theta, y):
+    """Write the wheel torques of the PI law.
+
+    theta = [R, b, m, I, d_v, d_w, bandwidth].
+    """
+    R = theta[0]
+    b = theta[1]
+    wc = theta[6]
+    force = theta[2] * (2.0 * wc * (u[0] - u[2]) + wc * wc * x[0]) \
+        + theta[4] * u[2]
+    moment = theta[3] * (2.0 * wc * (u[1] - u[3]) + wc * wc * x[1]) \
+        + theta[5] * u[3]
+    y[0], y[1] = wheel_torques(force, moment, R, b)
+
+
+def _pack_pi(params, horizon):
+    opts = params["pi_nominal"]
+    table = opts.table()
+    return np.array([table[0], table[1], table[7], table[8], table[2],
+                     table[3], as_positive_scalar(params["pi_bandwidth"],
+                                                  "bandwidth")])
+
+
+_PI = Kernel(velocity_pi_update, velocity_pi_output, _pack_pi)
+
+
+def velocity_pi(nominal=None, bandwidth=20.0, **kwargs):
+    """Create the inner PI velocity loop designed for nominal m, I.
+
+    .. math::
+
+        F &= m_n (2\\omega_c e_v + \\omega_c^2 \\textstyle\\int e_v)
+             + d_{v,n} v, \\qquad
+        M = I_n (2\\omega_c e_\\omega + \\omega_c^2
+             \\textstyle\\int e_\\omega) + d_{\\omega,n} \\omega \\\\
+        \\tau_{R,L} &= \\tfrac{R}{2}(F \\pm 2 M / b)
+
+    with :math:`e_v = u_a - v`, :math:`e_\\omega = r_a - \\omega`: with
+    the nominal m, I each velocity follows its command through
+    :math:`(2\\omega_c s + \\omega_c^2)/(s + \\omega_c)^2`.
+
+    Parameters
+    ----------
+    nominal : DynamicOptions, optional
+        The robot the loop is designed for (its first mass, inertia).
+    bandwidth : float, optional
+        Bandwidth omega_c (rad/s), > 0. Default 20.
+    **kwargs
+        Passed on to `control.nlsys`; default name ``'velocity_pi'``.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``u_a, r_a, u_a_true, r_a_true``; states ``z_v, z_w``;
+        outputs ``tau_R, tau_L``.
+    """
+    check_system_keywords(kwargs, velocity_pi)
+    nominal = DynamicOptions() if nominal is None else nominal
+    if not isinstance(nominal, DynamicOptions):
+        raise TypeError(f"nominal: expected a DynamicOptions, got "
+                        f"{type(nominal).__name__}")
+    bandwidth = as_positive_scalar(bandwidth, "bandwidth")
+    kwargs.setdefault("name", "velocity_pi")
+    kwargs.setdefault("inputs", ["u_a", "r_a", "u_a_true", "r_a_true"])
+    kwargs.setdefault("outputs", ["tau_R", "tau_L"])
+    return kernel_system(_PI, {"pi_nominal": nominal,
+                               "pi_bandwidth": bandwidth},
+                         states=["z_v", "z_w"], **kwargs)
+
+
+@jitable
+def _cascade_torques(x, u, theta, at, tau):
+    """Write the PI torques of the cascade's state x and command u."""
+    vel = np.empty(4)
+    vel[0] = u[0]
+    vel[1] = u[1]
+    vel[2] = x[3]
+    vel[3] = x[4]
+    velocity_pi_output(0.0, x[5:], vel, theta[at:], tau)
+
+
+@jitable
+def cascade_update(t, x, u, theta, dx):
+    """Write the derivative of the robot's and the PI's states."""
+    at = theta.size - 7
+    tau = np.empty(2)
+    _cascade_torques(x, u, theta, at, tau)
+    dynamic_update(t, x, tau, theta, dx)
+    dx[5] = u[0] - x[3]
+    dx[6] = u[1] - x[4]
+
+
+@jitable
+def cascade_output(t, x, u, theta, y):
+    """Write the posture, velocities, wheel speeds and applied torques."""
+    at = theta.size - 7
+    tau = np.empty(2)
+    _cascade_torques(x, u, theta, at, tau)
+    dynamic_output(t, x, tau, theta, y)
+
+
+def _pack_cascade(params, horizon):
+    return np.concatenate([params["dynamic"].table(),
+                           _pack_pi(params, horizon)])
+
+
+#: The posture and velocities are states; only the torques read u.
+_CASCADE = Kernel(cascade_update, cascade_output, _pack_cascade,
+                  feedthrough=(7, 8))
+
+
+def pi_robot_a(options, nominal, bandwidth, name="robot_a"):
+    """Return robot A as the cascade velocity PI -> dynamic robot.
+
+    One kernel: `dynamic_update` driven by `velocity_pi_output`, so that
+    the fast paths see that the posture does not read the command. Use
+    `mrac_control.twr.dynamic_robot_a`, which checks its arguments.
+
+    Parameters
+    ----------
+    options, nominal : DynamicOptions
+        The true robot and the PI loop's design model.
+    bandwidth : float
+        Bandwidth omega_c (rad/s) of `velocity_pi`, > 0.
+    name : str, optional
+        Default ``'robot_a'``.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        States ``x_a_true, y_a_true, psi_a_true, u_a_true, r_a_true,
+        z_v, z_w``.
+    """
+    params = {"dynamic": options, "pi_nominal": nominal,
+              "pi_bandwidth": as_positive_scalar(bandwidth, "bandwidth")}
+    return kernel_system(
+        _CASCADE, params, name=name, inputs=["u_a", "r_a"],
+        states=["x_a_true", "y_a_true", "psi_a_true", "u_a_true", "r_a_true",
+                "z_v", "z_w"],
+        outputs=["x_a", "y_a", "psi_a", "u_a_true", "r_a_true",
+                 *DYNAMIC_EXTRA_OUTPUTS])

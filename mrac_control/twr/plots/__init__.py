@@ -1,0 +1,3 @@
+"""Figures of tracking responses."""
+
+__all__ = []

@@ -1,0 +1,3 @@
+"""Studies of the robot application."""
+
+__all__ = []

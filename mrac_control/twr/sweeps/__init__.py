@@ -1,0 +1,3 @@
+"""Sweeps and Monte Carlo draws."""
+
+__all__ = []
