@@ -22,7 +22,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests"))
 
 from test_fast_agreement import CASES, T, TIGHT  # noqa: E402
 
-from mrac_control import fast, twr  # noqa: E402
+from mrac_control import twr  # noqa: E402
 
 
 def distance(actual, desired):
@@ -37,7 +37,7 @@ def main():
              for n in names}
 
     def batch(**tolerances):
-        return fast.simulate_batch([CASES[n][0] for n in names], T=T,
+        return twr.batch.simulate_batch([CASES[n][0] for n in names], T=T,
                                    controller=[CASES[n][1] for n in names],
                                    **tolerances)
 

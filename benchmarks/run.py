@@ -8,15 +8,15 @@ Measures, in one process and one run:
 (b) the same equations as a hand-written numpy right-hand side
     (`handwritten.py`) with scipy.integrate.solve_ivp, same tolerances:
     the yardstick;
-(c) the fused loop (`fast.simulate_fused`): the direct solve_ivp driver
+(c) the fused loop (`twr.batch.simulate_fused`): the direct solve_ivp driver
     and python-control's `input_output_response` driver;
-(d) the paper batch (`fast.simulate_batch`), N = 1, 100, 1000, numba
+(d) the paper batch (`twr.batch.simulate_batch`), N = 1, 100, 1000, numba
     engine at the batch tolerances (rtol = 1e-9) and at (a)'s; the
     Python engine for N = 10;
 (e) a realistic-robot batch: figure eight, wheel limit (scale), lag
     0.2 s, slip 0.9, noise 2 cm at 10 Hz, a different seed per run,
     N = 1000;
-(f) the same realistic Monte Carlo through `fast.monte_carlo` against a
+(f) the same realistic Monte Carlo through `twr.sweeps.monte_carlo` against a
     loop of `twr.simulate` over 5 of its runs (each takes about a minute
     at the batch tolerance, rtol = 1e-9).
 
@@ -50,12 +50,14 @@ import control  # noqa: E402
 import scipy  # noqa: E402
 
 from handwritten import solve_paper  # noqa: E402
-from mrac_control import fast, twr  # noqa: E402
+from mrac_control import twr  # noqa: E402
+from mrac_control.kernel.jit import numba_available  # noqa: E402
+from mrac_control.twr.batch.simulate import DEFAULT_ATOL, DEFAULT_RTOL  # noqa: E402
 
 T = 20.0
 #: Tolerances of twr.simulate (and so of (a), (b), (c)).
 TOL_A = (1e-6, 1e-9)
-TOL_BATCH = (fast.DEFAULT_RTOL, fast.DEFAULT_ATOL)
+TOL_BATCH = (DEFAULT_RTOL, DEFAULT_ATOL)
 __all__ = ["main", "machine", "markdown", "timed", "interleaved",
            "realistic_base"]
 
@@ -133,7 +135,7 @@ def profile_fused(scenario):
     """Return the top entries of a profile of one fused simulation."""
     profiler = cProfile.Profile()
     profiler.enable()
-    fast.simulate_fused(scenario, T=T)
+    twr.batch.simulate_fused(scenario, T=T)
     profiler.disable()
     stats = pstats.Stats(profiler)
     total = stats.total_tt
@@ -165,10 +167,10 @@ def main(argv=None):
 
     # Warm-up: imports, numba's cache (compiles a loop once per machine).
     twr.simulate(scenario, T=1.0)
-    fast.simulate_fused(scenario, T=1.0)
-    fast.simulate_batch([scenario] * 2, T=1.0)
-    fast.simulate_batch(real_runs[:2], T=1.0)
-    fast.monte_carlo(4, real, seed=0, T=1.0, progress=False)
+    twr.batch.simulate_fused(scenario, T=1.0)
+    twr.batch.simulate_batch([scenario] * 2, T=1.0)
+    twr.batch.simulate_batch(real_runs[:2], T=1.0)
+    twr.sweeps.monte_carlo(4, real, seed=0, T=1.0, progress=False)
 
     rows = []
 
@@ -182,31 +184,31 @@ def main(argv=None):
     record("(a) interconnected loop", "a",
            timed(lambda: twr.simulate(scenario, T=T), repeat))
     funcs = [lambda: solve_paper(checked, x0, grid, *TOL_A),
-             lambda: fast.simulate_fused(scenario, T=T),
-             lambda: fast.simulate_fused(scenario, T=T,
+             lambda: twr.batch.simulate_fused(scenario, T=T),
+             lambda: twr.batch.simulate_fused(scenario, T=T,
                                          driver="input_output_response")]
     times = interleaved(funcs, 4 * repeat)
     record("(b) hand-written rhs + solve_ivp", "b", times[0])
     record("(c) fused loop, direct solve_ivp driver", "c", times[1],
-           engine="numba" if fast.numba_available() else "python")
+           engine="numba" if numba_available() else "python")
     record("(c) fused loop, input_output_response driver", "c_ioresp",
-           times[2], engine="numba" if fast.numba_available() else "python")
+           times[2], engine="numba" if numba_available() else "python")
     for tol in (TOL_BATCH, TOL_A):
         for n in (1, 100, 1000):
             reps = {1: 3 * repeat, 100: repeat, 1000: max(1, repeat - 1)}[n]
             runs = [scenario] * n
             record("(d) paper batch", "d", timed(
-                lambda: fast.simulate_batch(runs, T=T, rtol=tol[0],
+                lambda: twr.batch.simulate_batch(runs, T=T, rtol=tol[0],
                                             atol=tol[1]), reps),
                 n=n, engine="numba", tol=tol)
     record("(d) paper batch, Python engine", "d_python", timed(
-        lambda: fast.simulate_batch([scenario] * 10, T=T, engine="python"),
+        lambda: twr.batch.simulate_batch([scenario] * 10, T=T, engine="python"),
         1), n=10, engine="python", tol=TOL_BATCH)
     record("(e) realistic batch (figure eight, all effects)", "e", timed(
-        lambda: fast.simulate_batch(real_runs), max(1, repeat - 1)),
+        lambda: twr.batch.simulate_batch(real_runs), max(1, repeat - 1)),
         n=1000, engine="numba", tol=TOL_BATCH)
     record("(f) realistic monte_carlo with metrics", "f", timed(
-        lambda: fast.monte_carlo(1000, real, seed=0, progress=False),
+        lambda: twr.sweeps.monte_carlo(1000, real, seed=0, progress=False),
         max(1, repeat - 1)), n=1000, engine="numba", tol=TOL_BATCH)
     record("(f0) loop of twr.simulate on the realistic runs", "f0", timed(
         lambda: [twr.simulate(run, rtol=TOL_BATCH[0], atol=TOL_BATCH[1])

@@ -2,7 +2,7 @@
 
     python benchmarks/sample_time_study.py [--out DIR]
 
-Runs `analysis.sample_time_study()` on the paper scenario with the default
+Runs `twr.studies.sample_time_study()` on the paper scenario with the default
 grid (1 ms to 0.5 s, about 3 minutes on one core), prints the markdown table
 and the limits, and writes ``sample_time_study.md``, ``.csv`` (the whole
 table) and ``.png`` into DIR (default ``benchmarks/results``).
@@ -16,7 +16,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from mrac_control import analysis  # noqa: E402
+from mrac_control import twr  # noqa: E402
 
 
 def main(argv=None):
@@ -25,7 +25,7 @@ def main(argv=None):
                                              / "results"))
     args = parser.parse_args(argv)
     start = time.perf_counter()
-    study = analysis.sample_time_study()
+    study = twr.studies.sample_time_study()
     elapsed = time.perf_counter() - start
     table = study.markdown()
     text = (f"{table}\n\nCell: IAE of the position error [m s]. Criterion: "
@@ -36,7 +36,7 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     (out / "sample_time_study.md").write_text(text)
     study.table.to_csv(out / "sample_time_study.csv", index=False)
-    fig = analysis.plot_sample_time_study(study)
+    fig = twr.studies.plot_sample_time_study(study)
     fig.savefig(out / "sample_time_study.png", dpi=110, bbox_inches="tight")
     return 0
 

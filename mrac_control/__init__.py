@@ -31,12 +31,14 @@ The generic MRAC layers (folders ``kernel``, ``blocks``, ``design``,
 - `discretize_law` -- a sampled version of a continuous law (also
   ``adaptive_law(..., dt=Ts)``, ``reference_model(..., dt=Ts)``);
 - `sampled_response` -- a continuous plant under a discrete controller
-  through a zero-order hold, with delay and quantisation.
+  through a zero-order hold, with delay and quantisation;
+- `draw_block_diagram`, `connection_table` -- the blocks of a loop and
+  the signals between them, drawn and as data.
 
-Subpackages: `mrac_control.twr` (the two-wheeled robot application),
-`mrac_control.analysis` (metrics and figures), `mrac_control.cli`,
-`mrac_control.examples` (the Rohrs counterexample) and `mrac_control.fast`
-(fused and batch simulation, sweeps; import it explicitly).
+Subpackages: `mrac_control.twr` (the two-wheeled robot application,
+with its batch, sweeps, studies, metrics and plots), `mrac_control.cli`
+and `mrac_control.examples` (the Rohrs counterexample and other
+benchmarks).
 
 The docstring examples assume::
 
@@ -88,12 +90,12 @@ from .blocks.refmodel import lyapunov_matrix as lyapunov_matrix
 from .blocks.refmodel import reference_model as reference_model
 from .design.report import ReferenceModelReport as ReferenceModelReport
 from .design.report import reference_model_report as reference_model_report
-from .sim.response import DEFAULT_ATOL as DEFAULT_ATOL
-from .sim.response import DEFAULT_RTOL as DEFAULT_RTOL
 from .sim.response import ENGINES as ENGINES
 from .sim.response import Guards as Guards
 from .sim.response import simulate as simulate
 from .sim.sampled import sampled_response as sampled_response
+from .sim.diagram import connection_table as connection_table
+from .sim.diagram import draw_block_diagram as draw_block_diagram
 from .blocks.shl import SHLFeatures as SHLFeatures
 from .blocks.shl import shl as shl
 
@@ -117,5 +119,5 @@ __all__ = [
     "indirect_adaptive_law", "mit_rule_law", "ConcurrentLearning",
     "HistoryStack", "concurrent_learning", "concurrent_response",
     "l1_adaptive_law", "shl", "SHLFeatures",
-    "simulate", "Guards", "ENGINES", "DEFAULT_RTOL", "DEFAULT_ATOL",
+    "simulate", "Guards", "ENGINES", "draw_block_diagram", "connection_table",
 ]

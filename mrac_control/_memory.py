@@ -4,8 +4,8 @@ A batch of runs, a sweep and a noise grid estimate the memory they will
 allocate from the sizes that determine it (runs, signals, time points,
 noise samples; 8 bytes a float) *before* allocating, and raise
 `MemoryBudgetError` when the estimate is above a limit: the keyword
-``memory_limit`` (bytes) of `fast.simulate_batch`, `fast.sweep`,
-`fast.monte_carlo` and `twr.NoiseSignal`, by default
+``memory_limit`` (bytes) of `twr.batch.simulate_batch`, `twr.sweeps.sweep`,
+`twr.sweeps.monte_carlo` and `twr.NoiseSignal`, by default
 `DEFAULT_FRACTION` of the machine's physical memory.
 """
 
@@ -28,7 +28,7 @@ DEFAULT_FRACTION = 0.25
 FALLBACK_MEMORY = 8 * 2 ** 30
 #: Bytes a sweep keeps per run outside its chunks: the parameter row,
 #: the scenario, the result row and the DataFrame's row (Python objects;
-#: measured with tracemalloc at 2.9 kB per run of `fast.monte_carlo`,
+#: measured with tracemalloc at 2.9 kB per run of `twr.sweeps.monte_carlo`,
 #: rounded up).
 SWEEP_ROW_BYTES = 4096
 

@@ -5,6 +5,12 @@ import pkgutil
 
 import mrac_control
 
+#: Public modules that are not packages but have their own API page (the
+#: Bullet ones: they need the ``bullet`` extra, so no package imports them).
+PUBLIC_MODULES = ("mrac_control.twr.bullet",
+                  "mrac_control.twr.studies.husky",
+                  "mrac_control.twr.studies.husky_study")
+
 
 def public_packages():
     """`mrac_control` and its subpackages whose names have no underscore."""

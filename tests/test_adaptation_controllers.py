@@ -12,7 +12,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from mrac_control import fast, twr
+from mrac_control import twr
 from mrac_control.engine.codegen import LoopCode
 from mrac_control.twr.control.integral import (INTEGRATED, KANAYAMA_I_GAINS,
                                        kanayama_i_law, lqi_gains, lqi_law)
@@ -163,7 +163,7 @@ def test_generated_rhs_equals_the_loop_at_random_states(name, rng):
 
 def test_batch_runs_the_variants_from_one_design():
     runs = [PAPER.replace(robot=twr.RobotOptions(slip=s)) for s in (0.5, 0.8)]
-    batch = fast.simulate_batch(runs, T=30.0, controller="mrac_matched_bias")
+    batch = twr.batch.simulate_batch(runs, T=30.0, controller="mrac_matched_bias")
     for i in range(len(runs)):
         np.testing.assert_array_less(final_error(batch.response(i)), 1e-5)
 

@@ -8,22 +8,22 @@ import matplotlib.figure
 import numpy as np
 import pytest
 
-from mrac_control import analysis, twr
+from mrac_control import twr
 from mrac_control.cli import main
 
 
 def test_settling_time_by_hand():
     t = np.arange(6.0)
-    assert analysis.settling_time(t, [1, 0.5, 0.01, 0.2, 0.01, 0.0], band=0.05) == 4.0
-    assert analysis.settling_time(t, [0.0] * 6) == 0.0
-    assert analysis.settling_time(t, [0, 0, 0, 0, 0, 1.0]) is None
+    assert twr.metrics.settling_time(t, [1, 0.5, 0.01, 0.2, 0.01, 0.0], band=0.05) == 4.0
+    assert twr.metrics.settling_time(t, [0.0] * 6) == 0.0
+    assert twr.metrics.settling_time(t, [0, 0, 0, 0, 0, 1.0]) is None
     # exp(-t) leaves the band 0.05 at t = ln 20.
     t = np.linspace(0, 10, 100001)
-    assert analysis.settling_time(t, np.exp(-t)) == pytest.approx(np.log(20), abs=1e-4)
+    assert twr.metrics.settling_time(t, np.exp(-t)) == pytest.approx(np.log(20), abs=1e-4)
     with pytest.raises(ValueError, match="band: must be > 0"):
-        analysis.settling_time(t, np.exp(-t), band=0)
+        twr.metrics.settling_time(t, np.exp(-t), band=0)
     with pytest.raises(ValueError, match="error: expected 100001 entries"):
-        analysis.settling_time(t, [1.0, 2.0])
+        twr.metrics.settling_time(t, [1.0, 2.0])
 
 
 @pytest.fixture(scope="module")
@@ -32,8 +32,8 @@ def short_response():
 
 
 def test_summary_of_a_response(short_response):
-    s = analysis.tracking_summary(short_response)
-    err = analysis.position_error(short_response)
+    s = twr.metrics.tracking_summary(short_response)
+    err = twr.metrics.position_error(short_response)
     assert s["final_position_error"] == pytest.approx(err[-1])
     assert s["horizon"] == pytest.approx(6.0)
     assert s["settling_time"] is None            # not yet settled at 6 s
@@ -42,21 +42,21 @@ def test_summary_of_a_response(short_response):
 
 
 def test_figures_are_returned_not_shown(short_response):
-    fig3 = analysis.plot_paths(short_response)
+    fig3 = twr.plots.plot_paths(short_response)
     assert isinstance(fig3, matplotlib.figure.Figure)
     ax = fig3.axes[0]
     assert ax.get_aspect() == 1.0
     lines = ax.get_lines()
-    np.testing.assert_allclose(lines[0].get_xdata(), analysis.signal(short_response, "x_b"))
-    fig4 = analysis.plot_postures(short_response)
+    np.testing.assert_allclose(lines[0].get_xdata(), twr.metrics.signal(short_response, "x_b"))
+    fig4 = twr.plots.plot_postures(short_response)
     assert len(fig4.axes) == 3
-    figg = analysis.plot_gains(short_response)
+    figg = twr.plots.plot_gains(short_response)
     assert len(figg.axes[0].get_lines()) == 6 and len(figg.axes[1].get_lines()) == 6
 
 
 def test_signal_names_a_missing_label(short_response):
     with pytest.raises(ValueError, match="no output or state named 'z'"):
-        analysis.signal(short_response, "z")
+        twr.metrics.signal(short_response, "z")
 
 
 def test_cli_paper_writes_figures_and_json(tmp_path, capsys):

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from mrac_control import fast, gain_trajectories, twr
-from mrac_control.analysis import true_position_error
+from mrac_control import gain_trajectories, twr
+from mrac_control.twr.metrics import true_position_error
 
 WOUND = twr.RobotOptions(max_wheel_speed=25.0, saturation="scale")
 
@@ -46,7 +46,7 @@ def test_the_fast_paths_run_it():
     sc = twr.paper_scenario().replace(robot=WOUND, T=10.0)
     ref = twr.simulate(sc, controller="mrac_saturation", rtol=1e-10,
                        atol=1e-12)
-    batch = fast.simulate_batch(sc, controller="mrac_saturation")
+    batch = twr.batch.simulate_batch(sc, controller="mrac_saturation")
     got = batch.response(0)
     assert list(got.state_labels) == list(ref.state_labels)
     np.testing.assert_allclose(got.states[:, -1], ref.states[:, -1],

@@ -16,10 +16,9 @@ import numpy as np
 import pytest
 
 import mrac_control as mc
-from mrac_control import fast
-from mrac_control.blocks import modifications as mods
 from mrac_control import twr
-from mrac_control.analysis import settling_time
+from mrac_control.blocks import modifications as mods
+from mrac_control.twr.metrics import settling_time
 from mrac_control.cli import main
 from mrac_control.sim.guards import (DivergenceError, default_gain_bound,
                                      guarded_response)
@@ -302,20 +301,20 @@ LIBRARY = [
     ("kanayama-gain-negative", lambda: twr.kanayama_law(Kx=-1.0), ValueError,
      "Kx"),
     # --- batch engine and sweeps ----------------------------------------
-    ("sweep-unknown-parameter", lambda: fast.sweep({"nosuch": [1, 2]}, T=1.0),
+    ("sweep-unknown-parameter", lambda: twr.sweeps.sweep({"nosuch": [1, 2]}, T=1.0),
      ValueError, "grid"),
-    ("sweep-empty-grid", lambda: fast.sweep({}, T=1.0), ValueError, "grid"),
-    ("monte-carlo-n-zero", lambda: fast.monte_carlo(0, T=1.0), ValueError,
+    ("sweep-empty-grid", lambda: twr.sweeps.sweep({}, T=1.0), ValueError, "grid"),
+    ("monte-carlo-n-zero", lambda: twr.sweeps.monte_carlo(0, T=1.0), ValueError,
      "n"),
-    ("monte-carlo-range-reversed", lambda: fast.monte_carlo(
+    ("monte-carlo-range-reversed", lambda: twr.sweeps.monte_carlo(
         2, ranges={"x_a": (1.0, 0.0)}, T=1.0), ValueError, "ranges"),
-    ("batch-unknown-engine", lambda: fast.simulate_batch(
+    ("batch-unknown-engine", lambda: twr.batch.simulate_batch(
         [PAPER], T=1.0, engine="gpu"), ValueError, "engine"),
-    ("variant-Q-scale-negative", lambda: fast.scenario_variant(
+    ("variant-Q-scale-negative", lambda: twr.sweeps.scenario_variant(
         PAPER, Q_scale=-1.0), ValueError, "Q_scale"),
-    ("batch-max-steps-zero", lambda: fast.simulate_batch(
+    ("batch-max-steps-zero", lambda: twr.batch.simulate_batch(
         [PAPER], T=1.0, max_steps=0), ValueError, "max_steps"),
-    ("fused-driver-unknown", lambda: fast.simulate_fused(
+    ("fused-driver-unknown", lambda: twr.batch.simulate_fused(
         PAPER, T=1.0, driver="odeint"), ValueError, "driver"),
     # --- Rohrs example ---------------------------------------------------
     ("rohrs-T-zero", lambda: simulate_rohrs(0.0), ValueError, "T"),
@@ -401,10 +400,10 @@ LIBRARY = [
     ("default-gain-bound-nan", lambda: default_gain_bound(
         [np.nan]), ValueError, "initial_gains"),
     # --- issue 12: sweeps -------------------------------------------------
-    ("sweep-checkpoint-type", lambda: fast.sweep({"dx_a": [0.0]}, T=0.5,
+    ("sweep-checkpoint-type", lambda: twr.sweeps.sweep({"dx_a": [0.0]}, T=0.5,
                                                  checkpoint=3), TypeError,
      "checkpoint"),
-    ("sweep-checkpoint-directory", lambda: fast.sweep(
+    ("sweep-checkpoint-directory", lambda: twr.sweeps.sweep(
         {"dx_a": [0.0]}, T=0.5, checkpoint="."), ValueError, "checkpoint"),
 ]
 

@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from mrac_control.analysis import position_error, settling_time
-from mrac_control.twr import (CONTROLLERS, error_dynamics, kanayama_law,
-                              line_scenario, lqr_law, paper_scenario,
-                              place_controller, place_law, simulate,
+from mrac_control.twr.metrics import position_error
+from mrac_control.twr import (CONTROLLERS, controller_blocks, error_dynamics,
+                              kanayama_law, line_scenario, lqr_law,
+                              paper_scenario, place_law, simulate,
                               velocity_command)
 from mrac_control.twr.control.baselines import KANAYAMA_GAINS
 
@@ -95,7 +95,7 @@ def test_place_loop_has_requested_poles(poles, u_b, r_b):
 
 def test_place_controller_defaults_to_reference_model_poles():
     scenario = paper_scenario()            # Am = diag(-10, -2, -50)
-    (law,), x0 = place_controller(scenario)
+    (law,), x0 = controller_blocks("place", scenario)
     assert x0 == {}
     u_b, r_b = 2.0, 0.5                    # the paper's operating point
     eigs = np.sort(np.linalg.eigvals(linearised_loop(law, u_b, r_b)).real)
@@ -198,7 +198,7 @@ def test_place_bad_poles(poles, pattern):
 
 def test_place_controller_passes_poles_on():
     with pytest.raises(ValueError, match=r"^poles:"):
-        place_controller(paper_scenario(), poles=[-1.0, -2.0])
+        controller_blocks("place", paper_scenario(), poles=[-1.0, -2.0])
 
 
 def test_uncontrollable_operating_point():

@@ -20,11 +20,12 @@ import pytest
 pybullet = pytest.importorskip("pybullet")
 
 from mrac_control import twr  # noqa: E402
-from mrac_control.analysis import tracking_metrics  # noqa: E402
+from mrac_control.twr.metrics import tracking_metrics  # noqa: E402
 from mrac_control.twr import bullet  # noqa: E402
 from mrac_control.twr.bullet import (HeldCommand, HuskyOptions,  # noqa
                                      husky_geometry, simulate_bullet)
 from mrac_control.twr.studies import husky  # noqa: E402
+from mrac_control.twr.loop import CONTROL_OUTPUTS, TRACKING_OUTPUTS  # noqa: E402
 
 CIRCLE = twr.circle(radius=4.0, speed=0.8)
 
@@ -157,7 +158,7 @@ def test_controllers_track_a_short_circle_upright(name, final):
 
 def test_response_signals_follow_the_package():
     run = simulate_bullet("kanayama", CIRCLE, T=0.1)
-    for label in (twr.TRACKING_OUTPUTS + twr.CONTROL_OUTPUTS
+    for label in (TRACKING_OUTPUTS + CONTROL_OUTPUTS
                   + bullet.BULLET_OUTPUTS):
         assert label in run.output_labels
     np.testing.assert_allclose(run.time, np.arange(6) * 0.02, atol=1e-12)

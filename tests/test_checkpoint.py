@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mrac_control import fast
+from mrac_control import twr
 from mrac_control.engine.checkpoint import read_checkpoint, run_chunks
 
 CHUNKS = [[0, 1, 2], [3, 4, 5], [6, 7, 8], [9]]
@@ -146,7 +146,7 @@ def test_bad_arguments_name_themselves(tmp_path):
 def test_monte_carlo_checkpoint_resumes_to_the_same_frame(tmp_path,
                                                           monkeypatch):
     path = tmp_path / "mc.csv"
-    full = fast.monte_carlo(6, seed=3, T=1.0, chunk_size=2)
+    full = twr.sweeps.monte_carlo(6, seed=3, T=1.0, chunk_size=2)
     # interrupt the second chunk, then resume from the checkpoint
     from mrac_control.twr.sweeps import sweep as sweeps
     real, calls, interrupt = sweeps._chunk_rows, [], [True]
@@ -159,11 +159,11 @@ def test_monte_carlo_checkpoint_resumes_to_the_same_frame(tmp_path,
 
     monkeypatch.setattr(sweeps, "_chunk_rows", flaky)
     with pytest.raises(KeyboardInterrupt):
-        fast.monte_carlo(6, seed=3, T=1.0, chunk_size=2, checkpoint=path)
+        twr.sweeps.monte_carlo(6, seed=3, T=1.0, chunk_size=2, checkpoint=path)
     assert sorted(pd.read_csv(path)["run"]) == [0, 1]
     calls.clear()
     interrupt.append(False)
-    resumed = fast.monte_carlo(6, seed=3, T=1.0, chunk_size=2,
+    resumed = twr.sweeps.monte_carlo(6, seed=3, T=1.0, chunk_size=2,
                                checkpoint=path)
     assert calls == [[2, 3], [4, 5]]
     assert list(resumed["run"]) == list(range(6))
@@ -182,7 +182,7 @@ def test_sweep_records_a_failing_run_and_keeps_the_others(monkeypatch):
         return real(indices, *args)
 
     monkeypatch.setattr(sweeps, "_chunk_rows", failing)
-    frame = fast.sweep({"heading_offset": [-0.5, 0.0, 0.5]}, T=1.0)
+    frame = twr.sweeps.sweep({"heading_offset": [-0.5, 0.0, 0.5]}, T=1.0)
     assert list(frame["run"]) == [0, 1, 2]
     assert frame["error"].iloc[1] == "FloatingPointError: overflow in run 1"
     assert np.isnan(frame["final_position"].iloc[1])

@@ -2,16 +2,16 @@
 
 import math
 
-import control as ct
 import matplotlib.figure
 import numpy as np
 import pandas as pd
 import pytest
 
-from mrac_control.analysis import (METRIC_NAMES, compare, comparison_table,
-                                   markdown_table, plot_error_overlay,
-                                   plot_path_overlay, run_comparison,
-                                   tracking_metrics)
+from mrac_control.twr.metrics.tracking import METRIC_NAMES
+from mrac_control.twr.studies import (compare, comparison_table,
+                                      markdown_table, plot_error_overlay,
+                                      plot_path_overlay, run_comparison)
+from mrac_control.twr.metrics import tracking_metrics
 from mrac_control.twr.studies import comparison as comparison_module
 from mrac_control.twr import lqr_law, paper_scenario, simulate
 

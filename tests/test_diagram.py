@@ -12,8 +12,8 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from mrac_control.analysis import (Connection, connection_table,  # noqa: E402
-                                   draw_block_diagram)
+from mrac_control import connection_table, draw_block_diagram  # noqa: E402
+from mrac_control.sim.diagram import Connection  # noqa: E402
 from mrac_control.twr import build_loop, paper_scenario  # noqa: E402
 
 

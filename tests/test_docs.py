@@ -9,7 +9,6 @@ the notebooks rendered with their stored figures.
 import importlib
 import importlib.util
 import pathlib
-import pkgutil
 import re
 import subprocess
 import sys
@@ -17,24 +16,19 @@ import sys
 import numpy as np
 import pytest
 
-import mrac_control
+from _public import PUBLIC_MODULES, public_packages as _packages
+from mrac_control.twr.control import registry
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
-#: Public modules that are not subpackages but have their own API page
-#: (the Bullet ones need the ``bullet`` extra, which the test extra has).
-PUBLIC_MODULES = ("mrac_control.twr.bullet",
-                  "mrac_control.twr.studies.husky",
-                  "mrac_control.twr.studies.husky_study")
 DOCS_EXTRA = ("sphinx", "numpydoc", "myst_nb", "pydata_sphinx_theme")
 
 
 def public_packages():
-    """``mrac_control`` and each of its subpackages not named ``_...``."""
-    subpackages = [f"mrac_control.{info.name}"
-                   for info in pkgutil.iter_modules(mrac_control.__path__)
-                   if info.ispkg and not info.name.startswith("_")]
-    return ["mrac_control", *sorted(subpackages), *PUBLIC_MODULES]
+    """``mrac_control``, its subpackages not named ``_...``, the modules
+    with a page of their own (the Bullet ones need the ``bullet`` extra,
+    which the test extra has)."""
+    return [package.__name__ for package in _packages()] + list(PUBLIC_MODULES)
 
 
 def public_names():
@@ -67,13 +61,16 @@ def reference_entries():
 def test_public_packages_are_the_documented_ones():
     # A new public subpackage needs its place in the API reference.
     assert public_packages() == [
-        "mrac_control", "mrac_control.analysis", "mrac_control.blocks",
-        "mrac_control.cli", "mrac_control.design", "mrac_control.engine",
-        "mrac_control.examples", "mrac_control.fast", "mrac_control.kernel",
-        "mrac_control.sim", "mrac_control.twr", *PUBLIC_MODULES]
+        "mrac_control", "mrac_control.blocks", "mrac_control.cli",
+        "mrac_control.design", "mrac_control.engine", "mrac_control.examples",
+        "mrac_control.kernel", "mrac_control.sim", "mrac_control.twr",
+        "mrac_control.twr.batch", "mrac_control.twr.control",
+        "mrac_control.twr.metrics", "mrac_control.twr.models",
+        "mrac_control.twr.plots", "mrac_control.twr.studies",
+        "mrac_control.twr.sweeps", *PUBLIC_MODULES]
     pages = {path.stem for path in (DOCS / "api").glob("*.rst")}
-    assert pages == {"index", "core", "twr", "analysis", "fast", "examples",
-                     "cli", "kernel", "bullet", "layers"}
+    assert pages == {"index", "core", "twr", "metrics", "batch", "studies",
+                     "examples", "cli", "kernel", "bullet", "layers"}
     documented = {line.split("::")[1].strip()
                   for path in (DOCS / "api").glob("*.rst")
                   for line in path.read_text().splitlines()
@@ -119,16 +116,25 @@ def test_the_guide_pages_carry_the_examples():
 @pytest.mark.parametrize("page", EXAMPLE_PAGES, ids=[p.stem for p in EXAMPLE_PAGES])
 def test_docs_python_examples_run(page):
     blocks = re.findall(r"```python\n(.*?)```", page.read_text(), re.S)
-    for block in blocks:
-        namespace = {}
-        exec(compile(block, str(page.relative_to(ROOT)), "exec"), namespace)
-        resp = namespace.get("resp")
-        if resp is not None:
-            # The block-by-block loop (guide/loop.md): A ends on B's circle.
-            err = np.hypot(resp.outputs["x_e"][-1], resp.outputs["y_e"][-1])
-            assert err < 0.05
+    registered = dict(registry._FACTORIES)   # an example may add a controller
+    try:
+        for block in blocks:
+            _run_example(block, page)
+    finally:
+        registry._FACTORIES.clear()
+        registry._FACTORIES.update(registered)
     if page.stem == "loop":
         assert any("resp = ct.input_output_response(loop" in b for b in blocks)
+
+
+def _run_example(block, page):
+    namespace = {}
+    exec(compile(block, str(page.relative_to(ROOT)), "exec"), namespace)
+    resp = namespace.get("resp")
+    if resp is not None:
+        # The block-by-block loop (guide/loop.md): A ends on B's circle.
+        err = np.hypot(resp.outputs["x_e"][-1], resp.outputs["y_e"][-1])
+        assert err < 0.05
 
 
 @pytest.fixture(scope="module")

@@ -90,7 +90,7 @@ def test_collection_finds_the_public_api():
     # the methods, so that a bug in it cannot pass an empty list.
     assert len(PUBLIC) > 200
     assert "mrac_control.twr.simulate" in PUBLIC
-    assert "mrac_control.fast.BatchResponse.metrics" in PUBLIC
+    assert "mrac_control.twr.batch.BatchResponse.metrics" in PUBLIC
     assert "mrac_control.twr.Trajectory.position" in PUBLIC
 
 

@@ -9,7 +9,7 @@ modification, feature and robot option; and their responses must equal
 import numpy as np
 import pytest
 
-from mrac_control import DivergenceError, fast, twr
+from mrac_control import DivergenceError, twr
 from mrac_control.engine.codegen import LoopCode
 
 T = 4.0
@@ -117,7 +117,7 @@ def test_generated_rhs_equals_the_loop_at_random_states(name, rng):
 def test_fused_response_agrees_with_the_loop(name, references):
     sc, controller = CASES[name]
     ref = references[name]
-    got = fast.simulate_fused(sc, T=T, controller=controller, **TIGHT)
+    got = twr.batch.simulate_fused(sc, T=T, controller=controller, **TIGHT)
     assert list(got.output_labels) == list(ref.output_labels)
     assert list(got.state_labels) == list(ref.state_labels)
     np.testing.assert_array_equal(got.time, ref.time)
@@ -127,8 +127,8 @@ def test_fused_response_agrees_with_the_loop(name, references):
 
 def test_fused_drivers_agree():
     sc, controller = CASES["everything"]
-    direct = fast.simulate_fused(sc, T=2.0, **TIGHT)
-    reference = fast.simulate_fused(sc, T=2.0, driver="input_output_response",
+    direct = twr.batch.simulate_fused(sc, T=2.0, **TIGHT)
+    reference = twr.batch.simulate_fused(sc, T=2.0, driver="input_output_response",
                                     **TIGHT)
     assert_close(direct.outputs, reference.outputs, 1e-8)
     assert_close(direct.states, reference.states, 1e-8)
@@ -168,7 +168,7 @@ NONSMOOTH = {"clip": 3e-6, "scale": 1e-6, "projection": 1e-6,
 def test_batch_agrees_with_the_loop(references):
     """One batch of every case at the loop's tolerances: see NONSMOOTH."""
     names = list(CASES)
-    batch = fast.simulate_batch([CASES[n][0] for n in names], T=T,
+    batch = twr.batch.simulate_batch([CASES[n][0] for n in names], T=T,
                                 controller=[CASES[n][1] for n in names],
                                 **TIGHT)
     for i, name in enumerate(names):
@@ -204,7 +204,7 @@ def test_batch_default_tolerance_error_is_the_integrators():
     tight = twr.simulate(sc, T=T, controller=controller, **TIGHT)
     tighter = twr.simulate(sc, T=T, controller=controller, rtol=1e-11,
                            atol=1e-13)
-    default = fast.simulate_batch(sc, T=T, controller=controller).response(0)
+    default = twr.batch.simulate_batch(sc, T=T, controller=controller).response(0)
     scale = np.abs(tight.outputs).max(axis=-1, keepdims=True)
     spread = (np.abs(tight.outputs - tighter.outputs) / scale).max()
     error = (np.abs(default.outputs - tight.outputs) / scale).max()
@@ -214,7 +214,7 @@ def test_batch_default_tolerance_error_is_the_integrators():
 
 def test_python_engine_agrees_with_the_loop(references):
     names = ["general-mrac", "everything"]
-    batch = fast.simulate_batch([CASES[n][0] for n in names], T=T,
+    batch = twr.batch.simulate_batch([CASES[n][0] for n in names], T=T,
                                 controller=[CASES[n][1] for n in names],
                                 engine="python")
     assert batch.engine == ["python", "python"]
@@ -228,8 +228,8 @@ def test_noise_is_the_same_on_every_path():
                                               noise_seed=11))
     noise = sc.robot.noise()
     for response in (twr.simulate(sc, T=2.0),
-                     fast.simulate_fused(sc, T=2.0),
-                     fast.simulate_batch(sc, T=2.0).response(0)):
+                     twr.batch.simulate_fused(sc, T=2.0),
+                     twr.batch.simulate_batch(sc, T=2.0).response(0)):
         o = response.outputs
         measured = np.array([o["x_a"] - o["x_a_true"], o["y_a"] - o["y_a_true"],
                              o["psi_a"] - o["psi_a_true"]])
@@ -240,7 +240,7 @@ def test_runs_differing_in_seed_share_a_loop_but_not_the_noise():
     base = PAPER.replace(robot=twr.RobotOptions(noise_std=0.02))
     runs = [base.replace(robot=base.robot.replace(noise_seed=s))
             for s in (1, 2, 1)]
-    batch = fast.simulate_batch(runs, T=2.0)
+    batch = twr.batch.simulate_batch(runs, T=2.0)
     assert len(batch.groups) == 1
     x = batch.signal("x_a")
     assert np.array_equal(x[0], x[2]) and not np.allclose(x[0], x[1])
@@ -266,10 +266,10 @@ def test_divergence_has_the_semantics_of_twr_simulate():
     sc = PAPER.replace(gamma_x=3.0)   # K1[0,0] passes 3 within 10 s
     ref = twr.simulate(sc, T=10.0, gain_bound=3.0, on_divergence="flag")
     assert ref.diverged
-    fused = fast.simulate_fused(sc, T=10.0, gain_bound=3.0,
+    fused = twr.batch.simulate_fused(sc, T=10.0, gain_bound=3.0,
                                 on_divergence="flag")
     slow = PAPER.replace(gamma_x=0.2, gamma_r=0.2)     # stays under 3
-    batch = fast.simulate_batch([sc, slow], T=10.0, gain_bound=3.0,
+    batch = twr.batch.simulate_batch([sc, slow], T=10.0, gain_bound=3.0,
                                 on_divergence="flag")
     assert fused.diverged and fused.divergence.signal == ref.divergence.signal
     assert list(batch.diverged) == [True, False]
@@ -278,14 +278,14 @@ def test_divergence_has_the_semantics_of_twr_simulate():
     assert abs(error.time - ref.divergence.time) < 0.05
     assert batch.response(0).time[-1] <= error.time
     with pytest.raises(DivergenceError, match="run 0 diverged"):
-        fast.simulate_batch([sc, slow], T=10.0, gain_bound=3.0)
+        twr.batch.simulate_batch([sc, slow], T=10.0, gain_bound=3.0)
 
 
 def test_step_budget_ends_a_stiff_run():
     sc = PAPER.replace(gamma_x=1e9)
     stops = []
     for engine in ("numba", "python"):
-        batch = fast.simulate_batch(sc, T=5.0, max_steps=3000, engine=engine,
+        batch = twr.batch.simulate_batch(sc, T=5.0, max_steps=3000, engine=engine,
                                     on_divergence="flag", gain_bound=None)
         error = batch.divergence(0)
         # 3000 accepted steps, six evaluations each, and the rejected ones
@@ -297,5 +297,5 @@ def test_step_budget_ends_a_stiff_run():
     assert stops[0][0] == stops[1][0]
     assert stops[0][1] == pytest.approx(stops[1][1], rel=1e-3)
     # and by default (twr.simulate's budget and gain bound) it stops too
-    default = fast.simulate_batch(sc, T=5.0, on_divergence="flag")
+    default = twr.batch.simulate_batch(sc, T=5.0, on_divergence="flag")
     assert default.diverged[0]

@@ -10,11 +10,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from mrac_control import fast, twr
+from mrac_control import twr
 from mrac_control.engine.codegen import LoopCode
+from mrac_control.kernel.jit import numba_available
 
 ENGINES = ["python", pytest.param("numba", marks=pytest.mark.skipif(
-    not fast.numba_available(), reason="numba is not installed"))]
+    not numba_available(), reason="numba is not installed"))]
 PAPER = twr.paper_scenario()
 
 
@@ -33,7 +34,7 @@ def test_each_run_is_scipy_rk45(engine, controller):
     timepts = twr.time_points(sc, 3.0)
     for rtol, atol in ((1e-6, 1e-9), (1e-9, 1e-11)):
         want = scipy_rk45(sc, controller, timepts, rtol, atol)
-        batch = fast.simulate_batch(sc, T=3.0, controller=controller,
+        batch = twr.batch.simulate_batch(sc, T=3.0, controller=controller,
                                     rtol=rtol, atol=atol, engine=engine)
         assert batch.nfev[0] == want.nfev
         np.testing.assert_allclose(batch.states[0], want.y, rtol=1e-9,
@@ -44,8 +45,8 @@ def test_each_run_is_scipy_rk45(engine, controller):
 def test_a_run_does_not_depend_on_the_other_runs(engine):
     runs = [PAPER.replace(posture_a=(x, 3.0, psi))
             for x, psi in ((0.2, 1.5), (-2.0, -1.0), (1.0, 3.0))]
-    alone = fast.simulate_batch(runs[1], T=2.0, engine=engine)
-    together = fast.simulate_batch(runs, T=2.0, engine=engine)
+    alone = twr.batch.simulate_batch(runs[1], T=2.0, engine=engine)
+    together = twr.batch.simulate_batch(runs, T=2.0, engine=engine)
     np.testing.assert_allclose(together.states[1], alone.states[0],
                                rtol=1e-13, atol=1e-13)
     assert together.nfev[1] == alone.nfev[0]
@@ -59,13 +60,13 @@ def test_python_engine_works_without_numba(monkeypatch):
     from mrac_control.engine import codegen as _codegen
     monkeypatch.setattr(_jit, "NUMBA", False)
     monkeypatch.setattr(_codegen, "NUMBA", False)
-    batch = fast.simulate_batch(PAPER, T=1.0)
+    batch = twr.batch.simulate_batch(PAPER, T=1.0)
     assert batch.engine == ["python"]
     with pytest.raises((ImportError, ValueError), match="^engine: 'numba'"):
-        fast.simulate_batch(PAPER, T=1.0, engine="numba")
+        twr.batch.simulate_batch(PAPER, T=1.0, engine="numba")
     with pytest.raises(ImportError, match="^jit: True needs"):
-        fast.fused_loop(PAPER, jit=True)
-    fused = fast.simulate_fused(PAPER, T=1.0)
+        twr.batch.fused_loop(PAPER, jit=True)
+    fused = twr.batch.simulate_fused(PAPER, T=1.0)
     np.testing.assert_allclose(fused.states[:, -1],
                                twr.simulate(PAPER, T=1.0).states[:, -1],
                                rtol=1e-9)
@@ -77,9 +78,9 @@ def test_a_user_block_runs_on_the_python_engine():
     block = ct.nlsys(None, lambda t, x, u, p: -K @ u, inputs=["x_e", "y_e",
                                                                  "psi_e"],
                      outputs=["u[0]", "u[1]"], name="mine")
-    batch = fast.simulate_batch(PAPER, T=2.0, controller=block)
+    batch = twr.batch.simulate_batch(PAPER, T=2.0, controller=block)
     assert batch.engine == ["python"]
-    ref = fast.simulate_batch(PAPER, T=2.0, controller="lqr")
+    ref = twr.batch.simulate_batch(PAPER, T=2.0, controller="lqr")
     np.testing.assert_allclose(batch.states, ref.states, rtol=1e-9,
                                atol=1e-12)
 
@@ -88,7 +89,7 @@ def test_a_user_block_runs_on_the_python_engine():
 def test_non_finite_state_is_flagged_not_nan(engine):
     runs = [PAPER, PAPER.replace(u_b=1e308)]
     with np.errstate(all="ignore"):
-        batch = fast.simulate_batch(runs, T=2.0, engine=engine,
+        batch = twr.batch.simulate_batch(runs, T=2.0, engine=engine,
                                     on_divergence="flag")
         assert list(batch.diverged) == [False, True]
         assert batch.status[1] == 1
@@ -98,12 +99,12 @@ def test_non_finite_state_is_flagged_not_nan(engine):
         # the largest state at t = 0: robot A's y_a = 3 (the paper's start)
         assert error.signal == "robot_a_y_a"
         with pytest.raises(RuntimeError, match="^run 1 diverged"):
-            fast.simulate_batch(runs, T=2.0, engine=engine)
+            twr.batch.simulate_batch(runs, T=2.0, engine=engine)
 
 
 def test_batch_response_accessors():
     runs = [PAPER, twr.get_scenario("line")]
-    batch = fast.simulate_batch(runs, T=2.0, controller=["mrac", "lqr"])
+    batch = twr.batch.simulate_batch(runs, T=2.0, controller=["mrac", "lqr"])
     assert len(batch) == 2 and "2 runs" in repr(batch)
     assert batch.controllers == ["mrac", "lqr"]
     assert batch.signal("x_e").shape == (2, batch.time.size)
@@ -124,7 +125,7 @@ def test_batch_response_accessors():
     assert len(metrics) == 2
     assert metrics[1]["final_position"] == pytest.approx(
         batch.final_position_error[1], rel=1e-12)
-    K1, K2 = fast.simulate_batch([PAPER] * 2, T=2.0).final_gains()
+    K1, K2 = twr.batch.simulate_batch([PAPER] * 2, T=2.0).final_gains()
     ref = twr.simulate(PAPER, T=2.0, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(K1[1].ravel(), ref.states[6:12, -1], atol=1e-6)
     assert K2.shape == (2, 2, 3)
@@ -136,7 +137,7 @@ def test_state_layout_is_the_loops_own():
         time_constant=0.1)))
     code = LoopCode(loop)
     assert code.state_labels == list(loop.state_labels)
-    batch = fast.simulate_batch(PAPER.replace(robot=twr.RobotOptions(
+    batch = twr.batch.simulate_batch(PAPER.replace(robot=twr.RobotOptions(
         time_constant=0.1)), T=0.5)
     assert batch.state_labels == list(loop.state_labels)
 
@@ -202,13 +203,13 @@ def test_bad_input_names_the_argument(kwargs, error, message):
     if "timepts" not in kwargs:
         kwargs.setdefault("T", 1.0)
     with pytest.raises(error, match=message):
-        fast.simulate_batch(scenarios, **kwargs)
+        twr.batch.simulate_batch(scenarios, **kwargs)
 
 
 def test_fused_bad_input():
     with pytest.raises(TypeError, match=r"^jit: expected None or a bool"):
-        fast.fused_loop(PAPER, jit="yes")
+        twr.batch.fused_loop(PAPER, jit="yes")
     with pytest.raises(TypeError, match=r"^name: expected a str"):
-        fast.fused_loop(PAPER, name=3)
+        twr.batch.fused_loop(PAPER, name=3)
     with pytest.raises(ValueError, match=r"^driver: expected one of"):
-        fast.simulate_fused(PAPER, T=1.0, driver="scipy")
+        twr.batch.simulate_fused(PAPER, T=1.0, driver="scipy")

@@ -4,7 +4,7 @@ Each benchmark of `mrac_control.examples` builds its loop from the
 package's kernel blocks and integrates it with python-control. The loop
 and its arguments are captured as they reach
 `control.input_output_response` and simulated again with
-`fast.input_output_response`, which generates the right-hand side from
+the compiled engine's `input_output_response`, which generates the right-hand side from
 the same blocks: the responses agree to solver tolerance, and every
 block compiles (no block falls back to Python).
 """
@@ -14,8 +14,10 @@ import numpy as np
 import pytest
 
 import mrac_control as mc
-from mrac_control import examples, fast
+from mrac_control import examples
 from mrac_control.engine.codegen import LoopCode
+from mrac_control.engine.response import input_output_response
+from mrac_control.kernel.jit import numba_available
 
 TIGHT = {"rtol": 1e-10, "atol": 1e-12}
 
@@ -63,10 +65,10 @@ def capture(monkeypatch, run):
 def test_benchmark_runs_on_generated_code(name, monkeypatch):
     (sys_, T, U, X0, params, kwargs), _ = capture(monkeypatch, CASES[name])
     code = LoopCode(sys_)
-    assert code.jit == fast.numba_available(), name  # every block compiles
+    assert code.jit == numba_available(), name  # every block compiles
     options = kwargs.get("solve_ivp_kwargs", {})
     ref = ct.input_output_response(sys_, T, U, X0, params, **kwargs)
-    got = fast.input_output_response(
+    got = input_output_response(
         sys_, T, U, X0, params, rtol=options.get("rtol", 1e-6),
         atol=options.get("atol", 1e-9), gain_bound=None)
     assert list(got.state_labels) == list(ref.state_labels)
@@ -86,7 +88,7 @@ def test_params_reach_the_generated_code():
         ref = ct.input_output_response(loop, T, 0.0, x0,
                                        params={"gamma_w": gamma_w},
                                        solve_ivp_kwargs=TIGHT)
-        got = fast.input_output_response(loop, T, 0.0, x0,
+        got = input_output_response(loop, T, 0.0, x0,
                                          params={"gamma_w": gamma_w}, **TIGHT)
         np.testing.assert_allclose(got.states, ref.states, atol=1e-7)
 
@@ -94,10 +96,10 @@ def test_params_reach_the_generated_code():
 def test_input_output_response_bad_input():
     loop, x0, _ = examples.wing_rock_loop(False)
     with pytest.raises(TypeError, match="^sys: expected"):
-        fast.input_output_response(ct.ss(-1, 1, 1, 0), [0, 1])
+        input_output_response(ct.ss(-1, 1, 1, 0), [0, 1])
     with pytest.raises(ValueError, match="^timepts: needs"):
-        fast.input_output_response(loop, [0.0], 0.0, x0)
+        input_output_response(loop, [0.0], 0.0, x0)
     with pytest.raises(ValueError, match="^initial_state: expected"):
-        fast.input_output_response(loop, [0.0, 1.0], 0.0, x0[:3])
+        input_output_response(loop, [0.0, 1.0], 0.0, x0[:3])
     with pytest.raises(TypeError, match="^params: expected a dict"):
-        fast.input_output_response(loop, [0.0, 1.0], 0.0, x0, params=[1])
+        input_output_response(loop, [0.0, 1.0], 0.0, x0, params=[1])

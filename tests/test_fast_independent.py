@@ -10,7 +10,8 @@ the paper's loop written out by hand from the equations (eqs. 3-8, 13,
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from mrac_control import fast, twr
+from mrac_control import twr
+from mrac_control.twr.models.robot import ROBOT_OUTPUTS
 
 PAPER = twr.paper_scenario()
 
@@ -45,9 +46,9 @@ def test_batch_and_fused_follow_the_hand_written_paper_loop():
                          np.eye(2, 3).ravel(), np.zeros(3)])
     want = solve_ivp(paper_rhs(sc), (0, 5.0), x0, t_eval=grid, rtol=1e-11,
                      atol=1e-13).y
-    batch = fast.simulate_batch(sc, T=5.0)
+    batch = twr.batch.simulate_batch(sc, T=5.0)
     np.testing.assert_allclose(batch.states[0], want, atol=2e-6)
-    fused = fast.simulate_fused(sc, T=5.0, rtol=1e-10, atol=1e-12)
+    fused = twr.batch.simulate_fused(sc, T=5.0, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(fused.states, want, atol=2e-6)
 
 
@@ -60,7 +61,7 @@ def test_realistic_robot_in_closed_form_on_both_paths():
     robot = twr.realistic_robot(twr.RobotOptions(time_constant=tau,
                                                  slip=kappa))
     loop = twr.tracking_loop(twr.lqr_law(1.0, 0.0), robot_a=robot,
-                             extra_outputs=twr.ROBOT_OUTPUTS)
+                             extra_outputs=ROBOT_OUTPUTS)
     from mrac_control.engine.codegen import LoopCode
     code = LoopCode(loop)
     t = 1.7

@@ -8,14 +8,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mrac_control import fast, twr
-from mrac_control.analysis import METRIC_NAMES, tracking_metrics
+from mrac_control import twr
+from mrac_control.twr.metrics.tracking import METRIC_NAMES
+from mrac_control.twr.metrics import tracking_metrics
 from mrac_control.cli import main
 
 
 def test_sweep_rows_are_the_interconnected_loops_metrics():
     base = twr.paper_scenario()
-    frame = fast.sweep({"heading_offset": [-0.5, 0.5],
+    frame = twr.sweeps.sweep({"heading_offset": [-0.5, 0.5],
                         "controller": ["mrac", "kanayama"]}, T=3.0)
     assert list(frame.columns) == ["run", "heading_offset", "controller",
                                    *METRIC_NAMES, "settled", "diverged",
@@ -38,22 +39,22 @@ def test_sweep_rows_are_the_interconnected_loops_metrics():
 
 def test_scenario_variant_parameters():
     base = twr.paper_scenario()
-    sc = fast.scenario_variant(base, dx_a=0.5, y_a=1.0, heading_offset=-0.25,
+    sc = twr.sweeps.scenario_variant(base, dx_a=0.5, y_a=1.0, heading_offset=-0.25,
                                Q_scale=2.0, gamma=3.0)
     assert sc.posture_a == pytest.approx((0.7, 1.0, np.pi / 2 - 0.25))
     np.testing.assert_allclose(sc.Q, 2.0 * base.Q)
     assert sc.gamma_x == sc.gamma_r == 3.0
     assert base.posture_a == (0.2, 3.0, np.pi / 2)          # base unchanged
     with pytest.raises(ValueError, match="^Q_scale: must be > 0"):
-        fast.scenario_variant(base, Q_scale=-1.0)
+        twr.sweeps.scenario_variant(base, Q_scale=-1.0)
     with pytest.raises(TypeError, match="^speed: not a sweep parameter"):
-        fast.scenario_variant(base, speed=1.0)
+        twr.sweeps.scenario_variant(base, speed=1.0)
 
 
 def test_monte_carlo_draws_from_the_ranges():
-    frame = fast.monte_carlo(5, seed=7, T=1.0,
+    frame = twr.sweeps.monte_carlo(5, seed=7, T=1.0,
                              ranges={"dx_a": (-0.2, 0.2), "psi_a": (0, 1)})
-    again = fast.monte_carlo(5, seed=7, T=1.0,
+    again = twr.sweeps.monte_carlo(5, seed=7, T=1.0,
                              ranges={"dx_a": (-0.2, 0.2), "psi_a": (0, 1)})
     pd.testing.assert_frame_equal(frame, again)
     draws = np.random.default_rng(7)
@@ -63,14 +64,14 @@ def test_monte_carlo_draws_from_the_ranges():
 
 def test_unsettled_runs_have_nan_settling_time():
     """NaN (a float column), also when no run settles."""
-    frame = fast.monte_carlo(3, seed=0, T=0.1)
+    frame = twr.sweeps.monte_carlo(3, seed=0, T=0.1)
     assert not frame["settled"].any()
     assert frame["settling_time"].dtype == np.float64
     assert frame["settling_time"].isna().all()
 
 
 def _small_monte_carlo(**kwargs):
-    return fast.monte_carlo(6, seed=3, T=2.0, chunk_size=2, progress=False,
+    return twr.sweeps.monte_carlo(6, seed=3, T=2.0, chunk_size=2, progress=False,
                             **kwargs)
 
 
@@ -90,55 +91,55 @@ def test_same_rows_serially_on_a_process_pool_and_on_dask():
 
 
 def test_progress_bar(capsys):
-    fast.monte_carlo(4, seed=1, T=0.5, chunk_size=2, progress=True)
+    twr.sweeps.monte_carlo(4, seed=1, T=0.5, chunk_size=2, progress=True)
     assert "4/4" in capsys.readouterr().err
-    fast.monte_carlo(4, seed=1, T=0.5, chunk_size=2, progress=False)
+    twr.sweeps.monte_carlo(4, seed=1, T=0.5, chunk_size=2, progress=False)
     assert capsys.readouterr().err == ""
 
 
 BAD = [
-    (fast.sweep, ({},), {}, ValueError, r"^grid: needs at least one"),
-    (fast.sweep, ({"speed": [1.0]},), {}, ValueError,
+    (twr.sweeps.sweep, ({},), {}, ValueError, r"^grid: needs at least one"),
+    (twr.sweeps.sweep, ({"speed": [1.0]},), {}, ValueError,
      r"^grid: unknown parameter 'speed'"),
-    (fast.sweep, ({"dx_a": 1.0},), {}, TypeError,
+    (twr.sweeps.sweep, ({"dx_a": 1.0},), {}, TypeError,
      r"^grid\['dx_a'\]: expected a sequence"),
-    (fast.sweep, ({"dx_a": []},), {}, ValueError, r"^grid\['dx_a'\]: has no"),
-    (fast.sweep, ("dx_a",), {}, TypeError, r"^grid: expected a dict"),
-    (fast.sweep, ([{"Q_scale": -2.0}],), {}, ValueError,
+    (twr.sweeps.sweep, ({"dx_a": []},), {}, ValueError, r"^grid\['dx_a'\]: has no"),
+    (twr.sweeps.sweep, ("dx_a",), {}, TypeError, r"^grid: expected a dict"),
+    (twr.sweeps.sweep, ([{"Q_scale": -2.0}],), {}, ValueError,
      r"^grid\[0\]\.Q_scale: must be > 0"),
     # the scenario checks its fields when created: the row is named
-    (fast.sweep, ([{"dx_a": 0.0}, {"posture_a": (0, 0)}],), {}, ValueError,
+    (twr.sweeps.sweep, ([{"dx_a": 0.0}, {"posture_a": (0, 0)}],), {}, ValueError,
      r"^grid\[1\]\.posture_a: expected 3 entries"),
-    (fast.sweep, ([{"posture_a": (0.0, 1.0), "psi_a": 0.1}],), {}, ValueError,
+    (twr.sweeps.sweep, ([{"posture_a": (0.0, 1.0), "psi_a": 0.1}],), {}, ValueError,
      r"^grid\[0\]\.posture_a: expected 3 entries"),
-    (fast.sweep, ([{"Q": np.eye(3) * 1j, "Q_scale": 2.0}],), {}, ValueError,
+    (twr.sweeps.sweep, ([{"Q": np.eye(3) * 1j, "Q_scale": 2.0}],), {}, ValueError,
      r"^grid\[0\]\.Q: must be real"),
-    (fast.sweep, ({"controller": ["mrac", "pid"]},), {}, ValueError,
+    (twr.sweeps.sweep, ({"controller": ["mrac", "pid"]},), {}, ValueError,
      r"^controller: unknown name .pid."),
-    (fast.sweep, ({"dx_a": [0.0]},), {"base": "paper"}, TypeError,
+    (twr.sweeps.sweep, ({"dx_a": [0.0]},), {"base": "paper"}, TypeError,
      r"^base: expected a Scenario"),
-    (fast.sweep, ({"dx_a": [0.0]},), {"executor": object()}, TypeError,
+    (twr.sweeps.sweep, ({"dx_a": [0.0]},), {"executor": object()}, TypeError,
      r"^executor: expected a concurrent.futures.Executor"),
-    (fast.sweep, ({"dx_a": [0.0]},), {"chunk_size": 0}, ValueError,
+    (twr.sweeps.sweep, ({"dx_a": [0.0]},), {"chunk_size": 0}, ValueError,
      r"^chunk_size: must be > 0"),
-    (fast.sweep, ({"dx_a": [0.0]},), {"band": 0.0}, ValueError,
+    (twr.sweeps.sweep, ({"dx_a": [0.0]},), {"band": 0.0}, ValueError,
      r"^band: must be > 0"),
-    (fast.sweep, ({"dx_a": [0.0]},), {"progress": "yes"}, TypeError,
+    (twr.sweeps.sweep, ({"dx_a": [0.0]},), {"progress": "yes"}, TypeError,
      r"^progress: expected None or a bool"),
-    (fast.sweep, ({"dx_a": [0.0]},), {"engine": "gpu"}, ValueError,
+    (twr.sweeps.sweep, ({"dx_a": [0.0]},), {"engine": "gpu"}, ValueError,
      r"^engine: expected one of"),
-    (fast.monte_carlo, (0,), {}, ValueError, r"^n: must be > 0"),
-    (fast.monte_carlo, (2.5,), {}, TypeError, r"^n: expected an integer"),
-    (fast.monte_carlo, (2,), {"ranges": {"dx_a": (1.0, 0.0)}}, ValueError,
+    (twr.sweeps.monte_carlo, (0,), {}, ValueError, r"^n: must be > 0"),
+    (twr.sweeps.monte_carlo, (2.5,), {}, TypeError, r"^n: expected an integer"),
+    (twr.sweeps.monte_carlo, (2,), {"ranges": {"dx_a": (1.0, 0.0)}}, ValueError,
      r"^ranges\['dx_a'\]: expected finite low <= high"),
-    (fast.monte_carlo, (2,), {"ranges": {"dx_a": 1.0}}, TypeError,
+    (twr.sweeps.monte_carlo, (2,), {"ranges": {"dx_a": 1.0}}, TypeError,
      r"^ranges\['dx_a'\]: expected \(low, high\)"),
-    (fast.monte_carlo, (2,), {"ranges": {"controller": (0, 1)}}, ValueError,
+    (twr.sweeps.monte_carlo, (2,), {"ranges": {"controller": (0, 1)}}, ValueError,
      r"^ranges: unknown numeric parameter 'controller'"),
-    (fast.monte_carlo, (2,), {"ranges": {}}, TypeError,
+    (twr.sweeps.monte_carlo, (2,), {"ranges": {}}, TypeError,
      r"^ranges: expected a non-empty dict"),
-    (fast.monte_carlo, (2,), {"seed": -1}, ValueError, r"^seed: expected"),
-    (fast.monte_carlo, (2,), {"seed": "abc"}, TypeError, r"^seed: expected"),
+    (twr.sweeps.monte_carlo, (2,), {"seed": -1}, ValueError, r"^seed: expected"),
+    (twr.sweeps.monte_carlo, (2,), {"seed": "abc"}, TypeError, r"^seed: expected"),
 ]
 
 
@@ -156,7 +157,7 @@ def test_cli_sweep(capsys):
     assert summary["runs_per_second"] > 0
     final = summary["final_position"]
     assert final["q00"] <= final["q50"] <= final["q100"]
-    want = fast.monte_carlo(4, seed=2, T=1.0)["final_position"]
+    want = twr.sweeps.monte_carlo(4, seed=2, T=1.0)["final_position"]
     assert final["q50"] == pytest.approx(float(np.median(want)), rel=1e-12)
     assert main(["sweep", "--n", "3", "--seed", "2", "--T", "1"]) == 0
     out = capsys.readouterr().out

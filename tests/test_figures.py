@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mrac_control import analysis, twr
+from mrac_control import twr
 from mrac_control.cli import main
 
 matplotlib.use("Agg")
@@ -58,7 +58,7 @@ def _k2_texts(fig):
 def test_the_k2_panel_says_k2_does_not_adapt_when_r_is_zero():
     # The paper's r = 0: K2' = -(B'B)^-1 B'P e r' = 0.
     response = twr.simulate(twr.paper_scenario(), T=1.0)
-    fig = analysis.plot_gains(response)
+    fig = twr.plots.plot_gains(response)
     assert len(fig.axes) == 2
     assert _k2_texts(fig) == ["r = 0: K2 does not adapt"]
     for line in fig.axes[1].get_lines():
@@ -68,7 +68,7 @@ def test_the_k2_panel_says_k2_does_not_adapt_when_r_is_zero():
 def test_no_note_when_k2_adapts():
     response = twr.simulate(twr.paper_scenario().replace(r=(0.1, 0.0, 0.0)),
                             T=1.0)
-    fig = analysis.plot_gains(response)
+    fig = twr.plots.plot_gains(response)
     assert len(fig.axes) == 2 and _k2_texts(fig) == []
     assert max(np.ptp(line.get_ydata()) for line in fig.axes[1].get_lines()) > 0
 
@@ -84,7 +84,7 @@ def _frame():
 
 
 def test_uncertainty_plot_legend_outside_and_distinct_lines():
-    fig = analysis.plot_uncertainty_study(_frame(), "slip_u")
+    fig = twr.studies.plot_uncertainty_study(_frame(), "slip_u")
     ax = fig.axes[0]
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()

@@ -24,7 +24,7 @@ import pytest
 
 from _headline import NUMBER, ROOT, assert_as_written, written
 
-from mrac_control import analysis
+from mrac_control import twr
 from mrac_control.twr.studies.uncertainty import uncertainty_grid
 from mrac_control.examples import simulate_rohrs
 
@@ -35,7 +35,7 @@ FAST = ("place", "kanayama")
 @pytest.fixture(scope="module")
 def comparison():
     """The four controllers on the four scenarios (about 20 s)."""
-    frame = analysis.compare(("mrac", "lqr", "place", "kanayama"), SCENARIOS)
+    frame = twr.studies.compare(("mrac", "lqr", "place", "kanayama"), SCENARIOS)
     return frame.set_index(["scenario", "controller"])
 
 
@@ -88,7 +88,7 @@ def test_rohrs_ideal_law_diverges():
 def test_the_slip_step_iae():
     (iae,) = written(r"smallest IAE after a slip step, # m s")
     case = "step slip 0.5 @ 10"
-    frame = analysis.uncertainty_study(["mrac_matched_bias"],
+    frame = twr.studies.uncertainty_study(["mrac_matched_bias"],
                                        {case: uncertainty_grid()[case]}, T=30.0)
     assert_as_written(iae, frame["iae_after"].iloc[0])
 
@@ -96,10 +96,10 @@ def test_the_slip_step_iae():
 def test_the_sample_times_named():
     mrac_ts, place_ts = written(
         r"MRAC still converges at Ts = # s, pole placement only up to # s")
-    mrac = analysis.sample_time_study(controllers=["mrac"],
+    mrac = twr.studies.sample_time_study(controllers=["mrac"],
                                       sample_times=[float(mrac_ts)])
     assert mrac.table["converged"].all()
-    place = analysis.sample_time_study(
+    place = twr.studies.sample_time_study(
         controllers=["place"], sample_times=[float(place_ts), 0.04])
     assert place.table["converged"].tolist() == [True, False]
 

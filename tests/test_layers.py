@@ -4,14 +4,19 @@ Layer order: the private utilities at the top level (``core``:
 ``_validation``, ``_memory``) -> ``kernel`` (block equations) ->
 ``blocks`` and ``design`` (the generic MRAC blocks and their design
 tools) -> ``sim`` and ``engine`` (simulation service, generated code) ->
-``twr`` and ``examples`` -> ``analysis`` -> ``fast`` -> ``cli``. A module
-imports only from its own folder, the layers before it and the folders
-of its own layer listed in `SIBLINGS` (``blocks`` and ``design`` use each
-other; ``engine`` uses ``sim``'s guards and ``sim``'s service runs
-``engine``; ``examples`` never use ``twr``); the
-import graph has no cycle. ``mrac_control`` itself (its ``__init__``,
-the package's face) re-exports the public names of the generic layers:
-it sits above them and below ``twr``.
+the robot application ``twr`` (beside ``examples``) -> ``cli``. Inside
+``twr`` the sub-layers are ``twr.models`` (robots) -> ``twr.control``
+(controllers) -> ``twr`` (its own modules: loop, scenarios, simulate,
+...) -> ``twr.metrics`` -> ``twr.plots`` and ``twr.batch`` ->
+``twr.sweeps`` and ``twr.studies``, then ``twr.face`` (``twr``'s
+``__init__``, which re-exports the names of the lower sub-layers and
+imports the subnamespaces). A module imports only from its own folder,
+the layers before it and the folders of its own layer listed in
+`SIBLINGS` (``blocks`` and ``design`` use each other; ``engine`` uses
+``sim``'s guards and ``sim``'s service runs ``engine``; ``examples``
+never use ``twr``); the import graph has no cycle. ``mrac_control``
+itself (its ``__init__``, the package's face) re-exports the public
+names of the generic layers: it sits above them and below ``twr``.
 """
 
 import ast
@@ -21,8 +26,13 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1] / "mrac_control"
 ORDER = {"core": 0, "kernel": 1, "blocks": 2, "design": 2, "sim": 3,
-         "engine": 3, "face": 4, "twr": 5, "examples": 5, "analysis": 6,
-         "fast": 7, "cli": 8}
+         "engine": 3, "face": 4, "examples": 5, "twr.models": 5,
+         "twr.control": 6, "twr": 7, "twr.metrics": 8, "twr.plots": 9,
+         "twr.batch": 9, "twr.sweeps": 10, "twr.studies": 10,
+         "twr.face": 11, "cli": 12}
+#: Folders of the robot application with a sub-layer of their own.
+TWR_FOLDERS = ("models", "control", "metrics", "plots", "batch", "sweeps",
+               "studies")
 #: Folders of the same layer that a folder may import from.
 SIBLINGS = {"blocks": {"design"}, "design": {"blocks"}, "engine": {"sim"},
             "sim": {"engine"}}
@@ -33,7 +43,11 @@ def layer(module):
         return "cli"
     if module == "mrac_control":              # the re-exports
         return "face"
+    if module == "mrac_control.twr":          # twr's re-exports
+        return "twr.face"
     parts = module.split(".")
+    if len(parts) > 2 and parts[1] == "twr" and parts[2] in TWR_FOLDERS:
+        return f"twr.{parts[2]}"
     return parts[1] if len(parts) > 1 and parts[1] in ORDER else "core"
 
 
@@ -119,12 +133,25 @@ PLANTED = [
      "imports mrac_control.twr.scenario"),
     # a core utility importing the robot
     (None, "from .twr import simulate\n", "imports mrac_control.twr"),
+    # a robot model reaching up to a controller
+    ("twr/models", "from ..control.baselines import lqr_law\n",
+     "imports mrac_control.twr.control.baselines"),
+    # a controller that runs the loop's simulation
+    ("twr/control", "from ..simulate import simulate\n",
+     "imports mrac_control.twr.simulate"),
+    # the loop's modules importing a study, or twr's own face
+    ("twr", "from .studies.uncertainty import uncertainty_study\n",
+     "imports mrac_control.twr.studies.uncertainty"),
+    ("twr/batch", "from .. import paper_scenario\n",
+     "imports mrac_control.twr "),
 ]
 
 
 @pytest.mark.parametrize("folder, source, message", PLANTED,
                          ids=["kernel-imports-sim", "engine-imports-twr",
-                              "core-imports-twr"])
+                              "core-imports-twr", "model-imports-control",
+                              "control-imports-simulate",
+                              "loop-imports-study", "batch-imports-twr-face"])
 def test_a_planted_violation_is_caught(folder, source, message):
     """The check itself can fail."""
     bad = (ROOT / folder if folder else ROOT) / "_planted_layer_violation.py"
@@ -141,4 +168,6 @@ def test_a_planted_violation_is_caught(folder, source, message):
 
 def test_every_folder_has_a_layer():
     folders = {path.parent.name for path in ROOT.glob("*/__init__.py")}
-    assert folders == set(ORDER) - {"core", "face"}
+    folders |= {f"twr.{path.parent.name}"
+                for path in ROOT.glob("twr/*/__init__.py")}
+    assert folders == set(ORDER) - {"core", "face", "twr.face"}

@@ -283,12 +283,12 @@ def test_generated_rhs_equals_the_loop_with_limits_and_an_inner_loop(inner):
 
 
 def test_batch_agrees_with_the_loop_with_an_adaptive_inner_loop():
-    from mrac_control import fast
+    from mrac_control import twr
 
     scenario = twr.paper_scenario().replace(T=5.0, robot=SKID, limits=LIMITS,
                                             inner_loop="adaptive")
     loop = twr.simulate(scenario, rtol=1e-10, atol=1e-12)
-    batch = fast.simulate_batch([scenario], rtol=1e-10, atol=1e-12)
+    batch = twr.batch.simulate_batch([scenario], rtol=1e-10, atol=1e-12)
     for name in ("x_e", "y_e", "Lambda_r"):
         np.testing.assert_allclose(batch.signal(name)[0], _out(loop, name),
                                    atol=1e-8)

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from mrac_control import gain_trajectories
-from mrac_control.analysis import tracking_error_stats
+from mrac_control.twr.metrics import tracking_error_stats
 from mrac_control.twr import RobotOptions, paper_scenario, simulate
 
 T = 600.0

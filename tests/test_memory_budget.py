@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 import mrac_control
-from mrac_control import MemoryBudgetError, _memory, fast, twr
+from mrac_control import MemoryBudgetError, _memory, twr
 from mrac_control.twr.batch._runs import group_runs
 from mrac_control.twr.simulate import time_points
 
@@ -81,7 +81,7 @@ def test_default_limit_falls_back_without_sysconf(monkeypatch):
                                         ("1GB", TypeError)])
 def test_a_bad_limit_is_refused_by_name(bad, error):
     with pytest.raises(error, match="^memory_limit"):
-        fast.simulate_batch([twr.paper_scenario()], T=0.1, memory_limit=bad)
+        twr.batch.simulate_batch([twr.paper_scenario()], T=0.1, memory_limit=bad)
 
 
 def test_a_batch_over_its_limit_is_refused_naming_scenarios():
@@ -89,7 +89,7 @@ def test_a_batch_over_its_limit_is_refused_naming_scenarios():
     points = 101                       # 0, 0.01, ..., 1 s
     need = hand_batch_bytes(runs, points, paper_parameters(T))
     with pytest.raises(MemoryBudgetError, match="^scenarios: 3 runs") as info:
-        fast.simulate_batch([twr.paper_scenario()] * runs, T=T,
+        twr.batch.simulate_batch([twr.paper_scenario()] * runs, T=T,
                             memory_limit=need - 1)
     assert info.value.estimate == need
     assert info.value.limit == need - 1
@@ -99,7 +99,7 @@ def test_a_batch_over_its_limit_is_refused_naming_scenarios():
 def test_a_batch_under_its_limit_runs():
     runs, T = 2, 0.1
     need = hand_batch_bytes(runs, 11, paper_parameters(T))
-    batch = fast.simulate_batch([twr.paper_scenario()] * runs, T=T,
+    batch = twr.batch.simulate_batch([twr.paper_scenario()] * runs, T=T,
                                 memory_limit=need)
     assert batch.states.shape == (runs, STATES, 11)
     assert batch.outputs.shape == (runs, OUTPUTS, 11)
@@ -110,7 +110,7 @@ def test_a_monte_carlo_over_its_limit_is_refused_before_drawing():
     run = hand_batch_bytes(1, 3, paper_parameters(T))
     need = n * _memory.SWEEP_ROW_BYTES + n * run   # one chunk of 10 runs
     with pytest.raises(MemoryBudgetError, match="^n: 10 runs") as info:
-        fast.monte_carlo(n, seed=0, T=T, memory_limit=need - 1)
+        twr.sweeps.monte_carlo(n, seed=0, T=T, memory_limit=need - 1)
     assert info.value.estimate == need
 
 
@@ -118,7 +118,7 @@ def test_a_monte_carlo_under_its_limit_runs():
     n, T = 4, 0.02
     need = n * (_memory.SWEEP_ROW_BYTES
                 + hand_batch_bytes(1, 3, paper_parameters(T)))
-    frame = fast.monte_carlo(n, seed=0, T=T, memory_limit=need)
+    frame = twr.sweeps.monte_carlo(n, seed=0, T=T, memory_limit=need)
     assert len(frame) == n
 
 
@@ -126,7 +126,7 @@ def test_a_grid_over_its_limit_is_refused_before_its_rows_are_built():
     # 10^4 x 10^4 = 10^8 runs: refused without building 10^8 rows
     grid = {"dx_a": np.zeros(10_000), "dy_a": np.zeros(10_000)}
     with pytest.raises(MemoryBudgetError, match="^grid: 100,000,000 runs"):
-        fast.sweep(grid, T=0.02, memory_limit=1e9)
+        twr.sweeps.sweep(grid, T=0.02, memory_limit=1e9)
 
 
 def test_a_noise_signal_over_its_limit_is_refused_naming_dt():
@@ -171,7 +171,7 @@ def test_a_batch_with_a_too_fine_noise_grid_is_refused_naming_noise_dt():
     scenario = twr.paper_scenario().replace(robot=TOO_FINE)
     with pytest.raises(MemoryBudgetError,
                        match=r"^scenarios\[0\]\.noise_dt: 1e-12 s"):
-        fast.simulate_batch([scenario], T=2.0)
+        twr.batch.simulate_batch([scenario], T=2.0)
 
 
 def test_the_cli_refuses_a_runaway_sweep_before_simulating():

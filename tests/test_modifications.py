@@ -297,10 +297,10 @@ def test_e_modification_and_dead_zone_freeze_gains_without_error(rng):
 def test_scenario_law_options_reach_the_twr_law():
     scenario = twr.paper_scenario().replace(
         law_options={"modification": "sigma", "sigma": 0.5}, T=0.5)
-    blocks = twr.mrac_controller(scenario).blocks
+    blocks = twr.controller_blocks("mrac", scenario).blocks
     assert blocks[0].params["modification"] == mods.sigma_modification(0.5)
     # sigma-mod on the TWR: the gain derivative gains -sigma K1 Gx
-    law, plain = blocks[0], twr.mrac_controller(twr.paper_scenario()).blocks[0]
+    law, plain = blocks[0], twr.controller_blocks("mrac", twr.paper_scenario()).blocks[0]
     gains = np.concatenate([np.eye(2, 3).ravel(), np.eye(2, 3).ravel()])
     signals = np.array([0.2, -0.1, 0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     np.testing.assert_allclose(

@@ -9,8 +9,8 @@ import pytest
 from scipy.interpolate import interp1d
 
 import mrac_control as mc
-from mrac_control import fast, twr
-from mrac_control.analysis import position_error, true_position_error
+from mrac_control import twr
+from mrac_control.twr.metrics import position_error, true_position_error
 from mrac_control.twr.studies.uncertainty import (STEADY_WINDOW,
                                                uncertainty_metrics)
 from mrac_control.sim.guards import default_gain_bound
@@ -81,7 +81,7 @@ def test_batch_final_error_is_the_true_distance():
     scenario = twr.paper_scenario().replace(
         T=1.0, robot=twr.RobotOptions(noise_std=(0.2, 0.2, 0.0),
                                       noise_seed=3))
-    batch = fast.simulate_batch([scenario], engine="python")
+    batch = twr.batch.simulate_batch([scenario], engine="python")
     ref = twr.simulate(scenario)
     true_end = true_position_error(ref)[-1]
     assert abs(position_error(ref)[-1] - true_end) > 0.02

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from mrac_control import gain_trajectories
-from mrac_control.analysis import signal, tracking_error_stats
+from mrac_control.twr.metrics import signal, tracking_error_stats
 from mrac_control.twr import (RobotOptions, check_feasibility, figure_eight,
                               simulate, straight_line, trajectory_scenario,
                               waypoint_path)

@@ -17,6 +17,7 @@ from mrac_control._validation import (as_budget, as_solver_method,
 from mrac_control.sim.guards import (DEFAULT_GAIN_BOUND_FACTOR,
                                      DEFAULT_MAX_STEPS, default_gain_bound,
                                      guarded_response)
+from mrac_control.twr.guards import velocity_bounds
 
 
 def test_default_gain_bound_formula():
@@ -32,18 +33,18 @@ def test_velocity_bounds_formula():
     # R = 0.1, b = 0.4, limit 20 rad/s: the wheels deliver at most
     # u = R w = 2 m/s and r = 2 R w / b = 10 rad/s
     robot = twr.RobotOptions(0.1, 0.4, max_wheel_speed=20.0).check()
-    bounds = twr.velocity_bounds(robot)
+    bounds = velocity_bounds(robot)
     assert bounds == pytest.approx({"u_a": 20.0, "r_a": 100.0})
-    assert twr.velocity_bounds(robot, windup_factor=2.0) == pytest.approx(
+    assert velocity_bounds(robot, windup_factor=2.0) == pytest.approx(
         {"u_a": 4.0, "r_a": 20.0})
     # a start that commands more than the wheels deliver raises the bound
-    assert twr.velocity_bounds(robot, initial={"u_a": -5.0, "r_a": 1.0}) == \
+    assert velocity_bounds(robot, initial={"u_a": -5.0, "r_a": 1.0}) == \
         pytest.approx({"u_a": 50.0, "r_a": 100.0})
     with pytest.raises(ValueError, match="^windup_factor: must be > 1"):
-        twr.velocity_bounds(robot, windup_factor=0.5)
-    assert twr.velocity_bounds(None) == {"u_a": 1e3, "r_a": 1e3}
-    assert twr.velocity_bounds(None, velocity_bound=None) == {}
-    assert twr.velocity_bounds(robot, None, None) == {}
+        velocity_bounds(robot, windup_factor=0.5)
+    assert velocity_bounds(None) == {"u_a": 1e3, "r_a": 1e3}
+    assert velocity_bounds(None, velocity_bound=None) == {}
+    assert velocity_bounds(robot, None, None) == {}
 
 
 def test_step_budget_counts_accepted_steps():

@@ -5,7 +5,7 @@ import matplotlib
 import numpy as np
 import pytest
 
-from mrac_control import analysis, twr
+from mrac_control import twr
 
 matplotlib.use("Agg")
 
@@ -32,7 +32,7 @@ def linear_limit(name, lo=1e-3, hi=2.0):
     ("lqr", [0.5, 0.8, 1.0], 20.0),
 ])
 def test_limit_agrees_with_the_sampled_linearisation(name, grid, T):
-    study = analysis.sample_time_study(controllers=[name], sample_times=grid,
+    study = twr.studies.sample_time_study(controllers=[name], sample_times=grid,
                                        T=T)
     limit = linear_limit(name)
     expected = max(Ts for Ts in grid if Ts < limit)
@@ -43,7 +43,7 @@ def test_limit_agrees_with_the_sampled_linearisation(name, grid, T):
 
 
 def test_study_table_and_figure():
-    study = analysis.sample_time_study(controllers=["kanayama"],
+    study = twr.studies.sample_time_study(controllers=["kanayama"],
                                        sample_times=[0.01, 0.5], T=3.0)
     rows = study.table.set_index("sample_time")
     assert rows.loc[0.01, "converged"] and not rows.loc[0.5, "converged"]
@@ -51,10 +51,10 @@ def test_study_table_and_figure():
     assert np.isnan(rows.loc[0.5, "iae_position"]) == rows.loc[0.5, "diverged"]
     assert study.limits == {"kanayama": 0.01}
     assert "final 20 %" in study.criterion
-    fig = analysis.plot_sample_time_study(study)
+    fig = twr.studies.plot_sample_time_study(study)
     assert fig.axes[0].get_xscale() == "log"
     with pytest.raises(ValueError, match=r"^metric:"):
-        analysis.plot_sample_time_study(study, metric="nope")
+        twr.studies.plot_sample_time_study(study, metric="nope")
 
 
 @pytest.mark.parametrize("kwargs, pattern", [
@@ -64,4 +64,4 @@ def test_study_table_and_figure():
 ])
 def test_bad_arguments(kwargs, pattern):
     with pytest.raises(ValueError, match=pattern):
-        analysis.sample_time_study(controllers=["lqr"], T=1.0, **kwargs)
+        twr.studies.sample_time_study(controllers=["lqr"], T=1.0, **kwargs)

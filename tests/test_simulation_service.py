@@ -19,12 +19,14 @@ import scipy.integrate
 import scipy.linalg
 
 import mrac_control as mc
-from mrac_control import fast, twr
+from mrac_control import twr
 from mrac_control.examples.astrom import _siso_blocks
 from mrac_control.kernel.kernel import Kernel, kernel_system
+from mrac_control.kernel.jit import numba_available
+from mrac_control.sim.response import DEFAULT_ATOL, DEFAULT_RTOL
 
 ENGINES = [pytest.param(e, marks=pytest.mark.skipif(
-    e == "compiled" and not fast.numba_available(), reason="needs numba"))
+    e == "compiled" and not numba_available(), reason="needs numba"))
     for e in mc.ENGINES]
 T = np.linspace(0.0, 10.0, 101)
 AM = np.array([[0.0, 1.0], [-4.0, -4.0]])
@@ -173,7 +175,7 @@ def test_guards_check_their_fields(fields, match):
 
 
 def test_the_documented_defaults():
-    assert (mc.DEFAULT_RTOL, mc.DEFAULT_ATOL) == (1e-6, 1e-9)
+    assert (DEFAULT_RTOL, DEFAULT_ATOL) == (1e-6, 1e-9)
     assert mc.Guards() == mc.Guards(gain_bound="auto", bounds=None,
                                     max_steps="auto", max_wall_time="auto",
                                     on_divergence="raise")
@@ -199,7 +201,7 @@ def test_call_params_reach_a_plain_block(engine):
                                                  rel=1e-8)
 
 
-@pytest.mark.skipif(not fast.numba_available(), reason="needs numba")
+@pytest.mark.skipif(not numba_available(), reason="needs numba")
 def test_the_compiled_engine_refuses_a_block_it_cannot_compile():
     with pytest.raises(ImportError, match=r"^jit: True needs numba and a "
                        r"loop of kernel blocks"):
@@ -337,7 +339,7 @@ USER_KERNEL = textwrap.dedent("""
 
 def _engines_here():
     return [e for e in mc.ENGINES[1:]
-            if e != "compiled" or fast.numba_available()]
+            if e != "compiled" or numba_available()]
 
 
 def test_a_kernel_from_standard_input_runs_on_the_generated_engines(

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from mrac_control import twr
-from mrac_control.analysis import tracking_summary
+from mrac_control.twr.metrics import tracking_summary
 
 TS = 0.02
 
@@ -119,7 +119,7 @@ def test_controller_blocks_source_and_realistic_robot():
         max_wheel_speed=30.0, time_constant=0.05))
     resp = twr.simulate(sc, T=2.0, sample_time=TS)
     assert "w_R" in resp.output_labels and "u_a" in resp.output_labels
-    blocks = twr.mrac_controller(sc)
+    blocks = twr.controller_blocks("mrac", sc)
     ctrl = twr.TrackingController(blocks, TS, reference=sc.r)
     np.testing.assert_allclose(replay(ctrl, resp.samples),
                                resp.samples.outputs[:2], atol=1e-12)

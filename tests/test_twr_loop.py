@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import mrac_control as mc
-from mrac_control import analysis, twr
+from mrac_control import twr
 
 
 def hand_written_rhs(z, ub, rb, r, P, labels):
@@ -74,27 +74,27 @@ def test_paper_response_signals(paper_response):
 
 
 def test_reference_robot_drives_the_circle_of_radius_4(paper_response):
-    xb = analysis.signal(paper_response, "x_b")
-    yb = analysis.signal(paper_response, "y_b")
+    xb = twr.metrics.signal(paper_response, "x_b")
+    yb = twr.metrics.signal(paper_response, "y_b")
     np.testing.assert_allclose(np.hypot(xb, yb - 6.0), 4.0, atol=1e-5)
 
 
 def test_robot_a_reaches_and_follows_the_circle(paper_response):
     t = paper_response.time
-    err = analysis.position_error(paper_response)
+    err = twr.metrics.position_error(paper_response)
     assert err[0] == pytest.approx(np.hypot(0.2, 1.0))
     window_20_25 = err[(t >= 20) & (t < 25)].max()
     window_25_30 = err[t >= 25].max()
     assert err[t >= 20].max() < 0.05
     assert window_25_30 < window_20_25          # still falling
-    assert abs(analysis.heading_error(paper_response)[-1]) < 0.01
+    assert abs(twr.metrics.heading_error(paper_response)[-1]) < 0.01
 
 
 def test_velocity_command_is_what_robot_a_followed(paper_response):
     # Robot A's heading rate equals the commanded r_a (finite difference).
     t = paper_response.time
-    psi_a = analysis.signal(paper_response, "psi_a")
-    r_a = analysis.signal(paper_response, "r_a")
+    psi_a = twr.metrics.signal(paper_response, "psi_a")
+    r_a = twr.metrics.signal(paper_response, "r_a")
     np.testing.assert_allclose(np.gradient(psi_a, t)[5:-5], r_a[5:-5], atol=2e-2)
 
 

@@ -6,7 +6,7 @@ import matplotlib
 import numpy as np
 import pytest
 
-from mrac_control import analysis, fast
+from mrac_control import twr
 from mrac_control.twr.studies.uncertainty import (plot_uncertainty_study,
                                                uncertainty_grid,
                                                uncertainty_metrics,
@@ -37,7 +37,7 @@ def test_study_separates_static_from_integral_action():
     # Slip 0.5 on the linear channel: a static law keeps an error (robot A
     # must be commanded 4 m/s for 2 m/s, which needs u_1 = -2 m/s of
     # feedback, so an error); integral action removes it.
-    frame = analysis.uncertainty_study(["lqr", "lqi"], SMALL, T=30.0)
+    frame = twr.studies.uncertainty_study(["lqr", "lqi"], SMALL, T=30.0)
     steady = frame.set_index(["controller", "case"])["steady_error"]
     assert steady["lqr", "slip_u=0.5"] > 0.1
     assert steady["lqi", "slip_u=0.5"] < 1e-4
@@ -50,15 +50,15 @@ def test_study_separates_static_from_integral_action():
 
 
 def test_batch_runner_agrees_with_simulate():
-    want = analysis.uncertainty_study(["lqi"], SMALL, T=20.0)
-    got = fast.uncertainty_study(["lqi"], SMALL, T=20.0)
+    want = twr.studies.uncertainty_study(["lqi"], SMALL, T=20.0)
+    got = twr.studies.uncertainty_study(["lqi"], SMALL, T=20.0)
     for key in ("steady_error", "iae_after", "peak_wheel_speed"):
         np.testing.assert_allclose(got[key], want[key], rtol=1e-3,
                                    atol=1e-6)
 
 
 def test_table_and_figure():
-    frame = analysis.uncertainty_study(["lqr"], {
+    frame = twr.studies.uncertainty_study(["lqr"], {
         "nominal": uncertainty_grid()["nominal"],
         "slip_u=0.5": uncertainty_grid()["slip_u=0.5"]}, T=10.0)
     text = uncertainty_table(frame)
@@ -74,7 +74,7 @@ def test_table_and_figure():
     ({"T": -1.0}, "T")])
 def test_bad_input(kwargs, name):
     with pytest.raises(ValueError, match=f"^{name}"):
-        analysis.uncertainty_study(**kwargs)
+        twr.studies.uncertainty_study(**kwargs)
     with pytest.raises(ValueError, match="^channel"):
         plot_uncertainty_study(None, "slip_x")
 
@@ -127,8 +127,8 @@ def test_dynamic_study_on_both_runners_and_the_cli(tmp_path, capsys):
     from mrac_control.twr.studies.uncertainty import dynamic_grid
     grid = {case: dynamic_grid()[case]
             for case in ("pi mass=3x", "mrac payload 3x @ 10")}
-    want = analysis.uncertainty_study(["lqr"], grid, T=20.0)
-    got = fast.uncertainty_study(["lqr"], grid, T=20.0)
+    want = twr.studies.uncertainty_study(["lqr"], grid, T=20.0)
+    got = twr.studies.uncertainty_study(["lqr"], grid, T=20.0)
     for key in ("steady_error", "iae_after", "peak_wheel_speed",
                 "peak_torque"):
         np.testing.assert_allclose(got[key], want[key], rtol=1e-3,

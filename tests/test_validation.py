@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 import mrac_control as mc
-from mrac_control import analysis, twr
+from mrac_control import twr
+from mrac_control.twr.loop import TRACKING_OUTPUTS
 
 
 def matched_plant():
@@ -94,10 +95,10 @@ def test_summary_of_a_diverged_response_says_so():
     t = np.linspace(0, 1, 3)
     outputs = np.zeros((9, 3))
     outputs[6, 2] = np.nan
-    resp = ct.TimeResponseData(t, outputs, output_labels=twr.TRACKING_OUTPUTS,
+    resp = ct.TimeResponseData(t, outputs, output_labels=TRACKING_OUTPUTS,
                                issiso=False)
     with pytest.raises(ValueError, match="response: the posture error is not finite"):
-        analysis.tracking_summary(resp)
+        twr.metrics.tracking_summary(resp)
 
 
 def test_lyapunov_function_checks_the_ideal_gains():

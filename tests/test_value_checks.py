@@ -15,8 +15,9 @@ from scipy.integrate import solve_ivp, trapezoid
 
 import mrac_control as mc
 from mrac_control import twr
-from mrac_control.analysis import (METRIC_NAMES, signal, tracking_error_stats,
-                                   tracking_summary, true_position_error)
+from mrac_control.twr.metrics.tracking import METRIC_NAMES
+from mrac_control.twr.metrics import (signal, tracking_error_stats,
+                                      tracking_summary, true_position_error)
 from mrac_control.cli import main
 
 
@@ -217,7 +218,7 @@ def test_place_controller_with_complex_reference_poles():
     # poles of A - B K (eq. 19 at u_b = 2, r_a = r_b = 0.5) there.
     Am = np.array([[-2.0, 3.0, 0.0], [-3.0, -2.0, 0.0], [0.0, 0.0, -5.0]])
     scenario = twr.paper_scenario().replace(Am=Am)
-    law = twr.place_controller(scenario).blocks[0]
+    law = twr.controller_blocks("place", scenario).blocks[0]
     # u = -K x: the block's output at the unit vectors gives -K
     K = -np.column_stack([law.output(0.0, [], np.eye(3)[i])
                           for i in range(3)])

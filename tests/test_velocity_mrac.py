@@ -6,11 +6,13 @@ import control as ct
 import numpy as np
 import pytest
 
-from mrac_control import fast, twr
+from mrac_control import twr
 from mrac_control.blocks.law import adaptive_law
 from mrac_control.kernel.kernel import with_param_prefix
 from mrac_control.sim.loop import initial_state
 from mrac_control.twr.models.velocity_mrac import velocity_model, wrench_torques
+from mrac_control.engine.response import input_output_response
+from mrac_control.twr.models.cascade import DYNAMIC_OUTPUTS
 
 from _compiled import assert_step_matches
 
@@ -30,7 +32,7 @@ def velocity_loop(true, nominal=NOMINAL, bandwidth=20.0, gamma=None):
 
 
 def run(loop, t, U, **kwargs):
-    return fast.input_output_response(loop, t, U, initial_state(loop),
+    return input_output_response(loop, t, U, initial_state(loop),
                                       max_steps=10 ** 6, **(kwargs or TIGHT))
 
 
@@ -164,7 +166,7 @@ def test_generated_rhs_of_the_nested_adaptive_cascade(rng):
         friction_v=1.0, payload=((2.0, 20.0, 1.0),)), inner="mrac",
         nominal=twr.DynamicOptions())
     loop = twr.tracking_loop(*blocks.blocks, robot_a=robot,
-                             extra_outputs=twr.DYNAMIC_OUTPUTS)
+                             extra_outputs=DYNAMIC_OUTPUTS)
     from mrac_control.engine.codegen import LoopCode
     code = LoopCode(loop)
     theta = code.theta({}, 50.0)
@@ -181,7 +183,7 @@ def test_payload_step_breaks_the_pi_loop_not_the_adaptive_one():
     heavy = twr.DynamicOptions(payload=((10.0, 30.0, 1.5),))
     runs = [sc.replace(robot=twr.DynamicRobot(heavy, nominal, inner=inner))
             for inner in ("pi", "mrac")]
-    batch = fast.simulate_batch(runs, controller="kanayama",
+    batch = twr.batch.simulate_batch(runs, controller="kanayama",
                                 on_divergence="flag")
     err = np.hypot(batch.signal("x_e"), batch.signal("y_e"))
     late = err[:, batch.time > 25.0].max(axis=1)
@@ -201,7 +203,7 @@ def test_fast_path_agrees_with_simulate_on_the_adaptive_cascade():
         twr.DynamicOptions(mass=30.0, inertia=1.5, friction_v=1.0),
         twr.DynamicOptions(), inner="mrac"))
     want = twr.simulate(sc, controller="kanayama", rtol=1e-10, atol=1e-12)
-    got = fast.simulate_batch([sc], controller="kanayama", rtol=1e-10,
+    got = twr.batch.simulate_batch([sc], controller="kanayama", rtol=1e-10,
                               atol=1e-12)
     for label in ("x_e", "y_e", "psi_e", "tau_R_applied", "w_L"):
         np.testing.assert_allclose(

@@ -1,7 +1,7 @@
 """Command-line interface ``mrac-twr`` (also ``python -m mrac_control``).
 
 Each subcommand lives in its own module, which provides
-``add_parser(subparsers)`` and ``run(args)``; `SUBCOMMANDS` lists them.
+``add_parser(subparsers)`` and ``run(args)``; ``_SUBCOMMANDS`` lists them.
 """
 
 import argparse
@@ -10,10 +10,10 @@ import sys
 from ..sim.guards import DivergenceError
 from . import bullet, compare, paper, sweep
 
-__all__ = ["main", "build_parser", "SUBCOMMANDS"]
+__all__ = ["main", "build_parser"]
 
 #: Subcommand modules, in the order ``--help`` lists them.
-SUBCOMMANDS = [paper, compare, sweep, bullet]
+_SUBCOMMANDS = [paper, compare, sweep, bullet]
 
 
 class _Parser(argparse.ArgumentParser):
@@ -29,7 +29,7 @@ def build_parser():
     Returns
     -------
     argparse.ArgumentParser
-        One subcommand per module of `SUBCOMMANDS`; its errors are one
+        One subcommand per module of ``_SUBCOMMANDS``; its errors are one
         line and exit with code 2.
     """
     parser = _Parser(prog="mrac-twr",
@@ -38,7 +38,7 @@ def build_parser():
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND",
                                        parser_class=_Parser)
     subparsers.required = True
-    for module in SUBCOMMANDS:
+    for module in _SUBCOMMANDS:
         module.add_parser(subparsers).set_defaults(run=module.run)
     return parser
 

@@ -109,12 +109,12 @@ def run(args):
 
     print(markdown_table(frame, columns=list(STUDY_COLUMNS)))
     print("\nlate_error: mean position error over the last quarter "
-          f"[m]; iae [m s]; peak_u [m/s], peak_r [rad/s]: largest "
-          f"demands of the outer controller; at_limit: fraction of "
-          f"samples asking for more than 1.0 m/s or 2.0 rad/s (clipped); "
-          f"learned/measured_efficiency: the adaptive inner loop's "
-          f"Lambda_r and the measured turn rate over the applied one, "
-          f"last quarter")
+          "[m]; iae [m s]; peak_u [m/s], peak_r [rad/s]: largest "
+          "demands of the outer controller; at_limit: fraction of "
+          "samples asking for more than 1.0 m/s or 2.0 rad/s (clipped); "
+          "learned/measured_efficiency: the adaptive inner loop's "
+          "Lambda_r and the measured turn rate over the applied one, "
+          "last quarter")
     if written:
         print("figures: " + ", ".join(written))
     return 0

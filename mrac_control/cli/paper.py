@@ -4,7 +4,8 @@ import json
 
 import numpy as np
 
-from ..analysis import plot_gains, plot_paths, plot_postures, tracking_summary
+from ..twr.metrics import tracking_summary
+from ..twr.plots import plot_gains, plot_paths, plot_postures
 from ..twr import paper_scenario, simulate
 from .options import check_horizon, check_out_dir, positive_float
 

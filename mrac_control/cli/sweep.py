@@ -83,7 +83,7 @@ def _row(name, unit, quantiles):
 
 def run(args):
     """Run the subcommand; return the exit code."""
-    from ..fast import monte_carlo
+    from ..twr.sweeps import monte_carlo
 
     frame = monte_carlo(args.n, seed=args.seed, T=args.T, band=args.band,
                         progress=False if args.json else None)

@@ -5,8 +5,8 @@ import math
 
 from ..twr.studies.uncertainty import (PLOT_CHANNELS, STUDY_CONTROLLERS,
                                     dynamic_grid, plot_uncertainty_study,
-                                    uncertainty_grid, uncertainty_table)
-from ..fast.uncertainty import uncertainty_study
+                                    uncertainty_grid, uncertainty_study,
+                                    uncertainty_table)
 from .paper import figure_folder
 
 __all__ = ["add_arguments", "run_uncertainty", "study_grid", "ROBOTS"]
@@ -83,7 +83,8 @@ def run_uncertainty(args):
     controllers = tuple(dict.fromkeys(args.controller or STUDY_CONTROLLERS))
     T = 30.0 if args.T is None else args.T
     out = figure_folder(args)
-    frame = uncertainty_study(controllers, grid, T=T, progress=True)
+    frame = uncertainty_study(controllers, grid, T=T, engine="batch",
+                             progress=True)
     written = []
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)

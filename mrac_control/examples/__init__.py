@@ -14,7 +14,6 @@
   them.
 """
 
-from .rohrs import ROHRS_INITIAL_GAINS as ROHRS_INITIAL_GAINS
 from .rohrs import rohrs_gains as rohrs_gains
 from .rohrs import rohrs_input as rohrs_input
 from .rohrs import rohrs_law as rohrs_law
@@ -26,7 +25,6 @@ from .rohrs import rohrs_summary as rohrs_summary
 from .rohrs import simulate_rohrs as simulate_rohrs
 from .rohrs import stability_interval as stability_interval
 from ._common import BenchmarkSummary as BenchmarkSummary
-from .astrom import ASTROM_GAMMAS as ASTROM_GAMMAS
 from .astrom import astrom_lyapunov as astrom_lyapunov
 from .astrom import astrom_mit as astrom_mit
 from .benchmarks import l1_benchmark as l1_benchmark
@@ -37,10 +35,10 @@ from .wing_rock import wing_rock_loop as wing_rock_loop
 from .wing_rock import wing_rock_steps as wing_rock_steps
 
 __all__ = [
-    "ROHRS_INITIAL_GAINS", "rohrs_gains", "rohrs_input", "rohrs_law",
+    "rohrs_gains", "rohrs_input", "rohrs_law",
     "rohrs_loop", "rohrs_plant", "rohrs_reference", "rohrs_reference_model",
     "rohrs_summary", "simulate_rohrs", "stability_interval",
     "BenchmarkSummary", "wing_rock", "wing_rock_loop", "wing_rock_steps",
     "satellite_spin",
-    "mass_spring_damper", "l1_benchmark", "ASTROM_GAMMAS", "astrom_mit", "astrom_lyapunov",
+    "mass_spring_damper", "l1_benchmark", "astrom_mit", "astrom_lyapunov",
 ]

@@ -10,7 +10,7 @@ robot's limits, turned into wheel speeds from the nominal geometry,
 by the wheel motors (Bullet's velocity control, with a torque limit)
 over several physics steps. The result is a `control.TimeResponseData`
 with the signals of `mrac_control.twr.simulate`, so
-`mrac_control.analysis.tracking_metrics` and the plots read it.
+`mrac_control.twr.metrics.tracking_metrics` and the plots read it.
 
 Needs the optional extra ``bullet`` (``pip install
 "mrac_control[bullet]"``); `mrac_control.twr` does not import this

@@ -2,13 +2,12 @@
 
 import control as ct
 
-from .._validation import as_matrix, check_keywords, keywords_of
-from ..blocks.law import adaptive_law
+from .._validation import check_keywords, keywords_of
 from .control.command import velocity_command
 from .models.kinematics import unicycle
-from .models.posture import ERROR_LABELS, posture_error, twr_input_matrix
+from .models.posture import ERROR_LABELS, posture_error
 
-__all__ = ["twr_adaptive_law", "tracking_loop", "TRACKING_OUTPUTS",
+__all__ = ["tracking_loop", "TRACKING_OUTPUTS",
            "CONTROL_OUTPUTS", "diagnostic_outputs"]
 
 #: Outputs of every tracking loop: postures of A and B, then the error.
@@ -33,32 +32,6 @@ def diagnostic_outputs(blocks, kept=()):
                    if label.startswith("u_ad[")
                    or (label.startswith("du[") and label not in read)}
                   - set(kept))
-
-
-def twr_adaptive_law(P, **kwargs):
-    """Create the adaptive law of the TWR loop.
-
-    The generic `adaptive_law` with B of eq. 19, reading the posture
-    error ``x_e, y_e, psi_e`` in place of ``x[0..2]``.
-
-    Parameters
-    ----------
-    P : array_like, (3, 3)
-        Lyapunov matrix of the reference model.
-    **kwargs
-        Passed on to `adaptive_law` (initial gains, learning rates, name).
-
-    Returns
-    -------
-    control.NonlinearIOSystem
-        The law; inputs ``x_e, y_e, psi_e``, ``xm[0..2]`` and
-        ``r[0..p-1]``, outputs ``u[0], u[1]``.
-    """
-    K2_0 = kwargs.get("K2_0")
-    p = 3 if K2_0 is None else as_matrix(K2_0, "K2_0", (2, None)).shape[1]
-    kwargs.setdefault("inputs", ERROR_LABELS + [f"xm[{i}]" for i in range(3)]
-                      + [f"r[{k}]" for k in range(p)])
-    return adaptive_law(twr_input_matrix(), P, **kwargs)
 
 
 def tracking_loop(controller, *extra_blocks, robot_a=None, robot_b=None,

@@ -199,8 +199,8 @@ def group_runs(runs, controllers, timepts, memory_limit=None):
     check_memory(plan_bytes(plan, timepts.size), memory_limit, "scenarios",
                  f"{len(plan):,} runs x {timepts.size:,} time points "
                  f"(states, outputs, inputs, parameters)",
-                 "simulate fewer runs at a time (fast.sweep and "
-                 "fast.monte_carlo run them in chunks) or on fewer time "
+                 "simulate fewer runs at a time (twr.sweeps.sweep and "
+                 "twr.sweeps.monte_carlo run them in chunks) or on fewer time "
                  "points (T, timepts)")
     groups = {}
     horizon = float(timepts[-1])

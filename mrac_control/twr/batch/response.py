@@ -330,7 +330,7 @@ class BatchResponse:
         -------
         list of dict
             The metrics of each run, keys
-            `mrac_control.analysis.METRIC_NAMES`.
+            `mrac_control.twr.metrics.tracking.METRIC_NAMES`.
         """
         rows = []
         for i in range(len(self)):

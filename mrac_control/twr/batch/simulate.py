@@ -196,11 +196,11 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     Examples
     --------
     >>> import numpy as np
-    >>> from mrac_control import fast, twr
+    >>> from mrac_control import twr
     >>> base = twr.paper_scenario()
     >>> runs = [base.replace(posture_a=(0.2, 3.0, psi))
     ...         for psi in np.linspace(0, np.pi, 4)]
-    >>> batch = fast.simulate_batch(runs, T=10)
+    >>> batch = twr.batch.simulate_batch(runs, T=10)
     >>> batch.final_position_error.shape
     (4,)
     """

@@ -38,12 +38,11 @@ from ...design.matching import matched_reference_model
 from ...blocks.refmodel import lyapunov_matrix, reference_model
 from .baselines import LQR_Q, LQR_R
 from .controller_blocks import ControllerBlocks
-from ..loop import twr_adaptive_law
+from .mrac import twr_adaptive_law
+from .registry import register
 from ..models.posture import ERROR_LABELS, linearized_plant
 
-__all__ = ["mrac_bias_controller", "mrac_feedforward_controller",
-           "mrac_matched_controller", "mrac_matched_bias_controller",
-           "BIAS_GAMMA_W", "FEEDFORWARD_GAMMA_W", "MRAC_VARIANTS"]
+__all__ = ["BIAS_GAMMA_W", "FEEDFORWARD_GAMMA_W"]
 
 #: Learning rate of the bias feature (1/s per (m/s) of error signal).
 BIAS_GAMMA_W = 2.0
@@ -97,6 +96,7 @@ def _matched(scenario, features, gamma_w, name):
                     features, gamma_w, (), name, fixed_gains=True)
 
 
+@register("mrac_bias")
 def mrac_bias_controller(scenario, gamma_w=BIAS_GAMMA_W, name="mrac"):
     """Return the paper's MRAC with the bias feature phi = 1.
 
@@ -117,6 +117,7 @@ def mrac_bias_controller(scenario, gamma_w=BIAS_GAMMA_W, name="mrac"):
     return _paper(scenario, "bias", gamma_w, (), name)
 
 
+@register("mrac_feedforward")
 def mrac_feedforward_controller(scenario, gamma_w=FEEDFORWARD_GAMMA_W,
                                 name="mrac"):
     """Return the paper's MRAC with the features phi = (u_b, r_b).
@@ -141,6 +142,7 @@ def mrac_feedforward_controller(scenario, gamma_w=FEEDFORWARD_GAMMA_W,
                   name)
 
 
+@register("mrac_matched")
 def mrac_matched_controller(scenario, name="mrac"):
     """Return MRAC with an LQR-matched reference model.
 
@@ -163,6 +165,7 @@ def mrac_matched_controller(scenario, name="mrac"):
     return _matched(scenario, None, None, name)
 
 
+@register("mrac_matched_bias")
 def mrac_matched_bias_controller(scenario, gamma_w=BIAS_GAMMA_W,
                                  name="mrac"):
     """Return the LQR-matched MRAC with the bias feature phi = 1.
@@ -182,10 +185,3 @@ def mrac_matched_bias_controller(scenario, gamma_w=BIAS_GAMMA_W,
         The law and reference model, for `tracking_loop`.
     """
     return _matched(scenario, "bias", gamma_w, name)
-
-
-#: The variants by controller name.
-MRAC_VARIANTS = {"mrac_bias": mrac_bias_controller,
-                 "mrac_feedforward": mrac_feedforward_controller,
-                 "mrac_matched": mrac_matched_controller,
-                 "mrac_matched_bias": mrac_matched_bias_controller}

@@ -20,6 +20,8 @@ from ..._validation import (as_matrix, as_poles, as_positive_scalar, as_vector,
                            as_weight, check_system_keywords)
 from ...kernel.kernel import Kernel, kernel_system
 from ..models.posture import ERROR_LABELS, linearized_plant
+from .controller_blocks import ControllerBlocks
+from .registry import register
 
 __all__ = ["lqr_law", "place_law", "kanayama_law", "LQR_Q", "LQR_R",
            "KANAYAMA_GAINS", "state_feedback_output", "kanayama_output",
@@ -256,3 +258,82 @@ def _pack_kanayama(params, horizon):
 
 
 _KANAYAMA = Kernel(None, kanayama_output, _pack_kanayama)
+
+
+@register("lqr")
+def lqr_controller(scenario, Q=None, R=None, name="lqr"):
+    """Return the LQR baseline at a scenario's operating point.
+
+    See `mrac_control.twr.control.baselines.lqr_law`; the plant of eq. 19 is
+    taken at ``scenario.operating_point()`` (u_b, r_a = r_b at t = 0).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The set-up; its operating point sets the design.
+    Q, R : array_like, optional
+        Weights, see `lqr_law`.
+    name : str, optional
+        Name of the law block.
+
+    Returns
+    -------
+    ControllerBlocks
+        The law, for `tracking_loop`.
+    """
+    scenario = scenario.check()
+    law = lqr_law(*scenario.operating_point(), Q=Q, R=R, name=name)
+    return ControllerBlocks((law,), {})
+
+
+@register("place")
+def place_controller(scenario, poles=None, name="place"):
+    """Return the pole-placement baseline of a scenario.
+
+    See `mrac_control.twr.control.baselines.place_law`; default poles are the
+    eigenvalues of ``scenario.Am``, the poles MRAC aims at.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The set-up; its operating point sets the design.
+    poles : array_like, (3,), optional
+        Closed-loop poles; default the eigenvalues of ``scenario.Am``.
+    name : str, optional
+        Name of the law block.
+
+    Returns
+    -------
+    ControllerBlocks
+        The law, for `tracking_loop`.
+    """
+    scenario = scenario.check()
+    if poles is None:
+        poles = np.linalg.eigvals(scenario.Am)
+    law = place_law(*scenario.operating_point(), poles, name=name)
+    return ControllerBlocks((law,), {})
+
+
+@register("kanayama")
+def kanayama_controller(scenario, Kx=None, Ky=None, Ktheta=None,
+                        name="kanayama"):
+    """Return the Kanayama et al. (1990) baseline (no design needed).
+
+    See `mrac_control.twr.control.baselines.kanayama_law`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The set-up (checked; the law needs no design).
+    Kx, Ky, Ktheta : float, optional
+        Gains, see `kanayama_law`.
+    name : str, optional
+        Name of the law block.
+
+    Returns
+    -------
+    ControllerBlocks
+        The law, for `tracking_loop`.
+    """
+    scenario.check()
+    return ControllerBlocks((kanayama_law(Kx, Ky, Ktheta, name=name),), {})

@@ -31,6 +31,8 @@ from ...kernel.kernel import Kernel, kernel_system
 from .baselines import KANAYAMA_GAINS, LQR_Q, LQR_R, _operating_plant
 from ..models.limits import limit_params, pack_limits, windup_gate
 from ..models.posture import ERROR_LABELS
+from .controller_blocks import ControllerBlocks
+from .registry import register
 
 __all__ = ["lqi_law", "lqi_gains", "kanayama_i_law", "INTEGRATED",
            "LQI_QI", "KANAYAMA_I_GAINS", "lqi_update", "lqi_output",
@@ -282,3 +284,59 @@ def kanayama_i_law(Kx=None, Ky=None, Ktheta=None, Kix=None, Kiy=None,
                   "kanayama_i_law")
     return kernel_system(_KANAYAMA_I, {**gains, **limit_params(limits)},
                          **kwargs)
+
+
+@register("lqi")
+def lqi_controller(scenario, Q=None, R=None, Qi=None, name="lqi"):
+    """Return the LQR baseline with integral action (LQI).
+
+    See `mrac_control.twr.control.integral.lqi_law`: the same weights as
+    `lqr_controller` on the error and the input, `LQI_QI` on the
+    integrals of (x_e, y_e), at ``scenario.operating_point()``; the
+    integrators start at zero and, with ``scenario.limits``, stop while
+    the command is clipped.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The set-up; its operating point sets the design.
+    Q, R, Qi : array_like, optional
+        Weights, see `lqi_law`.
+    name : str, optional
+        Name of the law block.
+
+    Returns
+    -------
+    ControllerBlocks
+        The law, for `tracking_loop`.
+    """
+    scenario = scenario.check()
+    law = lqi_law(*scenario.operating_point(), Q=Q, R=R, Qi=Qi,
+                  limits=scenario.limits, name=name)
+    return ControllerBlocks((law,), {name: np.zeros(2)})
+
+
+@register("kanayama_i")
+def kanayama_i_controller(scenario, name="kanayama_i", **gains):
+    """Return Kanayama's law with integral action.
+
+    See `mrac_control.twr.control.integral.kanayama_i_law` (gains ``Kx, Ky,
+    Ktheta, Kix, Kiy``); the integrators start at zero and, with
+    ``scenario.limits``, stop while the command is clipped.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The set-up (checked; the law needs no design).
+    name : str, optional
+        Name of the law block.
+    **gains
+        Gains of `kanayama_i_law`.
+
+    Returns
+    -------
+    ControllerBlocks
+        The law, for `tracking_loop`.
+    """
+    law = kanayama_i_law(name=name, limits=scenario.check().limits, **gains)
+    return ControllerBlocks((law,), {name: np.zeros(2)})

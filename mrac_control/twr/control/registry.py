@@ -1,256 +1,88 @@
-"""Controllers that can close the tracking loop, by name."""
+"""The controllers that can close the tracking loop, by name.
+
+A controller is a factory ``factory(scenario, **options)`` returning the
+`ControllerBlocks` it adds to the tracking loop (the law, then helper
+blocks such as a reference model). Each controller module registers its
+factories here with `register` when it is imported (the package's own in
+`mrac_control.twr.control`); `CONTROLLERS` is the read-only view of the
+registry and `controller_blocks` builds a controller by name (or takes a
+user's block) with the scenario's command chain.
+"""
+
+import types
 
 import control as ct
 import numpy as np
 
 from ..._validation import lookup
-from ...blocks.refmodel import reference_model
-from .antiwindup import saturation_deficit
-from .baselines import kanayama_law, lqr_law, place_law
-from .adaptive_variants import MRAC_VARIANTS
 from .command import velocity_command
 from .controller_blocks import ControllerBlocks
 from .inner_loop import DEMAND_SIGNALS, as_inner_loop
-from .integral import kanayama_i_law, lqi_law
 from ..models.limits import limited_command, shield_reference_model
-from ..loop import twr_adaptive_law
 
-__all__ = ["ControllerBlocks", "mrac_controller", "controller_blocks",
-           "CONTROLLERS", "lqr_controller", "place_controller",
-           "kanayama_controller", "lqi_controller",
-           "kanayama_i_controller", "saturation_aware_controller"]
+__all__ = ["register", "CONTROLLERS", "controller_blocks"]
 
-
-def mrac_controller(scenario, name="mrac"):
-    """Return the MRAC law and reference model for a scenario.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        Supplies Am, Bm, Q, the initial gains, learning rates, x_m(0)
-        and ``law_options`` (e.g. a robust modification), passed on to
-        `mrac_control.adaptive_law`.
-    name : str, optional
-        Name of the law block (its gains are ``<name>_K1[j,i]``).
-
-    Returns
-    -------
-    ControllerBlocks
-        The law and the reference model, for `tracking_loop`.
-    """
-    scenario = scenario.check()
-    law = twr_adaptive_law(scenario.lyapunov_matrix(), K1_0=scenario.K1_0,
-                           K2_0=scenario.K2_0, gamma_x=scenario.gamma_x,
-                           gamma_r=scenario.gamma_r, name=name,
-                           **scenario.law_options)
-    refmodel = reference_model(scenario.Am, scenario.Bm)
-    W_0 = law.initial_gains[np.size(scenario.K1_0) + np.size(scenario.K2_0):]
-
-    def state_of(run):
-        return {name: np.concatenate([np.ravel(run.K1_0), np.ravel(run.K2_0),
-                                      W_0]),
-                refmodel.name: np.asarray(run.xm0, dtype=float)}
-
-    return ControllerBlocks((law, refmodel), state_of(scenario), state_of)
+_FACTORIES = {}
+#: Controller factories by name (read-only; add one with `register`):
+#: ``CONTROLLERS[name](scenario, **options)`` returns `ControllerBlocks`.
+CONTROLLERS = types.MappingProxyType(_FACTORIES)
 
 
-def lqr_controller(scenario, Q=None, R=None, name="lqr"):
-    """Return the LQR baseline at a scenario's operating point.
+def register(name, factory=None, *, replace=False):
+    """Register a controller factory under a name.
 
-    See `mrac_control.twr.control.baselines.lqr_law`; the plant of eq. 19 is
-    taken at ``scenario.operating_point()`` (u_b, r_a = r_b at t = 0).
+    Used as a decorator, ``@register("mine")`` above ``def
+    mine_controller(scenario, **options)``, or called, ``register("mine",
+    mine_controller)``, in the module that defines the controller, so
+    that importing the module is all it takes to add the controller to
+    `CONTROLLERS`, `controller_blocks`, `mrac_control.twr.simulate` and
+    the batch, sweep and study paths.
 
     Parameters
     ----------
-    scenario : Scenario
-        The set-up; its operating point sets the design.
-    Q, R : array_like, optional
-        Weights, see `lqr_law`.
-    name : str, optional
-        Name of the law block.
+    name : str
+        The controller's name, e.g. ``'lqr'``.
+    factory : callable, optional
+        ``factory(scenario, **options)`` returning `ControllerBlocks`.
+        Omitted: return a decorator that registers the function it
+        decorates.
+    replace : bool, optional
+        Allow replacing a registered factory of the same name (a
+        notebook cell run twice). Default False.
 
     Returns
     -------
-    ControllerBlocks
-        The law, for `tracking_loop`.
-    """
-    scenario = scenario.check()
-    law = lqr_law(*scenario.operating_point(), Q=Q, R=R, name=name)
-    return ControllerBlocks((law,), {})
-
-
-def place_controller(scenario, poles=None, name="place"):
-    """Return the pole-placement baseline of a scenario.
-
-    See `mrac_control.twr.control.baselines.place_law`; default poles are the
-    eigenvalues of ``scenario.Am``, the poles MRAC aims at.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The set-up; its operating point sets the design.
-    poles : array_like, (3,), optional
-        Closed-loop poles; default the eigenvalues of ``scenario.Am``.
-    name : str, optional
-        Name of the law block.
-
-    Returns
-    -------
-    ControllerBlocks
-        The law, for `tracking_loop`.
-    """
-    scenario = scenario.check()
-    if poles is None:
-        poles = np.linalg.eigvals(scenario.Am)
-    law = place_law(*scenario.operating_point(), poles, name=name)
-    return ControllerBlocks((law,), {})
-
-
-def kanayama_controller(scenario, Kx=None, Ky=None, Ktheta=None,
-                        name="kanayama"):
-    """Return the Kanayama et al. (1990) baseline (no design needed).
-
-    See `mrac_control.twr.control.baselines.kanayama_law`.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The set-up (checked; the law needs no design).
-    Kx, Ky, Ktheta : float, optional
-        Gains, see `kanayama_law`.
-    name : str, optional
-        Name of the law block.
-
-    Returns
-    -------
-    ControllerBlocks
-        The law, for `tracking_loop`.
-    """
-    scenario.check()
-    return ControllerBlocks((kanayama_law(Kx, Ky, Ktheta, name=name),), {})
-
-
-def lqi_controller(scenario, Q=None, R=None, Qi=None, name="lqi"):
-    """Return the LQR baseline with integral action (LQI).
-
-    See `mrac_control.twr.control.integral.lqi_law`: the same weights as
-    `lqr_controller` on the error and the input, `LQI_QI` on the
-    integrals of (x_e, y_e), at ``scenario.operating_point()``; the
-    integrators start at zero and, with ``scenario.limits``, stop while
-    the command is clipped.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The set-up; its operating point sets the design.
-    Q, R, Qi : array_like, optional
-        Weights, see `lqi_law`.
-    name : str, optional
-        Name of the law block.
-
-    Returns
-    -------
-    ControllerBlocks
-        The law, for `tracking_loop`.
-    """
-    scenario = scenario.check()
-    law = lqi_law(*scenario.operating_point(), Q=Q, R=R, Qi=Qi,
-                  limits=scenario.limits, name=name)
-    return ControllerBlocks((law,), {name: np.zeros(2)})
-
-
-def kanayama_i_controller(scenario, name="kanayama_i", **gains):
-    """Return Kanayama's law with integral action.
-
-    See `mrac_control.twr.control.integral.kanayama_i_law` (gains ``Kx, Ky,
-    Ktheta, Kix, Kiy``); the integrators start at zero and, with
-    ``scenario.limits``, stop while the command is clipped.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The set-up (checked; the law needs no design).
-    name : str, optional
-        Name of the law block.
-    **gains
-        Gains of `kanayama_i_law`.
-
-    Returns
-    -------
-    ControllerBlocks
-        The law, for `tracking_loop`.
-    """
-    law = kanayama_i_law(name=name, limits=scenario.check().limits, **gains)
-    return ControllerBlocks((law,), {name: np.zeros(2)})
-
-
-#: Controller factories by name: each maps a Scenario to ControllerBlocks.
-def saturation_aware_controller(scenario, name="mrac"):
-    """Return MRAC whose reference model sees the wheels' saturation.
-
-    The paper's law and reference model (`mrac_controller`), with the
-    Karason & Annaswamy (1994) modification for input saturation: the
-    reference model also reads the saturation deficit du of
-    `saturation_deficit`,
-
-    .. math::
-
-        \\dot x_m = A_m x_m + B_m r + B\\, du,
-
-    with B of eq. 19. The error e = x - x_m then evolves as without
-    saturation, so the law does not wind up; the reference model gives
-    way where the wheels cannot follow. Needs a realistic robot A
-    (``scenario.robot``); without a wheel-speed limit du = 0 and this is
-    `mrac_controller`.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The set-up, with a realistic robot A.
-    name : str, optional
-        Name of the law block.
-
-    Returns
-    -------
-    ControllerBlocks
-        The law, the shielded reference model and the deficit block.
+    callable
+        `factory` (or the decorator), unchanged.
 
     Raises
     ------
     ValueError
-        If the scenario has no ``robot`` (no wheels to saturate).
+        If `name` is empty or already registered to another factory
+        (and not `replace`).
+    TypeError
+        If `name` is not a str or `factory` is not callable.
     """
-    scenario = scenario.check()
-    if scenario.robot is None:
-        raise ValueError("robot: 'mrac_saturation' needs a realistic robot A "
-                         "(RobotOptions with max_wheel_speed)")
-    if scenario.limits is not None or scenario.inner_loop is not None:
-        raise ValueError("limits: 'mrac_saturation' shields its reference "
-                         "model from the wheels' saturation, read from the "
-                         "command robot A receives; with command limits or "
-                         "an inner loop use 'mrac' (with "
-                         "CommandLimits(..., shield=True) for a shielded "
-                         "reference model)")
-    blocks = mrac_controller(scenario, name)
-    law, refmodel = blocks.blocks
-    shielded = shield_reference_model(refmodel)
-    deficit = saturation_deficit(scenario.robot.wheel_radius,
-                                 scenario.robot.track_width)
-    return ControllerBlocks((law, shielded, deficit), blocks.initial_state,
-                            blocks.state_of)
+    if not isinstance(name, str):
+        raise TypeError(f"name: expected a str, got {type(name).__name__}")
+    if not name:
+        raise ValueError("name: must not be empty")
+    if factory is None:
+        return lambda function: register(name, function, replace=replace)
+    if not callable(factory):
+        raise TypeError(f"factory: expected a callable, got "
+                        f"{type(factory).__name__}")
+    known = _FACTORIES.get(name)
+    if known is not None and known is not factory and not replace:
+        raise ValueError(f"name: {name!r} is already registered (to "
+                         f"{known.__qualname__}); pass replace=True to "
+                         f"replace it")
+    _FACTORIES[name] = factory
+    return factory
 
 
-#: The adaptive variants are in `mrac_control.twr.control.adaptive_variants`, the
-#: integral baselines in `mrac_control.twr.control.integral`.
-CONTROLLERS = {"mrac": mrac_controller, "lqr": lqr_controller,
-               "place": place_controller, "kanayama": kanayama_controller,
-               "mrac_saturation": saturation_aware_controller,
-               "lqi": lqi_controller, "kanayama_i": kanayama_i_controller,
-               **MRAC_VARIANTS}
-
-
-def controller_blocks(controller, scenario):
-    """Resolve a controller given by name or as a block.
+def controller_blocks(controller, scenario, **options):
+    """Build a controller by name, or take a block, for a scenario.
 
     With ``scenario.limits`` the commands are clipped to them, the
     integral laws stop integrating while clipped, and, with
@@ -267,15 +99,32 @@ def controller_blocks(controller, scenario):
         u[1]``; its states start at ``controller.initial_state`` when it
         has that attribute, else at zero.
     scenario : Scenario
+        The set-up the controller is designed for.
+    **options
+        Options of the named controller's factory (for instance ``Q``,
+        ``R`` of ``'lqr'``, ``poles`` of ``'place'``, ``gamma_w`` of
+        ``'mrac_bias'``, ``name`` of the law block); see the controllers
+        page of the guide (:doc:`/guide/baselines`).
 
     Returns
     -------
     ControllerBlocks
+
+    Raises
+    ------
+    ValueError
+        If the name is not registered (the message lists the names).
+    TypeError
+        If `controller` is neither a str nor an IO system, or options
+        are given with a block.
     """
     if isinstance(controller, str):
         factory = lookup(CONTROLLERS, controller, "controller",
                          " or pass an IO system")
-        return _with_command(factory(scenario), scenario)
+        return _with_command(factory(scenario, **options), scenario)
+    if options:
+        raise TypeError(f"{sorted(options)[0]}: options are for a "
+                        f"controller given by name, not for a block")
     if isinstance(controller, ct.InputOutputSystem):
         if list(controller.output_labels) != ["u[0]", "u[1]"]:
             raise ValueError(f"controller: outputs must be ['u[0]', 'u[1]'], "

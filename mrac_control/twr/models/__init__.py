@@ -1,3 +1,12 @@
-"""The robots of the TWR application."""
+"""The robots of the tracking loop (layer 1 of the robot application).
+
+The kinematic robot and the body-frame posture error with its linearised
+dynamics (paper eqs. 3-19), the realistic robot A (wheels, ground
+effects and their schedule, noise), the torque-driven dynamic robot with
+its inner velocity loops, robot A's command limits and the Bullet world
+of the Husky: blocks and records that the controllers, scenarios and
+simulations above use. The public names are re-exported by
+`mrac_control.twr`.
+"""
 
 __all__ = []

@@ -10,7 +10,6 @@ scenario. No function calls ``plt.show()``.
 import math
 
 import control as ct
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
@@ -118,7 +117,7 @@ def comparison_table(responses, band=0.05):
     pandas.DataFrame
         One row per (scenario, controller) with columns ``scenario``,
         ``controller`` and the keys of `METRIC_NAMES` (see
-        `mrac_control.analysis.metrics_from_arrays`); a settling time of
+        `mrac_control.twr.metrics.metrics_from_arrays`); a settling time of
         NaN means the error does not stay inside the band.
     """
     rows = [{"scenario": scen, "controller": ctrl,

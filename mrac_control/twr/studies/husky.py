@@ -320,7 +320,10 @@ def husky_prediction(controllers=("kanayama", "mrac", "lqr"), trajectory=None,
     from tqdm import tqdm
 
     from ..._validation import lookup
-    from .. import CONTROLLERS, circle, simulate, trajectory_scenario
+    from ..control.registry import CONTROLLERS
+    from ..simulate import simulate
+    from ..trajectories import circle
+    from ..trajectory_scenario import trajectory_scenario
 
     trajectory = circle(radius=4.0, speed=0.8) if trajectory is None \
         else trajectory

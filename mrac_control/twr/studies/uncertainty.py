@@ -10,9 +10,10 @@ velocity loop), and returns one row per (controller, case):
 steady-state error, IAE after the change, peak wheel speed, peak
 torque, diverged. `plot_uncertainty_study` draws the steady error
 against slip, mass or inertia, one line per controller;
-`uncertainty_table` formats the rows. The runs are
-integrated by a `runner`: `twr.simulate` one by one here, the batch
-path of `mrac_control.fast.uncertainty_study` (the same study) there.
+`uncertainty_table` formats the rows. The runs are integrated on the
+engine asked for: `mrac_control.twr.simulate` run by run (on any of its
+engines), or all runs of a controller together on the batch path
+(``engine='batch'``, `mrac_control.twr.batch.simulate_batch`).
 """
 
 import dataclasses
@@ -27,7 +28,9 @@ from ..models.cascade import INNER_LOOPS, DynamicRobot
 from ..models.dynamic import DynamicOptions
 from ..models.robot import RobotOptions
 from ..scenario import Scenario, paper_scenario
+from ...sim.response import ENGINES
 from ..simulate import simulate, time_points
+from ..batch.simulate import simulate_batch
 from ..plots.responses import figure_and_axes
 
 __all__ = ["uncertainty_study", "uncertainty_grid", "dynamic_grid",
@@ -204,8 +207,12 @@ def uncertainty_metrics(time, x_e, y_e, w_R, w_L, t_change=0.0,
             "peak_wheel_speed": _peak(w_R, w_L), "peak_torque": torque}
 
 
-def simulate_runs(runs, controller, T):
-    """Integrate runs one by one with `twr.simulate` (the default runner).
+#: Engines of `uncertainty_study`: those of `twr.simulate`, and the batch.
+STUDY_ENGINES = (*ENGINES, "batch")
+
+
+def simulate_runs(runs, controller, T, engine="python"):
+    """Integrate runs one by one with `twr.simulate` on `engine`.
 
     Returns
     -------
@@ -222,7 +229,7 @@ def simulate_runs(runs, controller, T):
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", "Unused output", UserWarning)
             response = simulate(run, T, controller=controller,
-                                on_divergence="flag")
+                                on_divergence="flag", engine=engine)
         labels = list(response.output_labels)
         n = response.time.size
         for key in out:
@@ -232,8 +239,32 @@ def simulate_runs(runs, controller, T):
     return dict(out, time=timepts, diverged=diverged)
 
 
+def batch_runs(runs, controller, T):
+    """Integrate the runs of one controller together with `simulate_batch`.
+
+    Returns the dict `simulate_runs` returns (diverged runs flagged, NaN
+    after their stop).
+    """
+    batch = simulate_batch(runs, T, controller=controller,
+                           on_divergence="flag")
+    out = {key: batch.signal(key, missing=np.nan) for key in STUDY_SIGNALS}
+    return dict(out, time=np.asarray(batch.time),
+                diverged=np.asarray(batch.diverged, dtype=bool))
+
+
+def _runner(engine):
+    """``runner(runs, controller, T)`` integrating on `engine`."""
+    if not isinstance(engine, str) or engine not in STUDY_ENGINES:
+        raise ValueError(f"engine: expected one of {STUDY_ENGINES}, got "
+                         f"{engine!r}")
+    if engine == "batch":
+        return batch_runs
+    return lambda runs, controller, T: simulate_runs(runs, controller, T,
+                                                     engine)
+
+
 def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
-                      T=30.0, *, runner=None, progress=False):
+                      T=30.0, *, engine="python", progress=False):
     """Run each controller over a grid of uncertain robots.
 
     Parameters
@@ -249,10 +280,12 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
         The scenario every case changes; default `paper_scenario()`.
     T : float, optional
         Horizon (s); default 30.
-    runner : callable, optional
-        ``runner(runs, controller, T)`` returning the dict of
-        `simulate_runs` (the default, `twr.simulate` run by run);
-        `mrac_control.fast.uncertainty_study` passes the batch path.
+    engine : {'python', 'generated', 'compiled', 'batch'}, optional
+        ``'python'`` (default), ``'generated'``, ``'compiled'``: every
+        run by `mrac_control.twr.simulate` on that engine;
+        ``'batch'``: the runs of each controller together by
+        `mrac_control.twr.batch.simulate_batch` (compiled with numba
+        when available). The same rows to the solvers' tolerance.
     progress : bool, optional
         Show a progress bar over the controllers (tqdm). Default False.
 
@@ -266,8 +299,8 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
     Raises
     ------
     ValueError
-        If a controller name is unknown, `grid` is empty, or `T` is not
-        positive.
+        If a controller name is unknown, `grid` is empty, `T` is not
+        positive or `engine` is unknown.
     """
     from tqdm import tqdm
 
@@ -286,7 +319,7 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
         else list(controllers)
     for name in controllers:
         lookup(CONTROLLERS, name, "controllers")
-    runner = simulate_runs if runner is None else runner
+    runner = _runner(engine)
     runs = [base.replace(robot=options, T=T) for options, _ in grid.values()]
     rows = []
     for name in tqdm(controllers, desc="uncertainty study",

@@ -247,7 +247,7 @@ def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
     Each run is `scenario_variant` of `base` with one combination of
     values, simulated by `simulate_batch`'s integrator (per-run
     Dormand-Prince 5(4) error control) and summarised by
-    `mrac_control.analysis.metrics_from_arrays`.
+    `mrac_control.twr.metrics.metrics_from_arrays`.
 
     Parameters
     ----------
@@ -326,8 +326,8 @@ def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
 
     Examples
     --------
-    >>> from mrac_control import fast
-    >>> frame = fast.sweep({"heading_offset": [-0.5, 0.5],
+    >>> from mrac_control import twr
+    >>> frame = twr.sweeps.sweep({"heading_offset": [-0.5, 0.5],
     ...                        "Q_scale": [0.1, 1.0]}, T=5)
     >>> len(frame)
     4
