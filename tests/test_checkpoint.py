@@ -148,7 +148,7 @@ def test_monte_carlo_checkpoint_resumes_to_the_same_frame(tmp_path,
     path = tmp_path / "mc.csv"
     full = twr.sweeps.monte_carlo(6, seed=3, T=1.0, chunk_size=2)
     # interrupt the second chunk, then resume from the checkpoint
-    from mrac_control.twr.sweeps import sweep as sweeps
+    from mrac_control.twr.sweeps import grid as sweeps
     real, calls, interrupt = sweeps._chunk_rows, [], [True]
 
     def flaky(indices, *args):
@@ -173,7 +173,7 @@ def test_monte_carlo_checkpoint_resumes_to_the_same_frame(tmp_path,
 
 
 def test_sweep_records_a_failing_run_and_keeps_the_others(monkeypatch):
-    from mrac_control.twr.sweeps import sweep as sweeps
+    from mrac_control.twr.sweeps import grid as sweeps
     real = sweeps._chunk_rows
 
     def failing(indices, *args):

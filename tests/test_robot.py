@@ -8,10 +8,11 @@ import control as ct
 import numpy as np
 import pytest
 
-from mrac_control.twr import (ROBOT_OUTPUTS, RobotOptions, body_velocities,
+from mrac_control.twr import (RobotOptions, body_velocities,
                               build_loop, paper_scenario, realistic_robot,
                               saturate_wheel_speeds, simulate, wheel_speeds)
 from mrac_control.twr.metrics import signal, true_position_error
+from mrac_control.twr.models.robot import ROBOT_OUTPUTS
 
 R, B = 0.1, 0.4  # wheel radius, track width of the hand computations
 

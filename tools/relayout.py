@@ -132,7 +132,7 @@ MOVES = {
     "mrac_control.fast.batch_response": "mrac_control.twr.batch.response",
     "mrac_control.fast.fused": "mrac_control.twr.batch.fused",
     "mrac_control.fast.variants": "mrac_control.twr.sweeps.variants",
-    "mrac_control.fast.sweeps": "mrac_control.twr.sweeps.sweep",
+    "mrac_control.fast.sweeps": "mrac_control.twr.sweeps.grid",
     # twr/studies/: the studies (mrac_control.fast.uncertainty, the same
     # study on the batch path, was merged into its engine argument)
     "mrac_control.analysis.uncertainty":

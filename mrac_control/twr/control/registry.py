@@ -109,6 +109,8 @@ def controller_blocks(controller, scenario, **options):
     Returns
     -------
     ControllerBlocks
+        The controller's blocks and initial states, with the scenario's
+        command chain in ``command``.
 
     Raises
     ------

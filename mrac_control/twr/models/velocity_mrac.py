@@ -140,7 +140,8 @@ def velocity_mrac(nominal=None, bandwidth=20.0, gamma=None, *,
         The design model: its mass, inertia and friction give B_n and
         the initial (matching) gains. Default `DynamicOptions()`.
     bandwidth : float, optional
-        omega_c (rad/s) of the reference model, > 0. Default 20.
+        The bandwidth omega_c (rad/s) of the reference model, > 0.
+        Default 20.
     gamma : float, optional
         Learning rate, > 0. Default `DEFAULT_VELOCITY_GAMMA`.
     name : str, optional

@@ -6,8 +6,8 @@ optionally on a `concurrent.futures.Executor` (process pool, dask) and
 checkpointed, and returns a pandas DataFrame of metrics.
 """
 
-from .sweep import monte_carlo as monte_carlo
-from .sweep import sweep as sweep
+from .grid import monte_carlo as monte_carlo
+from .grid import sweep as sweep
 from .variants import scenario_variant as scenario_variant
 
 __all__ = ["sweep", "monte_carlo", "scenario_variant"]
