@@ -56,7 +56,8 @@ from .control.baselines import place_law as place_law
 from .control.integral import kanayama_i_law as kanayama_i_law
 from .control.integral import lqi_law as lqi_law
 from .control.inner_loop import InnerLoop as InnerLoop
-from .control.inner_loop import velocity_adaptive_loop as velocity_adaptive_loop
+from .control.inner_loop import (velocity_adaptive_loop as
+                                 velocity_adaptive_loop)
 from .control.inner_loop import velocity_pi_loop as velocity_pi_loop
 from .loop import tracking_loop as tracking_loop
 from .scenario import Scenario as Scenario

@@ -262,25 +262,7 @@ _KANAYAMA = Kernel(None, kanayama_output, _pack_kanayama)
 
 @register("lqr")
 def lqr_controller(scenario, Q=None, R=None, name="lqr"):
-    """Return the LQR baseline at a scenario's operating point.
-
-    See `mrac_control.twr.control.baselines.lqr_law`; the plant of eq. 19 is
-    taken at ``scenario.operating_point()`` (u_b, r_a = r_b at t = 0).
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The set-up; its operating point sets the design.
-    Q, R : array_like, optional
-        Weights, see `lqr_law`.
-    name : str, optional
-        Name of the law block.
-
-    Returns
-    -------
-    ControllerBlocks
-        The law, for `tracking_loop`.
-    """
+    """The LQR baseline: `lqr_law` (`Q`, `R`) at the operating point."""
     scenario = scenario.check()
     law = lqr_law(*scenario.operating_point(), Q=Q, R=R, name=name)
     return ControllerBlocks((law,), {})
@@ -288,25 +270,7 @@ def lqr_controller(scenario, Q=None, R=None, name="lqr"):
 
 @register("place")
 def place_controller(scenario, poles=None, name="place"):
-    """Return the pole-placement baseline of a scenario.
-
-    See `mrac_control.twr.control.baselines.place_law`; default poles are the
-    eigenvalues of ``scenario.Am``, the poles MRAC aims at.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The set-up; its operating point sets the design.
-    poles : array_like, (3,), optional
-        Closed-loop poles; default the eigenvalues of ``scenario.Am``.
-    name : str, optional
-        Name of the law block.
-
-    Returns
-    -------
-    ControllerBlocks
-        The law, for `tracking_loop`.
-    """
+    """The pole-placement baseline: `place_law`, default poles eig(Am)."""
     scenario = scenario.check()
     if poles is None:
         poles = np.linalg.eigvals(scenario.Am)
@@ -317,23 +281,6 @@ def place_controller(scenario, poles=None, name="place"):
 @register("kanayama")
 def kanayama_controller(scenario, Kx=None, Ky=None, Ktheta=None,
                         name="kanayama"):
-    """Return the Kanayama et al. (1990) baseline (no design needed).
-
-    See `mrac_control.twr.control.baselines.kanayama_law`.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The set-up (checked; the law needs no design).
-    Kx, Ky, Ktheta : float, optional
-        Gains, see `kanayama_law`.
-    name : str, optional
-        Name of the law block.
-
-    Returns
-    -------
-    ControllerBlocks
-        The law, for `tracking_loop`.
-    """
+    """The Kanayama et al. (1990) baseline: `kanayama_law` (no design)."""
     scenario.check()
     return ControllerBlocks((kanayama_law(Kx, Ky, Ktheta, name=name),), {})

@@ -288,27 +288,11 @@ def kanayama_i_law(Kx=None, Ky=None, Ktheta=None, Kix=None, Kiy=None,
 
 @register("lqi")
 def lqi_controller(scenario, Q=None, R=None, Qi=None, name="lqi"):
-    """Return the LQR baseline with integral action (LQI).
+    """LQR with integral action: `lqi_law` at the operating point.
 
-    See `mrac_control.twr.control.integral.lqi_law`: the same weights as
-    `lqr_controller` on the error and the input, `LQI_QI` on the
-    integrals of (x_e, y_e), at ``scenario.operating_point()``; the
-    integrators start at zero and, with ``scenario.limits``, stop while
-    the command is clipped.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The set-up; its operating point sets the design.
-    Q, R, Qi : array_like, optional
-        Weights, see `lqi_law`.
-    name : str, optional
-        Name of the law block.
-
-    Returns
-    -------
-    ControllerBlocks
-        The law, for `tracking_loop`.
+    The weights of `lqr_law` on the error and the input, `LQI_QI` on
+    the integrals of (x_e, y_e); the integrators start at zero and, with
+    ``scenario.limits``, stop while the command is clipped.
     """
     scenario = scenario.check()
     law = lqi_law(*scenario.operating_point(), Q=Q, R=R, Qi=Qi,
@@ -318,25 +302,11 @@ def lqi_controller(scenario, Q=None, R=None, Qi=None, name="lqi"):
 
 @register("kanayama_i")
 def kanayama_i_controller(scenario, name="kanayama_i", **gains):
-    """Return Kanayama's law with integral action.
+    """Kanayama's law with integral action: `kanayama_i_law`.
 
-    See `mrac_control.twr.control.integral.kanayama_i_law` (gains ``Kx, Ky,
-    Ktheta, Kix, Kiy``); the integrators start at zero and, with
-    ``scenario.limits``, stop while the command is clipped.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The set-up (checked; the law needs no design).
-    name : str, optional
-        Name of the law block.
-    **gains
-        Gains of `kanayama_i_law`.
-
-    Returns
-    -------
-    ControllerBlocks
-        The law, for `tracking_loop`.
+    ``**gains`` are its ``Kx, Ky, Ktheta, Kix, Kiy``; the integrators
+    start at zero and, with ``scenario.limits``, stop while the command
+    is clipped.
     """
     law = kanayama_i_law(name=name, limits=scenario.check().limits, **gains)
     return ControllerBlocks((law,), {name: np.zeros(2)})
