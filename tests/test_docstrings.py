@@ -1,8 +1,8 @@
 """numpydoc validation of every public docstring.
 
 The public names are collected, not listed: the ``__all__`` of
-`mrac_control` and of each public subpackage (`twr`, `analysis`, `fast`,
-`examples`, `cli`, and any added later), and the public methods and
+`mrac_control` and of each public subpackage (`twr` and its
+subnamespaces, `examples`, `cli`, and any added later), and the public methods and
 properties those classes define. Each goes through
 `numpydoc.validate.validate`, and every check fails the test except the
 ones in `IGNORED`:

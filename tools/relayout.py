@@ -202,8 +202,7 @@ The closed loop and its guarded simulation (divergence guards and their
 `DivergenceError`), sampled loops under a zero-order hold, the
 concurrent-learning response, the inputs of a run and the block diagram
 of a loop: the services that run the blocks of `mrac_control.blocks`.
-The public names are re-exported by `mrac_control` and
-`mrac_control.analysis`.
+The public names are re-exported by `mrac_control`.
 """
 
 __all__ = []
@@ -221,13 +220,6 @@ batches and sweeps on top of it live in `mrac_control.twr.batch` and
 
 __all__ = []
 ''',
-    "mrac_control.twr.models": '"""The robots of the TWR application."""\n\n__all__ = []\n',
-    "mrac_control.twr.control": '"""The controllers of the TWR application."""\n\n__all__ = []\n',
-    "mrac_control.twr.metrics": '"""Metrics of tracking responses."""\n\n__all__ = []\n',
-    "mrac_control.twr.plots": '"""Figures of tracking responses."""\n\n__all__ = []\n',
-    "mrac_control.twr.batch": '"""Many runs of the robot at once."""\n\n__all__ = []\n',
-    "mrac_control.twr.sweeps": '"""Sweeps and Monte Carlo draws."""\n\n__all__ = []\n',
-    "mrac_control.twr.studies": '"""Studies of the robot application."""\n\n__all__ = []\n',
 }
 
 #: Files that name modules by their path relative to the package

@@ -22,7 +22,7 @@ smaller steps or returns non-finite numbers. `guarded_response` wraps
   is the state that changes fastest there.
 
 Safe defaults, on unless switched off (each a module constant; the
-batch paths of `mrac_control.fast` import and apply the same ones):
+batch paths of `mrac_control.twr.batch` import and apply the same ones):
 
 - ``gain_bound='auto'``: every adaptive gain stays below
   `default_gain_bound` of the initial gains,

@@ -35,7 +35,7 @@ class BatchResponse:
     time : ndarray, (nt,)
         Output times.
     groups : list of Group
-        The groups of runs (see `mrac_control.fast`).
+        The groups of runs (see `mrac_control.twr.batch`).
     controllers : list of str
         Controller name of each run.
     scenarios : list of Scenario
