@@ -54,12 +54,14 @@ from peers_loop import (LABELS, N_STATES, initial_states,  # noqa: E402
                         posture_error)
 from run import machine, timed  # noqa: E402
 
-from mrac_control import fast, twr  # noqa: E402
+from mrac_control import twr  # noqa: E402
+from mrac_control.twr.batch.simulate import (  # noqa: E402
+    DEFAULT_ATOL, DEFAULT_RTOL)
 
 __all__ = ["package_batch", "measure", "describe", "markdown", "main",
            "SOLVERS"]
 
-RTOL, ATOL = fast.DEFAULT_RTOL, fast.DEFAULT_ATOL
+RTOL, ATOL = DEFAULT_RTOL, DEFAULT_ATOL
 #: Step budget of every solver (the package's default, 10,000).
 MAX_STEPS = 10_000
 
@@ -72,7 +74,7 @@ def package_batch(scenario, postures_a, grid, rtol, atol):
     order, picked by label.
     """
     runs = [scenario.replace(posture_a=tuple(p)) for p in postures_a]
-    batch = fast.simulate_batch(runs, timepts=grid, rtol=rtol, atol=atol)
+    batch = twr.batch.simulate_batch(runs, timepts=grid, rtol=rtol, atol=atol)
     index = [batch.state_labels.index(label) for label in LABELS]
     return np.moveaxis(batch.states[:, index, :], 1, 2), batch.nfev
 
@@ -218,9 +220,9 @@ def cold_compile_seconds():
     A subprocess with fresh numba and generated-module caches runs a
     2-run batch of the paper scenario; its import is not counted.
     """
-    code = ("import time; from mrac_control import fast, twr; "
+    code = ("import time; from mrac_control import twr; "
             "s = twr.paper_scenario(); t = time.perf_counter(); "
-            "fast.simulate_batch([s] * 2, T=1.0); "
+            "twr.batch.simulate_batch([s] * 2, T=1.0); "
             "print(time.perf_counter() - t)")
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache,

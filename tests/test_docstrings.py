@@ -1,8 +1,8 @@
 """numpydoc validation of every public docstring.
 
 The public names are collected, not listed: the ``__all__`` of
-`mrac_control` and of each public subpackage (`twr`, `analysis`, `fast`,
-`examples`, `cli`, and any added later), and the public methods and
+`mrac_control` and of each public subpackage (`twr` and its
+subnamespaces, `examples`, `cli`, and any added later), and the public methods and
 properties those classes define. Each goes through
 `numpydoc.validate.validate`, and every check fails the test except the
 ones in `IGNORED`:
@@ -90,7 +90,7 @@ def test_collection_finds_the_public_api():
     # the methods, so that a bug in it cannot pass an empty list.
     assert len(PUBLIC) > 200
     assert "mrac_control.twr.simulate" in PUBLIC
-    assert "mrac_control.fast.BatchResponse.metrics" in PUBLIC
+    assert "mrac_control.twr.batch.BatchResponse.metrics" in PUBLIC
     assert "mrac_control.twr.Trajectory.position" in PUBLIC
 
 

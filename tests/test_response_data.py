@@ -18,11 +18,12 @@ import numpy as np
 import pytest
 
 import mrac_control as mc
-from mrac_control import fast, twr
+from mrac_control import twr
+from mrac_control.kernel.jit import NUMBA
 from mrac_control.kernel.kernel import Kernel, kernel_system, with_param_prefix
 
 ENGINES = [pytest.param(e, marks=pytest.mark.skipif(
-    e == "compiled" and not fast.numba_available(), reason="needs numba"))
+    e == "compiled" and not NUMBA, reason="needs numba"))
     for e in mc.ENGINES]
 BOUND = 10.0
 
@@ -198,7 +199,7 @@ def test_concurrent_learning_keeps_its_history():
 
 def test_a_batch_run_is_the_subclass_with_its_scenario():
     sc = twr.paper_scenario().replace(T=0.5)
-    batch = fast.simulate_batch([sc, sc.replace(gamma_x=2.0)],
+    batch = twr.batch.simulate_batch([sc, sc.replace(gamma_x=2.0)],
                                 engine="python")
     run = batch.response(1)
     assert isinstance(run, mc.SimulationResponse)

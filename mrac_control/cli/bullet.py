@@ -4,7 +4,7 @@ import importlib
 import json
 import sys
 
-from ..analysis.husky_study import (HUSKY_CONTROLLERS, HUSKY_INNER_LOOPS,
+from ..twr.studies.husky_study import (HUSKY_CONTROLLERS, HUSKY_INNER_LOOPS,
                                     HUSKY_TRAJECTORIES, STUDY_COLUMNS)
 from .compare import _records
 from .options import check_horizon, check_out_dir, positive_float
@@ -56,7 +56,7 @@ def _figure(responses, trajectory):
     """Paths and position errors of every controller on one trajectory."""
     import matplotlib.pyplot as plt
 
-    from ..analysis.comparison import plot_error_overlay, plot_path_overlay
+    from ..twr.studies.comparison import plot_error_overlay, plot_path_overlay
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(13, 5),
                                       gridspec_kw={"width_ratios": [1, 1.4]})
@@ -68,10 +68,10 @@ def _figure(responses, trajectory):
 
 def run(args):
     """Run the subcommand; return the exit code."""
-    from ..analysis.husky_study import husky_study
+    from ..twr.studies.husky_study import husky_study
 
     try:                        # the module, not a package attribute
-        importlib.import_module("..twr.bullet_world", __package__)
+        importlib.import_module("..twr.models.bullet_world", __package__)
     except ImportError as exc:
         print(f"mrac-twr bullet: error: {exc}", file=sys.stderr)
         return 2
@@ -105,16 +105,16 @@ def run(args):
                           "rows": _records(frame), "figures": written},
                          indent=2))
         return 0
-    from ..analysis.comparison import markdown_table
+    from ..twr.studies.comparison import markdown_table
 
     print(markdown_table(frame, columns=list(STUDY_COLUMNS)))
     print("\nlate_error: mean position error over the last quarter "
-          f"[m]; iae [m s]; peak_u [m/s], peak_r [rad/s]: largest "
-          f"demands of the outer controller; at_limit: fraction of "
-          f"samples asking for more than 1.0 m/s or 2.0 rad/s (clipped); "
-          f"learned/measured_efficiency: the adaptive inner loop's "
-          f"Lambda_r and the measured turn rate over the applied one, "
-          f"last quarter")
+          "[m]; iae [m s]; peak_u [m/s], peak_r [rad/s]: largest "
+          "demands of the outer controller; at_limit: fraction of "
+          "samples asking for more than 1.0 m/s or 2.0 rad/s (clipped); "
+          "learned/measured_efficiency: the adaptive inner loop's "
+          "Lambda_r and the measured turn rate over the applied one, "
+          "last quarter")
     if written:
         print("figures: " + ", ".join(written))
     return 0

@@ -15,7 +15,7 @@ their result into an array given by the caller,
 so that numba can compile them (see `mrac_control.kernel.jit`). `kernel_system`
 wraps a kernel into a plain `control.NonlinearIOSystem` whose
 ``params`` are python-control parameters (``input_output_response(...,
-params=...)`` varies them); the fast paths of `mrac_control.fast`
+params=...)`` varies them); the generated engines (`mrac_control.engine`)
 recover the kernel from the block (`kernel_of`) and call the very same
 functions, compiled, inside one generated right-hand side.
 
