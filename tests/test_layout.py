@@ -164,3 +164,18 @@ def test_a_specialised_rhs_computes_what_the_general_one_does():
         out.append(dz)
     np.testing.assert_allclose(out[0], out[1], rtol=1e-14, atol=1e-14)
     np.testing.assert_allclose(out[0], out[2], rtol=1e-14, atol=1e-14)
+
+
+@pytest.mark.numba
+def test_a_specialised_batch_gives_the_general_batch_numbers():
+    from mrac_control import twr
+    base = twr.paper_scenario()
+    runs = [base.replace(posture_a=(0.2, 3.0, psi)) for psi in (0.0, 1.0)]
+    general = twr.batch.simulate_batch(runs, T=2.0)
+    special = twr.batch.simulate_batch(runs, T=2.0, specialise=True)
+    # the same equations with literal sizes: the same steps, to round-off
+    np.testing.assert_allclose(special.states, general.states, rtol=1e-12,
+                               atol=1e-12)
+    np.testing.assert_array_equal(special.nfev, general.nfev)
+    with pytest.raises(TypeError, match="specialise: expected a bool"):
+        twr.batch.simulate_batch(runs, T=2.0, specialise="yes")

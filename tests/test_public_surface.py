@@ -5,7 +5,8 @@
 modules with a page of their own (the Bullet ones). Adding, removing or
 renaming a public name fails here until the list says so; the totals
 record the size of the surface (214 package names before the robot
-application moved into ``twr/``, 174 after).
+application moved into ``twr/``, 174 after, 170 once `simulate` took
+the loop entry points and the kernel its `Layout`).
 """
 
 import importlib
@@ -18,22 +19,21 @@ from _public import PUBLIC_MODULES, public_packages
 PUBLIC = {
     "mrac_control": [
         "adaptive_law", "check_matching", "concurrent_learning",
-        "concurrent_response", "ConcurrentLearning",
+        "ConcurrentLearning",
         "connection_table", "create_mrac_iosystem", "custom_features",
         "dead_zone", "DISCRETIZATIONS", "discretize_law",
         "DivergenceError", "draw_block_diagram", "e_modification",
         "ENGINES", "external_features", "Features", "gain_labels",
-        "gain_layout", "gain_trajectories", "guarded_response",
-        "Guards", "HistoryStack", "ideal_gains", "IdealGains",
+        "gain_layout", "gain_trajectories", "Guards", "HistoryStack", "ideal_gains", "IdealGains",
         "indirect_adaptive_law", "initial_state", "l1_adaptive_law",
         "lyapunov_function", "lyapunov_matrix",
         "matched_reference_model", "MatchedModel", "MatchingWarning",
         "MemoryBudgetError", "mit_rule_law", "Modification",
-        "mrac_response", "pack_gains", "projection", "rbf",
+        "pack_gains", "projection", "rbf",
         "reference_model", "reference_model_report",
         "ReferenceModelReport", "sampled_response", "shl",
         "SHLFeatures", "sigma_modification", "simulate",
-        "unpack_gains"],
+        "SimulationResponse", "unpack_gains"],
     "mrac_control.blocks": [],
     "mrac_control.cli": [
         "build_parser", "main"],
@@ -47,8 +47,8 @@ PUBLIC = {
         "satellite_spin", "simulate_rohrs", "stability_interval",
         "wing_rock", "wing_rock_loop", "wing_rock_steps"],
     "mrac_control.kernel": [
-        "Kernel", "kernel_of", "kernel_system", "linear_output",
-        "linear_update", "pack_linear", "with_param_prefix"],
+        "Kernel", "kernel_of", "kernel_system", "Layout",
+        "with_param_prefix"],
     "mrac_control.sim": [],
     "mrac_control.twr": [
         "body_frame_error", "body_velocities", "build_loop",
@@ -109,7 +109,7 @@ MODULES = {
 }
 
 #: Number of public names of the packages, and of the modules.
-TOTAL, MODULE_TOTAL = 174, 20
+TOTAL, MODULE_TOTAL = 170, 20
 
 
 @pytest.mark.parametrize("package", public_packages(),

@@ -274,6 +274,13 @@ class Layout:
         Sizes may be omitted where an array's shape gives them; a field
         with a default may be omitted.
 
+        Parameters
+        ----------
+        values : dict, optional
+            Field name -> value.
+        **kwargs
+            More field values (they override `values`).
+
         Returns
         -------
         ndarray
@@ -313,6 +320,11 @@ class Layout:
     def unpack(self, theta):
         """Return the named values of a vector `pack` made.
 
+        Parameters
+        ----------
+        theta : array_like
+            A vector of this layout.
+
         Returns
         -------
         dict
@@ -345,9 +357,16 @@ class Layout:
         Two vectors with the same structure differ only in their real
         numbers and arrays, so one compiled loop serves both.
 
+        Parameters
+        ----------
+        theta : array_like
+            A vector of this layout.
+
         Returns
         -------
         tuple of (str, object)
+            (name, value) of each static size, code and flag, in declared
+            order (nested layouts as tuples of their own).
         """
         theta = np.asarray(theta, dtype=float)
         items = []
@@ -369,6 +388,11 @@ class Layout:
             ``values(params, horizon)`` returns the named values from a
             block's python-control parameters; None takes each field
             from the parameter of the same name.
+
+        Returns
+        -------
+        callable
+            ``pack(params, horizon)``, with this layout as its ``layout``.
         """
         return _Packing(self, values)
 

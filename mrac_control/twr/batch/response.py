@@ -29,6 +29,9 @@ class BatchResponse:
         times, evaluations).
     engines : list of str
         The engine that ran each group.
+    specialise : bool, optional
+        Whether the compiled groups ran specialised modules (the
+        outputs are evaluated by the same ones). Default False.
 
     Attributes
     ----------
@@ -53,8 +56,9 @@ class BatchResponse:
         ``'numba'`` or ``'python'`` for each run.
     """
 
-    def __init__(self, time, groups, outcomes, engines):
+    def __init__(self, time, groups, outcomes, engines, specialise=False):
         self.time = np.asarray(time, dtype=float)
+        self._specialise = specialise
         self.groups = groups
         self._outcomes = outcomes
         N = sum(len(g.runs) for g in groups)
@@ -87,7 +91,9 @@ class BatchResponse:
             M, nt = len(group.runs), self.time.size
             out = np.empty((M, len(group.code.output_labels), nt))
             if self.engine[group.runs[0]] == "numba":
-                group.code.module(True).outputs_runs(
+                group.code.module(
+                    True, group.theta if self._specialise else None
+                ).outputs_runs(
                     outcome.states, group.theta, group.table, self.time, out)
             else:
                 module = group.code.module(False)

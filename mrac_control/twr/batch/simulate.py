@@ -79,8 +79,16 @@ def time_grid(runs, T, timepts):
     return time_points(runs[0], T)
 
 
+def _flag(value, name):
+    if not isinstance(value, bool):
+        raise TypeError(f"{name}: expected a bool, got "
+                        f"{type(value).__name__}")
+    return value
+
+
 def run_groups(groups, timepts, *, rtol, atol, max_step, gain_bound="auto",
-               max_steps=DEFAULT_MAX_STEPS, engine="auto", parallel=True):
+               max_steps=DEFAULT_MAX_STEPS, engine="auto", parallel=True,
+               specialise=False):
     """Integrate groups of runs; return a `BatchResponse`."""
     outcomes, engines = [], []
     for group in groups:
@@ -88,15 +96,17 @@ def run_groups(groups, timepts, *, rtol, atol, max_step, gain_bound="auto",
         outcomes.append(integrate_group(
             group, timepts, rtol=rtol, atol=atol, max_step=max_step,
             gain_bound=gain_bound, max_steps=max_steps, engine=which,
-            parallel=parallel))
+            parallel=parallel, specialise=specialise))
         engines.append(which)
-    return BatchResponse(timepts, groups, outcomes, engines)
+    return BatchResponse(timepts, groups, outcomes, engines,
+                         specialise=specialise)
 
 
 def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
                    rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, max_step=None,
                    gain_bound="auto", max_steps="auto", on_divergence="raise",
-                   engine="auto", parallel=True, memory_limit=None):
+                   engine="auto", parallel=True, memory_limit=None,
+                   specialise=False):
     """Simulate many variants of the tracking loop at once.
 
     Each run is a `Scenario` -- anything `mrac_control.twr.simulate`
@@ -164,6 +174,13 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
         is refused with a `MemoryBudgetError` naming ``scenarios``.
         Default None: a quarter of the machine's physical memory
         (`mrac_control._memory.default_memory_limit`).
+    specialise : bool, optional
+        Compile the loop specialised on its runs' structure: every
+        block's sizes, codes and flags as literals, so numba unrolls the
+        loops they bound (``'numba'`` engine; runs of different
+        structures in one group fall back to the general code). Faster
+        per run, one more compile per structure (cached on disk): worth
+        it for a structure that runs again. Default False.
 
     Returns
     -------
@@ -208,15 +225,14 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     controllers = _controllers(controller, len(runs))
     rtol, atol, max_step, gain_bound, max_steps = check_options(
         rtol, atol, max_step, gain_bound, max_steps, on_divergence, engine)
-    if not isinstance(parallel, bool):
-        raise TypeError(f"parallel: expected a bool, got "
-                        f"{type(parallel).__name__}")
+    parallel = _flag(parallel, "parallel")
     memory_limit = as_memory_limit(memory_limit)
     grid = time_grid(runs, T, timepts)
     groups = group_runs(runs, controllers, grid, memory_limit)
     batch = run_groups(groups, grid, rtol=rtol, atol=atol, max_step=max_step,
                        gain_bound=gain_bound, max_steps=max_steps,
-                       engine=engine, parallel=parallel)
+                       engine=engine, parallel=parallel,
+                       specialise=_flag(specialise, "specialise"))
     if on_divergence == "raise" and batch.diverged.any():
         raise batch.divergence(int(np.flatnonzero(batch.diverged)[0]))
     return batch
