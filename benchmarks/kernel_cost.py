@@ -20,7 +20,13 @@ import mrac_control as mc
 from mrac_control import twr
 from mrac_control.fast._runs import group_runs
 from mrac_control.fast.batch import time_grid
-from mrac_control.kernel.law_equations import HEADER, law_update
+from mrac_control.kernel.law_equations import LAW_LAYOUT, law_update
+
+#: Where the paper's law (n = 3, m = 2, p = 3) keeps S and Gamma: read
+#: off its declared vector once, frozen into `_literal_law` as literals.
+_PAPER = LAW_LAYOUT.pack(S=np.zeros((2, 3)), gamma=np.eye(6), p=3, q=0)
+S0 = int(_PAPER[LAW_LAYOUT.slots.S])
+G0 = int(_PAPER[LAW_LAYOUT.slots.gamma])
 
 
 def best(func, *args, n=200_000, repeat=5):
@@ -38,15 +44,14 @@ def best(func, *args, n=200_000, repeat=5):
 def _literal_law(x, u, theta, dx):
     n, m, p, N = 3, 2, 3, 6
     e0, e1, e2 = u[0] - u[3], u[1] - u[4], u[2] - u[5]
-    g0 = HEADER + m * n
     for j in range(m):
-        s = (theta[HEADER + j * n] * e0 + theta[HEADER + j * n + 1] * e1
-             + theta[HEADER + j * n + 2] * e2)
+        s = (theta[S0 + j * n] * e0 + theta[S0 + j * n + 1] * e1
+             + theta[S0 + j * n + 2] * e2)
         for c in range(N):
             acc = 0.0
             for k in range(N):
                 acc += (u[k] if k < n else -u[2 * n + k - n]) \
-                    * theta[g0 + k * N + c]
+                    * theta[G0 + k * N + c]
             dx[j * n + c if c < n else m * n + j * p + c - n] = s * acc
 
 

@@ -5,8 +5,11 @@ import numpy as np
 import pytest
 
 import mrac_control as mc
+from mrac_control import examples, twr
 from mrac_control.kernel import layout as lay
 from mrac_control.kernel.law_equations import LAW_LAYOUT, law_update
+from mrac_control.twr.limits import LIMITS_LAYOUT, limit_params
+from mrac_control.twr.robot import ROBOT_LAYOUT
 
 GAIN = lay.Layout("gain", lay.size("m"), lay.size("n"), lay.real("k", 2.0),
                   lay.code("mode", {"off": 0, "on": 1}, "off"),
@@ -164,3 +167,148 @@ def test_a_specialised_rhs_computes_what_the_general_one_does():
         out.append(dz)
     np.testing.assert_allclose(out[0], out[1], rtol=1e-14, atol=1e-14)
     np.testing.assert_allclose(out[0], out[2], rtol=1e-14, atol=1e-14)
+
+
+# --- the package's kernels declare their vectors ----------------------
+
+def _blocks(system):
+    """The leaf blocks of a (nested) interconnection."""
+    for block in getattr(system, "syslist", None) or [system]:
+        if block is system:
+            yield block
+        else:
+            yield from _blocks(block)
+
+
+def _kernel_blocks(loop):
+    return [b for b in _blocks(loop) if mc.kernel.kernel_of(b) is not None]
+
+
+def _undeclared(loop):
+    return [b.name for b in _kernel_blocks(loop)
+            if mc.kernel.kernel_of(b).layout is None]
+
+
+_ROBOTS = {
+    "kinematic": {},
+    "realistic": dict(robot=twr.RobotOptions(
+        max_wheel_speed=30.0, noise_std=0.01, time_constant=0.1)),
+    "pi loop": dict(robot=twr.RobotOptions(time_constant=0.1),
+                    inner_loop="pi", limits=twr.CommandLimits(2.0, 1.0)),
+    "adaptive loop": dict(robot=twr.RobotOptions(time_constant=0.1),
+                          inner_loop="adaptive"),
+    "limited": dict(robot=twr.RobotOptions(max_wheel_speed=30.0),
+                    limits=twr.CommandLimits(2.0, 1.0, shield=True)),
+    **{f"dynamic {inner}": dict(robot=twr.DynamicRobot(inner=inner))
+       for inner in twr.INNER_LOOPS},
+}
+
+
+@pytest.mark.parametrize("robot", sorted(_ROBOTS))
+def test_every_kernel_of_every_tracking_loop_declares_its_layout(robot):
+    scenario = twr.paper_scenario().replace(**_ROBOTS[robot])
+    built = 0
+    for controller in sorted(twr.CONTROLLERS):
+        if controller == "mrac_saturation" and robot.startswith("dynamic"):
+            continue      # it reads RobotOptions' wheels (AttributeError)
+        try:
+            loop, _ = twr.build_loop(scenario, controller)
+        except ValueError:
+            continue      # a combination the controller refuses
+        built += 1
+        assert _kernel_blocks(loop), controller
+        assert _undeclared(loop) == [], controller
+    assert built >= len(twr.CONTROLLERS) // 2
+
+
+def test_every_kernel_of_the_examples_declares_its_layout():
+    from mrac_control.examples import benchmarks, _sources
+    loops = [examples.wing_rock_loop(features)[0]
+             for features in (True, False, mc.shl(4))]
+    loops += [examples.rohrs_loop()[0], examples.rohrs_loop("sigma", sigma=0.1)[0],
+              benchmarks._l1_plant(),
+              _sources.sine_source([[1.0]], [[2.0]], square=True),
+              _sources.step_source(1.0, [0.0, 1.0]),
+              mc.l1_adaptive_law(-np.eye(2), np.eye(2)[:, :1], gamma=10.0,
+                                 bound=5.0)]
+    assert all(_kernel_blocks(loop) for loop in loops)
+    assert [name for loop in loops for name in _undeclared(loop)] == []
+
+
+# --- round trips with hand-derived values ----------------------------
+
+def test_the_limits_vector_is_the_two_limits_or_zeros():
+    block = twr.limited_command(twr.CommandLimits(1.5, 2.5))
+    theta = mc.kernel.kernel_of(block).pack(block.params, 1.0)
+    np.testing.assert_array_equal(theta, [1.5, 2.5])
+    assert LIMITS_LAYOUT.unpack(theta) == {"limit_speed": 1.5,
+                                           "limit_turn_rate": 2.5}
+    np.testing.assert_array_equal(LIMITS_LAYOUT.pack(limit_params(None)),
+                                  [0.0, 0.0])
+    with pytest.raises(ValueError, match="limit_turn_rate: must be >= 0"):
+        LIMITS_LAYOUT.pack(limit_speed=1.0, limit_turn_rate=-1.0)
+
+
+def test_an_integral_law_carries_the_limits_after_its_gains():
+    law = twr.kanayama_i_law(Kx=1.0, Ky=2.0, Ktheta=3.0, Kix=4.0, Kiy=5.0,
+                             limits=twr.CommandLimits(0.5, 0.25))
+    theta = mc.kernel.kernel_of(law).pack(law.params, 1.0)
+    np.testing.assert_array_equal(theta, [1, 2, 3, 4, 5, 0.5, 0.25])
+    with pytest.raises(ValueError, match="Ky: must be > 0"):
+        mc.kernel.kernel_of(law).pack({**law.params, "Ky": -2.0}, 1.0)
+
+
+def test_the_robot_vector_unpacks_to_its_options():
+    # R = 0.2 m, b = 0.5 m, lags of 0.1 s and 0.25 s (rates 10 and 4),
+    # slip (0.9, 0.8) from t = 0 and a heading bias of 0.1 from t = 2 s;
+    # noise on a 0.5 s grid, seed 3
+    options = twr.RobotOptions(
+        wheel_radius=0.2, track_width=0.5, max_wheel_speed=12.0,
+        saturation="scale", time_constant=(0.1, 0.25), slip=(0.9, 0.8),
+        schedule=((2.0, {"heading_bias": 0.1}),), noise_std=0.01,
+        noise_dt=0.5, noise_seed=3, noise_interpolation="linear")
+    robot = twr.realistic_robot(options)
+    theta = mc.kernel.kernel_of(robot).pack(robot.params, 2.0)
+    values = ROBOT_LAYOUT.unpack(theta)
+    assert {key: values[key] for key in (
+        "wheel_radius", "track_width", "max_wheel_speed", "saturation",
+        "lag", "lag_rate_u", "lag_rate_r", "noise", "noise_dt",
+        "noise_interpolation", "segments")} == {
+        "wheel_radius": 0.2, "track_width": 0.5, "max_wheel_speed": 12.0,
+        "saturation": "scale", "lag": True, "lag_rate_u": 10.0,
+        "lag_rate_r": 4.0, "noise": True, "noise_dt": 0.5,
+        "noise_interpolation": "linear", "segments": 2}
+    np.testing.assert_array_equal(values["ground"],
+                                  [[0.0, 0.9, 0.8, 1.0, 1.0, 0.0],
+                                   [2.0, 0.9, 0.8, 1.0, 1.0, 0.1]])
+    # the table covers [0, 2] s on the 0.5 s grid: samples 0..4 and more
+    count = values["samples"]
+    assert count >= 5 and values["noise_table"].shape == (3, count)
+    noise = twr.NoiseSignal([0.01] * 3, 0.5, 3, "linear")
+    np.testing.assert_array_equal(values["noise_table"],
+                                  noise.samples(np.arange(count)))
+
+
+def test_a_longer_horizon_packs_a_longer_noise_table():
+    robot = twr.realistic_robot(twr.RobotOptions(noise_std=0.01,
+                                                 noise_dt=0.1))
+    pack = mc.kernel.kernel_of(robot).pack
+    short = ROBOT_LAYOUT.unpack(pack(robot.params, 1.0))["samples"]
+    long = ROBOT_LAYOUT.unpack(pack(robot.params, 10.0))["samples"]
+    assert short >= 11 and long >= 101 and long > short
+    quiet = ROBOT_LAYOUT.unpack(pack({**robot.params, "noise_std": None},
+                                     10.0))
+    assert quiet["noise"] is False and quiet["samples"] == 0
+
+
+def test_a_field_check_names_the_field():
+    CHECKED = lay.Layout("checked", lay.real("k", check=_positive))
+    np.testing.assert_array_equal(CHECKED.pack(k=2), [2.0])
+    with pytest.raises(ValueError, match="k: must be > 0"):
+        CHECKED.pack(k=0.0)
+
+
+def _positive(value, name):
+    if value <= 0:
+        raise ValueError(f"{name}: must be > 0, got {value}")
+    return value

@@ -21,7 +21,8 @@ import pytest
 
 import mrac_control as mc
 from mrac_control import twr
-from mrac_control.twr.posture import heading_error, posture_error_output
+from mrac_control.twr.posture import (POSTURE_ERROR_LAYOUT, heading_error,
+                                      posture_error_output)
 
 TS = 0.025                  # below place's and Kanayama's largest stable Ts
 LAPS = 30.0                 # the paper circle: r_b = 0.5 rad/s, 12.6 s a lap
@@ -263,20 +264,22 @@ def test_compiled_posture_error_wraps_like_python():
     numba = pytest.importorskip("numba")
 
     @numba.njit
-    def compiled(u, wrap):
+    def compiled(u, theta):
         y = np.zeros(3)
-        posture_error_output(0.0, np.zeros(0), u, np.array([wrap]), y)
+        posture_error_output(0.0, np.zeros(0), u, theta, y)
         return y
 
     for u in ([0.1, 0.2, -3.0, 1.0, -0.5, 3.0],
               [0.1, 0.2, 0.3, 1.0, -0.5, 1.2],
               [0.0, 0.0, np.pi, 0.0, 0.0, 0.0]):
         u = np.array(u)
-        for wrap in (0.0, 1.0):
+        for wrap in (False, True):
+            theta = POSTURE_ERROR_LAYOUT.pack(wrap=wrap)
             y = np.zeros(3)
-            posture_error_output(0.0, np.zeros(0), u, np.array([wrap]), y)
-            np.testing.assert_array_equal(compiled(u, wrap), y)
-    assert compiled(np.array([0, 0, -3.0, 0, 0, 3.0]), 1.0)[2] == \
+            posture_error_output(0.0, np.zeros(0), u, theta, y)
+            np.testing.assert_array_equal(compiled(u, theta), y)
+    assert compiled(np.array([0, 0, -3.0, 0, 0, 3.0]),
+                    POSTURE_ERROR_LAYOUT.pack(wrap=True))[2] == \
         pytest.approx(6.0 - TWO_PI)
 
 

@@ -66,7 +66,7 @@ from .._validation import as_matrix, as_positive_int, as_positive_scalar
 from ..kernel.kernel import Kernel
 from ..kernel.law_equations import (LAW_LAYOUT, adapt_index, gain_index,
                                     law_output, law_sizes, law_update)
-from ..kernel.layout import Layout, array, matrix, nested, real, size
+from ..kernel.layout import Layout, array, inner, matrix, nested, real, size
 
 __all__ = ["ConcurrentLearning", "concurrent_learning", "HistoryStack",
            "concurrent_kernel", "cl_law_update", "cl_law_output",
@@ -280,7 +280,7 @@ class HistoryStack:
 @jitable
 def _cl_add(x, u, theta, dx):
     """Add the stack's term -c sum (Theta phi_j - d_j) phi_j' Gamma."""
-    law = theta[int(theta[_C.law]):]
+    law = inner(theta, _C.law)
     n, m, p, q = law_sizes(law)
     N = n + p + q
     gain, count = theta[_C.cl_gain], int(theta[_C.count])
@@ -306,14 +306,14 @@ def _cl_add(x, u, theta, dx):
 @jitable
 def cl_law_update(t, x, u, theta, dx):
     """Write the law's gain derivative plus the stack's term."""
-    law_update(t, x, u, theta[int(theta[_C.law]):], dx)
+    law_update(t, x, u, inner(theta, _C.law), dx)
     _cl_add(x, u, theta, dx)
 
 
 @jitable
 def cl_law_output(t, x, u, theta, y):
     """Write the law's outputs (the stack does not change them)."""
-    law_output(t, x, u, theta[int(theta[_C.law]):], y)
+    law_output(t, x, u, inner(theta, _C.law), y)
 
 
 def concurrent_kernel(base, spec, N, m):

@@ -52,7 +52,7 @@ from .features import Features
 from ..kernel.kernel import Kernel
 from ..kernel.law_equations import (FEATURE_CODES, LAW_LAYOUT, law_output,
                                     law_sizes, law_update)
-from ..kernel.layout import Layout, matrix, nested, real
+from ..kernel.layout import Layout, inner, matrix, nested, real
 
 __all__ = ["SHLFeatures", "shl", "shl_kernel", "shl_update", "shl_output",
            "shl_initial_V"]
@@ -167,7 +167,7 @@ def _network(xs, V):
 @jitable
 def _split(x, u, theta):
     """Return the inner law's theta, sizes, V and the extended input."""
-    law = theta[int(theta[_S.law]):]
+    law = inner(theta, _S.law)
     n, m, p, q = law_sizes(law)
     h = q - 1
     nk = m * (n + p + q)

@@ -12,30 +12,42 @@ import numpy as np
 from ..kernel.jit import jitable
 from .._validation import as_matrix, as_positive_scalar, as_vector
 from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.layout import Layout, array, flag, matrix, real, size, vector
 
 __all__ = ["sine_source", "step_source"]
+
+#: A sum of sines: p outputs of `terms` terms, each (amplitude,
+#: frequency, phase), and whether f is sign(sin).
+_SINES = Layout("sines", size("p"), size("terms"), flag("square"),
+                array("terms_table", "p * terms", 3))
+_S = _SINES.slots
+#: A staircase: the period and the levels.
+_STEPS = Layout("steps", real("period"), size("count"),
+                array("levels", "count"))
+_T = _STEPS.slots
 
 
 @jitable
 def _sines_output(t, x, u, theta, y):
-    p, terms, square = int(theta[0]), int(theta[1]), theta[2]
-    at = 3
+    p, terms = int(theta[_S.p]), int(theta[_S.terms])
+    square = theta[_S.square]
+    table = matrix(theta, _S.terms_table, p * terms, 3)
     for k in range(p):
         acc = 0.0
         for j in range(terms):
-            i = at + 3 * (k * terms + j)
-            value = math.sin(theta[i + 1] * t + theta[i + 2])
+            i = k * terms + j
+            value = math.sin(table[i, 1] * t + table[i, 2])
             if square != 0.0:
                 value = 1.0 if value > 0.0 else (-1.0 if value < 0.0 else 0.0)
-            acc += theta[i] * value
+            acc += table[i, 0] * value
         y[k] = acc
 
 
 @jitable
 def _steps_output(t, x, u, theta, y):
-    period, count = theta[0], int(theta[1])
+    period, count = theta[_T.period], int(theta[_T.count])
     k = int(math.floor(t / period)) % count
-    y[0] = theta[2 + k]
+    y[0] = vector(theta, _T.levels, count)[k]
 
 
 def sine_source(amplitudes, frequencies, phases=None, *, square=False,
@@ -54,11 +66,11 @@ def sine_source(amplitudes, frequencies, phases=None, *, square=False,
     if len(outputs) != amp.shape[0]:
         raise ValueError(f"outputs: expected {amp.shape[0]} names, got "
                          f"{len(outputs)}")
-    table = np.stack([amp, freq, phase], axis=-1).ravel()
-    theta = np.concatenate([[amp.shape[0], amp.shape[1], float(square)],
-                            table])
+    values = dict(p=amp.shape[0], terms=amp.shape[1], square=square,
+                  terms_table=np.stack([amp, freq, phase],
+                                       axis=-1).reshape(-1, 3))
     return kernel_system(Kernel(None, _sines_output,
-                                lambda params, horizon: theta),
+                                _SINES.packing(lambda params, horizon: values)),
                          inputs=[], outputs=outputs, name=name)
 
 
@@ -69,7 +81,7 @@ def step_source(period, levels, *, output="r[0]", name="source"):
     """
     period = as_positive_scalar(period, "period")
     levels = as_vector(levels, "levels")
-    theta = np.concatenate([[period, levels.size], levels])
+    values = dict(period=period, levels=levels)
     return kernel_system(Kernel(None, _steps_output,
-                                lambda params, horizon: theta),
+                                _STEPS.packing(lambda params, horizon: values)),
                          inputs=[], outputs=[output], name=name)

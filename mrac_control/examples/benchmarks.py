@@ -32,6 +32,7 @@ from ..sim.response import simulate
 from ..blocks.refmodel import lyapunov_matrix, reference_model
 from ..kernel.jit import jitable
 from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.layout import Layout, array, matrix, real, size, vector
 from ._common import BenchmarkSummary, relative_error, window_rms
 from ._sources import sine_source
 
@@ -173,19 +174,26 @@ L1_AM = np.array([[0.0, 1.0], [-1.0, -1.4]])
 L1_B = np.array([[0.0], [1.0]])
 L1_THETA = np.array([2.0, -1.0])
 L1_SIGMA = 0.5
+#: The L1 benchmark plant's parameter vector: Am, b, theta and sigma.
+_L1_PLANT = Layout("l1_plant", size("n"), array("Am", "n", "n"),
+                   array("b", "n"), array("uncertainty", "n"),
+                   real("sigma"))
+_P = _L1_PLANT.slots
 
 
 @jitable
 def _l1_plant_update(t, x, u, theta, dx):
-    # x' = Am x + b (u + theta'x + sigma), theta = [Am, b, theta, sigma]
-    n = x.size
-    delta = u[0] + theta[n * n + 2 * n]
+    # x' = Am x + b (u + theta'x + sigma)
+    n = int(theta[_P.n])
+    Am, b = matrix(theta, _P.Am, n, n), vector(theta, _P.b, n)
+    weights = vector(theta, _P.uncertainty, n)
+    delta = u[0] + theta[_P.sigma]
     for i in range(n):
-        delta += theta[n * n + n + i] * x[i]
+        delta += weights[i] * x[i]
     for i in range(n):
-        acc = theta[n * n + i] * delta
+        acc = b[i] * delta
         for j in range(n):
-            acc += theta[i * n + j] * x[j]
+            acc += Am[i, j] * x[j]
         dx[i] = acc
 
 
@@ -196,10 +204,11 @@ def _l1_plant_output(t, x, u, theta, y):
 
 
 def _l1_plant():
-    theta = np.concatenate([L1_AM.ravel(), L1_B.ravel(), L1_THETA,
-                            [L1_SIGMA]])
+    values = dict(Am=L1_AM, b=L1_B.ravel(), uncertainty=L1_THETA,
+                  sigma=L1_SIGMA)
     return kernel_system(Kernel(_l1_plant_update, _l1_plant_output,
-                                lambda params, horizon: theta,
+                                _L1_PLANT.packing(lambda params, horizon:
+                                                  values),
                                 feedthrough=False),
                          inputs=["u[0]"], outputs=["x[0]", "x[1]"],
                          states=["x[0]", "x[1]"], name="plant")

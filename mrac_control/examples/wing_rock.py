@@ -39,6 +39,7 @@ from ..blocks.law import adaptive_law
 from ..blocks.features import Features, external_features
 from ..kernel.kernel import Kernel, kernel_system
 from ..blocks.gains import initial_state
+from ..kernel.layout import NO_PARAMETERS, Layout, array, real, vector
 from ..sim.response import simulate
 from ..blocks.refmodel import lyapunov_matrix, reference_model
 from ._common import BenchmarkSummary, relative_error, time_source, window_rms
@@ -58,6 +59,18 @@ WING_ROCK_BM = np.array([[0.0], [4.0]])
 _STATES = ["theta", "p"]
 
 
+def _six(value, name):
+    return as_vector(value, name, 6)
+
+
+#: The parameter vector of `wing_rock_plant`: the input gain (B's 3)
+#: and the true weights W*.
+PLANT_LAYOUT = Layout("wing_rock_plant",
+                      real("wing_rock_b", WING_ROCK_B[1, 0]),
+                      array("W_star", 6, check=_six))
+_L = PLANT_LAYOUT.slots
+
+
 @jitable
 def wing_rock_phi(x, phi):
     """Write the six wing-rock features of x = [theta, p] into phi."""
@@ -74,11 +87,12 @@ def wing_rock_phi(x, phi):
 def _plant_update(t, x, u, theta, dx):
     phi = np.zeros(6)
     wing_rock_phi(x, phi)
+    W = vector(theta, _L.W_star, 6)
     delta = 0.0
     for k in range(6):
-        delta += theta[1 + k] * phi[k]
+        delta += W[k] * phi[k]
     dx[0] = x[1]
-    dx[1] = theta[0] * (u[0] + delta)
+    dx[1] = theta[_L.wing_rock_b] * (u[0] + delta)
 
 
 @jitable
@@ -92,10 +106,6 @@ def _feature_output(t, x, u, theta, y):
     wing_rock_phi(u, y)
 
 
-def _pack_plant(params, horizon):
-    return np.concatenate([[3.0], as_vector(params["W_star"], "W_star", 6)])
-
-
 def wing_rock_plant(W_star=WING_ROCK_W_STAR, name="plant"):
     """Return the wing-rock plant (input ``u[0]``, outputs theta, p).
 
@@ -106,8 +116,8 @@ def wing_rock_plant(W_star=WING_ROCK_W_STAR, name="plant"):
         ``W_star``).
     """
     params = {"W_star": as_vector(W_star, "W_star", 6)}
-    return kernel_system(Kernel(_plant_update, _plant_output, _pack_plant,
-                                feedthrough=False),
+    return kernel_system(Kernel(_plant_update, _plant_output,
+                                PLANT_LAYOUT.packing(None), feedthrough=False),
                          params, inputs=["u[0]"], outputs=_STATES,
                          states=_STATES, name=name)
 
@@ -115,7 +125,7 @@ def wing_rock_plant(W_star=WING_ROCK_W_STAR, name="plant"):
 def wing_rock_feature_block(name="features"):
     """Return the static block phi(theta, p) with outputs ``phi[k]``."""
     return kernel_system(Kernel(None, _feature_output,
-                                lambda params, horizon: np.zeros(0)),
+                                NO_PARAMETERS.packing(None)),
                          inputs=_STATES,
                          outputs=[f"phi[{k}]" for k in range(6)], name=name)
 

@@ -17,10 +17,12 @@ A kernel reads a value by its slot, a compile-time constant: its
 structure (sizes, codes, flags) as ``n = GAIN.static(theta,
 GAIN.slots.n)``, so that a compiled loop can be specialised on it
 (`mrac_control.engine.specialise`), real numbers as
-``theta[GAIN.slots.k]`` and arrays as ``K = matrix(theta,
-GAIN.slots.K, m, n)``. Sizes not given to `Layout.pack` are read off the arrays'
-shapes; a value of the wrong shape, an unknown code or an unknown name
-is refused with the field's name. Codes and flags are stored as floats
+``theta[GAIN.slots.k]``, arrays as ``K = matrix(theta, GAIN.slots.K,
+m, n)`` and a nested vector as ``inner(theta, slot)``. Sizes not given
+to `Layout.pack` are read off the arrays' shapes; a field may check its
+value (``real("k", check=as_positive_scalar)``); a value of the wrong
+shape, an unknown code or an unknown name is refused with the field's
+name. Codes and flags are stored as floats
 (the vector is one float array) but given and unpacked as names and
 bools.
 """
@@ -32,7 +34,7 @@ import numpy as np
 from .jit import jitable
 
 __all__ = ["Layout", "size", "code", "flag", "real", "array", "scratch",
-           "nested", "vector", "matrix"]
+           "nested", "vector", "matrix", "inner", "NO_PARAMETERS"]
 
 
 class _Field:
@@ -40,10 +42,13 @@ class _Field:
 
     scalar = True
 
-    def __init__(self, name, default=None):
+    def __init__(self, name, default=None, check=None):
         if not isinstance(name, str) or not name.isidentifier():
             raise ValueError(f"name: expected an identifier, got {name!r}")
-        self.name, self.default = name, default
+        if check is not None and not callable(check):
+            raise TypeError(f"check: expected a callable or None, got "
+                            f"{type(check).__name__}")
+        self.name, self.default, self.check = name, default, check
 
     def encode(self, value):
         return float(value)
@@ -106,8 +111,8 @@ class _Array(_Field):
     kind = "array"
     scalar = False
 
-    def __init__(self, name, shape, default=None):
-        super().__init__(name, default)
+    def __init__(self, name, shape, default=None, check=None):
+        super().__init__(name, default, check)
         self.shape = tuple(shape)
 
     def dims(self, sizes):
@@ -176,18 +181,23 @@ def flag(name, default=False):
     return _Flag(name, default)
 
 
-def real(name, default=None):
-    """Declare one real number."""
-    return _Real(name, default)
+def real(name, default=None, check=None):
+    """Declare one real number.
+
+    `check`, if given, is called as ``check(value, name)`` when the
+    vector is packed and returns the value to store, or raises naming
+    the field (e.g. ``as_positive_scalar``).
+    """
+    return _Real(name, default, check)
 
 
-def array(name, *shape, default=None):
+def array(name, *shape, default=None, check=None):
     """Declare an array; each dimension is an int, a size or an expression.
 
     An expression is a string over the layout's sizes (``"n + p + q"``).
-    The array is stored row-major.
+    The array is stored row-major. `check` as for `real`.
     """
-    return _Array(name, shape, default)
+    return _Array(name, shape, default, check)
 
 
 def scratch(name, length):
@@ -203,8 +213,8 @@ def scratch(name, length):
 def nested(name, layout):
     """Declare the whole parameter vector of another `Layout`.
 
-    Its slots are relative to its own start: pass
-    ``theta[int(theta[slot]):]`` to the kernel that reads it.
+    Its slots are relative to its own start: pass ``inner(theta, slot)``
+    (the vector from that start on) to the kernel that reads it.
     """
     return _Nested(name, layout)
 
@@ -243,6 +253,7 @@ class Layout:
         if dup:
             raise ValueError(f"fields: names {dup} are declared twice")
         self.name, self.fields = name, tuple(fields)
+        self._check = {f.name: f.check for f in fields}
         self.slots = namedtuple(f"{name.title().replace('_', '')}Slots",
                                 names)(*range(len(fields)))
         self.static = _static_reader()
@@ -287,6 +298,9 @@ class Layout:
             raise TypeError(f"{unknown[0]}: unknown parameter of layout "
                             f"{self.name!r}{also}; its fields are "
                             f"{sorted(known)}")
+        values = {name: value if value is None or self._check[name] is None
+                  else self._check[name](value, name)
+                  for name, value in values.items()}
         sizes = self._sizes(values)
         values = {f.name: sizes.get(f.name, values.get(f.name, f.default))
                   if f.kind == "size" else values.get(f.name, f.default)
@@ -409,3 +423,12 @@ def matrix(theta, slot, rows, cols):
     start = int(theta[slot])
     return theta[start:start + rows * cols].reshape((rows, cols))
 
+
+@jitable(inline=True)
+def inner(theta, slot):
+    """Return the `nested` vector at `slot` (a view; its slots are its own)."""
+    return theta[int(theta[slot]):]
+
+
+#: The vector of a kernel without parameters (empty).
+NO_PARAMETERS = Layout("no_parameters")

@@ -15,6 +15,7 @@ from .._validation import as_vector
 from ..blocks.concurrent import CL_LAYOUT, HistoryStack
 from ..kernel.kernel import kernel_of
 from ..kernel.law_equations import feature_values, law_sizes
+from ..kernel.layout import inner
 from .results import SimulationResponse
 
 __all__ = ["concurrent_response"]
@@ -51,7 +52,7 @@ class _Recorder:
     def __init__(self, loop, index, block):
         self.loop, self.index, self.block = loop, index, block
         theta = kernel_of(block).pack(block.params, 0.0)
-        self.law_theta = theta[int(theta[CL_LAYOUT.slots.law]):]
+        self.law_theta = inner(theta, CL_LAYOUT.slots.law)
         self.n, self.m, self.p, self.q = law_sizes(self.law_theta)
         self.spec, self.B = block.concurrent_learning, block.input_matrix
         self.Bplus = np.linalg.pinv(self.B)

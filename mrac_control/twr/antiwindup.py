@@ -24,32 +24,31 @@ S. P. Karason and A. M. Annaswamy, "Adaptive control in the presence of
 input constraints", IEEE Trans. Automatic Control 39(11):2325-2330, 1994.
 """
 
-import numpy as np
-
 from ..kernel.jit import jitable
 from .._validation import as_positive_scalar, check_system_keywords
 from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.layout import Layout, real
 from .wheels import body_pair
 
-__all__ = ["saturation_deficit", "deficit_output", "DEFICIT_INPUTS"]
+__all__ = ["saturation_deficit", "deficit_output", "DEFICIT_INPUTS",
+           "DEFICIT_LAYOUT"]
 
 #: Inputs of `saturation_deficit`: the command and the saturated wheels.
 DEFICIT_INPUTS = ["u_a", "r_a", "w_R", "w_L"]
+#: The parameter vector of `saturation_deficit`: R and b (m), > 0.
+DEFICIT_LAYOUT = Layout("deficit",
+                        real("wheel_radius", check=as_positive_scalar),
+                        real("track_width", check=as_positive_scalar))
+_D = DEFICIT_LAYOUT.slots
 
 
 @jitable
 def deficit_output(t, x, u, theta, y):
-    """Write du = (u_a - u_s, r_a - r_s); theta = [R, b]."""
-    u_s, r_s = body_pair(u[2], u[3], theta[0], theta[1])
+    """Write du = (u_a - u_s, r_a - r_s); theta: `DEFICIT_LAYOUT`."""
+    u_s, r_s = body_pair(u[2], u[3], theta[_D.wheel_radius],
+                         theta[_D.track_width])
     y[0] = u[0] - u_s
     y[1] = u[1] - r_s
-
-
-def _pack(params, horizon):
-    return np.array([as_positive_scalar(params["wheel_radius"],
-                                        "wheel_radius"),
-                     as_positive_scalar(params["track_width"],
-                                        "track_width")])
 
 
 def saturation_deficit(wheel_radius, track_width, **kwargs):
@@ -73,4 +72,6 @@ def saturation_deficit(wheel_radius, track_width, **kwargs):
     kwargs.setdefault("name", "deficit")
     kwargs.setdefault("inputs", list(DEFICIT_INPUTS))
     kwargs.setdefault("outputs", ["du[0]", "du[1]"])
-    return kernel_system(Kernel(None, deficit_output, _pack), params, **kwargs)
+    return kernel_system(Kernel(None, deficit_output,
+                                DEFICIT_LAYOUT.packing(None)),
+                         params, **kwargs)

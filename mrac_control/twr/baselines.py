@@ -19,11 +19,13 @@ from ..kernel.jit import jitable
 from .._validation import (as_matrix, as_poles, as_positive_scalar, as_vector,
                            as_weight, check_system_keywords)
 from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.layout import Layout, array, matrix, real, size
 from .posture import ERROR_LABELS, linearized_plant
 
 __all__ = ["lqr_law", "place_law", "kanayama_law", "LQR_Q", "LQR_R",
            "KANAYAMA_GAINS", "state_feedback_output", "kanayama_output",
-           "state_feedback_block"]
+           "state_feedback_block", "STATE_FEEDBACK_LAYOUT",
+           "KANAYAMA_LAYOUT"]
 
 #: Default LQR state weight on (x_e, y_e, psi_e): 1 per m^2 and per rad^2.
 LQR_Q = np.diag([1.0, 1.0, 1.0])
@@ -31,6 +33,10 @@ LQR_Q = np.diag([1.0, 1.0, 1.0])
 LQR_R = np.diag([1.0, 1.0])
 #: Default gains of `kanayama_law`: Kx [1/s], Ky [1/m^2], Ktheta [1/m].
 KANAYAMA_GAINS = {"Kx": 10.0, "Ky": 64.0, "Ktheta": 16.0}
+#: The parameter vector of `kanayama_law`: its three gains (> 0).
+KANAYAMA_LAYOUT = Layout("kanayama", *(real(key, check=as_positive_scalar)
+                                       for key in KANAYAMA_GAINS))
+_K = KANAYAMA_LAYOUT.slots
 
 
 def _operating_plant(u_b, r_b):
@@ -46,24 +52,28 @@ def _operating_plant(u_b, r_b):
     return plant
 
 
+#: The parameter vector of `state_feedback_block`: the gain K, its
+#: sizes read off its shape.
+STATE_FEEDBACK_LAYOUT = Layout("state_feedback", size("rows"), size("cols"),
+                               array("K", "rows", "cols", check=as_matrix))
+_S = STATE_FEEDBACK_LAYOUT.slots
+
+
 @jitable
 def state_feedback_output(t, x, u, theta, y):
-    """Write y = -K u; theta = [rows, cols, K (row-major)]."""
-    rows = int(theta[0])
-    cols = int(theta[1])
+    """Write y = -K u; theta: `STATE_FEEDBACK_LAYOUT`."""
+    rows = int(theta[_S.rows])
+    cols = int(theta[_S.cols])
+    K = matrix(theta, _S.K, rows, cols)
     for j in range(rows):
         acc = 0.0
         for i in range(cols):
-            acc += theta[2 + j * cols + i] * u[i]
+            acc += K[j, i] * u[i]
         y[j] = -acc
 
 
-def _pack_gain(params, horizon):
-    K = as_matrix(params["K"], "K")
-    return np.concatenate([K.shape, K.ravel()]).astype(float)
-
-
-_STATE_FEEDBACK = Kernel(None, state_feedback_output, _pack_gain)
+_STATE_FEEDBACK = Kernel(None, state_feedback_output,
+                         STATE_FEEDBACK_LAYOUT.packing(None))
 
 
 def state_feedback_block(K, **kwargs):
@@ -244,15 +254,10 @@ def kanayama_law(Kx=None, Ky=None, Ktheta=None, **kwargs):
 def kanayama_output(t, x, u, theta, y):
     """Write Kanayama's (u_1, u_2) for u = (x_e, y_e, psi_e, u_b).
 
-    theta = [Kx, Ky, Ktheta].
+    theta: `KANAYAMA_LAYOUT`.
     """
-    y[0] = u[3] * (1.0 - np.cos(u[2])) - theta[0] * u[0]
-    y[1] = -u[3] * (theta[1] * u[1] + theta[2] * np.sin(u[2]))
+    y[0] = u[3] * (1.0 - np.cos(u[2])) - theta[_K.Kx] * u[0]
+    y[1] = -u[3] * (theta[_K.Ky] * u[1] + theta[_K.Ktheta] * np.sin(u[2]))
 
 
-def _pack_kanayama(params, horizon):
-    return np.array([as_positive_scalar(params[key], key)
-                     for key in ("Kx", "Ky", "Ktheta")])
-
-
-_KANAYAMA = Kernel(None, kanayama_output, _pack_kanayama)
+_KANAYAMA = Kernel(None, kanayama_output, KANAYAMA_LAYOUT.packing(None))

@@ -1,10 +1,9 @@
 """Conversion of the controller output into robot A's velocity commands."""
 
-import numpy as np
-
 from ..kernel.jit import jitable
 from .._validation import check_system_keywords
 from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.layout import NO_PARAMETERS
 
 __all__ = ["velocity_command", "command_output", "COMMAND"]
 
@@ -17,7 +16,7 @@ def command_output(t, x, u, theta, y):
 
 
 #: The command block's equation.
-COMMAND = Kernel(None, command_output, lambda params, horizon: np.zeros(0))
+COMMAND = Kernel(None, command_output, NO_PARAMETERS.packing(None))
 
 
 def velocity_command(**kwargs):

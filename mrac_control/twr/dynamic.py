@@ -30,12 +30,23 @@ import numpy as np
 from ..kernel.jit import jitable
 from .._validation import as_positive_scalar, check_system_keywords
 from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.layout import Layout, array, inner, matrix, nested, real, size
 from .wheels import wheel_pair
 
 __all__ = ["DynamicOptions", "dynamic_robot", "velocity_pi",
            "pi_robot_a", "dynamic_update", "dynamic_output", "DYNAMIC_EXTRA_OUTPUTS",
            "velocity_pi_output", "velocity_pi_update", "wheel_torques", "cascade_update",
-           "cascade_output"]
+           "cascade_output", "DYNAMIC_LAYOUT", "VELOCITY_PI_LAYOUT",
+           "CASCADE_LAYOUT"]
+
+#: The parameter vector of `dynamic_robot`: R, b, the frictions d_v, d_w,
+#: the torque limit (0: none) and the payload table, one row (t_start,
+#: m, I) per segment, the first at t = 0.
+DYNAMIC_LAYOUT = Layout(
+    "dynamic", real("wheel_radius"), real("track_width"), real("friction_v"),
+    real("friction_w"), real("max_torque"), size("rows"),
+    array("payload", "rows", 3))
+_D = DYNAMIC_LAYOUT.slots
 
 
 @dataclass(frozen=True)
@@ -69,18 +80,17 @@ class DynamicOptions:
     payload: tuple = ()
 
     def __post_init__(self):
-        self.table()
+        self.values()
 
-    def table(self):
-        """Return the parameter vector of `dynamic_update`.
-
-        Layout: ``[R, b, d_v, d_w, limit (0: none), count, then count
-        rows (t_start, m, I)]``, the first row at t = 0.
+    def values(self):
+        """Return the checked parameters, named as in `DYNAMIC_LAYOUT`.
 
         Returns
         -------
-        ndarray
-            The checked parameters in that layout.
+        dict
+            ``wheel_radius, track_width, friction_v, friction_w``,
+            ``max_torque`` (0: none) and ``payload``, an array of rows
+            (t_start, m, I), the first at t = 0.
         """
         m = as_positive_scalar(self.mass, "mass")
         inertia = as_positive_scalar(self.inertia, "inertia")
@@ -102,8 +112,9 @@ class DynamicOptions:
             rows.append((t, as_positive_scalar(entry[1], f"payload[{i}]"),
                          as_positive_scalar(entry[2], f"payload[{i}]")))
             last = t
-        return np.concatenate([[R, b, d_v, d_w, limit, float(len(rows))],
-                               np.ravel(rows)])
+        return dict(wheel_radius=R, track_width=b, friction_v=d_v,
+                    friction_w=d_w, max_torque=limit,
+                    payload=np.array(rows, dtype=float))
 
 
 @jitable
@@ -131,7 +142,7 @@ def wheel_torques(force, moment, R, b):
 
 @jitable
 def _torques(u, theta):
-    limit = theta[4]
+    limit = theta[_D.max_torque]
     tau_R = u[0]
     tau_L = u[1]
     if limit > 0.0:
@@ -143,19 +154,22 @@ def _torques(u, theta):
 @jitable
 def dynamic_update(t, x, u, theta, dx):
     """Write the derivative of (x, y, psi, v, omega) under torques u."""
-    R = theta[0]
-    b = theta[1]
-    count = int(theta[5])
-    row = 6
+    R = theta[_D.wheel_radius]
+    b = theta[_D.track_width]
+    count = int(theta[_D.rows])
+    payload = matrix(theta, _D.payload, count, 3)
+    row = 0
     for k in range(1, count):
-        if t >= theta[6 + 3 * k]:
-            row = 6 + 3 * k
+        if t >= payload[k, 0]:
+            row = k
+    mass, inertia = payload[row, 1], payload[row, 2]
     tau_R, tau_L = _torques(u, theta)
     dx[0] = x[3] * math.cos(x[2])
     dx[1] = x[3] * math.sin(x[2])
     dx[2] = x[4]
-    dx[3] = ((tau_R + tau_L) / R - theta[2] * x[3]) / theta[row + 1]
-    dx[4] = (b / (2.0 * R) * (tau_R - tau_L) - theta[3] * x[4]) / theta[row + 2]
+    dx[3] = ((tau_R + tau_L) / R - theta[_D.friction_v] * x[3]) / mass
+    dx[4] = (b / (2.0 * R) * (tau_R - tau_L)
+             - theta[_D.friction_w] * x[4]) / inertia
 
 
 @jitable
@@ -163,7 +177,8 @@ def dynamic_output(t, x, u, theta, y):
     """Write the posture, velocities, wheel speeds and applied torques."""
     for i in range(5):
         y[i] = x[i]
-    y[5], y[6] = wheel_pair(x[3], x[4], theta[0], theta[1])
+    y[5], y[6] = wheel_pair(x[3], x[4], theta[_D.wheel_radius],
+                            theta[_D.track_width])
     tau_R, tau_L = _torques(u, theta)
     y[7] = tau_R
     y[8] = tau_L
@@ -172,9 +187,12 @@ def dynamic_output(t, x, u, theta, y):
 #: Outputs of `dynamic_robot` after the states.
 DYNAMIC_EXTRA_OUTPUTS = ["w_R", "w_L", "tau_R_applied", "tau_L_applied"]
 
+def _dynamic_values(params, horizon):
+    return params["dynamic"].values()
+
+
 _DYNAMIC = Kernel(dynamic_update, dynamic_output,
-                  lambda params, horizon: params["dynamic"].table(),
-                  feedthrough=(7, 8))
+                  DYNAMIC_LAYOUT.packing(_dynamic_values), feedthrough=(7, 8))
 
 
 def dynamic_robot(options=None, **kwargs):
@@ -209,6 +227,15 @@ def dynamic_robot(options=None, **kwargs):
                          **kwargs)
 
 
+#: The parameter vector of `velocity_pi`: the nominal robot's R, b, m,
+#: I, d_v, d_w (its first mass and inertia) and the bandwidth omega_c.
+VELOCITY_PI_LAYOUT = Layout(
+    "velocity_pi", real("wheel_radius"), real("track_width"), real("mass"),
+    real("inertia"), real("friction_v"), real("friction_w"),
+    real("bandwidth"))
+_P = VELOCITY_PI_LAYOUT.slots
+
+
 @jitable
 def velocity_pi_update(t, x, u, theta, dz):
     """Integrate the velocity errors; u = (u_a, r_a, v, omega)."""
@@ -218,29 +245,30 @@ def velocity_pi_update(t, x, u, theta, dz):
 
 @jitable
 def velocity_pi_output(t, x, u, theta, y):
-    """Write the wheel torques of the PI law.
-
-    theta = [R, b, m, I, d_v, d_w, bandwidth].
-    """
-    R = theta[0]
-    b = theta[1]
-    wc = theta[6]
-    force = theta[2] * (2.0 * wc * (u[0] - u[2]) + wc * wc * x[0]) \
-        + theta[4] * u[2]
-    moment = theta[3] * (2.0 * wc * (u[1] - u[3]) + wc * wc * x[1]) \
-        + theta[5] * u[3]
+    """Write the wheel torques of the PI law; theta: `VELOCITY_PI_LAYOUT`."""
+    R = theta[_P.wheel_radius]
+    b = theta[_P.track_width]
+    wc = theta[_P.bandwidth]
+    force = theta[_P.mass] * (2.0 * wc * (u[0] - u[2]) + wc * wc * x[0]) \
+        + theta[_P.friction_v] * u[2]
+    moment = theta[_P.inertia] * (2.0 * wc * (u[1] - u[3]) + wc * wc * x[1]) \
+        + theta[_P.friction_w] * u[3]
     y[0], y[1] = wheel_torques(force, moment, R, b)
 
 
-def _pack_pi(params, horizon):
-    opts = params["pi_nominal"]
-    table = opts.table()
-    return np.array([table[0], table[1], table[7], table[8], table[2],
-                     table[3], as_positive_scalar(params["pi_bandwidth"],
-                                                  "bandwidth")])
+def _pi_values(params, horizon):
+    nominal = params["pi_nominal"].values()
+    mass, inertia = nominal["payload"][0, 1:]
+    return dict(wheel_radius=nominal["wheel_radius"],
+                track_width=nominal["track_width"], mass=mass,
+                inertia=inertia, friction_v=nominal["friction_v"],
+                friction_w=nominal["friction_w"],
+                bandwidth=as_positive_scalar(params["pi_bandwidth"],
+                                             "bandwidth"))
 
 
-_PI = Kernel(velocity_pi_update, velocity_pi_output, _pack_pi)
+_PI = Kernel(velocity_pi_update, velocity_pi_output,
+             VELOCITY_PI_LAYOUT.packing(_pi_values))
 
 
 def velocity_pi(nominal=None, bandwidth=20.0, **kwargs):
@@ -287,24 +315,29 @@ def velocity_pi(nominal=None, bandwidth=20.0, **kwargs):
                          states=["z_v", "z_w"], **kwargs)
 
 
+#: The parameter vector of `pi_robot_a`: the robot's and the PI's.
+CASCADE_LAYOUT = Layout("cascade", nested("dynamic", DYNAMIC_LAYOUT),
+                        nested("pi", VELOCITY_PI_LAYOUT))
+_C = CASCADE_LAYOUT.slots
+
+
 @jitable
-def _cascade_torques(x, u, theta, at, tau):
+def _cascade_torques(x, u, theta, tau):
     """Write the PI torques of the cascade's state x and command u."""
     vel = np.empty(4)
     vel[0] = u[0]
     vel[1] = u[1]
     vel[2] = x[3]
     vel[3] = x[4]
-    velocity_pi_output(0.0, x[5:], vel, theta[at:], tau)
+    velocity_pi_output(0.0, x[5:], vel, inner(theta, _C.pi), tau)
 
 
 @jitable
 def cascade_update(t, x, u, theta, dx):
     """Write the derivative of the robot's and the PI's states."""
-    at = theta.size - 7
     tau = np.empty(2)
-    _cascade_torques(x, u, theta, at, tau)
-    dynamic_update(t, x, tau, theta, dx)
+    _cascade_torques(x, u, theta, tau)
+    dynamic_update(t, x, tau, inner(theta, _C.dynamic), dx)
     dx[5] = u[0] - x[3]
     dx[6] = u[1] - x[4]
 
@@ -312,20 +345,19 @@ def cascade_update(t, x, u, theta, dx):
 @jitable
 def cascade_output(t, x, u, theta, y):
     """Write the posture, velocities, wheel speeds and applied torques."""
-    at = theta.size - 7
     tau = np.empty(2)
-    _cascade_torques(x, u, theta, at, tau)
-    dynamic_output(t, x, tau, theta, y)
+    _cascade_torques(x, u, theta, tau)
+    dynamic_output(t, x, tau, inner(theta, _C.dynamic), y)
 
 
-def _pack_cascade(params, horizon):
-    return np.concatenate([params["dynamic"].table(),
-                           _pack_pi(params, horizon)])
+def _cascade_values(params, horizon):
+    return dict(dynamic=params["dynamic"].values(),
+                pi=_pi_values(params, horizon))
 
 
 #: The posture and velocities are states; only the torques read u.
-_CASCADE = Kernel(cascade_update, cascade_output, _pack_cascade,
-                  feedthrough=(7, 8))
+_CASCADE = Kernel(cascade_update, cascade_output,
+                  CASCADE_LAYOUT.packing(_cascade_values), feedthrough=(7, 8))
 
 
 def pi_robot_a(options, nominal, bandwidth, name="robot_a"):

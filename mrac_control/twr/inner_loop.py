@@ -55,13 +55,15 @@ import numpy as np
 from ..kernel.jit import jitable
 from .._validation import as_positive_scalar, as_vector, lookup
 from ..kernel.kernel import Kernel, kernel_system
-from .limits import as_limits, clip_pair, limit_params, pack_limits
+from ..kernel.layout import Layout, array, real, vector
+from .limits import LIMIT_FIELDS, as_limits, clip_pair, limit_params, limited
 
 __all__ = ["InnerLoop", "velocity_pi_loop", "velocity_adaptive_loop",
            "VELOCITY_LOOPS", "DEMAND_SIGNALS", "MEASURED_VELOCITY",
            "LEARNED_EFFICIENCY", "PI_GAINS", "ADAPTIVE_DEFAULTS",
            "inner_loop_block", "inner_loop_outputs", "pi_loop_update",
-           "pi_loop_output", "adaptive_loop_update", "adaptive_loop_output"]
+           "pi_loop_output", "adaptive_loop_update", "adaptive_loop_output",
+           "PI_LOOP_LAYOUT", "ADAPTIVE_LOOP_LAYOUT"]
 
 #: Signals the inner loop reads from the outer controller: the demand.
 DEMAND_SIGNALS = ["u_d", "r_d"]
@@ -81,17 +83,37 @@ ADAPTIVE_DEFAULTS = {"bandwidth": 10.0, "gamma": (20.0, 200.0),
                      "efficiency_bounds": (0.05, 2.0)}
 
 
+def _pair(value, name):
+    return as_vector(value, name, 2)
+
+
+#: The parameter vector of `velocity_pi_loop`: the gains (kp_u, kp_r),
+#: (ki_u, ki_r) and the limits.
+PI_LOOP_LAYOUT = Layout("pi_loop", array("inner_kp", 2, check=_pair),
+                        array("inner_ki", 2, check=_pair), *LIMIT_FIELDS)
+_P = PI_LOOP_LAYOUT.slots
+#: The parameter vector of `velocity_adaptive_loop`: the lag a, the
+#: learning rates (gamma_u, gamma_r), the bounds (Lambda_min,
+#: Lambda_max) of the learned efficiency and the limits.
+ADAPTIVE_LOOP_LAYOUT = Layout(
+    "adaptive_loop", real("inner_bandwidth", check=as_positive_scalar),
+    array("inner_gamma", 2, check=_pair),
+    array("inner_efficiency_bounds", 2, check=_pair), *LIMIT_FIELDS)
+_A = ADAPTIVE_LOOP_LAYOUT.slots
+
+
 @jitable
 def pi_loop_output(t, x, u, theta, y):
     """Write the clipped command c = d + kp (d - m) + ki z.
 
-    u = (u_d, r_d, u_m, r_m); theta = [kp_u, kp_r, ki_u, ki_r, on,
-    u_max, r_max].
+    u = (u_d, r_d, u_m, r_m); theta: `PI_LOOP_LAYOUT`.
     """
-    c_u = u[0] + theta[0] * (u[0] - u[2]) + theta[2] * x[0]
-    c_r = u[1] + theta[1] * (u[1] - u[3]) + theta[3] * x[1]
-    if theta[4] != 0.0:
-        c_u, c_r = clip_pair(c_u, c_r, theta[5], theta[6])
+    kp, ki = vector(theta, _P.inner_kp, 2), vector(theta, _P.inner_ki, 2)
+    c_u = u[0] + kp[0] * (u[0] - u[2]) + ki[0] * x[0]
+    c_r = u[1] + kp[1] * (u[1] - u[3]) + ki[1] * x[1]
+    u_max, r_max = theta[_P.limit_speed], theta[_P.limit_turn_rate]
+    if limited(u_max, r_max):
+        c_u, c_r = clip_pair(c_u, c_r, u_max, r_max)
     y[0] = c_u
     y[1] = c_r
 
@@ -99,18 +121,21 @@ def pi_loop_output(t, x, u, theta, y):
 @jitable
 def _frozen(raw, error, limit, on):
     """True if a clipped channel's integrator would push it further."""
-    return on != 0.0 and abs(raw) > limit and raw * error > 0.0
+    return on and abs(raw) > limit and raw * error > 0.0
 
 
 @jitable
 def pi_loop_update(t, x, u, theta, dz):
     """Write dz = d - m per channel, 0 where clipping winds it up."""
+    kp, ki = vector(theta, _P.inner_kp, 2), vector(theta, _P.inner_ki, 2)
+    u_max, r_max = theta[_P.limit_speed], theta[_P.limit_turn_rate]
+    on = limited(u_max, r_max)
     e_u = u[0] - u[2]
     e_r = u[1] - u[3]
-    raw_u = u[0] + theta[0] * e_u + theta[2] * x[0]
-    raw_r = u[1] + theta[1] * e_r + theta[3] * x[1]
-    dz[0] = 0.0 if _frozen(raw_u, e_u, theta[5], theta[4]) else e_u
-    dz[1] = 0.0 if _frozen(raw_r, e_r, theta[6], theta[4]) else e_r
+    raw_u = u[0] + kp[0] * e_u + ki[0] * x[0]
+    raw_r = u[1] + kp[1] * e_r + ki[1] * x[1]
+    dz[0] = 0.0 if _frozen(raw_u, e_u, u_max, on) else e_u
+    dz[1] = 0.0 if _frozen(raw_r, e_r, r_max, on) else e_r
 
 
 @jitable
@@ -118,18 +143,27 @@ def adaptive_loop_output(t, x, u, theta, y):
     """Write the clipped command c = k d and the efficiencies 1 / k.
 
     x = (u_m, r_m, k_u, k_r); u = (u_d, r_d, u_a_true, r_a_true);
-    theta = [a, gamma_u, gamma_r, k_min, k_max, on, u_max, r_max].
+    theta: `ADAPTIVE_LOOP_LAYOUT`.
     """
-    k_u = _bounded(x[2], theta[3], theta[4])
-    k_r = _bounded(x[3], theta[3], theta[4])
+    k_min, k_max = _gain_bounds(theta)
+    k_u = _bounded(x[2], k_min, k_max)
+    k_r = _bounded(x[3], k_min, k_max)
     c_u = k_u * u[0]
     c_r = k_r * u[1]
-    if theta[5] != 0.0:
-        c_u, c_r = clip_pair(c_u, c_r, theta[6], theta[7])
+    u_max, r_max = theta[_A.limit_speed], theta[_A.limit_turn_rate]
+    if limited(u_max, r_max):
+        c_u, c_r = clip_pair(c_u, c_r, u_max, r_max)
     y[0] = c_u
     y[1] = c_r
     y[2] = 1.0 / k_u
     y[3] = 1.0 / k_r
+
+
+@jitable
+def _gain_bounds(theta):
+    """Return (k_min, k_max) = (1 / Lambda_max, 1 / Lambda_min)."""
+    bounds = vector(theta, _A.inner_efficiency_bounds, 2)
+    return 1.0 / bounds[1], 1.0 / bounds[0]
 
 
 @jitable
@@ -157,36 +191,27 @@ def adaptive_loop_update(t, x, u, theta, dx):
     The reference model is driven by the demand the delivered command
     realises, :math:`c_j / k_j` (:math:`= d_j` unless clipped).
     """
-    a = theta[0]
+    a = theta[_A.inner_bandwidth]
+    gamma = vector(theta, _A.inner_gamma, 2)
+    k_min, k_max = _gain_bounds(theta)
+    u_max, r_max = theta[_A.limit_speed], theta[_A.limit_turn_rate]
+    on = limited(u_max, r_max)
     for j in range(2):
-        k = _bounded(x[2 + j], theta[3], theta[4])
+        k = _bounded(x[2 + j], k_min, k_max)
         c = k * u[j]
-        if theta[5] != 0.0:
-            c = min(max(c, -theta[6 + j]), theta[6 + j])
+        if on:
+            limit = u_max if j == 0 else r_max
+            c = min(max(c, -limit), limit)
         demand = c / k
         dx[j] = a * (demand - x[j])
         error = u[2 + j] - x[j]
-        dx[2 + j] = _projected(-theta[1 + j] * error * demand, x[2 + j],
-                               theta[3], theta[4])
+        dx[2 + j] = _projected(-gamma[j] * error * demand, x[2 + j],
+                               k_min, k_max)
 
 
-def _pack_pi(params, horizon):
-    kp = as_vector(params["inner_kp"], "kp", 2)
-    ki = as_vector(params["inner_ki"], "ki", 2)
-    return np.concatenate([kp, ki, pack_limits(params)])
-
-
-def _pack_adaptive(params, horizon):
-    gamma = as_vector(params["inner_gamma"], "gamma", 2)
-    low, high = as_vector(params["inner_efficiency_bounds"],
-                          "efficiency_bounds", 2)
-    return np.concatenate([[params["inner_bandwidth"]], gamma,
-                           [1.0 / high, 1.0 / low], pack_limits(params)])
-
-
-_PI = Kernel(pi_loop_update, pi_loop_output, _pack_pi)
+_PI = Kernel(pi_loop_update, pi_loop_output, PI_LOOP_LAYOUT.packing(None))
 _ADAPTIVE = Kernel(adaptive_loop_update, adaptive_loop_output,
-                   _pack_adaptive, feedthrough=(0, 1))
+                   ADAPTIVE_LOOP_LAYOUT.packing(None), feedthrough=(0, 1))
 
 
 def _positive_pair(value, name, allow_zero=False):

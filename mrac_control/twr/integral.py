@@ -28,13 +28,15 @@ from ..kernel.jit import jitable
 from .._validation import (as_matrix, as_positive_scalar, as_weight,
                            check_system_keywords)
 from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.layout import Layout, array, matrix, real
 from .baselines import KANAYAMA_GAINS, LQR_Q, LQR_R, _operating_plant
-from .limits import limit_params, pack_limits, windup_gate
+from .limits import LIMIT_FIELDS, limit_params, limited, windup_gate
 from .posture import ERROR_LABELS
 
 __all__ = ["lqi_law", "lqi_gains", "kanayama_i_law", "INTEGRATED",
            "LQI_QI", "KANAYAMA_I_GAINS", "lqi_update", "lqi_output",
-           "kanayama_i_update", "kanayama_i_output"]
+           "kanayama_i_update", "kanayama_i_output", "LQI_LAYOUT",
+           "KANAYAMA_I_LAYOUT"]
 
 #: Rows of x = (x_e, y_e, psi_e) that are integrated: the position errors.
 INTEGRATED = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
@@ -90,41 +92,44 @@ def _check_inputs(inputs, count, factory):
                          f"...), got {len(inputs)}: {list(inputs)}")
 
 
+#: The parameter vector of `lqi_law`: the gains K (2 x 3), Ki (2 x 2)
+#: and the limits.
+LQI_LAYOUT = Layout("lqi", array("lqi_K", 2, 3, check=as_matrix),
+                    array("lqi_Ki", 2, 2, check=as_matrix), *LIMIT_FIELDS)
+_Q = LQI_LAYOUT.slots
+
+
 @jitable
 def lqi_update(t, x, u, theta, dz):
     """Write dz = (x_e, y_e), or 0 while the command is clipped.
 
-    u = (x_e, y_e, psi_e[, u_b, r_b]); theta as `lqi_output`, then
-    ``[on, u_max, r_max]`` of the limits (u_b, r_b are read when on).
+    u = (x_e, y_e, psi_e[, u_b, r_b]); theta: `LQI_LAYOUT` (u_b, r_b
+    are read when limited).
     """
     gate = 1.0
-    if theta[10] != 0.0:
+    u_max, r_max = theta[_Q.limit_speed], theta[_Q.limit_turn_rate]
+    if limited(u_max, r_max):
         y = np.empty(2)
         lqi_output(t, x, u, theta, y)
-        gate = windup_gate(u[3] - y[0], u[4] - y[1], theta, 10)
+        gate = windup_gate(u[3] - y[0], u[4] - y[1], u_max, r_max)
     dz[0] = gate * u[0]
     dz[1] = gate * u[1]
 
 
 @jitable
 def lqi_output(t, x, u, theta, y):
-    """Write y = -K e - Ki z; theta = [K (2x3), Ki (2x2)], row-major."""
+    """Write y = -K e - Ki z; theta: `LQI_LAYOUT`."""
+    K, Ki = matrix(theta, _Q.lqi_K, 2, 3), matrix(theta, _Q.lqi_Ki, 2, 2)
     for j in range(2):
         acc = 0.0
         for i in range(3):
-            acc += theta[3 * j + i] * u[i]
+            acc += K[j, i] * u[i]
         for i in range(2):
-            acc += theta[6 + 2 * j + i] * x[i]
+            acc += Ki[j, i] * x[i]
         y[j] = -acc
 
 
-def _pack_lqi(params, horizon):
-    K = as_matrix(params["lqi_K"], "lqi_K", (2, 3))
-    Ki = as_matrix(params["lqi_Ki"], "lqi_Ki", (2, 2))
-    return np.concatenate([K.ravel(), Ki.ravel(), pack_limits(params)])
-
-
-_LQI = Kernel(lqi_update, lqi_output, _pack_lqi)
+_LQI = Kernel(lqi_update, lqi_output, LQI_LAYOUT.packing(None))
 
 
 def lqi_law(u_b, r_b, Q=None, R=None, Qi=None, limits=None, **kwargs):
@@ -179,18 +184,28 @@ def lqi_law(u_b, r_b, Q=None, R=None, Qi=None, limits=None, **kwargs):
                                 **limit_params(limits)}, **kwargs)
 
 
+#: The parameter vector of `kanayama_i_law`: the five gains (> 0) and
+#: the limits.
+KANAYAMA_I_LAYOUT = Layout(
+    "kanayama_i", *(real(key, check=as_positive_scalar)
+                    for key in ("Kx", "Ky", "Ktheta", "Kix", "Kiy")),
+    *LIMIT_FIELDS)
+_K = KANAYAMA_I_LAYOUT.slots
+
+
 @jitable
 def kanayama_i_update(t, x, u, theta, dz):
     """Write dz = (x_e, y_e), or 0 while the command is clipped.
 
-    u = (x_e, y_e, psi_e, u_b[, r_b]); theta as `kanayama_i_output`,
-    then ``[on, u_max, r_max]`` of the limits (r_b is read when on).
+    u = (x_e, y_e, psi_e, u_b[, r_b]); theta: `KANAYAMA_I_LAYOUT` (r_b
+    is read when limited).
     """
     gate = 1.0
-    if theta[5] != 0.0:
+    u_max, r_max = theta[_K.limit_speed], theta[_K.limit_turn_rate]
+    if limited(u_max, r_max):
         y = np.empty(2)
         kanayama_i_output(t, x, u, theta, y)
-        gate = windup_gate(u[3] - y[0], u[4] - y[1], theta, 5)
+        gate = windup_gate(u[3] - y[0], u[4] - y[1], u_max, r_max)
     dz[0] = gate * u[0]
     dz[1] = gate * u[1]
 
@@ -199,24 +214,16 @@ def kanayama_i_update(t, x, u, theta, dz):
 def kanayama_i_output(t, x, u, theta, y):
     """Write Kanayama's (u_1, u_2) minus the integral terms.
 
-    u = (x_e, y_e, psi_e, u_b); theta = [Kx, Ky, Ktheta, Kix, Kiy].
+    u = (x_e, y_e, psi_e, u_b); theta: `KANAYAMA_I_LAYOUT`.
     """
-    y[0] = (u[3] * (1.0 - np.cos(u[2])) - theta[0] * u[0]
-            - theta[3] * x[0])
-    y[1] = (-u[3] * (theta[1] * u[1] + theta[2] * np.sin(u[2]))
-            - u[3] * u[3] * theta[4] * x[1])
+    y[0] = (u[3] * (1.0 - np.cos(u[2])) - theta[_K.Kx] * u[0]
+            - theta[_K.Kix] * x[0])
+    y[1] = (-u[3] * (theta[_K.Ky] * u[1] + theta[_K.Ktheta] * np.sin(u[2]))
+            - u[3] * u[3] * theta[_K.Kiy] * x[1])
 
 
-_KANAYAMA_I_KEYS = ("Kx", "Ky", "Ktheta", "Kix", "Kiy")
-
-
-def _pack_kanayama_i(params, horizon):
-    return np.concatenate([[as_positive_scalar(params[key], key)
-                            for key in _KANAYAMA_I_KEYS],
-                           pack_limits(params)])
-
-
-_KANAYAMA_I = Kernel(kanayama_i_update, kanayama_i_output, _pack_kanayama_i)
+_KANAYAMA_I = Kernel(kanayama_i_update, kanayama_i_output,
+                     KANAYAMA_I_LAYOUT.packing(None))
 
 
 def kanayama_i_law(Kx=None, Ky=None, Ktheta=None, Kix=None, Kiy=None,

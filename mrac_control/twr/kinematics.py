@@ -2,11 +2,10 @@
 
 import math
 
-import numpy as np
-
 from ..kernel.jit import jitable
 from .._validation import check_system_keywords
 from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.layout import NO_PARAMETERS
 
 __all__ = ["unicycle", "unicycle_update", "states_output", "UNICYCLE"]
 
@@ -26,13 +25,9 @@ def states_output(t, x, u, theta, y):
         y[i] = x[i]
 
 
-def _no_params(params, horizon):
-    return np.zeros(0)
-
-
 #: The unicycle's equations (eqs. 3-8).
-UNICYCLE = Kernel(unicycle_update, states_output, _no_params,
-                  feedthrough=False)
+UNICYCLE = Kernel(unicycle_update, states_output,
+                  NO_PARAMETERS.packing(None), feedthrough=False)
 
 
 def unicycle(robot="a", **kwargs):

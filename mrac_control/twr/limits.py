@@ -44,11 +44,13 @@ import numpy as np
 from ..kernel.jit import jitable
 from .._validation import as_positive_scalar, check_system_keywords
 from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.layout import Layout, real
 from .posture import twr_input_matrix
 
 __all__ = ["CommandLimits", "HUSKY_LIMITS", "limited_command",
-           "limited_command_output", "windup_gate", "clip_pair",
-           "shield_reference_model", "limit_params", "DEFICIT_OUTPUTS"]
+           "limited_command_output", "windup_gate", "clip_pair", "limited",
+           "shield_reference_model", "limit_params", "DEFICIT_OUTPUTS",
+           "LIMIT_FIELDS", "LIMITS_LAYOUT"]
 
 #: Outputs of `limited_command` after the clipped commands.
 DEFICIT_OUTPUTS = ["du[0]", "du[1]"]
@@ -151,14 +153,24 @@ def limit_params(limits):
     return {"limit_speed": limits.speed, "limit_turn_rate": limits.turn_rate}
 
 
-def pack_limits(params):
-    """Return ``[on, u_max, r_max]`` from `limit_params` values."""
-    u_max = float(params.get("limit_speed", 0.0))
-    r_max = float(params.get("limit_turn_rate", 0.0))
-    if u_max < 0 or r_max < 0 or not np.isfinite(u_max + r_max):
-        raise ValueError(f"limit_speed, limit_turn_rate: expected finite "
-                         f"numbers >= 0, got {u_max!r}, {r_max!r}")
-    return np.array([1.0 if u_max > 0 and r_max > 0 else 0.0, u_max, r_max])
+def _limit(value, name):
+    return as_positive_scalar(value, name, allow_zero=True)
+
+
+#: The limits as fields of a kernel's `mrac_control.kernel.Layout`, named
+#: as `limit_params`: ``limit_speed`` and ``limit_turn_rate``, finite and
+#: >= 0 (0: no limit; both > 0: limited, see `limited`).
+LIMIT_FIELDS = (real("limit_speed", 0.0, check=_limit),
+                real("limit_turn_rate", 0.0, check=_limit))
+#: The parameter vector of `limited_command`: the limits alone.
+LIMITS_LAYOUT = Layout("limits", *LIMIT_FIELDS)
+_L = LIMITS_LAYOUT.slots
+
+
+@jitable
+def limited(u_max, r_max):
+    """True if both limits are set (> 0): the command is clipped."""
+    return u_max > 0.0 and r_max > 0.0
 
 
 @jitable
@@ -168,15 +180,14 @@ def clip_pair(u, r, u_max, r_max):
 
 
 @jitable
-def windup_gate(u, r, theta, at):
+def windup_gate(u, r, u_max, r_max):
     """Return 0.0 if the command (u, r) is beyond a limit, else 1.0.
 
-    ``theta[at:at + 3]`` is ``[on, u_max, r_max]`` (`pack_limits`); with
-    ``on == 0`` the gate is always 1.
+    Without limits (`limited` false) the gate is always 1.
     """
-    if theta[at] == 0.0:
+    if not limited(u_max, r_max):
         return 1.0
-    if abs(u) > theta[at + 1] or abs(r) > theta[at + 2]:
+    if abs(u) > u_max or abs(r) > r_max:
         return 0.0
     return 1.0
 
@@ -185,12 +196,13 @@ def windup_gate(u, r, theta, at):
 def limited_command_output(t, x, u, theta, y):
     """Write the clipped (u_a, r_a) and the deficit du.
 
-    u = (u_b, r_b, u_1, u_2); theta = [on, u_max, r_max].
+    u = (u_b, r_b, u_1, u_2); theta: `LIMITS_LAYOUT`.
     """
     u_a = u[0] - u[2]
     r_a = u[1] - u[3]
-    if theta[0] != 0.0:
-        u_c, r_c = clip_pair(u_a, r_a, theta[1], theta[2])
+    u_max, r_max = theta[_L.limit_speed], theta[_L.limit_turn_rate]
+    if limited(u_max, r_max):
+        u_c, r_c = clip_pair(u_a, r_a, u_max, r_max)
     else:
         u_c, r_c = u_a, r_a
     y[0] = u_c
@@ -200,7 +212,7 @@ def limited_command_output(t, x, u, theta, y):
 
 
 _LIMITED_COMMAND = Kernel(None, limited_command_output,
-                          lambda params, horizon: pack_limits(params))
+                          LIMITS_LAYOUT.packing(None))
 
 
 def limited_command(limits, outputs=("u_a", "r_a"), **kwargs):

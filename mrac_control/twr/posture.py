@@ -6,12 +6,17 @@ import numpy as np
 from ..kernel.jit import jitable
 from .._validation import as_sample_time, as_vector, check_system_keywords
 from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.layout import NO_PARAMETERS, Layout, flag
 from .kinematics import states_output
 
 __all__ = ["body_frame_error", "posture_error", "error_dynamics",
            "linearized_plant", "twr_input_matrix", "wrap_angle",
            "body_frame", "wrapped", "posture_error_output",
-           "error_dynamics_update"]
+           "error_dynamics_update", "POSTURE_ERROR_LAYOUT"]
+
+#: The parameter vector of `posture_error`: whether psi_e is wrapped.
+POSTURE_ERROR_LAYOUT = Layout("posture_error", flag("wrap"))
+_P = POSTURE_ERROR_LAYOUT.slots
 
 #: Posture-error signal names, in state order (x_e, y_e, psi_e).
 ERROR_LABELS = ["x_e", "y_e", "psi_e"]
@@ -51,12 +56,13 @@ def heading_error(difference):
 def posture_error_output(t, x, u, theta, y):
     """Write eq. 13 for u = (x_a, y_a, psi_a, x_b, y_b, psi_b).
 
-    theta = [wrap]: psi_e is wrapped to (-pi, pi] when wrap is 1.
+    theta: `POSTURE_ERROR_LAYOUT`; psi_e is wrapped to (-pi, pi] when
+    ``wrap``.
     """
     xe, ye, pe = body_frame(u[0], u[1], u[2], u[3], u[4], u[5])
     y[0] = xe
     y[1] = ye
-    y[2] = heading_error(pe) if theta[0] != 0.0 else pe
+    y[2] = heading_error(pe) if theta[_P.wrap] != 0.0 else pe
 
 
 @jitable
@@ -147,11 +153,8 @@ def posture_error(wrap=False, **kwargs):
     return kernel_system(_POSTURE_ERROR, {"wrap": wrap}, **kwargs)
 
 
-def _pack_wrap(params, horizon):
-    return np.array([float(bool(params["wrap"]))])
-
-
-_POSTURE_ERROR = Kernel(None, posture_error_output, _pack_wrap)
+_POSTURE_ERROR = Kernel(None, posture_error_output,
+                        POSTURE_ERROR_LAYOUT.packing(None))
 
 
 def error_dynamics(**kwargs):
@@ -183,8 +186,7 @@ def error_dynamics(**kwargs):
 
 
 _ERROR_DYNAMICS = Kernel(error_dynamics_update, states_output,
-                         lambda params, horizon: np.zeros(0),
-                         feedthrough=False)
+                         NO_PARAMETERS.packing(None), feedthrough=False)
 
 
 def twr_input_matrix():

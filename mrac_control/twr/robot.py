@@ -34,13 +34,15 @@ from .._memory import check_noise_grid
 from .._validation import (as_positive_scalar, as_vector,
                            check_system_keywords, ndim_of)
 from ..kernel.kernel import Kernel, kernel_system
+from ..kernel.layout import (Layout, array, code, flag, matrix, real, size,
+                             vector)
 from .noise import INTERPOLATIONS, NoiseSignal, as_seed, noise_value
-from .schedule import (check_effect, check_schedule, ground_velocities,
-                       schedule_table)
+from .schedule import (SEGMENT, check_effect, check_schedule,
+                       ground_velocities, schedule_table)
 from .wheels import SATURATION_MODES, body_pair, wheel_pair, saturated_pair
 
 __all__ = ["RobotOptions", "realistic_robot", "ROBOT_OUTPUTS",
-           "robot_update", "robot_output", "pack_robot", "ROBOT_PARAMS"]
+           "robot_update", "robot_output", "ROBOT_LAYOUT", "ROBOT_PARAMS"]
 
 #: Outputs of `realistic_robot` besides the measured ``x_a, y_a, psi_a``.
 ROBOT_OUTPUTS = ["x_a_true", "y_a_true", "psi_a_true", "u_a_true",
@@ -334,19 +336,27 @@ ROBOT_PARAMS = ("wheel_radius", "track_width", "max_wheel_speed",
                 "heading_bias", "schedule", "noise_std", "noise_dt",
                 "noise_seed", "noise_interpolation")
 
-#: Length of the header of the robot's parameter vector.
-_HEADER = 13
+#: The robot's parameter vector: R, b, the wheel-speed limit (0: none)
+#: and how it is enforced; whether there is a lag and its rates 1/tau;
+#: whether there is noise, its grid spacing and interpolation, and its
+#: samples (3 channels x ``samples``, each covering [0, horizon]: the
+#: horizon sizes the table when the vector is packed); the ground's
+#: segment table (`mrac_control.twr.schedule.schedule_table`).
+ROBOT_LAYOUT = Layout(
+    "robot", real("wheel_radius"), real("track_width"),
+    real("max_wheel_speed"),
+    code("saturation", {mode: k for k, mode in enumerate(SATURATION_MODES)}),
+    flag("lag"), real("lag_rate_u"), real("lag_rate_r"),
+    flag("noise"), real("noise_dt"),
+    code("noise_interpolation",
+         {mode: k for k, mode in enumerate(INTERPOLATIONS)}),
+    size("samples"), array("noise_table", 3, "samples"),
+    size("segments"), array("ground", "segments", SEGMENT))
+_L = ROBOT_LAYOUT.slots
 
 
-def pack_robot(params, horizon):
-    """Return the robot's parameter vector for `params` and a horizon.
-
-    Layout: ``[R, b, limit (0: none), mode (0 clip, 1 scale), kappa_u,
-    kappa_r, lag, 1/tau_u, 1/tau_r, noise, noise_dt, interpolation,
-    samples per channel]``, then the noise samples of x, y, psi (each
-    channel covering [0, horizon]), then the ground's segment table
-    (`mrac_control.twr.schedule.schedule_table`).
-    """
+def _robot_values(params, horizon):
+    """Return the `ROBOT_LAYOUT` values of `params` for a horizon."""
     opts = RobotOptions(**{key: params[key] for key in ROBOT_PARAMS
                            if key in params}).check()
     lag = opts.time_constant
@@ -357,28 +367,36 @@ def pack_robot(params, horizon):
         # the block's other function (update or output)
         check_noise_grid(float(horizon), opts.noise_dt, noise.size, None,
                          "noise_dt", copies=3)
-    table = (np.zeros((3, 0)) if noise is None else noise.table(horizon))
-    header = [opts.wheel_radius, opts.track_width,
-              0.0 if opts.max_wheel_speed is None else opts.max_wheel_speed,
-              float(SATURATION_MODES.index(opts.saturation)), *opts.slip,
-              0.0 if lag is None else 1.0,
-              *([0.0, 0.0] if lag is None else [1.0 / tau for tau in lag]),
-              0.0 if noise is None else 1.0, opts.noise_dt,
-              float(INTERPOLATIONS.index(opts.noise_interpolation)),
-              float(table.shape[1])]
-    ground = schedule_table(opts.slip, opts.radius_error, opts.heading_bias,
-                            opts.schedule)
-    return np.concatenate([header, table.ravel(), ground])
+    rate_u, rate_r = (0.0, 0.0) if lag is None else (1.0 / tau for tau in lag)
+    return dict(
+        wheel_radius=opts.wheel_radius, track_width=opts.track_width,
+        max_wheel_speed=(0.0 if opts.max_wheel_speed is None
+                         else opts.max_wheel_speed),
+        saturation=opts.saturation, lag=lag is not None,
+        lag_rate_u=rate_u, lag_rate_r=rate_r, noise=noise is not None,
+        noise_dt=opts.noise_dt,
+        noise_interpolation=opts.noise_interpolation,
+        noise_table=(np.zeros((3, 0)) if noise is None
+                     else noise.table(horizon)),
+        ground=schedule_table(opts.slip, opts.radius_error,
+                              opts.heading_bias, opts.schedule))
+
+
+@jitable
+def _ground(theta):
+    """Return the ground's segment table in theta."""
+    return matrix(theta, _L.ground, int(theta[_L.segments]), SEGMENT)
 
 
 @jitable
 def _body_velocities(u, theta):
     """Return (w_R, w_L, u_s, r_s): saturated wheels and body speeds."""
-    R = theta[0]
-    b = theta[1]
+    R = theta[_L.wheel_radius]
+    b = theta[_L.track_width]
     w_R, w_L = wheel_pair(u[0], u[1], R, b)
-    if theta[2] > 0.0:
-        w_R, w_L = saturated_pair(w_R, w_L, theta[2], int(theta[3]))
+    limit = theta[_L.max_wheel_speed]
+    if limit > 0.0:
+        w_R, w_L = saturated_pair(w_R, w_L, limit, int(theta[_L.saturation]))
         u_s, r_s = body_pair(w_R, w_L, R, b)
         return w_R, w_L, u_s, r_s
     return w_R, w_L, u[0], u[1]
@@ -388,17 +406,17 @@ def _body_velocities(u, theta):
 def robot_update(t, x, u, theta, dx):
     """Write the derivative of the true posture (and lagged speeds)."""
     w_R, w_L, u_s, r_s = _body_velocities(u, theta)
-    if theta[6] != 0.0:
+    if theta[_L.lag] != 0.0:
         u_l = x[3]
         r_l = x[4]
-        dx[3] = theta[7] * (u_s - x[3])
-        dx[4] = theta[8] * (r_s - x[4])
+        dx[3] = theta[_L.lag_rate_u] * (u_s - x[3])
+        dx[4] = theta[_L.lag_rate_r] * (r_s - x[4])
     else:
         u_l = u_s
         r_l = r_s
-    u_t, r_t = ground_velocities(t, u_l, r_l, theta,
-                                 _HEADER + 3 * int(theta[12]), theta[0],
-                                 theta[1])
+    u_t, r_t = ground_velocities(t, u_l, r_l, _ground(theta),
+                                 theta[_L.wheel_radius],
+                                 theta[_L.track_width])
     dx[0] = u_t * math.cos(x[2])
     dx[1] = u_t * math.sin(x[2])
     dx[2] = r_t
@@ -408,27 +426,29 @@ def robot_update(t, x, u, theta, dx):
 def robot_output(t, x, u, theta, y):
     """Write the measured posture, then `ROBOT_OUTPUTS`."""
     w_R, w_L, u_s, r_s = _body_velocities(u, theta)
-    if theta[6] != 0.0:
+    if theta[_L.lag] != 0.0:
         u_s = x[3]
         r_s = x[4]
     for i in range(3):
         y[i] = x[i]
         y[3 + i] = x[i]
-    count = int(theta[12])
-    if theta[9] != 0.0:
+    if theta[_L.noise] != 0.0:
+        count = int(theta[_L.samples])
+        samples = vector(theta, _L.noise_table, 3 * count)
         for i in range(3):
-            y[i] += noise_value(t, theta, _HEADER + i * count, theta[10],
-                                int(theta[11]))
-    y[6], y[7] = ground_velocities(t, u_s, r_s, theta, _HEADER + 3 * count,
-                                   theta[0], theta[1])
+            y[i] += noise_value(t, samples, i * count, theta[_L.noise_dt],
+                                int(theta[_L.noise_interpolation]))
+    y[6], y[7] = ground_velocities(t, u_s, r_s, _ground(theta),
+                                   theta[_L.wheel_radius],
+                                   theta[_L.track_width])
     y[8] = w_R
     y[9] = w_L
 
 
 #: Without a lag the true velocities and the wheel speeds read the
 #: command; the postures never do.
-_ROBOT = Kernel(robot_update, robot_output, pack_robot,
-                feedthrough=(6, 7, 8, 9))
+_ROBOT = Kernel(robot_update, robot_output,
+                ROBOT_LAYOUT.packing(_robot_values), feedthrough=(6, 7, 8, 9))
 #: With a lag only the wheel speeds read the command.
-_LAG_ROBOT = Kernel(robot_update, robot_output, pack_robot,
-                    feedthrough=(8, 9))
+_LAG_ROBOT = Kernel(robot_update, robot_output,
+                    ROBOT_LAYOUT.packing(_robot_values), feedthrough=(8, 9))

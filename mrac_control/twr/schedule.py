@@ -36,8 +36,8 @@ __all__ = ["SCHEDULED", "check_schedule", "schedule_table",
 
 #: Effects a schedule may change.
 SCHEDULED = ("slip", "radius_error", "heading_bias")
-#: Numbers per segment of the table: t_start, kappa_u, kappa_r, rho_R,
-#: rho_L, heading bias.
+#: Numbers per segment (row) of the table: t_start, kappa_u, kappa_r,
+#: rho_R, rho_L, heading bias.
 SEGMENT = 6
 
 
@@ -112,8 +112,11 @@ def _changes(entry, label):
 def schedule_table(slip, radius_error, heading_bias, schedule):
     """Return the segment table read by `ground_velocities`.
 
-    Layout: ``[count, then count segments of SEGMENT numbers]``; the
-    first segment starts at t = 0 with the options' own values.
+    Returns
+    -------
+    ndarray, (count, SEGMENT)
+        One row per segment, the first starting at t = 0 with the
+        options' own values.
     """
     state = {"slip": tuple(slip), "radius_error": tuple(radius_error),
              "heading_bias": float(heading_bias)}
@@ -121,25 +124,24 @@ def schedule_table(slip, radius_error, heading_bias, schedule):
     for t, changes in schedule:
         state.update(dict(changes))
         rows.append((t, dict(state)))
-    table = [[t, *s["slip"], *s["radius_error"], s["heading_bias"]]
-             for t, s in rows]
-    return np.concatenate([[float(len(rows))], np.ravel(table)])
+    return np.array([[t, *s["slip"], *s["radius_error"], s["heading_bias"]]
+                     for t, s in rows], dtype=float)
 
 
 @jitable
-def ground_velocities(t, u, r, theta, at, R, b):
+def ground_velocities(t, u, r, table, R, b):
     """Return the ground's (u, r) at time t from the inner loop's (u, r).
 
-    `at` is the offset of the `schedule_table` in theta.
+    `table` is the `schedule_table`, (count, SEGMENT).
     """
-    count = int(theta[at])
-    seg = at + 1
+    count = table.shape[0]
+    seg = 0
     for k in range(1, count):
-        if t >= theta[at + 1 + k * SEGMENT]:
-            seg = at + 1 + k * SEGMENT
-    rho_R = theta[seg + 3]
-    rho_L = theta[seg + 4]
+        if t >= table[k, 0]:
+            seg = k
+    rho_R = table[seg, 3]
+    rho_L = table[seg, 4]
     if rho_R != 1.0 or rho_L != 1.0:
         w_R, w_L = wheel_pair(u, r, R, b)
         u, r = body_pair(rho_R * w_R, rho_L * w_L, R, b)
-    return theta[seg + 1] * u, theta[seg + 2] * r + theta[seg + 5]
+    return table[seg, 1] * u, table[seg, 2] * r + table[seg, 5]

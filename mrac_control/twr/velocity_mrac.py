@@ -40,12 +40,14 @@ from ..kernel.jit import jitable
 from .._validation import as_positive_scalar, check_system_keywords
 from ..blocks.law import adaptive_law
 from ..kernel.kernel import Kernel, kernel_system, with_param_prefix
+from ..kernel.layout import Layout, real
 from ..design.matching import ideal_gains
 from ..blocks.refmodel import lyapunov_matrix, reference_model
 from .dynamic import DynamicOptions, wheel_torques
 
 __all__ = ["velocity_model", "velocity_mrac", "wrench_torques",
-           "wrench_torques_output", "DEFAULT_VELOCITY_GAMMA"]
+           "wrench_torques_output", "DEFAULT_VELOCITY_GAMMA",
+           "WRENCH_LAYOUT"]
 
 #: Default learning rate gamma of `velocity_mrac`, chosen on a 3x payload
 #: at t = 10 s under Kanayama's controller: the largest position error
@@ -72,21 +74,26 @@ def velocity_model(options):
     if not isinstance(options, DynamicOptions):
         raise TypeError(f"options: expected a DynamicOptions, got "
                         f"{type(options).__name__}")
-    table = options.table()
-    m, inertia = table[7], table[8]
-    return (-np.diag([table[2] / m, table[3] / inertia]),
+    values = options.values()
+    m, inertia = values["payload"][0, 1:]
+    d_v, d_w = values["friction_v"], values["friction_w"]
+    return (-np.diag([d_v / m, d_w / inertia]),
             np.diag([1.0 / m, 1.0 / inertia]))
+
+
+#: The parameter vector of `wrench_torques`: R and b (m).
+WRENCH_LAYOUT = Layout("wrench", real("wrench_radius"), real("wrench_track"))
+_W = WRENCH_LAYOUT.slots
 
 
 @jitable
 def wrench_torques_output(t, x, u, theta, y):
     """Write (tau_R, tau_L) = R/2 (F +- 2 M / b) from u = (F, M)."""
-    y[0], y[1] = wheel_torques(u[0], u[1], theta[0], theta[1])
+    y[0], y[1] = wheel_torques(u[0], u[1], theta[_W.wrench_radius],
+                               theta[_W.wrench_track])
 
 
-_WRENCH = Kernel(None, wrench_torques_output,
-                 lambda params, horizon: np.array(
-                     [params["wrench_radius"], params["wrench_track"]]))
+_WRENCH = Kernel(None, wrench_torques_output, WRENCH_LAYOUT.packing(None))
 
 
 def wrench_torques(wheel_radius, track_width, **kwargs):
