@@ -312,3 +312,38 @@ def _positive(value, name):
     if value <= 0:
         raise ValueError(f"{name}: must be > 0, got {value}")
     return value
+
+
+_SPECIALISED = {
+    "robot, adaptive loop, kanayama_i": (dict(
+        robot=twr.RobotOptions(noise_std=0.01, time_constant=0.1,
+                               max_wheel_speed=30.0, saturation="scale",
+                               schedule=((1.0, {"slip": 0.5}),)),
+        limits=twr.CommandLimits(2.0, 1.0), inner_loop="adaptive"),
+        "kanayama_i"),
+    "dynamic cascade, lqr": (dict(robot=twr.DynamicRobot(
+        options=twr.DynamicOptions(payload=((1.0, 15.0, 0.8),)))), "lqr"),
+}
+
+
+@pytest.mark.numba
+@pytest.mark.parametrize("case", sorted(_SPECIALISED))
+def test_a_specialised_robot_loop_computes_what_the_general_one_does(case):
+    from mrac_control.engine.codegen import LoopCode
+    changes, controller = _SPECIALISED[case]
+    loop, x0 = twr.build_loop(twr.paper_scenario().replace(**changes),
+                              controller)
+    code = LoopCode(loop)
+    theta = code.theta({}, 5.0)
+    # the robot's codes and flags are structure; its tables' lengths not
+    assert any(entry is not None and entry[0][0] in ("robot", "cascade")
+               for entry in code.structure(theta))
+    z, u = x0 + 0.01 * np.arange(x0.size), np.zeros(loop.ninputs)
+    out = []
+    for module in (code.module(True, theta), code.module(True)):
+        dz, sig, y = (np.zeros(n) for n in (z.size, module.NSIG,
+                                             module.NOUT))
+        module.rhs(1.3, z, u, theta, dz, sig)
+        module.out_fn(1.3, z, u, theta, y, sig)
+        out.append(np.concatenate([dz, y]))
+    np.testing.assert_array_equal(out[0], out[1])

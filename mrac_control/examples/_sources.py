@@ -21,23 +21,25 @@ __all__ = ["sine_source", "step_source"]
 _SINES = Layout("sines", size("p"), size("terms"), flag("square"),
                 array("terms_table", "p * terms", 3))
 _S = _SINES.slots
+_sines_static = _SINES.static
 #: A staircase: the period and the levels.
 _STEPS = Layout("steps", real("period"), size("count"),
                 array("levels", "count"))
 _T = _STEPS.slots
+_steps_static = _STEPS.static
 
 
 @jitable
 def _sines_output(t, x, u, theta, y):
-    p, terms = int(theta[_S.p]), int(theta[_S.terms])
-    square = theta[_S.square]
+    p, terms = _sines_static(theta, _S.p), _sines_static(theta, _S.terms)
+    square = _sines_static(theta, _S.square)
     table = matrix(theta, _S.terms_table, p * terms, 3)
     for k in range(p):
         acc = 0.0
         for j in range(terms):
             i = k * terms + j
             value = math.sin(table[i, 1] * t + table[i, 2])
-            if square != 0.0:
+            if square:
                 value = 1.0 if value > 0.0 else (-1.0 if value < 0.0 else 0.0)
             acc += table[i, 0] * value
         y[k] = acc
@@ -45,7 +47,7 @@ def _sines_output(t, x, u, theta, y):
 
 @jitable
 def _steps_output(t, x, u, theta, y):
-    period, count = theta[_T.period], int(theta[_T.count])
+    period, count = theta[_T.period], _steps_static(theta, _T.count)
     k = int(math.floor(t / period)) % count
     y[0] = vector(theta, _T.levels, count)[k]
 

@@ -179,12 +179,13 @@ _L1_PLANT = Layout("l1_plant", size("n"), array("Am", "n", "n"),
                    array("b", "n"), array("uncertainty", "n"),
                    real("sigma"))
 _P = _L1_PLANT.slots
+_static = _L1_PLANT.static
 
 
 @jitable
 def _l1_plant_update(t, x, u, theta, dx):
     # x' = Am x + b (u + theta'x + sigma)
-    n = int(theta[_P.n])
+    n = _static(theta, _P.n)
     Am, b = matrix(theta, _P.Am, n, n), vector(theta, _P.b, n)
     weights = vector(theta, _P.uncertainty, n)
     delta = u[0] + theta[_P.sigma]

@@ -57,13 +57,14 @@ def _operating_plant(u_b, r_b):
 STATE_FEEDBACK_LAYOUT = Layout("state_feedback", size("rows"), size("cols"),
                                array("K", "rows", "cols", check=as_matrix))
 _S = STATE_FEEDBACK_LAYOUT.slots
+_static = STATE_FEEDBACK_LAYOUT.static
 
 
 @jitable
 def state_feedback_output(t, x, u, theta, y):
     """Write y = -K u; theta: `STATE_FEEDBACK_LAYOUT`."""
-    rows = int(theta[_S.rows])
-    cols = int(theta[_S.cols])
+    rows = _static(theta, _S.rows)
+    cols = _static(theta, _S.cols)
     K = matrix(theta, _S.K, rows, cols)
     for j in range(rows):
         acc = 0.0

@@ -44,7 +44,7 @@ __all__ = ["DynamicOptions", "dynamic_robot", "velocity_pi",
 #: m, I) per segment, the first at t = 0.
 DYNAMIC_LAYOUT = Layout(
     "dynamic", real("wheel_radius"), real("track_width"), real("friction_v"),
-    real("friction_w"), real("max_torque"), size("rows"),
+    real("friction_w"), real("max_torque"), size("rows", static=False),
     array("payload", "rows", 3))
 _D = DYNAMIC_LAYOUT.slots
 

@@ -17,6 +17,7 @@ __all__ = ["body_frame_error", "posture_error", "error_dynamics",
 #: The parameter vector of `posture_error`: whether psi_e is wrapped.
 POSTURE_ERROR_LAYOUT = Layout("posture_error", flag("wrap"))
 _P = POSTURE_ERROR_LAYOUT.slots
+_static = POSTURE_ERROR_LAYOUT.static
 
 #: Posture-error signal names, in state order (x_e, y_e, psi_e).
 ERROR_LABELS = ["x_e", "y_e", "psi_e"]
@@ -62,7 +63,7 @@ def posture_error_output(t, x, u, theta, y):
     xe, ye, pe = body_frame(u[0], u[1], u[2], u[3], u[4], u[5])
     y[0] = xe
     y[1] = ye
-    y[2] = heading_error(pe) if theta[_P.wrap] != 0.0 else pe
+    y[2] = heading_error(pe) if _static(theta, _P.wrap) else pe
 
 
 @jitable

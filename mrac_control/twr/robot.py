@@ -341,7 +341,8 @@ ROBOT_PARAMS = ("wheel_radius", "track_width", "max_wheel_speed",
 #: whether there is noise, its grid spacing and interpolation, and its
 #: samples (3 channels x ``samples``, each covering [0, horizon]: the
 #: horizon sizes the table when the vector is packed); the ground's
-#: segment table (`mrac_control.twr.schedule.schedule_table`).
+#: segment table (`mrac_control.twr.schedule.schedule_table`). The
+#: tables' lengths vary by run, so they are not part of the structure.
 ROBOT_LAYOUT = Layout(
     "robot", real("wheel_radius"), real("track_width"),
     real("max_wheel_speed"),
@@ -350,9 +351,10 @@ ROBOT_LAYOUT = Layout(
     flag("noise"), real("noise_dt"),
     code("noise_interpolation",
          {mode: k for k, mode in enumerate(INTERPOLATIONS)}),
-    size("samples"), array("noise_table", 3, "samples"),
-    size("segments"), array("ground", "segments", SEGMENT))
+    size("samples", static=False), array("noise_table", 3, "samples"),
+    size("segments", static=False), array("ground", "segments", SEGMENT))
 _L = ROBOT_LAYOUT.slots
+_static = ROBOT_LAYOUT.static
 
 
 def _robot_values(params, horizon):
@@ -396,7 +398,8 @@ def _body_velocities(u, theta):
     w_R, w_L = wheel_pair(u[0], u[1], R, b)
     limit = theta[_L.max_wheel_speed]
     if limit > 0.0:
-        w_R, w_L = saturated_pair(w_R, w_L, limit, int(theta[_L.saturation]))
+        w_R, w_L = saturated_pair(w_R, w_L, limit,
+                                  _static(theta, _L.saturation))
         u_s, r_s = body_pair(w_R, w_L, R, b)
         return w_R, w_L, u_s, r_s
     return w_R, w_L, u[0], u[1]
@@ -406,7 +409,7 @@ def _body_velocities(u, theta):
 def robot_update(t, x, u, theta, dx):
     """Write the derivative of the true posture (and lagged speeds)."""
     w_R, w_L, u_s, r_s = _body_velocities(u, theta)
-    if theta[_L.lag] != 0.0:
+    if _static(theta, _L.lag):
         u_l = x[3]
         r_l = x[4]
         dx[3] = theta[_L.lag_rate_u] * (u_s - x[3])
@@ -426,18 +429,18 @@ def robot_update(t, x, u, theta, dx):
 def robot_output(t, x, u, theta, y):
     """Write the measured posture, then `ROBOT_OUTPUTS`."""
     w_R, w_L, u_s, r_s = _body_velocities(u, theta)
-    if theta[_L.lag] != 0.0:
+    if _static(theta, _L.lag):
         u_s = x[3]
         r_s = x[4]
     for i in range(3):
         y[i] = x[i]
         y[3 + i] = x[i]
-    if theta[_L.noise] != 0.0:
+    if _static(theta, _L.noise):
         count = int(theta[_L.samples])
         samples = vector(theta, _L.noise_table, 3 * count)
         for i in range(3):
             y[i] += noise_value(t, samples, i * count, theta[_L.noise_dt],
-                                int(theta[_L.noise_interpolation]))
+                                _static(theta, _L.noise_interpolation))
     y[6], y[7] = ground_velocities(t, u_s, r_s, _ground(theta),
                                    theta[_L.wheel_radius],
                                    theta[_L.track_width])

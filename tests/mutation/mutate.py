@@ -162,7 +162,8 @@ MUTANTS = [
       "factor = np.maximum(1.0, np.abs(w_R) / limit)",
       "test_robot", "test_value_checks"),
     m("robot-ignores-scale-mode", "twr/robot.py",
-      "w_R, w_L = saturated_pair(w_R, w_L, limit, int(theta[_L.saturation]))",
+      "w_R, w_L = saturated_pair(w_R, w_L, limit,\n"
+      "                                  _static(theta, _L.saturation))",
       "w_R, w_L = saturated_pair(w_R, w_L, limit, 0)",
       "test_robot", "test_value_checks"),
     m("lag-rate-1.01", "twr/robot.py",
