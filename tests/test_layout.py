@@ -9,6 +9,7 @@ from mrac_control import examples, twr
 from mrac_control.kernel import layout as lay
 from mrac_control.kernel.law_equations import LAW_LAYOUT, law_update
 from mrac_control.twr.models.limits import LIMITS_LAYOUT, limit_params
+from mrac_control.twr.models.cascade import INNER_LOOPS
 from mrac_control.twr.models.robot import ROBOT_LAYOUT
 
 GAIN = lay.Layout("gain", lay.size("m"), lay.size("n"), lay.real("k", 2.0),
@@ -215,7 +216,7 @@ _ROBOTS = {
     "limited": dict(robot=twr.RobotOptions(max_wheel_speed=30.0),
                     limits=twr.CommandLimits(2.0, 1.0, shield=True)),
     **{f"dynamic {inner}": dict(robot=twr.DynamicRobot(inner=inner))
-       for inner in twr.INNER_LOOPS},
+       for inner in INNER_LOOPS},
 }
 
 
