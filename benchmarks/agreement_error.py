@@ -1,7 +1,7 @@
 """The batch path against the interconnected loop: round-off or global error?
 
 python benchmarks/agreement_error.py (a few minutes: compiles the 20 loop
-structures of tests/test_fast_agreement.py). For each case it prints the
+structures of tests/engine/test_fast_agreement.py). For each case it prints the
 largest row-scaled difference of the outputs between
 
 - ``same``: the batch and the loop, both at rtol 1e-10 (atol 1e-12);

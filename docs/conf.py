@@ -49,7 +49,7 @@ numpydoc_class_members_toctree = False
 
 myst_enable_extensions = ["dollarmath", "amsmath"]
 myst_heading_anchors = 3
-nb_execution_mode = "off"    # stored outputs only: tests/test_notebooks.py runs them
+nb_execution_mode = "off"    # stored outputs only: tests/contract/test_notebooks.py runs them
 nb_merge_streams = True
 
 html_theme = "pydata_sphinx_theme"

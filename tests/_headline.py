@@ -3,9 +3,9 @@
 `written` finds the one sentence of the README that states a number (a
 regular expression, ``#`` standing for each number) and returns the
 numbers as written; `assert_as_written` checks a computed value to half
-a unit of the last digit written. Used by tests/test_headline_numbers.py
+a unit of the last digit written. Used by tests/contract/test_headline_numbers.py
 and by the tests that already compute a headline number
-(tests/test_readme.py, tests/test_wing_rock.py, tests/test_concurrent.py),
+(tests/contract/test_readme.py, tests/examples/test_wing_rock.py, tests/blocks/test_concurrent.py),
 so that no simulation runs twice.
 """
 

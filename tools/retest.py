@@ -28,7 +28,7 @@ FOLDERS = {
         "test_public_surface", "test_unused_options", "test_safe_defaults",
         "test_fuzz", "test_memory_budget", "test_notebooks",
         "test_mutation_survivors", "test_headline_numbers", "test_figures",
-        "test_peers"],
+        "test_peers", "test_fast_start"],
     "kernel": ["test_layout", "test_kernel_params_cache"],
     "blocks": [
         "test_adaptive_law", "test_shl", "test_features",
@@ -49,7 +49,8 @@ FOLDERS = {
         "test_noise", "test_robot_schedule", "test_bullet",
         "test_bullet_study", "test_fast_batch", "test_fast_family",
         "test_fast_sweep", "test_uncertainty_study",
-        "test_sample_time_study", "test_metrics", "test_comparison"],
+        "test_sample_time_study", "test_metrics", "test_comparison",
+        "test_controller_registry"],
     "examples": ["test_rohrs", "test_wing_rock"],
     "cli": ["test_analysis_and_cli", "test_cli_compare"],
 }
@@ -82,6 +83,18 @@ def _rewrite_references(root, where):
             print(f"references rewritten: {name}")
 
 
+def _one_level_deeper(path):
+    """Paths a moved test builds from its own location gain a level."""
+    text = path.read_text()
+    new = (text.replace("Path(__file__).resolve().parents[1]",
+                        "Path(__file__).resolve().parents[2]")
+           .replace("Path(__file__).parent.parent",
+                    "Path(__file__).parent.parent.parent"))
+    if new != text:
+        path.write_text(new)
+        print(f"paths one level deeper: {path.name}")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true",
@@ -105,6 +118,7 @@ def main(argv=None):
             target.parent.mkdir(exist_ok=True)
             subprocess.run(["git", "mv", str(path), str(target)], check=True,
                            cwd=root)
+            _one_level_deeper(target)
     if not args.check:
         _rewrite_references(root, where)
     if unplaced:

@@ -39,8 +39,8 @@ from typing import NamedTuple
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 #: Test files issue 13 added; ``--before`` leaves them out.
-NEW_TESTS = ("tests/test_value_checks.py", "tests/test_keywords.py",
-             "tests/test_docstrings.py", "tests/test_mutation_survivors.py")
+NEW_TESTS = ("tests/contract/test_value_checks.py", "tests/contract/test_keywords.py",
+             "tests/contract/test_docstrings.py", "tests/contract/test_mutation_survivors.py")
 
 
 class Mutant(NamedTuple):
@@ -53,9 +53,15 @@ class Mutant(NamedTuple):
     tests: tuple
 
 
+def _test_file(name):
+    """The path of test file `name` (in its package's folder of tests/)."""
+    found = sorted((ROOT / "tests").rglob(f"{name}.py"))
+    return str(found[0].relative_to(ROOT)) if found else f"tests/{name}.py"
+
+
 def m(name, path, old, new, *tests):
     return Mutant(name, "mrac_control/" + path, old, new,
-                  tuple(f"tests/{t}.py" for t in tests))
+                  tuple(_test_file(t) for t in tests))
 
 
 MUTANTS = [

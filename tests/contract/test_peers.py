@@ -17,7 +17,7 @@ import pytest
 
 from mrac_control import twr
 
-BENCHMARKS = pathlib.Path(__file__).resolve().parents[1] / "benchmarks"
+BENCHMARKS = pathlib.Path(__file__).resolve().parents[2] / "benchmarks"
 
 
 def _benchmark(name):

@@ -24,7 +24,7 @@ import pathlib
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[1] / "mrac_control"
+ROOT = pathlib.Path(__file__).resolve().parents[2] / "mrac_control"
 ORDER = {"core": 0, "kernel": 1, "blocks": 2, "design": 2, "sim": 3,
          "engine": 3, "face": 4, "examples": 5, "twr.models": 5,
          "twr.control": 6, "twr": 7, "twr.metrics": 8, "twr.plots": 9,

@@ -6,12 +6,12 @@ number, or changing the package without the README, fails here) and
 computes it with the package (helpers in tests/_headline.py). A number
 written with d decimals must agree to half a unit of its last digit.
 Checked where they are already computed, so that no simulation runs
-twice: the examples' 17.76 s and 4.58 s in tests/test_readme.py, wing
-rock's 0.517 -> 0.040 in tests/test_wing_rock.py, concurrent learning's
-0.65 -> 3.9e-4 in tests/test_concurrent.py.
+twice: the examples' 17.76 s and 4.58 s in tests/contract/test_readme.py, wing
+rock's 0.517 -> 0.040 in tests/examples/test_wing_rock.py, concurrent learning's
+0.65 -> 3.9e-4 in tests/blocks/test_concurrent.py.
 
 Left out because they need minutes: the Rohrs runs that stay bounded
-over 100 s (about 30 s each; tests/test_rohrs.py runs two of them), and
+over 100 s (about 30 s each; tests/examples/test_rohrs.py runs two of them), and
 the whole sample-time grid (only the two cells the README names run
 here). Speed ratios and the step cost are benchmark numbers: the README
 must quote benchmarks/README.md and benchmarks/results/step_cost.md, not

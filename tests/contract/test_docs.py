@@ -19,7 +19,7 @@ import pytest
 from _public import PUBLIC_MODULES, public_packages as _packages
 from mrac_control.twr.control import registry
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"
 DOCS_EXTRA = ("sphinx", "numpydoc", "myst_nb", "pydata_sphinx_theme")
 

@@ -2,7 +2,7 @@
 its links resolve, and the CI script runs its test command.
 
 The README's other headline numbers are checked in
-tests/test_headline_numbers.py.
+tests/contract/test_headline_numbers.py.
 """
 
 import contextlib
@@ -15,11 +15,11 @@ from control import TimeResponseData
 
 from _headline import assert_as_written
 
-ROOT = pathlib.Path(__file__).parent.parent
+ROOT = pathlib.Path(__file__).parent.parent.parent
 
 
 def test_readme_python_examples_run():
-    # The examples of the user guide run in tests/test_docs.py.
+    # The examples of the user guide run in tests/contract/test_docs.py.
     text = (ROOT / "README.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
     assert blocks
