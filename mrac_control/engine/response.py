@@ -25,18 +25,25 @@ def direct_response(code, module, theta, x0, U, timepts, *, rtol, atol,
     """
     watch, bounds = watched_states(code, gain_bound, np.asarray(x0)[None],
                                    signal_bounds)
-    on_states = watch < len(x0)
-    over = np.flatnonzero(on_states & ~(np.abs(
-        np.asarray(x0)[np.where(on_states, watch, 0)]) < bounds[0]))
-    if over.size:
-        k = int(watch[over[0]])
-        raise start_outside_error(code.state_labels[k], x0[k],
-                                  bounds[0, over[0]], signal_bounds)
+    sig = np.zeros(module.NSIG)
+    if watch.size:
+        # a state or an output already at its bound: refused before the
+        # run, as the python-control engine refuses it
+        start = np.asarray(x0, dtype=float)
+        if np.any(watch >= start.size):
+            y0 = np.zeros(len(code.output_labels))
+            module.out_fn(float(timepts[0]), start, U[:, 0], theta, y0, sig)
+            start = np.concatenate([start, y0])
+        over = np.flatnonzero(~(np.abs(start[watch]) < bounds[0]))
+        if over.size:
+            k = int(watch[over[0]])
+            labels = code.state_labels + code.output_labels
+            raise start_outside_error(labels[k], start[k], bounds[0, over[0]],
+                                      signal_bounds)
     states, status, t_stop, which, nfev = solve_run(
         module, x0, theta, U, timepts, rtol, atol, max_step, watch, bounds[0],
         max_steps, method)
     keep = ~np.isnan(states).any(axis=0)
-    sig = np.zeros(module.NSIG)
     outputs = np.empty((len(code.output_labels), int(keep.sum())))
     for k, i in enumerate(np.flatnonzero(keep)):
         module.out_fn(timepts[i], states[:, i], U[:, i], theta, outputs[:, k],

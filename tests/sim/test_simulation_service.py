@@ -139,6 +139,21 @@ def test_an_output_bound_is_the_same_report_on_every_engine(engine):
     assert err.time == pytest.approx(crossing, abs=2e-3)
 
 
+@pytest.mark.parametrize("engine", ENGINES)
+def test_an_output_that_starts_beyond_its_bound_is_refused_on_every_engine(
+        engine):
+    # the motor starts at angle 0.8 (its state y[0]), so the output x[0]
+    # is 0.8 at t = 0, beyond a bound of 0.5
+    loop = motor_loop()
+    x0 = mc.initial_state(loop)
+    x0[list(loop.state_labels).index("motor_x[0]")] = 0.8
+    with pytest.raises(ValueError, match=r"^bounds\['x\[0\]'\]: "
+                                         r"initial_state has x\[0\] = 0\.8, "
+                                         r"already outside the bound 0\.5"):
+        mc.simulate(loop, T, 1.0, x0, engine=engine,
+                    guards=mc.Guards(bounds={"x[0]": 0.5}))
+
+
 def test_a_bound_on_no_signal_is_refused():
     with pytest.raises(ValueError, match=r"^bounds: no state or output "
                        r"named 'v'"):
