@@ -390,7 +390,9 @@ def run_mutant(mut, tree, env, tests, timeout):
     start = time.monotonic()
     try:
         proc = subprocess.run(
-            [sys.executable, "-m", "pytest", "-x", "-q", "-p",
+            # one process: under xdist a stop at the first failure
+            # exits 2 (interrupted), which would read as an error
+            [sys.executable, "-m", "pytest", "-x", "-q", "-n", "0", "-p",
              "no:cacheprovider", *tests], cwd=tree, env=env,
             capture_output=True, text=True, timeout=timeout)
         code = proc.returncode
