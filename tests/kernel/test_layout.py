@@ -225,8 +225,6 @@ def test_every_kernel_of_every_tracking_loop_declares_its_layout(robot):
     scenario = twr.paper_scenario().replace(**_ROBOTS[robot])
     built = 0
     for controller in sorted(twr.CONTROLLERS):
-        if controller == "mrac_saturation" and robot.startswith("dynamic"):
-            continue      # it reads RobotOptions' wheels (AttributeError)
         try:
             loop, _ = twr.build_loop(scenario, controller)
         except ValueError:

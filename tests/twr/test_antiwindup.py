@@ -57,5 +57,10 @@ def test_bad_input():
     with pytest.raises(ValueError, match="^robot: 'mrac_saturation' needs"):
         twr.simulate(twr.paper_scenario(), controller="mrac_saturation",
                      T=1.0)
+    with pytest.raises(ValueError, match="^robot: 'mrac_saturation' needs a "
+                                         "realistic robot A .* got "
+                                         "DynamicRobot"):
+        twr.build_loop(twr.paper_scenario().replace(
+            robot=twr.DynamicRobot()), "mrac_saturation")
     with pytest.raises(ValueError, match="^wheel_radius: must be > 0"):
         twr.saturation_deficit(0.0, 0.4)

@@ -15,6 +15,7 @@ from ...blocks.law import adaptive_law
 from ...blocks.refmodel import reference_model
 from ..models.limits import shield_reference_model
 from ..models.posture import ERROR_LABELS, twr_input_matrix
+from ..models.robot import RobotOptions
 from .antiwindup import saturation_deficit
 from .controller_blocks import ControllerBlocks
 from .registry import register
@@ -117,12 +118,14 @@ def saturation_aware_controller(scenario, name="mrac"):
     Raises
     ------
     ValueError
-        If the scenario has no ``robot`` (no wheels to saturate).
+        If the scenario's ``robot`` is not a `RobotOptions` (no wheels
+        to saturate, or the dynamic robot's own).
     """
     scenario = scenario.check()
-    if scenario.robot is None:
-        raise ValueError("robot: 'mrac_saturation' needs a realistic robot A "
-                         "(RobotOptions with max_wheel_speed)")
+    if not isinstance(scenario.robot, RobotOptions):
+        raise ValueError(f"robot: 'mrac_saturation' needs a realistic robot A "
+                         f"(RobotOptions with max_wheel_speed), got "
+                         f"{type(scenario.robot).__name__}")
     if scenario.limits is not None or scenario.inner_loop is not None:
         raise ValueError("limits: 'mrac_saturation' shields its reference "
                          "model from the wheels' saturation, read from the "
