@@ -18,7 +18,12 @@ Measures, in one process and one run:
     N = 1000;
 (f) the same realistic Monte Carlo through `twr.sweeps.monte_carlo` against a
     loop of `twr.simulate` over 5 of its runs (each takes about a minute
-    at the batch tolerance, rtol = 1e-9).
+    at the batch tolerance, rtol = 1e-9);
+(g) the cold compile of each loop structure of (d) and (e): a fresh
+    process with empty caches (``MRAC_CONTROL_CACHE``, ``NUMBA_CACHE_DIR``)
+    runs a batch of 2 runs over 1 s; the compile time is what the engine
+    reports on stderr, the first call's time beside it, then a second
+    call's (the run itself).
 
 Each timing is the best of a few repeats (the machine is shared; the
 median is kept in the JSON too). Writes ``results/latest.json`` and
@@ -26,7 +31,7 @@ median is kept in the JSON too). Writes ``results/latest.json`` and
 
 Usage::
 
-    python benchmarks/run.py [--quick]
+    python benchmarks/run.py [--quick] [--no-cold-compile]
 """
 
 import argparse
@@ -37,8 +42,11 @@ import os
 import pathlib
 import platform
 import pstats
+import re
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -59,7 +67,7 @@ T = 20.0
 TOL_A = (1e-6, 1e-9)
 TOL_BATCH = (DEFAULT_RTOL, DEFAULT_ATOL)
 __all__ = ["main", "machine", "markdown", "timed", "interleaved",
-           "realistic_base"]
+           "realistic_base", "cold_compile"]
 
 #: The issue's targets.
 TARGETS = {"paper_batch_runs_per_second": 3000,
@@ -131,6 +139,67 @@ def interleaved(funcs, rounds):
     return results
 
 
+#: (g): loop structure -> the batch of 2 runs that compiles it.
+COLD_STRUCTURES = {
+    "paper (d)": "runs = [twr.paper_scenario()] * 2",
+    "realistic (e)": "from run import realistic_base\n"
+                     "real = realistic_base()\n"
+                     "runs = [real.replace(robot=real.robot.replace("
+                     "noise_seed=s)) for s in range(2)]",
+}
+
+_COLD = """
+import sys, time
+sys.path.insert(0, {here!r})
+start = time.perf_counter()
+from mrac_control import twr
+imported = time.perf_counter() - start
+{runs}
+start = time.perf_counter()
+twr.batch.simulate_batch(runs, T=1.0)
+first = time.perf_counter() - start
+start = time.perf_counter()
+twr.batch.simulate_batch(runs, T=1.0)
+print(imported, first, time.perf_counter() - start)
+"""
+
+_COMPILED = re.compile(r"compiled the loop '(.*)' \((\w+)\) in ([\d.]+) s")
+
+
+def cold_compile(structures=None):
+    """Return the cold compile of each loop structure, from empty caches.
+
+    Each structure runs in a fresh process whose ``MRAC_CONTROL_CACHE``
+    and ``NUMBA_CACHE_DIR`` are empty folders: what a first run on a
+    new machine pays.
+
+    Returns
+    -------
+    list of dict
+        Per structure: the compile seconds per compiled function (as
+        the engine reports them on stderr) and their sum, the import,
+        the first batch call (compile and run) and a second call.
+    """
+    rows = []
+    for name, runs in (structures or COLD_STRUCTURES).items():
+        with tempfile.TemporaryDirectory() as tmp:
+            env = {**os.environ, "MRAC_CONTROL_CACHE": f"{tmp}/mc",
+                   "NUMBA_CACHE_DIR": f"{tmp}/numba"}
+            done = subprocess.run(
+                [sys.executable, "-c", _COLD.format(here=str(HERE),
+                                                    runs=runs)],
+                capture_output=True, text=True, env=env, check=True)
+        imported, first, second = map(float, done.stdout.split()[-3:])
+        compiles = {entry: float(seconds) for _, entry, seconds
+                    in _COMPILED.findall(done.stderr)}
+        rows.append({"structure": name, "compile_seconds": compiles,
+                     "compile_total": sum(compiles.values()),
+                     "import_seconds": imported,
+                     "first_call_seconds": first,
+                     "second_call_seconds": second})
+    return rows
+
+
 def profile_fused(scenario):
     """Return the top entries of a profile of one fused simulation."""
     profiler = cProfile.Profile()
@@ -153,6 +222,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true",
                         help="fewer repeats")
+    parser.add_argument("--no-cold-compile", action="store_true",
+                        dest="no_cold", help="skip (g), the cold compiles")
     args = parser.parse_args(argv)
     repeat = 1 if args.quick else 3
 
@@ -164,6 +235,8 @@ def main(argv=None):
     real_runs = [real.replace(robot=real.robot.replace(noise_seed=s))
                  for s in range(1000)]
     info = machine()
+    # (g) first, before this process loads the cores with its own work
+    cold = [] if args.no_cold else cold_compile()
 
     # Warm-up: imports, numba's cache (compiles a loop once per machine).
     twr.simulate(scenario, T=1.0)
@@ -231,7 +304,8 @@ def main(argv=None):
     solution = solve_paper(checked, x0, grid, *TOL_A)
     info["load_average_end"] = os.getloadavg()
     result = {"machine": info, "T": T, "targets": TARGETS, "rows": rows,
-              "fused_profile": profile, "rhs_evaluations": int(solution.nfev),
+              "fused_profile": profile, "cold_compile": cold,
+              "rhs_evaluations": int(solution.nfev),
               "output_points": int(grid.size), "figures": figures(rows)}
     out = HERE / "results"
     out.mkdir(exist_ok=True)
@@ -291,6 +365,18 @@ def markdown(result):
             f"{row['runs_per_cpu_second']:.1f} | "
             f"{row['over_handwritten']:.3f} | "
             f"{row['speedup_over_loop']:.1f} |")
+    if result.get("cold_compile"):
+        lines += ["", "(g) Cold compile per loop structure (fresh process, "
+                  "empty caches; a batch of 2 runs over 1 s):", "",
+                  "| structure | compiled (s) | import s | first call s | "
+                  "second call s |", "|---|---|---:|---:|---:|"]
+        for row in result["cold_compile"]:
+            parts = ", ".join(f"{entry} {seconds:.1f}" for entry, seconds
+                              in row["compile_seconds"].items()) or "-"
+            lines.append(f"| {row['structure']} | {parts} | "
+                         f"{row['import_seconds']:.2f} | "
+                         f"{row['first_call_seconds']:.1f} | "
+                         f"{row['second_call_seconds']:.3f} |")
     lines += ["", "Profile of one fused simulation (share of total time):",
               "", "| function | calls | own time | with callees |",
               "|---|---:|---:|---:|"]

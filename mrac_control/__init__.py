@@ -51,60 +51,64 @@ The docstring examples assume::
   >>> import mrac_control as mc
 """
 
-from importlib import metadata as _metadata
+import importlib as _importlib
 
-from .blocks.law import adaptive_law as adaptive_law
-from .blocks.discrete import DISCRETIZATIONS as DISCRETIZATIONS
-from .blocks.discrete import discretize_law as discretize_law
-from .blocks.concurrent import ConcurrentLearning as ConcurrentLearning
-from .blocks.concurrent import HistoryStack as HistoryStack
-from .blocks.concurrent import concurrent_learning as concurrent_learning
-from .sim.guards import DivergenceError as DivergenceError
-from ._memory import MemoryBudgetError as MemoryBudgetError
-from .blocks.features import Features as Features
-from .blocks.features import custom_features as custom_features
-from .blocks.features import external_features as external_features
-from .blocks.features import rbf as rbf
-from .blocks.gains import gain_labels as gain_labels
-from .blocks.gains import gain_layout as gain_layout
-from .blocks.indirect import indirect_adaptive_law as indirect_adaptive_law
-from .blocks.gains import gain_trajectories as gain_trajectories
-from .blocks.gains import pack_gains as pack_gains
-from .blocks.gains import unpack_gains as unpack_gains
-from .blocks.l1 import l1_adaptive_law as l1_adaptive_law
-from .design.lyapunov import lyapunov_function as lyapunov_function
-from .design.matching import IdealGains as IdealGains
-from .design.matching import MatchedModel as MatchedModel
-from .design.matching import MatchingWarning as MatchingWarning
-from .design.matching import check_matching as check_matching
-from .design.matching import ideal_gains as ideal_gains
-from .design.matching import matched_reference_model as matched_reference_model
-from .blocks.mit_rule import mit_rule_law as mit_rule_law
-from .blocks.modifications import Modification as Modification
-from .blocks.modifications import dead_zone as dead_zone
-from .blocks.modifications import e_modification as e_modification
-from .blocks.modifications import projection as projection
-from .blocks.modifications import sigma_modification as sigma_modification
-from .sim.loop import create_mrac_iosystem as create_mrac_iosystem
-from .blocks.gains import initial_state as initial_state
-from .blocks.refmodel import lyapunov_matrix as lyapunov_matrix
-from .blocks.refmodel import reference_model as reference_model
-from .design.report import ReferenceModelReport as ReferenceModelReport
-from .design.report import reference_model_report as reference_model_report
-from .sim.response import ENGINES as ENGINES
-from .sim.response import Guards as Guards
-from .sim.response import simulate as simulate
-from .sim.results import SimulationResponse as SimulationResponse
-from .sim.sampled import sampled_response as sampled_response
-from .sim.diagram import connection_table as connection_table
-from .sim.diagram import draw_block_diagram as draw_block_diagram
-from .blocks.shl import SHLFeatures as SHLFeatures
-from .blocks.shl import shl as shl
+#: Where each public name lives: it is imported on first use (PEP 562),
+#: so ``import mrac_control`` loads neither python-control nor numpy,
+#: numba, pandas or matplotlib.
+_LAZY = {
+    "adaptive_law": ".blocks.law",
+    "DISCRETIZATIONS": ".blocks.discrete",
+    "discretize_law": ".blocks.discrete",
+    "ConcurrentLearning": ".blocks.concurrent",
+    "HistoryStack": ".blocks.concurrent",
+    "concurrent_learning": ".blocks.concurrent",
+    "DivergenceError": ".sim.guards",
+    "MemoryBudgetError": "._memory",
+    "Features": ".blocks.features",
+    "custom_features": ".blocks.features",
+    "external_features": ".blocks.features",
+    "rbf": ".blocks.features",
+    "gain_labels": ".blocks.gains",
+    "gain_layout": ".blocks.gains",
+    "indirect_adaptive_law": ".blocks.indirect",
+    "gain_trajectories": ".blocks.gains",
+    "pack_gains": ".blocks.gains",
+    "unpack_gains": ".blocks.gains",
+    "l1_adaptive_law": ".blocks.l1",
+    "lyapunov_function": ".design.lyapunov",
+    "IdealGains": ".design.matching",
+    "MatchedModel": ".design.matching",
+    "MatchingWarning": ".design.matching",
+    "check_matching": ".design.matching",
+    "ideal_gains": ".design.matching",
+    "matched_reference_model": ".design.matching",
+    "mit_rule_law": ".blocks.mit_rule",
+    "Modification": ".blocks.modifications",
+    "dead_zone": ".blocks.modifications",
+    "e_modification": ".blocks.modifications",
+    "projection": ".blocks.modifications",
+    "sigma_modification": ".blocks.modifications",
+    "create_mrac_iosystem": ".sim.loop",
+    "initial_state": ".blocks.gains",
+    "lyapunov_matrix": ".blocks.refmodel",
+    "reference_model": ".blocks.refmodel",
+    "ReferenceModelReport": ".design.report",
+    "reference_model_report": ".design.report",
+    "ENGINES": ".sim.response",
+    "Guards": ".sim.response",
+    "simulate": ".sim.response",
+    "SimulationResponse": ".sim.results",
+    "sampled_response": ".sim.sampled",
+    "connection_table": ".sim.diagram",
+    "draw_block_diagram": ".sim.diagram",
+    "SHLFeatures": ".blocks.shl",
+    "shl": ".blocks.shl",
+}
 
-try:
-    __version__ = _metadata.version("mrac_control")
-except _metadata.PackageNotFoundError:  # running from a source tree
-    __version__ = "0+unknown"
+#: The subpackages, imported on first use too (``mrac_control.twr``).
+_SUBPACKAGES = ("blocks", "cli", "design", "engine", "examples", "kernel",
+                "sim", "twr")
 
 __all__ = [
     "adaptive_law", "gain_labels", "gain_layout", "gain_trajectories", "pack_gains",
@@ -123,3 +127,29 @@ __all__ = [
     "SHLFeatures", "simulate", "Guards", "ENGINES", "SimulationResponse",
     "draw_block_diagram", "connection_table",
 ]
+
+
+def _version():
+    from importlib import metadata
+
+    try:
+        return metadata.version("mrac_control")
+    except metadata.PackageNotFoundError:  # running from a source tree
+        return "0+unknown"
+
+
+def __getattr__(name):
+    if name == "__version__":
+        value = _version()
+    elif name in _LAZY:
+        value = getattr(_importlib.import_module(_LAZY[name], __name__), name)
+    elif name in _SUBPACKAGES:
+        value = _importlib.import_module(f"{__name__}.{name}")
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__) | set(_SUBPACKAGES))

@@ -1,19 +1,23 @@
 """Command-line interface ``mrac-twr`` (also ``python -m mrac_control``).
 
-Each subcommand lives in its own module, which provides
-``add_parser(subparsers)`` and ``run(args)``; ``_SUBCOMMANDS`` lists them.
+Each subcommand lives in its own module, which provides ``HELP`` (its
+line in ``--help``), ``add_parser(subparsers)`` and ``run(args)``;
+``_SUBCOMMANDS`` lists them. The arguments are parsed before anything
+heavy is imported: `main` adds only the chosen subcommand's options, a
+subcommand module imports the simulation (python-control, numba, ...)
+only in ``run`` or, where its choices are the registry's names, in
+``add_parser``. ``mrac-twr --help`` and an argument error of ``paper``
+or ``sweep`` return at once.
 """
 
 import argparse
+import importlib
 import sys
-
-from ..sim.guards import DivergenceError
-from . import bullet, compare, paper, sweep
 
 __all__ = ["main", "build_parser"]
 
 #: Subcommand modules, in the order ``--help`` lists them.
-_SUBCOMMANDS = [paper, compare, sweep, bullet]
+_SUBCOMMANDS = ("paper", "compare", "sweep", "bullet")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -23,24 +27,58 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def build_parser():
+def _module(name):
+    return importlib.import_module(f"{__name__}.{name}")
+
+
+def build_parser(commands=None):
     """Return the argument parser of ``mrac-twr``.
+
+    Parameters
+    ----------
+    commands : str or list of str, optional
+        The subcommand(s) whose options the parser knows (default all);
+        the others are listed with their one-line help only. A
+        subcommand's options may need the simulation's names (the
+        scenarios and controllers of ``compare``), so `main` asks for
+        the chosen one alone.
 
     Returns
     -------
     argparse.ArgumentParser
         One subcommand per module of ``_SUBCOMMANDS``; its errors are one
         line and exit with code 2.
+
+    Raises
+    ------
+    ValueError
+        If `commands` names an unknown subcommand.
     """
+    commands = (_SUBCOMMANDS if commands is None else (commands,)
+                if isinstance(commands, str) else tuple(commands))
+    unknown = [name for name in commands if name not in _SUBCOMMANDS]
+    if unknown:
+        raise ValueError(f"commands: unknown subcommand(s) {unknown}; "
+                         f"choose from {list(_SUBCOMMANDS)}")
     parser = _Parser(prog="mrac-twr",
                      description="MRAC trajectory tracking of a two-wheeled "
                                  "robot (python-control).")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND",
                                        parser_class=_Parser)
     subparsers.required = True
-    for module in _SUBCOMMANDS:
-        module.add_parser(subparsers).set_defaults(run=module.run)
+    for name in _SUBCOMMANDS:
+        module = _module(name)
+        if name in commands:
+            module.add_parser(subparsers).set_defaults(run=module.run)
+        else:
+            subparsers.add_parser(name, help=module.HELP)
     return parser
+
+
+def _command(argv):
+    """The subcommand `argv` asks for (its first non-option), or None."""
+    first = next((arg for arg in argv if not arg.startswith("-")), None)
+    return first if first in _SUBCOMMANDS else None
 
 
 def main(argv=None):
@@ -58,8 +96,12 @@ def main(argv=None):
         The exit code: 0 on success, 2 on bad arguments or input, 1
         when a simulation diverged (`mrac_control.sim.guards`).
     """
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = _command(argv)
+    parser = build_parser(() if command is None else (command,))
     args = parser.parse_args(argv)
+    from ..sim.guards import DivergenceError
+
     try:
         return args.run(args) or 0
     except (ValueError, TypeError) as exc:

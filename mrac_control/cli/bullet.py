@@ -4,18 +4,23 @@ import importlib
 import json
 import sys
 
-from ..twr.studies.husky_study import (HUSKY_CONTROLLERS, HUSKY_INNER_LOOPS,
-                                    HUSKY_TRAJECTORIES, STUDY_COLUMNS)
 from .compare import _records
 from .options import check_horizon, check_out_dir, positive_float
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_parser", "run", "HELP"]
+
+#: The subcommand's line in ``mrac-twr --help``.
+HELP = "run controllers on the Bullet Husky (extra 'bullet')"
 
 
 def add_parser(subparsers):
-    """Add the ``bullet`` subcommand."""
+    """Add the ``bullet`` subcommand (its choices: the study's names)."""
+    from ..twr.studies.husky_study import (HUSKY_CONTROLLERS,
+                                           HUSKY_INNER_LOOPS,
+                                           HUSKY_TRAJECTORIES)
+
     parser = subparsers.add_parser(
-        "bullet", help="run controllers on the Bullet Husky (extra 'bullet')",
+        "bullet", help=HELP,
         description="Drive Clearpath's Husky in the Bullet physics engine "
                     "(needs the extra 'bullet': pip install "
                     "\"mrac_control[bullet]\") with each controller on each "
@@ -68,7 +73,8 @@ def _figure(responses, trajectory):
 
 def run(args):
     """Run the subcommand; return the exit code."""
-    from ..twr.studies.husky_study import husky_study
+    from ..twr.studies.husky_study import (HUSKY_CONTROLLERS, STUDY_COLUMNS,
+                                           husky_study)
 
     try:                        # the module, not a package attribute
         importlib.import_module("..twr.models.bullet_world", __package__)

@@ -3,23 +3,24 @@
 import json
 import math
 
-from ..twr.studies.comparison import (DEFAULT_CONTROLLERS, DEFAULT_SCENARIOS,
-                                   comparison_table, markdown_table,
-                                   plot_error_overlay, plot_path_overlay,
-                                   run_comparison)
-from ..twr.control.registry import CONTROLLERS
-from ..twr.scenarios import SCENARIOS
 from .options import check_horizon, positive_float
 from .paper import figure_folder
-from .uncertainty import add_arguments, run_uncertainty
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_parser", "run", "HELP"]
+
+#: The subcommand's line in ``mrac-twr --help``.
+HELP = "compare MRAC with LQR, pole placement and Kanayama"
 
 
 def add_parser(subparsers):
-    """Add the ``compare`` subcommand."""
+    """Add the ``compare`` subcommand (its choices: the registries' names)."""
+    from ..twr.control.registry import CONTROLLERS
+    from ..twr.scenarios import SCENARIOS
+    from ..twr.studies.comparison import DEFAULT_CONTROLLERS, DEFAULT_SCENARIOS
+    from .uncertainty import add_arguments
+
     parser = subparsers.add_parser(
-        "compare", help="compare MRAC with LQR, pole placement and Kanayama",
+        "compare", help=HELP,
         description="Run every controller on every scenario, print the "
                     "table of tracking metrics (markdown) and write overlay "
                     "plots of the x-y paths and of the position error per "
@@ -58,10 +59,18 @@ def _records(frame):
 def run(args):
     """Run the subcommand; return the exit code."""
     if args.uncertainty is not None or args.robot is not None:
+        from .uncertainty import run_uncertainty
+
         return run_uncertainty(args)
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from ..twr.scenarios import SCENARIOS
+    from ..twr.studies.comparison import (DEFAULT_CONTROLLERS,
+                                          DEFAULT_SCENARIOS, comparison_table,
+                                          markdown_table, plot_error_overlay,
+                                          plot_path_overlay, run_comparison)
 
     scenarios = tuple(dict.fromkeys(args.scenario or DEFAULT_SCENARIOS))
     controllers = tuple(dict.fromkeys(args.controller or DEFAULT_CONTROLLERS))

@@ -2,25 +2,24 @@
 
 import json
 
-import numpy as np
-
-from ..twr.metrics import tracking_summary
-from ..twr.plots import plot_gains, plot_paths, plot_postures
-from ..twr import paper_scenario, simulate
 from .options import check_horizon, check_out_dir, positive_float
 
-__all__ = ["add_parser", "run", "format_summary", "figure_names"]
+__all__ = ["add_parser", "run", "format_summary", "figure_names", "HELP"]
 
-#: Figures written by ``paper``: file stem -> (drawing function, title).
-FIGURES = {"fig3_paths": (plot_paths, "Trajectories of TWR A and TWR B"),
-           "fig4_postures": (plot_postures, "Posture of TWR A and TWR B"),
-           "gains": (plot_gains, "Adaptive gains")}
+#: The subcommand's line in ``mrac-twr --help``.
+HELP = "run the paper's scenario and write Figs. 3 and 4"
+
+#: Figures written by ``paper``: file stem -> (function of
+#: `mrac_control.twr.plots` drawing it, title).
+FIGURES = {"fig3_paths": ("plot_paths", "Trajectories of TWR A and TWR B"),
+           "fig4_postures": ("plot_postures", "Posture of TWR A and TWR B"),
+           "gains": ("plot_gains", "Adaptive gains")}
 
 
 def add_parser(subparsers):
     """Add the ``paper`` subcommand."""
     parser = subparsers.add_parser(
-        "paper", help="run the paper's scenario and write Figs. 3 and 4",
+        "paper", help=HELP,
         description="Simulate the paper's Sec. 4 scenario, write Fig. 3 "
                     "(paths), Fig. 4 (postures) and the gains as PNG, and "
                     "print a summary.")
@@ -72,6 +71,8 @@ def figure_names(sample_time=None, delay=0.0):
         File name -> (function drawing the figure from a response,
         title passed to it as ``title=``).
     """
+    from ..twr import plots
+
     suffix, note = "", ""
     if sample_time is not None:
         suffix = f"_Ts{sample_time:g}"
@@ -80,12 +81,14 @@ def figure_names(sample_time=None, delay=0.0):
             suffix += f"_delay{delay:g}"
             note += f", delay {delay:g} samples"
         note += ")"
-    return {f"{stem}{suffix}.png": (draw, title + note)
+    return {f"{stem}{suffix}.png": (getattr(plots, draw), title + note)
             for stem, (draw, title) in FIGURES.items()}
 
 
 def format_summary(summary):
     """Return the summary of `tracking_summary` as readable lines."""
+    import numpy as np
+
     settle = summary["settling_time"]
     band_cm = 100 * summary["band"]
     lines = [
@@ -111,6 +114,9 @@ def run(args):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from ..twr import paper_scenario, simulate
+    from ..twr.metrics import tracking_summary
 
     scenario = paper_scenario()
     check_horizon(args.T, scenario.dt)

@@ -4,11 +4,12 @@ import argparse
 import json
 import math
 
-import numpy as np
-
 from .options import positive_float, positive_int
 
-__all__ = ["add_parser", "run", "distribution", "QUANTILES"]
+__all__ = ["add_parser", "run", "distribution", "QUANTILES", "HELP"]
+
+#: The subcommand's line in ``mrac-twr --help``.
+HELP = "Monte Carlo over initial postures of the paper's scenario"
 
 #: Quantiles printed for each distribution.
 QUANTILES = (0.0, 0.05, 0.25, 0.5, 0.75, 0.95, 1.0)
@@ -28,8 +29,7 @@ def _seed(text):
 def add_parser(subparsers):
     """Add the ``sweep`` subcommand."""
     parser = subparsers.add_parser(
-        "sweep", help="Monte Carlo over initial postures of the paper's "
-                      "scenario",
+        "sweep", help=HELP,
         description="Draw N initial postures of robot A around the paper's "
                     "(up to 1 m off in x and y, up to 90 deg off in "
                     "heading, uniform), simulate them all with the batch "
@@ -56,6 +56,8 @@ def distribution(values):
 
     All values are None when there is no finite value.
     """
+    import numpy as np
+
     values = np.asarray(values, dtype=float)
     values = values[np.isfinite(values)]
     if values.size == 0:

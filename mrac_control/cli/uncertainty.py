@@ -3,10 +3,6 @@
 import json
 import math
 
-from ..twr.studies.uncertainty import (PLOT_CHANNELS, STUDY_CONTROLLERS,
-                                    dynamic_grid, plot_uncertainty_study,
-                                    uncertainty_grid, uncertainty_study,
-                                    uncertainty_table)
 from .paper import figure_folder
 
 __all__ = ["add_arguments", "run_uncertainty", "study_grid", "ROBOTS"]
@@ -17,6 +13,8 @@ ROBOTS = ("kinematic", "dynamic", "both")
 
 def add_arguments(parser):
     """Add the options of the uncertainty study to ``compare``."""
+    from ..twr.studies.uncertainty import dynamic_grid, uncertainty_grid
+
     parser.add_argument(
         "--uncertainty", nargs="*", metavar="CASE", default=None,
         help="run the uncertainty study instead (paper scenario, robot A "
@@ -52,6 +50,8 @@ def study_grid(robot, cases):
     ValueError
         If a case is not in the robot's grid.
     """
+    from ..twr.studies.uncertainty import dynamic_grid, uncertainty_grid
+
     robot = robot or "kinematic"
     grid = {}
     if robot in ("kinematic", "both"):
@@ -78,6 +78,11 @@ def run_uncertainty(args):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from ..twr.studies.uncertainty import (PLOT_CHANNELS, STUDY_CONTROLLERS,
+                                           plot_uncertainty_study,
+                                           uncertainty_study,
+                                           uncertainty_table)
 
     grid = study_grid(args.robot, args.uncertainty)
     controllers = tuple(dict.fromkeys(args.controller or STUDY_CONTROLLERS))

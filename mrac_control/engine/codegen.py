@@ -24,8 +24,12 @@ file, so a loop of the same structure compiles once per machine). A
 module's name is the hash of its text, which holds the package's
 version and the hash of every source it calls, so a changed equation
 compiles anew; entries unused for `CACHE_MAX_AGE` days are evicted.
+numba is imported when a compiled module is first loaded, and
+`compiling` says on stderr when a call compiles (its first on a
+machine), naming the loop.
 """
 
+import contextlib
 import functools
 import hashlib
 import importlib.util
@@ -35,17 +39,19 @@ import os
 import pathlib
 import sys
 import tempfile
+import time
 
 import control as ct
 import numpy as np
 
-from ..kernel.jit import NUMBA
+from ..kernel.jit import NUMBA, register_jitables
 from .dopri import SOURCE as INTEGRATOR
 from ..kernel.kernel import (LINEAR_LAYOUT, kernel_of, linear_output,
                              linear_update, pack_linear)
 from .specialise import structure_tables
 
-__all__ = ["LoopCode", "cache_dir", "evict_old_entries", "CACHE_MAX_AGE"]
+__all__ = ["LoopCode", "cache_dir", "evict_old_entries", "compiling",
+           "CACHE_MAX_AGE"]
 
 #: Days after its last use that a generated module is evicted.
 CACHE_MAX_AGE = 30.0
@@ -475,6 +481,7 @@ def _load(code, jit, structure=None):
     if not all(b.named for b in code.blocks):
         parts.append(_opaque_source(code))
     if jit:
+        register_jitables()     # the equations it calls, before it compiles
         parts = ["from numba import njit, prange",
                  "from scipy.integrate import RK45 as _RK45",
                  "_RK45_C = _RK45.C.copy()"] + parts
@@ -508,6 +515,54 @@ def _load(code, jit, structure=None):
     if hasattr(module, "_OPAQUE"):
         code.bind_params(module)
     return module
+
+
+def _compiles(func):
+    """Whether calling numba's `func` compiles: not yet here nor on disk."""
+    if getattr(func, "signatures", None) is None:     # not numba's
+        return False
+    if func.signatures:
+        return False
+    try:
+        index = func._cache._cache_file._index_path
+    except AttributeError:         # numba's internals moved: assume so
+        return True
+    return not os.path.exists(index)
+
+
+@contextlib.contextmanager
+def compiling(module, entry, loop, stream=None):
+    """Say on stderr that a call of `entry` of `module` compiles, and how long.
+
+    A compiled module's functions compile on their first call, once per
+    machine: numba caches them on disk. When `entry` is neither compiled
+    in this process nor in numba's cache, a line before the call names
+    the loop and says so, and one after it gives the time taken;
+    otherwise nothing is written.
+
+    Parameters
+    ----------
+    module : module
+        A module of `LoopCode.module`.
+    entry : str
+        The name of the function about to be called (``'rhs'``,
+        ``'integrate_parallel'``, ...).
+    loop : str
+        The loop's name, for the message.
+    stream : file, optional
+        Where to write; default ``sys.stderr``.
+    """
+    func = getattr(module, entry, None)
+    if func is None or not _compiles(func):
+        yield
+        return
+    stream = sys.stderr if stream is None else stream
+    print(f"mrac_control: compiling the loop {loop!r} ({entry}) with numba; "
+          f"once per machine, then cached ...", file=stream, flush=True)
+    start = time.perf_counter()
+    yield
+    print(f"mrac_control: compiled the loop {loop!r} ({entry}) in "
+          f"{time.perf_counter() - start:.1f} s", file=stream, flush=True)
 
 
 def _sources_digest(code):
@@ -602,8 +657,6 @@ def evict_old_entries(folder=None, max_age=CACHE_MAX_AGE, now=None):
     list of str
         The names of the modules removed.
     """
-    import time
-
     folder = pathlib.Path(cache_dir() if folder is None else folder)
     limit = (time.time() if now is None else now) - 86400.0 * max_age
     removed = []

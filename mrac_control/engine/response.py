@@ -6,7 +6,7 @@ import numpy as np
 from ..sim.guards import ON_DIVERGENCE, checked_bounds, start_outside_error
 from ..sim.results import SimulationResponse
 from .._validation import as_vector
-from .codegen import LoopCode
+from .codegen import LoopCode, compiling
 from .runners import (bound_of, check_options, run_error, solve_run,
                        watched_states)
 
@@ -26,29 +26,32 @@ def direct_response(code, module, theta, x0, U, timepts, *, rtol, atol,
     watch, bounds = watched_states(code, gain_bound, np.asarray(x0)[None],
                                    signal_bounds)
     sig = np.zeros(module.NSIG)
-    if watch.size:
-        # a state or an output already at its bound: refused before the
-        # run, as the python-control engine refuses it
-        start = np.asarray(x0, dtype=float)
-        if np.any(watch >= start.size):
-            y0 = np.zeros(len(code.output_labels))
-            module.out_fn(float(timepts[0]), start, U[:, 0], theta, y0, sig)
-            start = np.concatenate([start, y0])
-        over = np.flatnonzero(~(np.abs(start[watch]) < bounds[0]))
-        if over.size:
-            k = int(watch[over[0]])
-            labels = code.state_labels + code.output_labels
-            raise start_outside_error(labels[k], start[k], bounds[0, over[0]],
-                                      signal_bounds)
-    states, status, t_stop, which, nfev = solve_run(
-        module, x0, theta, U, timepts, rtol, atol, max_step, watch, bounds[0],
-        max_steps, method)
+    name = sysname or code.loop.name
+    # the compiled module's functions compile on their first call here
+    with compiling(module, "rhs", name):
+        if watch.size:
+            # a state or an output already at its bound: refused before
+            # the run, as the python-control engine refuses it
+            start = np.asarray(x0, dtype=float)
+            if np.any(watch >= start.size):
+                y0 = np.zeros(len(code.output_labels))
+                module.out_fn(float(timepts[0]), start, U[:, 0], theta, y0,
+                              sig)
+                start = np.concatenate([start, y0])
+            over = np.flatnonzero(~(np.abs(start[watch]) < bounds[0]))
+            if over.size:
+                k = int(watch[over[0]])
+                labels = code.state_labels + code.output_labels
+                raise start_outside_error(labels[k], start[k],
+                                          bounds[0, over[0]], signal_bounds)
+        states, status, t_stop, which, nfev = solve_run(
+            module, x0, theta, U, timepts, rtol, atol, max_step, watch,
+            bounds[0], max_steps, method)
     keep = ~np.isnan(states).any(axis=0)
     outputs = np.empty((len(code.output_labels), int(keep.sum())))
     for k, i in enumerate(np.flatnonzero(keep)):
         module.out_fn(timepts[i], states[:, i], U[:, i], theta, outputs[:, k],
                       sig)
-    name = sysname or code.loop.name
     error = run_error(status, which, t_stop,
                       code.state_labels + code.output_labels, states,
                       bound=bound_of(which, watch, bounds[0]),

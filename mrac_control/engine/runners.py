@@ -17,6 +17,7 @@ from .._validation import as_budget, as_positive_scalar
 from ..sim.guards import DEFAULT_MAX_STEPS, ON_DIVERGENCE, gain_bound_value
 from ..blocks.gains import gain_layout
 from ..sim.inputs import inputs_at
+from .codegen import compiling
 
 __all__ = ["ENGINES", "resolve_engine", "integrate_group", "Outcome",
            "watched_states", "solve_run", "run_error", "input_function",
@@ -164,17 +165,19 @@ def integrate_group(group, timepts, *, rtol, atol, max_step, gain_bound,
         args = (group.z0, group.theta, group.table, timepts, rtol, atol,
                 max_step, watch, bounds, budget, states, status, t_stop,
                 which, nfev)
-        if parallel:
-            from numba import set_parallel_chunksize
-            # Chunks of a few runs go to whichever thread is free, so a
-            # core busy with other work does not hold up the batch.
-            previous = set_parallel_chunksize(PARALLEL_CHUNK)
-            try:
-                module.integrate_parallel(*args)
-            finally:
-                set_parallel_chunksize(previous)
-        else:
-            module.integrate_serial(*args)
+        entry = "integrate_parallel" if parallel else "integrate_serial"
+        with compiling(module, entry, code.loop.name):
+            if parallel:
+                from numba import set_parallel_chunksize
+                # Chunks of a few runs go to whichever thread is free, so
+                # a core busy with other work does not hold up the batch.
+                previous = set_parallel_chunksize(PARALLEL_CHUNK)
+                try:
+                    module.integrate_parallel(*args)
+                finally:
+                    set_parallel_chunksize(previous)
+            else:
+                module.integrate_serial(*args)
         return Outcome(states, status, t_stop, which, nfev, watch, bounds,
                        max_steps)
     module = code.module(False)

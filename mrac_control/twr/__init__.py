@@ -10,7 +10,7 @@ the scenarios and trajectories, their simulation (`simulate`, the
 digital loop with ``simulate(..., sample_time=Ts)`` or
 `simulate_sampled`, `TrackingController` for a robot's own loop). This
 namespace re-exports the names of these layers. On top of them, the
-subnamespaces imported with it:
+subnamespaces, each imported on its first use (``twr.batch``):
 
 - `mrac_control.twr.metrics` -- signals and metrics of a response;
 - `mrac_control.twr.plots` -- figures of responses;
@@ -86,14 +86,12 @@ from .sampled import sampled_loop as sampled_loop
 from .sampled import simulate_sampled as simulate_sampled
 from .stepping import TrackingController as TrackingController
 
-from . import metrics as metrics
-from . import plots as plots
-from . import batch as batch
-from . import sweeps as sweeps
-from . import studies as studies
+import importlib as _importlib
 
-#: The subnamespaces, imported with ``twr`` (``twr.batch.simulate_batch``).
-SUBNAMESPACES = (metrics, plots, batch, sweeps, studies)
+#: The subnamespaces (``twr.batch.simulate_batch``), each imported on its
+#: first use (PEP 562): pandas, the batch engine and the figures load
+#: only when asked for.
+SUBNAMESPACES = ("metrics", "plots", "batch", "sweeps", "studies")
 
 __all__ = [
     # robots and posture error
@@ -120,3 +118,13 @@ __all__ = [
     "simulate_sampled", "sampled_loop", "SampledLoop", "digital_controller",
     "TrackingController",
 ]
+
+
+def __getattr__(name):
+    if name in SUBNAMESPACES:
+        return _importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(SUBNAMESPACES))

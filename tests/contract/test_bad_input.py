@@ -545,13 +545,14 @@ def test_a_wall_clock_budget_also_stops_a_stiff_run():
     ["paper", "--out", "/proc/mrac"], ["compare", "--out", "/dev/null"],
     ["paper", "--T", "0.001"]])
 def test_cli_checks_before_any_simulation(argv, monkeypatch, capsys):
-    from mrac_control.cli import compare, paper
+    # the subcommands import what they run when they run it
+    from mrac_control.twr.studies import comparison
 
     def no_run(*args, **kwargs):
         raise AssertionError("simulated before checking the arguments")
 
-    monkeypatch.setattr(paper, "simulate", no_run)
-    monkeypatch.setattr(compare, "run_comparison", no_run)
+    monkeypatch.setattr(twr, "simulate", no_run)
+    monkeypatch.setattr(comparison, "run_comparison", no_run)
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith("mrac-twr ")

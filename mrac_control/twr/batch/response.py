@@ -3,6 +3,7 @@
 import numpy as np
 
 from ..metrics.tracking import metrics_from_arrays
+from ...engine.codegen import compiling
 from ...sim.results import SimulationResponse
 
 __all__ = ["BatchResponse", "METRIC_SIGNALS"]
@@ -91,10 +92,11 @@ class BatchResponse:
             M, nt = len(group.runs), self.time.size
             out = np.empty((M, len(group.code.output_labels), nt))
             if self.engine[group.runs[0]] == "numba":
-                group.code.module(
-                    True, group.theta if self._specialise else None
-                ).outputs_runs(
-                    outcome.states, group.theta, group.table, self.time, out)
+                module = group.code.module(
+                    True, group.theta if self._specialise else None)
+                with compiling(module, "outputs_runs", group.code.loop.name):
+                    module.outputs_runs(outcome.states, group.theta,
+                                        group.table, self.time, out)
             else:
                 module = group.code.module(False)
                 sig = np.zeros(module.NSIG)
