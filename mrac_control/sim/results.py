@@ -1,8 +1,8 @@
 """The response of a simulation, with what the run found out as data.
 
 Every simulation of the package (`mrac_control.simulate` on each
-engine, `guarded_response`, `concurrent_response`, `sampled_response`,
-the robot's `mrac_control.twr.simulate` and its Bullet run, a batch's
+engine, with its concurrent-learning mode, `sampled_response`, the
+robot's `mrac_control.twr.simulate` and its Bullet run, a batch's
 per-run response) returns a `SimulationResponse`: python-control's
 `control.TimeResponseData` (the same signals, labels, plotting and
 legacy tuple interface) plus one read-only `SimulationResponse.info`
