@@ -34,8 +34,9 @@ The generic MRAC layers (folders ``kernel``, ``blocks``, ``design``,
   allocates more than its ``memory_limit``;
 - `discretize_law` -- a sampled version of a continuous law (also
   ``adaptive_law(..., dt=Ts)``, ``reference_model(..., dt=Ts)``);
-- `sampled_response` -- a continuous plant under a discrete controller
-  through a zero-order hold, with delay and quantisation;
+- `sampled_system`, `SampledSystem` -- a continuous plant under a
+  discrete controller through a zero-order hold, with delay and
+  quantisation (the sampled mode of `simulate`);
 - `draw_block_diagram`, `connection_table` -- the blocks of a loop and
   the signals between them, drawn and as data.
 
@@ -99,7 +100,8 @@ _LAZY = {
     "Guards": ".sim.response",
     "simulate": ".sim.response",
     "SimulationResponse": ".sim.results",
-    "sampled_response": ".sim.sampled",
+    "sampled_system": ".sim.sampled",
+    "SampledSystem": ".sim.sampled",
     "connection_table": ".sim.diagram",
     "draw_block_diagram": ".sim.diagram",
     "SHLFeatures": ".blocks.shl",
@@ -120,7 +122,7 @@ __all__ = [
     "DivergenceError", "MemoryBudgetError",
     "Modification", "dead_zone",
     "e_modification", "projection", "sigma_modification",
-    "DISCRETIZATIONS", "discretize_law", "sampled_response",
+    "DISCRETIZATIONS", "discretize_law", "sampled_system", "SampledSystem",
     "Features", "rbf", "external_features", "custom_features",
     "indirect_adaptive_law", "mit_rule_law", "ConcurrentLearning",
     "HistoryStack", "concurrent_learning", "l1_adaptive_law", "shl",

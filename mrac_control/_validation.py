@@ -421,7 +421,7 @@ def refuse_timebase(kwargs, owner):
                      f"would reinterpret its equations as a difference "
                      f"equation. Leave dt out, discretize the result with "
                      f"control.sample_system, or run it under a sampled "
-                     f"controller with mrac_control.sampled_response")
+                     f"controller with mrac_control.sampled_system")
 
 
 def as_solver_method(value, name="method"):

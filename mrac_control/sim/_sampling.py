@@ -1,9 +1,8 @@
-"""Parts of the sampled-data loop of `mrac_control.sampled_response`.
+"""Parts of the sampled-data loop of `mrac_control.sampled_system`.
 
-Signal wiring between plant and controller, exogenous inputs,
-quantisation, delayed measurements, recording, divergence checks, and
-`SampledLoop`'s two steps per sample: the controller's, then the
-plant's under the held command.
+Signal wiring between plant and controller, quantisation, delayed
+measurements, recording, and `_Loop`'s two steps per sample: the
+controller's, then the plant's under the held command.
 """
 
 import math
@@ -14,9 +13,7 @@ import control as ct
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .._validation import (as_positive_scalar, as_vector, check_continuous,
-                          check_discrete)
-from ._watch import stop_error
+from .._validation import as_positive_scalar, check_continuous, check_discrete
 from .results import SimulationResponse
 
 __all__ = []
@@ -64,20 +61,6 @@ class _Wiring:
         v[self.c_meas] = measured
         v[self.c_exo] = exo[self.c_exo_src]
         return v
-
-
-def _exogenous(U, labels):
-    """Return U as a function of time giving the exogenous inputs."""
-    n = len(labels)
-    if U is None:
-        return lambda t: np.zeros(n)
-    if callable(U):
-        def value(t):
-            return as_vector(U(t), "U", n)
-        value(0.0)
-        return value
-    const = as_vector(U, "U", n)
-    return lambda t: const
 
 
 def _quantizer(quantization, labels):
@@ -190,7 +173,7 @@ class _Recorder:
         self.fine["z"].append(np.repeat(np.asarray(z)[:, None], n, axis=1))
         self.fine["yc"].append(np.repeat(np.asarray(yc)[:, None], n, axis=1))
 
-    def responses(self, plant, controller, wiring, divergence):
+    def responses(self, plant, controller, wiring, divergence, name):
         fine = {key: np.concatenate(value, axis=-1) if value else
                 np.zeros((0, 0)) for key, value in self.fine.items()}
         count = len(self.samples["t"])
@@ -209,7 +192,7 @@ class _Recorder:
             output_labels=[*plant.output_labels, *controller.output_labels],
             state_labels=[*plant.state_labels, *controller.state_labels],
             input_labels=list(wiring.exogenous), issiso=False,
-            sysname=f"{plant.name}+{controller.name}", engine="python",
+            sysname=name, engine="python",
             divergence=divergence, samples=at_samples)
 
 
@@ -223,56 +206,16 @@ def _fine_signals(plant, wiring, exo, command, times, states, params):
             exogenous.T)
 
 
-def _check_systems(plant, controller, Ts):
+def _check_systems(plant, controller, Ts=None):
+    """Check the two systems' types and time bases (with `Ts`, the
+    controller's too)."""
     for name, sys in (("plant", plant), ("controller", controller)):
         if not isinstance(sys, ct.InputOutputSystem):
             raise TypeError(f"{name}: expected a control IO system, got "
                             f"{type(sys).__name__}")
     check_continuous(plant, "plant")
-    check_discrete(controller, "controller", Ts)
-
-
-def _command_diverged(k, t, command, labels, bound):
-    """Return a DivergenceError if a command is beyond `bound`."""
-    if bound is None:
-        return None
-    bad = np.flatnonzero(~(np.abs(command) <= bound))
-    if not bad.size:
-        return None
-    i = int(bad[0])
-    return stop_error("bound" if np.isfinite(command[i]) else "nonfinite",
-                      time=t, signal=labels[i], value=command[i],
-                      bound=bound, prefix=f"simulation (sample {k})")
-
-
-def _diverged(k, t, x, z, plant, controller, bound, solution,
-              gain_bound=((), None)):
-    """Return a DivergenceError if the loop left its bounds.
-
-    `gain_bound` is (indices of the controller's gains, their bound or
-    None).
-    """
-    labels = [*plant.state_labels, *controller.state_labels]
-    values = np.concatenate([x, z])
-    if not solution.success:
-        i = int(np.nanargmax(np.abs(values))) if labels else 0
-        return stop_error("solver", time=t, signal=labels[i] if labels
-                          else "state", value=values[i] if labels else np.nan,
-                          detail=solution.message)
-    limits = np.full(values.size, float(bound))
-    gains, gain_limit = gain_bound
-    if gain_limit is not None:
-        limits[plant.nstates + np.asarray(gains, dtype=int)] = gain_limit
-    bad = ~np.isfinite(values) | (np.abs(values) >= limits)
-    if not bad.any():
-        return None
-    i = int(np.flatnonzero(bad)[0])
-    return stop_error("bound" if np.isfinite(values[i]) else "nonfinite",
-                      time=t, signal=labels[i], value=values[i],
-                      bound=float(limits[i]),
-                      prefix=f"simulation (sample {k})")
-
-
+    if Ts is not None:
+        check_discrete(controller, "controller", Ts)
 
 
 class _Loop:
@@ -311,8 +254,12 @@ class _Loop:
                   if self.controller.nstates else z)
         return yc, command, z_next
 
-    def hold(self, k, t1, x, z, yc, command, nsub, last):
-        """Integrate the plant from t_k to t1 under the held command."""
+    def hold(self, k, t1, x, z, yc, command, interior, last):
+        """Integrate the plant from t_k to t1 under the held command.
+
+        `interior` are the output times in [t_k, t1); the last interval
+        also records t1.
+        """
         plant, wiring, exo, params = self.plant, self.wiring, self.exo, self.params
         tk = k * self.Ts
 
@@ -320,8 +267,7 @@ class _Loop:
             return plant.dynamics(t, state, wiring.plant_input(command, exo(t)),
                                   params)
 
-        times = np.minimum(tk + (t1 - tk) * np.arange(nsub + 1) / nsub, t1)
-        times[-1] = t1
+        times = np.append(interior, t1)
         solution = solve_ivp(rhs, (tk, t1), x, t_eval=times,
                              dense_output=self.dense, **self.solver)
         if solution.success:
@@ -332,3 +278,18 @@ class _Loop:
                 plant, wiring, exo, command, solution.t[keep],
                 solution.y[:, keep], params), z, yc)
         return x, solution
+
+
+def fine_grid(horizon, sample_time, spacing):
+    """Output times with `spacing` or finer, whole in each sample interval.
+
+    Each interval [t_k, t_k+1) holds n = ceil(sample_time / spacing)
+    evenly spaced times from t_k; the horizon ends the grid.
+    """
+    nsub = max(1, math.ceil(sample_time / spacing - 1e-9))
+    nsamples = math.ceil(horizon / sample_time - 1e-9)
+    pieces = []
+    for k in range(nsamples):
+        tk, t1 = k * sample_time, min((k + 1) * sample_time, horizon)
+        pieces.append(np.minimum(tk + (t1 - tk) * np.arange(nsub) / nsub, t1))
+    return np.concatenate(pieces + [[horizon]])

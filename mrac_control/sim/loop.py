@@ -33,7 +33,7 @@ def _check_blocks(plant, refmodel, law_name):
                 f"{label}: is discrete-time (dt = {block.dt}); this MRAC law "
                 f"is continuous-time. Pass the continuous-time model (the "
                 f"one control.sample_system was applied to); for a digital "
-                f"controller see mrac_control.sampled_response")
+                f"controller see mrac_control.sampled_system")
     if not isinstance(law_name, str) or not law_name:
         raise TypeError(f"law_name: expected a non-empty str, got "
                         f"{law_name!r}")
@@ -256,7 +256,7 @@ def create_mrac_iosystem(plant, refmodel, Q=None, *, B=None, K1_0=None,
     if (law_options or {}).get("dt") not in (None, 0):
         raise ValueError("law_options: 'dt' would make the law discrete in a "
                          "continuous loop; for a sampled loop see "
-                         "mrac_control.sampled_response")
+                         "mrac_control.sampled_system")
     n = refmodel.nstates
     want_xm = [f"xm[{i}]" for i in range(n)]
     want_r = [f"r[{k}]" for k in range(refmodel.ninputs)]

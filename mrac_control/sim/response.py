@@ -11,6 +11,11 @@ or a user's, on the engine asked for:
 - ``'compiled'``: the same right-hand side and a Dormand-Prince 5(4)
   integrator compiled together by numba.
 
+A `SampledSystem` (a continuous plant under a discrete controller, see
+`sampled_system`) runs in the sampled mode of the ``'python'`` engine:
+the plant integrated by `scipy.integrate.solve_ivp` between the samples,
+the controller's own update at each sample.
+
 The three take the same arguments, with python-control 0.10's names,
 and the same `Guards`; the same run gives the same response (to the
 solver tolerance) and the same `DivergenceError` (reason, signal, time)
@@ -19,17 +24,20 @@ on each. The default tolerances are one pair for every engine,
 defaults of 1e-3 and 1e-6, so that the engines agree).
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional
 
 import control as ct
+import numpy as np
 
 from .._validation import as_budget, as_positive_scalar
 from .guards import (DEFAULT_MAX_STEPS, DEFAULT_MAX_WALL_TIME,
                          ON_DIVERGENCE, guarded_response)
 from ..blocks.concurrent import HistoryStack
+from ..blocks.gains import gain_layout
 from ..blocks.gains import initial_state as block_initial_state
 from .history import concurrent_law, concurrent_response
+from .sampled import SampledSystem, simulate_sampled
 
 __all__ = ["simulate", "Guards", "ENGINES", "DEFAULT_RTOL", "DEFAULT_ATOL"]
 
@@ -56,13 +64,24 @@ class Guards:
         gains; None: unbounded.
     bounds : dict, optional
         Further bounds by state or output label, e.g. ``{'x[0]': 1e3}``
-        (outputs are evaluated at every accepted solver step).
+        (outputs are evaluated at every accepted solver step; in a
+        sampled loop, states and the controller's outputs, the commands
+        as written, at every sample).
+    state_bound : 'auto', float or None, optional
+        Bound > 0 on every state that neither `gain_bound` nor `bounds`
+        bounds. Default ``'auto'``: none on the continuous engines (the
+        solver's failure and the step budget stop those),
+        `mrac_control.sim.sampled.DEFAULT_SAMPLED_STATE_BOUND` (1e8) in
+        a sampled loop, whose states are only checked at the samples;
+        None: none.
     max_steps : 'auto', int or None, optional
         Budget of accepted solver steps; ``'auto'``:
         `mrac_control.sim.guards.DEFAULT_MAX_STEPS` (10,000); None: no
         budget. A run that needs more stops with ``reason='steps'``.
+        A sampled loop has no step budget (``'auto'`` or None there).
     max_wall_time : 'auto', float or None, optional
-        Wall-clock budget (s) of the ``'python'`` engine; default
+        Wall-clock budget (s) of the ``'python'`` engine (checked at
+        every sample in a sampled loop); default
         ``'auto'``: `mrac_control.sim.guards.DEFAULT_MAX_WALL_TIME`
         (none). The generated engines refuse a number.
     on_divergence : {'raise', 'flag'}, optional
@@ -73,10 +92,13 @@ class Guards:
     --------
     >>> mc.Guards(gain_bound=50.0).max_steps
     'auto'
+    >>> mc.Guards(bounds={'u_a': 1e3}, on_divergence='flag').bounds
+    {'u_a': 1000.0}
     """
 
     gain_bound: object = "auto"
     bounds: Optional[dict] = None
+    state_bound: object = "auto"
     max_steps: object = "auto"
     max_wall_time: object = "auto"
     on_divergence: str = "raise"
@@ -90,12 +112,29 @@ class Guards:
                             f"bound, got {type(self.bounds).__name__}")
         for label, bound in (self.bounds or {}).items():
             as_positive_scalar(bound, f"bounds[{label!r}]")
+        as_budget(self.state_bound, "state_bound", None)
         as_budget(self.max_steps, "max_steps", DEFAULT_MAX_STEPS,
                   integer=True)
         as_budget(self.max_wall_time, "max_wall_time", DEFAULT_MAX_WALL_TIME)
         if self.on_divergence not in ON_DIVERGENCE:
             raise ValueError(f"on_divergence: must be one of {ON_DIVERGENCE},"
                              f" got {self.on_divergence!r}")
+
+
+def _with_state_bound(sys, guards):
+    """Guards whose `state_bound` is spelled out in `bounds` (by label)."""
+    bound = guards.state_bound
+    if bound is None or isinstance(bound, str):
+        return guards
+    if not isinstance(sys, ct.InputOutputSystem):
+        raise TypeError(f"sys: expected a control system or a "
+                        f"SampledSystem, got {type(sys).__name__}")
+    gains = (gain_layout(sys) if guards.gain_bound is not None
+             else np.zeros(sys.nstates, dtype=bool))
+    bounds = {label: float(bound) for label, gain in
+              zip(sys.state_labels, gains) if not gain}
+    bounds.update(guards.bounds or {})
+    return replace(guards, bounds=bounds, state_bound=None)
 
 
 def _initial_state(sys, initial_state):
@@ -121,22 +160,34 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
 
     with u interpolated linearly between `timepts` (as
     `control.input_output_response`), until the last time point or the
-    first stop of `guards`.
+    first stop of `guards`. A `SampledSystem` (`sampled_system`) runs in
+    the sampled mode: the controller at every sample
+    :math:`t_k = k T_s` from t = 0, its commands held while the plant is
+    integrated to the next sample.
 
     Parameters
     ----------
-    sys : control.NonlinearIOSystem
+    sys : control.NonlinearIOSystem or SampledSystem
         The system; for the generated engines a
         `control.InterconnectedSystem` (a loop of blocks).
     timepts : array_like
-        Strictly increasing output times.
-    inputs : float or array_like, optional
+        Strictly increasing output times; a sampled loop's start at 0
+        and its horizon is the last (a time within 1e-9 sample times of
+        a sample instant is taken at the instant, with the controller's
+        outputs of that sample).
+    inputs : float, array_like or callable, optional
         The system's inputs: a scalar or one row per input. Default 0.
+        A sampled loop's are its ``input_labels`` (the exogenous
+        signals), also as one constant vector or a function of time
+        returning one.
     initial_state : None, dict or array_like, optional
         None (default): every block's own initial state (an adaptive
         law's initial gains, see `mrac_control.initial_state`); a dict:
         block name -> initial state, the others at their own; an array:
-        the whole state, in ``sys.state_labels`` order.
+        the whole state, in ``sys.state_labels`` order. A sampled loop's
+        dict has the keys ``'plant'`` and ``'controller'``, each an
+        array or a dict of its blocks; its array stacks the plant's
+        state then the controller's.
     params : dict, optional
         Parameters of the blocks, as python-control's ``params``: they
         reach every block on every engine. For a loop whose law records
@@ -144,7 +195,8 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
         continue from (``response.history`` of an earlier run; default
         an empty stack).
     engine : {'python', 'generated', 'compiled'}, optional
-        Default ``'python'`` (`control.input_output_response`).
+        Default ``'python'`` (`control.input_output_response`; a sampled
+        loop runs on it only).
         ``'compiled'`` needs numba and a loop of kernel blocks. A loop
         with a concurrent-learning law (`mrac_control.concurrent_learning`)
         runs on ``'python'`` only, in segments between the law's sample
@@ -167,7 +219,13 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
         With the system's labels; its ``engine``, ``diverged`` and
         ``divergence``, and the engine's counts (``steps`` on
         ``'python'``, ``nfev`` on the generated engines); for a
-        concurrent-learning law its ``history``, the final stack.
+        concurrent-learning law its ``history``, the final stack. A
+        sampled loop's: outputs = plant outputs (continuous) then
+        controller outputs (held); states = plant states then controller
+        states (held); inputs = the exogenous inputs; its ``samples`` a
+        `control.TimeResponseData` at the samples (inputs = what the
+        controller read, outputs = what it wrote, commands after
+        quantisation, states = its state at each sample).
 
     Raises
     ------
@@ -189,6 +247,16 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
     >>> b = mc.simulate(clsys, T, 1.0, engine='generated')
     >>> bool(np.allclose(a.states, b.states, atol=1e-4))
     True
+
+    A sampled loop: the integrator x' = u under u[k] = -2 x[k], every
+    0.1 s, so that x[k+1] = 0.8 x[k]:
+
+    >>> integrator = ct.ss(0, 1, 1, 0, inputs='u', outputs='y', name='p')
+    >>> gain = ct.ss([], [], [], -2.0, inputs='y', outputs='u', dt=0.1)
+    >>> resp = mc.simulate(mc.sampled_system(integrator, gain),
+    ...                    np.linspace(0, 1, 11), 0.0, [1.0])
+    >>> round(float(resp.states[0, -1]), 6) == round(0.8 ** 10, 6)
+    True
     """
     guards = Guards() if guards is None else guards
     if not isinstance(guards, Guards):
@@ -202,6 +270,16 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
                         f"{type(params).__name__}")
     rtol = as_positive_scalar(rtol, "rtol")
     atol = as_positive_scalar(atol, "atol")
+    if isinstance(sys, SampledSystem):
+        if engine != "python":
+            raise ValueError(f"engine: a sampled loop runs on 'python' "
+                             f"only, got {engine!r}")
+        ivp = {"method": method, "rtol": rtol, "atol": atol}
+        if max_step is not None:
+            ivp["max_step"] = as_positive_scalar(max_step, "max_step")
+        return simulate_sampled(sys, timepts, inputs, initial_state, params,
+                                guards, ivp)
+    guards = _with_state_bound(sys, guards)
     x0 = _initial_state(sys, initial_state)
     law = concurrent_law(sys)
     if law is not None and engine != "python":

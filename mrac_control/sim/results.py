@@ -1,7 +1,7 @@
 """The response of a simulation, with what the run found out as data.
 
 Every simulation of the package (`mrac_control.simulate` on each
-engine, with its concurrent-learning mode, `sampled_response`, the
+engine, with its concurrent-learning and sampled modes, the
 robot's `mrac_control.twr.simulate` and its Bullet run, a batch's
 per-run response) returns a `SimulationResponse`: python-control's
 `control.TimeResponseData` (the same signals, labels, plotting and
@@ -61,7 +61,7 @@ class SimulationResponse(ct.TimeResponseData):
         The checked scenario of a robot run.
     samples : control.TimeResponseData, optional
         The controller's signals at its samples (a sampled loop, see
-        `mrac_control.sampled_response`).
+        `mrac_control.sampled_system`).
     history : HistoryStack, optional
         The final stack of a concurrent-learning run (see
         `mrac_control.concurrent_response`).

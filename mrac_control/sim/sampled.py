@@ -1,41 +1,120 @@
-"""Sampled-data simulation: a continuous plant, a discrete controller.
+"""Sampled-data loops: a continuous plant, a discrete controller.
 
 python-control cannot join systems of different time bases in one
-`control.interconnect`. `sampled_response` closes the loop itself: at
-each sample :math:`t_k = k T_s` the controller reads the plant's
-outputs (delayed and quantised as asked), computes its outputs and
-next state, and the commands are held (zero-order hold) while
-`scipy.integrate.solve_ivp` integrates the plant to the next sample.
-Signals are connected by name, as `control.interconnect` does.
+`control.interconnect`. `sampled_system` joins them by signal name (as
+`control.interconnect` does) into a `SampledSystem`, and
+`mrac_control.simulate` runs it: at each sample :math:`t_k = k T_s` the
+controller reads the plant's outputs (delayed and quantised as asked),
+computes its outputs and next state, and the commands are held
+(zero-order hold) while `scipy.integrate.solve_ivp` integrates the plant
+to the next sample.
 """
 
 import math
+import numbers
+import time as _time
 
+import control as ct
 import numpy as np
 
-from ._sampling import (_check_systems, _command_diverged, _delays,
-                        _diverged, _exogenous, _Loop, _quantizer,
+from ._sampling import (_check_systems, _delays, _Loop, _quantizer,
                         _warn_swallowed, _Wiring)
+from ._watch import fastest_state, stop_error
 from .._validation import as_positive_scalar, as_sample_time, as_vector
-from .guards import ON_DIVERGENCE, gain_bound_value
+from .guards import DEFAULT_MAX_WALL_TIME, gain_bound_value
 from ..blocks.gains import gain_layout
+from ..blocks.gains import initial_state as block_initial_state
 
-__all__ = ["sampled_response"]
+__all__ = ["sampled_system", "SampledSystem", "DEFAULT_SAMPLED_STATE_BOUND"]
+
+#: Bound on every state of a sampled loop with ``Guards(state_bound=
+#: 'auto')``: the states are checked at the samples only, so a state that
+#: explodes between two samples is caught here, not by the solver.
+DEFAULT_SAMPLED_STATE_BOUND = 1e8
 
 
-def sampled_response(plant, controller, T, Ts, U=None, X0=None, Z0=None, *,
-                     delay=0.0, quantization=None, output_dt=None,
-                     method="RK45", rtol=1e-8, atol=1e-10, params=None,
-                     state_bound=1e8, command_bound=None,
-                     gain_bound="auto", on_divergence="raise"):
-    """Simulate a continuous plant under a sampled controller.
+class SampledSystem:
+    """A continuous plant and a discrete controller joined by name.
 
-    At each sample :math:`t_k = k T_s < T` the controller reads the
-    plant outputs it has inputs for, measured at :math:`t_k - d T_s`
-    (from the left, i.e. with the command held before :math:`t_k`),
-    quantised; it computes its outputs :math:`y_c[k]` and next state;
-    the commands (its outputs that are plant inputs, quantised) are held
-    until :math:`t_{k+1}` while the plant is integrated by
+    Built and checked by `sampled_system`; run by
+    `mrac_control.simulate`. The parameters are its attributes.
+
+    Parameters
+    ----------
+    plant : control.InputOutputSystem
+        The continuous-time plant.
+    controller : control.InputOutputSystem
+        The discrete-time controller (or a static block).
+    sample_time : float
+        The controller's sample period (s).
+    delay : ndarray
+        Delay in samples of each measured signal, in `measured` order.
+    quantization : ndarray
+        Quantisation step of each measured signal then each command
+        (0: none), in ``measured + commands`` order.
+    name : str
+        The loop's name (the response's ``sysname``).
+
+    Attributes
+    ----------
+    measured : list of str
+        Controller inputs that are plant outputs (read at the samples).
+    commands : list of str
+        Controller outputs that are plant inputs (held between samples).
+    input_labels : list of str
+        The exogenous inputs: plant inputs that are not commands, then
+        controller inputs that are not measured (the ``inputs`` of
+        `mrac_control.simulate`, in this order).
+    output_labels, state_labels : list of str
+        Plant outputs then controller outputs; plant states then
+        controller states (the response's labels).
+    ninputs, noutputs, nstates : int
+        Their numbers.
+
+    Examples
+    --------
+    >>> plant = ct.ss(0, 1, 1, 0, inputs='u', outputs='y', name='p')
+    >>> gain = ct.ss([], [], [], -2.0, inputs='y', outputs='u', dt=0.1)
+    >>> loop = mc.sampled_system(plant, gain)
+    >>> loop.commands, loop.measured, loop.sample_time
+    (['u'], ['y'], 0.1)
+    """
+
+    def __init__(self, plant, controller, sample_time, delay, quantization,
+                 name):
+        self.plant, self.controller = plant, controller
+        self.sample_time, self.name = sample_time, name
+        self.wiring = _Wiring(plant, controller)
+        self.delay = _delays(delay, self.wiring.measured)
+        self.quantization = _quantizer(
+            quantization, self.wiring.measured + self.wiring.commands)
+        self.measured = list(self.wiring.measured)
+        self.commands = list(self.wiring.commands)
+        self.input_labels = list(self.wiring.exogenous)
+        self.output_labels = [*plant.output_labels, *controller.output_labels]
+        self.state_labels = [*plant.state_labels, *controller.state_labels]
+        self.ninputs = len(self.input_labels)
+        self.noutputs = len(self.output_labels)
+        self.nstates = len(self.state_labels)
+
+    def __repr__(self):
+        return (f"<SampledSystem {self.name}: {self.plant.name} under "
+                f"{self.controller.name} every {self.sample_time:g} s>")
+
+
+def sampled_system(plant, controller, *, sample_time=None, delay=0.0,
+                   quantization=None, name=None):
+    """Join a continuous plant and a discrete controller through a hold.
+
+    Signals are connected by name, as `control.interconnect` does:
+    controller inputs that are plant outputs are measured at the samples;
+    controller outputs that are plant inputs are commands, held between
+    samples. Run the loop with `mrac_control.simulate`: at each sample
+    :math:`t_k = k T_s` the controller reads the measured signals at
+    :math:`t_k - d T_s` (from the left, i.e. with the command held before
+    :math:`t_k`), quantised; it computes its outputs :math:`y_c[k]` and
+    next state; the commands (quantised) are held until
+    :math:`t_{k+1}` while the plant is integrated by
     `scipy.integrate.solve_ivp`:
 
     .. math::
@@ -47,142 +126,269 @@ def sampled_response(plant, controller, T, Ts, U=None, X0=None, Z0=None, *,
         \\qquad t_k \\le t < t_{k+1}
 
     with :math:`q(s) = h\\, \\mathrm{round}(s / h)` (step h) and
-    :math:`w` the exogenous inputs. Before t = 0 the plant rests at
-    `X0` with zero commands, so an early delayed measurement reads
-    :math:`y(0)`.
+    :math:`w` the exogenous inputs. Before t = 0 the plant rests at its
+    initial state with zero commands, so an early delayed measurement
+    reads :math:`y(0)`.
 
     Parameters
     ----------
     plant : control.InputOutputSystem
         Continuous-time plant (``dt = 0``), e.g. a robot.
     controller : control.InputOutputSystem
-        Discrete-time controller with ``dt = Ts`` (or ``True``), or a
-        static block. Connected by name: controller inputs that are plant
-        outputs are measured; controller outputs that are plant inputs
-        are commands.
-    T : float
-        Horizon > 0.
-    Ts : float
-        Sample time, 0 < Ts <= T.
-    U : array_like or callable, optional
-        Exogenous inputs (plant inputs that are not commands, then
-        controller inputs that are not measured, in
-        ``response.input_labels`` order): a constant vector or a
-        function of time. Default zeros.
-    X0, Z0 : array_like, optional
-        Initial plant and controller states. Default zeros.
+        Discrete-time controller: ``dt`` is its sample period (or
+        ``True``, any period), or a static block.
+    sample_time : float, optional
+        The sample period :math:`T_s` > 0 (s). Default the controller's
+        ``dt``; needed when that is ``True`` or the block is static.
     delay : float or dict, optional
         Measurement delay in samples, >= 0, whole or fractional, of every
         measured signal, or ``{signal name: samples}`` for some of them
-        (the others: none). The delay in seconds ``delay * Ts`` must be
-        shorter than T.
+        (the others: none). Default 0.
     quantization : float or dict, optional
         Quantisation step > 0 of every measured signal and command, or
         ``{signal name: step}`` for some of them. Default none. A step
-        larger than the largest magnitude its signal reached over the
-        run (the signal was read as 0 or +-step throughout) gives a
-        `RuntimeWarning` naming the signal: a step cannot be checked
-        before the run, as the signal's size is not known until then.
-    output_dt : float, optional
-        Spacing of the fine grid of continuous signals; default Ts / 10
-        (at least one point per sample).
-    method, rtol, atol : optional
-        `solve_ivp` method and tolerances (defaults RK45, 1e-8, 1e-10).
-    params : dict, optional
-        Parameters passed to both systems' functions.
-    state_bound : float, optional
-        A state beyond this magnitude counts as divergence (default
-        1e8).
-    command_bound : float, optional
-        A command beyond this magnitude counts as divergence too
-        (default None: no bound). Exploding commands make the plant
-        stiff, so a bound ends such runs early.
-    gain_bound : 'auto', float or None, optional
-        Bound on the controller's adaptive gains (`gain_layout`), as in
-        `guarded_response`: default ``'auto'``,
-        `mrac_control.sim.guards.default_gain_bound` of their values in
-        `Z0`; None: unbounded.
-    on_divergence : {'raise', 'flag'}, optional
-        Raise `DivergenceError` (default), or return the response up to
-        the divergence, whose ``diverged`` is True.
+        larger than the largest magnitude its signal reached over a run
+        (the signal was read as 0 or +-step throughout) gives a
+        `RuntimeWarning` naming the signal when the run ends.
+    name : str, optional
+        The loop's name; default ``'<plant>+<controller>'``.
 
     Returns
     -------
-    SimulationResponse
-        On the fine grid: outputs = plant outputs (continuous) then
-        controller outputs (held); states = plant states then controller
-        states (held); inputs = the exogenous inputs. Its ``samples``
-        is a `control.TimeResponseData` at the samples:
-        inputs = what the controller read, outputs = what it wrote
-        (commands after quantisation), states = its state at each
-        sample. ``diverged`` and ``divergence`` as in
-        `mrac_control.guarded_response`.
+    SampledSystem
 
     Raises
     ------
+    TypeError
+        If `plant` or `controller` is not a python-control system.
     ValueError
-        If the plant is discrete or the controller continuous with
-        states (or at another sample time), Ts <= 0 or Ts > T, the delay
-        is negative or not shorter than T, a quantisation step is <= 0
-        or names an unknown signal, a vector has the wrong size, or no
-        controller output drives the plant.
-    DivergenceError
-        On divergence with ``on_divergence='raise'``.
+        If the plant is discrete or the controller continuous with states
+        (or sampled at another period than `sample_time`), `sample_time`
+        is not > 0 or missing, a delay is negative, a quantisation step is
+        not > 0, a dict names a signal that is not measured (delay) or
+        neither measured nor a command (quantization), or no controller
+        output drives the plant; the message names the argument.
 
-    Warns
-    -----
-    RuntimeWarning
-        If a quantisation step is larger than the signal it rounds.
+    Examples
+    --------
+    >>> plant = ct.ss(0, 1, 1, 0, inputs='u', outputs='y', name='p')
+    >>> gain = ct.ss([], [], [], -2.0, inputs='y', outputs='u', dt=0.1)
+    >>> loop = mc.sampled_system(plant, gain, delay=1)
+    >>> resp = mc.simulate(loop, np.linspace(0, 1, 11), 0.0, [1.0, ])
+    >>> resp.samples.inputs[0, :3].round(3).tolist()    # read a sample late
+    [1.0, 1.0, 0.8]
     """
-    T = as_positive_scalar(T, "T")
-    Ts = as_sample_time(Ts, "Ts", allow_continuous=False)
-    if Ts > T:
-        raise ValueError(f"Ts: must not exceed the horizon T = {T}, got {Ts}")
+    _check_systems(plant, controller)
+    if sample_time is None:
+        dt = controller.dt
+        if (dt is True or dt is None or isinstance(dt, bool)
+                or not isinstance(dt, numbers.Real) or dt <= 0):
+            raise ValueError(f"sample_time: needed, the controller "
+                             f"{controller.name!r} has dt={dt!r} (no sample "
+                             f"period of its own)")
+        sample_time = float(dt)
+    Ts = as_sample_time(sample_time, "sample_time", allow_continuous=False)
     _check_systems(plant, controller, Ts)
-    wiring = _Wiring(plant, controller)
-    delays = _delays(delay, wiring.measured)
+    name = f"{plant.name}+{controller.name}" if name is None else name
+    if not isinstance(name, str):
+        raise TypeError(f"name: expected a str, got {type(name).__name__}")
+    return SampledSystem(plant, controller, Ts, delay, quantization, name)
+
+
+def _split_state(system, initial_state):
+    """Plant and controller initial states (each block's own if not given)."""
+    plant, controller = system.plant, system.controller
+    if initial_state is None or isinstance(initial_state, dict):
+        given = dict(initial_state or {})
+        unknown = sorted(set(given) - {"plant", "controller"})
+        if unknown:
+            raise ValueError(f"initial_state: keys {unknown} unknown; a "
+                             f"sampled loop's are 'plant' and 'controller'")
+        parts = []
+        for key, sys in (("plant", plant), ("controller", controller)):
+            value = given.get(key)
+            if value is None or isinstance(value, dict):
+                parts.append(block_initial_state(sys, value))
+            else:
+                parts.append(as_vector(value, f"initial_state[{key!r}]",
+                                       sys.nstates))
+        return parts
+    x0 = as_vector(initial_state, "initial_state", system.nstates)
+    return x0[:plant.nstates], x0[plant.nstates:]
+
+
+def _exogenous(inputs, system, timepts):
+    """The exogenous inputs as a function of time."""
+    n = system.ninputs
+    if callable(inputs):
+        def value(t):
+            return as_vector(inputs(t), "inputs", n)
+        value(0.0)
+        return value
+    try:
+        array = np.asarray(inputs, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"inputs: expected numbers or a function of time, "
+                        f"got {type(inputs).__name__}") from None
+    if not np.all(np.isfinite(array)):
+        raise ValueError("inputs: has non-finite entries (NaN or inf)")
+    if array.ndim == 0:
+        const = np.full(n, float(array))
+        return lambda t: const
+    if array.ndim == 1 and array.size == n:
+        return lambda t: array
+    if array.ndim == 1 and n == 1 and array.size == timepts.size:
+        array = array.reshape(1, -1)
+    if array.shape != (n, timepts.size):
+        raise ValueError(f"inputs: expected a scalar, {n} entries "
+                         f"({system.input_labels}), a function of time or "
+                         f"shape ({n}, {timepts.size}) (inputs x time "
+                         f"points), got shape {np.shape(inputs)}")
+    return lambda t: np.array([np.interp(t, timepts, row) for row in array])
+
+
+def _limits(system, guards, z0):
+    """State limits and controller-output limits of a run."""
+    plant, controller = system.plant, system.controller
+    state_bound = guards.state_bound
+    if isinstance(state_bound, str):
+        state_bound = DEFAULT_SAMPLED_STATE_BOUND
+    limits = np.full(system.nstates, np.inf if state_bound is None
+                     else float(state_bound))
+    gains = np.flatnonzero(gain_layout(controller))
+    gain_limit = gain_bound_value(guards.gain_bound, z0[gains])
+    if gain_limit is not None:
+        limits[plant.nstates + gains] = gain_limit
+    out_limits = np.full(controller.noutputs, np.inf)
+    c_out = list(controller.output_labels)
+    for label, bound in (guards.bounds or {}).items():
+        states = [k for k, s in enumerate(system.state_labels) if s == label]
+        if label in c_out:
+            out_limits[c_out.index(label)] = bound
+        elif states:
+            limits[states] = bound
+        else:
+            raise ValueError(
+                f"bounds: no state or controller output named {label!r} (a "
+                f"sampled loop checks its states and the controller's "
+                f"outputs at the samples); states are "
+                f"{system.state_labels}, controller outputs {c_out}")
+    return limits, out_limits
+
+
+def _output_diverged(k, t, yc, labels, limits):
+    """A DivergenceError if a controller output is beyond its bound."""
+    bad = np.flatnonzero(~(np.abs(yc) <= limits))
+    if not bad.size:
+        return None
+    i = int(bad[0])
+    return stop_error("bound" if np.isfinite(yc[i]) else "nonfinite",
+                      time=t, signal=labels[i], value=yc[i],
+                      bound=float(limits[i]),
+                      prefix=f"simulation (sample {k})")
+
+
+def _state_diverged(k, t, values, labels, limits, solution):
+    """A DivergenceError if the loop's state left its bounds."""
+    if not solution.success:
+        i = int(np.nanargmax(np.abs(values))) if labels else 0
+        return stop_error("solver", time=t, signal=labels[i] if labels
+                          else "state", value=values[i] if labels else np.nan,
+                          detail=solution.message)
+    bad = ~np.isfinite(values) | (np.abs(values) >= limits)
+    if not bad.any():
+        return None
+    i = int(np.flatnonzero(bad)[0])
+    return stop_error("bound" if np.isfinite(values[i]) else "nonfinite",
+                      time=t, signal=labels[i], value=values[i],
+                      bound=float(limits[i]),
+                      prefix=f"simulation (sample {k})")
+
+
+def _intervals(timepts, Ts):
+    """The output times of each sample interval, and the number of samples.
+
+    A time within 1e-9 Ts of a sample instant is taken at that instant
+    (it belongs to the interval the instant starts); the last time is the
+    horizon and closes the last interval.
+    """
+    T = float(timepts[-1])
+    nsamples = math.ceil(T / Ts - 1e-9)
+    starts = Ts * np.arange(nsamples)
+    index = np.searchsorted(starts, timepts + 1e-9 * Ts, side="right") - 1
+    index = np.clip(index, 0, nsamples - 1)
+    times = np.maximum(timepts, starts[index])
+    groups = [times[:-1][index[:-1] == k] for k in range(nsamples)]
+    return groups, nsamples
+
+
+def simulate_sampled(system, timepts, inputs, initial_state, params, guards,
+                     solver):
+    """Run a `SampledSystem` (the sampled mode of `mrac_control.simulate`).
+
+    `guards` is a checked `Guards`, `solver` the keywords of `solve_ivp`.
+    """
+    Ts = system.sample_time
+    timepts = as_vector(timepts, "timepts")
+    if timepts.size < 2 or np.any(np.diff(timepts) <= 0):
+        raise ValueError("timepts: must be at least two strictly increasing "
+                         "time points")
+    if timepts[0] != 0:
+        raise ValueError(f"timepts: a sampled loop starts at its first "
+                         f"sample, t = 0; got timepts[0] = {timepts[0]:g}")
+    T = float(timepts[-1])
+    if Ts > T:
+        raise ValueError(f"sample_time: must not exceed the horizon "
+                         f"timepts[-1] = {T:g}, got {Ts:g}")
+    delays = system.delay
     if delays.max(initial=0) * Ts >= T:
         raise ValueError(f"delay: {delays.max()} samples = "
                          f"{delays.max() * Ts:g} s is not shorter than the "
-                         f"horizon T = {T}")
-    if on_divergence not in ON_DIVERGENCE:
-        raise ValueError(f"on_divergence: expected one of {ON_DIVERGENCE}, "
-                         f"got {on_divergence!r}")
-    x = (np.zeros(plant.nstates) if X0 is None
-         else as_vector(X0, "X0", plant.nstates))
-    z = (np.zeros(controller.nstates) if Z0 is None
-         else as_vector(Z0, "Z0", controller.nstates))
-    if command_bound is not None:
-        command_bound = as_positive_scalar(command_bound, "command_bound")
-    gains = np.flatnonzero(gain_layout(controller))
-    gain_bound = gain_bound_value(gain_bound, z[gains])
-    output_dt = Ts / 10 if output_dt is None else as_positive_scalar(
-        output_dt, "output_dt")
-    loop = _Loop(plant, controller, wiring, _exogenous(U, wiring.exogenous),
-                 _quantizer(quantization, wiring.measured + wiring.commands),
-                 delays, Ts, params,
-                 {"method": method, "rtol": rtol, "atol": atol})
+                         f"horizon timepts[-1] = {T:g}")
+    if not isinstance(guards.max_steps, str) and guards.max_steps is not None:
+        raise ValueError("guards: max_steps is not a guard of a sampled loop "
+                         "(each sample's integration is short; bound the "
+                         "commands or states instead)")
+    plant, controller, wiring = system.plant, system.controller, system.wiring
+    x, z = _split_state(system, initial_state)
+    limits, out_limits = _limits(system, guards, z)
+    wall = guards.max_wall_time
+    wall = DEFAULT_MAX_WALL_TIME if isinstance(wall, str) else wall
+    groups, nsamples = _intervals(timepts, Ts)
+    loop = _Loop(plant, controller, wiring,
+                 _exogenous(inputs, system, timepts), system.quantization,
+                 delays, Ts, params, solver)
     loop.start(x)
-    nsub = max(1, math.ceil(Ts / output_dt - 1e-9))
-    nsamples = math.ceil(T / Ts - 1e-9)
+    c_out = list(controller.output_labels)
     command, error = np.zeros(len(wiring.commands)), None
+    clock = _time.perf_counter()
     for k in range(nsamples):
         yc, command, z_next = loop.control(k, x, z, command)
-        error = _command_diverged(k, k * Ts, command, wiring.commands,
-                                  command_bound)
+        error = _output_diverged(k, k * Ts, yc, c_out, out_limits)
         if error is not None:
             break
         t1 = min((k + 1) * Ts, T)
-        x, solution = loop.hold(k, t1, x, z, yc, command, nsub,
+        x_before = x
+        x, solution = loop.hold(k, t1, x, z, yc, command, groups[k],
                                 k == nsamples - 1)
-        error = _diverged(k, t1, x, z_next, plant, controller, state_bound,
-                          solution, (gains, gain_bound))
+        values = np.concatenate([x, z_next])
+        error = _state_diverged(k, t1, values, system.state_labels, limits,
+                                solution)
+        if error is None and wall is not None and (
+                _time.perf_counter() - clock > wall):
+            before = np.concatenate([x_before, z])
+            i = fastest_state(values, (values - before) / (t1 - k * Ts))
+            error = stop_error("wall_time", time=t1,
+                               signal=system.state_labels[i],
+                               value=values[i],
+                               budget=f"{wall:g} s of wall-clock time")
         if error is not None:
             break
         z = z_next
     _warn_swallowed(np.concatenate([loop.q_meas, loop.q_cmd]), loop.peaks,
                     wiring.measured + wiring.commands)
-    response = loop.record.responses(plant, controller, wiring, error)
-    if error is not None and on_divergence == "raise":
+    response = loop.record.responses(plant, controller, wiring, error,
+                                     system.name)
+    if error is not None and guards.on_divergence == "raise":
         raise error
     return response

@@ -3,10 +3,12 @@
 The continuous part -- robots A and B and the true posture error -- is
 one plant; the digital part -- the posture error computed from the
 measured posture, the sampled law (and reference model) and the command
-block -- is one discrete-time controller. `mrac_control.sampled_response`
-joins them through a zero-order hold.
+block -- is one discrete-time controller. `mrac_control.sampled_system`
+joins them through a zero-order hold and `mrac_control.simulate` runs
+them.
 """
 
+from dataclasses import replace
 from typing import NamedTuple
 
 import control as ct
@@ -15,7 +17,9 @@ import numpy as np
 from .._validation import as_budget, as_positive_scalar, as_sample_time
 from ..blocks.discrete import discretize
 from ..blocks.gains import initial_state
-from ..sim.sampled import sampled_response
+from ..sim._sampling import fine_grid
+from ..sim.response import Guards, simulate
+from ..sim.sampled import sampled_system
 from .control.command import velocity_command
 from .control.registry import controller_blocks
 from .guards import DEFAULT_VELOCITY_BOUND
@@ -192,11 +196,21 @@ def _per_signal(value, name, signals):
     return {signal: value for signal in signals}
 
 
+def as_guards(guards):
+    """``Guards()`` for None; a `TypeError` naming ``guards`` for another
+    type."""
+    if guards is None:
+        return Guards()
+    if not isinstance(guards, Guards):
+        raise TypeError(f"guards: expected a mrac_control.Guards, got "
+                        f"{type(guards).__name__}")
+    return guards
+
+
 def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
                      delay=0.0, quantization=None, discretization=None,
-                     method="RK45", rtol=1e-6, atol=1e-9,
-                     on_divergence="raise", state_bound=1e8,
-                     command_bound="auto", gain_bound="auto"):
+                     method="RK45", rtol=1e-6, atol=1e-9, guards=None,
+                     velocity_bound="auto"):
     """Simulate a scenario with a digital controller (sampled data).
 
     Robot A's posture is measured every `sample_time` seconds, `delay`
@@ -205,7 +219,8 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
     delay or quantisation, unless `delay` or `quantization` is a dict
     naming them); the controller's commands are held
     between samples; robot B's posture (the reference) is known to the
-    controller at each sample without delay.
+    controller at each sample without delay. The loop of `sampled_loop`
+    runs in the sampled mode of `mrac_control.simulate`.
 
     Parameters
     ----------
@@ -225,36 +240,54 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
         commands ``u_a, r_a`` (one number for all five, in their own
         units), or ``{signal: step}``. Default none. A step larger than
         its signal over the run (100 m on the paper's 4 m circle) gives
-        a `RuntimeWarning`, see `mrac_control.sampled_response`.
+        a `RuntimeWarning`, see `mrac_control.sampled_system`.
     discretization : str, optional
         Rule of the sampled law; default ``'euler'``.
     method : str, optional
         Method of `scipy.integrate.solve_ivp`. Default ``'RK45'``.
     rtol, atol : float, optional
-        Tolerances of the solver.
-    on_divergence : {'raise', 'flag'}, optional
-        See `mrac_control.sampled_response`.
-    state_bound : float, optional
-        Divergence bound on every state, see
-        `mrac_control.sampled_response`. Default 1e8.
-    command_bound : 'auto', float or None, optional
-        Bound on the commands ``u_a, r_a``; ``'auto'`` (default):
-        `mrac_control.twr.guards.DEFAULT_VELOCITY_BOUND`, as `simulate`
-        bounds them; None: none.
-    gain_bound : 'auto', float or None, optional
-        Bound on the adaptive gains, as in `simulate`.
+        Tolerances of the solver. Defaults 1e-6 and 1e-9.
+    guards : mrac_control.Guards, optional
+        What stops the run, checked at every sample (see
+        `mrac_control.simulate`): the adaptive gains' ``gain_bound``,
+        ``state_bound`` on every other state (``'auto'``: 1e8),
+        ``bounds`` by state or command label, ``max_wall_time`` and
+        ``on_divergence``; a sampled loop has no step budget. Default
+        ``Guards()``.
+    velocity_bound : 'auto', float or None, optional
+        Bound on the commands ``u_a, r_a`` as held; ``'auto'``
+        (default): `mrac_control.twr.guards.DEFAULT_VELOCITY_BOUND`, as
+        `simulate` bounds them; None: none. ``guards.bounds`` naming
+        ``u_a`` or ``r_a`` overrides it.
 
     Returns
     -------
     SimulationResponse
-        As `mrac_control.sampled_response`, with the outputs of
+        As `mrac_control.simulate` of a sampled loop, with the outputs of
         `simulate` (``x_e, y_e, psi_e`` are the true continuous errors,
         ``u_a, r_a, u[0], u[1]`` the held commands) on a grid of spacing
-        ``min(scenario.dt, Ts)``; its ``samples`` hold what the
-        controller read and wrote, its ``scenario`` the scenario.
+        ``min(scenario.dt, Ts)`` or finer, whole in each sample interval;
+        its ``samples`` hold what the controller read and wrote, its
+        ``scenario`` the scenario.
+
+    Raises
+    ------
+    DivergenceError
+        On divergence, when ``guards.on_divergence='raise'``.
+    ValueError, TypeError
+        For a bad scenario field or option; the message names it.
+
+    Examples
+    --------
+    >>> from mrac_control import twr
+    >>> resp = twr.simulate_sampled(twr.paper_scenario(), T=1.0,
+    ...                             sample_time=0.05)
+    >>> resp.samples.time[:3].tolist()
+    [0.0, 0.05, 0.1]
     """
     scenario = scenario.check()
     T = scenario.T if T is None else as_positive_scalar(T, "T")
+    guards = as_guards(guards)
     loop = sampled_loop(scenario, sample_time, controller, discretization)
     Ts = as_sample_time(sample_time, "sample_time", allow_continuous=False)
     nref = sum(1 for s in loop.controller.input_labels if s.startswith("r["))
@@ -266,14 +299,17 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
     if not (callable(scenario.u_b) or callable(scenario.r_b)):
         exogenous = exogenous(0.0)  # constant: no call per solver step
 
-    response = sampled_response(
-        loop.plant, loop.controller, T, Ts, exogenous, loop.X0, loop.Z0,
+    bound = as_budget(velocity_bound, "velocity_bound", DEFAULT_VELOCITY_BOUND)
+    bounds = {} if bound is None else {"u_a": bound, "r_a": bound}
+    bounds.update(guards.bounds or {})
+    system = sampled_system(
+        loop.plant, loop.controller, sample_time=Ts,
         delay=_per_signal(delay, "delay", MEASURED_POSTURE),
         quantization=_per_signal(quantization, "quantization",
-                                 MEASURED_POSTURE + ["u_a", "r_a"]),
-        output_dt=min(scenario.dt, Ts), method=method, rtol=rtol, atol=atol,
-        on_divergence=on_divergence, state_bound=state_bound,
-        command_bound=as_budget(command_bound, "command_bound",
-                                DEFAULT_VELOCITY_BOUND),
-        gain_bound=gain_bound)
+                                 MEASURED_POSTURE + ["u_a", "r_a"]))
+    response = simulate(
+        system, fine_grid(T, Ts, min(scenario.dt, Ts)), exogenous,
+        {"plant": loop.X0, "controller": loop.Z0},
+        guards=replace(guards, bounds=bounds or None), method=method,
+        rtol=rtol, atol=atol)
     return response.replace(scenario=scenario)

@@ -1,13 +1,14 @@
 """Simulation of the tracking loop of a scenario."""
 
+from dataclasses import replace
+
 import numpy as np
 
 from .._validation import (as_positive_scalar, as_solver_method,
                            as_tolerance)
-from ..sim.guards import ON_DIVERGENCE, guarded_response
 from ..blocks.gains import initial_state
 from ..sim.loop import create_mrac_iosystem
-from ..sim.response import ENGINES, Guards
+from ..sim.response import ENGINES
 from ..sim.response import simulate as run_loop
 from ..blocks.refmodel import reference_model
 from .control.registry import controller_blocks
@@ -18,7 +19,7 @@ from .control.inner_loop import inner_loop_outputs
 from .models.robot import RobotOptions
 from .models.robot_a import robot_a_block
 from .scenario import MAX_OUTPUT_POINTS, Scenario
-from .sampled import simulate_sampled
+from .sampled import as_guards, simulate_sampled
 
 __all__ = ["build_loop", "simulate", "simulate_linear", "time_points",
            "loop_blocks", "loop_initial_state", "loop_inputs",
@@ -145,15 +146,13 @@ def loop_inputs(scenario, loop, timepts):
                       np.outer(scenario.r[:nref], np.ones_like(timepts))])
 
 
-def _solver_options(method, rtol, atol, max_step, max_steps, max_wall_time):
-    """Check the solver options; return the keywords of guarded_response."""
-    kwargs = {"rtol": as_tolerance(rtol, "rtol"),
-              "atol": as_positive_scalar(atol, "atol")}
-    if max_step is not None:
-        kwargs["max_step"] = as_positive_scalar(max_step, "max_step")
-    return {"solve_ivp_method": as_solver_method(method, "method"),
-            "solve_ivp_kwargs": kwargs, "max_steps": max_steps,
-            "max_wall_time": max_wall_time}
+def _solver_options(method, rtol, atol, max_step):
+    """Check the solver options; return the keywords of `mc.simulate`."""
+    return {"method": as_solver_method(method, "method"),
+            "rtol": as_tolerance(rtol, "rtol"),
+            "atol": as_positive_scalar(atol, "atol"),
+            "max_step": None if max_step is None
+            else as_positive_scalar(max_step, "max_step")}
 
 
 def _check_horizon(scenario, T):
@@ -164,12 +163,11 @@ def _check_horizon(scenario, T):
     return T
 
 
-def simulate(scenario, T=None, *, controller="mrac", method="RK45",
-             rtol=1e-6, atol=1e-9, max_step=None, gain_bound="auto",
-             velocity_bound="auto", windup_factor="auto", max_steps="auto",
-             max_wall_time="auto", on_divergence="raise", sample_time=None,
-             delay=0.0, quantization=None, discretization=None,
-             engine="python"):
+def simulate(scenario, T=None, *, controller="mrac", engine="python",
+             sample_time=None, guards=None, velocity_bound="auto",
+             windup_factor="auto", method="RK45", rtol=1e-6, atol=1e-9,
+             max_step=None, delay=0.0, quantization=None,
+             discretization=None):
     """Simulate robot A tracking robot B on the nonlinear kinematics.
 
     The loop of `build_loop` (robots, posture error of eq. 13, command
@@ -188,6 +186,40 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
         ``scenario.dt``.
     controller : str or control.InputOutputSystem, optional
         ``'mrac'`` (default), another registered name, or a block.
+    engine : {'python', 'generated', 'compiled'}, optional
+        The engine of `mrac_control.simulate`: python-control (default),
+        the loop's generated right-hand side, or that code compiled by
+        numba; the same guards on each. The sampled loop runs on
+        python-control.
+    sample_time : float, optional
+        Run the controller digitally every `sample_time` seconds, with
+        its commands held between samples (`simulate_sampled`, the
+        sampled mode of `mrac_control.simulate`). Default None:
+        continuous.
+    guards : mrac_control.Guards, optional
+        What stops the run, as in `mrac_control.simulate`: the adaptive
+        gains' bound (``'auto'``:
+        `mrac_control.sim.guards.default_gain_bound` of the initial
+        gains, 100 for the paper's), bounds by label, the step and
+        wall-clock budgets (10,000 steps and no time limit by default; a
+        stiff run stops with ``reason='steps'``) and ``on_divergence``:
+        raise `mrac_control.DivergenceError` with ``.time``,
+        ``.signal`` and ``.reason`` (default), or return the response up
+        to that time with ``response.diverged`` True and the error in
+        ``response.divergence``. When the wheels were saturated the
+        error says so (``reason='windup'``). With `sample_time`, checked
+        at every sample (see `simulate_sampled`). Default ``Guards()``.
+    velocity_bound : 'auto', float or None, optional
+        Stop when a commanded velocity :math:`|u_a|` or :math:`|r_a|`
+        reaches it; ``'auto'``: `DEFAULT_VELOCITY_BOUND` (1e3); None:
+        no bound. See `mrac_control.twr.guards`. With `sample_time`,
+        checked at every sample (the held commands). ``guards.bounds``
+        naming ``u_a`` or ``r_a`` overrides it.
+    windup_factor : 'auto', float or None, optional
+        With a wheel-speed limit, stop when a command exceeds this many
+        times what the wheels can deliver (or the command at t = 0, if
+        larger): saturation windup. ``'auto'``: `DEFAULT_WINDUP_FACTOR`
+        (10); None: off. See `mrac_control.twr.velocity_bounds`.
     method : str or scipy.integrate.OdeSolver subclass, optional
         `scipy.integrate.solve_ivp` method. Default ``'RK45'``.
     rtol, atol : float, optional
@@ -195,46 +227,9 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
         and 1e-9.
     max_step : float, optional
         Largest solver step, finite and > 0.
-    gain_bound : 'auto', float or None, optional
-        Stop when an adaptive gain's magnitude reaches this bound.
-        Default ``'auto'``: `mrac_control.sim.guards.default_gain_bound`
-        of the initial gains (100 for the paper's); None: unbounded.
-        With `sample_time`, checked at every sample.
-    velocity_bound : 'auto', float or None, optional
-        Stop when a commanded velocity :math:`|u_a|` or :math:`|r_a|`
-        reaches it; ``'auto'``: `DEFAULT_VELOCITY_BOUND` (1e3); None:
-        no bound. See `mrac_control.twr.guards`. With `sample_time`,
-        checked at every sample (the held commands).
-    windup_factor : 'auto', float or None, optional
-        With a wheel-speed limit, stop when a command exceeds this many
-        times what the wheels can deliver (or the command at t = 0, if
-        larger): saturation windup. ``'auto'``: `DEFAULT_WINDUP_FACTOR`
-        (10); None: off. See `mrac_control.twr.velocity_bounds`.
-    max_steps, max_wall_time : 'auto', int/float or None, optional
-        Step and wall-clock budgets of the solver, see
-        `mrac_control.sim.guards.guarded_response` (defaults 10,000
-        steps and no time limit); a stiff run stops with
-        ``reason='steps'``.
-    on_divergence : {'raise', 'flag'}, optional
-        On divergence (a bound reached, a non-finite state, a solver
-        failure or an exhausted budget) raise
-        `mrac_control.sim.guards.DivergenceError` with ``.time``,
-        ``.signal`` and ``.reason`` (default), or return the response
-        up to that time with ``response.diverged`` True and the error in
-        ``response.divergence``. When the wheels were saturated the
-        error says so (``reason='windup'``).
-    sample_time : float, optional
-        Run the controller digitally every `sample_time` seconds, with
-        its commands held between samples (`simulate_sampled`, through
-        `mrac_control.sampled_response`). Default None: continuous.
     delay, quantization, discretization : optional
         Measurement delay (samples), quantisation steps and the rule of
         the sampled law; see `simulate_sampled`. Need `sample_time`.
-    engine : {'python', 'generated', 'compiled'}, optional
-        The engine of `mrac_control.simulate`: python-control (default),
-        the loop's generated right-hand side, or that code compiled by
-        numba; the same guards on each. The sampled loop runs on
-        python-control.
 
     Returns
     -------
@@ -251,10 +246,18 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
     Raises
     ------
     DivergenceError
-        On divergence, when ``on_divergence='raise'``.
+        On divergence, when ``guards.on_divergence='raise'``.
     ValueError, TypeError
         For a bad scenario field, horizon (shorter than one output step)
         or option; the message names it.
+
+    Examples
+    --------
+    >>> from mrac_control import twr
+    >>> resp = twr.simulate(twr.paper_scenario(), T=2.0,
+    ...                     guards=mc.Guards(gain_bound=50.0))
+    >>> resp.diverged, resp.engine
+    (False, 'python')
     """
     if engine not in ENGINES:
         raise ValueError(f"engine: expected one of {ENGINES}, got "
@@ -268,9 +271,7 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
                              "or discretization")
         for label, value, default in (
                 ("max_step", max_step, None),
-                ("windup_factor", windup_factor, "auto"),
-                ("max_steps", max_steps, "auto"),
-                ("max_wall_time", max_wall_time, "auto")):
+                ("windup_factor", windup_factor, "auto")):
             if not (value is default or (isinstance(value, str)
                                          and value == default)):
                 raise ValueError(f"{label}: not used by the sampled loop; "
@@ -279,14 +280,10 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
             scenario, T, sample_time=sample_time, controller=controller,
             delay=delay, quantization=quantization,
             discretization=discretization, method=method, rtol=rtol,
-            atol=atol, on_divergence=on_divergence, gain_bound=gain_bound,
-            command_bound=velocity_bound)
+            atol=atol, guards=guards, velocity_bound=velocity_bound)
     scenario = _as_scenario(scenario)
-    if on_divergence not in ON_DIVERGENCE:
-        raise ValueError(f"on_divergence: must be one of {ON_DIVERGENCE}, "
-                         f"got {on_divergence!r}")
-    options = _solver_options(method, rtol, atol, max_step, max_steps,
-                              max_wall_time)
+    guards = as_guards(guards)
+    options = _solver_options(method, rtol, atol, max_step)
     T = _check_horizon(scenario, T)
     velocity_bounds(None, velocity_bound, windup_factor)   # check them
     loop, x0 = build_loop(scenario, controller)
@@ -296,19 +293,15 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
               else None)
     bounds = _command_bounds(loop, x0, U[:, 0], wheels, velocity_bound,
                              windup_factor)
-    guards = Guards(gain_bound=gain_bound, bounds=bounds or None,
-                    max_steps=options["max_steps"],
-                    max_wall_time=options["max_wall_time"],
-                    on_divergence="flag")
-    ivp = options["solve_ivp_kwargs"]
-    response = run_loop(loop, timepts, U, x0, engine=engine, guards=guards,
-                        method=options["solve_ivp_method"], rtol=ivp["rtol"],
-                        atol=ivp["atol"], max_step=ivp.get("max_step"))
+    bounds.update(guards.bounds or {})
+    response = run_loop(loop, timepts, U, x0, engine=engine,
+                        guards=replace(guards, bounds=bounds or None,
+                                       on_divergence="flag"), **options)
     error = response.divergence
     if error is not None:
         error = windup_error(error, wheels)
     response = response.replace(scenario=scenario, divergence=error)
-    if error is not None and on_divergence == "raise":
+    if error is not None and guards.on_divergence == "raise":
         raise error
     return response
 
@@ -335,9 +328,8 @@ def _as_scenario(scenario):
     return scenario.check()
 
 
-def simulate_linear(scenario, T=None, *, method="RK45", rtol=1e-6, atol=1e-9,
-                    max_step=None, gain_bound="auto", max_steps="auto",
-                    max_wall_time="auto", on_divergence="raise"):
+def simulate_linear(scenario, T=None, *, guards=None, method="RK45",
+                    rtol=1e-6, atol=1e-9, max_step=None):
     """Simulate the MRAC on the linearised plant alone (eq. 19).
 
     The plant is `linearized_plant` at the scenario's operating point
@@ -351,14 +343,12 @@ def simulate_linear(scenario, T=None, *, method="RK45", rtol=1e-6, atol=1e-9,
         The set-up.
     T : float, optional
         Horizon; default ``scenario.T``.
+    guards : mrac_control.Guards, optional
+        What stops the run, as in `simulate`. Default ``Guards()``.
     method : str, optional
         Method of `scipy.integrate.solve_ivp`, as in `simulate`.
     rtol, atol, max_step : float, optional
         Solver settings, as in `simulate`.
-    gain_bound, max_steps, max_wall_time : optional
-        Divergence bound and budgets, as in `simulate`.
-    on_divergence : {'raise', 'flag'}, optional
-        As in `simulate`.
 
     Returns
     -------
@@ -370,13 +360,20 @@ def simulate_linear(scenario, T=None, *, method="RK45", rtol=1e-6, atol=1e-9,
     Raises
     ------
     DivergenceError
-        On divergence, when ``on_divergence='raise'``.
+        On divergence, when ``guards.on_divergence='raise'``.
     ValueError, TypeError
         For a bad scenario field, horizon or option.
+
+    Examples
+    --------
+    >>> from mrac_control import twr
+    >>> resp = twr.simulate_linear(twr.paper_scenario(), T=1.0)
+    >>> resp.output_labels[:3]
+    ['x[0]', 'x[1]', 'x[2]']
     """
     scenario = _as_scenario(scenario)
-    options = _solver_options(method, rtol, atol, max_step, max_steps,
-                              max_wall_time)
+    guards = as_guards(guards)
+    options = _solver_options(method, rtol, atol, max_step)
     _check_horizon(scenario, T)
     plant = linearized_plant(*scenario.operating_point())
     refmodel = reference_model(scenario.Am, scenario.Bm)
@@ -388,7 +385,5 @@ def simulate_linear(scenario, T=None, *, method="RK45", rtol=1e-6, atol=1e-9,
                               refmodel.name: scenario.xm0})
     timepts = time_points(scenario, T)
     U = np.outer(scenario.r, np.ones_like(timepts))
-    response = guarded_response(
-        loop, timepts, U, x0, gain_bound=gain_bound,
-        on_divergence=on_divergence, **options)
+    response = run_loop(loop, timepts, U, x0, guards=guards, **options)
     return response.replace(scenario=scenario)

@@ -192,7 +192,7 @@ def test_discretize_law_refuses_discrete_and_static_blocks():
 def test_create_mrac_iosystem_refuses_a_discrete_reference_model():
     plant = ct.ss(AM, B[:, :2] + BM[:, :2], np.eye(3), 0, inputs=["u[0]", "u[1]"],
                   outputs=[f"x[{i}]" for i in range(3)])
-    with pytest.raises(ValueError, match=r"^refmodel: is discrete-time.*sampled_response"):
+    with pytest.raises(ValueError, match=r"^refmodel: is discrete-time.*sampled_system"):
         mc.create_mrac_iosystem(plant, mc.reference_model(AM, BM, dt=TS))
 
 

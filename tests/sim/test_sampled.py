@@ -1,4 +1,4 @@
-"""sampled_response against hand-written loops and closed forms."""
+"""The sampled mode of simulate against hand-written loops and closed forms."""
 
 import control as ct
 import numpy as np
@@ -14,6 +14,22 @@ BU = np.array([[0.0], [1.0]])
 K = np.array([[6.0, 3.0]])                      # u = -K y + w
 TS, T = 0.1, 3.0
 X0 = np.array([1.0, -0.5])
+#: The tolerances of these comparisons (tighter than simulate's default).
+TIGHT = {"rtol": 1e-8, "atol": 1e-10}
+
+
+def grid(T_end, Ts, per_sample=10):
+    """Output times: `per_sample` per sample interval, then the horizon."""
+    return np.linspace(0.0, T_end, int(round(T_end / Ts)) * per_sample + 1)
+
+
+def run(plant, controller, T_end, inputs=0.0, initial_state=None, *,
+        guards=None, timepts=None, **options):
+    """simulate on the sampled loop, at TIGHT tolerances."""
+    loop = mc.sampled_system(plant, controller, **options)
+    timepts = grid(T_end, loop.sample_time) if timepts is None else timepts
+    return mc.simulate(loop, timepts, inputs, initial_state, guards=guards,
+                       **TIGHT)
 
 
 def plant():
@@ -58,7 +74,7 @@ def closed_form(Ts, w, delay=0, quant=None, nsteps=None):
 
 def test_matches_a_hand_written_hold_loop_and_the_closed_form():
     w = 0.4
-    resp = mc.sampled_response(plant(), controller()[0], T, TS, U=[w], X0=X0)
+    resp = run(plant(), controller()[0], T, [w], {"plant": X0})
     xs, us = closed_form(TS, w)
     # at the samples: what the controller read and what it wrote
     np.testing.assert_allclose(resp.samples.inputs[:2].T, xs[:-1], atol=1e-8)
@@ -89,15 +105,14 @@ def test_matches_a_hand_written_hold_loop_and_the_closed_form():
 
 
 def test_whole_sample_delay_matches_the_closed_form():
-    resp = mc.sampled_response(plant(), controller()[0], T, TS, U=[0.0],
-                               X0=X0, delay=2)
+    resp = run(plant(), controller()[0], T, [0.0], {"plant": X0}, delay=2)
     xs, us = closed_form(TS, 0.0, delay=2)
     np.testing.assert_allclose(resp.samples.outputs[0], us, atol=1e-8)
 
 
 def test_fractional_delay_reads_the_plant_between_samples():
-    resp = mc.sampled_response(plant(), controller()[0], T, TS, U=[0.0],
-                               X0=X0, delay=1.5)
+    resp = run(plant(), controller()[0], T, [0.0], {"plant": X0},
+               delay=1.5)
     v, u = resp.samples.inputs[:2], resp.samples.outputs[0]
     Ad, Bd = zoh(TS)
     Ah, Bh = zoh(TS / 2)
@@ -117,12 +132,12 @@ def test_fractional_delay_reads_the_plant_between_samples():
 
 def test_quantised_measurements_and_commands():
     q = 0.05
-    resp = mc.sampled_response(plant(), controller()[0], T, TS, U=[0.0],
-                               X0=X0, quantization={"y0": q, "y1": q})
+    resp = run(plant(), controller()[0], T, [0.0], {"plant": X0},
+               quantization={"y0": q, "y1": q})
     xs, us = closed_form(TS, 0.0, quant=q)
     np.testing.assert_allclose(resp.samples.outputs[0], us, atol=1e-8)
-    coarse = mc.sampled_response(plant(), controller()[0], T, TS, U=[0.0],
-                                 X0=X0, quantization=0.25)
+    coarse = run(plant(), controller()[0], T, [0.0], {"plant": X0},
+                 quantization=0.25)
     steps = coarse.samples.outputs[0] / 0.25
     np.testing.assert_allclose(steps, np.round(steps), atol=1e-12)
 
@@ -133,8 +148,8 @@ def test_stability_limit_of_a_sampled_integrator():
     k = 10.0
     for Ts, stable in ((0.19, True), (0.21, False)):
         gain = ct.ss([], [], [], [[-k]], inputs=["y"], outputs=["u"], dt=Ts)
-        resp = mc.sampled_response(integ, gain, 20.0, Ts, X0=[1.0],
-                                   state_bound=1e3, on_divergence="flag")
+        resp = run(integ, gain, 20.0, 0.0, [1.0], guards=mc.Guards(
+            state_bound=1e3, on_divergence="flag"))
         assert resp.diverged is (not stable)
         if stable:
             assert abs(resp.states[0, -1]) < 1e-3
@@ -168,9 +183,10 @@ def test_sampled_loop_converges_to_the_continuous_one_at_first_order():
         digital = ct.interconnect([law_d, ref_d], inputs=[
             *(f"x[{i}]" for i in range(3)), *(f"r[{k}]" for k in range(3))],
             outputs=["u[0]", "u[1]"], dt=Ts)
-        resp = mc.sampled_response(lin, digital, T_end, Ts, X0=sc.initial_error(),
-                                   Z0=np.concatenate([mc.initial_state(law),
-                                                      np.zeros(3)]))
+        resp = run(lin, digital, T_end, 0.0, {
+            "plant": sc.initial_error(),
+            "controller": np.concatenate([mc.initial_state(law),
+                                          np.zeros(3)])})
         errors.append(np.abs(resp.states[:15, -1] - exact).max())
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert errors[-1] < 0.05   # gains ~ 4: about 1 %
@@ -178,31 +194,89 @@ def test_sampled_loop_converges_to_the_continuous_one_at_first_order():
 
 
 @pytest.mark.parametrize("change, pattern", [
-    ({"Ts": 0.0}, r"^Ts: must be > 0"),
-    ({"Ts": -0.1}, r"^Ts: must be > 0"),
-    ({"Ts": 4.0}, r"^Ts: must not exceed"),
+    ({"sample_time": 0.0}, r"^sample_time: must be > 0"),
+    ({"sample_time": -0.1}, r"^sample_time: must be > 0"),
+    ({"timepts": [0.0, 0.05]}, r"^sample_time: must not exceed"),
+    ({"timepts": [0.5, 1.0]}, r"^timepts: a sampled loop starts at"),
+    ({"timepts": [0.0, 0.0]}, r"^timepts: must be at least two strictly"),
     ({"delay": 31}, r"^delay: .* not shorter than the horizon"),
     ({"delay": -1}, r"^delay: must be >= 0"),
+    ({"delay": {"w": 1}}, r"^delay: \['w'\] are not measured"),
     ({"quantization": 0.0}, r"^quantization: must be > 0"),
     ({"quantization": {"y0": -0.1}}, r"^quantization\['y0'\]: must be > 0"),
     ({"quantization": {"nope": 0.1}}, r"^quantization: \['nope'\]"),
-    ({"X0": [1.0]}, r"^X0: expected 2 entries"),
+    ({"initial_state": [1.0]}, r"^initial_state: expected 3 entries"),
+    ({"initial_state": {"plant": [1.0]}},
+     r"^initial_state\['plant'\]: expected 2 entries"),
+    ({"initial_state": {"robot": X0}}, r"^initial_state: keys \['robot'\]"),
+    ({"inputs": [0.0, 1.0]}, r"^inputs: expected a scalar, 1 entries"),
+    ({"engine": "compiled"}, r"^engine: a sampled loop runs on 'python'"),
+    ({"guards": mc.Guards(max_steps=100)}, r"^guards: max_steps is not"),
+    ({"guards": mc.Guards(bounds={"y0": 1.0})}, r"^bounds: no state or "
+                                                r"controller output named"),
+    ({"guards": mc.Guards(gain_bound=5.0)}, r"^gain_bound: the system has "
+                                            r"no adaptive gains"),
 ])
-def test_bad_arguments(change, pattern):
-    args = {"Ts": TS, "delay": 0.0, "quantization": None, "X0": X0}
+def test_a_bad_argument_names_itself(change, pattern):
+    args = {"sample_time": TS, "delay": 0.0, "quantization": None,
+            "timepts": grid(T, TS), "inputs": [0.0],
+            "initial_state": {"plant": X0}, "engine": "python",
+            "guards": None}
     args.update(change)
-    Ts = args.pop("Ts")
     with pytest.raises(ValueError, match=pattern):
-        mc.sampled_response(plant(), controller(TS)[0], T, Ts, U=[0.0], **args)
+        loop = mc.sampled_system(plant(), controller(TS)[0],
+                                 sample_time=args["sample_time"],
+                                 delay=args["delay"],
+                                 quantization=args["quantization"])
+        mc.simulate(loop, args["timepts"], args["inputs"],
+                    args["initial_state"], engine=args["engine"],
+                    guards=args["guards"])
+
+
+def test_the_sample_time_is_the_controllers_dt_unless_given():
+    assert mc.sampled_system(plant(), controller(0.05)[0]).sample_time == 0.05
+    static = ct.ss([], [], [], -K, inputs=["y0", "y1"], outputs=["u"])
+    with pytest.raises(ValueError, match=r"^sample_time: needed, the "
+                                         r"controller"):
+        mc.sampled_system(plant(), static)
+    assert mc.sampled_system(plant(), static, sample_time=0.2).sample_time \
+        == 0.2
+    with pytest.raises(TypeError, match=r"^plant: expected a control IO"):
+        mc.sampled_system("plant", controller()[0])
 
 
 def test_time_bases_are_checked():
     discrete_plant = ct.sample_system(plant(), TS)
     with pytest.raises(ValueError, match=r"^plant: must be a continuous"):
-        mc.sampled_response(discrete_plant, controller()[0], T, TS, U=[0.0])
+        mc.sampled_system(discrete_plant, controller()[0])
     cont = ct.ss([[-1.0]], [[1.0, 0, 0]], [[1.0]], [[0.0, 0, 0]],
                  inputs=["y0", "y1", "w"], outputs=["u"])
+    with pytest.raises(ValueError, match=r"^sample_time: needed"):
+        mc.sampled_system(plant(), cont)
     with pytest.raises(ValueError, match=r"^controller: must be a discrete"):
-        mc.sampled_response(plant(), cont, T, TS, U=[0.0])
+        mc.sampled_system(plant(), cont, sample_time=TS)
     with pytest.raises(ValueError, match=r"^controller: must be a discrete"):
-        mc.sampled_response(plant(), controller(0.05)[0], T, TS, U=[0.0])
+        mc.sampled_system(plant(), controller(0.05)[0], sample_time=TS)
+
+
+def test_inputs_on_the_time_grid_are_interpolated_like_a_function():
+    # w(t) = t as a row on the grid and as a function give the same run
+    timepts = grid(T, TS)
+    on_grid = run(plant(), controller()[0], T, timepts[None, :],
+                  {"plant": X0})
+    function = run(plant(), controller()[0], T, lambda t: [t], {"plant": X0})
+    np.testing.assert_allclose(on_grid.states, function.states, atol=1e-12)
+    np.testing.assert_allclose(on_grid.samples.inputs[2],
+                               TS * np.arange(30), atol=1e-12)
+
+
+def test_output_times_off_the_samples_read_the_same_trajectory():
+    # the samples and the integration do not depend on the output times
+    fine = run(plant(), controller()[0], T, [0.4], {"plant": X0})
+    odd = run(plant(), controller()[0], T, [0.4], {"plant": X0},
+              timepts=np.linspace(0.0, T, 37))
+    np.testing.assert_allclose(odd.samples.outputs, fine.samples.outputs,
+                               atol=1e-12)
+    np.testing.assert_allclose(odd.states[:, -1], fine.states[:, -1],
+                               atol=1e-12)
+    np.testing.assert_allclose(odd.time, np.linspace(0.0, T, 37))
