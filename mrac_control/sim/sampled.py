@@ -14,13 +14,12 @@ import math
 import numbers
 import time as _time
 
-import control as ct
 import numpy as np
 
 from ._sampling import (_check_systems, _delays, _Loop, _quantizer,
                         _warn_swallowed, _Wiring)
 from ._watch import fastest_state, stop_error
-from .._validation import as_positive_scalar, as_sample_time, as_vector
+from .._validation import as_sample_time, as_vector
 from .guards import DEFAULT_MAX_WALL_TIME, gain_bound_value
 from ..blocks.gains import gain_layout
 from ..blocks.gains import initial_state as block_initial_state
@@ -156,6 +155,8 @@ def sampled_system(plant, controller, *, sample_time=None, delay=0.0,
     Returns
     -------
     SampledSystem
+        The checked loop: its plant, controller, sample time, delays and
+        quantisation steps, and the wiring by name (`SampledSystem`).
 
     Raises
     ------

@@ -206,11 +206,17 @@ LIBRARY = [
     ("simulate-unknown-keyword", lambda: twr.simulate(PAPER, T=0.1, tol=1e-3),
      TypeError, "tol"),
     ("simulate-gain-bound-negative",
-     lambda: twr.simulate(PAPER, T=0.1, gain_bound=-1.0), ValueError,
-     "gain_bound"),
-    ("simulate-on-divergence", lambda: twr.simulate(PAPER, T=0.1,
-                                                   on_divergence="warn"),
-     ValueError, "on_divergence"),
+     lambda: twr.simulate(PAPER, T=0.1, guards=mc.Guards(gain_bound=-1.0)),
+     ValueError, "gain_bound"),
+    ("simulate-guards-type", lambda: twr.simulate(PAPER, T=0.1,
+                                                 guards={"gain_bound": 1.0}),
+     TypeError, "guards"),
+    ("simulate-sampled-guards-type", lambda: twr.simulate_sampled(
+        PAPER, T=0.1, sample_time=0.05, guards="flag"), TypeError, "guards"),
+    ("simulate-linear-guards-type", lambda: twr.simulate_linear(
+        PAPER, T=0.1, guards=1), TypeError, "guards"),
+    ("simulate-old-on-divergence", lambda: twr.simulate(
+        PAPER, T=0.1, on_divergence="flag"), TypeError, "on_divergence"),
     ("unicycle-name", lambda: twr.unicycle("robot a"), ValueError, "robot"),
     ("posture-error-wrap", lambda: twr.posture_error(wrap="yes"), TypeError,
      "wrap"),
@@ -387,8 +393,8 @@ LIBRARY = [
      lambda: twr.simulate(PAPER, T=0.1, windup_factor="big"), ValueError,
      "windup_factor"),
     ("simulate-max-steps-float",
-     lambda: twr.simulate(PAPER, T=0.1, max_steps=1.5), TypeError,
-     "max_steps"),
+     lambda: twr.simulate(PAPER, T=0.1, guards=mc.Guards(max_steps=1.5)),
+     TypeError, "max_steps"),
     ("simulate-linear-method", lambda: twr.simulate_linear(
         PAPER, T=0.1, method="Euler"), ValueError, "method"),
     ("guard-unknown-keyword", guarded(solve_ivp_metod="LSODA"), TypeError,
@@ -488,7 +494,7 @@ def test_saturation_windup_is_detected_and_named():
     assert abs(err.value) == pytest.approx(10.0, rel=1e-6)
     assert str(err).startswith(f"saturation windup at t = {err.time:.6g}")
     assert "max_wheel_speed = 1 rad/s" in str(err)
-    flagged = twr.simulate(scenario, on_divergence="flag")
+    flagged = twr.simulate(scenario, guards=mc.Guards(on_divergence="flag"))
     assert flagged.diverged and flagged.divergence.reason == "windup"
     assert flagged.time[-1] <= err.time
 

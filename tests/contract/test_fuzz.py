@@ -257,8 +257,8 @@ def test_simulate_short_horizons(data, field):
                for key, strategy in SOLVER_OPTIONS.items()
                if data.draw(st.booleans())}
     T = data.draw(st.one_of(st.sampled_from([0.05, 0.2]), value()))
-    resp = outcome(lambda: twr.simulate(scenario, T, on_divergence="flag",
-                                        max_wall_time=5.0, **options),
+    resp = outcome(lambda: twr.simulate(scenario, T, guards=mc.Guards(
+        on_divergence="flag", max_wall_time=5.0), **options),
                    {"T", "scenario", *SCENARIO_FIELDS, *SOLVER_OPTIONS,
                     "controller"})
     if resp is not None:

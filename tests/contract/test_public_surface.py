@@ -6,7 +6,9 @@ modules with a page of their own (the Bullet ones). Adding, removing or
 renaming a public name fails here until the list says so; the totals
 record the size of the surface (214 package names before the robot
 application moved into ``twr/``, 174 after, 170 once `simulate` took
-the loop entry points and the kernel its `Layout`).
+the loop entry points and the kernel its `Layout`, 171 once the sampled
+loop became a mode of `simulate`: `sampled_response` gave way to the
+`sampled_system` factory and the `SampledSystem` it returns).
 """
 
 import importlib
@@ -31,7 +33,7 @@ PUBLIC = {
         "MemoryBudgetError", "mit_rule_law", "Modification",
         "pack_gains", "projection", "rbf",
         "reference_model", "reference_model_report",
-        "ReferenceModelReport", "sampled_response", "shl",
+        "ReferenceModelReport", "sampled_system", "SampledSystem", "shl",
         "SHLFeatures", "sigma_modification", "simulate",
         "SimulationResponse", "unpack_gains"],
     "mrac_control.blocks": [],
@@ -109,7 +111,7 @@ MODULES = {
 }
 
 #: Number of public names of the packages, and of the modules.
-TOTAL, MODULE_TOTAL = 170, 20
+TOTAL, MODULE_TOTAL = 171, 20
 
 
 @pytest.mark.parametrize("package", public_packages(),

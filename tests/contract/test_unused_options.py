@@ -122,7 +122,7 @@ def test_steps_smaller_than_the_signals_do_not_warn():
                      quantization={"x_a": 1e-3, "y_a": 1e-3, "psi_a": 1e-3})
 
 
-def test_the_check_is_in_the_generic_sampled_response():
+def test_the_check_is_in_the_generic_sampled_mode():
     # an integrator x' = u under u = -y from x0 = 0.3: a step of 1 is
     # larger than |y|, so y is read as 0, u = 0 and x stays at 0.3
     plant = ct.ss(0.0, 1.0, 1.0, 0.0, inputs="u", outputs="y", states="x")
@@ -130,6 +130,8 @@ def test_the_check_is_in_the_generic_sampled_response():
     with pytest.warns(RuntimeWarning, match=r"the step 1 of 'y' is larger "
                                             r"than the signal it rounds "
                                             r"\(\|y\| <= 0\.3 over the run\)"):
-        resp = mc.sampled_response(plant, controller, 1.0, 0.1, X0=[0.3],
-                                   quantization={"y": 1.0})
+        resp = mc.simulate(mc.sampled_system(plant, controller,
+                                             quantization={"y": 1.0}),
+                           np.linspace(0.0, 1.0, 11), 0.0, [0.3],
+                           rtol=1e-8, atol=1e-10)
     np.testing.assert_array_equal(resp.samples.inputs[0], 0.0)

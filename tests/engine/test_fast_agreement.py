@@ -9,6 +9,7 @@ modification, feature and robot option; and their responses must equal
 import numpy as np
 import pytest
 
+import mrac_control as mc
 from mrac_control import DivergenceError, twr
 from mrac_control.engine.codegen import LoopCode
 
@@ -264,7 +265,8 @@ def test_params_vary_a_block_without_rebuilding(references):
 
 def test_divergence_has_the_semantics_of_twr_simulate():
     sc = PAPER.replace(gamma_x=3.0)   # K1[0,0] passes 3 within 10 s
-    ref = twr.simulate(sc, T=10.0, gain_bound=3.0, on_divergence="flag")
+    ref = twr.simulate(sc, T=10.0, guards=mc.Guards(gain_bound=3.0,
+                                                     on_divergence="flag"))
     assert ref.diverged
     fused = twr.batch.simulate_fused(sc, T=10.0, gain_bound=3.0,
                                 on_divergence="flag")

@@ -152,7 +152,7 @@ def test_the_windup_restatement_is_the_responses_divergence():
     # u_a reaches the default windup bound (see test_bad_input)
     sc = twr.paper_scenario().replace(
         robot=twr.RobotOptions(max_wheel_speed=1.0))
-    resp = twr.simulate(sc, on_divergence="flag")
+    resp = twr.simulate(sc, guards=mc.Guards(on_divergence="flag"))
     assert resp.diverged and resp.divergence.reason == "windup"
     assert resp.divergence.response is resp
     assert resp.scenario.robot.max_wheel_speed == 1.0
@@ -175,8 +175,11 @@ def test_a_sampled_loop_that_diverges_says_so():
                   states="x")
     idle = ct.ss(0.0, 0.0, 0.0, 0.0, dt=0.1, name="idle", inputs="y",
                  outputs="u", states="z")
-    resp = mc.sampled_response(plant, idle, 3.0, 0.1, X0=[1.0],
-                               state_bound=BOUND, on_divergence="flag")
+    resp = mc.simulate(mc.sampled_system(plant, idle),
+                       np.linspace(0.0, 3.0, 31), 0.0, [1.0, 0.0],
+                       guards=mc.Guards(state_bound=BOUND,
+                                        on_divergence="flag"),
+                       rtol=1e-8, atol=1e-10)
     err = resp.divergence
     assert resp.diverged and (err.reason, err.signal) == ("bound", "x")
     assert err.time == pytest.approx(0.1 * np.ceil(np.log(BOUND) / 0.1))

@@ -316,7 +316,7 @@ def test_the_sampled_paper_run_past_its_stability_limit_stops_early():
 def test_the_sampled_loop_bounds_the_commands_by_default():
     with pytest.raises(mc.DivergenceError) as info:
         twr.simulate(twr.paper_scenario(), T=60.0, sample_time=0.23,
-                     gain_bound=None)
+                     guards=mc.Guards(gain_bound=None))
     assert info.value.signal in ("u_a", "r_a")
     assert info.value.bound == twr.guards.DEFAULT_VELOCITY_BOUND
 

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+import mrac_control as mc
 from mrac_control import gain_trajectories, twr
 from mrac_control.twr.metrics import true_position_error
 
@@ -29,7 +30,7 @@ def test_without_a_wheel_limit_it_is_the_papers_mrac():
 def test_the_shielded_law_does_not_wind_up_and_tracks():
     """25 rad/s, scaled: the paper's law winds up, the shielded one not."""
     sc = twr.paper_scenario().replace(robot=WOUND, dt=0.02)
-    plain = twr.simulate(sc, on_divergence="flag")
+    plain = twr.simulate(sc, guards=mc.Guards(on_divergence="flag"))
     assert plain.diverged and plain.divergence.reason == "windup"
     shielded = twr.simulate(sc, controller="mrac_saturation")
     K1, _ = gain_trajectories(shielded)

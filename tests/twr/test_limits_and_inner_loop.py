@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
+import mrac_control as mc
 from mrac_control import twr
 from mrac_control.twr.control.inner_loop import (InnerLoop, adaptive_loop_update,
                                          velocity_adaptive_loop,
@@ -73,7 +74,7 @@ def test_commands_respect_the_limits(controller):
     for sample_time in (None, 0.01):
         response = twr.simulate(scenario, T=3.0, controller=controller,
                                 sample_time=sample_time,
-                                on_divergence="flag")
+                                guards=mc.Guards(on_divergence="flag"))
         assert np.max(np.abs(_out(response, "u_a"))) <= 3.0 + 1e-12
         assert np.max(np.abs(_out(response, "r_a"))) <= 2.0 + 1e-12
     # Kanayama asks for 402 rad/s at first: the limit binds

@@ -8,6 +8,7 @@ import control as ct
 import numpy as np
 import pytest
 
+import mrac_control as mc
 from mrac_control.twr import (RobotOptions, body_velocities,
                               build_loop, paper_scenario, realistic_robot,
                               saturate_wheel_speeds, simulate, wheel_speeds)
@@ -180,7 +181,7 @@ def test_saturated_loop_never_exceeds_the_wheel_limit():
     limit = 30.0
     opts = RobotOptions(R, B, max_wheel_speed=limit, time_constant=0.1)
     resp = simulate(paper_scenario().replace(robot=opts), 10.0,
-                    windup_factor=None, gain_bound=None)
+                    windup_factor=None, guards=mc.Guards(gain_bound=None))
     w = np.vstack([signal(resp, "w_R"), signal(resp, "w_L")])
     assert np.all(np.abs(w) <= limit)
     assert np.sum(np.isclose(np.abs(w), limit)) > 10  # the limit was active

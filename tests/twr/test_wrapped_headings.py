@@ -206,9 +206,11 @@ def reporting_wrapped_yaw(plant, offset):
 def sampled_run(loop, plant, scenario, T):
     nref = loop.controller.ninputs - 8
     U = np.array([scenario.u_b, scenario.r_b, *scenario.r[:nref]])
-    return mc.sampled_response(plant, loop.controller, T, TS, U, loop.X0,
-                               loop.Z0, output_dt=TS, rtol=1e-10,
-                               atol=1e-12)
+    return mc.simulate(mc.sampled_system(plant, loop.controller,
+                                         sample_time=TS),
+                       np.linspace(0.0, T, int(round(T / TS)) + 1), U,
+                       {"plant": loop.X0, "controller": loop.Z0},
+                       rtol=1e-10, atol=1e-12)
 
 
 @pytest.mark.parametrize("controller", CONTROLLERS)

@@ -321,6 +321,7 @@ def husky_prediction(controllers=("kanayama", "mrac", "lqr"), trajectory=None,
 
     from ..._validation import lookup
     from ..control.registry import CONTROLLERS
+    from ...sim.response import Guards
     from ..simulate import simulate
     from ..trajectories import circle
     from ..trajectory_scenario import trajectory_scenario
@@ -348,7 +349,7 @@ def husky_prediction(controllers=("kanayama", "mrac", "lqr"), trajectory=None,
                                  design_limits=False,
                                  offset=offset)
         model = simulate(scenario, controller=name, sample_time=Ts,
-                         on_divergence="flag")
+                         guards=Guards(on_divergence="flag"))
         rows.append({"controller": name,
                      **dict(zip(("bullet_late_error", "bullet_iae"),
                                 _late_error(bullet, late_fraction))),

@@ -13,6 +13,7 @@ import pandas as pd
 
 from ..._validation import as_positive_scalar, as_vector
 from ..scenarios import get_scenario
+from ...sim.response import Guards
 from ..sampled import simulate_sampled
 from .comparison import (DEFAULT_CONTROLLERS, TABLE_COLUMNS,
                          _controller_label, _labelled)
@@ -173,8 +174,9 @@ def sample_time_study(scenario="paper", controllers=DEFAULT_CONTROLLERS,
             response = simulate_sampled(
                 scenario, T, controller=controller, sample_time=float(Ts),
                 delay=delay, quantization=quantization,
-                discretization=discretization, on_divergence="flag",
-                state_bound=state_bound, command_bound=command_bound)
+                discretization=discretization,
+                guards=Guards(state_bound=state_bound, on_divergence="flag"),
+                velocity_bound=command_bound)
             ok, worst = _converged(response, band, window)
             metrics = (dict.fromkeys(METRIC_NAMES, np.nan)
                        if response.diverged else tracking_metrics(response, band))

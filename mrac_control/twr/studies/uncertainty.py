@@ -28,7 +28,7 @@ from ..models.cascade import INNER_LOOPS, DynamicRobot
 from ..models.dynamic import DynamicOptions
 from ..models.robot import RobotOptions
 from ..scenario import Scenario, paper_scenario
-from ...sim.response import ENGINES
+from ...sim.response import ENGINES, Guards
 from ..simulate import simulate, time_points
 from ..batch.simulate import simulate_batch
 from ..plots.responses import figure_and_axes
@@ -209,6 +209,8 @@ def uncertainty_metrics(time, x_e, y_e, w_R, w_L, t_change=0.0,
 
 #: Engines of `uncertainty_study`: those of `twr.simulate`, and the batch.
 STUDY_ENGINES = (*ENGINES, "batch")
+#: The guards of a study run: the defaults, a divergence flagged.
+FLAG = Guards(on_divergence="flag")
 
 
 def simulate_runs(runs, controller, T, engine="python"):
@@ -229,7 +231,7 @@ def simulate_runs(runs, controller, T, engine="python"):
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", "Unused output", UserWarning)
             response = simulate(run, T, controller=controller,
-                                on_divergence="flag", engine=engine)
+                                guards=FLAG, engine=engine)
         labels = list(response.output_labels)
         n = response.time.size
         for key in out:
