@@ -280,3 +280,86 @@ def test_output_times_off_the_samples_read_the_same_trajectory():
     np.testing.assert_allclose(odd.states[:, -1], fine.states[:, -1],
                                atol=1e-12)
     np.testing.assert_allclose(odd.time, np.linspace(0.0, T, 37))
+
+
+def unstable_pair(Ts=0.01):
+    """x' = x + u + w under u = 0.5 x: continuous, and sampled every Ts."""
+    p = ct.ss(1.0, [[1.0, 1.0]], 1.0, 0.0, inputs=["u", "w"], outputs="y",
+              states="x", name="p")
+    gain = ct.ss([], [], [], 0.5, inputs="y", outputs="u", name="k")
+    loop = ct.interconnect([p, gain], inputs=["w"], outputs=["y", "u"])
+    digital = ct.ss([], [], [], 0.5, inputs="y", outputs="u", dt=Ts,
+                    name="k")
+    return loop, mc.sampled_system(p, digital)
+
+
+@pytest.mark.parametrize("label, own, bound", [
+    ("p_x", "x", 10.0), ("u", "u", 5.0)])
+def test_a_bound_stops_both_modes_with_the_same_report(label, own, bound):
+    # x = e^{1.5 t} continuously: |x| = 10 (|u| = 5) at t* = ln(10) / 1.5;
+    # sampled, x grows a little slower and is checked at the samples. The
+    # interconnected loop names the state p_x, the sampled loop keeps the
+    # plant's own label x.
+    loop, sampled = unstable_pair()
+    timepts = np.linspace(0.0, 3.0, 301)
+    cont = mc.simulate(loop, timepts, 0.0, [1.0], guards=mc.Guards(
+        bounds={label: bound}, on_divergence="flag")).divergence
+    samp = mc.simulate(sampled, timepts, 0.0, [1.0], guards=mc.Guards(
+        bounds={own: bound}, on_divergence="flag")).divergence
+    assert (cont.reason, cont.signal, cont.bound) == ("bound", label, bound)
+    assert (samp.reason, samp.signal, samp.bound) == ("bound", own, bound)
+    assert cont.time == pytest.approx(np.log(10.0) / 1.5, rel=1e-5)
+    # x(t_k) = (1.5 e^{Ts} - 0.5)^k: the first sample at or past 10 (or
+    # with u = 0.5 x past 5) ends the run
+    growth = 1.5 * np.exp(0.01) - 0.5
+    first = int(np.ceil(np.log(10.0) / np.log(growth)))
+    assert samp.time == pytest.approx(0.01 * first, abs=1e-9)
+    assert abs(samp.value) >= bound
+    with pytest.raises(mc.DivergenceError) as info:
+        mc.simulate(sampled, timepts, 0.0, [1.0],
+                    guards=mc.Guards(bounds={own: bound}))
+    assert (info.value.reason, info.value.signal) == ("bound", own)
+
+
+@pytest.mark.filterwarnings("ignore::mrac_control.MatchingWarning")
+def test_a_gain_bound_stops_both_modes_with_the_same_report():
+    sc, lin, law, ref = mrac_linear()
+    _, loop = mc.create_mrac_iosystem(lin, ref, sc.Q)
+    x0 = mc.initial_state(loop, {lin.name: sc.initial_error(),
+                                 "mrac": mc.initial_state(law)})
+    Ts = 0.005
+    _, _, law_d, ref_d = mrac_linear(Ts)
+    digital = ct.interconnect([law_d, ref_d], inputs=[
+        *(f"x[{i}]" for i in range(3)), *(f"r[{k}]" for k in range(3))],
+        outputs=["u[0]", "u[1]"], dt=Ts)
+    guards = mc.Guards(gain_bound=1.05, on_divergence="flag")
+    timepts = np.linspace(0.0, 2.0, 401)
+    cont = mc.simulate(loop, timepts, np.zeros((3, 401)), x0,
+                       guards=guards).divergence
+    samp = mc.simulate(mc.sampled_system(lin, digital), timepts, 0.0,
+                       {"plant": sc.initial_error(),
+                        "controller": np.concatenate(
+                            [mc.initial_state(law), np.zeros(3)])},
+                       guards=guards).divergence
+    assert cont.reason == samp.reason == "bound"
+    assert cont.bound == samp.bound == 1.05
+    # the same gain, named as each loop names its law's states
+    assert cont.signal.split("K")[-1] == samp.signal.split("K")[-1]
+    assert "K1" in cont.signal
+    assert samp.time == pytest.approx(cont.time, abs=0.05)
+
+
+def test_the_state_bound_is_one_guard_of_both_modes():
+    loop, sampled = unstable_pair()
+    timepts = np.linspace(0.0, 3.0, 301)
+    guards = mc.Guards(state_bound=10.0, on_divergence="flag")
+    cont = mc.simulate(loop, timepts, 0.0, [1.0], guards=guards).divergence
+    samp = mc.simulate(sampled, timepts, 0.0, [1.0], guards=guards).divergence
+    assert (cont.reason, cont.signal, cont.bound) == ("bound", "p_x", 10.0)
+    assert (samp.reason, samp.signal, samp.bound) == ("bound", "x", 10.0)
+    assert cont.time == pytest.approx(np.log(10.0) / 1.5, rel=1e-5)
+    # 'auto': no state bound on the continuous engines, 1e8 sampled
+    assert not mc.simulate(loop, timepts, 0.0, [1.0]).diverged
+    err = mc.simulate(sampled, np.linspace(0.0, 20.0, 201), 0.0, [1.0],
+                      guards=mc.Guards(on_divergence="flag")).divergence
+    assert (err.signal, err.bound) == ("x", 1e8)
