@@ -274,9 +274,10 @@ class _Loop:
             x = solution.y[:, -1]
             self.history.add(k, solution, command)
             keep = slice(None) if last else slice(0, -1)
-            self.record.interval(*_fine_signals(
-                plant, wiring, exo, command, solution.t[keep],
-                solution.y[:, keep], params), z, yc)
+            if solution.t[keep].size:   # else no output time in it
+                self.record.interval(*_fine_signals(
+                    plant, wiring, exo, command, solution.t[keep],
+                    solution.y[:, keep], params), z, yc)
         return x, solution
 
 
