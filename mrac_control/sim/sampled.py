@@ -175,7 +175,7 @@ def sampled_system(plant, controller, *, sample_time=None, delay=0.0,
     >>> plant = ct.ss(0, 1, 1, 0, inputs='u', outputs='y', name='p')
     >>> gain = ct.ss([], [], [], -2.0, inputs='y', outputs='u', dt=0.1)
     >>> loop = mc.sampled_system(plant, gain, delay=1)
-    >>> resp = mc.simulate(loop, np.linspace(0, 1, 11), 0.0, [1.0, ])
+    >>> resp = mc.simulate(loop, np.linspace(0, 1, 11), 0.0, [1.0])
     >>> resp.samples.inputs[0, :3].round(3).tolist()    # read a sample late
     [1.0, 1.0, 0.8]
     """
