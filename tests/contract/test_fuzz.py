@@ -239,10 +239,12 @@ def sometimes(*good):
 
 SOLVER_OPTIONS = {"method": sometimes("RK45", "LSODA", "rk45", ""),
                   "rtol": sometimes(1e-3, 1e-8, 0.5), "atol": sometimes(1e-6),
-                  "max_step": sometimes(1e-3, 0.1), "max_steps": sometimes(
-                      10, 1000, None), "gain_bound": sometimes(1.5, None),
+                  "max_step": sometimes(1e-3, 0.1),
                   "velocity_bound": sometimes(1.0, None),
                   "windup_factor": sometimes(2.0, None)}
+#: Fields of the run's `mc.Guards`.
+GUARD_OPTIONS = {"max_steps": sometimes(10, 1000, None),
+                 "gain_bound": sometimes(1.5, None)}
 
 
 @SLOW
@@ -253,14 +255,15 @@ def test_simulate_short_horizons(data, field):
         set(SCENARIO_FIELDS))
     if scenario is None:
         scenario = twr.paper_scenario()
-    options = {key: data.draw(strategy)
-               for key, strategy in SOLVER_OPTIONS.items()
-               if data.draw(st.booleans())}
+    options, guards = ({key: data.draw(strategy)
+                        for key, strategy in drawn.items()
+                        if data.draw(st.booleans())}
+                       for drawn in (SOLVER_OPTIONS, GUARD_OPTIONS))
     T = data.draw(st.one_of(st.sampled_from([0.05, 0.2]), value()))
     resp = outcome(lambda: twr.simulate(scenario, T, guards=mc.Guards(
-        on_divergence="flag", max_wall_time=5.0), **options),
+        on_divergence="flag", max_wall_time=5.0, **guards), **options),
                    {"T", "scenario", *SCENARIO_FIELDS, *SOLVER_OPTIONS,
-                    "controller"})
+                    *GUARD_OPTIONS, "controller"})
     if resp is not None:
         finite(resp.time, resp.outputs)
         horizon = scenario.T if T is None else float(T)
