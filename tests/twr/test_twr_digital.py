@@ -12,7 +12,7 @@ TS = 0.02
 
 
 def replay(controller, samples):
-    """Feed a controller what sampled_response's controller read."""
+    """Feed a controller what the sampled loop's controller read."""
     v = samples.inputs
     return np.array([controller.step(t, v[0:3, k], v[3:8, k])
                      for k, t in enumerate(samples.time)]).T
@@ -21,7 +21,7 @@ def replay(controller, samples):
 @pytest.mark.parametrize("name, rule", [("mrac", "euler"),
                                         ("mrac", "trapezoidal"),
                                         ("lqr", None), ("kanayama", None)])
-def test_stepping_controller_equals_sampled_response(name, rule):
+def test_stepping_controller_equals_the_sampled_loop(name, rule):
     sc = twr.paper_scenario()
     resp = twr.simulate(sc, T=4.0, controller=name, sample_time=TS,
                         discretization=rule, delay=0.5,

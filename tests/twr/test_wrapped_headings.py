@@ -173,7 +173,7 @@ def test_stepping_controller_on_a_trajectory_reference(controller):
     np.testing.assert_allclose(wrapped_end, end, rtol=0, atol=1e-9)
 
 
-# -- the sampled loop (sampled_response) with a robot reporting wrapped yaw
+# -- the sampled mode of mc.simulate with a robot reporting wrapped yaw
 
 #: The paper scenario turned by pi - 0.5 about the origin: the same
 #: motion (the posture error is invariant), but robot B's heading passes
