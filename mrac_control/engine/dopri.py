@@ -16,7 +16,9 @@ generated module, which defines them before it.
 
 Status of a run (`mrac_control.sim.guards.STATUS_REASONS`): 0 success,
 1 the solver stopped (a step size below the spacing of floats: a
-non-finite or exploding state), 2 a watched state reached its bound, 3
+non-finite or exploding state), 2 a watched signal reached its bound
+(at the time the step's dense output reaches it, located by bisection
+as `solve_ivp` locates a terminal event), 3
 the budget of accepted steps is spent (the watched index is then the
 state that changes fastest, as `guarded_response` names it).
 """
@@ -58,6 +60,78 @@ def _fastest(y, f):
         if not rate <= best:
             best, k = rate, i
     return k
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _excess(t, y, watch, bounds, t_eval, table, theta, uin, sig, y_out):
+    # The watched signal furthest past its bound at (t, y), and by how
+    # much (NaN counts as past it); -1 when every one is inside.
+    n = y.size
+    have_outputs = False
+    worst, excess = -1, 0.0
+    for w in range(watch.size):
+        index = watch[w]
+        if index < n:
+            value = y[index]
+        else:                   # an output, n + its index
+            if not have_outputs:
+                inputs_at(t, t_eval, table, uin)
+                out_fn(t, y, uin, theta, y_out, sig)
+                have_outputs = True
+            value = y_out[index - n]
+        if not abs(value) < bounds[w]:
+            over = abs(value) - bounds[w]
+            if not over == over:
+                over = np.inf
+            if worst < 0 or over > excess:
+                worst, excess = index, over
+    return worst
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _dense(t, h, y, Q, x, out):
+    # The quartic dense output of the step from (t, y) at t + x h.
+    p1 = x
+    p2 = p1 * x
+    p3 = p2 * x
+    p4 = p3 * x
+    for i in range(y.size):
+        out[i] = (h * (Q[i, 0] * p1 + Q[i, 1] * p2 + Q[i, 2] * p3
+                       + Q[i, 3] * p4) + y[i])
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _dense_coefficients(K, Q):
+    for i in range(Q.shape[0]):
+        for c in range(4):
+            acc = 0.0
+            for s in range(7):
+                acc += K[s, i] * _P[s, c]
+            Q[i, c] = acc
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _crossing(t, h, y, Q, watch, bounds, t_eval, table, theta, uin, sig,
+              y_out, ytmp):
+    # Bisect the step's dense output for the first time a watched signal
+    # reaches its bound (the end of the step is past it), as the
+    # terminal event of solve_ivp locates it; return (time, index).
+    lo, hi = 0.0, 1.0
+    _dense(t, h, y, Q, hi, ytmp)
+    index = _excess(t + h, ytmp, watch, bounds, t_eval, table, theta, uin,
+                    sig, y_out)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if not lo < mid < hi:
+            break
+        _dense(t, h, y, Q, mid, ytmp)
+        found = _excess(t + mid * h, ytmp, watch, bounds, t_eval, table,
+                        theta, uin, sig, y_out)
+        if found >= 0:
+            hi, index = mid, found
+        else:
+            lo = mid
+    return t + hi * h, index
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -171,40 +245,31 @@ def integrate_run(z0, theta, table, t_eval, rtol, atol, max_step, watch,
                 shrink = _MIN_FACTOR
             h_abs *= shrink
             rejected = True
+        have_q = False
+        first = k
         if k < nt and t_eval[k] <= t_new:
-            for i in range(n):
-                for c in range(4):
-                    acc = 0.0
-                    for s in range(7):
-                        acc += K[s, i] * _P[s, c]
-                    Q[i, c] = acc
+            _dense_coefficients(K, Q)
+            have_q = True
             while k < nt and t_eval[k] <= t_new:
-                x = (t_eval[k] - t) / h
-                p1 = x
-                p2 = p1 * x
-                p3 = p2 * x
-                p4 = p3 * x
+                _dense(t, h, y, Q, (t_eval[k] - t) / h, ytmp)
                 for i in range(n):
-                    out[i, k] = (h * (Q[i, 0] * p1 + Q[i, 1] * p2
-                                      + Q[i, 2] * p3 + Q[i, 3] * p4) + y[i])
+                    out[i, k] = ytmp[i]
                 k += 1
+        if watch.size and _excess(t_new, y_new, watch, bounds, t_eval, table,
+                                  theta, uin, sig, y_out) >= 0:
+            if not have_q:
+                _dense_coefficients(K, Q)
+            t_cross, index = _crossing(t, h, y, Q, watch, bounds, t_eval,
+                                       table, theta, uin, sig, y_out, ytmp)
+            for j in range(first, k):       # recorded past the crossing
+                if t_eval[j] > t_cross:
+                    for i in range(n):
+                        out[i, j] = np.nan
+            return 2, t_cross, index, nfev
         t = t_new
         for i in range(n):
             y[i] = y_new[i]
             f[i] = K[6, i]
-        have_outputs = False
-        for w in range(watch.size):
-            index = watch[w]
-            if index < n:
-                value = y[index]
-            else:                   # an output, n + its index
-                if not have_outputs:
-                    inputs_at(t, t_eval, table, uin)
-                    out_fn(t, y, uin, theta, y_out, sig)
-                    have_outputs = True
-                value = y_out[index - n]
-            if not abs(value) < bounds[w]:
-                return 2, t, index, nfev
         steps += 1
         if steps > max_steps:
             return 3, t, _fastest(y, f), nfev

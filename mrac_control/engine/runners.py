@@ -19,8 +19,8 @@ from ..blocks.gains import gain_layout
 from ..sim.inputs import inputs_at
 from .codegen import compiling
 
-__all__ = ["ENGINES", "resolve_engine", "integrate_group", "Outcome",
-           "watched_states", "solve_run", "run_error", "input_function",
+__all__ = ["ENGINES", "resolve_engine", "integrate_group", "group_outputs",
+           "Outcome", "watched_states", "solve_run", "run_error", "input_function",
            "check_options"]
 
 #: Integration engines.
@@ -84,7 +84,7 @@ def watched_states(code, gain_bound, z0, signal_bounds=None):
         Initial states of the runs.
     signal_bounds : dict, optional
         Further bounds by state or output label (they replace a gain's
-        bound).
+        bound): one bound for every run, or one per run, (M,) (inf: none).
 
     Returns
     -------
@@ -142,17 +142,54 @@ def bound_of(which, watch, bounds):
     return float(bounds[hit[0]]) if hit.size else None
 
 
+def group_outputs(group, engine, specialise, states, timepts):
+    """Return the outputs of a group's runs, (M, ny, nt).
+
+    Parameters
+    ----------
+    group : Group
+        The runs (``code``, ``theta``, ``table``; the table's columns are
+        the inputs at `timepts`, or its first ones).
+    engine : {'numba', 'python'}
+        The engine that runs the group.
+    specialise : bool
+        Whether the compiled module is specialised on the runs.
+    states : ndarray, (M, nz, nt)
+        The runs' states at `timepts`.
+    timepts : ndarray, (nt,)
+    """
+    code = group.code
+    M, nt = states.shape[0], timepts.size
+    table = np.ascontiguousarray(group.table[:, :, :nt])
+    out = np.empty((M, len(code.output_labels), nt))
+    if engine == "numba":
+        module = code.module(True, group.theta if specialise else None)
+        with compiling(module, "outputs_runs", code.loop.name):
+            module.outputs_runs(np.ascontiguousarray(states), group.theta,
+                                table, timepts, out)
+        return out
+    module = code.module(False)
+    sig = np.zeros(module.NSIG)
+    for i in range(M):
+        for k in range(nt):
+            module.out_fn(timepts[k], states[i, :, k], table[i, :, k],
+                          group.theta[i], out[i, :, k], sig)
+    return out
+
+
 def integrate_group(group, timepts, *, rtol, atol, max_step, gain_bound,
-                    max_steps, engine, parallel=True, specialise=False):
+                    max_steps, engine, parallel=True, specialise=False,
+                    signal_bounds=None):
     """Integrate the runs of a `Group`; return an `Outcome`.
 
     With `specialise` the compiled module is specialised on the runs'
     structure (`LoopCode.module`): faster per run, one more compile per
-    structure (cached on disk).
+    structure (cached on disk). `signal_bounds` are further bounds by
+    state or output label, as in `watched_states`.
     """
     code = group.code
     M, nz = group.z0.shape
-    watch, bounds = watched_states(code, gain_bound, group.z0)
+    watch, bounds = watched_states(code, gain_bound, group.z0, signal_bounds)
     states = np.empty((M, nz, timepts.size))
     status = np.zeros(M, dtype=np.int64)
     which = np.full(M, -1, dtype=np.int64)

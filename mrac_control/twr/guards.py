@@ -12,17 +12,21 @@ the gain bound and step budget of `mrac_control.sim.guards`:
   the saturated wheels cannot correct: saturation windup, reported as
   such (``DivergenceError.reason == 'windup'``).
 
-The fast batch paths import the same constants and `velocity_bounds`.
+The batch and fused paths (`mrac_control.twr.batch`) apply the same
+bounds through `command_bounds` and restate a stop with `windup_error`.
 """
 
 import numpy as np
 
 from .._validation import as_budget
 from ..sim.guards import DivergenceError
+from .models.robot import RobotOptions
 from .models.wheels import wheel_pair
 
 __all__ = ["DEFAULT_VELOCITY_BOUND", "DEFAULT_WINDUP_FACTOR",
-           "velocity_bounds", "windup_error"]
+           "COMMAND_SIGNALS", "velocity_bounds", "command_bounds",
+           "loop_command_bounds", "wheel_limits", "windup_error",
+           "restated_response"]
 
 #: Default bound on the commanded velocities ``|u_a|`` (m/s) and ``|r_a|``
 #: (rad/s) of robot A. The paper's scenarios command at most 13.4 m/s
@@ -35,6 +39,8 @@ DEFAULT_VELOCITY_BOUND = 1e3
 #: that wind up (30 or 20 rad/s clipped, 25 rad/s scaled; final errors
 #: 1.3 to 6.9 m) pass 110 times, and 10 times between t = 8.8 and 11.2 s.
 DEFAULT_WINDUP_FACTOR = 10.0
+#: The loop outputs the velocity and windup bounds apply to.
+COMMAND_SIGNALS = ("u_a", "r_a")
 
 
 def velocity_bounds(robot=None, velocity_bound="auto", windup_factor="auto",
@@ -95,6 +101,84 @@ def velocity_bounds(robot=None, velocity_bound="auto", windup_factor="auto",
     return bounds
 
 
+def command_bounds(initial, robot=None, velocity_bound="auto",
+                   windup_factor="auto", run=None):
+    """Return the bounds of a run, refusing a run that starts at one.
+
+    Parameters
+    ----------
+    initial : dict
+        The commands at t = 0 by label (`COMMAND_SIGNALS`).
+    robot, velocity_bound, windup_factor : optional
+        As `velocity_bounds`.
+    run : str, optional
+        The run the message names, e.g. ``'scenarios[3]'``.
+
+    Returns
+    -------
+    dict
+        `velocity_bounds` of the run.
+
+    Raises
+    ------
+    ValueError
+        Naming ``velocity_bound``, if a command at t = 0 already reaches
+        its bound (or for a bad option, as `velocity_bounds`).
+    """
+    bounds = velocity_bounds(robot, velocity_bound, windup_factor, initial)
+    where = "" if run is None else f"{run}: "
+    for label, bound in bounds.items():
+        if not abs(initial[label]) < bound:
+            raise ValueError(f"velocity_bound: {where}the initial command "
+                             f"{label} = {initial[label]:.4g} already "
+                             f"reaches its bound {bound:.4g}")
+    return bounds
+
+
+def loop_command_bounds(loop, x0, u0, robot=None, velocity_bound="auto",
+                        windup_factor="auto"):
+    """Return `command_bounds` of a tracking loop started at (x0, u0).
+
+    Parameters
+    ----------
+    loop : control.InputOutputSystem
+        A loop with the outputs `COMMAND_SIGNALS`.
+    x0, u0 : array_like
+        Its state and inputs at t = 0.
+    robot, velocity_bound, windup_factor : optional
+        As `velocity_bounds`.
+
+    Returns
+    -------
+    dict
+        The bounds by label.
+    """
+    y0 = loop.output(0.0, x0, u0)
+    labels = list(loop.output_labels)
+    initial = {label: float(y0[labels.index(label)])
+               for label in COMMAND_SIGNALS}
+    return command_bounds(initial, robot, velocity_bound, windup_factor)
+
+
+def wheel_limits(scenario):
+    """Return the `RobotOptions` of a scenario's robot A, or None.
+
+    The robot whose wheel-speed limit `velocity_bounds` and
+    `windup_error` read (a dynamic robot has none).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A checked scenario.
+
+    Returns
+    -------
+    RobotOptions or None
+    """
+    robot = scenario.robot
+    return robot if isinstance(robot, RobotOptions) else None
+
+
 def windup_error(error, robot):
     """Return `error` restated as saturation windup, or unchanged.
 
@@ -145,3 +229,35 @@ def windup_error(error, robot):
     return DivergenceError(message, time=error.time, signal=error.signal,
                            value=error.value, bound=error.bound,
                            response=response, reason="windup")
+
+
+def restated_response(response, robot, on_divergence, **info):
+    """Return a tracking run's response with its stop restated as windup.
+
+    Parameters
+    ----------
+    response : SimulationResponse
+        The run, flagged (not raised) on divergence.
+    robot : RobotOptions or None
+        As `windup_error`.
+    on_divergence : {'raise', 'flag'}
+        Raise the (restated) error, or return the response with it.
+    **info
+        Further entries of the response (e.g. ``scenario``).
+
+    Returns
+    -------
+    SimulationResponse
+
+    Raises
+    ------
+    DivergenceError
+        The run's, when ``on_divergence='raise'``.
+    """
+    error = response.divergence
+    if error is not None:
+        error = windup_error(error, robot)
+    response = response.replace(divergence=error, **info)
+    if error is not None and on_divergence == "raise":
+        raise error
+    return response

@@ -11,7 +11,8 @@ from ..sim.response import ENGINES, Guards
 from ..sim.response import simulate as run_loop
 from ..blocks.refmodel import reference_model
 from .control.registry import controller_blocks
-from .guards import velocity_bounds, windup_error
+from .guards import (loop_command_bounds, restated_response,
+                     velocity_bounds, wheel_limits)
 from .loop import tracking_loop
 from .models.posture import linearized_plant
 from .control.inner_loop import inner_loop_outputs
@@ -292,10 +293,9 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
     loop, x0 = build_loop(scenario, controller)
     timepts = time_points(scenario, T)
     U = loop_inputs(scenario, loop, timepts)
-    wheels = (scenario.robot if isinstance(scenario.robot, RobotOptions)
-              else None)
-    bounds = _command_bounds(loop, x0, U[:, 0], wheels, velocity_bound,
-                             windup_factor)
+    wheels = wheel_limits(scenario)
+    bounds = loop_command_bounds(loop, x0, U[:, 0], wheels, velocity_bound,
+                                 windup_factor)
     guards = Guards(gain_bound=gain_bound, bounds=bounds or None,
                     max_steps=options["max_steps"],
                     max_wall_time=options["max_wall_time"],
@@ -304,28 +304,8 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
     response = run_loop(loop, timepts, U, x0, engine=engine, guards=guards,
                         method=options["solve_ivp_method"], rtol=ivp["rtol"],
                         atol=ivp["atol"], max_step=ivp.get("max_step"))
-    error = response.divergence
-    if error is not None:
-        error = windup_error(error, wheels)
-    response = response.replace(scenario=scenario, divergence=error)
-    if error is not None and on_divergence == "raise":
-        raise error
-    return response
-
-
-def _command_bounds(loop, x0, u0, robot, velocity_bound, windup_factor):
-    """The velocity and windup bounds of a run, checked against t = 0."""
-    y0 = loop.output(0.0, x0, u0)
-    labels = list(loop.output_labels)
-    initial = {label: float(y0[labels.index(label)])
-               for label in ("u_a", "r_a")}
-    bounds = velocity_bounds(robot, velocity_bound, windup_factor, initial)
-    for label, bound in bounds.items():
-        if not abs(initial[label]) < bound:
-            raise ValueError(f"velocity_bound: the initial command {label} = "
-                             f"{initial[label]:.4g} already reaches its bound "
-                             f"{bound:.4g}")
-    return bounds
+    return restated_response(response, wheels, on_divergence,
+                             scenario=scenario)
 
 
 def _as_scenario(scenario):

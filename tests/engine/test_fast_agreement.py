@@ -286,7 +286,8 @@ def test_step_budget_ends_a_stiff_run():
     stops = []
     for engine in ("numba", "python"):
         batch = twr.batch.simulate_batch(sc, T=5.0, max_steps=3000, engine=engine,
-                                    on_divergence="flag", gain_bound=None)
+                                    on_divergence="flag", gain_bound=None,
+                                    velocity_bound=None)
         error = batch.divergence(0)
         # 3000 accepted steps, six evaluations each, and the rejected ones
         assert batch.status[0] == 3 and batch.nfev[0] > 6 * 3000

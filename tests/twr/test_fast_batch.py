@@ -88,9 +88,12 @@ def test_a_user_block_runs_on_the_python_engine():
 @pytest.mark.parametrize("engine", ENGINES)
 def test_non_finite_state_is_flagged_not_nan(engine):
     runs = [PAPER, PAPER.replace(u_b=1e308)]
+    # a command of 1e308 is refused at t = 0, as by twr.simulate
+    with pytest.raises(ValueError, match=r"^velocity_bound: scenarios\[1\]"):
+        twr.batch.simulate_batch(runs, T=2.0, engine=engine)
     with np.errstate(all="ignore"):
         batch = twr.batch.simulate_batch(runs, T=2.0, engine=engine,
-                                    on_divergence="flag")
+                                    on_divergence="flag", velocity_bound=None)
         assert list(batch.diverged) == [False, True]
         assert batch.status[1] == 1
         error = batch.divergence(1)
@@ -99,7 +102,8 @@ def test_non_finite_state_is_flagged_not_nan(engine):
         # the largest state at t = 0: robot A's y_a = 3 (the paper's start)
         assert error.signal == "robot_a_y_a"
         with pytest.raises(RuntimeError, match="^run 1 diverged"):
-            twr.batch.simulate_batch(runs, T=2.0, engine=engine)
+            twr.batch.simulate_batch(runs, T=2.0, engine=engine,
+                                     velocity_bound=None)
 
 
 def test_batch_response_accessors():

@@ -8,6 +8,8 @@ from ...kernel.kernel import _FIRST_HORIZON
 from ..simulate import build_loop, loop_inputs, time_points
 from ...engine.codegen import LoopCode
 from .simulate import check_options
+from ..guards import (loop_command_bounds, restated_response,
+                      velocity_bounds, wheel_limits)
 from ...engine.response import direct_response
 
 __all__ = ["fused_loop", "simulate_fused", "DRIVERS"]
@@ -99,6 +101,7 @@ def fused_loop(scenario, controller="mrac", *, name="twr_loop", jit=None):
 
 def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
                    rtol=1e-6, atol=1e-9, max_step=None, gain_bound="auto",
+                   velocity_bound="auto", windup_factor="auto",
                    max_steps="auto", on_divergence="raise", jit=None,
                    driver="direct"):
     """Simulate a scenario on the fused loop (like `twr.simulate`).
@@ -121,9 +124,10 @@ def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
         Solver tolerances. Defaults 1e-6 and 1e-9 (as `twr.simulate`).
     max_step : float, optional
         Largest solver step.
-    gain_bound, max_steps : optional
-        Divergence bound and step budget, as in `simulate_batch` (the
-        defaults are `twr.simulate`'s).
+    gain_bound, velocity_bound, windup_factor, max_steps : optional
+        Divergence bounds and step budget, as in `twr.simulate` (the
+        same defaults; a run whose commands start at their bound is
+        refused, a stop with saturated wheels is ``reason='windup'``).
     on_divergence : {'raise', 'flag'}, optional
         As in `twr.simulate`.
     jit : bool, optional
@@ -148,22 +152,28 @@ def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
         rtol, atol, max_step, gain_bound, max_steps, on_divergence, "auto")
     sys_, x0, code, module, scenario, loop = _fused(
         scenario, controller, "twr_loop", jit)
+    velocity_bounds(None, velocity_bound, windup_factor)   # check them
     timepts = time_points(scenario, T)
     U = loop_inputs(scenario, loop, timepts)
+    wheels = wheel_limits(scenario)
+    bounds = loop_command_bounds(loop, x0, U[:, 0], wheels, velocity_bound,
+                                 windup_factor)
     engine = "compiled" if code.jit and jit is not False else "generated"
     if driver == "input_output_response":
         kwargs = {"rtol": rtol, "atol": atol}
         if np.isfinite(max_step):
             kwargs["max_step"] = max_step
         response = guarded_response(
-            sys_, timepts, U, x0, gain_bound=gain_bound,
-            max_steps=max_steps, on_divergence=on_divergence,
+            sys_, timepts, U, x0, gain_bound=gain_bound, bounds=bounds or None,
+            max_steps=max_steps, on_divergence="flag",
             solve_ivp_method=method, solve_ivp_kwargs=kwargs)
-        return response.replace(scenario=scenario, engine=engine)
-    theta = code.theta({}, float(timepts[-1]))
-    response = direct_response(
-        code, module, theta, x0, U, timepts, rtol=rtol, atol=atol,
-        max_step=max_step, gain_bound=gain_bound, max_steps=max_steps,
-        on_divergence=on_divergence, method=method, sysname="twr_loop",
-        engine=engine)
-    return response.replace(scenario=scenario)
+        response = response.replace(engine=engine)
+    else:
+        theta = code.theta({}, float(timepts[-1]))
+        response = direct_response(
+            code, module, theta, x0, U, timepts, rtol=rtol, atol=atol,
+            max_step=max_step, gain_bound=gain_bound, max_steps=max_steps,
+            on_divergence="flag", method=method, sysname="twr_loop",
+            engine=engine, signal_bounds=bounds)
+    return restated_response(response, wheels, on_divergence,
+                             scenario=scenario)

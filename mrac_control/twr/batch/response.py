@@ -3,7 +3,8 @@
 import numpy as np
 
 from ..metrics.tracking import metrics_from_arrays
-from ...engine.codegen import compiling
+from ...engine.runners import group_outputs
+from ..guards import wheel_limits, windup_error
 from ...sim.results import SimulationResponse
 
 __all__ = ["BatchResponse", "METRIC_SIGNALS"]
@@ -48,7 +49,8 @@ class BatchResponse:
         Right-hand-side evaluations of each run.
     status : ndarray of int, (N,)
         0: the run reached the horizon; 1: a state stopped being finite;
-        2: a gain reached ``gain_bound``; 3: the step budget was spent.
+        2: a gain or a command reached its bound (``gain_bound``,
+        ``velocity_bound``, windup); 3: the step budget was spent.
     diverged : ndarray of bool, (N,)
         ``status != 0``.
     t_stop : ndarray, (N,)
@@ -89,23 +91,9 @@ class BatchResponse:
     def _group_outputs(self, g):
         if self._outputs[g] is None:
             group, outcome = self.groups[g], self._outcomes[g]
-            M, nt = len(group.runs), self.time.size
-            out = np.empty((M, len(group.code.output_labels), nt))
-            if self.engine[group.runs[0]] == "numba":
-                module = group.code.module(
-                    True, group.theta if self._specialise else None)
-                with compiling(module, "outputs_runs", group.code.loop.name):
-                    module.outputs_runs(outcome.states, group.theta,
-                                        group.table, self.time, out)
-            else:
-                module = group.code.module(False)
-                sig = np.zeros(module.NSIG)
-                for i in range(M):
-                    for k in range(nt):
-                        module.out_fn(self.time[k], outcome.states[i, :, k],
-                                      group.table[i, :, k], group.theta[i],
-                                      out[i, :, k], sig)
-            self._outputs[g] = out
+            self._outputs[g] = group_outputs(
+                group, self.engine[group.runs[0]], self._specialise,
+                outcome.states, self.time)
         return self._outputs[g]
 
     def _stack(self, rows_of):
@@ -269,15 +257,21 @@ class BatchResponse:
         -------
         DivergenceError or None
             Why and when run `i` stopped; None if it reached the horizon.
+            A stop of a robot whose wheels were saturated is restated as
+            windup (``reason='windup'``), as by `twr.simulate`.
         """
         g, k = self._where[i]
         outcome, code = self._outcomes[g], self.groups[g].code
         status = int(outcome.status[k])
         if status == 0:
             return None
-        return outcome.error(k, code.state_labels + code.output_labels,
-                             f"run {i}",
-                             float(self.time[0]))
+        error = outcome.error(k, code.state_labels + code.output_labels,
+                              f"run {i}", float(self.time[0]))
+        wheels = wheel_limits(self.scenarios[i])
+        if wheels is None or wheels.max_wheel_speed is None:
+            return error
+        error.response = self._run(i, None)
+        return windup_error(error, wheels)
 
     def response(self, i):
         """Return run `i` as a `mrac_control.SimulationResponse`.
@@ -308,6 +302,10 @@ class BatchResponse:
             raise ValueError(f"i: expected a run index in [0, {len(self)}), "
                              f"got {i!r}")
         i = int(i) % len(self)
+        return self._run(i, self.divergence(i))
+
+    def _run(self, i, divergence):
+        """Run `i` as a `SimulationResponse` with this divergence."""
         g, k = self._where[i]
         group, outcome = self.groups[g], self._outcomes[g]
         keep = ~np.isnan(outcome.states[k]).any(axis=0)
@@ -318,7 +316,7 @@ class BatchResponse:
             state_labels=group.code.state_labels,
             input_labels=group.code.input_labels, sysname="twr_loop",
             title=f"Batch run {i} ({self.controllers[i]})", return_x=True,
-            scenario=self.scenarios[i], divergence=self.divergence(i),
+            scenario=self.scenarios[i], divergence=divergence,
             nfev=self.nfev[i], engine="compiled" if self.engine[i] == "numba"
             else "generated")
 

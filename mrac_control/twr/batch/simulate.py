@@ -8,12 +8,16 @@ from ..._validation import as_positive_scalar, as_vector
 from ...sim.guards import DEFAULT_MAX_STEPS
 from ..scenario import Scenario
 from ..simulate import time_points
-from ...engine.runners import ENGINES, check_options, integrate_group, resolve_engine
+from ...engine.runners import (ENGINES, check_options, group_outputs,
+                               integrate_group, resolve_engine)
+from ..guards import (COMMAND_SIGNALS, command_bounds, velocity_bounds,
+                      wheel_limits)
 from ._runs import group_runs
 from .response import BatchResponse
 
 __all__ = ["simulate_batch", "ENGINES", "numba_available", "DEFAULT_RTOL",
-           "DEFAULT_ATOL", "check_options", "list_of", "run_groups",
+           "DEFAULT_ATOL", "check_options", "command_limits", "list_of",
+           "run_groups",
            "time_grid"]
 
 #: Default relative tolerance of `simulate_batch`: with `DEFAULT_ATOL`,
@@ -86,17 +90,51 @@ def _flag(value, name):
     return value
 
 
+def command_limits(group, engine, specialise, timepts, velocity_bound="auto",
+                   windup_factor="auto"):
+    """Return each run's velocity and windup bounds, as `twr.simulate`'s.
+
+    Returns a dict of output label to (M,) bounds (inf: none), from
+    `mrac_control.twr.guards.command_bounds` of each run's commands at
+    the first output time; a run that starts at a bound is refused with
+    the `ValueError` of `twr.simulate`, naming the run.
+    """
+    labels = group.code.output_labels
+    if not set(COMMAND_SIGNALS) <= set(labels):
+        return {}
+    start = group_outputs(group, engine, specialise, group.z0[:, :, None],
+                          timepts[:1])[:, :, 0]
+    limits = {label: np.full(len(group.runs), np.inf)
+              for label in COMMAND_SIGNALS}
+    for k, (i, scenario) in enumerate(zip(group.runs, group.scenarios)):
+        initial = {label: float(start[k, labels.index(label)])
+                   for label in COMMAND_SIGNALS}
+        bounds = command_bounds(initial, wheel_limits(scenario),
+                                velocity_bound, windup_factor,
+                                run=f"scenarios[{i}]")
+        for label, bound in bounds.items():
+            limits[label][k] = bound
+    return {label: bound for label, bound in limits.items()
+            if np.isfinite(bound).any()}
+
+
 def run_groups(groups, timepts, *, rtol, atol, max_step, gain_bound="auto",
                max_steps=DEFAULT_MAX_STEPS, engine="auto", parallel=True,
-               specialise=False):
-    """Integrate groups of runs; return a `BatchResponse`."""
+               specialise=False, velocity_bound="auto", windup_factor="auto"):
+    """Integrate groups of runs; return a `BatchResponse`.
+
+    Each run is bounded as `twr.simulate` bounds it: gains, step budget,
+    commanded velocities and windup (`command_limits`).
+    """
     outcomes, engines = [], []
     for group in groups:
         which = resolve_engine(engine, group.code)
+        limits = command_limits(group, which, specialise, timepts,
+                                velocity_bound, windup_factor)
         outcomes.append(integrate_group(
             group, timepts, rtol=rtol, atol=atol, max_step=max_step,
             gain_bound=gain_bound, max_steps=max_steps, engine=which,
-            parallel=parallel, specialise=specialise))
+            parallel=parallel, specialise=specialise, signal_bounds=limits))
         engines.append(which)
     return BatchResponse(timepts, groups, outcomes, engines,
                          specialise=specialise)
@@ -104,9 +142,10 @@ def run_groups(groups, timepts, *, rtol, atol, max_step, gain_bound="auto",
 
 def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
                    rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, max_step=None,
-                   gain_bound="auto", max_steps="auto", on_divergence="raise",
-                   engine="auto", parallel=True, memory_limit=None,
-                   specialise=False):
+                   gain_bound="auto", velocity_bound="auto",
+                   windup_factor="auto", max_steps="auto",
+                   on_divergence="raise", engine="auto", parallel=True,
+                   memory_limit=None, specialise=False):
     """Simulate many variants of the tracking loop at once.
 
     Each run is a `Scenario` -- anything `mrac_control.twr.simulate`
@@ -154,14 +193,20 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
         `mrac_control.sim.guards.default_gain_bound` gives each run from
         its initial gains (100 times the largest, at least 100); None:
         unbounded.
+    velocity_bound, windup_factor : 'auto', float or None, optional
+        Stop a run whose commanded velocity reaches the bound, or, with
+        a wheel-speed limit, exceeds this many times what the wheels
+        deliver (``reason='windup'``); a run whose commands start at
+        their bound is refused. As in `twr.simulate` (defaults 1e3 and
+        10, `mrac_control.twr.guards`).
     max_steps : 'auto', int or None, optional
         Budget of step attempts per run (accepted or rejected); a run that
         spends it stops, flagged. Default ``'auto'``:
         `mrac_control.sim.guards.DEFAULT_MAX_STEPS` (10,000), as
         `twr.simulate`; None: no budget.
     on_divergence : {'raise', 'flag'}, optional
-        When a run diverges (a gain at its bound, a non-finite state, the
-        budget spent), raise `DivergenceError` naming the run, time and
+        When a run diverges (a gain or a command at its bound, a
+        non-finite state, the budget spent), raise `DivergenceError` naming the run, time and
         signal (default), or flag it in ``BatchResponse.diverged`` (its
         states are NaN after the stop).
     engine : {'auto', 'numba', 'python'}, optional
@@ -191,7 +236,8 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     ------
     ValueError, TypeError
         For bad arguments; a bad field of run i is reported as
-        ``scenarios[i].<field>: ...``.
+        ``scenarios[i].<field>: ...``, a run whose commands start at
+        their bound as ``velocity_bound: scenarios[i]: ...``.
     MemoryBudgetError
         A `ValueError`: the batch's estimated memory is above
         `memory_limit` (or a run's noise grid is, naming ``noise_dt``).
@@ -225,6 +271,7 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     controllers = _controllers(controller, len(runs))
     rtol, atol, max_step, gain_bound, max_steps = check_options(
         rtol, atol, max_step, gain_bound, max_steps, on_divergence, engine)
+    velocity_bounds(None, velocity_bound, windup_factor)   # check them
     parallel = _flag(parallel, "parallel")
     memory_limit = as_memory_limit(memory_limit)
     grid = time_grid(runs, T, timepts)
@@ -232,7 +279,9 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     batch = run_groups(groups, grid, rtol=rtol, atol=atol, max_step=max_step,
                        gain_bound=gain_bound, max_steps=max_steps,
                        engine=engine, parallel=parallel,
-                       specialise=_flag(specialise, "specialise"))
+                       specialise=_flag(specialise, "specialise"),
+                       velocity_bound=velocity_bound,
+                       windup_factor=windup_factor)
     if on_divergence == "raise" and batch.diverged.any():
         raise batch.divergence(int(np.flatnonzero(batch.diverged)[0]))
     return batch
