@@ -21,6 +21,8 @@ The generic MRAC layers (folders ``kernel``, ``blocks``, ``design``,
   counts) as read-only data;
 - `initial_state` -- a block's declared initial state (a law's initial
   gains), or a loop's, block by block (where `simulate` starts);
+  `block_info` -- what a block declares beyond its parameters (sampling,
+  concurrent-learning settings, the L1 predictor bound);
 - `lyapunov_function` -- V of Sec. 3 along a response;
 - `ideal_gains`, `matched_reference_model` -- the matching condition and
   reference models that satisfy it;
@@ -91,6 +93,7 @@ _LAZY = {
     "sigma_modification": ".blocks.modifications",
     "create_mrac_iosystem": ".sim.loop",
     "initial_state": ".blocks.gains",
+    "block_info": ".blocks.gains",
     "lyapunov_matrix": ".blocks.refmodel",
     "reference_model": ".blocks.refmodel",
     "ReferenceModelReport": ".design.report",
@@ -113,7 +116,7 @@ _SUBPACKAGES = ("blocks", "cli", "design", "engine", "examples", "kernel",
 __all__ = [
     "adaptive_law", "gain_labels", "gain_layout", "gain_trajectories", "pack_gains",
     "unpack_gains", "lyapunov_function", "create_mrac_iosystem",
-    "initial_state", "lyapunov_matrix", "reference_model",
+    "initial_state", "block_info", "lyapunov_matrix", "reference_model",
     "IdealGains", "MatchedModel", "MatchingWarning", "check_matching",
     "ideal_gains", "matched_reference_model", "ReferenceModelReport",
     "reference_model_report",

@@ -14,7 +14,7 @@ import control as ct
 import numpy as np
 
 from .._validation import as_sample_time, check_system_keywords, lookup
-from .gains import gain_layout, initial_state
+from .gains import block_info, gain_layout, initial_state
 
 __all__ = ["DISCRETIZATIONS", "discretize_law", "sample_static", "discretize"]
 
@@ -65,14 +65,16 @@ _RULES = {"euler": _euler, "trapezoidal": _trapezoidal}
 class _SampledUpdate:
     """A sampled law's update, with the law's declarations.
 
-    `mrac_control.gain_layout` and `mrac_control.initial_state` read
-    ``gain_flags`` and ``initial_state``, as from a kernel block.
+    `mrac_control.gain_layout`, `mrac_control.initial_state` and
+    `mrac_control.block_info` read ``gain_flags``, ``initial_state`` and
+    ``info``, as from a kernel block.
     """
 
-    def __init__(self, update, gain_flags, initial_state):
+    def __init__(self, update, gain_flags, initial_state, info):
         self.update = update
         self.gain_flags = tuple(gain_flags)
         self.initial_state = tuple(initial_state)
+        self.info = dict(info)
 
     def __call__(self, t, x, u, params):
         return self.update(t, x, u, params)
@@ -119,8 +121,9 @@ def discretize_law(law, dt, rule=None, **kwargs):
     -------
     control.NonlinearIOSystem
         Discrete-time block with ``dt = Ts``; its gains and initial
-        state are `law`'s (`gain_layout`, `initial_state`);
-        ``sampling`` holds ``{'dt': Ts, 'rule': rule}``.
+        state are `law`'s (`gain_layout`, `initial_state`), and its
+        `block_info` is the law's with ``sampling``, ``{'dt': Ts,
+        'rule': rule}``.
 
     Raises
     ------
@@ -151,15 +154,15 @@ def discretize_law(law, dt, rule=None, **kwargs):
         raise ValueError("law: has no states to discretise; use "
                          "sample_static for a static block")
     updfcn, outfcn = make(law, Ts)
-    updfcn = _SampledUpdate(updfcn, gain_layout(law), initial_state(law))
+    updfcn = _SampledUpdate(updfcn, gain_layout(law), initial_state(law),
+                            {**block_info(law),
+                             "sampling": {"dt": Ts, "rule": rule}})
     kwargs.setdefault("name", law.name)
     kwargs.setdefault("inputs", list(law.input_labels))
     kwargs.setdefault("outputs", list(law.output_labels))
     kwargs.setdefault("states", list(law.state_labels))
     kwargs.setdefault("params", dict(law.params))
-    block = ct.nlsys(updfcn, outfcn, dt=Ts, **kwargs)
-    block.sampling = {"dt": Ts, "rule": rule}
-    return block
+    return ct.nlsys(updfcn, outfcn, dt=Ts, **kwargs)
 
 
 def sample_static(block, dt):
@@ -175,8 +178,8 @@ def sample_static(block, dt):
     Returns
     -------
     control.InputOutputSystem
-        The same map with ``dt = Ts``, same name, signals and params; a
-        `control.StateSpace` keeps its attribute ``gain``.
+        The same map with ``dt = Ts``, same name, signals and params (a
+        kernel block also its `block_info`).
 
     Raises
     ------
@@ -199,9 +202,6 @@ def sample_static(block, dt):
     else:
         sampled = ct.nlsys(None, block.outfcn, dt=Ts,
                            params=dict(block.params), **names)
-    for attribute in ("gain", "gains"):
-        if hasattr(block, attribute):
-            setattr(sampled, attribute, getattr(block, attribute))
     return sampled
 
 

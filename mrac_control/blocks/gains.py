@@ -5,8 +5,10 @@ The adaptive law stores K1 (m x n) and K2 (m x p) as states named
 python-control prefixes them with the block name, e.g. ``mrac_K1[0,0]``.
 A block declares which of its states are gains and where its states
 start when it is built (``gains=`` and ``initial_state=`` of
-`mrac_control.kernel.kernel_system`); `gain_layout` and `initial_state`
-read the declarations, of a block or of a loop block by block.
+`mrac_control.kernel.kernel_system`), and any other fact about it that
+is not a parameter (``info=``); `gain_layout`, `initial_state` and
+`block_info` read the declarations, of a block or of a loop block by
+block. Declared there, not set as attributes, they survive copies.
 """
 
 import re
@@ -17,7 +19,7 @@ import numpy as np
 from .._validation import as_vector
 
 __all__ = ["gain_labels", "pack_gains", "unpack_gains", "gain_trajectories",
-           "gain_layout", "initial_state"]
+           "gain_layout", "initial_state", "block_info"]
 
 
 def gain_layout(sys):
@@ -127,6 +129,49 @@ def initial_state(sys, values=None):
                          f"{sorted(values)}; subsystems are "
                          f"{sorted(s.name for s in sys.syslist)}")
     return np.concatenate(x0) if x0 else np.zeros(0)
+
+
+def block_info(sys):
+    """Return what a block declares about itself beyond its parameters.
+
+    The entries of ``info=`` of `mrac_control.kernel.kernel_system`, the
+    factories' facts: an `adaptive_law` with concurrent learning
+    declares ``concurrent_learning`` (its settings) and
+    ``input_matrix`` (B); a sampled law (`discretize_law`) its law's
+    entries and ``sampling``, ``{'dt': Ts, 'rule': rule}``; an
+    `l1_adaptive_law` ``predictor_bound`` and ``reference_gain``. An
+    interconnected system has its blocks' entries (nested ones by the
+    same rule; the first block that declares a name gives it).
+
+    Parameters
+    ----------
+    sys : control.InputOutputSystem
+        A block or an interconnected system.
+
+    Returns
+    -------
+    dict
+        Name to value; empty for a block that declares nothing.
+
+    Examples
+    --------
+    >>> law = mc.discretize_law(mc.mit_rule_law(am=2.0, gamma=1.0), 0.1)
+    >>> mc.block_info(law)["sampling"]
+    {'dt': 0.1, 'rule': 'euler'}
+    """
+    if not isinstance(sys, ct.InputOutputSystem):
+        raise TypeError(f"sys: expected a control IO system, got "
+                        f"{type(sys).__name__}")
+    info = {}
+    if isinstance(sys, ct.InterconnectedSystem):
+        for block in sys.syslist:
+            for key, value in block_info(block).items():
+                info.setdefault(key, value)
+        return info
+    for function in (getattr(sys, "outfcn", None),
+                     getattr(sys, "updfcn", None)):
+        info.update(getattr(function, "info", None) or {})
+    return info
 
 
 def gain_labels(m, n, p):

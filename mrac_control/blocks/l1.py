@@ -128,20 +128,27 @@ def l1_output(t, x, u, theta, y):
         y[m + i] = xh[i]
 
 
+def _model(Am, B):
+    """Am (Hurwitz) and B (n x m), checked."""
+    Am = as_matrix(Am, "Am")
+    n = Am.shape[0]
+    check_hurwitz(as_matrix(Am, "Am", (n, n)), "Am")
+    return Am, as_matrix(B, "B", (n, None))
+
+
 def l1_predictor(Am, B, *, gamma, bound, epsilon=0.1, Q=None,
-                 name="predictor"):
+                 name="predictor", info=None):
     """Return the L1 state predictor with its adaptive law.
 
     Inputs ``x[i]``, ``u[j]``; outputs ``eta_hat[j]``, ``xhat[i]``;
     states ``xhat[i]``, ``Omega[j,c]`` (row j = [Theta_hat[:, j]',
     sigma_hat[j]]). Parameters ``l1_gamma``, ``l1_bound``,
-    ``l1_epsilon``, ``l1_Am``, ``l1_B``, ``l1_P``. See the module docstring.
+    ``l1_epsilon``, ``l1_Am``, ``l1_B``, ``l1_P``. Its
+    `mrac_control.block_info` is `info` with ``predictor_bound``
+    (`predictor_error_bound`). See the module docstring.
     """
-    Am = as_matrix(Am, "Am")
-    n = Am.shape[0]
-    check_hurwitz(as_matrix(Am, "Am", (n, n)), "Am")
-    B = as_matrix(B, "B", (n, None))
-    m = B.shape[1]
+    Am, B = _model(Am, B)
+    n, m = B.shape
     params = {"l1_Am": Am, "l1_B": B,
               "l1_P": lyapunov_matrix(Am, np.eye(n) if Q is None else Q),
               "l1_gamma": as_positive_scalar(gamma, "gamma"),
@@ -154,7 +161,9 @@ def l1_predictor(Am, B, *, gamma, bound, epsilon=0.1, Q=None,
         inputs=[f"x[{i}]" for i in range(n)] + [f"u[{j}]" for j in range(m)],
         outputs=[f"eta_hat[{j}]" for j in range(m)]
         + [f"xhat[{i}]" for i in range(n)],
-        states=[f"xhat[{i}]" for i in range(n)] + estimates, gains=estimates)
+        states=[f"xhat[{i}]" for i in range(n)] + estimates, gains=estimates,
+        info={**(info or {}),
+              "predictor_bound": predictor_error_bound(params, m)})
 
 
 def l1_filter(lowpass, m, name="filter"):
@@ -241,9 +250,11 @@ def l1_adaptive_law(Am, B, *, C=None, gamma=1000.0, bound=10.0,
     control.InterconnectedSystem
         Inputs ``x[i]``, ``r[k]``; outputs ``u[j]``, ``eta_hat[j]``,
         ``xhat[i]``; blocks ``predictor``, ``gain`` (static
-        :math:`v = k_g r - \\hat\\eta`), ``filter``. Attribute
-        ``predictor_bound`` is the bound on :math:`\\|\\hat x - x\\|`
-        for :math:`\\hat x(0) = x(0)` (`predictor_error_bound`).
+        :math:`v = k_g r - \\hat\\eta`), ``filter``. Its
+        `mrac_control.block_info` has ``predictor_bound``, the bound on
+        :math:`\\|\\hat x - x\\|` for :math:`\\hat x(0) = x(0)`
+        (`predictor_error_bound`), and ``reference_gain``,
+        :math:`k_g`.
 
     Raises
     ------
@@ -252,15 +263,16 @@ def l1_adaptive_law(Am, B, *, C=None, gamma=1000.0, bound=10.0,
         that is not strictly proper, stable and of unit DC gain, or a
         singular :math:`C A_m^{-1} B`.
     """
-    predictor = l1_predictor(Am, B, gamma=gamma, bound=bound,
-                             epsilon=epsilon, Q=Q)
-    Am, B = predictor.params["l1_Am"], predictor.params["l1_B"]
+    Am, B = _model(Am, B)
     n, m = B.shape
     C = np.eye(m, n) if C is None else as_matrix(C, "C", (m, n))
     dc = C @ np.linalg.solve(Am, B)
     if abs(np.linalg.det(dc)) < 1e-12:
         raise ValueError("C: C Am^-1 B is singular, no reference gain")
     kg = -np.linalg.inv(dc)
+    predictor = l1_predictor(Am, B, gamma=gamma, bound=bound,
+                             epsilon=epsilon, Q=Q,
+                             info={"reference_gain": kg})
     gain = ct.ss(np.zeros((0, 0)), np.zeros((0, 2 * m)), np.zeros((m, 0)),
                  np.hstack([kg, -np.eye(m)]),
                  inputs=[f"r[{k}]" for k in range(m)]
@@ -273,8 +285,6 @@ def l1_adaptive_law(Am, B, *, C=None, gamma=1000.0, bound=10.0,
         outputs=[f"u[{j}]" for j in range(m)]
         + [f"eta_hat[{j}]" for j in range(m)]
         + [f"xhat[{i}]" for i in range(n)], name=name)
-    law.predictor_bound = predictor_error_bound(predictor.params, m)
-    law.reference_gain = kg
     return law
 
 

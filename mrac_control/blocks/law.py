@@ -163,7 +163,9 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         the error of its gains on a history stack of recorded points
         (parameter ``cl_stack``, empty by default, filled by
         `mrac_control.simulate`; see
-        `mrac_control.blocks.concurrent`). Default None.
+        `mrac_control.blocks.concurrent`); the law declares the settings
+        and B in its `mrac_control.block_info` (``concurrent_learning``,
+        ``input_matrix``). Default None.
     dt : float, optional
         Sample time Ts > 0: return the sampled law of
         `mrac_control.blocks.discrete.discretize_law` (python-control's ``dt``).
@@ -276,10 +278,10 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
     kwargs.setdefault("states", states)
     start = np.concatenate([pack_gains(K1_0, K2_0), np.ravel(W_0)] + (
         [np.ravel(shl_initial_V(feats, n))] if shl_net else []))
+    info = (None if concurrent_learning is None else
+            {"concurrent_learning": concurrent_learning, "input_matrix": B})
     law = kernel_system(kernel, params, gains=True, initial_state=start,
-                        **kwargs)
-    if concurrent_learning is not None:
-        law.concurrent_learning, law.input_matrix = concurrent_learning, B
+                        info=info, **kwargs)
     return discretize_law(law, dt, discretization)
 
 

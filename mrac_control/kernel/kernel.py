@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from typing import Callable, Optional
 
 import control as ct
+
 import numpy as np
 
 from .._validation import as_vector, check_system_keywords
@@ -100,10 +101,12 @@ class _KernelFunction:
     the packed vector.
     """
 
-    def __init__(self, kernel, which, size, gain_flags=(), initial_state=None):
+    def __init__(self, kernel, which, size, gain_flags=(), initial_state=None,
+                 info=None):
         self.kernel = kernel
         self.which = which
         self.size = size
+        self.info = dict(info or {})
         self.gain_flags = tuple(gain_flags)
         self.initial_state = (None if initial_state is None else tuple(
             as_vector(np.ravel(initial_state), "initial_state", size)))
@@ -175,7 +178,7 @@ def _check_feedthrough(kernel, params, nstates, ninputs, noutputs, name):
 
 def kernel_system(kernel, defaults=None, *, inputs, outputs, states=None,
                   name=None, params=None, gains=None, initial_state=None,
-                  **kwargs):
+                  info=None, **kwargs):
     """Create a `control.NonlinearIOSystem` from a `Kernel`.
 
     Parameters
@@ -205,6 +208,11 @@ def kernel_system(kernel, defaults=None, *, inputs, outputs, states=None,
         law's initial gains), as `mrac_control.initial_state` reads it
         and `mrac_control.simulate` starts the block. Default None:
         at zero.
+    info : dict, optional
+        Facts about the block that are not parameters of its equations
+        (e.g. a law's concurrent-learning settings), by name, as
+        `mrac_control.block_info` reads them: declared here, they survive
+        copies of the block. Default None: none.
     **kwargs
         Passed on to `control.nlsys`.
 
@@ -229,7 +237,9 @@ def kernel_system(kernel, defaults=None, *, inputs, outputs, states=None,
     updfcn = (None if kernel.update is None
               else _KernelFunction(kernel, "update", len(states), flags,
                                    initial_state))
-    outfcn = _KernelFunction(kernel, "output", len(outputs))
+    if info is not None and not isinstance(info, dict):
+        raise TypeError(f"info: expected a dict, got {type(info).__name__}")
+    outfcn = _KernelFunction(kernel, "output", len(outputs), info=info)
     if states:
         kwargs["states"] = states
     return ct.nlsys(updfcn, outfcn, inputs=list(inputs),
@@ -290,8 +300,8 @@ def with_param_prefix(sys, prefix):
     Returns
     -------
     control.NonlinearIOSystem
-        The same block (signals, name, declared gains and initial
-        state, attributes) with ``params`` renamed.
+        The same block (signals, name, declared gains, initial state
+        and info) with ``params`` renamed.
     """
     kernel = kernel_of(sys)
     if kernel is None:
@@ -311,10 +321,8 @@ def with_param_prefix(sys, prefix):
                              sys.state_labels, sys.updfcn.gain_flags) if flag]
                          if sys.nstates else None,
                          initial_state=sys.updfcn.initial_state
-                         if sys.nstates else None)
-    for key, value in vars(sys).items():
-        if key not in vars(copy):
-            setattr(copy, key, value)
+                         if sys.nstates else None,
+                         info=dict(sys.outfcn.info))
     return copy
 
 

@@ -12,6 +12,7 @@ import numpy as np
 
 from .._validation import as_vector
 from ..blocks.concurrent import CL_LAYOUT, HistoryStack
+from ..blocks.gains import block_info
 from ..kernel.kernel import kernel_of
 from ..kernel.law_equations import feature_values, law_sizes
 from .guards import guarded_response
@@ -27,7 +28,7 @@ _H = 1e-6
 def _law_block(loop, law):
     for index, block in enumerate(loop.syslist):
         if block.name == law:
-            if getattr(block, "concurrent_learning", None) is None:
+            if block_info(block).get("concurrent_learning") is None:
                 raise ValueError(f"law: block {law!r} has no "
                                  f"concurrent_learning")
             return index, block
@@ -54,7 +55,8 @@ class _Recorder:
         theta = kernel_of(block).pack(block.params, 0.0)
         self.law_theta = inner(theta, CL_LAYOUT.slots.law)
         self.n, self.m, self.p, self.q = law_sizes(self.law_theta)
-        self.spec, self.B = block.concurrent_learning, block.input_matrix
+        info = block_info(block)
+        self.spec, self.B = info["concurrent_learning"], info["input_matrix"]
         self.Bplus = np.linalg.pinv(self.B)
 
     def signals(self, t, x, u):
@@ -95,7 +97,7 @@ def concurrent_law(loop):
         If more than one block of the loop records a stack.
     """
     names = [block.name for block in getattr(loop, "syslist", ())
-             if getattr(block, "concurrent_learning", None) is not None]
+             if block_info(block).get("concurrent_learning") is not None]
     if len(names) > 1:
         raise ValueError(f"sys: the blocks {names} all record a "
                          f"concurrent-learning stack; simulate runs one")

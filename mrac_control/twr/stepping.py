@@ -22,6 +22,7 @@ import numpy as np
 
 from .._validation import (as_finite_scalar, as_real_list, as_sample_time,
                            as_sample_vector, as_vector)
+from ..blocks.gains import block_info
 from ..kernel.kernel import kernel_of
 from .control.registry import ControllerBlocks, controller_blocks
 from .control.inner_loop import MEASURED_VELOCITY
@@ -170,7 +171,8 @@ class TrackingController:
                  reference=None):
         self.Ts = as_sample_time(Ts, "Ts", allow_continuous=False)
         digital, Z0, blocks = self._loop(source, controller, discretization)
-        rules = {b.sampling["rule"] for b in blocks if hasattr(b, "sampling")}
+        rules = {block_info(b)["sampling"]["rule"] for b in blocks
+                 if "sampling" in block_info(b)}
         self.discretization = (rules.pop() if len(rules) == 1
                                else discretization or "euler")
         inputs = list(digital.input_labels)

@@ -123,7 +123,8 @@ def hand_rate(K1, K2, x, xm, r):
 
 def test_euler_law_steps_by_ts_times_the_continuous_rate():
     law = mc.adaptive_law(B, P, dt=TS)
-    assert law.dt == TS and law.sampling == {"dt": TS, "rule": "euler"}
+    assert law.dt == TS
+    assert mc.block_info(law)["sampling"] == {"dt": TS, "rule": "euler"}
     rng = np.random.default_rng(0)
     K1, K2 = rng.normal(size=(2, 3)), rng.normal(size=(2, 3))
     x, xm, r = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)

@@ -87,7 +87,7 @@ def test_predictor_error_obeys_the_lyapunov_bound(runs):
     norm = np.linalg.norm(err, axis=0)
     assert np.max(norm) <= tight
     law = mc.l1_adaptive_law(L1_AM, L1_B, gamma=1000.0)
-    assert tight <= law.predictor_bound
+    assert tight <= mc.block_info(law)["predictor_bound"]
     assert np.max(np.linalg.norm(Om, axis=0)) <= 10.0
 
 
@@ -97,7 +97,7 @@ def test_l1_interconnects_by_name_and_has_unit_dc_gain():
     assert law.output_labels[:2] == ["u[0]", "eta_hat[0]"]
     assert [s.name for s in law.syslist] == ["predictor", "gain", "filter"]
     # k_g = -1 / (C Am^-1 B) = 1 for this Am (C = [1, 0])
-    assert law.reference_gain[0, 0] == pytest.approx(1.0)
+    assert mc.block_info(law)["reference_gain"][0, 0] == pytest.approx(1.0)
 
 
 @pytest.mark.parametrize("kwargs, exc, message", [

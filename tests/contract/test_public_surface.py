@@ -6,7 +6,7 @@ modules with a page of their own (the Bullet ones). Adding, removing or
 renaming a public name fails here until the list says so; the totals
 record the size of the surface (214 package names before the robot
 application moved into ``twr/``, 174 after, 170 once `simulate` took
-the loop entry points and the kernel its `Layout`).
+the loop entry points and the kernel its `Layout`, 171 with `block_info`).
 """
 
 import importlib
@@ -18,7 +18,7 @@ from _public import PUBLIC_MODULES, public_packages
 #: Public names of each public package, as its ``__all__`` has them.
 PUBLIC = {
     "mrac_control": [
-        "adaptive_law", "check_matching", "concurrent_learning",
+        "adaptive_law", "block_info", "check_matching", "concurrent_learning",
         "ConcurrentLearning",
         "connection_table", "create_mrac_iosystem", "custom_features",
         "dead_zone", "DISCRETIZATIONS", "discretize_law",
@@ -109,7 +109,7 @@ MODULES = {
 }
 
 #: Number of public names of the packages, and of the modules.
-TOTAL, MODULE_TOTAL = 170, 20
+TOTAL, MODULE_TOTAL = 171, 20
 
 
 @pytest.mark.parametrize("package", public_packages(),
