@@ -38,7 +38,7 @@ from ..models.posture import ERROR_LABELS
 __all__ = ["lqi_law", "lqi_gains", "kanayama_i_law", "INTEGRATED",
            "LQI_QI", "KANAYAMA_I_GAINS", "lqi_update", "lqi_output",
            "kanayama_i_update", "kanayama_i_output", "LQI_LAYOUT",
-           "KANAYAMA_I_LAYOUT"]
+           "KANAYAMA_I_LAYOUT", "integrate_unless_clipped"]
 
 #: Rows of x = (x_e, y_e, psi_e) that are integrated: the position errors.
 INTEGRATED = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
@@ -94,6 +94,22 @@ def _check_inputs(inputs, count, factory):
                          f"...), got {len(inputs)}: {list(inputs)}")
 
 
+@jitable
+def integrate_unless_clipped(u, y, u_max, r_max, dz):
+    """Write dz = (x_e, y_e), or 0 while the command is beyond a limit.
+
+    The conditional integration of both laws: u = (x_e, y_e, psi_e,
+    u_b, r_b), y the law's output (u_1, u_2), so the command is
+    :math:`(u_b - u_1, r_b - u_2)` (`windup_gate`); without limits
+    (`limited` false) u_b, r_b and y are not read (u may end before).
+    """
+    gate = 1.0
+    if limited(u_max, r_max):
+        gate = windup_gate(u[3] - y[0], u[4] - y[1], u_max, r_max)
+    dz[0] = gate * u[0]
+    dz[1] = gate * u[1]
+
+
 #: The parameter vector of `lqi_law`: the gains K (2 x 3), Ki (2 x 2)
 #: and the limits.
 LQI_LAYOUT = Layout("lqi", array("lqi_K", 2, 3, check=as_matrix),
@@ -103,19 +119,11 @@ _Q = LQI_LAYOUT.slots
 
 @jitable
 def lqi_update(t, x, u, theta, dz):
-    """Write dz = (x_e, y_e), or 0 while the command is clipped.
-
-    u = (x_e, y_e, psi_e[, u_b, r_b]); theta: `LQI_LAYOUT` (u_b, r_b
-    are read when limited).
-    """
-    gate = 1.0
-    u_max, r_max = theta[_Q.limit_speed], theta[_Q.limit_turn_rate]
-    if limited(u_max, r_max):
-        y = np.empty(2)
-        lqi_output(t, x, u, theta, y)
-        gate = windup_gate(u[3] - y[0], u[4] - y[1], u_max, r_max)
-    dz[0] = gate * u[0]
-    dz[1] = gate * u[1]
+    """Write dz, `integrate_unless_clipped`; theta: `LQI_LAYOUT`."""
+    y = np.empty(2)
+    lqi_output(t, x, u, theta, y)         # u = (x_e, y_e, psi_e[, u_b, r_b])
+    integrate_unless_clipped(u, y, theta[_Q.limit_speed],
+                             theta[_Q.limit_turn_rate], dz)
 
 
 @jitable
@@ -197,19 +205,14 @@ _K = KANAYAMA_I_LAYOUT.slots
 
 @jitable
 def kanayama_i_update(t, x, u, theta, dz):
-    """Write dz = (x_e, y_e), or 0 while the command is clipped.
+    """Write dz for `kanayama_i_law`: `integrate_unless_clipped` of its u.
 
-    u = (x_e, y_e, psi_e, u_b[, r_b]); theta: `KANAYAMA_I_LAYOUT` (r_b
-    is read when limited).
+    u = (x_e, y_e, psi_e, u_b[, r_b]); theta: `KANAYAMA_I_LAYOUT`.
     """
-    gate = 1.0
-    u_max, r_max = theta[_K.limit_speed], theta[_K.limit_turn_rate]
-    if limited(u_max, r_max):
-        y = np.empty(2)
-        kanayama_i_output(t, x, u, theta, y)
-        gate = windup_gate(u[3] - y[0], u[4] - y[1], u_max, r_max)
-    dz[0] = gate * u[0]
-    dz[1] = gate * u[1]
+    y = np.empty(2)
+    kanayama_i_output(t, x, u, theta, y)
+    integrate_unless_clipped(u, y, theta[_K.limit_speed],
+                             theta[_K.limit_turn_rate], dz)
 
 
 @jitable
