@@ -315,6 +315,16 @@ class LoopCode:
                 entries.append(None)
         return tuple(entries)
 
+    def _specialises(self, structure):
+        """True if a block of `structure` has a size, code or flag."""
+        for block, entry in zip(self.blocks, structure):
+            if block.sub is not None:
+                if entry is not None and block.sub._specialises(entry):
+                    return True
+            elif entry is not None and any(values for _, values in entry):
+                return True
+        return False
+
     def _source(self, structure=None):
         p = self.prefix
         head = ["import math", "import numpy as np", ""]
@@ -369,8 +379,10 @@ class LoopCode:
         With `theta` (one vector, or one per run: rows of the same
         structure) the compiled module is specialised on its structure
         (`structure`): the blocks' sizes, codes and flags are literals,
-        so numba unrolls what they bound. Without it, or for rows of
-        different structures, the module reads them from theta.
+        so numba unrolls what they bound. Without it, for rows of
+        different structures, or when no block declares a size, code or
+        flag (nothing to specialise), it is the module that reads them
+        from theta.
         """
         if jit and not self.jit:
             raise ValueError("jit: this loop has blocks numba cannot "
@@ -380,7 +392,8 @@ class LoopCode:
             rows = np.atleast_2d(np.asarray(theta, dtype=float))
             first = self.structure(rows[0])
             header = rows[:, :len(self.blocks) + 1]
-            if np.all(header == header[0]) and all(
+            if self._specialises(first) and np.all(
+                    header == header[0]) and all(
                     self.structure(row) == first for row in rows[1:]):
                 structure = first
         key = (jit, structure)

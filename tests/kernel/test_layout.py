@@ -11,6 +11,8 @@ from mrac_control.kernel.law_equations import LAW_LAYOUT, law_update
 from mrac_control.twr.models.limits import LIMITS_LAYOUT, limit_params
 from mrac_control.twr.models.cascade import INNER_LOOPS
 from mrac_control.twr.models.robot import ROBOT_LAYOUT
+from mrac_control.kernel import Kernel, kernel_system
+from mrac_control.kernel.jit import NUMBA, jitable
 
 GAIN = lay.Layout("gain", lay.size("m"), lay.size("n"), lay.real("k", 2.0),
                   lay.code("mode", {"off": 0, "on": 1}, "off"),
@@ -361,3 +363,36 @@ def test_a_specialised_robot_loop_computes_what_the_general_one_does(case):
         module.out_fn(1.3, z, u, theta, y, sig)
         out.append(np.concatenate([dz, y]))
     np.testing.assert_array_equal(out[0], out[1])
+
+
+@jitable
+def _halve_update(t, x, u, theta, dx):
+    dx[0] = u[0] - 0.5 * x[0]
+
+
+@jitable
+def _copy_output(t, x, u, theta, y):
+    y[0] = x[0]
+
+
+def _hand_pack(params, horizon):
+    return np.zeros(0)        # a hand-packed kernel: no declared layout
+
+
+@pytest.mark.numba
+@pytest.mark.skipif(not NUMBA, reason="numba is not installed")
+def test_a_loop_without_layouts_gets_the_general_module():
+    from mrac_control.engine.codegen import LoopCode
+    blocks = [kernel_system(Kernel(_halve_update, _copy_output, _hand_pack,
+                                   False), inputs=["u"], outputs=[name],
+                            states=["x"], name=f"lag_{name}")
+              for name in ("a", "b")]
+    loop = ct.interconnect(blocks, inputs="u", outputs=["a", "b"],
+                           connections=[["lag_b.u", "lag_a.a"]],
+                           inplist=["lag_a.u"])
+    code = LoopCode(loop)
+    assert [block.layout for block in code.blocks] == [None, None]
+    theta = code.theta({}, 1.0)
+    # nothing to specialise on: no second module to build and compile
+    assert code.module(True, theta) is code.module(True)
+    assert code.module(True, np.vstack([theta, theta])) is code.module(True)
