@@ -5,9 +5,9 @@ line in ``--help``), ``add_parser(subparsers)`` and ``run(args)``;
 ``_SUBCOMMANDS`` lists them. The arguments are parsed before anything
 heavy is imported: `main` adds only the chosen subcommand's options, a
 subcommand module imports the simulation (python-control, numba, ...)
-only in ``run`` or, where its choices are the registry's names, in
-``add_parser``. ``mrac-twr --help`` and an argument error of ``paper``
-or ``sweep`` return at once.
+only in ``run``; the choices of its options are the static copies of
+the registries' names in `mrac_control.cli.names`. ``mrac-twr --help``
+and an argument error of any subcommand return at once.
 """
 
 import argparse
@@ -38,10 +38,8 @@ def build_parser(commands=None):
     ----------
     commands : str or list of str, optional
         The subcommand(s) whose options the parser knows (default all);
-        the others are listed with their one-line help only. A
-        subcommand's options may need the simulation's names (the
-        scenarios and controllers of ``compare``), so `main` asks for
-        the chosen one alone.
+        the others are listed with their one-line help only; `main` asks
+        for the chosen one alone.
 
     Returns
     -------

@@ -15,9 +15,8 @@ HELP = "run controllers on the Bullet Husky (extra 'bullet')"
 
 def add_parser(subparsers):
     """Add the ``bullet`` subcommand (its choices: the study's names)."""
-    from ..twr.studies.husky_study import (HUSKY_CONTROLLERS,
-                                           HUSKY_INNER_LOOPS,
-                                           HUSKY_TRAJECTORIES)
+    from .names import (HUSKY_CONTROLLERS, HUSKY_INNER_LOOPS,
+                        HUSKY_TRAJECTORIES)
 
     parser = subparsers.add_parser(
         "bullet", help=HELP,
@@ -37,7 +36,7 @@ def add_parser(subparsers):
                         help="controller(s) to run (default all: "
                              f"{', '.join(HUSKY_CONTROLLERS)})")
     parser.add_argument("--trajectory", action="extend", nargs="+",
-                        choices=tuple(HUSKY_TRAJECTORIES), metavar="NAME",
+                        choices=HUSKY_TRAJECTORIES, metavar="NAME",
                         help="trajectory(ies): circle (4 m, 0.8 m/s) or "
                              "figure-eight (4 m x 2 m, period 40 s); "
                              "default circle")

@@ -14,9 +14,8 @@ HELP = "compare MRAC with LQR, pole placement and Kanayama"
 
 def add_parser(subparsers):
     """Add the ``compare`` subcommand (its choices: the registries' names)."""
-    from ..twr.control.registry import CONTROLLERS
-    from ..twr.scenarios import SCENARIOS
-    from ..twr.studies.comparison import DEFAULT_CONTROLLERS, DEFAULT_SCENARIOS
+    from .names import (CONTROLLERS, DEFAULT_CONTROLLERS, DEFAULT_SCENARIOS,
+                        SCENARIOS)
     from .uncertainty import add_arguments
 
     parser = subparsers.add_parser(
@@ -26,11 +25,11 @@ def add_parser(subparsers):
                     "plots of the x-y paths and of the position error per "
                     "scenario as PNG.")
     parser.add_argument("--scenario", action="extend", nargs="+",
-                        choices=sorted(SCENARIOS), metavar="NAME",
+                        choices=SCENARIOS, metavar="NAME",
                         help="scenario(s) to run (default all: "
                              f"{', '.join(DEFAULT_SCENARIOS)})")
     parser.add_argument("--controller", action="extend", nargs="+",
-                        choices=sorted(CONTROLLERS), metavar="NAME",
+                        choices=CONTROLLERS, metavar="NAME",
                         help="controller(s) to run (default all: "
                              f"{', '.join(DEFAULT_CONTROLLERS)})")
     parser.add_argument("--T", type=positive_float, default=None,

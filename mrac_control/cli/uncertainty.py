@@ -13,14 +13,14 @@ ROBOTS = ("kinematic", "dynamic", "both")
 
 def add_arguments(parser):
     """Add the options of the uncertainty study to ``compare``."""
-    from ..twr.studies.uncertainty import dynamic_grid, uncertainty_grid
+    from .names import DYNAMIC_CASES, UNCERTAINTY_CASES
 
     parser.add_argument(
         "--uncertainty", nargs="*", metavar="CASE", default=None,
         help="run the uncertainty study instead (paper scenario, robot A "
              "with slip, unequal wheels, mid-run steps; see --robot); "
              "optional case names, default all of the robot's: "
-             + "; ".join(uncertainty_grid()) + "; " + "; ".join(dynamic_grid()))
+             + "; ".join(UNCERTAINTY_CASES) + "; " + "; ".join(DYNAMIC_CASES))
     parser.add_argument(
         "--robot", choices=ROBOTS, default=None,
         help="robot A of the uncertainty study (implies --uncertainty): "

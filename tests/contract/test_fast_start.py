@@ -72,6 +72,15 @@ def test_a_block_and_the_robot_do_not_load_numba_pandas_or_the_engine():
     (["paper", "--bogus"], 2, "stderr"),
     (["paper", "--T", "-1"], 2, "stderr"),
     (["sweep", "--n", "0"], 2, "stderr"),
+    (["sweep", "--help"], 0, "stdout"),
+    (["compare", "--help"], 0, "stdout"),
+    (["compare", "--scenario", "bogus"], 2, "stderr"),
+    (["compare", "--controller", "bogus"], 2, "stderr"),
+    (["compare", "--robot", "bogus"], 2, "stderr"),
+    (["bullet", "--help"], 0, "stdout"),
+    (["bullet", "--inner", "bogus"], 2, "stderr"),
+    (["bullet", "--trajectory", "bogus"], 2, "stderr"),
+    (["bullet", "--T", "0"], 2, "stderr"),
     (["bogus"], 2, "stderr"),
 ])
 def test_the_cli_answers_help_and_bad_arguments_without_the_simulation(
