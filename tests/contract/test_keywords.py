@@ -117,6 +117,7 @@ ARGS = {
         _motor(), mc.reference_model([[0.0, 1.0], [-4.0, -4.0]],
                                      [[0.0], [4.0]])),
     P + "initial_state": lambda: a(law()),
+    P + "block_info": lambda: a(law()),
     P + "lyapunov_matrix": lambda: a(-EYE2, EYE2),
     P + "reference_model": lambda: a(-EYE2, EYE2),
     P + "IdealGains": lambda: a(EYE2, EYE2, EYE2, EYE2, (), (), True, 1e-9),
