@@ -8,7 +8,8 @@ record the size of the surface (214 package names before the robot
 application moved into ``twr/``, 174 after, 170 once `simulate` took
 the loop entry points and the kernel its `Layout`, 171 once the sampled
 loop became a mode of `simulate`: `sampled_response` gave way to the
-`sampled_system` factory and the `SampledSystem` it returns).
+`sampled_system` factory and the `SampledSystem` it returns, 172 with
+`block_info`).
 """
 
 import importlib
@@ -20,7 +21,7 @@ from _public import PUBLIC_MODULES, public_packages
 #: Public names of each public package, as its ``__all__`` has them.
 PUBLIC = {
     "mrac_control": [
-        "adaptive_law", "check_matching", "concurrent_learning",
+        "adaptive_law", "block_info", "check_matching", "concurrent_learning",
         "ConcurrentLearning",
         "connection_table", "create_mrac_iosystem", "custom_features",
         "dead_zone", "DISCRETIZATIONS", "discretize_law",
@@ -111,7 +112,7 @@ MODULES = {
 }
 
 #: Number of public names of the packages, and of the modules.
-TOTAL, MODULE_TOTAL = 171, 20
+TOTAL, MODULE_TOTAL = 172, 20
 
 
 @pytest.mark.parametrize("package", public_packages(),
