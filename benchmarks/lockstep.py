@@ -55,13 +55,14 @@ Writes ``results/lockstep.json`` and ``results/lockstep.md`` (not in
 
 import argparse
 import json
+import math
 import os
 import pathlib
 import sys
 import time
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from scipy.integrate import RK45
 
 HERE = pathlib.Path(__file__).resolve().parent
@@ -77,7 +78,8 @@ from mrac_control.twr.batch._runs import group_runs  # noqa: E402
 from mrac_control.twr.batch.simulate import (  # noqa: E402
     DEFAULT_ATOL, DEFAULT_RTOL)
 
-__all__ = ["make_lockstep", "package_stage", "rows_stage", "numpy_lockstep",
+__all__ = ["make_lockstep", "package_stage", "rows_stage", "column_stage",
+           "make_parallel", "numpy_lockstep",
            "measure", "markdown", "main"]
 
 RTOL, ATOL = DEFAULT_RTOL, DEFAULT_ATOL
@@ -173,6 +175,7 @@ def make_lockstep(stage):
         y_new = np.empty((n, N))
         ytmp = np.empty((n, N))
         acc = np.empty(N)
+        w = np.empty(7)
         t0, tf = t_eval[0], t_eval[nt - 1]
         stage(t0, y, K[0], ctx)
         h_abs = initial_step(t0, y, K[0], tf, rtol, atol, ctx, ytmp, K[1])
@@ -195,12 +198,18 @@ def make_lockstep(stage):
                 h = t_new - t
                 h_abs = abs(h)
                 for s in range(1, 6):
+                    # sum_j K[j] A[s, j] in j's order, as the package's
+                    # integrator; the run index innermost in every loop
                     for i in range(n):
                         for r in range(N):
-                            a = 0.0
-                            for j in range(s):
-                                a += K[j, i, r] * A[s, j]
-                            ytmp[i, r] = y[i, r] + a * h
+                            ytmp[i, r] = K[0, i, r] * A[s, 0]
+                    for j in range(1, s):
+                        for i in range(n):
+                            for r in range(N):
+                                ytmp[i, r] += K[j, i, r] * A[s, j]
+                    for i in range(n):
+                        for r in range(N):
+                            ytmp[i, r] = y[i, r] + ytmp[i, r] * h
                     stage(t + C[s] * h, ytmp, K[s], ctx)
                 for i in range(n):
                     for r in range(N):
@@ -230,13 +239,16 @@ def make_lockstep(stage):
                 p2 = p1 * x
                 p3 = p2 * x
                 p4 = p3 * x
+                for s in range(7):      # the stages' weights at t_eval[k]
+                    w[s] = P[s, 0] * p1 + P[s, 1] * p2 + P[s, 2] * p3 \
+                        + P[s, 3] * p4
                 for i in range(n):
                     for r in range(N):
-                        q = 0.0
-                        for s in range(7):
-                            q += K[s, i, r] * (P[s, 0] * p1 + P[s, 1] * p2
-                                               + P[s, 2] * p3 + P[s, 3] * p4)
-                        out[k, i, r] = y[i, r] + h * q
+                        out[k, i, r] = y[i, r] + h * (
+                            K[0, i, r] * w[0] + K[1, i, r] * w[1]
+                            + K[2, i, r] * w[2] + K[3, i, r] * w[3]
+                            + K[4, i, r] * w[4] + K[5, i, r] * w[5]
+                            + K[6, i, r] * w[6])
                 k += 1
             t = t_new
             for i in range(n):
@@ -247,6 +259,31 @@ def make_lockstep(stage):
         return steps, rejects, nfev
 
     return lockstep
+
+
+def make_parallel(lockstep, chunks=2):
+    """Return `lockstep` over `chunks` groups of runs in numba's threads.
+
+    Each group (contiguous runs, private copies) is its own lockstep:
+    its own step size. Same arguments; returns the evaluations per run
+    (mean over the runs) as the last of three numbers.
+    """
+    @njit(parallel=True, fastmath=False, error_model="numpy")
+    def run(y0, t_eval, rtol, atol, ctx, out):
+        n, N = y0.shape
+        size = (N + chunks - 1) // chunks
+        evals = np.zeros(chunks)
+        for c in prange(chunks):
+            a = min(N, c * size)
+            b = min(N, a + size)
+            if b > a:
+                part = np.empty((t_eval.size, n, b - a))
+                result = lockstep(y0[:, a:b].copy(), t_eval.copy(), rtol,
+                                  atol, ctx, part)
+                evals[c] = result[2] * (b - a)
+                out[:, :, a:b] = part
+        return 0, 0, evals.sum() / N
+    return run
 
 
 def package_stage(rhs):
@@ -283,6 +320,24 @@ def rows_stage():
     @njit(fastmath=False, error_model="numpy")
     def stage(t, Y, F, ctx):
         fill(Y, ctx[0], F)
+    return stage
+
+
+def column_stage():
+    """(b'): `peers_loop.make_fill` run by run inside the loop over runs.
+
+    The same function on one run's column ``Y[:, r]`` (a strided view),
+    with ``math.cos``/``math.sin``: scalar code, no temporaries, the
+    contrast to `rows_stage`'s array expressions. ``ctx = (p,)``.
+    """
+    fill = njit(fastmath=False, error_model="numpy")(
+        make_fill(math.cos, math.sin))
+
+    @njit(fastmath=False, error_model="numpy")
+    def stage(t, Y, F, ctx):
+        p = ctx[0]
+        for r in range(Y.shape[1]):
+            fill(Y[:, r], p, F[:, r])
     return stage
 
 
@@ -369,6 +424,16 @@ def _batch(runs, grid, tol, specialise=False):
     return batch.states[:, :, -1], batch.nfev, batch.state_labels
 
 
+#: The compiled integrators, kept across N (numba compiles each once).
+_COMPILED = {}
+
+
+def _compiled(key, build):
+    if key not in _COMPILED:
+        _COMPILED[key] = build()
+    return _COMPILED[key]
+
+
 def _paths(scenario, postures, grid):
     """name -> (prepare() -> call() -> (final states (N, nz), evals/run)).
 
@@ -395,7 +460,9 @@ def _paths(scenario, postures, grid):
     def lockstep_a(specialise):
         def prepare():
             module = code.module(True, group.theta if specialise else None)
-            integrate = make_lockstep(package_stage(module.rhs))
+            integrate = _compiled(("a", module.__name__),
+                                  lambda: make_lockstep(
+                                      package_stage(module.rhs)))
             y0 = np.ascontiguousarray(group.z0.T)
             nz = y0.shape[0]
             ctx = (group.theta, group.table, grid, np.empty(nz),
@@ -419,7 +486,28 @@ def _paths(scenario, postures, grid):
         return final
 
     def lockstep_b():
-        integrate = make_lockstep(rows_stage())
+        integrate = _compiled("b", lambda: make_lockstep(rows_stage()))
+        out = np.empty((grid.size, len(LABELS), n_runs))
+
+        def call():
+            steps, rejects, nfev = integrate(y0_rows, grid, RTOL, ATOL, (p,),
+                                             out)
+            return to_package(out[-1]), float(nfev)
+        return call
+
+    def lockstep_b_threads():
+        integrate = _compiled("b2", lambda: make_parallel(
+            _compiled("b", lambda: make_lockstep(rows_stage()))))
+        out = np.empty((grid.size, len(LABELS), n_runs))
+
+        def call():
+            steps, rejects, nfev = integrate(y0_rows, grid, RTOL, ATOL, (p,),
+                                             out)
+            return to_package(out[-1]), float(nfev)
+        return call
+
+    def lockstep_columns():
+        integrate = _compiled("b'", lambda: make_lockstep(column_stage()))
         out = np.empty((grid.size, len(LABELS), n_runs))
 
         def call():
@@ -443,6 +531,10 @@ def _paths(scenario, postures, grid):
         "(a) lockstep, package rhs per run": lockstep_a(False),
         "(a) lockstep, package rhs per run, specialised": lockstep_a(True),
         "(b) lockstep, rhs over runs (numba)": lockstep_b,
+        "(b) lockstep, rhs over runs (numba), 2 threads":
+            lockstep_b_threads,
+        "(b') lockstep, rhs run by run in the loop (numba)":
+            lockstep_columns,
         "(b) lockstep, rhs over runs (numpy)": lockstep_numpy,
     }
 
