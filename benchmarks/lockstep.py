@@ -40,7 +40,7 @@ output points, robot A's start perturbed by a seeded draw as in
 accuracy of each is its final states' largest difference from the
 package's per-run batch at rtol 1e-12, atol 1e-14 (the reference);
 the speed is the best of a few calls, wall clock and the process's CPU
-time, in one process. At N = 10000 the output grid is 21 points (one a
+time, in one process, the paths called in turns (`run.interleaved`). At N = 10000 the output grid is 21 points (one a
 second) for every path: 2001 points of 10000 runs are 3.4 GB a copy.
 
 Usage::
@@ -70,7 +70,7 @@ sys.path.insert(0, str(HERE))
 
 from peers_loop import (LABELS, initial_states, loop_parameters,  # noqa: E402
                         make_fill, perturbed_postures)
-from run import machine, timed  # noqa: E402
+from run import interleaved, machine  # noqa: E402
 
 from mrac_control import twr  # noqa: E402
 from mrac_control.sim.inputs import inputs_at  # noqa: E402
@@ -548,7 +548,7 @@ def _compile_first(integrate_factory):
 
 
 def measure(n_values=(100, 1000, 10000), T=20.0, seed=0, repeat=None,
-            skip=()):
+            skip=(), done=None):
     """Time every path at each N; return (rows, info).
 
     Each row: path, N, output points, first_call_s (prepare, numba's
@@ -558,12 +558,15 @@ def measure(n_values=(100, 1000, 10000), T=20.0, seed=0, repeat=None,
     rhs_evals_per_run, max_final_diff (largest absolute difference of
     the final states from the reference, over runs and states) and
     max_final_diff_batch (from the package's batch at rtol 1e-9).
+    ``done(rows, info)``, when given, is called after each N.
     """
     scenario = twr.paper_scenario()
     postures = perturbed_postures(scenario, max(n_values), seed)
     n_ref = min(max(n_values), 1000)
     full = np.linspace(0.0, T, int(round(T / scenario.dt)) + 1)
     coarse = np.linspace(0.0, T, max(2, int(round(T)) + 1))
+    info = {"T": T, "rtol": RTOL, "atol": ATOL, "tight": TIGHT,
+            "seed": seed, "reference_runs": n_ref}
     reference = {}
     for grid in {full.size: full, coarse.size: coarse}.values():
         reference[grid.size] = _batch(
@@ -574,12 +577,16 @@ def measure(n_values=(100, 1000, 10000), T=20.0, seed=0, repeat=None,
         ref = reference[grid.size]
         m = min(n, n_ref)
         reps = repeat or {100: 3, 1000: 2}.get(n, 1)
-        batch_final = None
+        prepared = {}
         for name, prepare in _paths(scenario, postures[:n], grid).items():
             if name in skip or (n > 1000 and "numpy" in name):
                 continue
-            call, (final, evals), first = _compile_first(prepare)
-            wall, cpu = timed(call, reps)
+            prepared[name] = _compile_first(prepare)
+        # the calls in turns, so that a change of load hits every path
+        times = interleaved([call for call, _, _ in prepared.values()], reps)
+        batch_final = None
+        for (name, (_, (final, evals), first)), (wall, cpu) in zip(
+                prepared.items(), times):
             if batch_final is None:
                 batch_final = final
             rows.append({
@@ -596,13 +603,15 @@ def measure(n_values=(100, 1000, 10000), T=20.0, seed=0, repeat=None,
             print(f"  N={n:>5} {name}: {n / min(cpu):.0f} runs/CPU-s, "
                   f"{n / min(wall):.0f} runs/s, load "
                   f"{os.getloadavg()[0]:.1f}", flush=True)
-    for row in rows:
-        base = next(r for r in rows if r["N"] == row["N"])
-        row["cpu_ratio"] = row["runs_per_cpu_second"] / base[
-            "runs_per_cpu_second"]
-        row["wall_ratio"] = row["runs_per_second"] / base["runs_per_second"]
-    return rows, {"T": T, "rtol": RTOL, "atol": ATOL, "tight": TIGHT,
-                  "seed": seed, "reference_runs": n_ref}
+        for row in rows:
+            base = next(r for r in rows if r["N"] == row["N"])
+            row["cpu_ratio"] = row["runs_per_cpu_second"] / base[
+                "runs_per_cpu_second"]
+            row["wall_ratio"] = row["runs_per_second"] / base[
+                "runs_per_second"]
+        if done is not None:
+            done(rows, info)
+    return rows, info
 
 
 def markdown(rows, info, start):
@@ -648,18 +657,21 @@ def main(argv=None):
                              "written")
     args = parser.parse_args(argv)
     start = machine()
+    out = HERE / "results"
+
+    def save(rows, info):       # after each N: a long run keeps its rows
+        out.mkdir(exist_ok=True)
+        machine_info = dict(start, load_average_end=os.getloadavg())
+        (out / "lockstep.json").write_text(json.dumps(
+            {"info": info, "machine": machine_info, "rows": rows},
+            indent=2))
+        (out / "lockstep.md").write_text(markdown(rows, info, start) + "\n")
+
     if args.smoke:
         rows, info = measure((2,), T=0.5, repeat=1)
     else:
-        rows, info = measure(tuple(args.n))
-    table = markdown(rows, info, start)
-    print(table)
-    if not args.smoke:
-        out = HERE / "results"
-        out.mkdir(exist_ok=True)
-        (out / "lockstep.json").write_text(json.dumps(
-            {"info": info, "machine": start, "rows": rows}, indent=2))
-        (out / "lockstep.md").write_text(table + "\n")
+        rows, info = measure(tuple(args.n), done=save)
+    print(markdown(rows, info, start))
     return 0
 
 
