@@ -73,6 +73,8 @@ from peers_loop import (LABELS, initial_states, loop_parameters,  # noqa: E402
 from run import interleaved, machine  # noqa: E402
 
 from mrac_control import twr  # noqa: E402
+from mrac_control.engine.runners import integrate_group  # noqa: E402
+from mrac_control.sim.guards import DEFAULT_MAX_STEPS  # noqa: E402
 from mrac_control.sim.inputs import inputs_at  # noqa: E402
 from mrac_control.twr.batch._runs import group_runs  # noqa: E402
 from mrac_control.twr.batch.simulate import (  # noqa: E402
@@ -85,6 +87,11 @@ __all__ = ["make_lockstep", "package_stage", "rows_stage", "column_stage",
 RTOL, ATOL = DEFAULT_RTOL, DEFAULT_ATOL
 #: The reference's tolerances.
 TIGHT = (1e-12, 1e-14)
+#: The lockstep's rtol (atol = rtol / 100) whose largest final error from
+#: the reference, over the 1000 runs, matches the per-run batch's at
+#: rtol 1e-9 (3.5e-8; the lockstep gives 1.2e-9 at 1e-9, 1.8e-8 at 1e-8,
+#: 4.2e-8 at 2e-8, measured once).
+EQUAL_ACCURACY_RTOL = 1.5e-8
 
 _A = np.ascontiguousarray(RK45.A)
 _B = np.ascontiguousarray(RK45.B)
@@ -435,10 +442,11 @@ def _compiled(key, build):
 
 
 def _paths(scenario, postures, grid):
-    """name -> (prepare() -> call() -> (final states (N, nz), evals/run)).
+    """name -> (rtol, prepare() -> call() -> (final (N, nz), evals/run)).
 
     Final states in the package's state order. Each prepare builds what
-    its path needs (and compiles it) outside the timed call.
+    its path needs (and compiles it) outside the timed call; atol is
+    rtol / 100 throughout, as the package's defaults.
     """
     runs = _package_runs(scenario, postures)
     n_runs = len(runs)
@@ -457,7 +465,20 @@ def _paths(scenario, postures, grid):
     code = group.code
     order = [code.state_labels.index(label) for label in LABELS]
 
-    def lockstep_a(specialise):
+    def stepping(parallel):
+        # the package's per-run stepping alone: its compiled integrator
+        # on the built group, without building the runs or the outputs
+        def prepare():
+            def call():
+                outcome = integrate_group(
+                    group, grid, rtol=RTOL, atol=ATOL, max_step=np.inf,
+                    gain_bound="auto", max_steps=DEFAULT_MAX_STEPS,
+                    engine="numba", parallel=parallel, specialise=True)
+                return outcome.states[:, :, -1], float(outcome.nfev.mean())
+            return call
+        return prepare
+
+    def lockstep_a(specialise, rtol):
         def prepare():
             module = code.module(True, group.theta if specialise else None)
             integrate = _compiled(("a", module.__name__),
@@ -471,8 +492,7 @@ def _paths(scenario, postures, grid):
             out = np.empty((grid.size, nz, n_runs))
 
             def call():
-                steps, rejects, nfev = integrate(y0, grid, RTOL, ATOL, ctx,
-                                                 out)
+                nfev = integrate(y0, grid, rtol, rtol / 100, ctx, out)[2]
                 return out[-1].T.copy(), float(nfev)
             return call
         return prepare
@@ -480,62 +500,56 @@ def _paths(scenario, postures, grid):
     p = loop_parameters(scenario)
     y0_rows = np.ascontiguousarray(initial_states(scenario, postures).T)
 
-    def to_package(final_rows):
-        final = np.empty((n_runs, len(LABELS)))
-        final[:, order] = final_rows.T
-        return final
+    def rows(build, rtol):
+        # a lockstep on peers_loop's rhs, in peers_loop's state order
+        def prepare():
+            integrate = build()
+            out = np.empty((grid.size, len(LABELS), n_runs))
 
-    def lockstep_b():
-        integrate = _compiled("b", lambda: make_lockstep(rows_stage()))
-        out = np.empty((grid.size, len(LABELS), n_runs))
+            def call():
+                nfev = integrate(y0_rows, grid, rtol, rtol / 100, (p,),
+                                 out)[2]
+                final = np.empty((n_runs, len(LABELS)))
+                final[:, order] = out[-1].T
+                return final, float(nfev)
+            return call
+        return prepare
 
-        def call():
-            steps, rejects, nfev = integrate(y0_rows, grid, RTOL, ATOL, (p,),
-                                             out)
-            return to_package(out[-1]), float(nfev)
-        return call
+    def over_runs():
+        return _compiled("b", lambda: make_lockstep(rows_stage()))
 
-    def lockstep_b_threads():
-        integrate = _compiled("b2", lambda: make_parallel(
-            _compiled("b", lambda: make_lockstep(rows_stage()))))
-        out = np.empty((grid.size, len(LABELS), n_runs))
+    def threads():
+        return _compiled("b2", lambda: make_parallel(over_runs()))
 
-        def call():
-            steps, rejects, nfev = integrate(y0_rows, grid, RTOL, ATOL, (p,),
-                                             out)
-            return to_package(out[-1]), float(nfev)
-        return call
+    def columns():
+        return _compiled("b'", lambda: make_lockstep(column_stage()))
 
-    def lockstep_columns():
-        integrate = _compiled("b'", lambda: make_lockstep(column_stage()))
-        out = np.empty((grid.size, len(LABELS), n_runs))
+    def numpy_version():
+        return lambda y0, t_eval, rtol, atol, ctx, out: numpy_lockstep(
+            y0, t_eval, rtol, atol, ctx[0], out)
 
-        def call():
-            steps, rejects, nfev = integrate(y0_rows, grid, RTOL, ATOL, (p,),
-                                             out)
-            return to_package(out[-1]), float(nfev)
-        return call
-
-    def lockstep_numpy():
-        out = np.empty((grid.size, len(LABELS), n_runs))
-
-        def call():
-            steps, rejects, nfev = numpy_lockstep(y0_rows, grid, RTOL, ATOL,
-                                                  p, out)
-            return to_package(out[-1]), float(nfev)
-        return call
-
+    equal = EQUAL_ACCURACY_RTOL
     return {
-        "package batch, per-run steps": package(False),
-        "package batch, per-run steps, specialised": package(True),
-        "(a) lockstep, package rhs per run": lockstep_a(False),
-        "(a) lockstep, package rhs per run, specialised": lockstep_a(True),
-        "(b) lockstep, rhs over runs (numba)": lockstep_b,
+        "package batch, per-run steps": (RTOL, package(False)),
+        "package batch, per-run steps, specialised": (RTOL, package(True)),
+        "package stepping only, specialised, 1 thread":
+            (RTOL, stepping(False)),
+        "package stepping only, specialised, 2 threads":
+            (RTOL, stepping(True)),
+        "(a) lockstep, package rhs per run": (RTOL, lockstep_a(False, RTOL)),
+        "(a) lockstep, package rhs per run, specialised":
+            (RTOL, lockstep_a(True, RTOL)),
+        "(a) lockstep, package rhs per run, specialised, equal accuracy":
+            (equal, lockstep_a(True, equal)),
+        "(b) lockstep, rhs over runs (numba)": (RTOL, rows(over_runs, RTOL)),
         "(b) lockstep, rhs over runs (numba), 2 threads":
-            lockstep_b_threads,
+            (RTOL, rows(threads, RTOL)),
         "(b') lockstep, rhs run by run in the loop (numba)":
-            lockstep_columns,
-        "(b) lockstep, rhs over runs (numpy)": lockstep_numpy,
+            (RTOL, rows(columns, RTOL)),
+        "(b') lockstep, rhs run by run in the loop, equal accuracy":
+            (equal, rows(columns, equal)),
+        "(b) lockstep, rhs over runs (numpy)":
+            (RTOL, rows(numpy_version, RTOL)),
     }
 
 
@@ -578,10 +592,13 @@ def measure(n_values=(100, 1000, 10000), T=20.0, seed=0, repeat=None,
         m = min(n, n_ref)
         reps = repeat or {100: 3, 1000: 2}.get(n, 1)
         prepared = {}
-        for name, prepare in _paths(scenario, postures[:n], grid).items():
-            if name in skip or (n > 1000 and "numpy" in name):
+        tols = {}
+        for name, (rtol, prepare) in _paths(scenario, postures[:n],
+                                            grid).items():
+            if name in skip or (n > 100 and "numpy" in name):
                 continue
             prepared[name] = _compile_first(prepare)
+            tols[name] = rtol
         # the calls in turns, so that a change of load hits every path
         times = interleaved([call for call, _, _ in prepared.values()], reps)
         batch_final = None
@@ -590,7 +607,8 @@ def measure(n_values=(100, 1000, 10000), T=20.0, seed=0, repeat=None,
             if batch_final is None:
                 batch_final = final
             rows.append({
-                "path": name, "N": n, "output_points": int(grid.size),
+                "path": name, "N": n, "rtol": tols[name],
+                "output_points": int(grid.size),
                 "first_call_s": first, "seconds": min(wall),
                 "cpu_seconds": min(cpu), "repeats": reps,
                 "runs_per_second": n / min(wall),
@@ -628,16 +646,17 @@ def markdown(rows, info, start):
         f"{info['tight'][0]:g}, atol {info['tight'][1]:g} (the first "
         f"{info['reference_runs']} runs).",
         "",
-        "| path | N | output points | first call s | s (best) | CPU s | "
+        "| path | N | rtol | output points | first call s | s (best) | CPU s | "
         "runs/s | runs per CPU s | x package (CPU) | x package (wall) | "
         "rhs evals per run | max final diff from reference | "
         "from package batch | load |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:"
-        "|---:|",
+        "|---:|---:|",
     ]
     for r in rows:
         lines.append(
-            f"| {r['path']} | {r['N']} | {r['output_points']} | "
+            f"| {r['path']} | {r['N']} | {r['rtol']:.2g} | "
+            f"{r['output_points']} | "
             f"{r['first_call_s']:.1f} | {r['seconds']:.3f} | "
             f"{r['cpu_seconds']:.3f} | {r['runs_per_second']:.0f} | "
             f"{r['runs_per_cpu_second']:.0f} | {r['cpu_ratio']:.2f} | "
