@@ -54,11 +54,14 @@ Writes ``results/lockstep.json`` and ``results/lockstep.md`` (not in
 """
 
 import argparse
+import hashlib
+import importlib.util
 import json
 import math
 import os
 import pathlib
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -348,6 +351,55 @@ def column_stage():
     return stage
 
 
+_PER_RUN_MODULE = """\
+import math
+import numpy as np
+from numba import njit, prange
+from scipy.integrate import RK45 as _RK45
+from peers_loop import make_fill
+_RK45_C = _RK45.C.copy()
+NSIG = NOUT = 1
+_fill = njit(cache=True, error_model="numpy")(make_fill(math.cos, math.sin))
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def rhs(t, z, uin, theta, dz, sig):
+    _fill(z, theta, dz)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def out_fn(t, z, uin, theta, y, sig):
+    pass
+
+
+"""
+
+
+def per_run_integrator():
+    """(b') per run: the package's own integrator on `make_fill`.
+
+    The template of `mrac_control.engine.dopri` (the integrator the
+    batch compiles into every loop module) with ``rhs`` = `make_fill`
+    (its parameters as theta), written to a module in the temporary
+    folder and imported, so numba caches it. Returns its
+    ``integrate_serial``.
+    """
+    from mrac_control.engine.dopri import SOURCE
+
+    folder = pathlib.Path(tempfile.gettempdir()) / "mrac_control_lockstep"
+    folder.mkdir(parents=True, exist_ok=True)
+    text = _PER_RUN_MODULE + SOURCE
+    name = "lockstep_per_run_" + hashlib.sha1(text.encode()).hexdigest()[:12]
+    path = folder / f"{name}.py"
+    if not path.exists():
+        path.write_text(text)
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module.integrate_serial
+
+
 def numpy_lockstep(y0, t_eval, rtol, atol, p, out):
     """(b) with numpy: the lockstep integrator in whole-array operations.
 
@@ -430,6 +482,9 @@ def _batch(runs, grid, tol, specialise=False):
                                      atol=tol[1], specialise=specialise)
     return batch.states[:, :, -1], batch.nfev, batch.state_labels
 
+
+#: The path every row is compared with.
+PACKAGE = "package batch, per-run steps"
 
 #: The compiled integrators, kept across N (numba compiles each once).
 _COMPILED = {}
@@ -524,13 +579,45 @@ def _paths(scenario, postures, grid):
     def columns():
         return _compiled("b'", lambda: make_lockstep(column_stage()))
 
+    def one_by_one(build):
+        # the same integrator on one run at a time: per-run stepping
+        def make():
+            integrate = build()
+
+            def each(y0, t_eval, rtol, atol, ctx, out):
+                part = np.empty((t_eval.size, y0.shape[0], 1))
+                evals = 0.0
+                for r in range(y0.shape[1]):
+                    evals += integrate(y0[:, r:r + 1].copy(), t_eval, rtol,
+                                       atol, ctx, part)[2]
+                    out[:, :, r] = part[:, :, 0]
+                return 0, 0, evals / y0.shape[1]
+            return each
+        return make
+
+    def package_integrator():
+        integrate = _compiled("per run", per_run_integrator)
+
+        def each(y0, t_eval, rtol, atol, ctx, out):
+            n, m = y0.shape
+            states = np.empty((m, n, t_eval.size))
+            nfev = np.zeros(m, dtype=np.int64)
+            integrate(np.ascontiguousarray(y0.T), np.tile(ctx[0], (m, 1)),
+                      np.zeros((m, 1, t_eval.size)), t_eval, rtol, atol,
+                      np.inf, np.zeros(0, dtype=np.int64), np.zeros((m, 0)),
+                      DEFAULT_MAX_STEPS, states, np.zeros(m, dtype=np.int64),
+                      np.zeros(m), np.zeros(m, dtype=np.int64), nfev)
+            out[:] = np.moveaxis(states, 2, 0).transpose(0, 2, 1)
+            return 0, 0, nfev.mean()
+        return each
+
     def numpy_version():
         return lambda y0, t_eval, rtol, atol, ctx, out: numpy_lockstep(
             y0, t_eval, rtol, atol, ctx[0], out)
 
     equal = EQUAL_ACCURACY_RTOL
     return {
-        "package batch, per-run steps": (RTOL, package(False)),
+        PACKAGE: (RTOL, package(False)),
         "package batch, per-run steps, specialised": (RTOL, package(True)),
         "package stepping only, specialised, 1 thread":
             (RTOL, stepping(False)),
@@ -548,6 +635,10 @@ def _paths(scenario, postures, grid):
             (RTOL, rows(columns, RTOL)),
         "(b') lockstep, rhs run by run in the loop, equal accuracy":
             (equal, rows(columns, equal)),
+        "(b') per-run steps, the same integrator one run at a time":
+            (RTOL, rows(one_by_one(columns), RTOL)),
+        "(b') per-run steps, the package's integrator on the same rhs":
+            (RTOL, rows(package_integrator, RTOL)),
         "(b) lockstep, rhs over runs (numpy)":
             (RTOL, rows(numpy_version, RTOL)),
     }
@@ -671,6 +762,10 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, nargs="+",
                         default=[100, 1000, 10000])
+    parser.add_argument("--paths", nargs="+", default=None,
+                        help="only the paths whose names hold one of these")
+    parser.add_argument("--tag", default="lockstep",
+                        help="results/<tag>.json and .md (default lockstep)")
     parser.add_argument("--smoke", action="store_true",
                         help="N = 2, T = 0.5 s, one call each, nothing "
                              "written")
@@ -681,15 +776,22 @@ def main(argv=None):
     def save(rows, info):       # after each N: a long run keeps its rows
         out.mkdir(exist_ok=True)
         machine_info = dict(start, load_average_end=os.getloadavg())
-        (out / "lockstep.json").write_text(json.dumps(
+        (out / f"{args.tag}.json").write_text(json.dumps(
             {"info": info, "machine": machine_info, "rows": rows},
             indent=2))
-        (out / "lockstep.md").write_text(markdown(rows, info, start) + "\n")
+        (out / f"{args.tag}.md").write_text(markdown(rows, info, start)
+                                            + "\n")
 
     if args.smoke:
         rows, info = measure((2,), T=0.5, repeat=1)
     else:
-        rows, info = measure(tuple(args.n), done=save)
+        skip = ()
+        if args.paths:
+            names = _paths(twr.paper_scenario(), np.zeros((2, 3)) + (
+                0.0, 3.0, 0.0), np.linspace(0.0, 1.0, 3))
+            skip = [name for name in names if name != PACKAGE and not any(
+                part in name for part in args.paths)]
+        rows, info = measure(tuple(args.n), skip=skip, done=save)
     print(markdown(rows, info, start))
     return 0
 
