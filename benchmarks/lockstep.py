@@ -681,20 +681,38 @@ def measure(n_values=(100, 1000, 10000), T=20.0, seed=0, repeat=None,
         grid = full if n <= 1000 else coarse
         ref = reference[grid.size]
         m = min(n, n_ref)
-        reps = repeat or {100: 3, 1000: 2}.get(n, 1)
+        reps = repeat or {100: 3, 1000: 2}.get(n, 1)   # N > 1000: one call
         prepared = {}
         tols = {}
+        if n > 1000:                # compile at N = 2, then one call
+            for name, (rtol, prepare) in _paths(scenario, postures[:2],
+                                                grid).items():
+                if name not in skip and "numpy" not in name:
+                    _compile_first(prepare)
         for name, (rtol, prepare) in _paths(scenario, postures[:n],
                                             grid).items():
             if name in skip or (n > 100 and "numpy" in name):
                 continue
-            prepared[name] = _compile_first(prepare)
+            if n > 1000:
+                start = time.perf_counter()
+                call = prepare()
+                prepared[name] = (call, None, time.perf_counter() - start)
+            else:
+                prepared[name] = _compile_first(prepare)
             tols[name] = rtol
         # the calls in turns, so that a change of load hits every path
-        times = interleaved([call for call, _, _ in prepared.values()], reps)
+        results = {}
+
+        def keeping(name, call):
+            def kept():
+                results[name] = call()
+            return kept
+        times = interleaved([keeping(name, call) for name, (call, _, _)
+                             in prepared.items()], reps)
         batch_final = None
-        for (name, (_, (final, evals), first)), (wall, cpu) in zip(
-                prepared.items(), times):
+        for (name, (_, _, first)), (wall, cpu) in zip(prepared.items(),
+                                                      times):
+            final, evals = results[name]
             if batch_final is None:
                 batch_final = final
             rows.append({
