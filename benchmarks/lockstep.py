@@ -32,7 +32,16 @@ Right-hand sides:
     loop written independently from the paper's equations for the
     peers' benchmark (no new copy of an equation), on whole rows:
     compiled by numba (array expressions over rows, each a loop over
-    runs), and with numpy (the baseline).
+    runs; also in two threads, each a lockstep over half the runs), and
+    with numpy (the baseline). (b') is the same function on one run's
+    column inside the loop over runs (scalar code).
+
+To separate the lockstep from the rhs, the cheap rhs is also stepped run
+by run: by the package's own integrator template
+(`mrac_control.engine.dopri`, `per_run_integrator`) and by the lockstep
+integrator one run at a time. "package stepping only" is the package's
+compiled integrator on the built group (`integrate_group`), without
+building the runs or the outputs.
 
 Every path runs the same N runs: the paper scenario over T = 20 s, 2001
 output points, robot A's start perturbed by a seeded draw as in
@@ -47,10 +56,11 @@ Usage::
 
     python benchmarks/lockstep.py                 # N = 100, 1000, 10000
     python benchmarks/lockstep.py --n 100 1000    # fewer
+    python benchmarks/lockstep.py --paths "(b')" --tag mine  # some paths
     python benchmarks/lockstep.py --smoke         # N = 2, T = 0.5 s
 
-Writes ``results/lockstep.json`` and ``results/lockstep.md`` (not in
---smoke).
+Writes ``results/<tag>.json`` and ``results/<tag>.md`` (default tag
+``lockstep``; after each N; not in --smoke).
 """
 
 import argparse
@@ -84,7 +94,7 @@ from mrac_control.twr.batch.simulate import (  # noqa: E402
     DEFAULT_ATOL, DEFAULT_RTOL)
 
 __all__ = ["make_lockstep", "package_stage", "rows_stage", "column_stage",
-           "make_parallel", "numpy_lockstep",
+           "make_parallel", "per_run_integrator", "numpy_lockstep",
            "measure", "markdown", "main"]
 
 RTOL, ATOL = DEFAULT_RTOL, DEFAULT_ATOL
