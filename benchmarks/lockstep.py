@@ -49,8 +49,11 @@ output points, robot A's start perturbed by a seeded draw as in
 accuracy of each is its final states' largest difference from the
 package's per-run batch at rtol 1e-12, atol 1e-14 (the reference);
 the speed is the best of a few calls, wall clock and the process's CPU
-time, in one process, the paths called in turns (`run.interleaved`). At N = 10000 the output grid is 21 points (one a
-second) for every path: 2001 points of 10000 runs are 3.4 GB a copy.
+time, in one process, the paths called in turns (`run.interleaved`).
+Some paths also run at a looser rtol, the lockstep's "equal accuracy"
+(`EQUAL_ACCURACY_RTOL`). At N = 10000 the output grid is 21 points (one
+a second) for every path (2001 points of 10000 runs are 3.4 GB a copy),
+the paths compile at N = 2 first and run once.
 
 Usage::
 
