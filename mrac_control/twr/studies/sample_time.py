@@ -4,8 +4,16 @@
 implementation (`mrac_control.twr.simulate(..., sample_time=Ts)`) on a
 grid of sample times and reports the tracking metrics and, per
 controller, the largest sample time at which the loop still converges.
+
+A run converges only if its response settles *and* its loop is stable:
+the frozen-gain sampled loop at the end of the run must have spectral
+radius below 1,
+at the last gains and at the gains their final trend predicts. A slowly
+diverging run (the paper MRAC's K1[0,0] creeping past 2/Ts) fails that
+test long before its error leaves the band.
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,6 +21,7 @@ import pandas as pd
 
 from ..._validation import as_positive_scalar, as_vector
 from ..scenarios import get_scenario
+from ._frozen import FrozenLoop
 from ..sampled import simulate_sampled
 from .comparison import (DEFAULT_CONTROLLERS, TABLE_COLUMNS,
                          _controller_label, _labelled)
@@ -39,8 +48,12 @@ class SampleTimeStudy:
     table : pandas.DataFrame
         One row per (controller, sample_time): ``converged``,
         ``diverged`` (the simulation stopped), ``final_window_error``
-        (largest position error over the final window, m) and the
-        metrics of `tracking_metrics` (NaN when diverged).
+        (largest position error over the final window, m),
+        ``frozen_radius`` and ``predicted_radius`` (spectral radius per
+        sample of the frozen-gain loop at the last gains and at the
+        gains their final trend predicts; NaN when diverged or not
+        checked) and the metrics of `tracking_metrics` (NaN when
+        diverged).
     limits : dict
         Largest sample time (s) of the grid up to which every sample
         time converges, per controller; None if the smallest fails.
@@ -93,8 +106,8 @@ class SampleTimeStudy:
         return "\n".join(lines)
 
 
-def _converged(response, band, window):
-    """Whether a response converged, and its final-window error."""
+def _settled(response, band, window):
+    """Whether a response stayed in the band, and its final-window error."""
     if getattr(response, "diverged", False):
         return False, float("nan")
     time = np.asarray(response.time)
@@ -102,6 +115,30 @@ def _converged(response, band, window):
     error = position_error(response)
     worst = float(np.max(error[late]))
     return bool(np.all(np.isfinite(error)) and worst < band), worst
+
+
+def _loop_radii(frozen, response, window):
+    """(frozen, predicted) radii of a run's loop; NaN when not checked."""
+    if frozen is None or getattr(response, "diverged", False):
+        return float("nan"), float("nan")
+    samples = response.samples
+    states = np.asarray(samples.states, dtype=float).reshape(
+        -1, len(samples.time))
+    time = np.asarray(samples.time)
+    steps = int(np.sum(time >= time[-1] * (1 - window))) - 1
+    return frozen.radii(states, max(steps, 1))
+
+
+def _decision(settled, frozen_radius, predicted_radius):
+    """A run converges: settled, and its frozen loop stable (NaN: unchecked).
+
+    Both radii must be < 1 (an infinite one fails); a NaN radius (the
+    loop was not checked) leaves the decision to `settled`.
+    """
+    if not settled:
+        return False
+    return all(math.isnan(r) or r < 1.0
+               for r in (frozen_radius, predicted_radius))
 
 
 def sample_time_study(scenario="paper", controllers=DEFAULT_CONTROLLERS,
@@ -114,8 +151,20 @@ def sample_time_study(scenario="paper", controllers=DEFAULT_CONTROLLERS,
     (`mrac_control.twr.simulate` with ``sample_time``). **Criterion:** a
     run converges when the simulation did not diverge (no state beyond
     `state_bound`, no command beyond `command_bound`, nothing
-    non-finite) and robot A's true position error stays under `band`
-    over the final `window` fraction of the horizon. The
+    non-finite), robot A's true position error stays under `band`
+    over the final `window` fraction of the horizon, and the loop is
+    stable at the end: the sampled loop with the gains frozen
+    (controller linearised at zero error, `linearized_plant` at the
+    reference's final velocities, ZOH and `delay`) has spectral radius
+    below 1, both at the last gains and at the gains predicted by
+    continuing their change over the final window as a geometric series
+    (the adaptation's increments are quadratic in the error, so they
+    shrink by rho^2 per sample). The response alone cannot tell a slow
+    divergence from convergence: at the default 30 s the paper MRAC at
+    Ts = 0.225 s ends in its band, but K1[0,0] has passed 2/Ts and the
+    run diverges at about 47 s; its frozen loop's radius is 1.07. The
+    loop test needs a kinematic robot A (it is skipped, NaN, with
+    ``scenario.robot`` set) and ignores quantisation. The
     limit of a controller is the largest grid value Ts such that every
     grid value up to Ts converges.
 
@@ -175,12 +224,19 @@ def sample_time_study(scenario="paper", controllers=DEFAULT_CONTROLLERS,
                 delay=delay, quantization=quantization,
                 discretization=discretization, on_divergence="flag",
                 state_bound=state_bound, command_bound=command_bound)
-            ok, worst = _converged(response, band, window)
+            settled, worst = _settled(response, band, window)
+            frozen = (None if scenario.robot is not None else FrozenLoop(
+                scenario, float(Ts), controller, discretization, delay,
+                float(response.time[-1])))
+            rho, rho_next = _loop_radii(frozen, response, window)
+            ok = _decision(settled, rho, rho_next)
             metrics = (dict.fromkeys(METRIC_NAMES, np.nan)
                        if response.diverged else tracking_metrics(response, band))
             rows.append({"controller": label, "sample_time": float(Ts),
                          "converged": ok, "diverged": bool(response.diverged),
-                         "final_window_error": worst, **metrics})
+                         "final_window_error": worst,
+                         "frozen_radius": rho, "predicted_radius": rho_next,
+                         **metrics})
             failed = failed or not ok
             limit = limit if failed else float(Ts)
         limits[label] = limit
@@ -188,7 +244,9 @@ def sample_time_study(scenario="paper", controllers=DEFAULT_CONTROLLERS,
     table["settling_time"] = table["settling_time"].astype(float)
     criterion = (f"no divergence (|state| <= {state_bound:g}, |command| <= "
                  f"{command_bound:g}) and position error < {band:g} m over "
-                 f"the final {100 * window:g} % of the horizon")
+                 f"the final {100 * window:g} % of the horizon, and the "
+                 f"frozen-gain sampled loop stable at the end (spectral "
+                 f"radius < 1 at the last and at the predicted gains)")
     return SampleTimeStudy(table, limits, criterion, scenario.name)
 
 
