@@ -4,6 +4,10 @@ Build (offline, warnings as errors)::
 
     python -m sphinx -W -b html docs docs/_build/html
 
+The math is typeset by MathJax 3 served from the site itself
+(``_static/mathjax``, copied from the ``sphinx-mathjax-offline`` package
+of the docs extra), so the pages render without a network.
+
 The notebooks live in ``notebooks/`` (the tests execute them there); they
 are copied into ``docs/notebooks/`` at build time and rendered with their
 stored outputs, never executed here.
@@ -29,6 +33,9 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "sphinx.ext.mathjax",
+    # MathJax 3 from the package, not a CDN: sets mathjax_path to
+    # _static/mathjax/tex-chtml.js and copies the files into the build
+    "sphinx-mathjax-offline",
     "numpydoc",
     "myst_nb",
 ]

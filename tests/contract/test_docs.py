@@ -10,6 +10,7 @@ import importlib
 import importlib.util
 import pathlib
 import re
+import shutil
 import subprocess
 import sys
 
@@ -21,7 +22,9 @@ from mrac_control.twr.control import registry
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"
-DOCS_EXTRA = ("sphinx", "numpydoc", "myst_nb", "pydata_sphinx_theme")
+DOCS_EXTRA = ("sphinx", "numpydoc", "myst_nb", "pydata_sphinx_theme",
+              "sphinx-mathjax-offline")
+CHROMIUM = pathlib.Path("/usr/bin/chromium")
 
 
 def public_packages():
@@ -178,3 +181,28 @@ def test_docs_guide_links_into_the_reference(site):
         assert not unresolved, (page.name, unresolved)
         for image in re.findall(r'<img [^>]*src="([^"]+)"', html):
             assert (page.parent / image).is_file(), (page.name, image)
+
+
+@pytest.mark.skipif(not CHROMIUM.exists(), reason="no /usr/bin/chromium "
+                    "(.ci/run installs Debian's chromium)")
+def test_docs_math_is_typeset_without_a_network(site):
+    # MathJax comes with the site (_static/mathjax), not from a CDN: a
+    # headless browser with every connection refused (a proxy on a closed
+    # port) still typesets the math, MathJax 3's mjx-container elements
+    page = site / "api" / "generated" / "mrac_control.adaptive_law.html"
+    html = page.read_text()
+    scripts = re.findall(r'<script[^>]*src="([^"]*mathjax[^"]*)"', html)
+    assert scripts and not any("//" in src for src in scripts), scripts
+    assert (page.parent / scripts[0]).is_file()
+    profile = site.parent / "chromium-profile"
+    shutil.rmtree(profile, ignore_errors=True)
+    dom = subprocess.run(
+        [str(CHROMIUM), "--headless", "--no-sandbox", "--disable-gpu",
+         "--proxy-server=127.0.0.1:9", "--proxy-bypass-list=<-loopback>",
+         f"--user-data-dir={profile}", "--virtual-time-budget=20000",
+         "--dump-dom", page.as_uri()],
+        capture_output=True, text=True, timeout=180).stdout
+    typeset = dom.count("<mjx-container")
+    # one per displayed or inline formula of the page (17 today: the
+    # law, the Lyapunov functions, the modifications)
+    assert typeset == html.count('class="math') >= 10
