@@ -39,6 +39,30 @@ increase, so :math:`\\|\\tilde x(t)\\| \\le \\sqrt{4 m\\, b^2 /
 (\\Gamma \\lambda_\\min(P))}` (b the bound), the predictor bound of
 Hovakimyan & Cao (2010), Lemma 2.1.2 in this setting.
 
+**An unknown input gain** (Section 2.2 of the reference): for
+:math:`\\dot x = A_m x + B(\\omega u + \\Theta^T x + \\sigma)` with
+:math:`\\omega = \\mathrm{diag}(\\omega_j)`, each in a known
+:math:`[\\omega_l, \\omega_u]` (``input_gain=`` of `l1_adaptive_law`), the
+predictor also estimates :math:`\\hat\\omega`:
+
+.. math::
+
+    \\dot{\\hat x} &= A_m \\hat x + B (\\hat\\omega u + \\hat\\Theta^T x +
+        \\hat\\sigma), \\qquad
+    \\dot{\\hat\\omega}_j = \\operatorname{Proj}(\\hat\\omega_j,\\
+        -\\Gamma (B^T P \\tilde x)_j u_j), \\\\
+    u &= k D(s)\\, [k_g r - \\hat\\eta], \\qquad
+    \\hat\\eta = \\hat\\omega u + \\hat\\Theta^T x + \\hat\\sigma,
+    \\qquad D(s) = 1/s,
+
+the projection of omega_hat being the same kernel function on the
+interval (a ball about its centre), so omega_hat stays in
+:math:`[\\omega_l, \\omega_u]`. For the true gain the loop's filter is
+:math:`C(s) = \\omega k / (s + \\omega k)` (unit DC gain for every omega
+of the set), and V gains the term :math:`\\tilde\\omega^T
+\\tilde\\omega / \\Gamma`, so the bound becomes :math:`\\sqrt{m\\,(4 b^2
++ (\\omega_u - \\omega_l)^2) / (\\Gamma \\lambda_\\min(P))}`.
+
 References
 ----------
 .. [1] N. Hovakimyan and C. Cao, *L1 Adaptive Control Theory*, SIAM,
@@ -49,10 +73,11 @@ import control as ct
 import numpy as np
 
 from ..kernel.jit import jitable
-from .._validation import as_matrix, as_positive_scalar, check_hurwitz
+from .._validation import (as_matrix, as_positive_scalar, as_vector,
+                           check_hurwitz)
 from ..kernel.kernel import Kernel, kernel_system
 from ..kernel.law_equations import theta_rate
-from ..kernel.layout import Layout, array, matrix, real, size
+from ..kernel.layout import Layout, array, flag, matrix, real, size
 from .refmodel import lyapunov_matrix
 
 __all__ = ["l1_adaptive_law", "l1_predictor", "l1_filter",
@@ -63,7 +88,8 @@ __all__ = ["l1_adaptive_law", "l1_predictor", "l1_filter",
 L1_LAYOUT = Layout("l1", size("n"), size("m"), real("l1_gamma"),
                    real("l1_bound"), real("l1_epsilon"),
                    array("l1_Am", "n", "n"), array("l1_B", "n", "m"),
-                   array("l1_P", "n", "n"))
+                   array("l1_P", "n", "n"), flag("l1_input_gain"),
+                   real("l1_omega_l", 1.0), real("l1_omega_u", 1.0))
 _L = L1_LAYOUT.slots
 _static = L1_LAYOUT.static
 
@@ -76,7 +102,10 @@ def _unpack(x, theta):
     P = matrix(theta, _L.l1_P, n, n).copy()
     xh = x[:n].copy()
     omega = x[n:n + m * (n + 1)].copy().reshape((m, n + 1))
-    return n, m, Am, B, P, xh, omega
+    gain = np.ones(m)               # omega_hat: 1 where the gain is known
+    if _static(theta, _L.l1_input_gain):
+        gain = x[n + m * (n + 1):n + m * (n + 2)].copy()
+    return n, m, Am, B, P, xh, omega, gain
 
 
 @jitable
@@ -94,12 +123,12 @@ def _eta(omega, xs):
 
 @jitable
 def l1_update(t, x, u, theta, dx):
-    """Write the derivative of [xhat, Omega] (Omega row-major)."""
-    n, m, Am, B, P, xh, omega = _unpack(x, theta)
+    """Write the derivative of [xhat, Omega, omega_hat] (row-major)."""
+    n, m, Am, B, P, xh, omega, gain = _unpack(x, theta)
     xs = u[:n].copy()
     uc = u[n:n + m].copy()
     eta = _eta(omega, xs)
-    xhdot = Am @ xh + B @ (uc + eta)
+    xhdot = Am @ xh + B @ (gain * uc + eta)
     s = -(B.T @ (P @ (xh - xs)))
     phi = np.ones(n + 1)
     phi[:n] = xs
@@ -115,27 +144,52 @@ def l1_update(t, x, u, theta, dx):
     for j in range(m):
         for c in range(n + 1):
             dx[n + j * (n + 1) + c] = rate[j, c]
+    if _static(theta, _L.l1_input_gain):
+        # omega_hat_j' = Proj(omega_hat_j, gamma s_j u_j) on [omega_l,
+        # omega_u]: the ball projection in one dimension about the centre
+        lo, hi = theta[_L.l1_omega_l], theta[_L.l1_omega_u]
+        centre, half = (lo + hi) / 2, (hi - lo) / 2
+        for j in range(m):
+            out = np.zeros(1)
+            theta_rate(3, half, theta[_L.l1_epsilon], gain[j:j + 1] - centre,
+                       s[j:j + 1], theta[_L.l1_gamma] * uc[j:j + 1], xs,
+                       theta[_L.l1_gamma] * np.eye(1), 1, 1, 0, out)
+            dx[n + m * (n + 1) + j] = out[0]
 
 
 @jitable
 def l1_output(t, x, u, theta, y):
-    """Write eta_hat = Theta_hat' x + sigma_hat, then xhat."""
-    n, m, Am, B, P, xh, omega = _unpack(x, theta)
+    """Write eta_hat (+ omega_hat u with an unknown gain), then xhat."""
+    n, m, Am, B, P, xh, omega, gain = _unpack(x, theta)
     eta = _eta(omega, u[:n].copy())
+    if _static(theta, _L.l1_input_gain):
+        eta += gain * u[n:n + m]
     for j in range(m):
         y[j] = eta[j]
     for i in range(n):
         y[m + i] = xh[i]
 
 
+def _input_gain_set(input_gain):
+    """Return (omega_l, omega_u) with 0 < omega_l < omega_u."""
+    pair = as_vector(input_gain, "input_gain", 2)
+    if not 0 < pair[0] < pair[1]:
+        raise ValueError(f"input_gain: expected (omega_l, omega_u) with "
+                         f"0 < omega_l < omega_u, got {tuple(pair)}")
+    return float(pair[0]), float(pair[1])
+
+
 def l1_predictor(Am, B, *, gamma, bound, epsilon=0.1, Q=None,
-                 name="predictor"):
+                 input_gain=None, name="predictor"):
     """Return the L1 state predictor with its adaptive law.
 
     Inputs ``x[i]``, ``u[j]``; outputs ``eta_hat[j]``, ``xhat[i]``;
     states ``xhat[i]``, ``Omega[j,c]`` (row j = [Theta_hat[:, j]',
-    sigma_hat[j]]). Parameters ``l1_gamma``, ``l1_bound``,
-    ``l1_epsilon``, ``l1_Am``, ``l1_B``, ``l1_P``. See the module docstring.
+    sigma_hat[j]]), then ``omega_hat[j]`` with an `input_gain` set
+    (starting at 1 if the set holds 1, else at its centre).
+    Parameters ``l1_gamma``, ``l1_bound``, ``l1_epsilon``, ``l1_Am``,
+    ``l1_B``, ``l1_P``, ``l1_input_gain``, ``l1_omega_l``,
+    ``l1_omega_u``. See the module docstring.
     """
     Am = as_matrix(Am, "Am")
     n = Am.shape[0]
@@ -146,11 +200,21 @@ def l1_predictor(Am, B, *, gamma, bound, epsilon=0.1, Q=None,
               "l1_P": lyapunov_matrix(Am, np.eye(n) if Q is None else Q),
               "l1_gamma": as_positive_scalar(gamma, "gamma"),
               "l1_bound": as_positive_scalar(bound, "bound"),
-              "l1_epsilon": as_positive_scalar(epsilon, "epsilon")}
+              "l1_epsilon": as_positive_scalar(epsilon, "epsilon"),
+              "l1_input_gain": input_gain is not None,
+              "l1_omega_l": 1.0, "l1_omega_u": 1.0}
     estimates = [f"Omega[{j},{c}]" for j in range(m) for c in range(n + 1)]
+    start = np.zeros(n + len(estimates))
+    if input_gain is not None:
+        lo, hi = _input_gain_set(input_gain)
+        params.update(l1_omega_l=lo, l1_omega_u=hi)
+        estimates += [f"omega_hat[{j}]" for j in range(m)]
+        start = np.concatenate([start, np.full(m, 1.0 if lo <= 1.0 <= hi
+                                               else (lo + hi) / 2)])
     return kernel_system(
         Kernel(l1_update, l1_output, L1_LAYOUT.packing(None)),
         params, name=name,
+        initial_state=None if input_gain is None else start,
         inputs=[f"x[{i}]" for i in range(n)] + [f"u[{j}]" for j in range(m)],
         outputs=[f"eta_hat[{j}]" for j in range(m)]
         + [f"xhat[{i}]" for i in range(n)],
@@ -200,7 +264,8 @@ def l1_filter(lowpass, m, name="filter"):
 
 
 def l1_adaptive_law(Am, B, *, C=None, gamma=1000.0, bound=10.0,
-                    lowpass=10.0, epsilon=0.1, Q=None, name="l1"):
+                    lowpass=10.0, epsilon=0.1, Q=None, input_gain=None,
+                    name="l1"):
     """Create the L1 adaptive controller (Hovakimyan & Cao 2010).
 
     .. math::
@@ -209,7 +274,27 @@ def l1_adaptive_law(Am, B, *, C=None, gamma=1000.0, bound=10.0,
         \\hat\\eta = \\hat\\Theta^T x + \\hat\\sigma, \\quad
         k_g = -(C A_m^{-1} B)^{-1}
 
-    with the predictor and projection law of the module docstring.
+    with the predictor and projection law of the module docstring. With
+    an unknown input gain (`input_gain` given, Section 2.2 of the
+    reference) the plant is :math:`\\dot x = A_m x + B(\\omega u +
+    \\Theta^T x + \\sigma)`, :math:`\\omega = \\mathrm{diag}(\\omega_j)`,
+    each :math:`\\omega_j \\in [\\omega_l, \\omega_u]`, and
+
+    .. math::
+
+        u = k D(s)\\,[k_g r - \\hat\\eta], \\quad
+        \\hat\\eta = \\hat\\omega u + \\hat\\Theta^T x + \\hat\\sigma,
+        \\quad D(s) = 1/s, \\quad
+        \\dot{\\hat\\omega}_j = \\operatorname{Proj}(\\hat\\omega_j,\\
+            -\\Gamma\\, (B^T P \\tilde x)_j\\, u_j),
+
+    so that for the true gain the loop filter is
+    :math:`C(s) = \\omega k D / (1 + \\omega k D) = \\omega k / (s +
+    \\omega k)`, unit DC gain for every omega in the set. The predictor
+    carries :math:`\\hat\\omega u` in place of u; the projection of
+    omega_hat is the smooth one of the module docstring on the interval
+    (a ball of radius :math:`(\\omega_u - \\omega_l)/2` about its
+    centre), so omega_hat never leaves :math:`[\\omega_l, \\omega_u]`.
 
     Parameters
     ----------
@@ -233,6 +318,16 @@ def l1_adaptive_law(Am, B, *, C=None, gamma=1000.0, bound=10.0,
         Boundary layer of the projection (default 0.1).
     Q : array_like, optional
         Lyapunov weight for P (default identity).
+    input_gain : (float, float), optional
+        The set :math:`[\\omega_l, \\omega_u]`, ``0 < omega_l <
+        omega_u``, of an unknown input gain, estimated as omega_hat
+        (states ``predictor_omega_hat[j]``, starting at 1 if the set
+        holds 1, else at its centre). The projection's argument needs the
+        true gain within the inner interval, at most
+        :math:`(\\omega_u - \\omega_l) / (2\\sqrt{1 + \\varepsilon})`
+        from the centre. `lowpass` is then the gain k of
+        :math:`k D(s) = k / s` (a bandwidth; C(s) has bandwidth omega k).
+        Default None: the gain is known, 1.
     name : str, optional
         Name of the controller (default ``'l1'``).
 
@@ -243,17 +338,21 @@ def l1_adaptive_law(Am, B, *, C=None, gamma=1000.0, bound=10.0,
         ``xhat[i]``; blocks ``predictor``, ``gain`` (static
         :math:`v = k_g r - \\hat\\eta`), ``filter``. Attribute
         ``predictor_bound`` is the bound on :math:`\\|\\hat x - x\\|`
-        for :math:`\\hat x(0) = x(0)` (`predictor_error_bound`).
+        for :math:`\\hat x(0) = x(0)` (`predictor_error_bound`). With
+        `input_gain` the ``predictor`` also outputs omega_hat u in
+        ``eta_hat`` and the ``filter`` is k/s.
 
     Raises
     ------
     ValueError
         For non-Hurwitz Am, bad shapes, non-positive numbers, a filter
         that is not strictly proper, stable and of unit DC gain, or a
-        singular :math:`C A_m^{-1} B`.
+        singular :math:`C A_m^{-1} B`; an `input_gain` that is not
+        ``0 < omega_l < omega_u``, or given with a `lowpass` that is not
+        a number.
     """
     predictor = l1_predictor(Am, B, gamma=gamma, bound=bound,
-                             epsilon=epsilon, Q=Q)
+                             epsilon=epsilon, Q=Q, input_gain=input_gain)
     Am, B = predictor.params["l1_Am"], predictor.params["l1_B"]
     n, m = B.shape
     C = np.eye(m, n) if C is None else as_matrix(C, "C", (m, n))
@@ -266,7 +365,8 @@ def l1_adaptive_law(Am, B, *, C=None, gamma=1000.0, bound=10.0,
                  inputs=[f"r[{k}]" for k in range(m)]
                  + [f"eta_hat[{j}]" for j in range(m)],
                  outputs=[f"v[{j}]" for j in range(m)], name="gain")
-    lowpass = l1_filter(lowpass, m)
+    lowpass = (l1_filter(lowpass, m) if input_gain is None
+               else _integrating_filter(lowpass, m))
     law = ct.interconnect(
         [predictor, gain, lowpass],
         inputs=[f"x[{i}]" for i in range(n)] + [f"r[{k}]" for k in range(m)],
@@ -278,8 +378,46 @@ def l1_adaptive_law(Am, B, *, C=None, gamma=1000.0, bound=10.0,
     return law
 
 
+def _integrating_filter(k, m, name="filter"):
+    """Return k D(s) = k/s on m channels (v[j] -> u[j])."""
+    if isinstance(k, ct.LTI) or np.ndim(k) != 0:
+        raise ValueError("lowpass: with an unknown input gain, expected the "
+                         "gain k of k D(s) = k/s (a number)")
+    k = as_positive_scalar(k, "lowpass")
+    return ct.ss(np.zeros((m, m)), k * np.eye(m), np.eye(m), 0,
+                 inputs=[f"v[{j}]" for j in range(m)],
+                 outputs=[f"u[{j}]" for j in range(m)],
+                 states=[f"c[{j},0]" for j in range(m)], name=name)
+
+
 def predictor_error_bound(params, m):
-    """Return sqrt(4 m b^2 / (Gamma lambda_min(P))), see the module."""
+    """Return the bound on the predictor error, see the module.
+
+    .. math::
+
+        \\|\\tilde x\\| \\le \\sqrt{\\frac{m\\,(4 b^2 + (\\omega_u -
+        \\omega_l)^2)}{\\Gamma\\, \\lambda_\\min(P)}}
+
+    with the omega term only with an unknown input gain
+    (``params['l1_input_gain']``): omega_hat and omega both lie in
+    :math:`[\\omega_l, \\omega_u]`.
+
+    Parameters
+    ----------
+    params : dict
+        The predictor's ``params`` (``l1_P``, ``l1_bound``,
+        ``l1_gamma`` and, with an unknown gain, ``l1_omega_l``,
+        ``l1_omega_u``).
+    m : int
+        Number of inputs.
+
+    Returns
+    -------
+    float
+        The bound, for :math:`\\hat x(0) = x(0)`.
+    """
     lam = float(np.linalg.eigvalsh(params["l1_P"])[0])
-    return float(np.sqrt(4.0 * m * params["l1_bound"] ** 2
+    spread = (params["l1_omega_u"] - params["l1_omega_l"]
+              if params.get("l1_input_gain") else 0.0)
+    return float(np.sqrt(m * (4.0 * params["l1_bound"] ** 2 + spread ** 2)
                          / (params["l1_gamma"] * lam)))
