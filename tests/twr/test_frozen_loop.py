@@ -176,3 +176,7 @@ def test_the_study_sees_the_slow_divergence_at_30_s():
     assert rows.loc[0.2215, "converged"]
     assert study.limits["mrac"] == 0.2215
     assert "frozen-gain" in study.criterion
+    cells = [c.strip() for c in study.markdown().splitlines()[-1].split("|")]
+    assert cells[1:3] == ["mrac", "0.2215"]
+    float(cells[3])                            # converged: its IAE
+    assert cells[4:6] == ["unstable", "unstable"]

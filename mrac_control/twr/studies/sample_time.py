@@ -72,7 +72,11 @@ class SampleTimeStudy:
         """Return a markdown table: limits and one metric per Ts.
 
         A limit at the end of the grid is shown as ``>= Ts``: the
-        controller may converge at larger sample times too.
+        controller may converge at larger sample times too. A run that
+        did not converge reads ``diverged`` (the simulation stopped),
+        ``unstable`` (its frozen-gain loop has spectral radius >= 1 at
+        the last or the predicted gains) or ``no conv.`` (its error
+        left the band).
 
         Parameters
         ----------
@@ -98,8 +102,9 @@ class SampleTimeStudy:
             for t in times:
                 row = rows[rows["sample_time"] == t].iloc[0]
                 cells.append(f"{row[metric]:.{digits}g}" if row["converged"]
-                             else ("diverged" if row["diverged"]
-                                   else "no conv."))
+                             else "diverged" if row["diverged"]
+                             else "unstable" if _loop_failed(row)
+                             else "no conv.")
             shown = ("none" if limit is None else f">= {limit:g}"
                      if limit == times[-1] else f"{limit:g}")
             lines.append("| " + " | ".join([name, shown, *cells]) + " |")
@@ -127,6 +132,13 @@ def _loop_radii(frozen, response, window):
     time = np.asarray(samples.time)
     steps = int(np.sum(time >= time[-1] * (1 - window))) - 1
     return frozen.radii(states, max(steps, 1))
+
+
+def _loop_failed(row):
+    """Whether a row's frozen-gain loop test failed (radius >= 1)."""
+    return any(not math.isnan(r) and not r < 1.0
+               for r in (row.get("frozen_radius", math.nan),
+                         row.get("predicted_radius", math.nan)))
 
 
 def _decision(settled, frozen_radius, predicted_radius):
