@@ -13,23 +13,32 @@ keeps every finished row:
 - a chunk whose process-pool worker died (`BrokenProcessPool`) is
   retried alone in a fresh pool, then its runs are recorded as failed.
 
-CSV is the default format; a ``.parquet`` suffix writes Parquet (needs
-pyarrow). CSV stores every value as text: numbers come back as numbers,
-tuples as their text.
+A checkpoint knows what it belongs to: `run_chunks` writes the caller's
+*fingerprint* (a dict of what determines the rows: the runs, the
+horizon, the tolerances, the package version...) into the file, and a
+file whose fingerprint differs is refused with a `ValueError` naming
+each difference, so that rows of two sweeps are never mixed. A file
+that cannot be read as a checkpoint, or a path that cannot be written,
+is a `ValueError` naming the path; a failed write leaves no file
+behind (the previous checkpoint, if any, is kept as it was).
+
+CSV is the default format: its first line is the header
+``# mrac_control checkpoint {json}`` holding the fingerprint (read the
+rows with `read_checkpoint`, or ``pandas.read_csv(path, skiprows=1)``).
+A ``.parquet`` suffix writes Parquet (needs pyarrow), the fingerprint
+in the frame's ``attrs``. CSV stores every value as text: numbers come
+back as numbers, tuples as their text.
 """
 
-import os
-import pathlib
 from concurrent.futures.process import BrokenProcessPool
 
-import pandas as pd
+from .checkpoint_file import (ERROR_COLUMN, HEADER, as_fingerprint,
+                              check_fingerprint, checkpoint_path,
+                              read_checkpoint, read_fingerprint,
+                              read_frame, rows_of, write_rows)
 
-__all__ = ["run_chunks", "read_checkpoint", "ERROR_COLUMN"]
-
-#: Column of the rows of runs that failed: ``'<ExceptionType>: message'``.
-ERROR_COLUMN = "error"
-
-
+__all__ = ["run_chunks", "read_checkpoint", "read_fingerprint",
+           "ERROR_COLUMN", "HEADER"]
 def _check_chunks(chunks):
     if isinstance(chunks, (str, bytes)) or not hasattr(chunks, "__iter__"):
         raise TypeError(f"chunks: expected a list of lists of run indices, "
@@ -46,60 +55,6 @@ def _check_chunks(chunks):
         seen.update(indices)
         out.append(indices)
     return out
-
-
-def _checkpoint_path(checkpoint):
-    if checkpoint is None:
-        return None
-    if not isinstance(checkpoint, (str, os.PathLike)):
-        raise TypeError(f"checkpoint: expected a file path, got "
-                        f"{type(checkpoint).__name__}")
-    path = pathlib.Path(checkpoint)
-    if path.exists() and not path.is_file():
-        raise ValueError(f"checkpoint: {str(path)!r} exists and is not a file")
-    if not path.parent.is_dir():
-        raise ValueError(f"checkpoint: the folder {str(path.parent)!r} does "
-                         f"not exist")
-    if path.suffix == ".parquet":
-        try:
-            import pyarrow  # noqa: F401
-        except ImportError:
-            raise ValueError("checkpoint: a .parquet checkpoint needs "
-                             "pyarrow; install it or use a .csv file") from None
-    return path
-
-
-def read_checkpoint(checkpoint):
-    """Return the rows of a checkpoint file as a list of dicts.
-
-    Missing values (NaN) of the ``error`` column become None; an empty
-    or missing file gives no rows.
-    """
-    path = pathlib.Path(checkpoint)
-    if not path.exists() or path.stat().st_size == 0:
-        return []
-    frame = (pd.read_parquet(path) if path.suffix == ".parquet"
-             else pd.read_csv(path))
-    if "run" not in frame.columns:
-        raise ValueError(f"checkpoint: {str(path)!r} has no 'run' column; "
-                         f"not a checkpoint of run_chunks")
-    rows = frame.to_dict(orient="records")
-    for row in rows:
-        row["run"] = int(row["run"])
-        if ERROR_COLUMN in row and not isinstance(row[ERROR_COLUMN], str):
-            row[ERROR_COLUMN] = None
-    return rows
-
-
-def _write(path, rows):
-    """Write all rows atomically: a reader never sees half a file."""
-    frame = pd.DataFrame.from_records(rows)
-    tmp = path.with_name(path.name + ".tmp")
-    if path.suffix == ".parquet":
-        frame.to_parquet(tmp, index=False)
-    else:
-        frame.to_csv(tmp, index=False)
-    os.replace(tmp, path)
 
 
 def _error_row(run, exc):
@@ -193,7 +148,7 @@ def _pending(chunks, done):
 
 
 def run_chunks(chunks, work, *args, executor=None, checkpoint=None,
-               progress=None, retries=1, chunk_args=None):
+               progress=None, retries=1, chunk_args=None, fingerprint=None):
     """Run chunks of runs, keeping every finished row.
 
     Parameters
@@ -212,7 +167,10 @@ def run_chunks(chunks, work, *args, executor=None, checkpoint=None,
         File that holds the finished rows (CSV; Parquet for a
         ``.parquet`` suffix), rewritten atomically after each chunk. If
         it exists, its runs are skipped (delete it, or its error rows,
-        to run them again).
+        to run them again), provided it was written with the same
+        `fingerprint`. A new file is written (with no rows) before the
+        first chunk runs, so that a path that cannot be written fails at
+        once.
     progress : callable, optional
         Called with the number of runs of each finished chunk (e.g.
         ``tqdm.update``).
@@ -224,6 +182,11 @@ def run_chunks(chunks, work, *args, executor=None, checkpoint=None,
         ``chunk_args(indices)`` returns the per-chunk leading arguments of
         `work` (e.g. the slices of the run arrays), computed when the
         chunk is submitted.
+    fingerprint : dict, optional
+        What the rows belong to, as JSON values (str, numbers, bool,
+        None, lists, dicts), written into the checkpoint. Resuming from
+        a file written with another fingerprint is refused. Default
+        None: the empty fingerprint ``{}``.
 
     Returns
     -------
@@ -238,7 +201,11 @@ def run_chunks(chunks, work, *args, executor=None, checkpoint=None,
         Passed on, after the rows finished so far are in the checkpoint
         (the chunks not started are cancelled).
     ValueError, TypeError
-        For bad chunks, checkpoint, retries or rows.
+        For bad chunks, checkpoint, retries, fingerprint or rows; for a
+        checkpoint written with another fingerprint (the message names
+        each differing key, with both values), a checkpoint file that
+        cannot be read, or a path that cannot be written (the message
+        names the path).
     """
     chunks = _check_chunks(chunks)
     if not callable(work):
@@ -249,19 +216,24 @@ def run_chunks(chunks, work, *args, executor=None, checkpoint=None,
     if progress is not None and not callable(progress):
         raise TypeError(f"progress: expected a callable, got "
                         f"{type(progress).__name__}")
-    path = _checkpoint_path(checkpoint)
+    path = checkpoint_path(checkpoint)
+    fingerprint = as_fingerprint(fingerprint)
     wanted = {i for chunk in chunks for i in chunk}
     rows = {}
-    if path is not None:
-        rows = {row["run"]: row for row in read_checkpoint(path)
+    if path is not None and path.exists():
+        stored, frame = read_frame(path)
+        check_fingerprint(path, stored, fingerprint)
+        rows = {row["run"]: row for row in rows_of(path, frame)
                 if row["run"] in wanted}
+    elif path is not None:
+        write_rows(path, [], fingerprint)
     runner = _Runner(work, args, chunk_args, executor)
 
     def keep(new_rows, count):
         for row in new_rows:
             rows[int(row["run"])] = row
         if path is not None:
-            _write(path, [rows[k] for k in sorted(rows)])
+            write_rows(path, [rows[k] for k in sorted(rows)], fingerprint)
         if progress is not None:
             progress(count)
 

@@ -11,11 +11,11 @@ import os
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
-import pandas as pd
 import pytest
 
 from mrac_control import twr
-from mrac_control.engine.checkpoint import read_checkpoint, run_chunks
+from mrac_control.engine.checkpoint import (HEADER, read_checkpoint,
+                                            read_fingerprint, run_chunks)
 
 CHUNKS = [[0, 1, 2], [3, 4, 5], [6, 7, 8], [9]]
 
@@ -138,8 +138,8 @@ def test_bad_arguments_name_themselves(tmp_path):
         run_chunks(CHUNKS, square, checkpoint=tmp_path)
     with pytest.raises(ValueError, match="^work: must return one row"):
         run_chunks([[0, 1]], lambda idx: [{"run": 0}])
-    (tmp_path / "x.csv").write_text("a,b\n1,2\n")
-    with pytest.raises(ValueError, match="^checkpoint: .* has no 'run'"):
+    (tmp_path / "x.csv").write_text(HEADER + '{"fingerprint": {}}\na,b\n1,2\n')
+    with pytest.raises(ValueError, match="^checkpoint: .*\\(no 'run' column"):
         run_chunks(CHUNKS, square, checkpoint=tmp_path / "x.csv")
 
 
@@ -160,7 +160,7 @@ def test_monte_carlo_checkpoint_resumes_to_the_same_frame(tmp_path,
     monkeypatch.setattr(sweeps, "_chunk_rows", flaky)
     with pytest.raises(KeyboardInterrupt):
         twr.sweeps.monte_carlo(6, seed=3, T=1.0, chunk_size=2, checkpoint=path)
-    assert sorted(pd.read_csv(path)["run"]) == [0, 1]
+    assert sorted(r["run"] for r in read_checkpoint(path)) == [0, 1]
     calls.clear()
     interrupt.append(False)
     resumed = twr.sweeps.monte_carlo(6, seed=3, T=1.0, chunk_size=2,
@@ -188,3 +188,194 @@ def test_sweep_records_a_failing_run_and_keeps_the_others(monkeypatch):
     assert np.isnan(frame["final_position"].iloc[1])
     assert not frame["settled"].iloc[1]
     assert frame["final_position"].iloc[[0, 2]].notna().all()
+
+
+# --- a checkpoint knows its sweep (issue 20, item 5) ------------------------
+
+def test_a_checkpoint_of_another_fingerprint_is_refused_naming_the_keys(
+        tmp_path):
+    path = tmp_path / "rows.csv"
+    run_chunks(CHUNKS[:1], square, checkpoint=path,
+               fingerprint={"seed": 0, "T": 2.0, "kind": "toy"})
+    assert read_fingerprint(path) == {"seed": 0, "T": 2.0, "kind": "toy"}
+    before = path.read_text()
+    called = []
+
+    def spy(indices):
+        called.append(indices)
+        return square(indices)
+
+    with pytest.raises(ValueError) as info:
+        run_chunks(CHUNKS, spy, checkpoint=path,
+                   fingerprint={"seed": 1, "T": 3.0, "kind": "toy"})
+    message = str(info.value)
+    assert message.startswith(f"checkpoint: {str(path)!r} holds the rows of "
+                              f"other runs")
+    assert "T: 2.0 there, 3.0 here; seed: 0 there, 1 here" in message
+    assert "kind" not in message
+    assert called == [] and path.read_text() == before    # nothing mixed
+    # no fingerprint, or a key more, differs too
+    with pytest.raises(ValueError, match="seed: 0 there, not given here"):
+        run_chunks(CHUNKS, spy, checkpoint=path)
+    with pytest.raises(ValueError, match='extra: not recorded there, "x"'):
+        run_chunks(CHUNKS, spy, checkpoint=path, fingerprint={
+            "seed": 0, "T": 2.0, "kind": "toy", "extra": "x"})
+    # the same fingerprint resumes: only the runs not in the file run
+    rows = run_chunks(CHUNKS, spy, checkpoint=path,
+                      fingerprint={"kind": "toy", "T": 2.0, "seed": 0})
+    assert called == [[3, 4, 5], [6, 7, 8], [9]]
+    assert_rows(rows, range(10))
+
+
+@pytest.mark.parametrize("text, why", [
+    ("", "first line is not the header"),
+    ("run,value\n0,0\n", "first line is not the header"),
+    (HEADER + "{not json\nrun,value\n0,0\n", "bad header"),
+    (HEADER + '{"fingerprint": 3}\n', "the fingerprint is not a dict"),
+    (HEADER + '{"fingerprint": {}}\nrun,value\n0,0\n1,1,7,8\n',
+     "ParserError"),
+    (HEADER + '{"fingerprint": {}}\nrun,value\n0,0\n0,0\n', "distinct"),
+    (HEADER + '{"fingerprint": {}}\nrun,value\nzero,0\n', "distinct"),
+], ids=["empty", "no-header", "bad-json", "not-a-dict", "ragged-table",
+        "duplicate-run", "text-run"])
+def test_a_corrupted_checkpoint_names_its_path(tmp_path, text, why):
+    path = tmp_path / "rows.csv"
+    path.write_text(text)
+    with pytest.raises(ValueError) as info:
+        run_chunks(CHUNKS, square, checkpoint=path)
+    assert str(info.value).startswith(
+        f"checkpoint: {str(path)!r} is not a readable checkpoint")
+    assert why in str(info.value)
+    assert path.read_text() == text                       # left as it was
+    with pytest.raises(ValueError, match="is not a readable checkpoint"):
+        read_checkpoint(path)
+
+
+def test_a_binary_checkpoint_names_its_path(tmp_path):
+    path = tmp_path / "rows.csv"
+    path.write_bytes(bytes(range(128, 256)) * 4)
+    with pytest.raises(ValueError, match="is not a readable checkpoint "
+                                         "\\(not text"):
+        run_chunks(CHUNKS, square, checkpoint=path)
+
+
+def test_an_unwritable_checkpoint_fails_before_any_run_and_leaves_no_file(
+        tmp_path):
+    path = tmp_path / ("x" * 300 + ".csv")            # name too long
+    called = []
+    with pytest.raises(ValueError) as info:
+        run_chunks(CHUNKS, lambda idx: called.append(idx) or square(idx),
+                   checkpoint=path)
+    assert str(info.value).startswith(f"checkpoint: cannot write "
+                                      f"{str(path)!r}")
+    assert called == [] and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0,
+                    reason="root writes into a read-only folder")
+def test_a_checkpoint_in_a_read_only_folder_names_its_path(tmp_path):
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    folder.chmod(0o500)
+    try:
+        with pytest.raises(ValueError, match="^checkpoint: cannot write"):
+            run_chunks(CHUNKS, square, checkpoint=folder / "rows.csv")
+        assert list(folder.iterdir()) == []
+    finally:
+        folder.chmod(0o700)
+
+
+def test_a_failed_write_keeps_the_last_checkpoint_and_no_partial_file(
+        tmp_path, monkeypatch):
+    path = tmp_path / "rows.csv"
+    from mrac_control.engine import checkpoint_file
+    real, calls = checkpoint_file.os.replace, []
+
+    def disk_full(src, dst):
+        calls.append(dst)
+        if len(calls) == 3:         # the header, chunk 1, then chunk 2 fails
+            raise OSError(28, "No space left on device")
+        return real(src, dst)
+
+    monkeypatch.setattr(checkpoint_file.os, "replace", disk_full)
+    with pytest.raises(ValueError, match="^checkpoint: cannot write .*No "
+                                         "space left on device"):
+        run_chunks(CHUNKS, square, checkpoint=path)
+    assert [p.name for p in tmp_path.iterdir()] == ["rows.csv"]  # no .tmp
+    assert_rows(read_checkpoint(path), range(3))
+
+
+def test_a_bad_fingerprint_names_itself():
+    with pytest.raises(TypeError, match="^fingerprint: expected a dict"):
+        run_chunks(CHUNKS, square, fingerprint=[1])
+    with pytest.raises(TypeError, match="^fingerprint: expected JSON"):
+        run_chunks(CHUNKS, square, fingerprint={"f": object()})
+
+
+def test_monte_carlo_with_another_seed_refuses_the_checkpoint(tmp_path):
+    # the issue's repro: seed 1 on seed 0's file gave seed 0's results
+    ck = tmp_path / "ck.csv"
+    seed0 = twr.sweeps.monte_carlo(4, seed=0, T=2, checkpoint=ck)
+    before = ck.read_text()
+    with pytest.raises(ValueError, match="seed: 0 there, 1 here") as info:
+        twr.sweeps.monte_carlo(4, seed=1, T=2, checkpoint=ck)
+    assert str(ck) in str(info.value)
+    assert ck.read_text() == before
+    fresh = twr.sweeps.monte_carlo(4, seed=1, T=2,
+                                   checkpoint=tmp_path / "new.csv")
+    alone = twr.sweeps.monte_carlo(4, seed=1, T=2)
+    np.testing.assert_array_equal(fresh["final_position"],
+                                  alone["final_position"])
+    np.testing.assert_array_equal(fresh["dx_a"], alone["dx_a"])
+    assert not np.allclose(fresh["final_position"], seed0["final_position"])
+    # the same call resumes from the file (chunking may change)
+    again = twr.sweeps.monte_carlo(4, seed=0, T=2, checkpoint=ck,
+                                   chunk_size=1)
+    np.testing.assert_array_equal(again["final_position"],
+                                  seed0["final_position"])
+
+
+@pytest.mark.parametrize("change, key", [
+    ({"n": 5}, "n: 4 there, 5 here"),
+    ({"ranges": {"dx_a": (-1.0, 1.0)}}, "ranges:"),
+    ({"seed": None}, "seed: 0 there"),
+    ({"T": 1.5}, "T: 1.0 there, 1.5 here"),
+    ({"controller": "lqr"}, 'controller: "mrac" there, "lqr" here'),
+    ({"rtol": 1e-6}, "rtol: 1e-09 there, 1e-06 here"),
+    ({"band": 0.1}, "band: 0.05 there, 0.1 here"),
+    ({"max_steps": 5000}, "max_steps: 10000.0 there, 5000.0 here"),
+    ({"base": twr.paper_scenario().replace(u_b=1.5)}, "base: "),
+], ids=["n", "ranges", "seed-None", "T", "controller", "rtol", "band",
+        "max_steps", "base"])
+def test_monte_carlo_refuses_a_checkpoint_of_other_options(tmp_path, change,
+                                                           key):
+    ck = tmp_path / "ck.csv"
+    options = dict(n=4, seed=0, T=1.0)
+    twr.sweeps.monte_carlo(**options, checkpoint=ck)
+    with pytest.raises(ValueError, match="holds the rows of other runs") \
+            as info:
+        twr.sweeps.monte_carlo(**{**options, **change}, checkpoint=ck)
+    assert key in str(info.value)
+
+
+def test_sweep_refuses_another_grid_and_resumes_the_same(tmp_path,
+                                                         monkeypatch):
+    ck = tmp_path / "grid.csv"
+    grid = {"heading_offset": [-0.5, 0.5]}
+    first = twr.sweeps.sweep(grid, T=1.0, checkpoint=ck)
+    with pytest.raises(ValueError, match='grid: {"heading_offset": '
+                                         '\\[-0.5, 0.5\\]} there, '
+                                         '{"heading_offset": \\[-0.5, 0.25'):
+        twr.sweeps.sweep({"heading_offset": [-0.5, 0.25]}, T=1.0,
+                         checkpoint=ck)
+    with pytest.raises(ValueError, match='controller: "mrac" there, '
+                                         '"kanayama" here'):
+        twr.sweeps.sweep(grid, T=1.0, controller="kanayama", checkpoint=ck)
+    from mrac_control.twr.sweeps import grid as sweeps
+    def unexpected(*args):
+        raise AssertionError("a run of the checkpoint was run again")
+
+    monkeypatch.setattr(sweeps, "_chunk_rows", unexpected)
+    again = twr.sweeps.sweep(grid, T=1.0, checkpoint=ck)
+    np.testing.assert_array_equal(again["final_position"],
+                                  first["final_position"])

@@ -18,6 +18,8 @@ from ..batch._runs import group_runs, plan_bytes, plan_runs
 from ..batch.simulate import (DEFAULT_ATOL, DEFAULT_RTOL, check_options, list_of,
                     run_groups, time_grid)
 from ...engine.checkpoint import ERROR_COLUMN, run_chunks
+from .fingerprint import (grid_description, seed_description,
+                          sweep_fingerprint)
 from .variants import SWEEP_PARAMETERS, cell_value, scenario_variant
 
 __all__ = ["sweep", "monte_carlo", "DEFAULT_RANGES", "DEFAULT_CHUNK_SIZE"]
@@ -155,7 +157,7 @@ def _check_budget(n, base, controller, T, chunk_size, executor,
 
 def _run(rows, base, controller, T, band, executor, chunk_size, progress,
          engine, rtol, atol, arg, gain_bound="auto", max_steps="auto",
-         checkpoint=None, memory_limit=None):
+         checkpoint=None, memory_limit=None, sampler=None):
     if base is None:
         base = paper_scenario()
     if not isinstance(base, Scenario):
@@ -184,6 +186,9 @@ def _run(rows, base, controller, T, band, executor, chunk_size, progress,
             raise type(exc)(f"{arg}[{i}].{exc}") from None
         controllers.append(row.get("controller", controller))
     timepts = time_grid(runs, T, None)
+    fingerprint = None if checkpoint is None else sweep_fingerprint(
+        "sweep" if arg == "grid" else "monte_carlo", rows, base, controller,
+        timepts[-1], band, rtol, atol, gain_bound, max_steps, sampler or {})
     # bad input fails here, not as error rows: every controller, one run
     seen = {}
     for i, ctl in enumerate(controllers):
@@ -204,6 +209,7 @@ def _run(rows, base, controller, T, band, executor, chunk_size, progress,
             chunks, _chunk_rows, timepts, rtol, atol, gain_bound, max_steps,
             engine, executor is None, band, memory_limit, executor=executor,
             checkpoint=checkpoint, progress=bar.update,
+            fingerprint=fingerprint,
             chunk_args=lambda idx: ([runs[i] for i in idx],
                                     [controllers[i] for i in idx]))
     metrics = [_row_metrics(row) for row in done]
@@ -284,10 +290,18 @@ def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
     checkpoint : str or path-like, optional
         CSV (or ``.parquet``) file the finished rows of each chunk are
         written to as it finishes; a sweep re-run with the same file
-        skips the runs it holds (see `fast.checkpoint.run_chunks`). A run
-        that raises becomes a row with an ``error`` column; a chunk whose
-        process-pool worker died is retried once, then recorded as
-        failed. Default None: no file.
+        skips the runs it holds (see
+        `mrac_control.engine.checkpoint.run_chunks`). The file records
+        what its rows belong to (the grid and every run's parameters,
+        `base`, `T`, `controller`, `band`, the tolerances, `gain_bound`,
+        `max_steps`, the package version): a call with anything else is
+        refused with a `ValueError` naming each difference, never mixed
+        with the file's rows (``chunk_size``, `executor`, `engine` and
+        `progress` may change). A file that is not a readable checkpoint,
+        or a path that cannot be written, is a `ValueError` naming the
+        path. A run that raises becomes a row with an ``error`` column; a
+        chunk whose process-pool worker died is retried once, then
+        recorded as failed. Default None: no file.
     memory_limit : float, optional
         Bytes the sweep may use. The runs are simulated in chunks of
         `chunk_size` (a chunk's arrays are freed before the next), but
@@ -338,7 +352,7 @@ def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
     rows = _grid_rows(grid)
     return _run(rows, base, controller, T, band, executor, chunk_size,
                 progress, engine, rtol, atol, "grid", gain_bound, max_steps,
-                checkpoint, memory_limit)
+                checkpoint, memory_limit, {"grid": grid_description(grid)})
 
 
 def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
@@ -381,8 +395,10 @@ def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
     gain_bound, max_steps : optional
         As in `sweep`.
     checkpoint : str or path-like, optional
-        As in `sweep`; resume with the same `seed` (the draws do not
-        depend on the chunking, so the skipped runs are the same runs).
+        As in `sweep`; resume with the same `n`, `seed` and `ranges`
+        (the draws do not depend on the chunking, so the skipped runs
+        are the same runs). Another seed is refused (``seed: 0 there, 1
+        here``); so is ``seed=None``, whose draws differ at every call.
     memory_limit : float, optional
         As in `sweep`; a Monte Carlo above it is refused, naming ``n``,
         before any draw.
@@ -435,12 +451,15 @@ def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
         draws[name] = rng.uniform(low, high, n)
     rows = [{name: float(values[i]) for name, values in draws.items()}
             for i in range(n)]
+    sampler = {"n": n, "seed": seed_description(seed),
+               "ranges": {name: [float(b) for b in ranges[name]]
+                          for name in draws}}
     robot = getattr(base, "robot", None)
     if robot is not None and robot.noise() is not None \
             and "robot.noise_seed" not in ranges:
         seeds = rng.integers(0, 2 ** 31, n)
-        for row, seed in zip(rows, seeds):
-            row["robot.noise_seed"] = int(seed)
+        for row, noise_seed in zip(rows, seeds):
+            row["robot.noise_seed"] = int(noise_seed)
     return _run(rows, base, controller, T, band, executor, chunk_size,
                 progress, engine, rtol, atol, "ranges", gain_bound, max_steps,
-                checkpoint, memory_limit)
+                checkpoint, memory_limit, sampler)
