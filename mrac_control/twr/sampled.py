@@ -24,6 +24,7 @@ from .control.inner_loop import DEMAND_SIGNALS, LEARNED_EFFICIENCY, MEASURED_VEL
 from .loop import CONTROL_OUTPUTS, TRACKING_OUTPUTS, diagnostic_outputs
 from .models.posture import posture_error
 from .models.robot_a import robot_a_block
+from .run_cost import check_run_cost
 
 __all__ = ["SampledLoop", "sampled_loop", "digital_controller",
            "simulate_sampled",
@@ -255,8 +256,9 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
     """
     scenario = scenario.check()
     T = scenario.T if T is None else as_positive_scalar(T, "T")
-    loop = sampled_loop(scenario, sample_time, controller, discretization)
     Ts = as_sample_time(sample_time, "sample_time", allow_continuous=False)
+    check_run_cost(scenario, T, method=method, sample_time=Ts)
+    loop = sampled_loop(scenario, sample_time, controller, discretization)
     nref = sum(1 for s in loop.controller.input_labels if s.startswith("r["))
 
     def exogenous(t):

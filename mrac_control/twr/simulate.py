@@ -17,6 +17,7 @@ from .models.posture import linearized_plant
 from .control.inner_loop import inner_loop_outputs
 from .models.robot import RobotOptions
 from .models.robot_a import robot_a_block
+from .run_cost import check_run_cost
 from .scenario import MAX_OUTPUT_POINTS, Scenario
 from .sampled import simulate_sampled
 
@@ -288,6 +289,8 @@ def simulate(scenario, T=None, *, controller="mrac", method="RK45",
     options = _solver_options(method, rtol, atol, max_step, max_steps,
                               max_wall_time)
     T = _check_horizon(scenario, T)
+    check_run_cost(scenario, T, max_steps=options["max_steps"],
+                   method="RK45" if engine != "python" else method)
     velocity_bounds(None, velocity_bound, windup_factor)   # check them
     loop, x0 = build_loop(scenario, controller)
     timepts = time_points(scenario, T)
