@@ -62,7 +62,8 @@ from typing import Optional
 import numpy as np
 
 from ..kernel.jit import jitable
-from .._validation import as_matrix, as_positive_int, as_positive_scalar
+from .._validation import (as_matrix, as_positive_int, as_positive_scalar,
+                           as_square_matrix, check_hurwitz)
 from ..kernel.kernel import Kernel
 from ..kernel.law_equations import (LAW_LAYOUT, adapt_index, gain_index,
                                     law_output, law_sizes, law_update)
@@ -146,7 +147,8 @@ def concurrent_learning(size=20, *, sample_time=0.1, gain=1.0,
     Raises
     ------
     ValueError
-        If a number is out of range, or neither A nor (Am, Bm) is given.
+        If a number is out of range, neither A nor (Am, Bm) is given, or
+        Am is not square and Hurwitz (a reference model).
     """
     size = as_positive_int(size, "size")
     sample_time = as_positive_scalar(sample_time, "sample_time")
@@ -161,7 +163,8 @@ def concurrent_learning(size=20, *, sample_time=0.1, gain=1.0,
     if Am is None or Bm is None:
         raise ValueError("A, Am, Bm: give the nominal A, or the reference "
                          "model Am and Bm")
-    Am = as_matrix(Am, "Am")
+    Am = as_square_matrix(Am, "Am")
+    check_hurwitz(Am, "Am")
     return ConcurrentLearning(size, sample_time, gain, threshold, Am=Am,
                               Bm=as_matrix(Bm, "Bm", (Am.shape[0], None)))
 

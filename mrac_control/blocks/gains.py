@@ -218,10 +218,18 @@ def gain_trajectories(response, law=None):
 
     Raises
     ------
+    TypeError
+        If `response` is not a response (no ``states`` and
+        ``state_labels``), e.g. an array.
     ValueError
         If the response has no gain states, or gains of several blocks
         and `law` is not given.
     """
+    if not hasattr(response, "state_labels") or not hasattr(response,
+                                                             "states"):
+        raise TypeError(f"response: expected a simulation response "
+                        f"(control.TimeResponseData, with states and "
+                        f"state_labels), got {type(response).__name__}")
     labels = list(response.state_labels or [])
     found = {}
     for row, label in enumerate(labels):

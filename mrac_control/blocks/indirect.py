@@ -168,7 +168,17 @@ def indirect_adaptive_law(Am, Bm, *, A_0, B_0, Q=None, gamma_A=1.0,
         Initial estimate of A.
     B_0 : array_like, (n, m)
         Initial estimate of B, full column rank; also the nominal
-        direction of the projection.
+        direction of the projection, which keeps :math:`\\hat B` on B_0's
+        side (:math:`\\lambda_\\min(\\operatorname{sym}(B_0^T \\hat B))
+        \\ge b_\\min`). B_0 thus states what the law assumes of the
+        plant: the sign (direction) of its input gain, as the sign of b
+        in direct MRAC. The law cannot check it without the plant: with
+        a B_0 of the wrong sign, the true B lies outside the set, and
+        :math:`\\hat B` stops on the boundary, never reaching B, the
+        gains keep the wrong sign and the loop diverges (a plant with
+        b = 2 under B_0 = -1 does). Check it against your plant
+        model (:math:`\\lambda_\\min(\\operatorname{sym}(B_0^T B)) >
+        b_\\min`).
     Q : array_like, (n, n), optional
         SPD weight of the Lyapunov equation for P. Default identity.
     gamma_A, gamma_B : float, optional

@@ -167,7 +167,10 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
     dt : float, optional
         Sample time Ts > 0: return the sampled law of
         `mrac_control.blocks.discrete.discretize_law` (python-control's ``dt``).
-        Default None (or 0): continuous time.
+        Default None: continuous time. 0 is python-control's continuous
+        time base (as in ``ct.ss(..., dt=0)``) and means the same as
+        None (with a `discretization` it is refused: that needs a
+        sample time).
     discretization : {'euler', 'trapezoidal'}, optional
         Rule of the sampled gain update (default ``'euler'``); see
         `mrac_control.blocks.discrete.DISCRETIZATIONS`. Needs `dt`.

@@ -243,8 +243,9 @@ def reference_model_report(refmodel, Q=None, *, plant=None, dt=None):
     ------
     ValueError
         If Am is not square and Hurwitz (Schur when discrete), Q is not
-        SPD of the same size, an entry is not finite, or the time bases
-        disagree.
+        SPD of the same size, an entry is not finite, the time bases
+        disagree, or `plant` has another number of states than Am
+        (the message names ``plant``).
 
     Examples
     --------
@@ -291,6 +292,9 @@ def reference_model_report(refmodel, Q=None, *, plant=None, dt=None):
         if (Ts or 0) != (plant.dt or 0):
             raise ValueError(f"plant: must have the time base of refmodel "
                              f"(dt={Ts or 0}), got dt={plant.dt}")
+        if plant.nstates != n:
+            raise ValueError(f"plant: expected {n} states, as the reference "
+                             f"model, got {plant.nstates}")
         matching = ideal_gains(plant.A, plant.B, Am, refmodel.B)
     return ReferenceModelReport(
         Am=Am, Q=Q, poles=poles, wn=np.asarray(wn, dtype=float),

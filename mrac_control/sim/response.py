@@ -24,6 +24,7 @@ from typing import Optional
 
 import control as ct
 
+from .params import check_params
 from .._validation import as_budget, as_positive_scalar
 from .guards import (DEFAULT_MAX_STEPS, DEFAULT_MAX_WALL_TIME,
                          ON_DIVERGENCE, guarded_response)
@@ -139,7 +140,9 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
         the whole state, in ``sys.state_labels`` order.
     params : dict, optional
         Parameters of the blocks, as python-control's ``params``: they
-        reach every block on every engine. For a loop whose law records
+        reach every block on every engine. A name that no block declares
+        in its own ``params`` is refused (`mrac_control.sim.params`), so
+        a misspelt one is not ignored. For a loop whose law records
         a concurrent-learning stack, ``'cl_stack'`` may be the stack to
         continue from (``response.history`` of an earlier run; default
         an empty stack).
@@ -200,6 +203,7 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
     if params is not None and not isinstance(params, dict):
         raise TypeError(f"params: expected a dict, got "
                         f"{type(params).__name__}")
+    check_params(sys, params)
     rtol = as_positive_scalar(rtol, "rtol")
     atol = as_positive_scalar(atol, "atol")
     x0 = _initial_state(sys, initial_state)

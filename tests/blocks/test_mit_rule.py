@@ -57,19 +57,22 @@ def state(resp, label):
 def test_mit_rule_matches_python_controls_example(gamma):
     resp, summary = astrom_mit(gamma, rtol=1e-9, atol=1e-11)
     ref = python_control_mit(gamma)
-    np.testing.assert_allclose(resp.outputs["y"], ref.y[0], atol=1e-5)
-    np.testing.assert_allclose(state(resp, "mit_theta1"), ref.y[3], atol=1e-5)
-    np.testing.assert_allclose(state(resp, "mit_theta2"), -ref.y[5], atol=1e-5)
-    np.testing.assert_allclose(summary.final["theta"], [ref.y[3, -1], -ref.y[5, -1]], atol=1e-5)
+    # the tolerances the guide states (docs/guide/mrac_family.md), per
+    # signal: y to 8.4e-8, theta to 1.8e-8 measured
+    np.testing.assert_allclose(resp.outputs["y"], ref.y[0], atol=2e-7)
+    np.testing.assert_allclose(state(resp, "mit_theta1"), ref.y[3], atol=5e-8)
+    np.testing.assert_allclose(state(resp, "mit_theta2"), -ref.y[5], atol=5e-8)
+    np.testing.assert_allclose(summary.final["theta"], [ref.y[3, -1], -ref.y[5, -1]], atol=5e-8)
 
 
 @pytest.mark.parametrize("gamma", ASTROM_GAMMAS)
 def test_lyapunov_rule_matches_python_controls_example(gamma):
     resp, summary = astrom_lyapunov(gamma, rtol=1e-9, atol=1e-11)
     ref = python_control_lyapunov(gamma)
-    np.testing.assert_allclose(resp.outputs["y"], ref.y[0], atol=1e-5)
-    np.testing.assert_allclose(state(resp, "mrac_K2[0,0]"), ref.y[2], atol=1e-5)
-    np.testing.assert_allclose(state(resp, "mrac_K1[0,0]"), -ref.y[3], atol=1e-5)
+    # y to 1.8e-7, K1 and K2 to 2.4e-8 measured
+    np.testing.assert_allclose(resp.outputs["y"], ref.y[0], atol=5e-7)
+    np.testing.assert_allclose(state(resp, "mrac_K2[0,0]"), ref.y[2], atol=6e-8)
+    np.testing.assert_allclose(state(resp, "mrac_K1[0,0]"), -ref.y[3], atol=6e-8)
 
 
 def test_larger_gamma_adapts_closer_to_the_ideal_parameters():

@@ -2,11 +2,30 @@
 
 import numpy as np
 
+import re
+
 from ...blocks.gains import gain_trajectories
 from .tracking import settling_time
 from .signals import heading_error, position_error
 
 __all__ = ["tracking_summary"]
+
+#: A gain state, ``<block>_K1[j,i]``; those of blocks inside robot A (a
+#: dynamic robot's adaptive inner loop, ``robot_a_velocity_mrac_law_...``)
+#: are not the controller's.
+_GAIN = re.compile(r"^(?:(?P<block>.+)_)?K[12]\[\d+,\d+\]$")
+
+
+def _controller_gains(response):
+    """K1, K2 of the controller's law, or None (robot A's excluded)."""
+    laws = set()
+    for label in response.state_labels or []:
+        match = _GAIN.match(label)
+        if match and not label.startswith("robot_a_"):
+            laws.add(match["block"])
+    if len(laws) != 1:
+        return None
+    return gain_trajectories(response, law=laws.pop())
 
 
 def tracking_summary(response, band=0.05):
@@ -25,8 +44,11 @@ def tracking_summary(response, band=0.05):
         ``final_position_error`` (m), ``final_heading_error`` (rad,
         wrapped), ``settling_time`` (s after which the position error
         stays under `band`, or None if it never does), ``band``,
-        ``horizon``, and, when the response has gains, ``K1`` and ``K2``
-        at the final time as nested lists.
+        ``horizon``, and, when the controller has adaptive gains, ``K1``
+        and ``K2`` at the final time as nested lists. The gains of a
+        block inside robot A (the adaptive inner loop of a
+        `DynamicRobot`, states ``robot_a_...K1[j,i]``) are not the
+        controller's and are not reported.
     """
     pos = position_error(response)
     head = heading_error(response)
@@ -41,10 +63,10 @@ def tracking_summary(response, band=0.05):
         "band": float(band),
         "settling_time": settling_time(time, pos, band),
     }
-    try:
-        K1, K2 = gain_trajectories(response)
-    except ValueError:
+    gains = _controller_gains(response)
+    if gains is None:
         return summary
+    K1, K2 = gains
     summary["K1"] = K1[:, :, -1].tolist()
     summary["K2"] = K2[:, :, -1].tolist()
     return summary

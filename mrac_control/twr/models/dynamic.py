@@ -14,7 +14,19 @@ the wheel torques,
 
 with the torques clipped to ``|tau| <= max_torque`` when a limit is
 given. Mass and inertia may change at given times (a payload picked
-up). `velocity_pi` is a fixed-gain inner loop that turns the kinematic
+up). Three modelling facts to know when comparing with the literature:
+
+- ``track_width`` b is the full distance between the wheels; Fukao et
+  al. write the model with half of it (their b is our b / 2, hence the
+  b / (2R) above where they have b / R);
+- the wheels have no spin inertia: a wheel of spin inertia I_w about
+  its axle acts as a larger body, :math:`m + 2 I_w / R^2` and
+  :math:`I + I_w b^2 / (2 R^2)` (pass those as ``mass`` and
+  ``inertia``);
+- the friction d_v, d_w acts on the body speeds v and omega, not on
+  each wheel's speed (a wheel friction d per wheel is
+  :math:`d_v = 2 d / R^2`, :math:`d_\\omega = d b^2 / (2 R^2)`).
+ `velocity_pi` is a fixed-gain inner loop that turns the kinematic
 controller's velocity commands ``u_a, r_a`` into torques, designed for
 the nominal m, I; `pi_robot_a` joins the two into one block with the
 kinematic robot's inputs and outputs (`mrac_control.twr.dynamic_robot_a`
@@ -60,9 +72,17 @@ class DynamicOptions:
     inertia : float
         Yaw inertia I (kg m^2), > 0. Default 0.5.
     wheel_radius, track_width : float
-        R and b (m), > 0. Defaults 0.1 and 0.4.
+        R and b (m), > 0. Defaults 0.1 and 0.4. b is the full distance
+        between the wheels (Fukao et al.'s b is half of it).
     friction_v, friction_w : float
-        Viscous friction d_v (N s/m) and d_w (N m s), >= 0. Default 0.
+        Viscous friction d_v (N s/m) and d_w (N m s), >= 0, on the body
+        speeds v and omega. Default 0.
+
+    Notes
+    -----
+    The wheels have no spin inertia: a robot whose wheels have the spin
+    inertia I_w is this model with mass :math:`m + 2 I_w / R^2` and
+    inertia :math:`I + I_w b^2 / (2 R^2)`.
     max_torque : float or None
         Wheel-torque limit (N m), > 0; None (default) for none.
     payload : sequence of (float, float, float)
