@@ -31,6 +31,7 @@ this stiff needs that many steps for every ``c / omega_c`` s).
 from .models.cascade import DynamicRobot
 from .models.robot import RobotOptions
 from .scenario import MAX_OUTPUT_POINTS
+from .._memory import check_noise_grid
 from .._validation import as_budget
 from ..sim.guards import DEFAULT_MAX_STEPS
 
@@ -68,8 +69,13 @@ def _check_bandwidth(robot, T, method, max_steps):
 
 
 def _check_noise(robot, T):
-    if robot.noise() is None:
+    noise = robot.noise()
+    if noise is None:
         return
+    # a grid above the memory limit is a MemoryBudgetError first (as
+    # when the robot's block is built)
+    check_noise_grid(float(T), robot.noise_dt, noise.size, None, "noise_dt",
+                     copies=3)
     points = T / float(robot.noise_dt)
     if points > MAX_OUTPUT_POINTS:
         raise ValueError(

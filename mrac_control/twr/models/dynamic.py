@@ -77,17 +77,17 @@ class DynamicOptions:
     friction_v, friction_w : float
         Viscous friction d_v (N s/m) and d_w (N m s), >= 0, on the body
         speeds v and omega. Default 0.
+    max_torque : float or None
+        Wheel-torque limit (N m), > 0; None (default) for none.
+    payload : sequence of (float, float, float)
+        ``(time, mass, inertia)`` changes, times strictly increasing
+        and > 0. Default () (constant).
 
     Notes
     -----
     The wheels have no spin inertia: a robot whose wheels have the spin
     inertia I_w is this model with mass :math:`m + 2 I_w / R^2` and
     inertia :math:`I + I_w b^2 / (2 R^2)`.
-    max_torque : float or None
-        Wheel-torque limit (N m), > 0; None (default) for none.
-    payload : sequence of (float, float, float)
-        ``(time, mass, inertia)`` changes, times strictly increasing
-        and > 0. Default () (constant).
     """
 
     mass: float = 10.0
