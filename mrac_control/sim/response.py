@@ -30,6 +30,7 @@ from typing import Optional
 import control as ct
 import numpy as np
 
+from .params import check_params
 from .._validation import as_budget, as_positive_scalar
 from .guards import (DEFAULT_MAX_STEPS, DEFAULT_MAX_WALL_TIME,
                          ON_DIVERGENCE, guarded_response)
@@ -190,7 +191,9 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
         state then the controller's.
     params : dict, optional
         Parameters of the blocks, as python-control's ``params``: they
-        reach every block on every engine. For a loop whose law records
+        reach every block on every engine. A name that no block declares
+        in its own ``params`` is refused (`mrac_control.sim.params`), so
+        a misspelt one is not ignored. For a loop whose law records
         a concurrent-learning stack, ``'cl_stack'`` may be the stack to
         continue from (``response.history`` of an earlier run; default
         an empty stack).
@@ -268,6 +271,7 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
     if params is not None and not isinstance(params, dict):
         raise TypeError(f"params: expected a dict, got "
                         f"{type(params).__name__}")
+    check_params(sys, params)
     rtol = as_positive_scalar(rtol, "rtol")
     atol = as_positive_scalar(atol, "atol")
     if isinstance(sys, SampledSystem):
