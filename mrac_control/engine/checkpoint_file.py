@@ -6,6 +6,7 @@ Parquet checkpoint holds the same JSON in the frame's ``attrs``. Every
 error about the file is a `ValueError` naming its path.
 """
 
+import importlib.util
 import json
 import os
 import pathlib
@@ -42,12 +43,9 @@ def checkpoint_path(checkpoint):
     if not path.parent.is_dir():
         raise ValueError(f"checkpoint: the folder {str(path.parent)!r} does "
                          f"not exist")
-    if path.suffix == ".parquet":
-        try:
-            import pyarrow  # noqa: F401
-        except ImportError:
-            raise ValueError("checkpoint: a .parquet checkpoint needs "
-                             "pyarrow; install it or use a .csv file") from None
+    if path.suffix == ".parquet" and importlib.util.find_spec("pyarrow") is None:
+        raise ValueError("checkpoint: a .parquet checkpoint needs "
+                         "pyarrow; install it or use a .csv file")
     return path
 
 
