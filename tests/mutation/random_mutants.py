@@ -1,0 +1,491 @@
+"""Random mutation check: seeded mutants over every line of the package.
+
+Not collected by pytest. Where ``mutate.py`` plants hand-picked bugs,
+this script enumerates every mutation site of the package with `ast`
+and draws a seeded, stratified sample of them, so the score does not
+depend on who chose the mutants. The operators:
+
+- ``binop``: ``+ <-> -``, ``* <-> /``, ``** -> *``, ``// -> /``,
+  ``% -> *``, ``@`` kept; augmented assignments the same way;
+- ``compare``: ``< <-> <=``, ``> <-> >=``, ``== <-> !=``,
+  ``in <-> not in``, ``is <-> is not``;
+- ``boolop``: ``and <-> or``;
+- ``constant``: a float times 1.05, an int plus one (not in an index);
+- ``sign``: a unary minus dropped, ``not`` dropped;
+- ``index``: an integer index or slice bound plus or minus one;
+- ``delete``: a simple statement (assignment, call, raise) replaced by
+  ``pass``.
+
+Strings, f-strings, docstrings, annotations and ``__all__`` are left
+alone. Each mutant is one textual replacement at the node's position
+(the rest of the file is unchanged), checked to parse and to change the
+syntax tree. It is run like ``mutate.py``'s: in a scratch copy of the
+repository, one at a time, with ``python -m pytest -x -q -m "not slow"``
+on the test files of its module (`tests_for`) and a per-mutant timeout:
+
+- ``caught``: the tests failed; ``timeout``: they ran past the timeout
+  (counted apart); ``error``: pytest could not run them (a mutant that
+  breaks the import is reported so, and counts as caught);
+- ``survived``: they passed; `EQUIVALENT` says why for those that cannot
+  be caught (the change does not alter behaviour).
+
+Run from the repository root with the package's venv::
+
+    python tests/mutation/random_mutants.py --list-sites      # counts by module
+    python tests/mutation/random_mutants.py --sample 160 --seed 20 --part 1/4
+    python tests/mutation/random_mutants.py --sample 160 --seed 20 --part 2/4
+    python tests/mutation/random_mutants.py --rerun survived  # after new tests
+    python tests/mutation/random_mutants.py --report
+
+The sample of a seed is fixed; parts split it into interleaved slices,
+and mutants already in the results file are skipped, so the same command
+continues an interrupted run. Results: ``tests/mutation/random-results.json``.
+"""
+
+import argparse
+import ast
+import collections
+import copy
+import itertools
+import json
+import os
+import pathlib
+import random
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, str(pathlib.Path(__file__).parent))
+from mutate import MUTANTS, scratch_copy  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+PACKAGE = ROOT / "mrac_control"
+RESULTS = pathlib.Path(__file__).with_name("random-results.json")
+
+#: The modules of issue 20's table of survivors (and the one that timed
+#: out): their weight in the stratified sample is `ISSUE_WEIGHT`.
+ISSUE_MODULES = (
+    "blocks/discrete.py", "twr/studies/sample_time.py", "blocks/indirect.py",
+    "sim/guards.py", "sim/_watch.py", "sim/_sampling.py", "blocks/l1.py",
+    "twr/models/dynamic.py", "engine/checkpoint.py", "_validation.py",
+    "twr/control/adaptive_variants.py", "engine/dopri.py")
+ISSUE_WEIGHT = 4.0
+#: Modules not sampled: re-exports, and code that needs pybullet.
+SKIP = ("__init__.py", "__main__.py", "cli/bullet.py", "twr/bullet.py",
+        "twr/models/bullet_world.py")
+#: Test files of a module where the name heuristic of `tests_for` misses.
+TESTS = {
+    "_validation.py": ("test_validation", "test_bad_input", "test_value_checks"),
+    "_memory.py": ("test_memory_budget",),
+    "sim/guards.py": ("test_divergence", "test_bad_input"),
+    "sim/_watch.py": ("test_divergence", "test_long_horizon"),
+    "sim/_sampling.py": ("test_sampled", "test_twr_digital"),
+    "sim/sampled.py": ("test_sampled", "test_twr_digital"),
+    "twr/sampled.py": ("test_twr_digital",),
+    "twr/studies/sample_time.py": ("test_sample_time_study",),
+    "twr/models/dynamic.py": ("test_dynamic_robot",),
+    "twr/models/cascade.py": ("test_dynamic_robot",),
+    "twr/control/adaptive_variants.py": ("test_adaptation_controllers",),
+    "engine/checkpoint.py": ("test_checkpoint",),
+    "engine/dopri.py": ("test_fast_independent", "test_fast_early_stage"),
+    "blocks/gains.py": ("test_state_feedback", "test_adaptive_law"),
+    "blocks/law.py": ("test_adaptive_law", "test_state_feedback"),
+    "kernel/law_equations.py": ("test_adaptive_law", "test_modifications",
+                                "test_features"),
+    "engine/runners.py": ("test_fast_early_stage", "test_fast_independent",
+                          "test_divergence"),
+    "sim/history.py": ("test_concurrent", "test_response_data"),
+    "cli/options.py": ("test_analysis_and_cli", "test_cli_compare"),
+}
+MAX_TESTS = 3
+
+#: Survivors that no test can catch: the change does not alter what the
+#: code computes or reports. Filled in after the run (mutant id: why).
+EQUIVALENT = {}
+
+_BINOP = {ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div,
+          ast.Div: ast.Mult, ast.Pow: ast.Mult, ast.FloorDiv: ast.Div,
+          ast.Mod: ast.Mult}
+_CMP = {ast.Lt: ast.LtE, ast.LtE: ast.Lt, ast.Gt: ast.GtE, ast.GtE: ast.Gt,
+        ast.Eq: ast.NotEq, ast.NotEq: ast.Eq, ast.In: ast.NotIn,
+        ast.NotIn: ast.In, ast.Is: ast.IsNot, ast.IsNot: ast.Is}
+_SYMBOL = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/",
+           ast.Pow: "**", ast.FloorDiv: "//", ast.Mod: "%", ast.Lt: "<",
+           ast.LtE: "<=", ast.Gt: ">", ast.GtE: ">=", ast.Eq: "==",
+           ast.NotEq: "!=", ast.In: "in", ast.NotIn: "not in", ast.Is: "is",
+           ast.IsNot: "is not", ast.And: "and", ast.Or: "or"}
+
+
+def _skipped_nodes(tree):
+    """Nodes whose subtrees are not mutated (strings, annotations...)."""
+    skip = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.JoinedStr):
+            skip.update(map(id, ast.walk(node)))
+        elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            for arg in (*node.args.args, *node.args.kwonlyargs,
+                        *node.args.posonlyargs, node.args.vararg,
+                        node.args.kwarg):
+                if arg is not None and arg.annotation is not None:
+                    skip.update(map(id, ast.walk(arg.annotation)))
+            if node.returns is not None:
+                skip.update(map(id, ast.walk(node.returns)))
+            skip.update(id(n) for d in node.decorator_list
+                        for n in ast.walk(d))
+        elif isinstance(node, ast.AnnAssign):
+            skip.update(map(id, ast.walk(node.annotation)))
+        elif isinstance(node, ast.Assign) and any(
+                isinstance(t, ast.Name) and t.id == "__all__"
+                for t in node.targets):
+            skip.update(map(id, ast.walk(node)))
+    return skip
+
+
+def _docstring(node):
+    return (isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant)
+            and isinstance(node.value.value, str))
+
+
+def _variants(node, parent):
+    """(operator, description, replacement node) for one node."""
+    if isinstance(node, ast.BinOp) and type(node.op) in _BINOP:
+        new = copy.copy(node)
+        new.op = _BINOP[type(node.op)]()
+        yield "binop", f"{_SYMBOL[type(node.op)]} -> {_SYMBOL[type(new.op)]}", new
+    elif isinstance(node, ast.Compare):
+        for k, op in enumerate(node.ops):
+            if type(op) in _CMP:
+                new = copy.copy(node)
+                new.ops = list(node.ops)
+                new.ops[k] = _CMP[type(op)]()
+                yield ("compare", f"{_SYMBOL[type(op)]} -> "
+                       f"{_SYMBOL[type(new.ops[k])]}", new)
+    elif isinstance(node, ast.BoolOp):
+        new = copy.copy(node)
+        new.op = ast.Or() if isinstance(node.op, ast.And) else ast.And()
+        yield "boolop", f"{_SYMBOL[type(node.op)]} -> {_SYMBOL[type(new.op)]}", new
+    elif isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.Not)):
+        yield "sign", f"{'-' if isinstance(node.op, ast.USub) else 'not'} dropped", node.operand
+    elif (isinstance(node, ast.Constant) and type(node.value) in (int, float)
+            and not isinstance(parent, ast.UnaryOp)):
+        index = _is_index(node, parent)
+        if index:
+            for d in (1, -1):
+                yield "index", f"{node.value} -> {node.value + d}", ast.Constant(node.value + d)
+        elif isinstance(node.value, float) and node.value != 0.0:
+            yield "constant", f"{node.value!r} -> {node.value * 1.05!r}", \
+                ast.Constant(node.value * 1.05)
+        elif isinstance(node.value, int):
+            yield "constant", f"{node.value} -> {node.value + 1}", ast.Constant(node.value + 1)
+
+
+def _is_index(node, parent):
+    return isinstance(node.value, int) and (
+        isinstance(parent, ast.Slice)
+        or (isinstance(parent, ast.Subscript) and parent.slice is node)
+        or (isinstance(parent, ast.Tuple) and getattr(parent, "_in_index", False)))
+
+
+def _mark_parents(tree):
+    parents = {}
+    for node in ast.walk(tree):
+        for child in ast.iter_child_nodes(node):
+            parents[id(child)] = node
+        if isinstance(node, ast.Subscript) and isinstance(node.slice, ast.Tuple):
+            node.slice._in_index = True
+    return parents
+
+
+def _offsets(text):
+    starts = [0]
+    for line in text.splitlines(keepends=True):
+        starts.append(starts[-1] + len(line))
+    return starts
+
+
+def _byte_col(line, col):
+    """ast columns are UTF-8 byte offsets; turn one into a str index."""
+    return len(line.encode()[:col].decode(errors="ignore"))
+
+
+def sites(relpath):
+    """Every mutant of one module: dicts with id, position and new text."""
+    text = (PACKAGE / relpath).read_text()
+    lines = text.splitlines(keepends=True)
+    starts = _offsets(text)
+    tree = ast.parse(text)
+    skip = _skipped_nodes(tree)
+    parents = _mark_parents(tree)
+    docstrings = {id(b[0]) for n in ast.walk(tree)
+                  if isinstance(n, (ast.Module, ast.ClassDef, ast.FunctionDef,
+                                    ast.AsyncFunctionDef))
+                  for b in [n.body] if b and _docstring(b[0])}
+    out = []
+    for node in ast.walk(tree):
+        if id(node) in skip or not hasattr(node, "lineno"):
+            continue
+        a = starts[node.lineno - 1] + _byte_col(lines[node.lineno - 1], node.col_offset)
+        b = (starts[node.end_lineno - 1]
+             + _byte_col(lines[node.end_lineno - 1], node.end_col_offset))
+        if isinstance(node, ast.stmt):
+            deletable = (ast.Assign, ast.AugAssign, ast.AnnAssign, ast.Expr,
+                         ast.Raise)
+            if isinstance(node, ast.AugAssign) and type(node.op) in _BINOP:
+                new = copy.copy(node)
+                new.op = _BINOP[type(node.op)]()
+                out.append((node, "binop", f"{_SYMBOL[type(node.op)]}= -> "
+                            f"{_SYMBOL[type(new.op)]}=", a, b, ast.unparse(new)))
+            alone = (text[starts[node.lineno - 1]:a].strip() == ""
+                     and text[b:starts[node.end_lineno]].split("#")[0].strip() == "")
+            if (isinstance(node, deletable) and alone
+                    and id(node) not in docstrings and not _docstring(node)):
+                out.append((node, "delete", "statement -> pass", a, b, "pass"))
+            continue
+        if isinstance(node, ast.Constant) and isinstance(node.value, bool):
+            continue
+        for op, what, new in _variants(node, parents.get(id(node))):
+            new_text = ast.unparse(new)
+            if not isinstance(new, ast.Constant):
+                new_text = f"({new_text})"
+            elif isinstance(new.value, (int, float)) and new.value < 0:
+                new_text = f"({new_text})"
+            out.append((node, op, what, a, b, new_text))
+    result = []
+    seen = collections.Counter()
+    for node, op, what, a, b, new_text in out:
+        key = f"{relpath}:{node.lineno}:{node.col_offset}:{op}"
+        seen[key] += 1
+        if seen[key] > 1:
+            key += f"#{seen[key]}"
+        result.append({"id": key, "file": "mrac_control/" + relpath,
+                       "line": node.lineno, "operator": op, "change": what,
+                       "start": a, "end": b, "new": new_text,
+                       "source": lines[node.lineno - 1].strip()})
+    return result
+
+
+def valid(site, _dumps={}):
+    """Whether a mutant parses and changes the syntax tree."""
+    text = (ROOT / site["file"]).read_text()
+    if site["file"] not in _dumps:
+        _dumps[site["file"]] = ast.dump(ast.parse(text))
+    mutated = text[:site["start"]] + site["new"] + text[site["end"]:]
+    try:
+        return ast.dump(ast.parse(mutated)) != _dumps[site["file"]]
+    except SyntaxError:
+        return False
+
+
+def modules():
+    return sorted(str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py")
+                  if not any(str(p.relative_to(PACKAGE)).endswith(s) and (
+                      "/" in s or p.name == s) for s in SKIP))
+
+
+def _test_files():
+    return sorted((ROOT / "tests").rglob("test_*.py"))
+
+
+def tests_for(relpath, _cache={}):
+    """The test files of a module: the ones named for it, the ones of
+    `TESTS` and of ``mutate.py``'s table, then those that use its names
+    most (at most `MAX_TESTS`, the folder of contract tests last)."""
+    if not _cache:
+        for f in _test_files():
+            _cache[f] = f.read_text()
+    stem = pathlib.Path(relpath).stem.lstrip("_")
+    chosen = []
+
+    def add(path):
+        rel = str(path.relative_to(ROOT)) if isinstance(path, pathlib.Path) else path
+        if rel not in chosen:
+            chosen.append(rel)
+
+    for name in TESTS.get(relpath, ()):
+        add(next(f for f in _cache if f.stem == name))
+    for mut in MUTANTS:
+        if mut.path == "mrac_control/" + relpath:
+            for t in mut.tests:
+                add(t)
+    for f in _cache:
+        if len(stem) > 2 and stem in f.stem and "contract" not in f.parts:
+            add(f)
+    if len(chosen) < MAX_TESTS:
+        tree = ast.parse((PACKAGE / relpath).read_text())
+        names = {n.name for n in tree.body
+                 if isinstance(n, (ast.FunctionDef, ast.ClassDef))
+                 and not n.name.startswith("__")}
+        if names:
+            pattern = re.compile(r"\b(" + "|".join(map(re.escape, names)) + r")\b")
+            score = sorted(((len(pattern.findall(t)), "contract" in f.parts, f)
+                            for f, t in _cache.items()),
+                           key=lambda s: (-s[0], s[1], str(s[2])))
+            for count, _, f in score:
+                if count == 0 or len(chosen) >= MAX_TESTS:
+                    break
+                add(f)
+    return chosen[:max(MAX_TESTS, len(TESTS.get(relpath, ())))]
+
+
+def all_sites():
+    return {mod: sites(mod) for mod in modules()}
+
+
+def sample(n, seed, table=None):
+    """A stratified sample of `n` mutants: a share of `n` for each module
+    in proportion to its number of sites times its weight (largest
+    remainder), then a seeded draw within each module."""
+    table = table or all_sites()
+    weight = {mod: len(s) * (ISSUE_WEIGHT if mod in ISSUE_MODULES else 1.0)
+              for mod, s in table.items()}
+    total = sum(weight.values())
+    quota = {mod: n * w / total for mod, w in weight.items()}
+    count = {mod: int(q) for mod, q in quota.items()}
+    rest = sorted(quota, key=lambda mod: (count[mod] - quota[mod], mod))
+    for mod in rest[:n - sum(count.values())]:
+        count[mod] += 1
+    rng = random.Random(seed)
+    drawn = []
+    for mod in sorted(table):
+        order = rng.sample(table[mod], len(table[mod]))
+        drawn.extend(itertools.islice(filter(valid, order), count[mod]))
+    rng.shuffle(drawn)
+    return drawn
+
+
+def run_one(site, tree, env, timeout):
+    path = tree / site["file"]
+    original = path.read_text()
+    path.write_text(original[:site["start"]] + site["new"] + original[site["end"]:])
+    tests = tests_for(site["file"][len("mrac_control/"):])
+    start = time.monotonic()
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-m", "pytest", "-x", "-q", "-n", "0", "-p",
+             "no:cacheprovider", "-m", "not slow", *tests], cwd=tree, env=env,
+            capture_output=True, text=True, timeout=timeout)
+        code = proc.returncode
+        tail = (proc.stdout.strip().splitlines() or [""])[-1]
+    except subprocess.TimeoutExpired:
+        code, tail = None, f"timeout after {timeout} s"
+    finally:
+        path.write_text(original)
+    status = ("survived" if code in (0, 5) and "passed" in tail
+              else "caught" if code == 1 else "timeout" if code is None
+              else "error")
+    keep = ("id", "file", "line", "operator", "change", "source")
+    return {**{k: site[k] for k in keep}, "tests": tests, "status": status,
+            "seconds": round(time.monotonic() - start, 1), "summary": tail}
+
+
+def load():
+    return json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
+
+
+def save(results):
+    RESULTS.write_text(json.dumps(results, indent=1, sort_keys=True) + "\n")
+
+
+def report(results, label=""):
+    by = collections.defaultdict(collections.Counter)
+    for r in results.values():
+        if r.get("seed") is None and not label:
+            pass
+        status = r["status"]
+        if status == "survived" and r["id"] in EQUIVALENT:
+            status = "equivalent"
+        by[r["file"][len("mrac_control/"):]][status] += 1
+    print(f"{'module':40s} {'n':>4s} {'caught':>6s} {'timeout':>7s} "
+          f"{'error':>5s} {'equiv':>5s} {'surv':>4s} {'score':>6s}")
+    tot = collections.Counter()
+    for mod in sorted(by):
+        c = by[mod]
+        tot.update(c)
+        _row(mod, c)
+    _row("total", tot)
+
+
+def _row(name, c):
+    n = sum(c.values())
+    killed = c["caught"] + c["timeout"] + c["error"]
+    scored = n - c["equivalent"]
+    score = f"{100 * killed / scored:5.1f}%" if scored else "   -"
+    print(f"{name:40s} {n:4d} {c['caught']:6d} {c['timeout']:7d} "
+          f"{c['error']:5d} {c['equivalent']:5d} {c['survived']:4d} {score:>6s}")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sample", type=int, default=160)
+    parser.add_argument("--seed", type=int, default=20)
+    parser.add_argument("--part", default="1/1", help="k/m: the k-th of m slices")
+    parser.add_argument("--timeout", type=float, default=120.0)
+    parser.add_argument("--limit", type=int, default=None,
+                        help="stop after this many mutants run")
+    parser.add_argument("--rerun", choices=("survived", "all"),
+                        help="re-run the results file's survivors (or all)")
+    parser.add_argument("--only", nargs="+", metavar="ID")
+    parser.add_argument("--list-sites", action="store_true")
+    parser.add_argument("--list", action="store_true",
+                        help="print the sample and its test files, no run")
+    parser.add_argument("--report", action="store_true")
+    args = parser.parse_args(argv)
+    results = load()
+    if args.report:
+        report(results)
+        return 0
+    table = all_sites()
+    if args.list_sites:
+        for mod, s in table.items():
+            print(f"{len(s):5d} {mod:40s} {' '.join(tests_for(mod))}")
+        print(f"{sum(map(len, table.values())):5d} sites")
+        return 0
+    by_id = {s["id"]: s for ss in table.values() for s in ss}
+    if args.rerun or args.only:
+        ids = args.only or [i for i, r in results.items()
+                            if args.rerun == "all" or r["status"] == "survived"]
+        missing = [i for i in ids if i not in by_id]
+        if missing:
+            sys.exit("mutants no longer found (the code moved): "
+                     + ", ".join(missing))
+        bad = [i for i in ids if not valid(by_id[i])]
+        if bad:
+            sys.exit("mutants no longer valid: " + ", ".join(bad))
+        todo = [by_id[i] for i in ids]
+    else:
+        k, m = map(int, args.part.split("/"))
+        drawn = sample(args.sample, args.seed, table)
+        todo = [s for i, s in enumerate(drawn) if i % m == k - 1
+                and s["id"] not in results]
+    if args.list:
+        for s in todo:
+            print(f"{s['id']:50s} {s['change']:24s} {s['source'][:60]}")
+        return 0
+    if args.limit is not None:
+        todo = todo[:args.limit]
+    with tempfile.TemporaryDirectory(prefix="mrac-random-mutants-") as tmp:
+        tree = pathlib.Path(tmp)
+        scratch_copy(tree)
+        env = dict(os.environ, PYTHONPATH=str(tree),
+                   MRAC_CONTROL_CACHE=os.environ.get(
+                       "MRAC_CONTROL_MUTATION_CACHE", str(tree / ".cache")))
+        for n, site in enumerate(todo, 1):
+            r = run_one(site, tree, env, args.timeout)
+            previous = results.get(site["id"])
+            r["seed"] = previous.get("seed") if previous else args.seed
+            if previous and previous["status"] != r["status"]:
+                r["before"] = previous.get("before", previous["status"])
+            elif previous and "before" in previous:
+                r["before"] = previous["before"]
+            results[site["id"]] = r
+            save(results)
+            print(f"[{n}/{len(todo)}] {r['status']:8s} {r['seconds']:6.1f} s "
+                  f"{site['id']}  {site['change']}", flush=True)
+    report(results)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
