@@ -52,6 +52,7 @@ import os
 import pathlib
 import random
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -98,6 +99,7 @@ TESTS = {
                           "test_divergence"),
     "sim/history.py": ("test_concurrent", "test_response_data"),
     "cli/options.py": ("test_analysis_and_cli", "test_cli_compare"),
+    "twr/guards.py": ("test_safe_defaults",),
 }
 MAX_TESTS = 3
 
@@ -288,10 +290,24 @@ def _test_files():
     return sorted((ROOT / "tests").rglob("test_*.py"))
 
 
+#: Test files left out by ``--before`` (set in `main`): those that
+#: ``main`` does not have, i.e. the ones written for the survivors.
+NEW_TESTS = set()
+
+
+def new_test_files(ref="main"):
+    """Test files of the work tree that `ref` does not have."""
+    known = subprocess.run(["git", "ls-tree", "-r", "--name-only", ref,
+                            "tests"], cwd=ROOT, capture_output=True,
+                           text=True, check=True).stdout.split()
+    return {str(f.relative_to(ROOT)) for f in _test_files()} - set(known)
+
+
 def tests_for(relpath, _cache={}):
     """The test files of a module: the ones named for it, the ones of
     `TESTS` and of ``mutate.py``'s table, then those that use its names
-    most (at most `MAX_TESTS`, the folder of contract tests last)."""
+    most (at most `MAX_TESTS`; the contract tests, which import and check
+    the whole package and take a minute, only where named)."""
     if not _cache:
         for f in _test_files():
             _cache[f] = f.read_text()
@@ -319,13 +335,15 @@ def tests_for(relpath, _cache={}):
                  and not n.name.startswith("__")}
         if names:
             pattern = re.compile(r"\b(" + "|".join(map(re.escape, names)) + r")\b")
-            score = sorted(((len(pattern.findall(t)), "contract" in f.parts, f)
-                            for f, t in _cache.items()),
-                           key=lambda s: (-s[0], s[1], str(s[2])))
-            for count, _, f in score:
+            score = sorted(((len(pattern.findall(t)), f)
+                            for f, t in _cache.items()
+                            if "contract" not in f.parts),
+                           key=lambda s: (-s[0], str(s[1])))
+            for count, f in score:
                 if count == 0 or len(chosen) >= MAX_TESTS:
                     break
                 add(f)
+    chosen = [t for t in chosen if t not in NEW_TESTS]
     return chosen[:max(MAX_TESTS, len(TESTS.get(relpath, ())))]
 
 
@@ -427,11 +445,16 @@ def main(argv=None):
     parser.add_argument("--rerun", choices=("survived", "all"),
                         help="re-run the results file's survivors (or all)")
     parser.add_argument("--only", nargs="+", metavar="ID")
+    parser.add_argument("--before", action="store_true",
+                        help="leave out the test files that main does not "
+                             "have (the score before the new tests)")
     parser.add_argument("--list-sites", action="store_true")
     parser.add_argument("--list", action="store_true",
                         help="print the sample and its test files, no run")
     parser.add_argument("--report", action="store_true")
     args = parser.parse_args(argv)
+    if args.before:
+        NEW_TESTS.update(new_test_files())
     results = load()
     if args.report:
         report(results)
@@ -468,9 +491,16 @@ def main(argv=None):
     with tempfile.TemporaryDirectory(prefix="mrac-random-mutants-") as tmp:
         tree = pathlib.Path(tmp)
         scratch_copy(tree)
-        env = dict(os.environ, PYTHONPATH=str(tree),
-                   MRAC_CONTROL_CACHE=os.environ.get(
-                       "MRAC_CONTROL_MUTATION_CACHE", str(tree / ".cache")))
+        cache = os.environ.get("MRAC_CONTROL_MUTATION_CACHE")
+        if cache is None:
+            # a copy of the compiled-code cache, so the unchanged kernels
+            # are not compiled again (and mutants cannot touch the real one)
+            cache = str(tree / ".cache")
+            warm = pathlib.Path.home() / ".cache" / "mrac_control"
+            if warm.is_dir():
+                shutil.copytree(warm, cache, ignore=shutil.ignore_patterns(
+                    "__pycache__"))
+        env = dict(os.environ, PYTHONPATH=str(tree), MRAC_CONTROL_CACHE=cache)
         for n, site in enumerate(todo, 1):
             r = run_one(site, tree, env, args.timeout)
             previous = results.get(site["id"])
