@@ -80,8 +80,10 @@ SKIP = ("__init__.py", "__main__.py", "cli/bullet.py", "twr/bullet.py",
 TESTS = {
     "_validation.py": ("test_validation", "test_bad_input", "test_value_checks"),
     "_memory.py": ("test_memory_budget",),
-    "sim/guards.py": ("test_divergence", "test_bad_input"),
-    "sim/_watch.py": ("test_divergence", "test_long_horizon"),
+    "sim/guards.py": ("test_divergence", "test_bad_input",
+                      "test_guards_values"),
+    "sim/_watch.py": ("test_divergence", "test_long_horizon",
+                      "test_guards_values"),
     "sim/_sampling.py": ("test_sampled", "test_twr_digital"),
     "sim/sampled.py": ("test_sampled", "test_twr_digital"),
     "twr/sampled.py": ("test_twr_digital",),
@@ -303,14 +305,21 @@ def new_test_files(ref="main"):
     return {str(f.relative_to(ROOT)) for f in _test_files()} - set(known)
 
 
+_ADDED = set()
+
+
 def tests_for(relpath, _cache={}):
-    """The test files of a module: the ones named for it, the ones of
-    `TESTS` and of ``mutate.py``'s table, then those that use its names
+    """The test files of a module: the ones of `TESTS` and of
+    ``mutate.py``'s table, the ones named for it (``test_<stem>_values``
+    always), then those that use its names
     most (at most `MAX_TESTS`; the contract tests, which import and check
     the whole package and take a minute, only where named)."""
     if not _cache:
         for f in _test_files():
             _cache[f] = f.read_text()
+        # the heuristic sees only the files main has, so that a module's
+        # files after new tests are its files before plus the new ones
+        _ADDED.update(new_test_files())
     stem = pathlib.Path(relpath).stem.lstrip("_")
     chosen = []
 
@@ -325,8 +334,10 @@ def tests_for(relpath, _cache={}):
         if mut.path == "mrac_control/" + relpath:
             for t in mut.tests:
                 add(t)
-    for f in _cache:
-        if len(stem) > 2 and stem in f.stem and "contract" not in f.parts:
+    named = [f for f in _cache if len(stem) > 2 and stem in f.stem
+             and "contract" not in f.parts]
+    for f in named:
+        if f.stem.endswith("_values") or len(chosen) < MAX_TESTS:
             add(f)
     if len(chosen) < MAX_TESTS:
         tree = ast.parse((PACKAGE / relpath).read_text())
@@ -337,14 +348,14 @@ def tests_for(relpath, _cache={}):
             pattern = re.compile(r"\b(" + "|".join(map(re.escape, names)) + r")\b")
             score = sorted(((len(pattern.findall(t)), f)
                             for f, t in _cache.items()
-                            if "contract" not in f.parts),
+                            if "contract" not in f.parts
+                            and str(f.relative_to(ROOT)) not in _ADDED),
                            key=lambda s: (-s[0], str(s[1])))
             for count, f in score:
                 if count == 0 or len(chosen) >= MAX_TESTS:
                     break
                 add(f)
-    chosen = [t for t in chosen if t not in NEW_TESTS]
-    return chosen[:max(MAX_TESTS, len(TESTS.get(relpath, ())))]
+    return [t for t in chosen if t not in NEW_TESTS]
 
 
 def all_sites():
@@ -373,11 +384,13 @@ def sample(n, seed, table=None):
     return drawn
 
 
-def run_one(site, tree, env, timeout):
+def run_one(site, tree, env, timeout, also=()):
+    """Run one mutant on its module's test files (and the files `also`)."""
     path = tree / site["file"]
     original = path.read_text()
     path.write_text(original[:site["start"]] + site["new"] + original[site["end"]:])
     tests = tests_for(site["file"][len("mrac_control/"):])
+    tests += [t for t in also if t not in tests]
     start = time.monotonic()
     try:
         proc = subprocess.run(
@@ -502,8 +515,10 @@ def main(argv=None):
                     "__pycache__"))
         env = dict(os.environ, PYTHONPATH=str(tree), MRAC_CONTROL_CACHE=cache)
         for n, site in enumerate(todo, 1):
-            r = run_one(site, tree, env, args.timeout)
             previous = results.get(site["id"])
+            # a re-run keeps the files the first run used
+            r = run_one(site, tree, env, args.timeout,
+                        previous["tests"] if previous else ())
             r["seed"] = previous.get("seed") if previous else args.seed
             if previous and previous["status"] != r["status"]:
                 r["before"] = previous.get("before", previous["status"])
