@@ -214,3 +214,26 @@ def test_flagged_crossing_of_a_line_at_its_closed_form_time():
     assert resp.divergence.time == pytest.approx(0.6, abs=1e-9)
     assert resp.divergence.bound == 1.7
     assert resp.time[-1] <= 0.6 + 1e-9
+
+
+def test_documented_defaults_of_the_guard():
+    from mrac_control.sim import guards
+    assert guards.DEFAULT_MAX_STEPS == 10_000
+    assert guards.DEFAULT_GAIN_BOUND_FACTOR == 100.0
+    assert guards.DEFAULT_GAIN_BOUND_FLOOR == 1.0
+    assert guards.DEFAULT_MAX_WALL_TIME is None
+
+
+def test_step_budget_stops_a_run_and_names_the_fastest_state():
+    two = ct.nlsys(lambda t, x, u, p: np.array([0.1, 5.0]), None, inputs=0,
+                   states=["slow", "fast"], outputs=2, name="two")
+    resp = guarded_response(two, np.linspace(0, 1, 11), 0.0, [0.0, 0.0],
+                            max_steps=3, on_divergence="flag",
+                            solve_ivp_kwargs={"max_step": 0.01,
+                                              "first_step": 0.01})
+    err = resp.divergence
+    assert err.reason == "steps" and err.signal == "fast"
+    # the fourth accepted step (t = 0.04 with max_step 0.01) spends it
+    assert err.time == pytest.approx(0.04, abs=1e-9)
+    assert "budget of 3 solver steps ran out" in str(err)
+    assert "(d/dt = 5)" in str(err)
