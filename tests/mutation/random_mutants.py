@@ -78,7 +78,8 @@ SKIP = ("__init__.py", "__main__.py", "cli/bullet.py", "twr/bullet.py",
         "twr/models/bullet_world.py")
 #: Test files of a module where the name heuristic of `tests_for` misses.
 TESTS = {
-    "_validation.py": ("test_validation", "test_bad_input", "test_value_checks"),
+    "_validation.py": ("test_validation", "test_bad_input", "test_value_checks",
+                       "test_validation_values"),
     "_memory.py": ("test_memory_budget",),
     "sim/guards.py": ("test_divergence", "test_bad_input",
                       "test_guards_values"),
