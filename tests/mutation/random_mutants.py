@@ -356,6 +356,8 @@ def tests_for(relpath, _cache={}):
                 if count == 0 or len(chosen) >= MAX_TESTS:
                     break
                 add(f)
+    # the new (fast, targeted) files first: with -x a kill ends the run
+    chosen.sort(key=lambda t: t not in _ADDED)
     return [t for t in chosen if t not in NEW_TESTS]
 
 
