@@ -35,6 +35,7 @@ Run from the repository root with the package's venv::
     python tests/mutation/random_mutants.py --sample 160 --seed 20 --part 1/4
     python tests/mutation/random_mutants.py --sample 160 --seed 20 --part 2/4
     python tests/mutation/random_mutants.py --rerun survived  # after new tests
+    python tests/mutation/random_mutants.py --rerun open      # and timeouts
     python tests/mutation/random_mutants.py --report
 
 The sample of a seed is fixed; parts split it into interleaved slices,
@@ -458,8 +459,9 @@ def main(argv=None):
     parser.add_argument("--timeout", type=float, default=120.0)
     parser.add_argument("--limit", type=int, default=None,
                         help="stop after this many mutants run")
-    parser.add_argument("--rerun", choices=("survived", "all"),
-                        help="re-run the results file's survivors (or all)")
+    parser.add_argument("--rerun", choices=("survived", "open", "all"),
+                        help="re-run the results file's survivors, its "
+                             "survivors and timeouts ('open'), or all")
     parser.add_argument("--only", nargs="+", metavar="ID")
     parser.add_argument("--before", action="store_true",
                         help="leave out the test files that main does not "
@@ -483,8 +485,10 @@ def main(argv=None):
         return 0
     by_id = {s["id"]: s for ss in table.values() for s in ss}
     if args.rerun or args.only:
+        wanted = {"survived": ("survived",), "open": ("survived", "timeout")}
         ids = args.only or [i for i, r in results.items()
-                            if args.rerun == "all" or r["status"] == "survived"]
+                            if args.rerun == "all"
+                            or r["status"] in wanted[args.rerun]]
         missing = [i for i in ids if i not in by_id]
         if missing:
             sys.exit("mutants no longer found (the code moved): "
