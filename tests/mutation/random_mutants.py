@@ -423,32 +423,52 @@ def save(results):
     RESULTS.write_text(json.dumps(results, indent=1, sort_keys=True) + "\n")
 
 
-def report(results, label=""):
-    by = collections.defaultdict(collections.Counter)
+def _kind(status):
+    return {"caught": "killed", "error": "killed"}.get(status, status)
+
+
+def report(results):
+    """Print the score before and after by module.
+
+    killed: caught (or an error: the mutant broke the import); a
+    timeout is neither killed nor survived and is counted apart; the
+    equivalent mutants (`EQUIVALENT`) are left out of the score.
+    """
+    by = collections.defaultdict(lambda: [collections.Counter(),
+                                          collections.Counter()])
     for r in results.values():
-        if r.get("seed") is None and not label:
-            pass
-        status = r["status"]
-        if status == "survived" and r["id"] in EQUIVALENT:
-            status = "equivalent"
-        by[r["file"][len("mrac_control/"):]][status] += 1
-    print(f"{'module':40s} {'n':>4s} {'caught':>6s} {'timeout':>7s} "
-          f"{'error':>5s} {'equiv':>5s} {'surv':>4s} {'score':>6s}")
-    tot = collections.Counter()
+        mod = r["file"][len("mrac_control/"):]
+        for k, status in enumerate((r.get("before", r["status"]),
+                                    r["status"])):
+            kind = _kind(status)
+            if kind == "survived" and r["id"] in EQUIVALENT:
+                kind = "equivalent"
+            by[mod][k][kind] += 1
+    head = (f"{'module':34s} {'n':>3s} | {'kill':>4s} {'t/o':>3s} {'surv':>4s} "
+            f"{'score':>6s} | {'kill':>4s} {'t/o':>3s} {'surv':>4s} {'eq':>3s} "
+            f"{'score':>6s}")
+    print(f"{'':38s} | {'before':^20s} | {'after':^24s}")
+    print(head)
+    total = [collections.Counter(), collections.Counter()]
     for mod in sorted(by):
-        c = by[mod]
-        tot.update(c)
-        _row(mod, c)
-    _row("total", tot)
+        for k in (0, 1):
+            total[k].update(by[mod][k])
+        print(_row(mod, *by[mod]))
+    print(_row("total", *total))
 
 
-def _row(name, c):
-    n = sum(c.values())
-    killed = c["caught"] + c["timeout"] + c["error"]
-    scored = n - c["equivalent"]
-    score = f"{100 * killed / scored:5.1f}%" if scored else "   -"
-    print(f"{name:40s} {n:4d} {c['caught']:6d} {c['timeout']:7d} "
-          f"{c['error']:5d} {c['equivalent']:5d} {c['survived']:4d} {score:>6s}")
+def _score(c):
+    scored = c["killed"] + c["survived"] + c["timeout"]
+    return f"{100 * c['killed'] / scored:5.1f}%" if scored else "    - "
+
+
+def _row(name, before, after):
+    n = sum(before.values())
+    return (f"{name:34s} {n:3d} | {before['killed']:4d} {before['timeout']:3d} "
+            f"{before['survived'] + before['equivalent']:4d} {_score(before):>6s}"
+            f" | {after['killed']:4d} {after['timeout']:3d} "
+            f"{after['survived']:4d} {after['equivalent']:3d} "
+            f"{_score(after):>6s}")
 
 
 def main(argv=None):
