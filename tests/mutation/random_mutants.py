@@ -108,8 +108,13 @@ TESTS = {
 MAX_TESTS = 3
 
 #: Survivors that no test can catch: the change does not alter what the
-#: code computes or reports. Filled in after the run (mutant id: why).
-EQUIVALENT = {}
+#: code computes or reports (mutant id: why).
+EQUIVALENT = {
+    "engine/runners.py:158:23:sign":
+        "`which` starts at -1 or 1: either engine then writes which[i] of "
+        "every run (dopri.integrate_run / solve_run), so the start value "
+        "is never read",
+}
 
 _BINOP = {ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div,
           ast.Div: ast.Mult, ast.Pow: ast.Mult, ast.FloorDiv: ast.Div,
