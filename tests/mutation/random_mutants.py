@@ -104,6 +104,8 @@ TESTS = {
     "sim/history.py": ("test_concurrent", "test_response_data"),
     "cli/options.py": ("test_analysis_and_cli", "test_cli_compare"),
     "twr/guards.py": ("test_safe_defaults",),
+    "twr/plots/responses.py": ("test_plots_values",),
+    "twr/plots/robot.py": ("test_plots_values",),
 }
 MAX_TESTS = 3
 
@@ -332,7 +334,7 @@ def tests_for(relpath, _cache={}):
 
     def add(path):
         rel = str(path.relative_to(ROOT)) if isinstance(path, pathlib.Path) else path
-        if rel not in chosen:
+        if rel not in chosen and rel not in NEW_TESTS:
             chosen.append(rel)
 
     for name in TESTS.get(relpath, ()):
