@@ -1,0 +1,37 @@
+"""Block diagrams of a two-block loop: the boxes, the argument checks."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import control as ct  # noqa: E402
+import pytest  # noqa: E402
+
+from mrac_control import draw_block_diagram  # noqa: E402
+
+
+def _loop():
+    plant = ct.nlsys(lambda t, x, u, p: -x + u, lambda t, x, u, p: x,
+                     inputs="u", outputs="y", states=1, name="plant")
+    ctrl = ct.nlsys(lambda t, x, u, p: u, lambda t, x, u, p: -2 * x,
+                    inputs="y", outputs="u", states=1, name="ctrl")
+    return ct.interconnect([plant, ctrl], inputs=[], outputs=["y"],
+                           name="loop")
+
+
+def test_each_block_is_a_box_and_the_figure_fits_the_diagram():
+    fig = draw_block_diagram(_loop())
+    ax = fig.axes[0]
+    gids = sorted(p.get_gid() for p in ax.patches if p.get_gid())
+    assert gids == ["block:ctrl", "block:plant"]
+    assert ax.get_title() == "loop"
+    assert 0 < fig.get_figwidth() <= 18.0 + 1e-9
+    texts = {t.get_text() for t in ax.texts}
+    assert any("plant" in t for t in texts) and any("ctrl" in t for t in texts)
+
+
+def test_show_outputs_must_be_a_bool():
+    with pytest.raises(TypeError, match="^show_outputs: expected a bool, got str"):
+        draw_block_diagram(_loop(), show_outputs="no")
+    with pytest.raises(TypeError, match="^sys:"):
+        draw_block_diagram(ct.ss(-1, 1, 1, 0))
