@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from mrac_control.twr.trajectories import waypoint_path
+from mrac_control.twr.trajectories import circle, figure_eight, waypoint_path
 
 POINTS = [(0.0, 0.0), (3.0, 4.0), (6.0, 0.0)]
 
@@ -26,3 +26,22 @@ def test_speed_gives_the_times_of_the_chords():
                                atol=1e-12)
     with pytest.raises(ValueError, match="^points: waypoints 1 and 2 coincide"):
         waypoint_path([(0.0, 0.0), (1.0, 0.0), (1.0, 0.0)])
+
+
+@pytest.mark.parametrize("make", [
+    lambda: circle(center=(1.0, -2.0), radius=3.0, speed=1.5, start_angle=0.4),
+    lambda: circle(radius=2.0, speed=1.0, clockwise=True),
+    lambda: figure_eight(center=(0.5, 0.5), half_width=4.0, half_height=2.0,
+                         period=20.0),
+])
+def test_velocity_and_acceleration_are_the_derivatives_of_the_path(make):
+    path = make()
+    t = np.array([0.3, 2.0, 7.7])
+    h = 1e-5
+    np.testing.assert_allclose(
+        path.velocity(t), (path.position(t + h) - path.position(t - h)) / (2 * h),
+        rtol=1e-7, atol=1e-8)
+    np.testing.assert_allclose(
+        path.acceleration(t),
+        (path.velocity(t + h) - path.velocity(t - h)) / (2 * h),
+        rtol=1e-6, atol=1e-7)
