@@ -104,6 +104,10 @@ def test_state_bound_reached_exactly_and_gain_bound_after_the_plant():
     # the same bound on gain 1 only: 0.1 is inside, K0's 2.0 under 3
     assert _diverged(1, 0.1, x, z, plant, ctrl, 3.0, OK,
                      gain_bound=([1], 2.0)) is None
+    # gain 1 on its bound: found after the plant's one state (index 2)
+    e = _diverged(1, 0.1, x, np.array([0.1, 2.0]), plant, ctrl, 3.0, OK,
+                  gain_bound=([1], 2.0))
+    assert (e.signal, e.value, e.bound) == ("K1", 2.0, 2.0)
     # a plant state exactly on the bound
     e = _diverged(2, 0.2, np.array([3.0]), z, plant, ctrl, 3.0, OK)
     assert (e.signal, e.reason, e.bound) == ("x", "bound", 3.0)
