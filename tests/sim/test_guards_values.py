@@ -237,3 +237,9 @@ def test_step_budget_stops_a_run_and_names_the_fastest_state():
     assert err.time == pytest.approx(0.04, abs=1e-9)
     assert "budget of 3 solver steps ran out" in str(err)
     assert "(d/dt = 5)" in str(err)
+
+
+def test_documented_defaults_of_the_robot_guard():
+    from mrac_control.twr import guards as twr_guards
+    assert twr_guards.DEFAULT_WINDUP_FACTOR == 10.0
+    assert twr_guards.DEFAULT_VELOCITY_BOUND == 1e3
