@@ -29,3 +29,17 @@ def test_predictor_parameters_and_their_defaults():
         l1_predictor(AM, B, gamma=0.0, bound=3.0)
     with pytest.raises(ValueError, match="^Am: not Hurwitz"):
         l1_predictor(-AM, B, gamma=1.0, bound=3.0)
+
+
+def test_predictor_follows_the_model_with_zero_estimates():
+    # Omega = 0: eta_hat = 0 and xhat' = Am xhat + B u (the first n states)
+    pred = l1_predictor(AM, B, gamma=50.0, bound=3.0)
+    n, m = 2, 2
+    xh = np.array([0.3, -0.2])
+    z = np.concatenate([xh, np.zeros(pred.nstates - n)])
+    x, u = np.array([0.1, 0.4]), np.array([0.5, -1.0])
+    v = np.concatenate([x, u])
+    np.testing.assert_allclose(pred.dynamics(0.0, z, v)[:n], AM @ xh + B @ u,
+                               rtol=1e-13)
+    np.testing.assert_allclose(pred.output(0.0, z, v)[:m + n],
+                               np.concatenate([np.zeros(m), xh]), atol=1e-15)

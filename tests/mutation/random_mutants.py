@@ -430,6 +430,10 @@ def save(results):
     RESULTS.write_text(json.dumps(results, indent=1, sort_keys=True) + "\n")
 
 
+#: Survivors left, and why no test was added (mutant id: why).
+LEFT = {}
+
+
 def _kind(status):
     return {"caught": "killed", "error": "killed"}.get(status, status)
 
@@ -462,6 +466,12 @@ def report(results):
             total[k].update(by[mod][k])
         print(_row(mod, *by[mod]))
     print(_row("total", *total))
+    for r in sorted(results.values(), key=lambda r: r["id"]):
+        if r["status"] in ("survived", "timeout"):
+            why = EQUIVALENT.get(r["id"]) or LEFT.get(r["id"], "")
+            tag = "equivalent" if r["id"] in EQUIVALENT else r["status"]
+            print(f"  {tag:10s} {r['id']}  {r['change']}: {r['source'][:50]}"
+                  + (f"\n             {why}" if why else ""))
 
 
 def _score(c):
