@@ -105,6 +105,8 @@ TESTS = {
     "cli/options.py": ("test_analysis_and_cli", "test_cli_compare"),
     "twr/guards.py": ("test_safe_defaults",),
     "twr/plots/responses.py": ("test_plots_values",),
+    "twr/batch/response.py": ("test_batch_values",),
+    "twr/batch/simulate.py": ("test_batch_values",),
     "twr/plots/robot.py": ("test_plots_values",),
 }
 MAX_TESTS = 3
