@@ -108,6 +108,7 @@ TESTS = {
     "twr/batch/response.py": ("test_batch_values",),
     "twr/batch/simulate.py": ("test_batch_values",),
     "twr/plots/robot.py": ("test_plots_values",),
+    "twr/studies/comparison.py": ("test_plots_values",),
 }
 MAX_TESTS = 3
 

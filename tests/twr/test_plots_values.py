@@ -51,3 +51,20 @@ def test_gain_panels_have_their_grid_and_labels():
     assert bottom.yaxis.get_gridlines()[0].get_visible()
     assert top.get_title() == "Adaptive gains"
     assert bottom.get_xlabel() == "time [s]"
+
+
+def test_path_overlay_marks_each_start():
+    from mrac_control.twr.studies.comparison import plot_path_overlay
+    t = np.linspace(0.0, 1.0, 5)
+    labels = ["x_b", "y_b", "x_a", "y_a"]
+    a = _response([t, 2 * t, t + 1.0, -t], labels)
+    b = _response([t, 2 * t, 3 - t, t * t], labels)
+    ax = plot_path_overlay({"one": a, "two": b}).axes[0]
+    points = [line.get_xydata() for line in ax.get_lines()
+              if line.get_marker() == "o"]
+    # the reference's start, then each controller's
+    np.testing.assert_array_equal(np.vstack(points), [[0.0, 0.0], [1.0, 0.0],
+                                                      [3.0, 0.0]])
+    paths = {line.get_label(): line.get_xydata() for line in ax.get_lines()}
+    np.testing.assert_array_equal(paths["two"], np.c_[3 - t, t * t])
+    assert ax.get_title() == "Paths of TWR A: "
