@@ -81,7 +81,7 @@ SKIP = ("__init__.py", "__main__.py", "cli/bullet.py", "twr/bullet.py",
 TESTS = {
     "_validation.py": ("test_validation", "test_bad_input", "test_value_checks",
                        "test_validation_values"),
-    "_memory.py": ("test_memory_budget",),
+    "_memory.py": ("test_memory_budget", "test_memory_values"),
     "sim/guards.py": ("test_divergence", "test_bad_input",
                       "test_guards_values"),
     "sim/_watch.py": ("test_divergence", "test_long_horizon",
