@@ -106,6 +106,7 @@ TESTS = {
     "twr/guards.py": ("test_safe_defaults",),
     "twr/plots/responses.py": ("test_plots_values",),
     "twr/batch/response.py": ("test_batch_values",),
+    "sim/response.py": ("test_simulate_values",),
     "twr/batch/simulate.py": ("test_batch_values",),
     "twr/plots/robot.py": ("test_plots_values",),
     "twr/studies/comparison.py": ("test_plots_values",),
