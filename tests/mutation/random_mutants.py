@@ -27,20 +27,29 @@ on the test files of its module (`tests_for`) and a per-mutant timeout:
   (counted apart); ``error``: pytest could not run them (a mutant that
   breaks the import is reported so, and counts as caught);
 - ``survived``: they passed; `EQUIVALENT` says why for those that cannot
-  be caught (the change does not alter behaviour).
+  be caught (the change does not alter behaviour), `LEFT` why the
+  others have no test yet.
+
+The sample: every module gets a share of it in proportion to its number
+of sites, times `ISSUE_WEIGHT` for the modules of issue 20's table
+(`ISSUE_MODULES`); a seeded draw within each module; the whole shuffled,
+so that any prefix of it is itself a stratified random sample.
 
 Run from the repository root with the package's venv::
 
-    python tests/mutation/random_mutants.py --list-sites      # counts by module
-    python tests/mutation/random_mutants.py --sample 160 --seed 20 --part 1/4
+    python tests/mutation/random_mutants.py --list-sites      # sites, test files
+    python tests/mutation/random_mutants.py --before --sample 160 --seed 20
     python tests/mutation/random_mutants.py --sample 160 --seed 20 --part 2/4
     python tests/mutation/random_mutants.py --rerun survived  # after new tests
     python tests/mutation/random_mutants.py --rerun open      # and timeouts
     python tests/mutation/random_mutants.py --report
 
-The sample of a seed is fixed; parts split it into interleaved slices,
-and mutants already in the results file are skipped, so the same command
-continues an interrupted run. Results: ``tests/mutation/random-results.json``.
+``--before`` leaves out the test files that ``main`` does not have (the
+score before new tests); a re-run records the first status as
+``before``. The sample of a seed is fixed; parts split it into
+interleaved slices, ``--limit N`` stops after N mutants, and mutants
+already in the results file are skipped, so the same command continues
+an interrupted run. Results: ``tests/mutation/random-results.json``.
 """
 
 import argparse
