@@ -444,7 +444,14 @@ def save(results):
 
 
 #: Survivors left, and why no test was added (mutant id: why).
-LEFT = {}
+LEFT = {
+    "sim/_watch.py:245:44:binop":
+        "after a solver failure the probes for a non-finite derivative "
+        "reach 1e-9..1 output intervals past the last step; the mutant "
+        "probes 1e-9/span..1/span. It names another signal only if the "
+        "derivative is finite within one interval and not beyond, a "
+        "failure no small system was found to produce",
+}
 
 
 def _kind(status):

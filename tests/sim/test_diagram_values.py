@@ -35,3 +35,17 @@ def test_show_outputs_must_be_a_bool():
         draw_block_diagram(_loop(), show_outputs="no")
     with pytest.raises(TypeError, match="^sys:"):
         draw_block_diagram(ct.ss(-1, 1, 1, 0))
+
+
+def test_a_straight_signal_is_labelled_above_its_arrow():
+    from matplotlib.text import Annotation
+    ax = draw_block_diagram(_loop(), show_outputs=False).axes[0]
+    arrows = [t for t in ax.texts if isinstance(t, Annotation)
+              and t.get_text() == "" and t.xy[1] == t.xyann[1]
+              and t.xy[0] > t.xyann[0]]
+    labels = [t for t in ax.texts if not isinstance(t, Annotation)
+              and t.get_text() == "y" and t.get_gid() is None]
+    assert len(arrows) == 1 and len(labels) == 1
+    (x0, y0), (x1, _) = arrows[0].xyann, arrows[0].xy
+    lx, ly = labels[0].get_position()
+    assert x0 < lx < x1 and ly > y0
