@@ -49,3 +49,13 @@ def test_a_straight_signal_is_labelled_above_its_arrow():
     (x0, y0), (x1, _) = arrows[0].xyann, arrows[0].xy
     lx, ly = labels[0].get_position()
     assert x0 < lx < x1 and ly > y0
+
+
+def test_a_wide_diagram_is_scaled_to_eighteen_inches():
+    blocks = [ct.nlsys(None, lambda t, x, u, p: u, inputs=f"s{k}",
+                       outputs=f"s{k + 1}", name=f"b{k}") for k in range(12)]
+    chain = ct.interconnect(blocks, inputs=["s0"], outputs=["s12"],
+                            name="chain")
+    fig = draw_block_diagram(chain)
+    assert fig.get_figwidth() == pytest.approx(18.0)
+    assert fig.get_figheight() < 18.0
