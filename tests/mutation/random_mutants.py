@@ -109,7 +109,7 @@ TESTS = {
     "kernel/law_equations.py": ("test_adaptive_law", "test_modifications",
                                 "test_features"),
     "engine/runners.py": ("test_fast_early_stage", "test_fast_independent",
-                          "test_divergence"),
+                          "test_divergence", "test_batch_values"),
     "sim/history.py": ("test_concurrent", "test_response_data"),
     "cli/options.py": ("test_analysis_and_cli", "test_cli_compare"),
     "twr/guards.py": ("test_safe_defaults",),
