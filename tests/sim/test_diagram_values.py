@@ -59,3 +59,15 @@ def test_a_wide_diagram_is_scaled_to_eighteen_inches():
     fig = draw_block_diagram(chain)
     assert fig.get_figwidth() == pytest.approx(18.0)
     assert fig.get_figheight() < 18.0
+
+
+def test_outputs_leave_from_the_top_of_their_box():
+    from matplotlib.text import Annotation
+    ax = draw_block_diagram(_loop()).axes[0]
+    box = next(p for p in ax.patches if p.get_gid() == "block:plant")
+    top = box.get_y() + box.get_height()
+    starts = [t.xyann for t in ax.texts if isinstance(t, Annotation)
+              and t.get_text() == "" and t.xy[1] > t.xyann[1]
+              and abs(t.xyann[1] - top) < 0.05]
+    assert len(starts) == 1
+    assert box.get_x() < starts[0][0] < box.get_x() + box.get_width()
