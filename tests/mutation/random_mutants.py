@@ -129,6 +129,14 @@ EQUIVALENT = {
         "`which` starts at -1 or 1: either engine then writes which[i] of "
         "every run (dopri.integrate_run / solve_run), so the start value "
         "is never read",
+    "engine/codegen.py:382:49:constant":
+        "the header check only decides whether one structure-specialised "
+        "module serves all rows; comparing one more entry can only refuse "
+        "the specialisation, and the specialised and general modules "
+        "compute the same numbers (tests/kernel/test_layout.py)",
+    "sim/diagram.py:477:51:constant":
+        "z-order 5 or 6 of the input labels: either is above every other "
+        "artist of the diagram (at most 4), so the drawing is the same",
 }
 
 _BINOP = {ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div,
@@ -451,6 +459,13 @@ LEFT = {
         "probes 1e-9/span..1/span. It names another signal only if the "
         "derivative is finite within one interval and not beyond, a "
         "failure no small system was found to produce",
+    "twr/studies/sample_time.py:230:4:delete":
+        "the study's plot legend; sample_time.py is being rewritten for "
+        "issue 20 item 3 by another helper, so no test was added here",
+    "engine/specialise.py:88:4:delete":
+        "specialised modules are built for numba only; their tests are "
+        "slow-marked (a compile each), so the 'not slow' subset the "
+        "mutants run never calls specialise()",
 }
 
 
