@@ -466,6 +466,12 @@ LEFT = {
         "specialised modules are built for numba only; their tests are "
         "slow-marked (a compile each), so the 'not slow' subset the "
         "mutants run never calls specialise()",
+    "engine/codegen.py:311:39:compare":
+        "LoopCode.structure feeds only the numba specialisation (see "
+        "specialise.py above): exercised by slow-marked tests only",
+    "examples/benchmarks.py:219:55:constant":
+        "l1_benchmark's solver atol 1e-8 -> 1.05e-8: undocumented, and the "
+        "results move far below any stated accuracy of the benchmark",
 }
 
 
