@@ -134,6 +134,9 @@ EQUIVALENT = {
         "module serves all rows; comparing one more entry can only refuse "
         "the specialisation, and the specialised and general modules "
         "compute the same numbers (tests/kernel/test_layout.py)",
+    "_validation.py:274:67:constant":
+        "the 1.0 of check_hurwitz's margin for an empty matrix (`if A.size "
+        "else 1.0`): an empty A has no eigenvalues, so no margin is used",
     "sim/diagram.py:477:51:constant":
         "z-order 5 or 6 of the input labels: either is above every other "
         "artist of the diagram (at most 4), so the drawing is the same",
