@@ -137,6 +137,9 @@ EQUIVALENT = {
     "_validation.py:274:67:constant":
         "the 1.0 of check_hurwitz's margin for an empty matrix (`if A.size "
         "else 1.0`): an empty A has no eigenvalues, so no margin is used",
+    "blocks/discrete.py:198:42:index":
+        "the empty C of a static gain, (p, 0) or (m, 0): python-control "
+        "reshapes an empty C to D's rows, so the system is the same",
     "sim/diagram.py:477:51:constant":
         "z-order 5 or 6 of the input labels: either is above every other "
         "artist of the diagram (at most 4), so the drawing is the same",
