@@ -140,6 +140,10 @@ EQUIVALENT = {
     "blocks/discrete.py:198:42:index":
         "the empty C of a static gain, (p, 0) or (m, 0): python-control "
         "reshapes an empty C to D's rows, so the system is the same",
+    "blocks/l1.py:78:29:constant":
+        "Omega's slice x[n:n + m (n + 2)] runs past the predictor's state, "
+        "which ends with Omega: numpy clamps it, so the same entries are "
+        "read (no longer equivalent once states follow Omega)",
     "sim/diagram.py:477:51:constant":
         "z-order 5 or 6 of the input labels: either is above every other "
         "artist of the diagram (at most 4), so the drawing is the same",
