@@ -479,6 +479,9 @@ LEFT = {
     "engine/codegen.py:311:39:compare":
         "LoopCode.structure feeds only the numba specialisation (see "
         "specialise.py above): exercised by slow-marked tests only",
+    "cli/uncertainty.py:89:16:compare":
+        "the command's default horizon (30 s) is read only when the whole "
+        "study runs (minutes); no fast test runs that command",
     "examples/benchmarks.py:219:55:constant":
         "l1_benchmark's solver atol 1e-8 -> 1.05e-8: undocumented, and the "
         "results move far below any stated accuracy of the benchmark",
