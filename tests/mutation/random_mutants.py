@@ -482,6 +482,11 @@ LEFT = {
     "cli/uncertainty.py:89:16:compare":
         "the command's default horizon (30 s) is read only when the whole "
         "study runs (minutes); no fast test runs that command",
+    "sim/diagram.py:428:49:binop":
+        "drawing only: where a loop-back edge meets a box's top or bottom "
+        "(the tests check the outputs' ports and straight labels)",
+    "sim/diagram.py:493:38:binop":
+        "drawing only: an elbow edge's label below instead of above it",
     "examples/benchmarks.py:219:55:constant":
         "l1_benchmark's solver atol 1e-8 -> 1.05e-8: undocumented, and the "
         "results move far below any stated accuracy of the benchmark",
