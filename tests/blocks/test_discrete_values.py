@@ -35,7 +35,7 @@ def _case(seed):
 def test_trapezoidal_rule_with_a_gain_dependent_rate():
     law = mc.adaptive_law(B, P, modification="sigma", sigma=SIGMA, dt=TS,
                           discretization="trapezoidal")
-    assert law.sampling == {"dt": TS, "rule": "trapezoidal"}
+    assert mc.block_info(law)["sampling"] == {"dt": TS, "rule": "trapezoidal"}
     Z1, Z2, x, xm, r = _case(4)
     v = np.concatenate([x, xm, r])
     h = TS / 2
@@ -60,7 +60,7 @@ def test_trapezoidal_rule_with_a_gain_dependent_rate():
 def test_euler_is_the_default_rule_and_keeps_the_laws_signals():
     cont = mc.adaptive_law(B, P, modification="sigma", sigma=SIGMA)
     law = mc.discretize_law(cont, TS)
-    assert law.sampling == {"dt": TS, "rule": "euler"}
+    assert mc.block_info(law)["sampling"] == {"dt": TS, "rule": "euler"}
     assert law.dt == TS and law.name == cont.name
     assert law.input_labels == cont.input_labels
     assert law.output_labels == cont.output_labels
@@ -107,13 +107,12 @@ def test_discretize_dispatches_on_the_kind_of_block():
     # a continuous static gain (dt=0) is relabelled, its D kept
     cgain = ct.ss(np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((1, 0)),
                   [[2.0, -1.0]], name="k", dt=0)
-    cgain.gain = "kept"
     static = discretize(cgain, TS)
-    assert static.dt == TS and static.nstates == 0 and static.gain == "kept"
+    assert static.dt == TS and static.nstates == 0 and static.name == "k"
     np.testing.assert_array_equal(static.D, [[2.0, -1.0]])
     # a law goes through discretize_law with the rule given
     law = discretize(mc.adaptive_law(B, P), TS, "trapezoidal")
-    assert law.sampling == {"dt": TS, "rule": "trapezoidal"}
+    assert mc.block_info(law)["sampling"] == {"dt": TS, "rule": "trapezoidal"}
 
 
 def test_sample_static_of_a_function_block():

@@ -11,9 +11,10 @@ import control as ct
 import numpy as np
 import pytest
 
-from mrac_control.sim._sampling import (_check_systems, _command_diverged,
-                                        _delays, _diverged, _exogenous,
-                                        _quantize, _quantizer, _Wiring)
+from mrac_control.sim._sampling import (_check_systems, _delays, _quantize,
+                                        _quantizer, _Wiring)
+from mrac_control.sim.sampled import (_exogenous, _output_diverged,
+                                      _state_diverged)
 
 OK = types.SimpleNamespace(success=True, message="")
 
@@ -48,12 +49,19 @@ def test_wiring_routes_commands_measurements_and_both_exogenous_sides():
         _Wiring(_plant(), unrelated)
 
 
-def test_exogenous_inputs_constant_callable_and_none():
-    assert list(_exogenous(None, ["a", "b"])(3.0)) == [0.0, 0.0]
-    assert list(_exogenous([1.0, 2.0], ["a", "b"])(3.0)) == [1.0, 2.0]
-    assert list(_exogenous(lambda t: [t, 2 * t], ["a", "b"])(3.0)) == [3.0, 6.0]
-    with pytest.raises(ValueError, match="^U:"):
-        _exogenous(lambda t: [t], ["a", "b"])
+def test_exogenous_inputs_constant_callable_on_the_grid_and_scalar():
+    system = types.SimpleNamespace(ninputs=2, input_labels=["a", "b"])
+    grid = np.array([0.0, 1.0, 2.0])
+    assert list(_exogenous(0.0, system, grid)(3.0)) == [0.0, 0.0]
+    assert list(_exogenous([1.0, 2.0], system, grid)(3.0)) == [1.0, 2.0]
+    assert list(_exogenous(lambda t: [t, 2 * t], system, grid)(3.0)) == [3.0,
+                                                                          6.0]
+    rows = _exogenous([[0.0, 2.0, 4.0], [1.0, 1.0, 0.0]], system, grid)
+    np.testing.assert_allclose(rows(0.5), [1.0, 1.0])      # interpolated
+    with pytest.raises(ValueError, match="^inputs:"):
+        _exogenous(lambda t: [t], system, grid)
+    with pytest.raises(ValueError, match="^inputs: has non-finite"):
+        _exogenous([1.0, np.nan], system, grid)
 
 
 def test_quantisation_by_hand():
@@ -83,39 +91,34 @@ def test_delays_by_signal():
 
 def test_command_bound_is_inclusive_and_catches_nan():
     labels = ["u0", "u1"]
-    assert _command_diverged(3, 0.3, np.array([5.0, -5.0]), labels, 5.0) is None
-    assert _command_diverged(3, 0.3, np.array([9.0, 1e9]), labels, None) is None
-    e = _command_diverged(3, 0.3, np.array([1.0, -5.5]), labels, 5.0)
+    limits = np.array([5.0, 5.0])
+    assert _output_diverged(3, 0.3, np.array([5.0, -5.0]), labels,
+                            limits) is None
+    assert _output_diverged(3, 0.3, np.array([9.0, 1e9]), labels,
+                            np.full(2, np.inf)) is None
+    e = _output_diverged(3, 0.3, np.array([1.0, -5.5]), labels, limits)
     assert (e.signal, e.value, e.bound, e.reason) == ("u1", -5.5, 5.0, "bound")
     assert str(e).startswith("simulation (sample 3) diverged at t = 0.3: u1")
-    e = _command_diverged(3, 0.3, np.array([np.nan, 9.0]), labels, 5.0)
+    e = _output_diverged(3, 0.3, np.array([np.nan, 9.0]), labels, limits)
     assert e.signal == "u0" and e.reason == "nonfinite"
 
 
-def test_state_bound_reached_exactly_and_gain_bound_after_the_plant():
-    plant, ctrl = _plant(), ct.nlsys(lambda t, z, v, p: z, None, inputs=1,
-                                     outputs=2, states=["K0", "K1"], dt=0.1)
-    x, z = np.array([0.5]), np.array([2.0, 0.1])
-    # a bound of 3 on everything: inside
-    assert _diverged(1, 0.1, x, z, plant, ctrl, 3.0, OK) is None
-    # a gain bound of 2 on the controller's state 0 (index 1 + 0): reached
-    e = _diverged(1, 0.1, x, z, plant, ctrl, 3.0, OK, gain_bound=([0], 2.0))
+def test_state_bound_reached_exactly_and_the_first_state_out_is_named():
+    labels = ["x", "K0", "K1"]
+    limits = np.array([3.0, 2.0, 3.0])          # K0 with a gain bound of 2
+    inside = np.array([0.5, 1.9, 0.1])
+    assert _state_diverged(1, 0.1, inside, labels, limits, OK) is None
+    e = _state_diverged(1, 0.1, np.array([0.5, 2.0, 0.1]), labels, limits, OK)
     assert (e.signal, e.value, e.bound) == ("K0", 2.0, 2.0)
-    # the same bound on gain 1 only: 0.1 is inside, K0's 2.0 under 3
-    assert _diverged(1, 0.1, x, z, plant, ctrl, 3.0, OK,
-                     gain_bound=([1], 2.0)) is None
-    # gain 1 on its bound: found after the plant's one state (index 2)
-    e = _diverged(1, 0.1, x, np.array([0.1, 2.0]), plant, ctrl, 3.0, OK,
-                  gain_bound=([1], 2.0))
-    assert (e.signal, e.value, e.bound) == ("K1", 2.0, 2.0)
-    # a plant state exactly on the bound
-    e = _diverged(2, 0.2, np.array([3.0]), z, plant, ctrl, 3.0, OK)
+    # a plant state exactly on its bound, before a gain beyond its own
+    e = _state_diverged(2, 0.2, np.array([3.0, 2.5, 0.1]), labels, limits, OK)
     assert (e.signal, e.reason, e.bound) == ("x", "bound", 3.0)
-    e = _diverged(2, 0.2, np.array([np.nan]), z, plant, ctrl, 3.0, OK)
+    e = _state_diverged(2, 0.2, np.array([np.nan, 0.0, 0.0]), labels, limits,
+                        OK)
     assert e.reason == "nonfinite" and e.signal == "x"
     failed = types.SimpleNamespace(success=False, message="step too small")
-    e = _diverged(4, 0.4, np.array([0.5]), np.array([-7.0, 1.0]), plant,
-                  ctrl, 30.0, failed)
+    e = _state_diverged(4, 0.4, np.array([0.5, -7.0, 1.0]), labels,
+                        np.full(3, 30.0), failed)
     assert (e.reason, e.signal, e.value) == ("solver", "K0", -7.0)
     assert "step too small" in str(e)
 
