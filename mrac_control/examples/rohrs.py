@@ -73,7 +73,7 @@ import numpy as np
 
 from .._validation import as_positive_scalar, as_vector
 from ..blocks.law import adaptive_law
-from ..sim.guards import guarded_response
+from ..sim.response import Guards, simulate
 from ..blocks.gains import gain_trajectories
 from ..blocks.gains import initial_state
 from ..blocks.refmodel import lyapunov_matrix, reference_model
@@ -236,9 +236,9 @@ def rohrs_loop(modification=None, *, reference=None, **options):
     return loop, initial_state(loop)
 
 
-def simulate_rohrs(T=100.0, modification=None, *, dt=0.02, gain_bound=100.0,
-                   y_bound=100.0, on_divergence="raise", reference=None,
-                   method="RK45", rtol=1e-5, atol=1e-8, **options):
+def simulate_rohrs(T=100.0, modification=None, *, dt=0.02, guards=None,
+                   reference=None, method="RK45", rtol=1e-5, atol=1e-8,
+                   **options):
     """Simulate the Rohrs example, reporting divergence.
 
     Parameters
@@ -250,18 +250,18 @@ def simulate_rohrs(T=100.0, modification=None, *, dt=0.02, gain_bound=100.0,
     dt : float, optional
         Output spacing (default 0.02 s, about 20 samples per period of
         the 16.1 rad/s component of r).
-    gain_bound : float or None, optional
-        Stop (see `mrac_control.sim.guards.guarded_response`) when
-        :math:`|k_y|` or :math:`|k_r|` reaches it. Default 100, six
-        times the frozen-gain stability limit :math:`|k_y| = 17.03`,
-        far past the loss of stability; None lets the run go on until
-        the state is non-finite or the solver fails.
-    y_bound : float or None, optional
-        Stop likewise when :math:`|y|` reaches it (default 100; the
-        reference model's output stays below 0.65 in magnitude). This
-        catches loops whose gains stay bounded while the output does not.
-    on_divergence : {'raise', 'flag'}, optional
-        Raise `DivergenceError` (default) or return a flagged response.
+    guards : mrac_control.Guards, optional
+        What stops the run (see `mrac_control.simulate`). Default
+        ``Guards(gain_bound=100.0, bounds={'y': 100.0})``: stop when
+        :math:`|k_y|` or :math:`|k_r|` reaches 100, six times the
+        frozen-gain stability limit :math:`|k_y| = 17.03`, far past the
+        loss of stability, or when :math:`|y|` reaches 100 (the
+        reference model's output stays below 0.65 in magnitude; this
+        catches loops whose gains stay bounded while the output does
+        not), raising `DivergenceError`. ``Guards(gain_bound=None,
+        max_steps=None)`` lets the run go on until the state is
+        non-finite or the solver fails; ``on_divergence='flag'`` returns
+        a flagged response.
     reference : callable, optional
         The reference r(t); default `rohrs_reference`.
     method : str, optional
@@ -286,11 +286,10 @@ def simulate_rohrs(T=100.0, modification=None, *, dt=0.02, gain_bound=100.0,
         raise ValueError(f"dt: must not exceed T ({T}), got {dt}")
     loop, x0 = rohrs_loop(modification, reference=reference, **options)
     timepts = np.linspace(0.0, T, int(round(T / dt)) + 1)
-    return guarded_response(
-        loop, timepts, 0.0, x0, gain_bound=gain_bound,
-        bounds=None if y_bound is None else {"y": y_bound},
-        on_divergence=on_divergence, solve_ivp_method=method,
-        solve_ivp_kwargs={"rtol": rtol, "atol": atol})
+    if guards is None:
+        guards = Guards(gain_bound=100.0, bounds={"y": 100.0})
+    return simulate(loop, timepts, 0.0, x0, guards=guards, method=method,
+                    rtol=rtol, atol=atol)
 
 
 def rohrs_gains(response):

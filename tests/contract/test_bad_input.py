@@ -319,7 +319,25 @@ LIBRARY = [
     ("variant-Q-scale-negative", lambda: twr.sweeps.scenario_variant(
         PAPER, Q_scale=-1.0), ValueError, "Q_scale"),
     ("batch-max-steps-zero", lambda: twr.batch.simulate_batch(
-        [PAPER], T=1.0, max_steps=0), ValueError, "max_steps"),
+        [PAPER], T=1.0, guards=mc.Guards(max_steps=0)), ValueError,
+     "max_steps"),
+    ("batch-guards-type", lambda: twr.batch.simulate_batch(
+        [PAPER], T=1.0, guards={"max_steps": 10}), TypeError, "guards"),
+    ("batch-old-gain-bound", lambda: twr.batch.simulate_batch(
+        [PAPER], T=1.0, gain_bound=3.0), TypeError, "gain_bound"),
+    ("fused-max-wall-time-direct", lambda: twr.batch.simulate_fused(
+        PAPER, T=1.0, guards=mc.Guards(max_wall_time=5.0)), ValueError,
+     "guards"),
+    ("sweep-max-wall-time", lambda: twr.sweeps.sweep(
+        {"heading_offset": [0.0]}, T=1.0,
+        guards=mc.Guards(max_wall_time=5.0)), ValueError, "guards"),
+    ("sweep-old-max-steps", lambda: twr.sweeps.sweep(
+        {"heading_offset": [0.0]}, T=1.0, max_steps=10), TypeError,
+     "max_steps"),
+    ("monte-carlo-guards-type", lambda: twr.sweeps.monte_carlo(
+        2, T=1.0, guards="flag"), TypeError, "guards"),
+    ("rohrs-old-y-bound", lambda: simulate_rohrs(1.0, y_bound=None),
+     TypeError, "y_bound"),
     ("fused-driver-unknown", lambda: twr.batch.simulate_fused(
         PAPER, T=1.0, driver="odeint"), ValueError, "driver"),
     # --- Rohrs example ---------------------------------------------------

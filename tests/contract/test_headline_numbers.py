@@ -24,6 +24,7 @@ import pytest
 
 from _headline import NUMBER, ROOT, assert_as_written, written
 
+import mrac_control as mc
 from mrac_control import twr
 from mrac_control.twr.studies.uncertainty import uncertainty_grid
 from mrac_control.examples import simulate_rohrs
@@ -80,7 +81,8 @@ def test_mrac_against_the_baselines(comparison):
 
 def test_rohrs_ideal_law_diverges():
     (when,) = written(r"the ideal law diverges at # s")
-    response = simulate_rohrs(100.0, on_divergence="flag")
+    response = simulate_rohrs(100.0, guards=mc.Guards(
+        gain_bound=100.0, bounds={"y": 100.0}, on_divergence="flag"))
     assert response.diverged
     assert_as_written(when, response.divergence.time)
 

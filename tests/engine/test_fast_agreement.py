@@ -268,11 +268,10 @@ def test_divergence_has_the_semantics_of_twr_simulate():
     ref = twr.simulate(sc, T=10.0, guards=mc.Guards(gain_bound=3.0,
                                                      on_divergence="flag"))
     assert ref.diverged
-    fused = twr.batch.simulate_fused(sc, T=10.0, gain_bound=3.0,
-                                on_divergence="flag")
+    flag = mc.Guards(gain_bound=3.0, on_divergence="flag")
+    fused = twr.batch.simulate_fused(sc, T=10.0, guards=flag)
     slow = PAPER.replace(gamma_x=0.2, gamma_r=0.2)     # stays under 3
-    batch = twr.batch.simulate_batch([sc, slow], T=10.0, gain_bound=3.0,
-                                on_divergence="flag")
+    batch = twr.batch.simulate_batch([sc, slow], T=10.0, guards=flag)
     assert fused.diverged and fused.divergence.signal == ref.divergence.signal
     assert list(batch.diverged) == [True, False]
     error = batch.divergence(0)
@@ -280,16 +279,18 @@ def test_divergence_has_the_semantics_of_twr_simulate():
     assert abs(error.time - ref.divergence.time) < 0.05
     assert batch.response(0).time[-1] <= error.time
     with pytest.raises(DivergenceError, match="run 0 diverged"):
-        twr.batch.simulate_batch([sc, slow], T=10.0, gain_bound=3.0)
+        twr.batch.simulate_batch([sc, slow], T=10.0,
+                                 guards=mc.Guards(gain_bound=3.0))
 
 
 def test_step_budget_ends_a_stiff_run():
     sc = PAPER.replace(gamma_x=1e9)
     stops = []
     for engine in ("numba", "python"):
-        batch = twr.batch.simulate_batch(sc, T=5.0, max_steps=3000, engine=engine,
-                                    on_divergence="flag", gain_bound=None,
-                                    velocity_bound=None)
+        batch = twr.batch.simulate_batch(
+            sc, T=5.0, engine=engine, velocity_bound=None,
+            guards=mc.Guards(max_steps=3000, on_divergence="flag",
+                             gain_bound=None))
         error = batch.divergence(0)
         # 3000 accepted steps, six evaluations each, and the rejected ones
         assert batch.status[0] == 3 and batch.nfev[0] > 6 * 3000
@@ -300,5 +301,6 @@ def test_step_budget_ends_a_stiff_run():
     assert stops[0][0] == stops[1][0]
     assert stops[0][1] == pytest.approx(stops[1][1], rel=1e-3)
     # and by default (twr.simulate's budget and gain bound) it stops too
-    default = twr.batch.simulate_batch(sc, T=5.0, on_divergence="flag")
+    default = twr.batch.simulate_batch(
+        sc, T=5.0, guards=mc.Guards(on_divergence="flag"))
     assert default.diverged[0]

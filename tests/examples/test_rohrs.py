@@ -9,6 +9,7 @@ same divergence time as a tight tolerance.
 import numpy as np
 import pytest
 
+import mrac_control as mc
 from mrac_control import initial_state
 from mrac_control.sim.guards import DivergenceError
 from mrac_control.examples import rohrs
@@ -18,6 +19,8 @@ from mrac_control.examples import (rohrs_gains, rohrs_law, rohrs_loop,
                                    stability_interval)
 
 FAST = {"rtol": 1e-4, "atol": 1e-8, "dt": 0.05}
+#: simulate_rohrs's own guards, flagging
+FLAG = mc.Guards(gain_bound=100.0, bounds={"y": 100.0}, on_divergence="flag")
 
 # Frozen k_y: (s+1)(s^2+30s+229) - 458 k_y = s^3 + 31 s^2 + 259 s
 # + 229 - 458 k_y. Routh: stable iff 229 - 458 k_y > 0 and
@@ -77,9 +80,8 @@ def test_unmodified_law_drifts_then_diverges_and_is_reported():
 
 
 def test_divergence_time_does_not_depend_on_the_tolerance():
-    loose = simulate_rohrs(23.0, on_divergence="flag", **FAST)
-    tight = simulate_rohrs(23.0, on_divergence="flag", rtol=1e-6, atol=1e-9,
-                           dt=0.05)
+    loose = simulate_rohrs(23.0, guards=FLAG, **FAST)
+    tight = simulate_rohrs(23.0, guards=FLAG, rtol=1e-6, atol=1e-9, dt=0.05)
     assert loose.diverged and tight.diverged
     assert loose.divergence.time == pytest.approx(tight.divergence.time,
                                                   abs=0.05)
@@ -103,8 +105,7 @@ def test_sigma_and_e_modification_stay_bounded_over_100_s(modification, sigma):
 
 
 def test_sigma_too_small_does_not_prevent_the_burst():
-    response = simulate_rohrs(60.0, "sigma", sigma=0.05, on_divergence="flag",
-                              **FAST)
+    response = simulate_rohrs(60.0, "sigma", sigma=0.05, guards=FLAG, **FAST)
     assert response.diverged and response.divergence.time > 25.0
 
 
@@ -120,8 +121,8 @@ def test_projection_keeps_gains_in_the_bound_at_every_sample():
 
 def test_projection_beyond_the_stability_limit_bounds_gains_not_output():
     bound = 25.0
-    response = simulate_rohrs(60.0, "projection", bound=bound,
-                              on_divergence="flag", **FAST)
+    response = simulate_rohrs(60.0, "projection", bound=bound, guards=FLAG,
+                              **FAST)
     ky, kr = rohrs_gains(response)
     # exact arithmetic keeps the norm <= bound; with |y| near 100 the
     # solver's relative error (rtol = 1e-4) shows as an overshoot of

@@ -18,6 +18,7 @@ from mrac_control import DivergenceError, twr
 from mrac_control.kernel.jit import numba_available
 from mrac_control.twr.batch import simulate_batch, simulate_fused
 
+FLAG = mc.Guards(on_divergence="flag")
 ENGINES = ["python", pytest.param("numba", marks=pytest.mark.skipif(
     not numba_available(), reason="numba is not installed"))]
 
@@ -55,7 +56,7 @@ def test_simulate_stops_at_the_known_time(reason):
 def test_batch_stops_where_simulate_does(reason, engine):
     scenario, options, t_stop = CASES[reason]
     free = scenario.replace(u_b=1.0)          # never near a bound
-    batch = simulate_batch([free, scenario], on_divergence="flag",
+    batch = simulate_batch([free, scenario], guards=FLAG,
                            engine=engine, **options)
     assert list(batch.diverged) == [False, True]
     assert batch.t_stop[1] == pytest.approx(t_stop, abs=1e-6)
@@ -72,7 +73,7 @@ def test_batch_stops_where_simulate_does(reason, engine):
 @pytest.mark.parametrize("reason", CASES)
 def test_fused_stops_where_simulate_does(reason, driver):
     scenario, options, t_stop = CASES[reason]
-    response = simulate_fused(scenario, on_divergence="flag", jit=False,
+    response = simulate_fused(scenario, guards=FLAG, jit=False,
                               driver=driver, **options)
     check_stop(response.divergence, reason, t_stop)
 
@@ -95,3 +96,14 @@ def test_no_bound_lets_the_run_go_on():
     assert not batch.diverged[0]
     with pytest.raises(ValueError, match="^windup_factor: must be > 1"):
         simulate_batch(scenario, engine="python", windup_factor=0.5)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_guards_bounds_stop_a_batch_run_as_a_velocity_bound(engine):
+    # |u_a| = 0.1 + 2 t reaches 5 at t = 2.45, whoever sets the bound
+    t_stop = (5.0 - 0.1) / 2
+    guards = mc.Guards(bounds={"u_a": 5.0}, on_divergence="flag")
+    batch = simulate_batch(RAMP, engine=engine, guards=guards)
+    check_stop(batch.divergence(0), "bound", t_stop)
+    fused = simulate_fused(RAMP, guards=guards, jit=False)
+    check_stop(fused.divergence, "bound", t_stop)

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+import mrac_control as mc
 from mrac_control import twr
 from mrac_control.engine.codegen import LoopCode
 from mrac_control.kernel.jit import numba_available
@@ -93,7 +94,8 @@ def test_non_finite_state_is_flagged_not_nan(engine):
         twr.batch.simulate_batch(runs, T=2.0, engine=engine)
     with np.errstate(all="ignore"):
         batch = twr.batch.simulate_batch(runs, T=2.0, engine=engine,
-                                    on_divergence="flag", velocity_bound=None)
+                                    guards=mc.Guards(on_divergence="flag"),
+                                    velocity_bound=None)
         assert list(batch.diverged) == [False, True]
         assert batch.status[1] == 1
         error = batch.divergence(1)
@@ -192,9 +194,14 @@ BAD = [
     ({"rtol": 0.0}, ValueError, r"^rtol: must be > 0"),
     ({"atol": "1e-9"}, TypeError, r"^atol: expected a real number"),
     ({"max_step": -1.0}, ValueError, r"^max_step: must be > 0"),
-    ({"gain_bound": 0.0}, ValueError, r"^gain_bound: must be > 0"),
-    ({"max_steps": 0}, ValueError, r"^max_steps: must be > 0"),
-    ({"on_divergence": "ignore"}, ValueError, r"^on_divergence: must be"),
+    ({"guards": {"gain_bound": 1.0}}, TypeError, r"^guards: expected"),
+    ({"guards": mc.Guards(max_wall_time=1.0)}, ValueError,
+     r"^guards: max_wall_time"),
+    ({"guards": mc.Guards(state_bound=1.0)}, ValueError,
+     r"^guards: state_bound"),
+    ({"guards": mc.Guards(bounds={"nope": 1.0})}, ValueError,
+     r"^guards: bounds\['nope'\]"),
+    ({"gain_bound": 1.0}, TypeError, "gain_bound"),
     ({"parallel": 1}, TypeError, r"^parallel: expected a bool"),
 ]
 

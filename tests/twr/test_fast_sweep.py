@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import mrac_control as mc
 from mrac_control import twr
 from mrac_control.twr.metrics.tracking import METRIC_NAMES
 from mrac_control.twr.metrics import tracking_metrics
@@ -171,3 +172,13 @@ def test_cli_sweep_bad_arguments(argv, capsys):
         main(argv)
     assert exit_info.value.code == 2
     assert "error" in capsys.readouterr().err
+
+
+def test_sweep_guards_reach_every_run():
+    # the paper's largest initial gain is 1; its gains move past 1.01 at
+    # once, so every run stops, a flagged row, while the default passes
+    grid = {"heading_offset": [-0.5, 0.5]}
+    tight = twr.sweeps.sweep(grid, T=2.0, guards=mc.Guards(gain_bound=1.01))
+    assert tight["diverged"].all()
+    assert tight["divergence"].str.contains("1.01").all()
+    assert not twr.sweeps.sweep(grid, T=2.0)["diverged"].any()

@@ -6,6 +6,7 @@ import control as ct
 import numpy as np
 import pytest
 
+import mrac_control as mc
 from mrac_control import twr
 from mrac_control.blocks.law import adaptive_law
 from mrac_control.kernel.kernel import with_param_prefix
@@ -184,7 +185,7 @@ def test_payload_step_breaks_the_pi_loop_not_the_adaptive_one():
     runs = [sc.replace(robot=twr.DynamicRobot(heavy, nominal, inner=inner))
             for inner in ("pi", "mrac")]
     batch = twr.batch.simulate_batch(runs, controller="kanayama",
-                                on_divergence="flag")
+                                     guards=mc.Guards(on_divergence="flag"))
     err = np.hypot(batch.signal("x_e"), batch.signal("y_e"))
     late = err[:, batch.time > 25.0].max(axis=1)
     assert not batch.diverged.any()

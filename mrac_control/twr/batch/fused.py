@@ -7,7 +7,7 @@ from ...sim.guards import guarded_response
 from ...kernel.kernel import _FIRST_HORIZON
 from ..simulate import build_loop, loop_inputs, time_points
 from ...engine.codegen import LoopCode
-from .simulate import check_options
+from .simulate import batch_guards, check_options, guard_bounds
 from ..guards import (loop_command_bounds, restated_response,
                       velocity_bounds, wheel_limits)
 from ...engine.response import direct_response
@@ -100,9 +100,8 @@ def fused_loop(scenario, controller="mrac", *, name="twr_loop", jit=None):
 
 
 def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
-                   rtol=1e-6, atol=1e-9, max_step=None, gain_bound="auto",
-                   velocity_bound="auto", windup_factor="auto",
-                   max_steps="auto", on_divergence="raise", jit=None,
+                   rtol=1e-6, atol=1e-9, max_step=None, guards=None,
+                   velocity_bound="auto", windup_factor="auto", jit=None,
                    driver="direct"):
     """Simulate a scenario on the fused loop (like `twr.simulate`).
 
@@ -124,12 +123,15 @@ def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
         Solver tolerances. Defaults 1e-6 and 1e-9 (as `twr.simulate`).
     max_step : float, optional
         Largest solver step.
-    gain_bound, velocity_bound, windup_factor, max_steps : optional
-        Divergence bounds and step budget, as in `twr.simulate` (the
+    guards : mrac_control.Guards, optional
+        What stops the run, as in `twr.simulate`; default ``Guards()``.
+        A number as ``state_bound`` is refused, and one as
+        ``max_wall_time`` unless ``driver='input_output_response'``
+        (`mrac_control.twr.batch.simulate.batch_guards`).
+    velocity_bound, windup_factor : optional
+        Bounds on the commanded velocities, as in `twr.simulate` (the
         same defaults; a run whose commands start at their bound is
         refused, a stop with saturated wheels is ``reason='windup'``).
-    on_divergence : {'raise', 'flag'}, optional
-        As in `twr.simulate`.
     jit : bool, optional
         See `fused_loop`.
     driver : {'direct', 'input_output_response'}, optional
@@ -148,16 +150,19 @@ def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
     if driver not in DRIVERS:
         raise ValueError(f"driver: expected one of {DRIVERS}, got "
                          f"{driver!r}")
+    guards = batch_guards(guards,
+                          wall_time=driver == "input_output_response")
     rtol, atol, max_step, gain_bound, max_steps = check_options(
-        rtol, atol, max_step, gain_bound, max_steps, on_divergence, "auto")
+        rtol, atol, max_step, guards.gain_bound, guards.max_steps,
+        guards.on_divergence, "auto")
     sys_, x0, code, module, scenario, loop = _fused(
         scenario, controller, "twr_loop", jit)
     velocity_bounds(None, velocity_bound, windup_factor)   # check them
     timepts = time_points(scenario, T)
     U = loop_inputs(scenario, loop, timepts)
     wheels = wheel_limits(scenario)
-    bounds = loop_command_bounds(loop, x0, U[:, 0], wheels, velocity_bound,
-                                 windup_factor)
+    bounds = guard_bounds(loop, guards, loop_command_bounds(
+        loop, x0, U[:, 0], wheels, velocity_bound, windup_factor))
     engine = "compiled" if code.jit and jit is not False else "generated"
     if driver == "input_output_response":
         kwargs = {"rtol": rtol, "atol": atol}
@@ -165,8 +170,9 @@ def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
             kwargs["max_step"] = max_step
         response = guarded_response(
             sys_, timepts, U, x0, gain_bound=gain_bound, bounds=bounds or None,
-            max_steps=max_steps, on_divergence="flag",
-            solve_ivp_method=method, solve_ivp_kwargs=kwargs)
+            max_steps=max_steps, max_wall_time=guards.max_wall_time,
+            on_divergence="flag", solve_ivp_method=method,
+            solve_ivp_kwargs=kwargs)
         response = response.replace(engine=engine)
     else:
         theta = code.theta({}, float(timepts[-1]))
@@ -175,5 +181,5 @@ def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
             max_step=max_step, gain_bound=gain_bound, max_steps=max_steps,
             on_divergence="flag", method=method, sysname="twr_loop",
             engine=engine, signal_bounds=bounds)
-    return restated_response(response, wheels, on_divergence,
+    return restated_response(response, wheels, guards.on_divergence,
                              scenario=scenario)

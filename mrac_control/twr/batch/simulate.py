@@ -4,10 +4,11 @@ import numpy as np
 
 from ...kernel.jit import numba_available
 from ..._memory import as_memory_limit
-from ..._validation import as_positive_scalar, as_vector
-from ...sim.guards import DEFAULT_MAX_STEPS
+from ..._validation import as_budget, as_positive_scalar, as_vector
+from ...sim.guards import DEFAULT_MAX_STEPS, DEFAULT_MAX_WALL_TIME
 from ..scenario import Scenario
 from ..simulate import time_points
+from ..sampled import as_guards
 from ...engine.runners import (ENGINES, check_options, group_outputs,
                                integrate_group, resolve_engine)
 from ..guards import (COMMAND_SIGNALS, command_bounds, velocity_bounds,
@@ -17,7 +18,7 @@ from .response import BatchResponse
 
 __all__ = ["simulate_batch", "ENGINES", "numba_available", "DEFAULT_RTOL",
            "DEFAULT_ATOL", "check_options", "command_limits", "list_of",
-           "run_groups",
+           "run_groups", "batch_guards",
            "time_grid"]
 
 #: Default relative tolerance of `simulate_batch`: with `DEFAULT_ATOL`,
@@ -83,6 +84,57 @@ def time_grid(runs, T, timepts):
     return time_points(runs[0], T)
 
 
+def batch_guards(guards, *, wall_time=False):
+    """Return `guards` checked for the batch integrator.
+
+    ``Guards()`` for None. The batch integrator applies ``gain_bound``,
+    ``bounds``, ``max_steps`` and ``on_divergence``; it refuses a number
+    as ``state_bound`` (bound the states by label in ``bounds``) and,
+    unless `wall_time`, as ``max_wall_time`` (its runs share one
+    integration; ``max_steps`` is their budget).
+
+    Parameters
+    ----------
+    guards : Guards or None
+    wall_time : bool, optional
+        Accept a ``max_wall_time`` (a path run by `guarded_response`).
+
+    Returns
+    -------
+    Guards
+
+    Raises
+    ------
+    ValueError
+        Naming ``guards``, for a guard the path cannot apply.
+    TypeError
+        If `guards` is not a `mrac_control.Guards`.
+    """
+    guards = as_guards(guards)
+    if not wall_time and as_budget(guards.max_wall_time, "max_wall_time",
+                                   DEFAULT_MAX_WALL_TIME) is not None:
+        raise ValueError("guards: max_wall_time is a guard of the 'python' "
+                         "engine of mc.simulate and twr.simulate only; the "
+                         "batch integrator's budget is max_steps")
+    if guards.state_bound is not None and not isinstance(guards.state_bound,
+                                                         str):
+        raise ValueError("guards: state_bound is not applied by the batch "
+                         "integrator; bound the states by label in "
+                         "guards.bounds")
+    return guards
+
+
+def guard_bounds(loop, guards, limits):
+    """`limits` (by label) with the labels of ``guards.bounds`` replaced."""
+    labels = list(loop.state_labels) + list(loop.output_labels)
+    for label, bound in (guards.bounds or {}).items():
+        if label not in labels:
+            raise ValueError(f"guards: bounds[{label!r}] names no state or "
+                             f"output of the loop {loop.name!r}")
+        limits[label] = float(bound)
+    return limits
+
+
 def _flag(value, name):
     if not isinstance(value, bool):
         raise TypeError(f"{name}: expected a bool, got "
@@ -118,19 +170,25 @@ def command_limits(group, engine, specialise, timepts, velocity_bound="auto",
             if np.isfinite(bound).any()}
 
 
-def run_groups(groups, timepts, *, rtol, atol, max_step, gain_bound="auto",
-               max_steps=DEFAULT_MAX_STEPS, engine="auto", parallel=True,
-               specialise=False, velocity_bound="auto", windup_factor="auto"):
+def run_groups(groups, timepts, *, rtol, atol, max_step, guards=None,
+               engine="auto", parallel=True, specialise=False,
+               velocity_bound="auto", windup_factor="auto"):
     """Integrate groups of runs; return a `BatchResponse`.
 
-    Each run is bounded as `twr.simulate` bounds it: gains, step budget,
-    commanded velocities and windup (`command_limits`).
+    Each run is bounded as `twr.simulate` bounds it: `guards`
+    (`batch_guards`; default ``Guards()``; its ``on_divergence`` is the
+    caller's), commanded velocities and windup (`command_limits`).
     """
+    guards = batch_guards(guards)
+    gain_bound = guards.gain_bound
+    max_steps = as_budget(guards.max_steps, "max_steps", DEFAULT_MAX_STEPS,
+                          integer=True)
     outcomes, engines = [], []
     for group in groups:
         which = resolve_engine(engine, group.code)
-        limits = command_limits(group, which, specialise, timepts,
-                                velocity_bound, windup_factor)
+        limits = guard_bounds(group.code.loop, guards, command_limits(
+            group, which, specialise, timepts, velocity_bound,
+            windup_factor))
         outcomes.append(integrate_group(
             group, timepts, rtol=rtol, atol=atol, max_step=max_step,
             gain_bound=gain_bound, max_steps=max_steps, engine=which,
@@ -142,9 +200,8 @@ def run_groups(groups, timepts, *, rtol, atol, max_step, gain_bound="auto",
 
 def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
                    rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, max_step=None,
-                   gain_bound="auto", velocity_bound="auto",
-                   windup_factor="auto", max_steps="auto",
-                   on_divergence="raise", engine="auto", parallel=True,
+                   guards=None, velocity_bound="auto",
+                   windup_factor="auto", engine="auto", parallel=True,
                    memory_limit=None, specialise=False):
     """Simulate many variants of the tracking loop at once.
 
@@ -187,28 +244,27 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
         Tolerances; defaults `DEFAULT_RTOL` = 1e-9, `DEFAULT_ATOL` = 1e-11.
     max_step : float, optional
         Largest step.
-    gain_bound : 'auto', float or None, optional
-        Stop a run when an adaptive gain's magnitude reaches this bound,
-        as `twr.simulate` does. Default ``'auto'``: the bound
+    guards : mrac_control.Guards, optional
+        What stops a run, as in `twr.simulate`; default ``Guards()``:
+        ``gain_bound='auto'`` (the bound
         `mrac_control.sim.guards.default_gain_bound` gives each run from
-        its initial gains (100 times the largest, at least 100); None:
-        unbounded.
+        its initial gains, 100 times the largest, at least 100),
+        ``max_steps='auto'`` (`mrac_control.sim.guards.DEFAULT_MAX_STEPS`
+        = 10,000 step attempts per run, accepted or rejected; a run that
+        spends it stops, flagged), ``bounds`` by state or output label
+        (they replace a command's velocity bound) and
+        ``on_divergence``: when a run diverges (a gain or a command at
+        its bound, a non-finite state, the budget spent), raise
+        `DivergenceError` naming the run, time and signal (``'raise'``,
+        default), or flag it in ``BatchResponse.diverged`` (its states
+        are NaN after the stop). A number as ``max_wall_time`` or
+        ``state_bound`` is refused (`batch_guards`).
     velocity_bound, windup_factor : 'auto', float or None, optional
         Stop a run whose commanded velocity reaches the bound, or, with
         a wheel-speed limit, exceeds this many times what the wheels
         deliver (``reason='windup'``); a run whose commands start at
         their bound is refused. As in `twr.simulate` (defaults 1e3 and
         10, `mrac_control.twr.guards`).
-    max_steps : 'auto', int or None, optional
-        Budget of step attempts per run (accepted or rejected); a run that
-        spends it stops, flagged. Default ``'auto'``:
-        `mrac_control.sim.guards.DEFAULT_MAX_STEPS` (10,000), as
-        `twr.simulate`; None: no budget.
-    on_divergence : {'raise', 'flag'}, optional
-        When a run diverges (a gain or a command at its bound, a
-        non-finite state, the budget spent), raise `DivergenceError` naming the run, time and
-        signal (default), or flag it in ``BatchResponse.diverged`` (its
-        states are NaN after the stop).
     engine : {'auto', 'numba', 'python'}, optional
     parallel : bool, optional
         Use numba's threads (default True); the sweeps switch it off
@@ -242,7 +298,8 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
         A `ValueError`: the batch's estimated memory is above
         `memory_limit` (or a run's noise grid is, naming ``noise_dt``).
     DivergenceError
-        With ``on_divergence='raise'``, for the first diverged run.
+        With ``guards.on_divergence='raise'``, for the first diverged
+        run.
 
     Notes
     -----
@@ -269,19 +326,20 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     """
     runs = _runs(scenarios)
     controllers = _controllers(controller, len(runs))
-    rtol, atol, max_step, gain_bound, max_steps = check_options(
-        rtol, atol, max_step, gain_bound, max_steps, on_divergence, engine)
+    guards = batch_guards(guards)
+    rtol, atol, max_step, _, _ = check_options(
+        rtol, atol, max_step, guards.gain_bound, guards.max_steps,
+        guards.on_divergence, engine)
     velocity_bounds(None, velocity_bound, windup_factor)   # check them
     parallel = _flag(parallel, "parallel")
     memory_limit = as_memory_limit(memory_limit)
     grid = time_grid(runs, T, timepts)
     groups = group_runs(runs, controllers, grid, memory_limit)
     batch = run_groups(groups, grid, rtol=rtol, atol=atol, max_step=max_step,
-                       gain_bound=gain_bound, max_steps=max_steps,
-                       engine=engine, parallel=parallel,
+                       guards=guards, engine=engine, parallel=parallel,
                        specialise=_flag(specialise, "specialise"),
                        velocity_bound=velocity_bound,
                        windup_factor=windup_factor)
-    if on_divergence == "raise" and batch.diverged.any():
+    if guards.on_divergence == "raise" and batch.diverged.any():
         raise batch.divergence(int(np.flatnonzero(batch.diverged)[0]))
     return batch

@@ -247,8 +247,7 @@ def batch_runs(runs, controller, T):
     Returns the dict `simulate_runs` returns (diverged runs flagged, NaN
     after their stop).
     """
-    batch = simulate_batch(runs, T, controller=controller,
-                           on_divergence="flag")
+    batch = simulate_batch(runs, T, controller=controller, guards=FLAG)
     out = {key: batch.signal(key, missing=np.nan) for key in STUDY_SIGNALS}
     return dict(out, time=np.asarray(batch.time),
                 diverged=np.asarray(batch.diverged, dtype=bool))

@@ -15,8 +15,8 @@ from ..._validation import as_positive_scalar
 from ..metrics.tracking import METRIC_NAMES
 from ..scenario import Scenario, paper_scenario
 from ..batch._runs import group_runs, plan_bytes, plan_runs
-from ..batch.simulate import (DEFAULT_ATOL, DEFAULT_RTOL, check_options, list_of,
-                    run_groups, time_grid)
+from ..batch.simulate import (DEFAULT_ATOL, DEFAULT_RTOL, batch_guards,
+                              check_options, list_of, run_groups, time_grid)
 from ...engine.checkpoint import ERROR_COLUMN, run_chunks
 from .variants import SWEEP_PARAMETERS, cell_value, scenario_variant
 
@@ -32,13 +32,13 @@ DEFAULT_RANGES = {"dx_a": (-1.0, 1.0), "dy_a": (-1.0, 1.0),
 DEFAULT_CHUNK_SIZE = 250
 
 
-def _chunk_metrics(runs, controllers, timepts, rtol, atol, gain_bound,
-                   max_steps, engine, parallel, band, memory_limit=None):
+def _chunk_metrics(runs, controllers, timepts, rtol, atol, guards, engine,
+                   parallel, band, memory_limit=None):
     """Integrate one chunk and return its rows (runs in a worker)."""
     groups = group_runs(runs, controllers, timepts, memory_limit)
     batch = run_groups(groups, timepts, rtol=rtol, atol=atol,
-                       max_step=np.inf, gain_bound=gain_bound,
-                       max_steps=max_steps, engine=engine, parallel=parallel)
+                       max_step=np.inf, guards=guards, engine=engine,
+                       parallel=parallel)
     rows = batch.metrics(band)
     for i, row in enumerate(rows):
         error = batch.divergence(i)
@@ -154,8 +154,8 @@ def _check_budget(n, base, controller, T, chunk_size, executor,
 
 
 def _run(rows, base, controller, T, band, executor, chunk_size, progress,
-         engine, rtol, atol, arg, gain_bound="auto", max_steps="auto",
-         checkpoint=None, memory_limit=None):
+         engine, rtol, atol, arg, guards=None, checkpoint=None,
+         memory_limit=None):
     if base is None:
         base = paper_scenario()
     if not isinstance(base, Scenario):
@@ -163,8 +163,9 @@ def _run(rows, base, controller, T, band, executor, chunk_size, progress,
                         f"{type(base).__name__}")
     _check_names(rows, arg)
     band = as_positive_scalar(band, "band")
-    rtol, atol, _, gain_bound, max_steps = check_options(
-        rtol, atol, None, gain_bound, max_steps, "flag", engine)
+    guards = batch_guards(guards)
+    rtol, atol, *_ = check_options(rtol, atol, None, guards.gain_bound,
+                                   guards.max_steps, "flag", engine)
     chunk_size = _positive_int(DEFAULT_CHUNK_SIZE if chunk_size is None
                                else chunk_size, "chunk_size")
     if progress is not None and not isinstance(progress, bool):
@@ -201,7 +202,7 @@ def _run(rows, base, controller, T, band, executor, chunk_size, progress,
         disable = not progress
     with tqdm(total=n, unit="run", disable=disable, desc="sweep") as bar:
         done = run_chunks(
-            chunks, _chunk_rows, timepts, rtol, atol, gain_bound, max_steps,
+            chunks, _chunk_rows, timepts, rtol, atol, guards,
             engine, executor is None, band, memory_limit, executor=executor,
             checkpoint=checkpoint, progress=bar.update,
             chunk_args=lambda idx: ([runs[i] for i in idx],
@@ -240,8 +241,8 @@ def _run(rows, base, controller, T, band, executor, chunk_size, progress,
 
 def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
           executor=None, chunk_size=None, progress=None, engine="auto",
-          rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, gain_bound="auto",
-          max_steps="auto", checkpoint=None, memory_limit=None):
+          rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, guards=None, checkpoint=None,
+          memory_limit=None):
     """Simulate every combination of a parameter grid.
 
     Each run is `scenario_variant` of `base` with one combination of
@@ -278,9 +279,11 @@ def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
         See `simulate_batch`.
     rtol, atol : float, optional
         Tolerances, see `simulate_batch`.
-    gain_bound, max_steps : optional
-        Divergence bound and step budget of each run, see
-        `simulate_batch`; a diverged run is a row flagged ``diverged``.
+    guards : mrac_control.Guards, optional
+        What stops each run (``gain_bound``, ``bounds``, ``max_steps``),
+        see `simulate_batch`; default ``Guards()``. A diverged run is a
+        row flagged ``diverged`` whatever ``guards.on_divergence``; a
+        number as ``max_wall_time`` or ``state_bound`` is refused.
     checkpoint : str or path-like, optional
         CSV (or ``.parquet``) file the finished rows of each chunk are
         written to as it finishes; a sweep re-run with the same file
@@ -337,15 +340,15 @@ def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
                   executor, memory_limit, "grid")
     rows = _grid_rows(grid)
     return _run(rows, base, controller, T, band, executor, chunk_size,
-                progress, engine, rtol, atol, "grid", gain_bound, max_steps,
-                checkpoint, memory_limit)
+                progress, engine, rtol, atol, "grid", guards, checkpoint,
+                memory_limit)
 
 
 def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
                 T=None, band=0.05, executor=None, chunk_size=None,
                 progress=None, engine="auto", rtol=DEFAULT_RTOL,
-                atol=DEFAULT_ATOL, gain_bound="auto", max_steps="auto",
-                checkpoint=None, memory_limit=None):
+                atol=DEFAULT_ATOL, guards=None, checkpoint=None,
+                memory_limit=None):
     """Simulate runs with parameters drawn uniformly at random.
 
     Parameters
@@ -378,7 +381,7 @@ def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
         As in `sweep`.
     rtol, atol : float, optional
         As in `sweep`.
-    gain_bound, max_steps : optional
+    guards : mrac_control.Guards, optional
         As in `sweep`.
     checkpoint : str or path-like, optional
         As in `sweep`; resume with the same `seed` (the draws do not
@@ -442,5 +445,5 @@ def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
         for row, seed in zip(rows, seeds):
             row["robot.noise_seed"] = int(seed)
     return _run(rows, base, controller, T, band, executor, chunk_size,
-                progress, engine, rtol, atol, "ranges", gain_bound, max_steps,
-                checkpoint, memory_limit)
+                progress, engine, rtol, atol, "ranges", guards, checkpoint,
+                memory_limit)
