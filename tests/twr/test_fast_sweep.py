@@ -175,10 +175,10 @@ def test_cli_sweep_bad_arguments(argv, capsys):
 
 
 def test_sweep_guards_reach_every_run():
-    # the paper's largest initial gain is 1; its gains move past 1.01 at
-    # once, so every run stops, a flagged row, while the default passes
+    # the paper's 30 s take 175 steps: 2 s take more than 5, so every run
+    # spends a budget of 5 and is a flagged row; the default budget passes
     grid = {"heading_offset": [-0.5, 0.5]}
-    tight = twr.sweeps.sweep(grid, T=2.0, guards=mc.Guards(gain_bound=1.01))
+    tight = twr.sweeps.sweep(grid, T=2.0, guards=mc.Guards(max_steps=5))
     assert tight["diverged"].all()
-    assert tight["divergence"].str.contains("1.01").all()
+    assert tight["divergence"].str.contains("5 solver steps").all()
     assert not twr.sweeps.sweep(grid, T=2.0)["diverged"].any()
