@@ -13,6 +13,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 import pytest
 
+import mrac_control as mc
 from mrac_control import twr
 from mrac_control.engine.checkpoint import (HEADER, read_checkpoint,
                                             read_fingerprint, run_chunks)
@@ -343,7 +344,8 @@ def test_monte_carlo_with_another_seed_refuses_the_checkpoint(tmp_path):
     ({"controller": "lqr"}, 'controller: "mrac" there, "lqr" here'),
     ({"rtol": 1e-6}, "rtol: 1e-09 there, 1e-06 here"),
     ({"band": 0.1}, "band: 0.05 there, 0.1 here"),
-    ({"max_steps": 5000}, "max_steps: 10000.0 there, 5000.0 here"),
+    ({"guards": mc.Guards(max_steps=5000)},
+     "max_steps: 10000.0 there, 5000.0 here"),
     ({"base": twr.paper_scenario().replace(u_b=1.5)}, "base: "),
 ], ids=["n", "ranges", "seed-None", "T", "controller", "rtol", "band",
         "max_steps", "base"])

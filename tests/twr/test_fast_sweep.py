@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import mrac_control as mc
 from mrac_control import twr
 from mrac_control.twr.metrics.tracking import METRIC_NAMES
 from mrac_control.twr.metrics import tracking_metrics
@@ -171,3 +172,13 @@ def test_cli_sweep_bad_arguments(argv, capsys):
         main(argv)
     assert exit_info.value.code == 2
     assert "error" in capsys.readouterr().err
+
+
+def test_sweep_guards_reach_every_run():
+    # the paper's 30 s take 175 steps: 2 s take more than 5, so every run
+    # spends a budget of 5 and is a flagged row; the default budget passes
+    grid = {"heading_offset": [-0.5, 0.5]}
+    tight = twr.sweeps.sweep(grid, T=2.0, guards=mc.Guards(max_steps=5))
+    assert tight["diverged"].all()
+    assert tight["divergence"].str.contains("5 solver steps").all()
+    assert not twr.sweeps.sweep(grid, T=2.0)["diverged"].any()

@@ -13,6 +13,7 @@ import re
 import numpy as np
 import pytest
 
+import mrac_control as mc
 from mrac_control import twr
 from mrac_control.twr.run_cost import (EXPLICIT_STABILITY, MAX_SAMPLES,
                                        check_run_cost)
@@ -88,8 +89,9 @@ def test_the_batch_stops_stiff_and_noisy_runs_on_their_step_budget():
     noisy = PAPER.replace(robot=twr.RobotOptions(noise_std=0.01,
                                                  noise_dt=1e-5))
     check_run_cost(noisy, 30.0)
-    batch = twr.batch.simulate_batch([STIFF, noisy], T=1.0, max_steps=500,
-                                     on_divergence="flag")
+    batch = twr.batch.simulate_batch(
+        [STIFF, noisy], T=1.0,
+        guards=mc.Guards(max_steps=500, on_divergence="flag"))
     for run in range(2):
         error = batch.divergence(run)
         assert error is not None and error.reason == "steps"
