@@ -23,16 +23,21 @@ def known_params(sys):
 
     Parameters
     ----------
-    sys : control.InputOutputSystem
-        A block or an interconnected system (searched block by block,
-        nested interconnections included).
+    sys : control.InputOutputSystem or SampledSystem
+        A block, an interconnected system (searched block by block,
+        nested interconnections included) or a sampled loop (its plant
+        and controller).
 
     Returns
     -------
     set of str
     """
     names = set(getattr(sys, "params", None) or {})
-    for block in getattr(sys, "syslist", None) or ():
+    # an interconnection's blocks, or a sampled loop's plant and controller
+    blocks = list(getattr(sys, "syslist", None) or ())
+    blocks += [getattr(sys, part) for part in ("plant", "controller")
+               if getattr(sys, part, None) is not None]
+    for block in blocks:
         names |= known_params(block)
     return names
 

@@ -72,6 +72,20 @@ def test_the_declared_parameter_name_reaches_the_law():
     assert known_params(mit_loop()) >= {"mit_gamma", "mit_am"}
 
 
+def test_a_sampled_loop_knows_its_plant_and_controller_parameters():
+    # x' = u, u[k] = -k x[k] every 0.1 s: x[k+1] = (1 - 0.1 k) x[k]
+    plant = ct.ss(0, 1, 1, 0, inputs="u", outputs="y", name="p")
+    gain = ct.nlsys(None, lambda t, x, u, p: -p["k"] * u, inputs="y",
+                    outputs="u", dt=0.1, params={"k": 2.0}, name="c")
+    loop = mc.sampled_system(plant, gain)
+    t = np.linspace(0, 1, 11)
+    run = mc.simulate(loop, t, 0.0, [1.0], params={"k": 1.0})
+    assert run.states[0, -1] == pytest.approx(0.9 ** 10, rel=1e-12)
+    with pytest.raises(ValueError, match=r"^params: unknown parameter 'kk'"
+                                         r".*did you mean 'k'\?"):
+        mc.simulate(loop, t, 0.0, [1.0], params={"kk": 1.0})
+
+
 def test_indirect_law_documents_what_b0_of_the_wrong_sign_means():
     # B_0 states the sign of the input gain: the projection keeps B_hat
     # on its side, lambda_min(sym(B_0' B_hat)) >= b_min, whatever the
