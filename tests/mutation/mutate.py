@@ -215,7 +215,7 @@ MUTANTS = [
       "- u[3] * u[3] * theta[_K.Kiy] * x[1])",
       "- u[3] * theta[_K.Kiy] * x[1])",
       "test_adaptation_controllers"),
-    m("place-poles-real-part", "twr/control/registry.py",
+    m("place-poles-real-part", "twr/control/baselines.py",
       "        poles = np.linalg.eigvals(scenario.Am)",
       "        poles = np.linalg.eigvals(scenario.Am).real",
       "test_baselines", "test_value_checks"),
@@ -258,7 +258,8 @@ MUTANTS = [
       "w = 0.0", "test_fast_independent", "test_fast_batch",
       "test_mutation_survivors"),
     m("dopri-dense-output-origin", "engine/dopri.py",
-      "x = (t_eval[k] - t) / h", "x = (t_eval[k] - t) / (1.01 * h)",
+      "_dense(t, h, y, Q, (t_eval[k] - t) / h, ytmp)",
+      "_dense(t, h, y, Q, (t_eval[k] - t) / (1.01 * h), ytmp)",
       "test_fast_independent", "test_fast_batch"),
     m("dopri-safety-0.8", "engine/dopri.py",
       "_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0",
@@ -388,18 +389,21 @@ def check_table(mutants):
         sys.exit("mutation table out of date:\n  " + "\n  ".join(bad))
 
 
-def run_mutant(mut, tree, env, tests, timeout):
-    """Apply `mut` in `tree`, run `tests`, restore; return the result."""
-    path = tree / mut.path
+def run_planted(path, planted, tree, env, tests, timeout, options=()):
+    """Write `planted` to `path`, run `tests` in `tree`, restore the file.
+
+    Returns the pytest exit code (None on a timeout), the last line of
+    its output and the seconds it took.
+    """
     original = path.read_text()
-    path.write_text(original.replace(mut.old, mut.new, 1))
+    path.write_text(planted)
     start = time.monotonic()
     try:
         proc = subprocess.run(
             # one process: under xdist a stop at the first failure
             # exits 2 (interrupted), which would read as an error
             [sys.executable, "-m", "pytest", "-x", "-q", "-n", "0", "-p",
-             "no:cacheprovider", *tests], cwd=tree, env=env,
+             "no:cacheprovider", *options, *tests], cwd=tree, env=env,
             capture_output=True, text=True, timeout=timeout)
         code = proc.returncode
         tail = (proc.stdout.strip().splitlines() or [""])[-1]
@@ -407,11 +411,19 @@ def run_mutant(mut, tree, env, tests, timeout):
         code, tail = None, f"timeout after {timeout} s"
     finally:
         path.write_text(original)
+    return code, tail, round(time.monotonic() - start, 1)
+
+
+def run_mutant(mut, tree, env, tests, timeout):
+    """Apply `mut` in `tree`, run `tests`, restore; return the result."""
+    path = tree / mut.path
+    code, tail, seconds = run_planted(
+        path, path.read_text().replace(mut.old, mut.new, 1), tree, env,
+        tests, timeout)
     status = ("survived" if code == 0 else "caught" if code == 1
               else "timeout" if code is None else "error")
     return {"name": mut.name, "file": mut.path, "tests": list(tests),
-            "status": status, "seconds": round(time.monotonic() - start, 1),
-            "summary": tail}
+            "status": status, "seconds": seconds, "summary": tail}
 
 
 def main(argv=None):

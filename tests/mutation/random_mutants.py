@@ -66,10 +66,9 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
-from mutate import MUTANTS, scratch_copy  # noqa: E402
+from mutate import MUTANTS, run_planted, scratch_copy  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "mrac_control"
@@ -430,27 +429,17 @@ def run_one(site, tree, env, timeout, also=()):
     """Run one mutant on its module's test files (and the files `also`)."""
     path = tree / site["file"]
     original = path.read_text()
-    path.write_text(original[:site["start"]] + site["new"] + original[site["end"]:])
     tests = tests_for(site["file"][len("mrac_control/"):])
     tests += [t for t in also if t not in tests]
-    start = time.monotonic()
-    try:
-        proc = subprocess.run(
-            [sys.executable, "-m", "pytest", "-x", "-q", "-n", "0", "-p",
-             "no:cacheprovider", "-m", "not slow", *tests], cwd=tree, env=env,
-            capture_output=True, text=True, timeout=timeout)
-        code = proc.returncode
-        tail = (proc.stdout.strip().splitlines() or [""])[-1]
-    except subprocess.TimeoutExpired:
-        code, tail = None, f"timeout after {timeout} s"
-    finally:
-        path.write_text(original)
+    code, tail, seconds = run_planted(
+        path, original[:site["start"]] + site["new"] + original[site["end"]:],
+        tree, env, tests, timeout, options=("-m", "not slow"))
     status = ("survived" if code in (0, 5) and "passed" in tail
               else "caught" if code == 1 else "timeout" if code is None
               else "error")
     keep = ("id", "file", "line", "operator", "change", "source")
     return {**{k: site[k] for k in keep}, "tests": tests, "status": status,
-            "seconds": round(time.monotonic() - start, 1), "summary": tail}
+            "seconds": seconds, "summary": tail}
 
 
 def load():
