@@ -202,6 +202,9 @@ def integrate_group(group, timepts, *, rtol, atol, max_step, gain_bound,
         args = (group.z0, group.theta, group.table, timepts, rtol, atol,
                 max_step, watch, bounds, budget, states, status, t_stop,
                 which, nfev)
+        # One chunk runs on one thread anyway: the serial loop saves the
+        # threaded loop's compile (about a quarter of a structure's).
+        parallel = parallel and M > PARALLEL_CHUNK
         entry = "integrate_parallel" if parallel else "integrate_serial"
         with compiling(module, entry, code.loop.name):
             if parallel:

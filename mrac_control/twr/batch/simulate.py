@@ -268,7 +268,9 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     engine : {'auto', 'numba', 'python'}, optional
     parallel : bool, optional
         Use numba's threads (default True); the sweeps switch it off
-        inside executor workers.
+        inside executor workers. A group of at most four runs (one of
+        the threads' chunks) runs on one thread either way, so it runs
+        serially and does not compile the threaded loop.
     memory_limit : float, optional
         Bytes the batch may allocate: its estimate (below) is checked
         before any per-run array is made, and a batch above the limit
