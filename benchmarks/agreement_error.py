@@ -33,11 +33,11 @@ def distance(actual, desired):
 
 def main():
     names = list(CASES)
-    loops = {n: twr.simulate(CASES[n][0], T=T, controller=CASES[n][1], **TIGHT)
+    loops = {n: twr.simulate(CASES[n][0], horizon=T, controller=CASES[n][1], **TIGHT)
              for n in names}
 
     def batch(**tolerances):
-        return twr.batch.simulate_batch([CASES[n][0] for n in names], T=T,
+        return twr.batch.simulate_batch([CASES[n][0] for n in names], horizon=T,
                                    controller=[CASES[n][1] for n in names],
                                    **tolerances)
 

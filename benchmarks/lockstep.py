@@ -665,7 +665,7 @@ def _compile_first(integrate_factory):
     return call, result, time.perf_counter() - start
 
 
-def measure(n_values=(100, 1000, 10000), T=20.0, seed=0, repeat=None,
+def measure(n_values=(100, 1000, 10000), horizon=20.0, seed=0, repeat=None,
             skip=(), done=None):
     """Time every path at each N; return (rows, info).
 
@@ -681,9 +681,10 @@ def measure(n_values=(100, 1000, 10000), T=20.0, seed=0, repeat=None,
     scenario = twr.paper_scenario()
     postures = perturbed_postures(scenario, max(n_values), seed)
     n_ref = min(max(n_values), 1000)
-    full = np.linspace(0.0, T, int(round(T / scenario.dt)) + 1)
+    T = horizon
+    full = np.linspace(0.0, T, int(round(T / scenario.output_spacing)) + 1)
     coarse = np.linspace(0.0, T, max(2, int(round(T)) + 1))
-    info = {"T": T, "rtol": RTOL, "atol": ATOL, "tight": TIGHT,
+    info = {"horizon": T, "rtol": RTOL, "atol": ATOL, "tight": TIGHT,
             "seed": seed, "reference_runs": n_ref}
     reference = {}
     for grid in {full.size: full, coarse.size: coarse}.values():
@@ -762,7 +763,7 @@ def markdown(rows, info, start):
         f"load average {start['load_average_start'][0]:.1f} at start, "
         f"{os.getloadavg()[0]:.1f} at end; {start['date']}.",
         "",
-        f"One run = the paper scenario over T = {info['T']:g} s, robot A's "
+        f"One run = the paper scenario over T = {info['horizon']:g} s, robot A's "
         f"start perturbed (seed {info['seed']}); rtol {info['rtol']:g}, atol "
         f"{info['atol']:g}. Reference: the package's per-run batch at rtol "
         f"{info['tight'][0]:g}, atol {info['tight'][1]:g} (the first "
@@ -814,7 +815,7 @@ def main(argv=None):
                                             + "\n")
 
     if args.smoke:
-        rows, info = measure((2,), T=0.5, repeat=1)
+        rows, info = measure((2,), horizon=0.5, repeat=1)
     else:
         skip = ()
         if args.paths:

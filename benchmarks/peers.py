@@ -222,7 +222,7 @@ def cold_compile_seconds():
     """
     code = ("import time; from mrac_control import twr; "
             "s = twr.paper_scenario(); t = time.perf_counter(); "
-            "twr.batch.simulate_batch([s] * 2, T=1.0); "
+            "twr.batch.simulate_batch([s] * 2, horizon=1.0); "
             "print(time.perf_counter() - t)")
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache,
@@ -232,7 +232,7 @@ def cold_compile_seconds():
     return float(done.stdout.split()[-1])
 
 
-def measure(n_values=(1, 100, 1000), T=20.0, repeat=None, seed=0,
+def measure(n_values=(1, 100, 1000), horizon=20.0, repeat=None, seed=0,
             cold=True):
     """Time every installed solver; return a list of rows (dicts).
 
@@ -251,7 +251,8 @@ def measure(n_values=(1, 100, 1000), T=20.0, repeat=None, seed=0,
     Missing peers are left out.
     """
     scenario = twr.paper_scenario()
-    grid = np.linspace(0.0, T, int(round(T / scenario.dt)) + 1)
+    T = horizon
+    grid = np.linspace(0.0, T, int(round(T / scenario.output_spacing)) + 1)
     postures = perturbed_postures(scenario, max(n_values), seed)
     solvers = {name: build(scenario, grid) for name, build in SOLVERS.items()}
     rows, reference = [], {}
@@ -287,7 +288,7 @@ def measure(n_values=(1, 100, 1000), T=20.0, repeat=None, seed=0,
         row["package_cpu_ratio"] = (package["runs_per_cpu_second"]
                                     / row["runs_per_cpu_second"])
     cold_s = cold_compile_seconds() if cold else None
-    return rows, {"T": T, "output_points": int(grid.size), "rtol": RTOL,
+    return rows, {"horizon": T, "output_points": int(grid.size), "rtol": RTOL,
                   "atol": ATOL, "seed": seed, "package_cold_compile_s": cold_s}
 
 
@@ -314,7 +315,7 @@ def markdown(rows, info):
         f"{m['load_average_start'][0]:.1f} at start, "
         f"{m['load_average_end'][0]:.1f} at end; {m['date']}.",
         "",
-        f"One run = the paper scenario over T = {info['T']:g} s, "
+        f"One run = the paper scenario over T = {info['horizon']:g} s, "
         f"{info['output_points']} output points, robot A's start perturbed "
         f"(seed {info['seed']}); rtol {info['rtol']:g}, atol "
         f"{info['atol']:g}.",
@@ -348,7 +349,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     start = machine()
     if args.smoke:
-        rows, extra = measure((2,), T=2.0, repeat=1, cold=False)
+        rows, extra = measure((2,), horizon=2.0, repeat=1, cold=False)
     else:
         rows, extra = measure()
     info = describe(extra, start)

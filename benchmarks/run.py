@@ -80,7 +80,7 @@ def realistic_base():
     """The realistic scenario of (e) and (f): figure eight, all effects."""
     robot = twr.RobotOptions(max_wheel_speed=15.0, saturation="scale",
                              time_constant=0.2, slip=0.9, noise_std=0.02,
-                             noise_dt=0.1)
+                             noise_spacing=0.1)
     return twr.trajectory_scenario(twr.figure_eight(),
                                    offset=(0.5, -0.5, 0.3), robot=robot)
 
@@ -156,10 +156,10 @@ from mrac_control import twr
 imported = time.perf_counter() - start
 {runs}
 start = time.perf_counter()
-twr.batch.simulate_batch(runs, T=1.0)
+twr.batch.simulate_batch(runs, horizon=1.0)
 first = time.perf_counter() - start
 start = time.perf_counter()
-twr.batch.simulate_batch(runs, T=1.0)
+twr.batch.simulate_batch(runs, horizon=1.0)
 print(imported, first, time.perf_counter() - start)
 """
 
@@ -204,7 +204,7 @@ def profile_fused(scenario):
     """Return the top entries of a profile of one fused simulation."""
     profiler = cProfile.Profile()
     profiler.enable()
-    twr.batch.simulate_fused(scenario, T=T)
+    twr.batch.simulate_fused(scenario, horizon=T)
     profiler.disable()
     stats = pstats.Stats(profiler)
     total = stats.total_tt
@@ -239,11 +239,11 @@ def main(argv=None):
     cold = [] if args.no_cold else cold_compile()
 
     # Warm-up: imports, numba's cache (compiles a loop once per machine).
-    twr.simulate(scenario, T=1.0)
-    twr.batch.simulate_fused(scenario, T=1.0)
-    twr.batch.simulate_batch([scenario] * 2, T=1.0)
-    twr.batch.simulate_batch(real_runs[:2], T=1.0)
-    twr.sweeps.monte_carlo(4, real, seed=0, T=1.0, progress=False)
+    twr.simulate(scenario, horizon=1.0)
+    twr.batch.simulate_fused(scenario, horizon=1.0)
+    twr.batch.simulate_batch([scenario] * 2, horizon=1.0)
+    twr.batch.simulate_batch(real_runs[:2], horizon=1.0)
+    twr.sweeps.monte_carlo(4, real, seed=0, horizon=1.0, progress=False)
 
     rows = []
 
@@ -255,10 +255,10 @@ def main(argv=None):
                      "cpu_seconds": min(cpu), "repeats": len(wall)})
 
     record("(a) interconnected loop", "a",
-           timed(lambda: twr.simulate(scenario, T=T), repeat))
+           timed(lambda: twr.simulate(scenario, horizon=T), repeat))
     funcs = [lambda: solve_paper(checked, x0, grid, *TOL_A),
-             lambda: twr.batch.simulate_fused(scenario, T=T),
-             lambda: twr.batch.simulate_fused(scenario, T=T,
+             lambda: twr.batch.simulate_fused(scenario, horizon=T),
+             lambda: twr.batch.simulate_fused(scenario, horizon=T,
                                          driver="input_output_response")]
     times = interleaved(funcs, 4 * repeat)
     record("(b) hand-written rhs + solve_ivp", "b", times[0])
@@ -271,11 +271,11 @@ def main(argv=None):
             reps = {1: 3 * repeat, 100: repeat, 1000: max(1, repeat - 1)}[n]
             runs = [scenario] * n
             record("(d) paper batch", "d", timed(
-                lambda: twr.batch.simulate_batch(runs, T=T, rtol=tol[0],
+                lambda: twr.batch.simulate_batch(runs, horizon=T, rtol=tol[0],
                                             atol=tol[1]), reps),
                 n=n, engine="numba", tol=tol)
     record("(d) paper batch, Python engine", "d_python", timed(
-        lambda: twr.batch.simulate_batch([scenario] * 10, T=T, engine="python"),
+        lambda: twr.batch.simulate_batch([scenario] * 10, horizon=T, engine="python"),
         1), n=10, engine="python", tol=TOL_BATCH)
     record("(e) realistic batch (figure eight, all effects)", "e", timed(
         lambda: twr.batch.simulate_batch(real_runs), max(1, repeat - 1)),
@@ -303,7 +303,7 @@ def main(argv=None):
     profile = profile_fused(scenario)
     solution = solve_paper(checked, x0, grid, *TOL_A)
     info["load_average_end"] = os.getloadavg()
-    result = {"machine": info, "T": T, "targets": TARGETS, "rows": rows,
+    result = {"machine": info, "horizon": T, "targets": TARGETS, "rows": rows,
               "fused_profile": profile, "cold_compile": cold,
               "rhs_evaluations": int(solution.nfev),
               "output_points": int(grid.size), "figures": figures(rows)}
@@ -342,7 +342,7 @@ def markdown(result):
         f"{m['load_average_start'][0]:.1f} at start, "
         f"{m['load_average_end'][0]:.1f} at end; {m['date']}.",
         "",
-        f"One run = the paper scenario over T = {result['T']:g} s, outputs "
+        f"One run = the paper scenario over T = {result['horizon']:g} s, outputs "
         f"every 0.01 s ({result['output_points']} points); (e), (f): the "
         f"realistic figure eight over 30 s.",
         "",

@@ -56,7 +56,7 @@ def main(argv=None):
     print("\n".join(lines))
     for name, rule in (("mrac", "euler"), ("mrac", "trapezoidal"),
                        ("lqr", None), ("kanayama", None)):
-        samples = twr.simulate(scenario, T=10.0, controller=name,
+        samples = twr.simulate(scenario, horizon=10.0, controller=name,
                                sample_time=Ts, discretization=rule).samples
         ctrl = twr.TrackingController(scenario, Ts, controller=name,
                                       discretization=rule)

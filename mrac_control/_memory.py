@@ -150,7 +150,8 @@ def check_noise_grid(horizon, dt, channels, memory_limit, name, copies=1):
     memory_limit : float or None
         The limit in bytes (None: `default_memory_limit`).
     name : str
-        The name of `dt` for the user (``'noise_dt'``, ``'dt'``).
+        The name of `dt` for the user (``'noise_spacing'``,
+        ``'spacing'``).
     copies : int, optional
         Grids of this size held at once (default 1).
 

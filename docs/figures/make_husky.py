@@ -21,7 +21,7 @@ CONTROLLERS = ["kanayama", "place", "mrac_matched_bias", "lqi", "lqr", "mrac"]
 
 def run(case):
     name, unwrap = case
-    response = simulate_bullet(name, CIRCLE, T=40.0, offset=(0.0, -1.0, 0.0),
+    response = simulate_bullet(name, CIRCLE, horizon=40.0, offset=(0.0, -1.0, 0.0),
                                robot=HuskyOptions(unwrap_heading=unwrap))
     d = np.hypot(response.outputs["x_e"], response.outputs["y_e"])
     late = response.time >= 30.0

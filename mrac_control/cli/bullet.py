@@ -44,10 +44,10 @@ def add_parser(subparsers):
                         choices=HUSKY_INNER_LOOPS, metavar="LOOP",
                         help="inner velocity loop(s): none, pi or adaptive "
                              "(default none)")
-    parser.add_argument("--T", type=positive_float, default=40.0,
+    parser.add_argument("--horizon", type=positive_float, default=40.0,
                         metavar="SECONDS", help="horizon (default 40)")
-    parser.add_argument("--Ts", type=positive_float, default=0.02,
-                        metavar="SECONDS",
+    parser.add_argument("--sample-time", type=positive_float, default=0.02,
+                        metavar="SECONDS", dest="sample_time",
                         help="sample time of the controllers (default 0.02)")
     parser.add_argument("--out", default=None, metavar="DIR",
                         help="folder of the figures (default: no figures)")
@@ -83,10 +83,11 @@ def run(args):
     controllers = tuple(dict.fromkeys(args.controller or HUSKY_CONTROLLERS))
     trajectories = tuple(dict.fromkeys(args.trajectory or ("circle",)))
     inner_loops = tuple(dict.fromkeys(args.inner or ("none",)))
-    check_horizon(args.T, args.Ts)
+    check_horizon(args.horizon, args.sample_time)
     out = None if args.out is None else check_out_dir(args.out)
-    result = husky_study(controllers, trajectories, args.T,
-                         inner_loops=inner_loops, Ts=args.Ts, progress=True,
+    result = husky_study(controllers, trajectories, args.horizon,
+                         inner_loops=inner_loops,
+                         sample_time=args.sample_time, progress=True,
                          return_responses=out is not None)
     frame, responses = result if out is not None else (result, {})
     written = []
@@ -106,7 +107,8 @@ def run(args):
             plt.close(fig)
             written.append(str(path))
     if args.json:
-        print(json.dumps({"T": args.T, "Ts": args.Ts,
+        print(json.dumps({"horizon": args.horizon,
+                          "sample_time": args.sample_time,
                           "rows": _records(frame), "figures": written},
                          indent=2))
         return 0

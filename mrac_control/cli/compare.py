@@ -32,7 +32,7 @@ def add_parser(subparsers):
                         choices=CONTROLLERS, metavar="NAME",
                         help="controller(s) to run (default all: "
                              f"{', '.join(DEFAULT_CONTROLLERS)})")
-    parser.add_argument("--T", type=positive_float, default=None,
+    parser.add_argument("--horizon", type=positive_float, default=None,
                         metavar="SECONDS",
                         help="horizon (default each scenario's own)")
     parser.add_argument("--band", type=positive_float, default=0.05,
@@ -74,9 +74,9 @@ def run(args):
     scenarios = tuple(dict.fromkeys(args.scenario or DEFAULT_SCENARIOS))
     controllers = tuple(dict.fromkeys(args.controller or DEFAULT_CONTROLLERS))
     for name in scenarios:
-        check_horizon(args.T, SCENARIOS[name]().dt)
+        check_horizon(args.horizon, SCENARIOS[name]().output_spacing)
     out = figure_folder(args)
-    responses = run_comparison(controllers, scenarios, args.T)
+    responses = run_comparison(controllers, scenarios, args.horizon)
     frame = comparison_table(responses, args.band)
     written = []
     if out is not None:

@@ -74,8 +74,8 @@ def check_out_dir(text, option="--out"):
     return path
 
 
-def check_horizon(T, dt, option="--T"):
-    """Refuse a horizon shorter than one output step `dt`."""
-    if T is not None and T < dt:
-        raise ValueError(f"{option}: {T:g} s is shorter than one output "
-                         f"step ({dt:g} s)")
+def check_horizon(horizon, spacing, option="--horizon"):
+    """Refuse a horizon shorter than one output step `spacing`."""
+    if horizon is not None and horizon < spacing:
+        raise ValueError(f"{option}: {horizon:g} s is shorter than one "
+                         f"output step ({spacing:g} s)")

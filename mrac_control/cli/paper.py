@@ -23,7 +23,7 @@ def add_parser(subparsers):
         description="Simulate the paper's Sec. 4 scenario, write Fig. 3 "
                     "(paths), Fig. 4 (postures) and the gains as PNG, and "
                     "print a summary.")
-    parser.add_argument("--T", type=positive_float, default=None,
+    parser.add_argument("--horizon", type=positive_float, default=None,
                         metavar="SECONDS", help="horizon (default 30 s)")
     parser.add_argument("--out", default=None, metavar="DIR",
                         help="folder of the figures (default ./figures; "
@@ -119,9 +119,9 @@ def run(args):
     from ..twr.metrics import tracking_summary
 
     scenario = paper_scenario()
-    check_horizon(args.T, scenario.dt)
+    check_horizon(args.horizon, scenario.output_spacing)
     out = figure_folder(args)
-    response = simulate(scenario, T=args.T, sample_time=args.sample_time,
+    response = simulate(scenario, horizon=args.horizon, sample_time=args.sample_time,
                         delay=args.delay)
     written = []
     if out is not None:

@@ -40,7 +40,7 @@ def add_parser(subparsers):
                         help="number of runs")
     parser.add_argument("--seed", type=_seed, default=None,
                         help="seed of the random draws (default: fresh)")
-    parser.add_argument("--T", type=positive_float, default=None,
+    parser.add_argument("--horizon", type=positive_float, default=None,
                         metavar="SECONDS", help="horizon (default 30 s)")
     parser.add_argument("--band", type=positive_float, default=0.05,
                         metavar="METRES",
@@ -69,7 +69,8 @@ def distribution(values):
 def _summary(frame, args):
     settled = frame["settled"].to_numpy()
     return {
-        "n": int(len(frame)), "seed": args.seed, "T": frame.attrs["T"],
+        "n": int(len(frame)), "seed": args.seed,
+        "horizon": frame.attrs["horizon"],
         "band": frame.attrs["band"], "engine": frame.attrs["engine"],
         "runs_per_second": frame.attrs["runs_per_second"],
         "settled": int(settled.sum()),
@@ -87,7 +88,8 @@ def run(args):
     """Run the subcommand; return the exit code."""
     from ..twr.sweeps import monte_carlo
 
-    frame = monte_carlo(args.n, seed=args.seed, T=args.T, band=args.band,
+    frame = monte_carlo(args.n, seed=args.seed, horizon=args.horizon,
+                        band=args.band,
                         progress=False if args.json else None)
     summary = _summary(frame, args)
     if args.json:
@@ -97,7 +99,7 @@ def run(args):
                                    for q in QUANTILES)
     band_cm = 100 * summary["band"]
     print(f"Monte Carlo: {summary['n']} runs of the paper scenario, "
-          f"T = {summary['T']:g} s, seed {summary['seed']}")
+          f"horizon {summary['horizon']:g} s, seed {summary['seed']}")
     print(header)
     print(_row("settling time", "s", summary["settling_time"]))
     print(_row("final position error", "m", summary["final_position"]))

@@ -86,9 +86,9 @@ def run_uncertainty(args):
 
     grid = study_grid(args.robot, args.uncertainty)
     controllers = tuple(dict.fromkeys(args.controller or STUDY_CONTROLLERS))
-    T = 30.0 if args.T is None else args.T
+    horizon = 30.0 if args.horizon is None else args.horizon
     out = figure_folder(args)
-    frame = uncertainty_study(controllers, grid, T=T, engine="batch",
+    frame = uncertainty_study(controllers, grid, horizon=horizon, engine="batch",
                              progress=True)
     written = []
     if out is not None:
@@ -101,12 +101,12 @@ def run_uncertainty(args):
                 plt.close(fig)
                 written.append(str(path))
     if args.json:
-        print(json.dumps({"T": T, "rows": _records(frame),
+        print(json.dumps({"horizon": horizon, "rows": _records(frame),
                           "figures": written}, indent=2))
     else:
         print(uncertainty_table(frame))
         print(f"\nsteady position error [m]: largest over the last 5 s of "
-              f"T = {T:g} s ('div': the run diverged)\n")
+              f"the horizon of {horizon:g} s ('div': the run diverged)\n")
         print(uncertainty_table(frame, metric="iae_after"))
         print("\nIAE of the position error after the change [m s] (from "
               "t = 0 for constant cases)")

@@ -35,10 +35,10 @@ _A, _B, _AM, _BM = -1.0, 0.5, -2.0, 2.0
 _THETA_STAR = np.array([_BM / _B, -(_AM - _A) / _B])
 
 
-def astrom_time(T=100.0, dt=0.1):
-    """Return the examples' time grid ``numpy.arange(0, T, dt)``."""
-    return np.arange(0.0, as_positive_scalar(T, "T"),
-                     as_positive_scalar(dt, "dt"))
+def astrom_time(horizon=100.0, output_spacing=0.1):
+    """Return the examples' time grid ``numpy.arange(0, horizon, output_spacing)``."""
+    return np.arange(0.0, as_positive_scalar(horizon, "horizon"),
+                     as_positive_scalar(output_spacing, "output_spacing"))
 
 
 def astrom_reference(t):
@@ -54,11 +54,11 @@ def _siso_blocks():
     return plant, model
 
 
-def _run(law, T, rtol, atol, name, theta_labels):
+def _run(law, horizon, rtol, atol, name, theta_labels):
     plant, model = _siso_blocks()
     loop = ct.interconnect([plant, model, law], inputs=["r"],
                            outputs=["y", "ym", "u"], name="astrom")
-    t = astrom_time(T)
+    t = astrom_time(horizon)
     resp = simulate(loop, t, astrom_reference(t), initial_state(loop),
                     rtol=rtol, atol=atol)
     rows = [resp.state_labels.index(label) for label in theta_labels]
@@ -70,7 +70,7 @@ def _run(law, T, rtol, atol, name, theta_labels):
     return resp, summary
 
 
-def astrom_mit(gamma=1.0, *, T=100.0, normalised=False, rtol=1e-6,
+def astrom_mit(gamma=1.0, *, horizon=100.0, normalised=False, rtol=1e-6,
                atol=1e-9):
     """Simulate Example 5.2 (MIT rule) at adaptation gain `gamma`.
 
@@ -78,7 +78,7 @@ def astrom_mit(gamma=1.0, *, T=100.0, normalised=False, rtol=1e-6,
     ----------
     gamma : float, optional
         Adaptation gain, > 0. Default 1.
-    T : float, optional
+    horizon : float, optional
         Horizon (s). Default 100.
     normalised : bool, optional
         Use the normalised MIT rule (see `mrac_control.mit_rule_law`).
@@ -96,17 +96,17 @@ def astrom_mit(gamma=1.0, *, T=100.0, normalised=False, rtol=1e-6,
         (4, 2).
     """
     law = mit_rule_law(-_AM, gamma=gamma, normalised=normalised)
-    return _run(law, T, rtol, atol, f"astrom_5.2/gamma={gamma}", ["mit_theta1", "mit_theta2"])
+    return _run(law, horizon, rtol, atol, f"astrom_5.2/gamma={gamma}", ["mit_theta1", "mit_theta2"])
 
 
-def astrom_lyapunov(gamma=1.0, *, T=100.0, rtol=1e-6, atol=1e-9):
+def astrom_lyapunov(gamma=1.0, *, horizon=100.0, rtol=1e-6, atol=1e-9):
     """Simulate Example 5.7 (Lyapunov rule) at adaptation gain `gamma`.
 
     Parameters
     ----------
     gamma : float, optional
         Adaptation gain, > 0. Default 1.
-    T : float, optional
+    horizon : float, optional
         Horizon (s). Default 100.
     rtol, atol : float, optional
         Tolerances of the solver (`scipy.integrate.solve_ivp`).
@@ -122,4 +122,4 @@ def astrom_lyapunov(gamma=1.0, *, T=100.0, rtol=1e-6, atol=1e-9):
     law = adaptive_law(_B, 2.0, K1_0=0.0, K2_0=0.0, gamma_x=gamma,
                        gamma_r=gamma, law_form="transpose",
                        inputs=["y", "ym", "r"], outputs=["u"], name="mrac")
-    return _run(law, T, rtol, atol, f"astrom_5.7/gamma={gamma}", ["mrac_K2[0,0]", "mrac_K1[0,0]"])
+    return _run(law, horizon, rtol, atol, f"astrom_5.7/gamma={gamma}", ["mrac_K2[0,0]", "mrac_K1[0,0]"])

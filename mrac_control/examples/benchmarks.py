@@ -46,10 +46,10 @@ MSD_AM = np.array([[0.0, 1.0], [-4.0, -2.8]])
 MSD_BM = np.array([[0.0], [4.0]])
 
 
-def _grid(T, dt):
-    T = as_positive_scalar(T, "T")
-    dt = as_positive_scalar(dt, "dt")
-    return np.linspace(0.0, T, int(round(T / dt)) + 1)
+def _grid(horizon, output_spacing):
+    horizon = as_positive_scalar(horizon, "horizon")
+    output_spacing = as_positive_scalar(output_spacing, "output_spacing")
+    return np.linspace(0.0, horizon, int(round(horizon / output_spacing)) + 1)
 
 
 def _state_plant(A, B, name="plant"):
@@ -59,18 +59,18 @@ def _state_plant(A, B, name="plant"):
                  states=[f"x[{i}]" for i in range(n)], name=name)
 
 
-def satellite_spin(T=20.0, *, a=10.0, gamma=100.0, dt=0.01, **options):
+def satellite_spin(horizon=20.0, *, a=10.0, gamma=100.0, output_spacing=0.01, **options):
     """Simulate the MIMO satellite-spin MRAC benchmark.
 
     Parameters
     ----------
-    T : float, optional
+    horizon : float, optional
         Horizon (s), default 20.
     a : float, optional
         Spin coupling a (default 10).
     gamma : float, optional
         Learning rate of K1 and K2 (default 100; P = I/10).
-    dt : float, optional
+    output_spacing : float, optional
         Output spacing (s).
     **options
         Further keywords of `adaptive_law`.
@@ -102,29 +102,29 @@ def satellite_spin(T=20.0, *, a=10.0, gamma=100.0, dt=0.01, **options):
         outputs=["x[0]", "x[1]", "xm[0]", "xm[1]", "u[0]", "u[1]", "r[0]",
                  "r[1]"], name="satellite")
     x0 = initial_state(loop)
-    resp = simulate(loop, _grid(T, dt), 0.0, x0, rtol=1e-6, atol=1e-8)
+    resp = simulate(loop, _grid(horizon, output_spacing), 0.0, x0, rtol=1e-6, atol=1e-8)
     K1, K2 = gain_trajectories(resp)
     final = {"K1": K1[:, :, -1], "K2": K2[:, :, -1]}
     true = {"K1": A - Am, "K2": Bm}
     summary = BenchmarkSummary(
         "satellite_spin", window_rms(resp, ["x[0]", "x[1]"],
-                                     ["xm[0]", "xm[1]"], (T / 2, T)),
-        (T / 2, T), final, true,
+                                     ["xm[0]", "xm[1]"], (horizon / 2, horizon)),
+        (horizon / 2, horizon), final, true,
         {k: relative_error(final[k], true[k]) for k in final})
     return resp, summary
 
 
-def mass_spring_damper(T=60.0, *, gamma_A=10.0, gamma_B=10.0, dt=0.02,
+def mass_spring_damper(horizon=60.0, *, gamma_A=10.0, gamma_B=10.0, output_spacing=0.02,
                        **options):
     """Simulate indirect MRAC on a mass-spring-damper.
 
     Parameters
     ----------
-    T : float, optional
+    horizon : float, optional
         Horizon (s), default 60.
     gamma_A, gamma_B : float, optional
         Learning rates of the estimates (default 10).
-    dt : float, optional
+    output_spacing : float, optional
         Output spacing (s).
     **options
         Further keywords of `indirect_adaptive_law` (``Q``, ``b_min``).
@@ -151,7 +151,7 @@ def mass_spring_damper(T=60.0, *, gamma_A=10.0, gamma_B=10.0, dt=0.02,
         outputs=["x[0]", "x[1]", "xm[0]", "xm[1]", "u[0]", "r[0]",
                  "xhat[0]", "xhat[1]"], name="msd")
     x0 = initial_state(loop)
-    resp = simulate(loop, _grid(T, dt), 0.0, x0, rtol=1e-6, atol=1e-8)
+    resp = simulate(loop, _grid(horizon, output_spacing), 0.0, x0, rtol=1e-6, atol=1e-8)
     labels = list(resp.state_labels)
     end = resp.states[:, -1]
     Ah = np.array([[end[labels.index(f"indirect_A_hat[{i},{j}]")]
@@ -163,8 +163,8 @@ def mass_spring_damper(T=60.0, *, gamma_A=10.0, gamma_B=10.0, dt=0.02,
     true = {"A_hat": MSD_A, "B_hat": MSD_B}
     summary = BenchmarkSummary(
         "mass_spring_damper", window_rms(resp, ["x[0]", "x[1]"],
-                                         ["xm[0]", "xm[1]"], (T / 2, T)),
-        (T / 2, T), final, true,
+                                         ["xm[0]", "xm[1]"], (horizon / 2, horizon)),
+        (horizon / 2, horizon), final, true,
         {k: relative_error(final[k], true[k]) for k in true})
     return resp, summary
 
@@ -215,8 +215,8 @@ def _l1_plant():
                          states=["x[0]", "x[1]"], name="plant")
 
 
-def l1_benchmark(T=20.0, controller="l1", *, gamma=1000.0, lowpass=10.0,
-                 bound=10.0, dt=0.005, rtol=1e-6, atol=1e-8):
+def l1_benchmark(horizon=20.0, controller="l1", *, gamma=1000.0, lowpass=10.0,
+                 bound=10.0, output_spacing=0.005, rtol=1e-6, atol=1e-8):
     """Run L1 or direct MRAC on a plant with matched uncertainty.
 
     Plant :math:`\\dot x = A_m x + B(u + \\theta^T x + \\sigma)` with
@@ -230,7 +230,7 @@ def l1_benchmark(T=20.0, controller="l1", *, gamma=1000.0, lowpass=10.0,
 
     Parameters
     ----------
-    T : float, optional
+    horizon : float, optional
         Horizon (s). Default 20.
     controller : {'l1', 'mrac'}, optional
         The controller. Default ``'l1'``.
@@ -241,7 +241,7 @@ def l1_benchmark(T=20.0, controller="l1", *, gamma=1000.0, lowpass=10.0,
         Bandwidth (rad/s) of the L1 filter. Default 10.
     bound : float, optional
         Projection bound of the L1 estimates. Default 10.
-    dt : float, optional
+    output_spacing : float, optional
         Output spacing (s). Default 0.005.
     rtol, atol : float, optional
         Tolerances of the solver (`scipy.integrate.solve_ivp`).
@@ -277,9 +277,9 @@ def l1_benchmark(T=20.0, controller="l1", *, gamma=1000.0, lowpass=10.0,
     loop = ct.interconnect([source, _l1_plant(), model, law], inputs=[],
                            outputs=outputs, name="l1_benchmark")
     x0 = initial_state(loop)
-    resp = simulate(loop, _grid(T, dt), 0.0, x0, rtol=rtol, atol=atol)
+    resp = simulate(loop, _grid(horizon, output_spacing), 0.0, x0, rtol=rtol, atol=atol)
     summary = BenchmarkSummary(
         f"l1_benchmark/{controller}",
-        window_rms(resp, ["x[0]"], ["xm[0]"], (T / 2, T)), (T / 2, T),
+        window_rms(resp, ["x[0]"], ["xm[0]"], (horizon / 2, horizon)), (horizon / 2, horizon),
         extra={"reference_gain": kg})
     return resp, summary

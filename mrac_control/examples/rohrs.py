@@ -236,18 +236,18 @@ def rohrs_loop(modification=None, *, reference=None, **options):
     return loop, initial_state(loop)
 
 
-def simulate_rohrs(T=100.0, modification=None, *, dt=0.02, guards=None,
+def simulate_rohrs(horizon=100.0, modification=None, *, output_spacing=0.02, guards=None,
                    reference=None, method="RK45", rtol=1e-5, atol=1e-8,
                    **options):
     """Simulate the Rohrs example, reporting divergence.
 
     Parameters
     ----------
-    T : float, optional
+    horizon : float, optional
         Horizon in seconds (default 100).
     modification : None, str or Modification, optional
         See `adaptive_law`; e.g. ``'sigma'`` with ``sigma=0.2``.
-    dt : float, optional
+    output_spacing : float, optional
         Output spacing (default 0.02 s, about 20 samples per period of
         the 16.1 rad/s component of r).
     guards : mrac_control.Guards, optional
@@ -280,12 +280,12 @@ def simulate_rohrs(T=100.0, modification=None, *, dt=0.02, guards=None,
         (:math:`-k_y`) and ``mrac_K2[0,0]`` (:math:`k_r`); attributes
         ``diverged`` and ``divergence``.
     """
-    T = as_positive_scalar(T, "T")
-    dt = as_positive_scalar(dt, "dt")
-    if dt > T:
-        raise ValueError(f"dt: must not exceed T ({T}), got {dt}")
+    horizon = as_positive_scalar(horizon, "horizon")
+    output_spacing = as_positive_scalar(output_spacing, "output_spacing")
+    if output_spacing > horizon:
+        raise ValueError(f"output_spacing: must not exceed horizon ({horizon}), got {output_spacing}")
     loop, x0 = rohrs_loop(modification, reference=reference, **options)
-    timepts = np.linspace(0.0, T, int(round(T / dt)) + 1)
+    timepts = np.linspace(0.0, horizon, int(round(horizon / output_spacing)) + 1)
     if guards is None:
         guards = Guards(gain_bound=100.0, bounds={"y": 100.0})
     return simulate(loop, timepts, 0.0, x0, guards=guards, method=method,

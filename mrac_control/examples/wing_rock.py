@@ -205,17 +205,17 @@ def wing_rock_loop(features=True, *, reference=None, W_star=WING_ROCK_W_STAR,
     return loop, x0, law
 
 
-def wing_rock(T=40.0, features=True, *, dt=0.01, rtol=1e-6, atol=1e-8,
+def wing_rock(horizon=40.0, features=True, *, output_spacing=0.01, rtol=1e-6, atol=1e-8,
               reference=None, **options):
     """Simulate the wing-rock benchmark.
 
     Parameters
     ----------
-    T : float, optional
+    horizon : float, optional
         Horizon (s), default 40.
     features : bool, optional
         With (default) or without the adaptive term W^T phi.
-    dt : float, optional
+    output_spacing : float, optional
         Output spacing (s).
     rtol, atol : float, optional
         `scipy.integrate.solve_ivp` tolerances (RK45).
@@ -232,10 +232,10 @@ def wing_rock(T=40.0, features=True, *, dt=0.01, rtol=1e-6, atol=1e-8,
     summary : BenchmarkSummary
         See `wing_rock_summary` (window 20-40 s, or the last half).
     """
-    T = as_positive_scalar(T, "T")
-    dt = as_positive_scalar(dt, "dt")
+    horizon = as_positive_scalar(horizon, "horizon")
+    output_spacing = as_positive_scalar(output_spacing, "output_spacing")
     loop, x0, _ = wing_rock_loop(features, reference=reference, **options)
-    timepts = np.linspace(0.0, T, int(round(T / dt)) + 1)
+    timepts = np.linspace(0.0, horizon, int(round(horizon / output_spacing)) + 1)
     response = simulate(loop, timepts, 0.0, x0, rtol=rtol, atol=atol)
     name = "wing_rock/" + (features.kind if isinstance(features, Features)
                            else "features" if features else "no features")
@@ -245,13 +245,13 @@ def wing_rock(T=40.0, features=True, *, dt=0.01, rtol=1e-6, atol=1e-8,
 def wing_rock_summary(response, name="wing_rock", window=None):
     """Return the tracking-error RMS and the final W of a response.
 
-    ``window`` defaults to (T/2, T) (20-40 s for the benchmark). The
+    ``window`` defaults to (horizon/2, horizon) (20-40 s for the benchmark). The
     error is :math:`\\|x - x_m\\|`; ``final['W']`` and
     ``relative_error['W']`` (against `WING_ROCK_W_STAR`) are present
     when the law adapts W.
     """
-    T = float(response.time[-1])
-    window = (T / 2.0, T) if window is None else tuple(window)
+    horizon = float(response.time[-1])
+    window = (horizon / 2.0, horizon) if window is None else tuple(window)
     rms = window_rms(response, _STATES, ["xm[0]", "xm[1]"], window)
     labels = [f"mrac_W[{k},0]" for k in range(6)]
     final, true, rel = {}, {}, {}
@@ -276,8 +276,8 @@ def wing_rock_steps_reference(t):
     return WING_ROCK_LEVELS[k]
 
 
-def wing_rock_steps(T=40.0, concurrent=True, *, size=10, sample_time=0.2,
-                    cl_gain=1.0, dt=0.01, rtol=1e-6, atol=1e-8, **options):
+def wing_rock_steps(horizon=40.0, concurrent=True, *, size=10, sample_time=0.2,
+                    cl_gain=1.0, output_spacing=0.01, rtol=1e-6, atol=1e-8, **options):
     """Wing rock on a step reference, plain law or concurrent learning.
 
     The plant, law and settings of `wing_rock`, r piecewise constant
@@ -289,14 +289,14 @@ def wing_rock_steps(T=40.0, concurrent=True, *, size=10, sample_time=0.2,
 
     Parameters
     ----------
-    T : float, optional
+    horizon : float, optional
         Horizon (s), default 40.
     concurrent : bool, optional
         With (default) or without concurrent learning.
     size, sample_time, cl_gain : optional
         Stack size, recording interval (s) and weight of the stack's
         term (see `mrac_control.concurrent_learning`).
-    dt, rtol, atol : float, optional
+    output_spacing, rtol, atol : float, optional
         Output spacing and solver tolerances.
     **options
         Keywords of `adaptive_law`.
@@ -307,13 +307,13 @@ def wing_rock_steps(T=40.0, concurrent=True, *, size=10, sample_time=0.2,
         As `wing_rock`; with concurrent learning the attribute
         ``history`` holds the final stack.
     summary : BenchmarkSummary
-        ``relative_error['W']`` is :math:`\\|W - W^*\\| / \\|W^*\\|` at T.
+        ``relative_error['W']`` is :math:`\\|W - W^*\\| / \\|W^*\\|` at horizon.
     """
     from ..blocks.concurrent import concurrent_learning
     from ..sim.history import concurrent_response
 
-    T = as_positive_scalar(T, "T")
-    timepts = np.linspace(0.0, T, int(round(T / as_positive_scalar(dt, "dt")))
+    horizon = as_positive_scalar(horizon, "horizon")
+    timepts = np.linspace(0.0, horizon, int(round(horizon / as_positive_scalar(output_spacing, "output_spacing")))
                           + 1)
     kwargs = {"solve_ivp_kwargs": {"rtol": rtol, "atol": atol}}
     if concurrent:

@@ -2,7 +2,7 @@
 
 A robot the package did not write: `pybullet_data`'s Husky (a four-wheel
 skid-steer robot of about 50 kg), simulated by Bullet headless, driven by
-any `TrackingController` at a sample time Ts. At each sample the
+any `TrackingController` at a sample time `sample_time`. At each sample the
 controller reads the measured posture (Bullet's base position and yaw)
 and the reference of a `Trajectory`; its commands are clipped to the
 robot's limits, turned into wheel speeds from the nominal geometry,
@@ -68,14 +68,15 @@ class HeldCommand:
     ----------
     u, r : float
         Forward speed (m/s) and turn rate (rad/s) to command, finite.
-    Ts : float, optional
+    sample_time : float, optional
         Sample time (s), > 0. Default 0.02.
     """
 
-    def __init__(self, u, r, Ts=0.02):
+    def __init__(self, u, r, sample_time=0.02):
         self.command = (float(as_vector(u, "u", 1)[0]),
                         float(as_vector(r, "r", 1)[0]))
-        self.Ts = as_sample_time(Ts, "Ts", allow_continuous=False)
+        self.sample_time = as_sample_time(sample_time, "sample_time",
+                                          allow_continuous=False)
 
     def step(self, t, measured_posture, reference):
         """Return the held command, whatever the posture.
@@ -117,12 +118,13 @@ def _controller(controller, scenario, Ts, discretization, design):
                         f"object with step(t, measured_posture, reference)"
                         f" such as TrackingController, got "
                         f"{type(controller).__name__}")
-    own = getattr(controller, "Ts", None)
+    own = getattr(controller, "sample_time", None)
     if Ts is not None and own is not None and own != Ts:
-        raise ValueError(f"controller: sampled at Ts = {own}, not the "
-                         f"given Ts = {Ts}")
+        raise ValueError(f"controller: sampled at sample_time = {own}, not "
+                         f"the given sample_time = {Ts}")
     if Ts is None and own is None:
-        raise ValueError("Ts: needed for a controller without a Ts")
+        raise ValueError("sample_time: needed for a controller without a "
+                         "sample_time")
     return controller
 
 
@@ -149,8 +151,9 @@ def _design_limits(value, robot_limits):
 def _check_feasible(trajectory, times, limits):
     """Refuse a reference the robot cannot follow within its limits."""
     report = check_feasibility(trajectory, max_speed=limits.speed,
-                               max_yaw_rate=limits.turn_rate, T=times[-1],
-                               dt=times[1] - times[0])   # the sample times
+                               max_yaw_rate=limits.turn_rate,
+                               horizon=times[-1],
+                               output_spacing=times[1] - times[0])
     if not report:
         worst = report.violations[0]
         what = worst.constraint.replace("_", " ")
@@ -166,10 +169,11 @@ def _unwrap_step(previous, angle):
     return previous + float(wrapped(angle - previous))
 
 
-def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
+def simulate_bullet(controller, trajectory, horizon=None, *, sample_time=None,
+                    robot=None,
                     offset=(0.0, 0.0, 0.0), seed=0, discretization=None,
                     inner_loop=None, design_limits=None):
-    """Simulate the Bullet Husky tracking a trajectory, stepped at Ts.
+    """Simulate the Bullet Husky tracking a trajectory, sampled.
 
     Robot A is the Husky, started at the trajectory's initial posture
     plus `offset` and left to settle on the ground for 0.25 s; the
@@ -185,7 +189,7 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
         \\omega_{R,L} = \\frac{u \\pm b r / 2}{R}
 
     with the R and b read from the URDF, and held over the sample
-    (``ceil(Ts / robot.time_step)`` equal physics steps). One Bullet
+    (``ceil(sample_time / robot.time_step)`` equal physics steps). One Bullet
     client per call, connected and disconnected here.
 
     Parameters
@@ -200,11 +204,13 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
         (``measured_velocity``).
     trajectory : Trajectory
         The reference, e.g. ``circle(radius=4, speed=0.8)``.
-    T : float, optional
-        Horizon (s), >= Ts; default the trajectory's duration. The
-        samples run to the last multiple of Ts not beyond T.
-    Ts : float, optional
-        Sample time (s), > 0. Default the controller's ``Ts``, else 0.02.
+    horizon : float, optional
+        Horizon (s), >= `sample_time`; default the trajectory's
+        duration. The samples run to the last multiple of `sample_time`
+        not beyond `horizon`.
+    sample_time : float, optional
+        Sample time (s), > 0. Default the controller's ``sample_time``,
+        else 0.02.
     robot : HuskyOptions, optional
         Limits, motor force, friction, noise. Default ``HuskyOptions()``.
     offset : sequence of 3 floats, optional
@@ -251,7 +257,7 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
     Raises
     ------
     ValueError, TypeError
-        For a bad controller, trajectory, horizon, Ts or option, or a
+        For a bad controller, trajectory, horizon, sample_time or option, or a
         trajectory whose speed or turn rate is beyond the robot's
         limits; the message names the argument.
 
@@ -260,29 +266,30 @@ def simulate_bullet(controller, trajectory, T=None, *, Ts=None, robot=None,
     >>> from mrac_control import twr
     >>> from mrac_control.twr.bullet import simulate_bullet
     >>> run = simulate_bullet("kanayama", twr.circle(radius=4, speed=0.8),
-    ...                       T=2.0)
+    ...                       horizon=2.0)
     >>> bool(run.flipped)
     False
     """
     if not isinstance(trajectory, Trajectory):
         raise TypeError(f"trajectory: expected a Trajectory, got "
                         f"{type(trajectory).__name__}")
-    Ts = None if Ts is None else as_sample_time(Ts, "Ts",
-                                                allow_continuous=False)
+    Ts = None if sample_time is None else as_sample_time(
+        sample_time, "sample_time", allow_continuous=False)
     robot = as_husky_options(robot)
     delta = as_vector(offset, "offset", 3)
     limits = CommandLimits(robot.max_speed, robot.max_turn_rate)
     design = _design_limits(design_limits, limits)
-    scenario = trajectory_scenario(trajectory, offset=delta, T=T).replace(
+    scenario = trajectory_scenario(trajectory, offset=delta,
+                                   horizon=horizon).replace(
         limits=design if isinstance(controller, str) else None,
         inner_loop=inner_loop)
     controller = _controller(controller, scenario, Ts, discretization,
                              design_limits)
-    Ts = float(controller.Ts) if Ts is None else Ts
-    if scenario.T < Ts:
-        raise ValueError(f"T: shorter than one sample (Ts = {Ts:g} s), got "
-                         f"{scenario.T:g}")
-    count = int(np.floor(scenario.T / Ts * (1 + 1e-12)))
+    Ts = float(controller.sample_time) if Ts is None else Ts
+    if scenario.horizon < Ts:
+        raise ValueError(f"horizon: shorter than one sample (sample_time = "
+                         f"{Ts:g} s), got {scenario.horizon:g}")
+    count = int(np.floor(scenario.horizon / Ts * (1 + 1e-12)))
     substeps = int(np.ceil(Ts / robot.time_step * (1 - 1e-12)))
     times = Ts * np.arange(count + 1)
     _check_feasible(trajectory, times, limits)

@@ -95,10 +95,10 @@ def _stretches(bad):
 
 
 def check_feasibility(trajectory, *, max_speed=None, max_yaw_rate=None,
-                      robot=None, T=None, dt=None):
+                      robot=None, horizon=None, output_spacing=None):
     """Check a reference trajectory against a robot's limits.
 
-    On the samples :math:`t_k` of [0, T] it checks
+    On the samples :math:`t_k` of [0, horizon] it checks
 
     .. math::
 
@@ -124,11 +124,11 @@ def check_feasibility(trajectory, *, max_speed=None, max_yaw_rate=None,
     robot : RobotOptions, optional
         Checks the wheel speeds against ``robot.max_wheel_speed`` (if
         set).
-    T : float, optional
-        Horizon; default the trajectory's duration, which it may exceed
-        only for a periodic trajectory.
-    dt : float, optional
-        Sample spacing; default T / 2000.
+    horizon : float, optional
+        Horizon (s); default the trajectory's duration, which it may
+        exceed only for a periodic trajectory.
+    output_spacing : float, optional
+        Spacing of the checked time points (s); default horizon / 2000.
 
     Returns
     -------
@@ -140,11 +140,13 @@ def check_feasibility(trajectory, *, max_speed=None, max_yaw_rate=None,
     if not isinstance(trajectory, Trajectory):
         raise TypeError(f"trajectory: expected a Trajectory, got "
                         f"{type(trajectory).__name__}")
-    T = trajectory.duration if T is None else as_positive_scalar(T, "T")
+    T = (trajectory.duration if horizon is None
+         else as_positive_scalar(horizon, "horizon"))
     if not trajectory.periodic and T > trajectory.duration * (1 + 1e-9):
-        raise ValueError(f"T: the trajectory ends at {trajectory.duration:.6g}"
-                         f" s, got T = {T}")
-    dt = T / 2000 if dt is None else as_positive_scalar(dt, "dt")
+        raise ValueError(f"horizon: the trajectory ends at "
+                         f"{trajectory.duration:.6g} s, got {T}")
+    dt = (T / 2000 if output_spacing is None
+          else as_positive_scalar(output_spacing, "output_spacing"))
     time = np.linspace(0.0, T, max(2, int(np.ceil(T / dt)) + 1))
     u, r = trajectory.u_b(time), trajectory.r_b(time)
     values = {"speed": u, "yaw_rate": np.abs(r)}

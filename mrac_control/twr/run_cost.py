@@ -11,11 +11,11 @@ makes it so:
   (double) pole at -omega_c; an explicit solver is stable only for
   steps h with :math:`h \\omega_c \\le c` (`EXPLICIT_STABILITY`: the
   extent of the method's stability region along the negative real
-  axis), so it needs at least :math:`T \\omega_c / c` steps; more than
-  ``max_steps`` is refused (``bandwidth``). Implicit methods (Radau,
+  axis), so it needs at least :math:`T_h \\omega_c / c` steps over a
+  horizon :math:`T_h`; more than ``max_steps`` is refused (``bandwidth``). Implicit methods (Radau,
   BDF, LSODA) have no such limit and are not refused;
 - a noise grid of more than `MAX_OUTPUT_POINTS` samples per channel
-  over the horizon (``noise_dt``), the limit of the output grid;
+  over the horizon (``noise_spacing``), the limit of the output grid;
 - a sampled (digital) loop of more than `MAX_SAMPLES` samples over the
   horizon (``sample_time``): it has no step budget, and each sample
   restarts the solver and reads the controller, about 6 ms on
@@ -51,41 +51,43 @@ def _method_name(method):
                                                           "")
 
 
-def _check_bandwidth(robot, T, method, max_steps):
+def _check_bandwidth(robot, horizon, method, max_steps):
     c = EXPLICIT_STABILITY.get(_method_name(method))
     if c is None or max_steps is None:
         return
-    steps = T * float(robot.bandwidth) / c
+    steps = horizon * float(robot.bandwidth) / c
     if steps > max_steps:
         raise ValueError(
             f"bandwidth: the inner loop's bandwidth {robot.bandwidth:g} "
             f"rad/s puts a pole near -{robot.bandwidth:g}; the explicit "
             f"{_method_name(method)} solver is stable only for steps below "
-            f"{c:g} / {robot.bandwidth:g} s, so {T:g} s need at least "
+            f"{c:g} / {robot.bandwidth:g} s, so {horizon:g} s need at least "
             f"{steps:.3g} steps, more than max_steps = {max_steps:,}; lower "
-            f"the bandwidth, shorten T, use an implicit method "
+            f"the bandwidth, shorten horizon, use an implicit method "
             f"(method='Radau' or 'LSODA', engine 'python') or raise "
             f"max_steps")
 
 
-def _check_noise(robot, T):
+def _check_noise(robot, horizon):
     noise = robot.noise()
     if noise is None:
         return
     # a grid above the memory limit is a MemoryBudgetError first (as
     # when the robot's block is built)
-    check_noise_grid(float(T), robot.noise_dt, noise.size, None, "noise_dt",
+    check_noise_grid(float(horizon), robot.noise_spacing, noise.size, None,
+                     "noise_spacing",
                      copies=3)
-    points = T / float(robot.noise_dt)
+    points = horizon / float(robot.noise_spacing)
     if points > MAX_OUTPUT_POINTS:
         raise ValueError(
-            f"noise_dt: {robot.noise_dt:g} s over T = {T:g} s gives "
+            f"noise_spacing: {robot.noise_spacing:g} s over horizon = "
+            f"{horizon:g} s gives "
             f"{points:.3g} noise samples per channel, more than "
             f"{MAX_OUTPUT_POINTS:,} (a solver resolving them would take "
-            f"hours); raise noise_dt or shorten T")
+            f"hours); raise noise_spacing or shorten horizon")
 
 
-def check_run_cost(scenario, T, *, method="RK45", max_steps="auto",
+def check_run_cost(scenario, horizon, *, method="RK45", max_steps="auto",
                    sample_time=None):
     """Refuse a run whose cost is known to exceed its budget.
 
@@ -93,7 +95,7 @@ def check_run_cost(scenario, T, *, method="RK45", max_steps="auto",
     ----------
     scenario : Scenario
         The checked scenario.
-    T : float
+    horizon : float
         The horizon (s).
     method : str or OdeSolver subclass, optional
         The solver; the generated and compiled engines use ``'RK45'``'s
@@ -108,23 +110,24 @@ def check_run_cost(scenario, T, *, method="RK45", max_steps="auto",
     Raises
     ------
     ValueError
-        Naming ``bandwidth``, ``noise_dt`` or ``sample_time``; see the
+        Naming ``bandwidth``, ``noise_spacing`` or ``sample_time``; see the
         module's docstring for the rules.
     """
     robot = scenario.robot
     max_steps = as_budget(max_steps, "max_steps", DEFAULT_MAX_STEPS,
                           integer=True)
     if isinstance(robot, RobotOptions):
-        _check_noise(robot, T)
+        _check_noise(robot, horizon)
     if sample_time is not None:
-        samples = T / float(sample_time)
+        samples = horizon / float(sample_time)
         if samples > MAX_SAMPLES:
             raise ValueError(
-                f"sample_time: {sample_time:g} s over T = {T:g} s gives "
+                f"sample_time: {sample_time:g} s over horizon = {horizon:g} s "
+                f"gives "
                 f"{samples:.3g} samples, more than {MAX_SAMPLES:,} (each "
                 f"restarts the solver, milliseconds each: the run would "
                 f"take about {samples * 6e-3 / 3600:.2g} h); raise "
-                f"sample_time or shorten T")
+                f"sample_time or shorten horizon")
         max_steps = DEFAULT_MAX_STEPS
     if isinstance(robot, DynamicRobot):
-        _check_bandwidth(robot, T, method, max_steps)
+        _check_bandwidth(robot, horizon, method, max_steps)

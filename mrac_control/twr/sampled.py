@@ -54,8 +54,8 @@ class SampledLoop(NamedTuple):
         `ROBOT_OUTPUTS` for a realistic robot, `DYNAMIC_OUTPUTS` for a
         dynamic one).
     controller : control.InterconnectedSystem
-        Discrete-time (``dt = Ts``): inputs the postures, ``u_b, r_b``,
-        ``r[k]`` (and the measured velocities ``u_a_true, r_a_true``
+        Discrete-time (``dt = sample_time``): inputs the postures,
+        ``u_b, r_b``, ``r[k]`` (and the measured velocities ``u_a_true, r_a_true``
         for an inner velocity loop); outputs ``u_a, r_a, u[0], u[1]``
         (then an inner loop's, see `digital_controller`).
     X0, Z0 : ndarray
@@ -72,21 +72,21 @@ class SampledLoop(NamedTuple):
     blocks: tuple
 
 
-def sampled_loop(scenario, Ts, controller="mrac", discretization=None, *,
-                 wrap=True):
+def sampled_loop(scenario, sample_time, controller="mrac",
+                 discretization=None, *, wrap=True):
     """Build the plant and the digital controller of a scenario.
 
     Parameters
     ----------
     scenario : Scenario
         The set-up.
-    Ts : float
-        Sample time > 0.
+    sample_time : float
+        Sample time > 0 (s).
     controller : str or control.InputOutputSystem, optional
         As in `mrac_control.twr.controller_blocks`; continuous blocks are
         sampled with `mrac_control.blocks.discrete.discretize` (the law by
         `discretization`, the reference model exactly), a block already
-        at ``dt = Ts`` is kept.
+        at ``dt = sample_time`` is kept.
     discretization : str, optional
         Rule of the sampled gain update, see
         `mrac_control.blocks.discrete.DISCRETIZATIONS`; default ``'euler'``.
@@ -101,7 +101,7 @@ def sampled_loop(scenario, Ts, controller="mrac", discretization=None, *,
         states.
     """
     scenario = scenario.check()
-    Ts = as_sample_time(Ts, "sample_time", allow_continuous=False)
+    Ts = as_sample_time(sample_time, "sample_time", allow_continuous=False)
     if scenario.inner_loop is not None and scenario.robot is None:
         raise ValueError("inner_loop: the kinematic robot A has no measured "
                          "velocities to close on; give the scenario a robot "
@@ -121,7 +121,8 @@ def sampled_loop(scenario, Ts, controller="mrac", discretization=None, *,
     return SampledLoop(plant, digital, X0, Z0, blocks)
 
 
-def digital_controller(law_blocks, Ts, discretization=None, *, wrap=True):
+def digital_controller(law_blocks, sample_time, discretization=None, *,
+                       wrap=True):
     """Sample the blocks of a controller and join them into one.
 
     The controller reads robot A's posture as a robot reports it: the
@@ -139,8 +140,8 @@ def digital_controller(law_blocks, Ts, discretization=None, *, wrap=True):
     law_blocks : ControllerBlocks
         Continuous (or already sampled) law and helper blocks, and their
         initial states, from `mrac_control.twr.controller_blocks`.
-    Ts : float
-        Sample time > 0.
+    sample_time : float
+        Sample time > 0 (s).
     discretization : str, optional
         Rule of the sampled law; default ``'euler'``.
     wrap : bool, optional
@@ -165,6 +166,7 @@ def digital_controller(law_blocks, Ts, discretization=None, *, wrap=True):
         Posture error, the command blocks (command, inner loop), then
         the sampled law blocks.
     """
+    Ts = sample_time
     sampled = tuple(discretize(block, Ts, discretization)
                     for block in law_blocks.blocks)
     command = (tuple(discretize(block, Ts, discretization)
@@ -208,7 +210,7 @@ def as_guards(guards):
     return guards
 
 
-def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
+def simulate_sampled(scenario, horizon=None, *, sample_time, controller="mrac",
                      delay=0.0, quantization=None, discretization=None,
                      method="RK45", rtol=1e-6, atol=1e-9, guards=None,
                      velocity_bound="auto"):
@@ -227,10 +229,10 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
     ----------
     scenario : Scenario
         The set-up.
-    T : float, optional
-        Horizon; default ``scenario.T``.
+    horizon : float, optional
+        Horizon (s); default ``scenario.horizon``.
     sample_time : float
-        Ts > 0 (s), at most T.
+        Sample time > 0 (s), at most `horizon`.
     controller : str or control.InputOutputSystem, optional
         See `sampled_loop`.
     delay : float or dict, optional
@@ -267,7 +269,8 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
         As `mrac_control.simulate` of a sampled loop, with the outputs of
         `simulate` (``x_e, y_e, psi_e`` are the true continuous errors,
         ``u_a, r_a, u[0], u[1]`` the held commands) on a grid of spacing
-        ``min(scenario.dt, Ts)`` or finer, whole in each sample interval;
+        ``min(scenario.output_spacing, sample_time)`` or finer, whole in
+        each sample interval;
         its ``samples`` hold what the controller read and wrote, its
         ``scenario`` the scenario.
 
@@ -281,13 +284,14 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
     Examples
     --------
     >>> from mrac_control import twr
-    >>> resp = twr.simulate_sampled(twr.paper_scenario(), T=1.0,
+    >>> resp = twr.simulate_sampled(twr.paper_scenario(), horizon=1.0,
     ...                             sample_time=0.05)
     >>> resp.samples.time[:3].tolist()
     [0.0, 0.05, 0.1]
     """
     scenario = scenario.check()
-    T = scenario.T if T is None else as_positive_scalar(T, "T")
+    T = (scenario.horizon if horizon is None
+         else as_positive_scalar(horizon, "horizon"))
     guards = as_guards(guards)
     Ts = as_sample_time(sample_time, "sample_time", allow_continuous=False)
     check_run_cost(scenario, T, method=method, sample_time=Ts)
@@ -310,7 +314,7 @@ def simulate_sampled(scenario, T=None, *, sample_time, controller="mrac",
         quantization=_per_signal(quantization, "quantization",
                                  MEASURED_POSTURE + ["u_a", "r_a"]))
     response = simulate(
-        system, fine_grid(T, Ts, min(scenario.dt, Ts)), exogenous,
+        system, fine_grid(T, Ts, min(scenario.output_spacing, Ts)), exogenous,
         {"plant": loop.X0, "controller": loop.Z0},
         guards=replace(guards, bounds=bounds or None), method=method,
         rtol=rtol, atol=atol)

@@ -67,7 +67,7 @@ def check_law_options(options, name="law_options"):
         if key in ("dt", "discretization"):
             raise ValueError(f"{name}: {key!r} is not a law option; run the "
                              f"law digitally with simulate(..., sample_time"
-                             f"=Ts, discretization=...)")
+                             f"=..., discretization=...)")
         if key not in allowed:
             raise ValueError(f"{name}: unknown option {key!r}; options are "
                              f"{allowed}")
@@ -76,7 +76,8 @@ def check_law_options(options, name="law_options"):
                          for key in ("sigma", "bound", "epsilon", "width")})
     return dict(options)
 
-#: Most output time points T / dt of a scenario (see `twr.simulate`).
+#: Most output time points horizon / output_spacing of a scenario (see
+#: `twr.simulate`).
 MAX_OUTPUT_POINTS = 10_000_000
 
 Velocity = Union[float, Callable[[np.ndarray], np.ndarray]]
@@ -121,10 +122,10 @@ class Scenario:
         Further keywords of `mrac_control.adaptive_law`, e.g. a robust
         modification: ``{'modification': 'sigma', 'sigma': 0.1}``.
         Empty (default): the paper's law.
-    T : float
-        Horizon.
-    dt : float
-        Spacing of the output time points.
+    horizon : float
+        Length of the simulated time (s).
+    output_spacing : float
+        Spacing of the output time points (s).
     description : str
         One line for humans.
     robot : RobotOptions, DynamicRobot or None
@@ -160,8 +161,8 @@ class Scenario:
     gamma_x: object = None
     gamma_r: object = None
     law_options: dict = field(default_factory=dict)
-    T: float = 30.0
-    dt: float = 0.01
+    horizon: float = 30.0
+    output_spacing: float = 0.01
     description: str = ""
     robot: object = None
     limits: object = None
@@ -176,7 +177,7 @@ class Scenario:
         Parameters
         ----------
         **changes
-            New values of fields, e.g. ``T=10.0``.
+            New values of fields, e.g. ``horizon=10.0``.
 
         Returns
         -------
@@ -285,8 +286,9 @@ class Scenario:
             K2_0=as_matrix(self.K2_0, "K2_0", (2, p)),
             xm0=as_vector(self.xm0, "xm0", 3),
             r=as_vector(self.r, "r", p),
-            T=as_positive_scalar(self.T, "T"),
-            dt=as_positive_scalar(self.dt, "dt"))
+            horizon=as_positive_scalar(self.horizon, "horizon"),
+            output_spacing=as_positive_scalar(self.output_spacing,
+                                              "output_spacing"))
         if self.robot is not None:
             if not isinstance(self.robot, (RobotOptions, DynamicRobot)):
                 raise TypeError(f"robot: expected a RobotOptions, a "
@@ -298,12 +300,13 @@ class Scenario:
         as_learning_rate(self.gamma_x, "gamma_x", 3)
         as_learning_rate(self.gamma_r, "gamma_r", p)
         fields["law_options"] = check_law_options(self.law_options)
-        if fields["dt"] > fields["T"]:
-            raise ValueError(f"dt: must not exceed T ({fields['T']}), got "
-                             f"{fields['dt']}")
-        if not fields["T"] / fields["dt"] <= MAX_OUTPUT_POINTS:
-            raise ValueError(f"dt: {fields['dt']:g} s over T = "
-                             f"{fields['T']:g} s gives more than "
+        horizon, spacing = fields["horizon"], fields["output_spacing"]
+        if spacing > horizon:
+            raise ValueError(f"output_spacing: must not exceed horizon "
+                             f"({horizon}), got {spacing}")
+        if not horizon / spacing <= MAX_OUTPUT_POINTS:
+            raise ValueError(f"output_spacing: {spacing:g} s over horizon = "
+                             f"{horizon:g} s gives more than "
                              f"{MAX_OUTPUT_POINTS:,} output points")
         return fields
 
@@ -337,5 +340,5 @@ def paper_scenario():
         Q=np.diag([100.0, 10.0, 10.0]),
         K1_0=np.eye(2, 3), K2_0=np.eye(2, 3),
         xm0=np.zeros(3), r=np.zeros(3),
-        T=30.0, dt=0.01,
+        horizon=30.0, output_spacing=0.01,
         description="paper Sec. 4: circle of radius 4 m, A starts 1 m off")

@@ -29,7 +29,7 @@ def line_scenario():
         A new scenario (a fresh copy on every call).
     """
     return paper_scenario().replace(
-        name="line", r_b=0.0, T=20.0,
+        name="line", r_b=0.0, horizon=20.0,
         description="straight line at 2 m/s, A starts 1 m off (as in the "
                     "paper)")
 

@@ -28,34 +28,38 @@ __all__ = ["build_loop", "simulate", "simulate_linear", "time_points",
            "MAX_OUTPUT_POINTS"]
 
 
-def time_points(scenario, T=None):
-    """Return the output time grid 0, dt, ..., T of a scenario.
+def time_points(scenario, horizon=None):
+    """Return the output time grid 0, spacing, ..., horizon of a scenario.
 
     Parameters
     ----------
     scenario : Scenario
         The set-up.
-    T : float, optional
-        Horizon (> 0); default ``scenario.T``.
+    horizon : float, optional
+        Horizon (> 0, s); default ``scenario.horizon``.
 
     Returns
     -------
     ndarray
-        Evenly spaced times from 0 to T, spaced as close to
-        ``scenario.dt`` as divides T.
+        Evenly spaced times from 0 to `horizon`, spaced as close to
+        ``scenario.output_spacing`` as divides `horizon`.
 
     Raises
     ------
     ValueError
-        If T is not > 0, or T / dt exceeds `MAX_OUTPUT_POINTS`.
+        If `horizon` is not > 0, or horizon / output_spacing exceeds
+        `MAX_OUTPUT_POINTS`.
     """
-    T = as_positive_scalar(scenario.T if T is None else T, "T")
-    steps = T / scenario.dt
+    horizon = as_positive_scalar(
+        scenario.horizon if horizon is None else horizon, "horizon")
+    spacing = scenario.output_spacing
+    steps = horizon / spacing
     if not steps <= MAX_OUTPUT_POINTS:
-        raise ValueError(f"T: {T:g} s at dt = {scenario.dt:g} s gives "
-                         f"{steps:.3g} output points, more than "
-                         f"{MAX_OUTPUT_POINTS:,}; shorten T or raise dt")
-    return np.linspace(0.0, float(T), max(1, int(round(steps))) + 1)
+        raise ValueError(f"horizon: {horizon:g} s at output_spacing = "
+                         f"{spacing:g} s gives {steps:.3g} output points, "
+                         f"more than {MAX_OUTPUT_POINTS:,}; shorten horizon "
+                         f"or raise output_spacing")
+    return np.linspace(0.0, float(horizon), max(1, int(round(steps))) + 1)
 
 
 def build_loop(scenario, controller="mrac"):
@@ -157,15 +161,17 @@ def _solver_options(method, rtol, atol, max_step):
             else as_positive_scalar(max_step, "max_step")}
 
 
-def _check_horizon(scenario, T):
-    T = as_positive_scalar(scenario.T if T is None else T, "T")
-    if T < scenario.dt:
-        raise ValueError(f"T: shorter than one output step (dt = "
-                         f"{scenario.dt:g} s), got {T:g}")
-    return T
+def _check_horizon(scenario, horizon):
+    horizon = as_positive_scalar(
+        scenario.horizon if horizon is None else horizon, "horizon")
+    if horizon < scenario.output_spacing:
+        raise ValueError(f"horizon: shorter than one output step "
+                         f"(output_spacing = {scenario.output_spacing:g} s), "
+                         f"got {horizon:g}")
+    return horizon
 
 
-def simulate(scenario, T=None, *, controller="mrac", engine="python",
+def simulate(scenario, horizon=None, *, controller="mrac", engine="python",
              sample_time=None, guards=None, velocity_bound="auto",
              windup_factor="auto", method="RK45", rtol=1e-6, atol=1e-9,
              max_step=None, delay=0.0, quantization=None,
@@ -183,9 +189,9 @@ def simulate(scenario, T=None, *, controller="mrac", engine="python",
     ----------
     scenario : Scenario
         E.g. `paper_scenario()`.
-    T : float, optional
-        Horizon; default ``scenario.T``. Outputs are sampled every
-        ``scenario.dt``.
+    horizon : float, optional
+        Horizon (s); default ``scenario.horizon``. Outputs are sampled
+        every ``scenario.output_spacing``.
     controller : str or control.InputOutputSystem, optional
         ``'mrac'`` (default), another registered name, or a block.
     engine : {'python', 'generated', 'compiled'}, optional
@@ -256,7 +262,7 @@ def simulate(scenario, T=None, *, controller="mrac", engine="python",
     Examples
     --------
     >>> from mrac_control import twr
-    >>> resp = twr.simulate(twr.paper_scenario(), T=2.0,
+    >>> resp = twr.simulate(twr.paper_scenario(), horizon=2.0,
     ...                     guards=mc.Guards(gain_bound=50.0))
     >>> resp.diverged, resp.engine
     (False, 'python')
@@ -279,19 +285,19 @@ def simulate(scenario, T=None, *, controller="mrac", engine="python",
                 raise ValueError(f"{label}: not used by the sampled loop; "
                                  f"see simulate_sampled")
         return simulate_sampled(
-            scenario, T, sample_time=sample_time, controller=controller,
+            scenario, horizon, sample_time=sample_time, controller=controller,
             delay=delay, quantization=quantization,
             discretization=discretization, method=method, rtol=rtol,
             atol=atol, guards=guards, velocity_bound=velocity_bound)
     scenario = _as_scenario(scenario)
     guards = as_guards(guards)
     options = _solver_options(method, rtol, atol, max_step)
-    T = _check_horizon(scenario, T)
-    check_run_cost(scenario, T, max_steps=guards.max_steps,
+    horizon = _check_horizon(scenario, horizon)
+    check_run_cost(scenario, horizon, max_steps=guards.max_steps,
                    method="RK45" if engine != "python" else method)
     velocity_bounds(None, velocity_bound, windup_factor)   # check them
     loop, x0 = build_loop(scenario, controller)
-    timepts = time_points(scenario, T)
+    timepts = time_points(scenario, horizon)
     U = loop_inputs(scenario, loop, timepts)
     wheels = wheel_limits(scenario)
     bounds = loop_command_bounds(loop, x0, U[:, 0], wheels, velocity_bound,
@@ -311,7 +317,7 @@ def _as_scenario(scenario):
     return scenario.check()
 
 
-def simulate_linear(scenario, T=None, *, guards=None, method="RK45",
+def simulate_linear(scenario, horizon=None, *, guards=None, method="RK45",
                     rtol=1e-6, atol=1e-9, max_step=None):
     """Simulate the MRAC on the linearised plant alone (eq. 19).
 
@@ -324,8 +330,8 @@ def simulate_linear(scenario, T=None, *, guards=None, method="RK45",
     ----------
     scenario : Scenario
         The set-up.
-    T : float, optional
-        Horizon; default ``scenario.T``.
+    horizon : float, optional
+        Horizon (s); default ``scenario.horizon``.
     guards : mrac_control.Guards, optional
         What stops the run, as in `simulate`. Default ``Guards()``.
     method : str, optional
@@ -350,14 +356,14 @@ def simulate_linear(scenario, T=None, *, guards=None, method="RK45",
     Examples
     --------
     >>> from mrac_control import twr
-    >>> resp = twr.simulate_linear(twr.paper_scenario(), T=1.0)
+    >>> resp = twr.simulate_linear(twr.paper_scenario(), horizon=1.0)
     >>> resp.output_labels[:3]
     ['x[0]', 'x[1]', 'x[2]']
     """
     scenario = _as_scenario(scenario)
     guards = as_guards(guards)
     options = _solver_options(method, rtol, atol, max_step)
-    _check_horizon(scenario, T)
+    _check_horizon(scenario, horizon)
     plant = linearized_plant(*scenario.operating_point())
     refmodel = reference_model(scenario.Am, scenario.Bm)
     law, loop = create_mrac_iosystem(
@@ -366,7 +372,7 @@ def simulate_linear(scenario, T=None, *, guards=None, method="RK45",
         law_options=scenario.law_options)
     x0 = initial_state(loop, {plant.name: scenario.initial_error(),
                               refmodel.name: scenario.xm0})
-    timepts = time_points(scenario, T)
+    timepts = time_points(scenario, horizon)
     U = np.outer(scenario.r, np.ones_like(timepts))
     response = run_loop(loop, timepts, U, x0, guards=guards, **options)
     return response.replace(scenario=scenario)

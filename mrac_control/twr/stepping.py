@@ -38,8 +38,9 @@ STATE_FORMAT = "mrac_control.twr.TrackingController/2"
 #: no ``time``: the loaded controller accepts any first time).
 _FORMATS_WITHOUT_TIME = ("mrac_control.twr.TrackingController/1",)
 #: Tolerance on the spacing of `TrackingController.step` calls, relative
-#: to the sample time: t must be within ``TIME_TOLERANCE * Ts`` (plus 4
-#: units in the last place of t) of the previous call's t + Ts.
+#: to the sample time: t must be within ``TIME_TOLERANCE * sample_time``
+#: (plus 4 units in the last place of t) of the previous call's
+#: t + sample_time.
 TIME_TOLERANCE = 1e-6
 #: What `TrackingController.load` turns into its one `ValueError`: a
 #: missing or unreadable file, invalid JSON (or JSON nested too deep to
@@ -112,7 +113,7 @@ def _order(blocks, known):
 class TrackingController:
     """The sampled tracking controller, stepped by the user's loop.
 
-    The same discrete law as `simulate(..., sample_time=Ts)`: at sample
+    The same discrete law as `simulate(..., sample_time=...)`: at sample
     k the posture error of the measured posture (eq. 13), the sampled
     law (e.g. the Euler or trapezoidal MRAC of
     `mrac_control.blocks.discrete.discretize_law`), the ZOH reference model
@@ -136,7 +137,7 @@ class TrackingController:
         A scenario (its controller is built with `sampled_loop`), the
         continuous blocks of `controller_blocks` (their initial state
         included), or a `SampledLoop` already built.
-    Ts : float
+    sample_time : float
         Sample time > 0 (s).
     controller : str, optional
         Controller name of a scenario source (default ``'mrac'``).
@@ -149,7 +150,7 @@ class TrackingController:
     Raises
     ------
     ValueError, TypeError
-        If `Ts` is not > 0 or `source` is none of the above.
+        If `sample_time` is not > 0 or `source` is none of the above.
 
     Notes
     -----
@@ -159,17 +160,18 @@ class TrackingController:
 
     The contract of `step`: the first call (after creation or `reset`)
     may be at any finite time; each later call must be one sample time
-    after the previous one, within ``TIME_TOLERANCE * Ts``. A repeated,
-    earlier, non-finite or off-grid time, a gap of several samples, or
-    a posture or reference of the wrong length or with non-finite
-    entries raises an error naming the argument, and leaves the state
+    after the previous one, within ``TIME_TOLERANCE * sample_time``. A
+    repeated, earlier, non-finite or off-grid time, a gap of several
+    samples, or a posture or reference of the wrong length or with
+    non-finite entries raises an error naming the argument, and leaves the state
     unchanged. `save` and `load` carry the time of the last sample, so
     a loaded controller continues at the next one.
     """
 
-    def __init__(self, source, Ts, *, controller="mrac", discretization=None,
-                 reference=None):
-        self.Ts = as_sample_time(Ts, "Ts", allow_continuous=False)
+    def __init__(self, source, sample_time, *, controller="mrac",
+                 discretization=None, reference=None):
+        self.sample_time = as_sample_time(sample_time, "sample_time",
+                                          allow_continuous=False)
         digital, Z0, blocks = self._loop(source, controller, discretization)
         rules = {block_info(b)["sampling"]["rule"] for b in blocks
                  if "sampling" in block_info(b)}
@@ -195,15 +197,15 @@ class TrackingController:
 
     def _loop(self, source, controller, discretization):
         if isinstance(source, SampledLoop):
-            if source.controller.dt != self.Ts:
+            if source.controller.dt != self.sample_time:
                 raise ValueError(f"source: sampled at dt={source.controller.dt}"
-                                 f", not Ts={self.Ts}")
+                                 f", not sample_time={self.sample_time}")
             return source.controller, source.Z0, source.blocks
         if isinstance(source, ControllerBlocks):
-            return digital_controller(source, self.Ts, discretization)
+            return digital_controller(source, self.sample_time, discretization)
         if isinstance(source, Scenario):
             return digital_controller(controller_blocks(controller, source),
-                                      self.Ts, discretization)
+                                      self.sample_time, discretization)
         raise TypeError(f"source: expected a Scenario, ControllerBlocks or "
                         f"SampledLoop, got {type(source).__name__}")
 
@@ -263,9 +265,10 @@ class TrackingController:
         t : float
             Time of the sample (s): any finite number at the first call
             (after creation, `reset` or loading a file without a time),
-            then the previous call's `t` plus `Ts`, within
-            ``TIME_TOLERANCE * Ts`` (1e-6 Ts). Pass the sample's nominal
-            time (``t0 + k * Ts``), not a clock reading with jitter.
+            then the previous call's `t` plus `sample_time`, within
+            ``TIME_TOLERANCE * sample_time`` (1e-6 sample_time). Pass
+            the sample's nominal time (``t0 + k * sample_time``), not a
+            clock reading with jitter.
         measured_posture : sequence of 3 floats
             Robot A's measured (x_a, y_a, psi_a); psi_a may be wrapped
             to (-pi, pi] or offset by any multiple of 2 pi.
@@ -341,21 +344,23 @@ class TrackingController:
         last = self._last_time
         if last is None:
             return t
-        expected = last + self.Ts
-        slack = TIME_TOLERANCE * self.Ts + 4 * np.spacing(abs(expected))
+        expected = last + self.sample_time
+        slack = (TIME_TOLERANCE * self.sample_time
+                 + 4 * np.spacing(abs(expected)))
         if abs(t - expected) <= slack:
             return t
-        periods = (t - last) / self.Ts
+        periods = (t - last) / self.sample_time
         if t <= last:
             what = ("repeats the previous sample's time" if t == last
                     else "goes back from the previous sample")
-        elif abs(periods - round(periods)) * self.Ts <= slack:
+        elif abs(periods - round(periods)) * self.sample_time <= slack:
             what = (f"leaves a gap of {round(periods)} sample times "
                     f"({round(periods) - 1} samples missed)")
         else:
             what = f"is {periods:.6g} sample times after the previous one"
         raise ValueError(f"t: expected the next sample at {expected!r} (the "
-                         f"previous one, {last!r}, plus Ts = {self.Ts!r}), "
+                         f"previous one, {last!r}, plus sample_time = "
+                         f"{self.sample_time!r}), "
                          f"got {t!r}, which {what}; step runs once per "
                          f"sample (call it for each sample, or reset())")
 
@@ -368,7 +373,8 @@ class TrackingController:
             ``sample_time``, ``discretization`` and, for each block with
             states, its name, state names and fingerprint.
         """
-        return {"sample_time": self.Ts, "discretization": self.discretization,
+        return {"sample_time": self.sample_time,
+                "discretization": self.discretization,
                 "blocks": [{"name": b.name, "states": b.states,
                             "fingerprint": b.fingerprint()}
                            for b in self._blocks if b.nstates]}

@@ -11,7 +11,7 @@ from .trajectories import Trajectory
 __all__ = ["trajectory_scenario"]
 
 
-def trajectory_scenario(trajectory, *, offset=(0.0, 0.0, 0.0), T=None,
+def trajectory_scenario(trajectory, *, offset=(0.0, 0.0, 0.0), horizon=None,
                         robot=None, name=None, **fields):
     """Return a Scenario in which robot B follows an earth-fixed path.
 
@@ -27,7 +27,7 @@ def trajectory_scenario(trajectory, *, offset=(0.0, 0.0, 0.0), T=None,
     offset : sequence of 3 floats, optional
         Start offset delta = (dx, dy, dpsi) of robot A from robot B in
         earth-fixed coordinates (m, m, rad). Default zero.
-    T : float, optional
+    horizon : float, optional
         Horizon (s); default the trajectory's duration (one period of a
         periodic one). An open path (e.g. waypoints) cannot be simulated
         beyond its end: `Scenario.velocities` then raises.
@@ -36,9 +36,9 @@ def trajectory_scenario(trajectory, *, offset=(0.0, 0.0, 0.0), T=None,
     name : str, optional
         Default the trajectory's name.
     **fields
-        Further `Scenario` fields (Am, Q, K1_0, dt, description, ...);
-        the defaults are those of `Scenario` (the paper's Am, Bm, Q and
-        initial gains).
+        Further `Scenario` fields (Am, Q, K1_0, output_spacing,
+        description, ...); the defaults are those of `Scenario` (the
+        paper's Am, Bm, Q and initial gains).
 
     Returns
     -------
@@ -49,10 +49,11 @@ def trajectory_scenario(trajectory, *, offset=(0.0, 0.0, 0.0), T=None,
         raise TypeError(f"trajectory: expected a Trajectory, got "
                         f"{type(trajectory).__name__}")
     delta = as_vector(offset, "offset", 3)
-    horizon = trajectory.duration if T is None else as_positive_scalar(T, "T")
+    horizon = (trajectory.duration if horizon is None
+               else as_positive_scalar(horizon, "horizon"))
     if not trajectory.periodic and horizon > trajectory.duration * (1 + 1e-9):
-        raise ValueError(f"T: the trajectory ends at {trajectory.duration:.6g}"
-                         f" s, got T = {horizon}")
+        raise ValueError(f"horizon: the trajectory ends at "
+                         f"{trajectory.duration:.6g} s, got {horizon}")
     known = {f.name for f in dataclasses.fields(Scenario)}
     for key in fields:
         if key not in known:
@@ -68,5 +69,5 @@ def trajectory_scenario(trajectory, *, offset=(0.0, 0.0, 0.0), T=None,
                         posture_a=tuple(posture_b + delta),
                         posture_b=tuple(posture_b),
                         u_b=trajectory.u_b, r_b=trajectory.r_b,
-                        T=horizon, robot=robot, **fields)
+                        horizon=horizon, robot=robot, **fields)
     return scenario.check()

@@ -93,7 +93,7 @@ def test_stack_refuses_points_too_close_to_the_last():
 def test_recorded_points_carry_the_true_uncertainty():
     # d_j = B^+(xdot_j - A x_j) - u_j is W*' phi(x_j) exactly when x' is
     # the plant's: an independent check of the recorder.
-    resp, _ = wing_rock_steps(T=4.0, size=8, sample_time=0.5)
+    resp, _ = wing_rock_steps(horizon=4.0, size=8, sample_time=0.5)
     stack = resp.history
     assert len(stack) >= 4
     np.testing.assert_allclose(stack.D[:, 0], stack.Phi[:, 3:] @ WING_ROCK_W_STAR, atol=1e-6)
@@ -103,8 +103,8 @@ def test_recorded_points_carry_the_true_uncertainty():
 def test_concurrent_learning_reaches_W_star_where_the_plain_law_does_not():
     # measured (T = 20 s): relative error of W 1e-4 with the stack,
     # 0.58 without
-    _, with_cl = wing_rock_steps(T=20.0)
-    _, plain = wing_rock_steps(T=20.0, concurrent=False)
+    _, with_cl = wing_rock_steps(horizon=20.0)
+    _, plain = wing_rock_steps(horizon=20.0, concurrent=False)
     before, after = written(r"brings the weight error from # to #")   # README.md
     assert_as_written(before, plain.relative_error["W"])
     assert_as_written(after, with_cl.relative_error["W"])

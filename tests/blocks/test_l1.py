@@ -53,7 +53,7 @@ def test_predictor_kernel_compiles_with_numba(rng):
 
 @pytest.fixture(scope="module")
 def runs():
-    return {c: l1_benchmark(T=10.0, controller=c, gamma=1000.0) for c in ("l1", "mrac")}
+    return {c: l1_benchmark(horizon=10.0, controller=c, gamma=1000.0) for c in ("l1", "mrac")}
 
 
 def high_band_fraction(resp, omega):

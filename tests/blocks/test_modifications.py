@@ -296,7 +296,7 @@ def test_e_modification_and_dead_zone_freeze_gains_without_error(rng):
 
 def test_scenario_law_options_reach_the_twr_law():
     scenario = twr.paper_scenario().replace(
-        law_options={"modification": "sigma", "sigma": 0.5}, T=0.5)
+        law_options={"modification": "sigma", "sigma": 0.5}, horizon=0.5)
     blocks = twr.controller_blocks("mrac", scenario).blocks
     assert blocks[0].params["modification"] == mods.sigma_modification(0.5)
     # sigma-mod on the TWR: the gain derivative gains -sigma K1 Gx
@@ -338,6 +338,6 @@ def test_create_mrac_iosystem_and_simulate_linear_pass_law_options():
         law_options={"modification": "sigma", "sigma": 1.0})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        modified = twr.simulate_linear(scenario, T=1.0)
-        plain = twr.simulate_linear(scenario.replace(law_options={}), T=1.0)
+        modified = twr.simulate_linear(scenario, horizon=1.0)
+        plain = twr.simulate_linear(scenario.replace(law_options={}), horizon=1.0)
     assert not np.allclose(modified.states, plain.states)

@@ -28,7 +28,7 @@ def test_settling_time_by_hand():
 
 @pytest.fixture(scope="module")
 def short_response():
-    return twr.simulate(twr.paper_scenario(), T=6.0)
+    return twr.simulate(twr.paper_scenario(), horizon=6.0)
 
 
 def test_summary_of_a_response(short_response):
@@ -60,7 +60,7 @@ def test_signal_names_a_missing_label(short_response):
 
 
 def test_cli_paper_writes_figures_and_json(tmp_path, capsys):
-    assert main(["paper", "--T", "4", "--out", str(tmp_path), "--json"]) == 0
+    assert main(["paper", "--horizon", "4", "--out", str(tmp_path), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["horizon"] == pytest.approx(4.0)
     for name in ("fig3_paths.png", "fig4_postures.png", "gains.png"):
@@ -70,12 +70,12 @@ def test_cli_paper_writes_figures_and_json(tmp_path, capsys):
 
 
 def test_cli_paper_text_summary(tmp_path, capsys):
-    assert main(["paper", "--T", "2", "--out", str(tmp_path)]) == 0
+    assert main(["paper", "--horizon", "2", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "final position error" in out and "never stays under 5 cm" in out
 
 
-@pytest.mark.parametrize("argv", [["paper", "--T", "-3"], ["paper", "--T", "abc"],
+@pytest.mark.parametrize("argv", [["paper", "--horizon", "-3"], ["paper", "--horizon", "abc"],
                                   ["paper", "--bogus"], ["fly"], []])
 def test_cli_rejects_bad_arguments(argv, capsys):
     with pytest.raises(SystemExit) as exit_info:

@@ -9,7 +9,7 @@ from mrac_control.cli import main
 
 def test_compare_prints_table_and_writes_figures(tmp_path, capsys):
     code = main(["compare", "--scenario", "paper", "--controller", "lqr",
-                 "kanayama", "--T", "2", "--out", str(tmp_path)])
+                 "kanayama", "--horizon", "2", "--out", str(tmp_path)])
     assert code == 0
     out = capsys.readouterr().out
     table = [line for line in out.splitlines() if line.startswith("|")]
@@ -23,7 +23,7 @@ def test_compare_prints_table_and_writes_figures(tmp_path, capsys):
 
 def test_compare_json(tmp_path, capsys):
     code = main(["compare", "--scenario", "line", "--scenario", "paper",
-                 "--controller", "lqr", "--T", "1", "--json",
+                 "--controller", "lqr", "--horizon", "1", "--json",
                  "--out", str(tmp_path)])
     assert code == 0
     data = json.loads(capsys.readouterr().out)

@@ -176,9 +176,12 @@ LIBRARY = [
      "posture_a"),
     ("scenario-posture-inf", scenario(posture_b=(0.0, np.inf, 0.0)),
      ValueError, "posture_b"),
-    ("scenario-T-negative", scenario(T=-1.0), ValueError, "T"),
-    ("scenario-dt-zero", scenario(dt=0.0), ValueError, "dt"),
-    ("scenario-dt-above-T", scenario(T=1.0, dt=2.0), ValueError, "dt"),
+    ("scenario-horizon-negative", scenario(horizon=-1.0), ValueError,
+     "horizon"),
+    ("scenario-output-spacing-zero", scenario(output_spacing=0.0), ValueError,
+     "output_spacing"),
+    ("scenario-output-spacing-above-horizon",
+     scenario(horizon=1.0, output_spacing=2.0), ValueError, "output_spacing"),
     ("scenario-u_b-nan", scenario(u_b=np.nan), ValueError, "u_b"),
     ("scenario-r_b-text", scenario(r_b="fast"), TypeError, "r_b"),
     ("scenario-Am-not-hurwitz", scenario(Am=np.diag([-1.0, 1.0, -1.0])),
@@ -196,27 +199,27 @@ LIBRARY = [
         "modification": "sigma", "sigma": -1.0}), ValueError, "sigma"),
     # --- TWR simulation and blocks -------------------------------------
     ("simulate-unknown-controller",
-     lambda: twr.simulate(PAPER, T=0.1, controller="pid"), ValueError,
+     lambda: twr.simulate(PAPER, horizon=0.1, controller="pid"), ValueError,
      "controller"),
     ("simulate-controller-type",
-     lambda: twr.simulate(PAPER, T=0.1, controller=3.5), TypeError,
+     lambda: twr.simulate(PAPER, horizon=0.1, controller=3.5), TypeError,
      "controller"),
-    ("simulate-T-negative", lambda: twr.simulate(PAPER, T=-1.0), ValueError,
-     "T"),
-    ("simulate-unknown-keyword", lambda: twr.simulate(PAPER, T=0.1, tol=1e-3),
+    ("simulate-horizon-negative", lambda: twr.simulate(PAPER, horizon=-1.0),
+     ValueError, "horizon"),
+    ("simulate-unknown-keyword", lambda: twr.simulate(PAPER, horizon=0.1, tol=1e-3),
      TypeError, "tol"),
     ("simulate-gain-bound-negative",
-     lambda: twr.simulate(PAPER, T=0.1, guards=mc.Guards(gain_bound=-1.0)),
+     lambda: twr.simulate(PAPER, horizon=0.1, guards=mc.Guards(gain_bound=-1.0)),
      ValueError, "gain_bound"),
-    ("simulate-guards-type", lambda: twr.simulate(PAPER, T=0.1,
+    ("simulate-guards-type", lambda: twr.simulate(PAPER, horizon=0.1,
                                                  guards={"gain_bound": 1.0}),
      TypeError, "guards"),
     ("simulate-sampled-guards-type", lambda: twr.simulate_sampled(
-        PAPER, T=0.1, sample_time=0.05, guards="flag"), TypeError, "guards"),
+        PAPER, horizon=0.1, sample_time=0.05, guards="flag"), TypeError, "guards"),
     ("simulate-linear-guards-type", lambda: twr.simulate_linear(
-        PAPER, T=0.1, guards=1), TypeError, "guards"),
+        PAPER, horizon=0.1, guards=1), TypeError, "guards"),
     ("simulate-old-on-divergence", lambda: twr.simulate(
-        PAPER, T=0.1, on_divergence="flag"), TypeError, "on_divergence"),
+        PAPER, horizon=0.1, on_divergence="flag"), TypeError, "on_divergence"),
     ("unicycle-name", lambda: twr.unicycle("robot a"), ValueError, "robot"),
     ("posture-error-wrap", lambda: twr.posture_error(wrap="yes"), TypeError,
      "wrap"),
@@ -307,43 +310,45 @@ LIBRARY = [
     ("kanayama-gain-negative", lambda: twr.kanayama_law(Kx=-1.0), ValueError,
      "Kx"),
     # --- batch engine and sweeps ----------------------------------------
-    ("sweep-unknown-parameter", lambda: twr.sweeps.sweep({"nosuch": [1, 2]}, T=1.0),
+    ("sweep-unknown-parameter", lambda: twr.sweeps.sweep({"nosuch": [1, 2]}, horizon=1.0),
      ValueError, "grid"),
-    ("sweep-empty-grid", lambda: twr.sweeps.sweep({}, T=1.0), ValueError, "grid"),
-    ("monte-carlo-n-zero", lambda: twr.sweeps.monte_carlo(0, T=1.0), ValueError,
+    ("sweep-empty-grid", lambda: twr.sweeps.sweep({}, horizon=1.0), ValueError, "grid"),
+    ("monte-carlo-n-zero", lambda: twr.sweeps.monte_carlo(0, horizon=1.0), ValueError,
      "n"),
     ("monte-carlo-range-reversed", lambda: twr.sweeps.monte_carlo(
-        2, ranges={"x_a": (1.0, 0.0)}, T=1.0), ValueError, "ranges"),
+        2, ranges={"x_a": (1.0, 0.0)}, horizon=1.0), ValueError, "ranges"),
     ("batch-unknown-engine", lambda: twr.batch.simulate_batch(
-        [PAPER], T=1.0, engine="gpu"), ValueError, "engine"),
+        [PAPER], horizon=1.0, engine="gpu"), ValueError, "engine"),
     ("variant-Q-scale-negative", lambda: twr.sweeps.scenario_variant(
         PAPER, Q_scale=-1.0), ValueError, "Q_scale"),
     ("batch-max-steps-zero", lambda: twr.batch.simulate_batch(
-        [PAPER], T=1.0, guards=mc.Guards(max_steps=0)), ValueError,
+        [PAPER], horizon=1.0, guards=mc.Guards(max_steps=0)), ValueError,
      "max_steps"),
     ("batch-guards-type", lambda: twr.batch.simulate_batch(
-        [PAPER], T=1.0, guards={"max_steps": 10}), TypeError, "guards"),
+        [PAPER], horizon=1.0, guards={"max_steps": 10}), TypeError, "guards"),
     ("batch-old-gain-bound", lambda: twr.batch.simulate_batch(
-        [PAPER], T=1.0, gain_bound=3.0), TypeError, "gain_bound"),
+        [PAPER], horizon=1.0, gain_bound=3.0), TypeError, "gain_bound"),
     ("fused-max-wall-time-direct", lambda: twr.batch.simulate_fused(
-        PAPER, T=1.0, guards=mc.Guards(max_wall_time=5.0)), ValueError,
+        PAPER, horizon=1.0, guards=mc.Guards(max_wall_time=5.0)), ValueError,
      "guards"),
     ("sweep-max-wall-time", lambda: twr.sweeps.sweep(
-        {"heading_offset": [0.0]}, T=1.0,
+        {"heading_offset": [0.0]}, horizon=1.0,
         guards=mc.Guards(max_wall_time=5.0)), ValueError, "guards"),
     ("sweep-old-max-steps", lambda: twr.sweeps.sweep(
-        {"heading_offset": [0.0]}, T=1.0, max_steps=10), TypeError,
+        {"heading_offset": [0.0]}, horizon=1.0, max_steps=10), TypeError,
      "max_steps"),
     ("monte-carlo-guards-type", lambda: twr.sweeps.monte_carlo(
-        2, T=1.0, guards="flag"), TypeError, "guards"),
+        2, horizon=1.0, guards="flag"), TypeError, "guards"),
     ("rohrs-old-y-bound", lambda: simulate_rohrs(1.0, y_bound=None),
      TypeError, "y_bound"),
     ("fused-driver-unknown", lambda: twr.batch.simulate_fused(
-        PAPER, T=1.0, driver="odeint"), ValueError, "driver"),
+        PAPER, horizon=1.0, driver="odeint"), ValueError, "driver"),
     # --- Rohrs example ---------------------------------------------------
-    ("rohrs-T-zero", lambda: simulate_rohrs(0.0), ValueError, "T"),
-    ("rohrs-dt-above-T", lambda: simulate_rohrs(1.0, dt=2.0), ValueError,
-     "dt"),
+    ("rohrs-horizon-zero", lambda: simulate_rohrs(0.0), ValueError,
+     "horizon"),
+    ("rohrs-output-spacing-above-horizon",
+     lambda: simulate_rohrs(1.0, output_spacing=2.0), ValueError,
+     "output_spacing"),
     ("rohrs-modification", lambda: simulate_rohrs(1.0, "sigmaa"), ValueError,
      "modification"),
     ("rohrs-reference-type", lambda: rohrs_input(reference=3.0), TypeError,
@@ -380,41 +385,41 @@ LIBRARY = [
     ("robot-saturation-at-creation",
      lambda: twr.RobotOptions(saturation=["clip"]), ValueError,
      "saturation"),
-    ("scenario-T-at-creation", lambda: twr.Scenario(T=-1.0), ValueError,
-     "T"),
+    ("scenario-horizon-at-creation", lambda: twr.Scenario(horizon=-1.0),
+     ValueError, "horizon"),
     ("scenario-field-name-type", lambda: twr.Scenario(name=3), TypeError,
      "name"),
     ("scenario-replace-checks", lambda: PAPER.replace(K1_0=np.ones((3, 3))),
      ValueError, "K1_0"),
-    ("simulate-rtol-negative", lambda: twr.simulate(PAPER, T=0.1, rtol=-1.0),
+    ("simulate-rtol-negative", lambda: twr.simulate(PAPER, horizon=0.1, rtol=-1.0),
      ValueError, "rtol"),
-    ("simulate-rtol-one", lambda: twr.simulate(PAPER, T=0.1, rtol=1.0),
+    ("simulate-rtol-one", lambda: twr.simulate(PAPER, horizon=0.1, rtol=1.0),
      ValueError, "rtol"),
-    ("simulate-atol-nan", lambda: twr.simulate(PAPER, T=0.1, atol=np.nan),
+    ("simulate-atol-nan", lambda: twr.simulate(PAPER, horizon=0.1, atol=np.nan),
      ValueError, "atol"),
     ("simulate-max-step-zero",
-     lambda: twr.simulate(PAPER, T=0.1, max_step=0.0), ValueError,
+     lambda: twr.simulate(PAPER, horizon=0.1, max_step=0.0), ValueError,
      "max_step"),
     ("simulate-method-unknown",
-     lambda: twr.simulate(PAPER, T=0.1, method="RK46"), ValueError,
+     lambda: twr.simulate(PAPER, horizon=0.1, method="RK46"), ValueError,
      "method"),
-    ("simulate-method-type", lambda: twr.simulate(PAPER, T=0.1, method=45),
+    ("simulate-method-type", lambda: twr.simulate(PAPER, horizon=0.1, method=45),
      TypeError, "method"),
-    ("simulate-T-below-dt", lambda: twr.simulate(PAPER, T=0.001),
-     ValueError, "T"),
+    ("simulate-horizon-below-output-spacing",
+     lambda: twr.simulate(PAPER, horizon=0.001), ValueError, "horizon"),
     ("simulate-scenario-type", lambda: twr.simulate("paper"), TypeError,
      "scenario"),
     ("simulate-velocity-bound-zero",
-     lambda: twr.simulate(PAPER, T=0.1, velocity_bound=0.0), ValueError,
+     lambda: twr.simulate(PAPER, horizon=0.1, velocity_bound=0.0), ValueError,
      "velocity_bound"),
     ("simulate-windup-factor-text",
-     lambda: twr.simulate(PAPER, T=0.1, windup_factor="big"), ValueError,
+     lambda: twr.simulate(PAPER, horizon=0.1, windup_factor="big"), ValueError,
      "windup_factor"),
     ("simulate-max-steps-float",
-     lambda: twr.simulate(PAPER, T=0.1, guards=mc.Guards(max_steps=1.5)),
+     lambda: twr.simulate(PAPER, horizon=0.1, guards=mc.Guards(max_steps=1.5)),
      TypeError, "max_steps"),
     ("simulate-linear-method", lambda: twr.simulate_linear(
-        PAPER, T=0.1, method="Euler"), ValueError, "method"),
+        PAPER, horizon=0.1, method="Euler"), ValueError, "method"),
     ("guard-unknown-keyword", guarded(solve_ivp_metod="LSODA"), TypeError,
      "solve_ivp_metod"),
     ("guard-max-wall-time-negative", guarded(max_wall_time=-1.0),
@@ -424,11 +429,11 @@ LIBRARY = [
     ("default-gain-bound-nan", lambda: default_gain_bound(
         [np.nan]), ValueError, "initial_gains"),
     # --- issue 12: sweeps -------------------------------------------------
-    ("sweep-checkpoint-type", lambda: twr.sweeps.sweep({"dx_a": [0.0]}, T=0.5,
+    ("sweep-checkpoint-type", lambda: twr.sweeps.sweep({"dx_a": [0.0]}, horizon=0.5,
                                                  checkpoint=3), TypeError,
      "checkpoint"),
     ("sweep-checkpoint-directory", lambda: twr.sweeps.sweep(
-        {"dx_a": [0.0]}, T=0.5, checkpoint="."), ValueError, "checkpoint"),
+        {"dx_a": [0.0]}, horizon=0.5, checkpoint="."), ValueError, "checkpoint"),
 ]
 
 
@@ -451,9 +456,9 @@ def test_bad_input_raises_naming_the_argument(call, error, name):
 CLI = [
     ("cli-unknown-command", ["fly"], "COMMAND"),
     ("cli-no-command", [], "COMMAND"),
-    ("cli-paper-T-negative", ["paper", "--T", "-1"], "--T"),
-    ("cli-paper-T-text", ["paper", "--T", "long"], "--T"),
-    ("cli-paper-T-nan", ["paper", "--T", "nan"], "--T"),
+    ("cli-paper-horizon-negative", ["paper", "--horizon", "-1"], "--horizon"),
+    ("cli-paper-horizon-text", ["paper", "--horizon", "long"], "--horizon"),
+    ("cli-paper-horizon-nan", ["paper", "--horizon", "nan"], "--horizon"),
     ("cli-paper-unknown-option", ["paper", "--fast"], "--fast"),
     ("cli-compare-unknown-scenario", ["compare", "--scenario", "spiral"],
      "--scenario"),
@@ -464,8 +469,8 @@ CLI = [
     ("cli-sweep-seed-negative", ["sweep", "--n", "3", "--seed", "-2"],
      "--seed"),
     # issue 12, item 5: the horizon and --out are checked first
-    ("cli-paper-T-below-dt", ["paper", "--T", "0.001"], "--T"),
-    ("cli-compare-T-below-dt", ["compare", "--T", "0.001"], "--T"),
+    ("cli-paper-horizon-below-spacing", ["paper", "--horizon", "0.001"], "--horizon"),
+    ("cli-compare-horizon-below-spacing", ["compare", "--horizon", "0.001"], "--horizon"),
     ("cli-paper-out-proc", ["paper", "--out", "/proc/mrac"], "--out"),
     ("cli-paper-out-sys", ["paper", "--out", "/sys/mrac"], "--out"),
     ("cli-paper-out-dev", ["paper", "--out", "/dev/null"], "--out"),
@@ -567,7 +572,7 @@ def test_a_wall_clock_budget_also_stops_a_stiff_run():
 @pytest.mark.parametrize("argv", [
     ["paper", "--out", __file__], ["compare", "--out", __file__],
     ["paper", "--out", "/proc/mrac"], ["compare", "--out", "/dev/null"],
-    ["paper", "--T", "0.001"]])
+    ["paper", "--horizon", "0.001"]])
 def test_cli_checks_before_any_simulation(argv, monkeypatch, capsys):
     # the subcommands import what they run when they run it
     from mrac_control.twr.studies import comparison
@@ -586,7 +591,7 @@ def test_cli_json_writes_no_figures_without_out(tmp_path, monkeypatch,
                                                 capsys):
     import json
     monkeypatch.chdir(tmp_path)
-    assert main(["paper", "--T", "0.5", "--json"]) == 0
+    assert main(["paper", "--horizon", "0.5", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["figures"] == []
     assert list(tmp_path.iterdir()) == []
 

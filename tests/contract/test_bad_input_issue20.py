@@ -118,12 +118,12 @@ def test_concurrent_learning_refuses_a_non_hurwitz_am():
 def test_tracking_summary_does_not_report_the_inner_loop_gains():
     scenario = twr.paper_scenario().replace(
         robot=twr.DynamicRobot(inner="mrac"))
-    lqr = twr.simulate(scenario, T=0.5, controller="lqr")
+    lqr = twr.simulate(scenario, horizon=0.5, controller="lqr")
     assert any(label.startswith("robot_a_") and "K1[" in label
                for label in lqr.state_labels)
     summary = tracking_summary(lqr)
     assert "K1" not in summary and "K2" not in summary
-    mrac = twr.simulate(scenario, T=0.5)
+    mrac = twr.simulate(scenario, horizon=0.5)
     K1 = np.asarray(mrac.states)[[mrac.state_labels.index(f"mrac_K1[{j},{i}]")
                                   for j in range(2) for i in range(3)], -1]
     np.testing.assert_array_equal(np.ravel(tracking_summary(mrac)["K1"]), K1)

@@ -72,7 +72,7 @@ def test_a_block_and_the_robot_do_not_load_numba_pandas_or_the_engine():
     (["--help"], 0, "stdout"),
     (["paper", "--help"], 0, "stdout"),
     (["paper", "--bogus"], 2, "stderr"),
-    (["paper", "--T", "-1"], 2, "stderr"),
+    (["paper", "--horizon", "-1"], 2, "stderr"),
     (["sweep", "--n", "0"], 2, "stderr"),
     (["sweep", "--help"], 0, "stdout"),
     (["compare", "--help"], 0, "stdout"),
@@ -82,7 +82,7 @@ def test_a_block_and_the_robot_do_not_load_numba_pandas_or_the_engine():
     (["bullet", "--help"], 0, "stdout"),
     (["bullet", "--inner", "bogus"], 2, "stderr"),
     (["bullet", "--trajectory", "bogus"], 2, "stderr"),
-    (["bullet", "--T", "0"], 2, "stderr"),
+    (["bullet", "--horizon", "0"], 2, "stderr"),
     (["bogus"], 2, "stderr"),
 ])
 def test_the_cli_answers_help_and_bad_arguments_without_the_simulation(

@@ -30,8 +30,8 @@ def titles(monkeypatch):
 
 
 def test_a_sampled_paper_run_writes_its_own_files_and_titles(tmp_path, titles):
-    assert main(["paper", "--T", "1", "--out", str(tmp_path)]) == 0
-    assert main(["paper", "--T", "1", "--sample-time", "0.05",
+    assert main(["paper", "--horizon", "1", "--out", str(tmp_path)]) == 0
+    assert main(["paper", "--horizon", "1", "--sample-time", "0.05",
                  "--out", str(tmp_path)]) == 0
     sampled = ("fig3_paths_Ts0.05.png", "fig4_postures_Ts0.05.png",
                "gains_Ts0.05.png")
@@ -44,7 +44,7 @@ def test_a_sampled_paper_run_writes_its_own_files_and_titles(tmp_path, titles):
 
 
 def test_a_delayed_run_does_not_overwrite_the_undelayed_one(tmp_path, titles):
-    assert main(["paper", "--T", "1", "--sample-time", "0.05", "--delay", "2",
+    assert main(["paper", "--horizon", "1", "--sample-time", "0.05", "--delay", "2",
                  "--out", str(tmp_path)]) == 0
     assert (tmp_path / "gains_Ts0.05_delay2.png").exists()
     assert titles["gains_Ts0.05_delay2.png"] == (
@@ -57,7 +57,7 @@ def _k2_texts(fig):
 
 def test_the_k2_panel_says_k2_does_not_adapt_when_r_is_zero():
     # The paper's r = 0: K2' = -(B'B)^-1 B'P e r' = 0.
-    response = twr.simulate(twr.paper_scenario(), T=1.0)
+    response = twr.simulate(twr.paper_scenario(), horizon=1.0)
     fig = twr.plots.plot_gains(response)
     assert len(fig.axes) == 2
     assert _k2_texts(fig) == ["r = 0: K2 does not adapt"]
@@ -67,7 +67,7 @@ def test_the_k2_panel_says_k2_does_not_adapt_when_r_is_zero():
 
 def test_no_note_when_k2_adapts():
     response = twr.simulate(twr.paper_scenario().replace(r=(0.1, 0.0, 0.0)),
-                            T=1.0)
+                            horizon=1.0)
     fig = twr.plots.plot_gains(response)
     assert len(fig.axes) == 2 and _k2_texts(fig) == []
     assert max(np.ptp(line.get_ydata()) for line in fig.axes[1].get_lines()) > 0

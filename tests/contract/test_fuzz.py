@@ -144,12 +144,12 @@ def test_create_mrac_iosystem(data, n):
 SCENARIO_FIELDS = {"posture_a": (3,), "posture_b": (3,), "u_b": None,
                    "r_b": None, "Am": (3, 3), "Bm": (3, 3), "Q": (3, 3),
                    "K1_0": (2, 3), "K2_0": (2, 3), "xm0": (3,), "r": (3,),
-                   "gamma_x": (3, 3), "gamma_r": (3, 3), "T": None,
-                   "dt": None, "law_options": None, "robot": None,
+                   "gamma_x": (3, 3), "gamma_r": (3, 3),
+                   "horizon": None, "output_spacing": None, "law_options": None, "robot": None,
                    "name": None}
 ROBOT_FIELDS = ["wheel_radius", "track_width", "max_wheel_speed",
                 "saturation", "time_constant", "slip", "noise_std",
-                "noise_dt", "noise_seed", "noise_interpolation",
+                "noise_spacing", "noise_seed", "noise_interpolation",
                 "initial_velocity"]
 
 
@@ -262,9 +262,9 @@ def test_simulate_short_horizons(data, field):
     T = data.draw(st.one_of(st.sampled_from([0.05, 0.2]), value()))
     resp = outcome(lambda: twr.simulate(scenario, T, guards=mc.Guards(
         on_divergence="flag", max_wall_time=5.0, **guards), **options),
-                   {"T", "scenario", *SCENARIO_FIELDS, *SOLVER_OPTIONS,
+                   {"horizon", "scenario", *SCENARIO_FIELDS, *SOLVER_OPTIONS,
                     *GUARD_OPTIONS, "controller"})
     if resp is not None:
         finite(resp.time, resp.outputs)
-        horizon = scenario.T if T is None else float(T)
+        horizon = scenario.horizon if T is None else float(T)
         assert resp.time[-1] <= horizon * (1 + 1e-12)

@@ -91,7 +91,7 @@ def test_the_slip_step_iae():
     (iae,) = written(r"smallest IAE after a slip step, # m s")
     case = "step slip 0.5 @ 10"
     frame = twr.studies.uncertainty_study(["mrac_matched_bias"],
-                                       {case: uncertainty_grid()[case]}, T=30.0)
+                                       {case: uncertainty_grid()[case]}, horizon=30.0)
     assert_as_written(iae, frame["iae_after"].iloc[0])
 
 

@@ -75,7 +75,7 @@ def scenario():
 @functools.cache
 def response():
     """A short paper run (for the functions that read a response)."""
-    return twr.simulate(scenario(), T=0.2)
+    return twr.simulate(scenario(), horizon=0.2)
 
 
 @functools.cache
@@ -172,7 +172,7 @@ ARGS = {
     T + "twr_input_matrix": lambda: a(),
     T + "wrap_angle": lambda: a(4.0),
     T + "Scenario": lambda: a(),
-    T + "Scenario.replace": lambda: a(scenario(), T=1.0),
+    T + "Scenario.replace": lambda: a(scenario(), horizon=1.0),
     T + "paper_scenario": lambda: a(),
     T + "build_loop": lambda: a(scenario()),
     T + "simulate": lambda: a(scenario()),

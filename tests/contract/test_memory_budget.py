@@ -81,7 +81,7 @@ def test_default_limit_falls_back_without_sysconf(monkeypatch):
                                         ("1GB", TypeError)])
 def test_a_bad_limit_is_refused_by_name(bad, error):
     with pytest.raises(error, match="^memory_limit"):
-        twr.batch.simulate_batch([twr.paper_scenario()], T=0.1, memory_limit=bad)
+        twr.batch.simulate_batch([twr.paper_scenario()], horizon=0.1, memory_limit=bad)
 
 
 def test_a_batch_over_its_limit_is_refused_naming_scenarios():
@@ -89,7 +89,7 @@ def test_a_batch_over_its_limit_is_refused_naming_scenarios():
     points = 101                       # 0, 0.01, ..., 1 s
     need = hand_batch_bytes(runs, points, paper_parameters(T))
     with pytest.raises(MemoryBudgetError, match="^scenarios: 3 runs") as info:
-        twr.batch.simulate_batch([twr.paper_scenario()] * runs, T=T,
+        twr.batch.simulate_batch([twr.paper_scenario()] * runs, horizon=T,
                             memory_limit=need - 1)
     assert info.value.estimate == need
     assert info.value.limit == need - 1
@@ -99,7 +99,7 @@ def test_a_batch_over_its_limit_is_refused_naming_scenarios():
 def test_a_batch_under_its_limit_runs():
     runs, T = 2, 0.1
     need = hand_batch_bytes(runs, 11, paper_parameters(T))
-    batch = twr.batch.simulate_batch([twr.paper_scenario()] * runs, T=T,
+    batch = twr.batch.simulate_batch([twr.paper_scenario()] * runs, horizon=T,
                                 memory_limit=need)
     assert batch.states.shape == (runs, STATES, 11)
     assert batch.outputs.shape == (runs, OUTPUTS, 11)
@@ -110,7 +110,7 @@ def test_a_monte_carlo_over_its_limit_is_refused_before_drawing():
     run = hand_batch_bytes(1, 3, paper_parameters(T))
     need = n * _memory.SWEEP_ROW_BYTES + n * run   # one chunk of 10 runs
     with pytest.raises(MemoryBudgetError, match="^n: 10 runs") as info:
-        twr.sweeps.monte_carlo(n, seed=0, T=T, memory_limit=need - 1)
+        twr.sweeps.monte_carlo(n, seed=0, horizon=T, memory_limit=need - 1)
     assert info.value.estimate == need
 
 
@@ -118,7 +118,7 @@ def test_a_monte_carlo_under_its_limit_runs():
     n, T = 4, 0.02
     need = n * (_memory.SWEEP_ROW_BYTES
                 + hand_batch_bytes(1, 3, paper_parameters(T)))
-    frame = twr.sweeps.monte_carlo(n, seed=0, T=T, memory_limit=need)
+    frame = twr.sweeps.monte_carlo(n, seed=0, horizon=T, memory_limit=need)
     assert len(frame) == n
 
 
@@ -126,30 +126,30 @@ def test_a_grid_over_its_limit_is_refused_before_its_rows_are_built():
     # 10^4 x 10^4 = 10^8 runs: refused without building 10^8 rows
     grid = {"dx_a": np.zeros(10_000), "dy_a": np.zeros(10_000)}
     with pytest.raises(MemoryBudgetError, match="^grid: 100,000,000 runs"):
-        twr.sweeps.sweep(grid, T=0.02, memory_limit=1e9)
+        twr.sweeps.sweep(grid, horizon=0.02, memory_limit=1e9)
 
 
-def test_a_noise_signal_over_its_limit_is_refused_naming_dt():
-    noise = twr.NoiseSignal([0.01, 0.01, 0.005], dt=0.1, memory_limit=335)
-    with pytest.raises(MemoryBudgetError, match="^dt: ") as info:
+def test_a_noise_signal_over_its_limit_is_refused_naming_spacing():
+    noise = twr.NoiseSignal([0.01, 0.01, 0.005], spacing=0.1, memory_limit=335)
+    with pytest.raises(MemoryBudgetError, match="^spacing: ") as info:
         noise.table(1.0)
     assert info.value.estimate == 336
 
 
 def test_a_noise_signal_under_its_limit_gives_the_same_samples():
-    noise = twr.NoiseSignal([0.01, 0.01, 0.005], dt=0.1, seed=3,
+    noise = twr.NoiseSignal([0.01, 0.01, 0.005], spacing=0.1, seed=3,
                             memory_limit=336)
     table = noise.table(1.0)
     assert table.shape == (3, 14)
     np.testing.assert_array_equal(table, noise.samples(np.arange(14)))
     # a longer grid than the limit allows is refused, the short one kept
-    with pytest.raises(MemoryBudgetError, match="^dt: "):
+    with pytest.raises(MemoryBudgetError, match="^spacing: "):
         noise.table(2.0)
     np.testing.assert_array_equal(noise.table(1.0), table)
 
 
 def test_a_long_noise_table_grows_in_chunks_with_the_same_samples():
-    noise = twr.NoiseSignal(0.1, dt=1e-3, seed=5)
+    noise = twr.NoiseSignal(0.1, spacing=1e-3, seed=5)
     short = noise.table(0.5).copy()
     long = noise.table(5.0)            # 5004 samples: 5 chunks of 1024
     np.testing.assert_array_equal(long[:, :short.shape[1]], short)
@@ -157,21 +157,21 @@ def test_a_long_noise_table_grows_in_chunks_with_the_same_samples():
     np.testing.assert_array_equal(long[:, picks], noise.samples(picks))
 
 
-TOO_FINE = twr.RobotOptions(noise_std=0.01, noise_dt=1e-12)
+TOO_FINE = twr.RobotOptions(noise_std=0.01, noise_spacing=1e-12)
 
 
-def test_a_scenario_with_a_too_fine_noise_grid_is_refused_naming_noise_dt():
+def test_a_scenario_with_a_too_fine_noise_grid_is_refused_naming_noise_spacing():
     # 2 s / 1e-12 s = 2e12 samples x 3 channels x 8 B = 48 TB
     scenario = twr.paper_scenario().replace(robot=TOO_FINE)
-    with pytest.raises(MemoryBudgetError, match="^noise_dt: 1e-12 s"):
-        twr.simulate(scenario, T=2.0)
+    with pytest.raises(MemoryBudgetError, match="^noise_spacing: 1e-12 s"):
+        twr.simulate(scenario, horizon=2.0)
 
 
-def test_a_batch_with_a_too_fine_noise_grid_is_refused_naming_noise_dt():
+def test_a_batch_with_a_too_fine_noise_grid_is_refused_naming_noise_spacing():
     scenario = twr.paper_scenario().replace(robot=TOO_FINE)
     with pytest.raises(MemoryBudgetError,
-                       match=r"^scenarios\[0\]\.noise_dt: 1e-12 s"):
-        twr.batch.simulate_batch([scenario], T=2.0)
+                       match=r"^scenarios\[0\]\.noise_spacing: 1e-12 s"):
+        twr.batch.simulate_batch([scenario], horizon=2.0)
 
 
 def test_the_cli_refuses_a_runaway_sweep_before_simulating():
@@ -179,7 +179,7 @@ def test_the_cli_refuses_a_runaway_sweep_before_simulating():
     env = {**os.environ, "PYTHONPATH": str(root)}
     result = subprocess.run(
         [sys.executable, "-m", "mrac_control", "sweep", "--n", "100000000",
-         "--seed", "0", "--T", "0.02"],
+         "--seed", "0", "--horizon", "0.02"],
         capture_output=True, text=True, env=env, timeout=120)
     assert result.returncode == 2
     assert result.stdout == ""

@@ -42,7 +42,7 @@ def test_default_limit_is_a_quarter_of_the_memory(monkeypatch):
 
 
 def test_noise_grid_check_names_its_argument():
-    assert mem.check_noise_grid(1.0, 0.25, 3, 1e9, "noise_dt") == 8
-    with pytest.raises(mem.MemoryBudgetError, match=r"^noise_dt: 0.25 s over "
+    assert mem.check_noise_grid(1.0, 0.25, 3, 1e9, "noise_spacing") == 8
+    with pytest.raises(mem.MemoryBudgetError, match=r"^noise_spacing: 0.25 s over "
                        r"1 s \(8 samples x 3 channels x 2 copies\)"):
-        mem.check_noise_grid(1.0, 0.25, 3, 100.0, "noise_dt", copies=2)
+        mem.check_noise_grid(1.0, 0.25, 3, 100.0, "noise_spacing", copies=2)

@@ -79,7 +79,7 @@ def test_batch_final_error_is_the_true_distance():
     # distance at the end (robot A's true posture) is not the measured
     # one; the interconnected loop of twr.simulate gives both.
     scenario = twr.paper_scenario().replace(
-        T=1.0, robot=twr.RobotOptions(noise_std=(0.2, 0.2, 0.0),
+        horizon=1.0, robot=twr.RobotOptions(noise_std=(0.2, 0.2, 0.0),
                                       noise_seed=3))
     batch = twr.batch.simulate_batch([scenario], engine="python")
     ref = twr.simulate(scenario)

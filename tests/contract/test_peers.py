@@ -49,7 +49,7 @@ def test_peers_agree_with_the_package_in_smoke_mode():
     pytest.importorskip("jax")
     pytest.importorskip("diffrax")
     peers = _benchmark("peers")
-    rows, info = peers.measure((2,), T=2.0, repeat=1, cold=False)
+    rows, info = peers.measure((2,), horizon=2.0, repeat=1, cold=False)
     solvers = {row["solver"] for row in rows}
     assert {"jax/diffrax Dopri5, vmap", "scipy solve_ivp RK45, stacked",
             "scipy solve_ivp DOP853, stacked"} <= solvers

@@ -119,6 +119,6 @@ def test_dataclasses_check_at_creation_and_check_still_normalises():
     assert opts.check().time_constant == (0.2, 0.2)
     scenario = twr.Scenario(Am=[[-1, 0, 0], [0, -2, 0], [0, 0, -3]])
     assert isinstance(scenario.check().Am, np.ndarray)
-    scenario.T = -1.0                   # assignment is checked by check()
-    with pytest.raises(ValueError, match="^T:"):
+    scenario.horizon = -1.0             # assignment is checked by check()
+    with pytest.raises(ValueError, match="^horizon:"):
         scenario.check()

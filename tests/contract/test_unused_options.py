@@ -106,7 +106,7 @@ def test_a_step_larger_than_the_position_warns_and_names_it():
     with pytest.warns(RuntimeWarning, match=r"^quantization: the step 100 "
                                             r"of 'x_a' is larger than the "
                                             r"signal it rounds") as record:
-        resp = twr.simulate(twr.paper_scenario(), T=1.0, sample_time=0.02,
+        resp = twr.simulate(twr.paper_scenario(), horizon=1.0, sample_time=0.02,
                             quantization={"x_a": 100.0})
     assert len(record) == 1
     x_a = resp.samples.inputs[resp.samples.input_labels.index("x_a")]
@@ -118,7 +118,7 @@ def test_steps_smaller_than_the_signals_do_not_warn():
     # 1 mm and 1 mrad against positions of metres and a heading of pi/2
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
-        twr.simulate(twr.paper_scenario(), T=1.0, sample_time=0.02,
+        twr.simulate(twr.paper_scenario(), horizon=1.0, sample_time=0.02,
                      quantization={"x_a": 1e-3, "y_a": 1e-3, "psi_a": 1e-3})
 
 

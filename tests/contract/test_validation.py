@@ -77,7 +77,7 @@ def test_velocity_function_of_the_wrong_shape():
     scenario = twr.paper_scenario().replace(
         r_b=lambda t: np.where(t > 0.5, np.nan, 0.5))
     with pytest.raises(ValueError, match="r_b: is not finite"):
-        twr.simulate(scenario, T=1.0)
+        twr.simulate(scenario, horizon=1.0)
 
 
 def test_twr_law_and_time_grid_arguments():
@@ -85,7 +85,7 @@ def test_twr_law_and_time_grid_arguments():
         twr.twr_adaptive_law(np.eye(3), K2_0=[1.0, 2.0, 3.0])
     with pytest.raises(ValueError, match=r"K2_0: expected shape 2x\?"):
         twr.twr_adaptive_law(np.eye(3), K2_0=5.0)
-    with pytest.raises(TypeError, match="T: expected a real number"):
+    with pytest.raises(TypeError, match="horizon: expected a real number"):
         twr.time_points(twr.paper_scenario(), "5")
     with pytest.raises(TypeError, match="robot_a: expected a control IO system"):
         twr.tracking_loop(twr.lqr_law(2.0, 0.5), robot_a="unicycle")
@@ -102,12 +102,12 @@ def test_summary_of_a_diverged_response_says_so():
 
 
 def test_lyapunov_function_checks_the_ideal_gains():
-    resp = twr.simulate(twr.paper_scenario(), T=0.1)
+    resp = twr.simulate(twr.paper_scenario(), horizon=0.1)
     with pytest.raises(ValueError, match="response: has no output 'x\\[0\\]'"):
         mc.lyapunov_function(resp, twr.twr_input_matrix(), np.eye(3),
                              np.zeros((2, 3)), np.zeros((2, 3)))
     with pytest.warns(UserWarning):
-        lin = twr.simulate_linear(twr.paper_scenario(), T=0.1)
+        lin = twr.simulate_linear(twr.paper_scenario(), horizon=0.1)
     with pytest.raises(ValueError, match="K1_star: expected shape 2x3"):
         mc.lyapunov_function(lin, twr.twr_input_matrix(), np.eye(3),
                              np.zeros((3, 3)), np.zeros((2, 3)))

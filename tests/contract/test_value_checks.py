@@ -228,7 +228,7 @@ def test_place_controller_with_complex_reference_poles():
     np.testing.assert_allclose(poles, [-5.0, -2.0 - 3.0j, -2.0 + 3.0j],
                                atol=1e-9)
     # and the loop runs: the nonlinear posture error decays from 1 m
-    resp = twr.simulate(scenario, T=6.0, controller="place")
+    resp = twr.simulate(scenario, horizon=6.0, controller="place")
     d = np.hypot(signal(resp, "x_e"), signal(resp, "y_e"))
     assert d[0] == pytest.approx(np.hypot(1.0, 0.2))
     assert d[-1] < 1e-3
@@ -272,7 +272,7 @@ def reference_kanayama(T, dt=0.01):
 def test_compare_json_every_key(tmp_path, capsys):
     T, band = 1.0, 2.0
     assert main(["compare", "--scenario", "line", "--controller",
-                 "kanayama", "--T", str(T), "--band", str(band), "--json",
+                 "kanayama", "--horizon", str(T), "--band", str(band), "--json",
                  "--out", str(tmp_path)]) == 0
     data = json.loads(capsys.readouterr().out)
     assert set(data) == {"band", "rows", "figures"}
@@ -307,7 +307,7 @@ def test_compare_json_every_key(tmp_path, capsys):
 def test_compare_json_band_reaches_the_settling_time(capsys):
     # A band below the final error: never settles, null in JSON.
     assert main(["compare", "--scenario", "line", "--controller",
-                 "kanayama", "--T", "0.2", "--band", "0.001",
+                 "kanayama", "--horizon", "0.2", "--band", "0.001",
                  "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["band"] == 0.001 and data["figures"] == []
@@ -340,7 +340,7 @@ def reference_paper_mrac(T, dt=0.01):
 
 def test_paper_json_every_key(tmp_path, capsys):
     T = 3.0
-    assert main(["paper", "--T", str(T), "--json", "--out",
+    assert main(["paper", "--horizon", str(T), "--json", "--out",
                  str(tmp_path)]) == 0
     s = json.loads(capsys.readouterr().out)
     assert set(s) == {"horizon", "final_position_error",
@@ -364,7 +364,7 @@ def test_paper_json_every_key(tmp_path, capsys):
 
 
 def test_paper_json_digital_adds_the_sample_time(capsys):
-    assert main(["paper", "--T", "0.5", "--json", "--sample-time",
+    assert main(["paper", "--horizon", "0.5", "--json", "--sample-time",
                  "0.01"]) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["sample_time"] == 0.01 and s["figures"] == []

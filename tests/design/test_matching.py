@@ -181,7 +181,7 @@ def test_matched_reference_model_wants_a_state_space_plant():
         mc.matched_reference_model(A_TWR, poles=[-1, -2, -3])
 
 
-def _lyapunov_along(refmodel, K1_star, K2_star, r, T):
+def _lyapunov_along(refmodel, K1_star, K2_star, r, horizon):
     """Simulate MRAC on the linearised plant and return t, V, e^T Q e."""
     plant = linearized_plant(2.0, 0.5)
     with warnings.catch_warnings():
@@ -189,7 +189,7 @@ def _lyapunov_along(refmodel, K1_star, K2_star, r, T):
         law, loop = mc.create_mrac_iosystem(plant, refmodel, Q_PAPER)
     x0 = mc.initial_state(loop, {plant.name: [-1.0, 0.2, -np.pi / 2],
                                  law.name: mc.initial_state(law)})
-    t = np.linspace(0.0, T, 401)
+    t = np.linspace(0.0, horizon, 401)
     resp = ct.input_output_response(
         loop, t, np.outer(r, np.ones_like(t)), x0,
         solve_ivp_kwargs=dict(rtol=1e-10, atol=1e-12))
@@ -203,7 +203,7 @@ def test_lyapunov_function_is_non_increasing_for_a_matched_model():
     plant = linearized_plant(2.0, 0.5)
     model, K, L = mc.matched_reference_model(plant, poles=[-1, -2, -3])
     # r is not zero, so K2 adapts and its term of V counts too.
-    t, V, eQe = _lyapunov_along(model, K, L, [0.3, -0.2], T=1.0)
+    t, V, eQe = _lyapunov_along(model, K, L, [0.3, -0.2], horizon=1.0)
     assert np.all(np.diff(V) <= 1e-8 * V[0])
     assert V[-1] < 0.7 * V[0]
     # The theorem: dV/dt = -e^T Q e exactly when the model is matched.
@@ -216,7 +216,7 @@ def test_lyapunov_function_can_rise_for_the_paper_model():
     # is not one that any response passes.
     ideal = mc.ideal_gains(A_TWR, B_TWR, AM_PAPER, BM_PAPER)
     model = mc.reference_model(AM_PAPER, BM_PAPER)
-    t, V, eQe = _lyapunov_along(model, ideal.K1, ideal.K2, np.zeros(3), T=2.0)
+    t, V, eQe = _lyapunov_along(model, ideal.K1, ideal.K2, np.zeros(3), horizon=2.0)
     rise = V - np.minimum.accumulate(V)  # V above its running minimum
     assert rise.max() > 1e-4 * V[0]  # far above the solver's 1e-10
     dV = np.gradient(V, t, edge_order=2)

@@ -147,7 +147,7 @@ def test_bad_arguments_name_themselves(tmp_path):
 def test_monte_carlo_checkpoint_resumes_to_the_same_frame(tmp_path,
                                                           monkeypatch):
     path = tmp_path / "mc.csv"
-    full = twr.sweeps.monte_carlo(6, seed=3, T=1.0, chunk_size=2)
+    full = twr.sweeps.monte_carlo(6, seed=3, horizon=1.0, chunk_size=2)
     # interrupt the second chunk, then resume from the checkpoint
     from mrac_control.twr.sweeps import grid as sweeps
     real, calls, interrupt = sweeps._chunk_rows, [], [True]
@@ -160,11 +160,11 @@ def test_monte_carlo_checkpoint_resumes_to_the_same_frame(tmp_path,
 
     monkeypatch.setattr(sweeps, "_chunk_rows", flaky)
     with pytest.raises(KeyboardInterrupt):
-        twr.sweeps.monte_carlo(6, seed=3, T=1.0, chunk_size=2, checkpoint=path)
+        twr.sweeps.monte_carlo(6, seed=3, horizon=1.0, chunk_size=2, checkpoint=path)
     assert sorted(r["run"] for r in read_checkpoint(path)) == [0, 1]
     calls.clear()
     interrupt.append(False)
-    resumed = twr.sweeps.monte_carlo(6, seed=3, T=1.0, chunk_size=2,
+    resumed = twr.sweeps.monte_carlo(6, seed=3, horizon=1.0, chunk_size=2,
                                checkpoint=path)
     assert calls == [[2, 3], [4, 5]]
     assert list(resumed["run"]) == list(range(6))
@@ -183,7 +183,7 @@ def test_sweep_records_a_failing_run_and_keeps_the_others(monkeypatch):
         return real(indices, *args)
 
     monkeypatch.setattr(sweeps, "_chunk_rows", failing)
-    frame = twr.sweeps.sweep({"heading_offset": [-0.5, 0.0, 0.5]}, T=1.0)
+    frame = twr.sweeps.sweep({"heading_offset": [-0.5, 0.0, 0.5]}, horizon=1.0)
     assert list(frame["run"]) == [0, 1, 2]
     assert frame["error"].iloc[1] == "FloatingPointError: overflow in run 1"
     assert np.isnan(frame["final_position"].iloc[1])
@@ -316,21 +316,21 @@ def test_a_bad_fingerprint_names_itself():
 def test_monte_carlo_with_another_seed_refuses_the_checkpoint(tmp_path):
     # the repro: seed 1 on seed 0's file gave seed 0's results
     ck = tmp_path / "ck.csv"
-    seed0 = twr.sweeps.monte_carlo(4, seed=0, T=2, checkpoint=ck)
+    seed0 = twr.sweeps.monte_carlo(4, seed=0, horizon=2, checkpoint=ck)
     before = ck.read_text()
     with pytest.raises(ValueError, match="seed: 0 there, 1 here") as info:
-        twr.sweeps.monte_carlo(4, seed=1, T=2, checkpoint=ck)
+        twr.sweeps.monte_carlo(4, seed=1, horizon=2, checkpoint=ck)
     assert str(ck) in str(info.value)
     assert ck.read_text() == before
-    fresh = twr.sweeps.monte_carlo(4, seed=1, T=2,
+    fresh = twr.sweeps.monte_carlo(4, seed=1, horizon=2,
                                    checkpoint=tmp_path / "new.csv")
-    alone = twr.sweeps.monte_carlo(4, seed=1, T=2)
+    alone = twr.sweeps.monte_carlo(4, seed=1, horizon=2)
     np.testing.assert_array_equal(fresh["final_position"],
                                   alone["final_position"])
     np.testing.assert_array_equal(fresh["dx_a"], alone["dx_a"])
     assert not np.allclose(fresh["final_position"], seed0["final_position"])
     # the same call resumes from the file (chunking may change)
-    again = twr.sweeps.monte_carlo(4, seed=0, T=2, checkpoint=ck,
+    again = twr.sweeps.monte_carlo(4, seed=0, horizon=2, checkpoint=ck,
                                    chunk_size=1)
     np.testing.assert_array_equal(again["final_position"],
                                   seed0["final_position"])
@@ -340,19 +340,19 @@ def test_monte_carlo_with_another_seed_refuses_the_checkpoint(tmp_path):
     ({"n": 5}, "n: 4 there, 5 here"),
     ({"ranges": {"dx_a": (-1.0, 1.0)}}, "ranges:"),
     ({"seed": None}, "seed: 0 there"),
-    ({"T": 1.5}, "T: 1.0 there, 1.5 here"),
+    ({"horizon": 1.5}, "horizon: 1.0 there, 1.5 here"),
     ({"controller": "lqr"}, 'controller: "mrac" there, "lqr" here'),
     ({"rtol": 1e-6}, "rtol: 1e-09 there, 1e-06 here"),
     ({"band": 0.1}, "band: 0.05 there, 0.1 here"),
     ({"guards": mc.Guards(max_steps=5000)},
      "max_steps: 10000.0 there, 5000.0 here"),
     ({"base": twr.paper_scenario().replace(u_b=1.5)}, "base: "),
-], ids=["n", "ranges", "seed-None", "T", "controller", "rtol", "band",
+], ids=["n", "ranges", "seed-None", "horizon", "controller", "rtol", "band",
         "max_steps", "base"])
 def test_monte_carlo_refuses_a_checkpoint_of_other_options(tmp_path, change,
                                                            key):
     ck = tmp_path / "ck.csv"
-    options = dict(n=4, seed=0, T=1.0)
+    options = dict(n=4, seed=0, horizon=1.0)
     twr.sweeps.monte_carlo(**options, checkpoint=ck)
     with pytest.raises(ValueError, match="holds the rows of other runs") \
             as info:
@@ -364,20 +364,20 @@ def test_sweep_refuses_another_grid_and_resumes_the_same(tmp_path,
                                                          monkeypatch):
     ck = tmp_path / "grid.csv"
     grid = {"heading_offset": [-0.5, 0.5]}
-    first = twr.sweeps.sweep(grid, T=1.0, checkpoint=ck)
+    first = twr.sweeps.sweep(grid, horizon=1.0, checkpoint=ck)
     with pytest.raises(ValueError, match='grid: {"heading_offset": '
                                          '\\[-0.5, 0.5\\]} there, '
                                          '{"heading_offset": \\[-0.5, 0.25'):
-        twr.sweeps.sweep({"heading_offset": [-0.5, 0.25]}, T=1.0,
+        twr.sweeps.sweep({"heading_offset": [-0.5, 0.25]}, horizon=1.0,
                          checkpoint=ck)
     with pytest.raises(ValueError, match='controller: "mrac" there, '
                                          '"kanayama" here'):
-        twr.sweeps.sweep(grid, T=1.0, controller="kanayama", checkpoint=ck)
+        twr.sweeps.sweep(grid, horizon=1.0, controller="kanayama", checkpoint=ck)
     from mrac_control.twr.sweeps import grid as sweeps
     def unexpected(*args):
         raise AssertionError("a run of the checkpoint was run again")
 
     monkeypatch.setattr(sweeps, "_chunk_rows", unexpected)
-    again = twr.sweeps.sweep(grid, T=1.0, checkpoint=ck)
+    again = twr.sweeps.sweep(grid, horizon=1.0, checkpoint=ck)
     np.testing.assert_array_equal(again["final_position"],
                                   first["final_position"])

@@ -17,7 +17,7 @@ T = 4.0
 TIGHT = {"rtol": 1e-10, "atol": 1e-12}
 ROBOT = twr.RobotOptions(max_wheel_speed=25.0, saturation="scale",
                          time_constant=(0.2, 0.1), slip=(0.9, 0.8),
-                         noise_std=(0.02, 0.02, 0.01), noise_dt=0.1,
+                         noise_std=(0.02, 0.02, 0.01), noise_spacing=0.1,
                          noise_seed=3)
 
 
@@ -35,7 +35,7 @@ def general_scenario():
 
 PAPER = twr.paper_scenario()
 EIGHT = twr.trajectory_scenario(twr.figure_eight(), offset=(0.3, -0.2, 0.2),
-                                T=T)
+                                horizon=T)
 #: name -> (scenario, controller): every controller, every modification,
 #: features, every robot option alone and together, trajectories.
 CASES = {
@@ -73,13 +73,13 @@ CASES = {
     "everything-kanayama": (EIGHT.replace(robot=ROBOT), "kanayama"),
     "waypoints": (twr.trajectory_scenario(
         twr.waypoint_path([(0, 0), (3, 1), (6, 0), (9, 2)], speed=1.5),
-        offset=(0.0, 0.4, 0.1), T=T), "place"),
+        offset=(0.0, 0.4, 0.1), horizon=T), "place"),
 }
 
 
 @pytest.fixture(scope="module")
 def references():
-    return {name: twr.simulate(sc, T=T, controller=ctl, **TIGHT)
+    return {name: twr.simulate(sc, horizon=T, controller=ctl, **TIGHT)
             for name, (sc, ctl) in CASES.items()}
 
 
@@ -118,7 +118,7 @@ def test_generated_rhs_equals_the_loop_at_random_states(name, rng):
 def test_fused_response_agrees_with_the_loop(name, references):
     sc, controller = CASES[name]
     ref = references[name]
-    got = twr.batch.simulate_fused(sc, T=T, controller=controller, **TIGHT)
+    got = twr.batch.simulate_fused(sc, horizon=T, controller=controller, **TIGHT)
     assert list(got.output_labels) == list(ref.output_labels)
     assert list(got.state_labels) == list(ref.state_labels)
     np.testing.assert_array_equal(got.time, ref.time)
@@ -128,8 +128,8 @@ def test_fused_response_agrees_with_the_loop(name, references):
 
 def test_fused_drivers_agree():
     sc, controller = CASES["everything"]
-    direct = twr.batch.simulate_fused(sc, T=2.0, **TIGHT)
-    reference = twr.batch.simulate_fused(sc, T=2.0, driver="input_output_response",
+    direct = twr.batch.simulate_fused(sc, horizon=2.0, **TIGHT)
+    reference = twr.batch.simulate_fused(sc, horizon=2.0, driver="input_output_response",
                                     **TIGHT)
     assert_close(direct.outputs, reference.outputs, 1e-8)
     assert_close(direct.states, reference.states, 1e-8)
@@ -169,7 +169,7 @@ NONSMOOTH = {"clip": 3e-6, "scale": 1e-6, "projection": 1e-6,
 def test_batch_agrees_with_the_loop(references):
     """One batch of every case at the loop's tolerances: see NONSMOOTH."""
     names = list(CASES)
-    batch = twr.batch.simulate_batch([CASES[n][0] for n in names], T=T,
+    batch = twr.batch.simulate_batch([CASES[n][0] for n in names], horizon=T,
                                 controller=[CASES[n][1] for n in names],
                                 **TIGHT)
     for i, name in enumerate(names):
@@ -202,10 +202,10 @@ def test_batch_default_tolerance_error_is_the_integrators():
     the 1e-6 promised to users.
     """
     sc, controller = CASES["e-mod"]
-    tight = twr.simulate(sc, T=T, controller=controller, **TIGHT)
-    tighter = twr.simulate(sc, T=T, controller=controller, rtol=1e-11,
+    tight = twr.simulate(sc, horizon=T, controller=controller, **TIGHT)
+    tighter = twr.simulate(sc, horizon=T, controller=controller, rtol=1e-11,
                            atol=1e-13)
-    default = twr.batch.simulate_batch(sc, T=T, controller=controller).response(0)
+    default = twr.batch.simulate_batch(sc, horizon=T, controller=controller).response(0)
     scale = np.abs(tight.outputs).max(axis=-1, keepdims=True)
     spread = (np.abs(tight.outputs - tighter.outputs) / scale).max()
     error = (np.abs(default.outputs - tight.outputs) / scale).max()
@@ -215,7 +215,7 @@ def test_batch_default_tolerance_error_is_the_integrators():
 
 def test_python_engine_agrees_with_the_loop(references):
     names = ["general-mrac", "everything"]
-    batch = twr.batch.simulate_batch([CASES[n][0] for n in names], T=T,
+    batch = twr.batch.simulate_batch([CASES[n][0] for n in names], horizon=T,
                                 controller=[CASES[n][1] for n in names],
                                 engine="python")
     assert batch.engine == ["python", "python"]
@@ -228,9 +228,9 @@ def test_noise_is_the_same_on_every_path():
     sc = PAPER.replace(robot=twr.RobotOptions(noise_std=(0.03, 0.02, 0.01),
                                               noise_seed=11))
     noise = sc.robot.noise()
-    for response in (twr.simulate(sc, T=2.0),
-                     twr.batch.simulate_fused(sc, T=2.0),
-                     twr.batch.simulate_batch(sc, T=2.0).response(0)):
+    for response in (twr.simulate(sc, horizon=2.0),
+                     twr.batch.simulate_fused(sc, horizon=2.0),
+                     twr.batch.simulate_batch(sc, horizon=2.0).response(0)):
         o = response.outputs
         measured = np.array([o["x_a"] - o["x_a_true"], o["y_a"] - o["y_a_true"],
                              o["psi_a"] - o["psi_a_true"]])
@@ -241,11 +241,11 @@ def test_runs_differing_in_seed_share_a_loop_but_not_the_noise():
     base = PAPER.replace(robot=twr.RobotOptions(noise_std=0.02))
     runs = [base.replace(robot=base.robot.replace(noise_seed=s))
             for s in (1, 2, 1)]
-    batch = twr.batch.simulate_batch(runs, T=2.0)
+    batch = twr.batch.simulate_batch(runs, horizon=2.0)
     assert len(batch.groups) == 1
     x = batch.signal("x_a")
     assert np.array_equal(x[0], x[2]) and not np.allclose(x[0], x[1])
-    alone = twr.simulate(runs[1], T=2.0, **TIGHT)
+    alone = twr.simulate(runs[1], horizon=2.0, **TIGHT)
     np.testing.assert_allclose(x[1], alone.outputs["x_a"], atol=1e-6)
 
 
@@ -265,13 +265,13 @@ def test_params_vary_a_block_without_rebuilding(references):
 
 def test_divergence_has_the_semantics_of_twr_simulate():
     sc = PAPER.replace(gamma_x=3.0)   # K1[0,0] passes 3 within 10 s
-    ref = twr.simulate(sc, T=10.0, guards=mc.Guards(gain_bound=3.0,
+    ref = twr.simulate(sc, horizon=10.0, guards=mc.Guards(gain_bound=3.0,
                                                      on_divergence="flag"))
     assert ref.diverged
     flag = mc.Guards(gain_bound=3.0, on_divergence="flag")
-    fused = twr.batch.simulate_fused(sc, T=10.0, guards=flag)
+    fused = twr.batch.simulate_fused(sc, horizon=10.0, guards=flag)
     slow = PAPER.replace(gamma_x=0.2, gamma_r=0.2)     # stays under 3
-    batch = twr.batch.simulate_batch([sc, slow], T=10.0, guards=flag)
+    batch = twr.batch.simulate_batch([sc, slow], horizon=10.0, guards=flag)
     assert fused.diverged and fused.divergence.signal == ref.divergence.signal
     assert list(batch.diverged) == [True, False]
     error = batch.divergence(0)
@@ -279,7 +279,7 @@ def test_divergence_has_the_semantics_of_twr_simulate():
     assert abs(error.time - ref.divergence.time) < 0.05
     assert batch.response(0).time[-1] <= error.time
     with pytest.raises(DivergenceError, match="run 0 diverged"):
-        twr.batch.simulate_batch([sc, slow], T=10.0,
+        twr.batch.simulate_batch([sc, slow], horizon=10.0,
                                  guards=mc.Guards(gain_bound=3.0))
 
 
@@ -288,7 +288,7 @@ def test_step_budget_ends_a_stiff_run():
     stops = []
     for engine in ("numba", "python"):
         batch = twr.batch.simulate_batch(
-            sc, T=5.0, engine=engine, velocity_bound=None,
+            sc, horizon=5.0, engine=engine, velocity_bound=None,
             guards=mc.Guards(max_steps=3000, on_divergence="flag",
                              gain_bound=None))
         error = batch.divergence(0)
@@ -302,5 +302,5 @@ def test_step_budget_ends_a_stiff_run():
     assert stops[0][1] == pytest.approx(stops[1][1], rel=1e-3)
     # and by default (twr.simulate's budget and gain bound) it stops too
     default = twr.batch.simulate_batch(
-        sc, T=5.0, guards=mc.Guards(on_divergence="flag"))
+        sc, horizon=5.0, guards=mc.Guards(on_divergence="flag"))
     assert default.diverged[0]

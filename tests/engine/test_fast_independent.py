@@ -46,9 +46,9 @@ def test_batch_and_fused_follow_the_hand_written_paper_loop():
                          np.eye(2, 3).ravel(), np.zeros(3)])
     want = solve_ivp(paper_rhs(sc), (0, 5.0), x0, t_eval=grid, rtol=1e-11,
                      atol=1e-13).y
-    batch = twr.batch.simulate_batch(sc, T=5.0)
+    batch = twr.batch.simulate_batch(sc, horizon=5.0)
     np.testing.assert_allclose(batch.states[0], want, atol=2e-6)
-    fused = twr.batch.simulate_fused(sc, T=5.0, rtol=1e-10, atol=1e-12)
+    fused = twr.batch.simulate_fused(sc, horizon=5.0, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(fused.states, want, atol=2e-6)
 
 

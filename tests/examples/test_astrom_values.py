@@ -15,7 +15,7 @@ def test_grid_reference_and_the_second_half_window():
     # square wave of period 20 s: +1 for the first 10 s, -1 after
     np.testing.assert_array_equal(astrom_reference([0.0, 9.9, 10.0, 19.9]),
                                   [1.0, 1.0, -1.0, -1.0])
-    resp, summary = astrom_mit(T=4.0)
+    resp, summary = astrom_mit(horizon=4.0)
     last = resp.time[-1]
     assert summary.window == (pytest.approx(last / 2), pytest.approx(last))
     err = resp.outputs[0] - resp.outputs[1]

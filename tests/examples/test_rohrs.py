@@ -18,7 +18,7 @@ from mrac_control.examples import (rohrs_gains, rohrs_law, rohrs_loop,
                                    rohrs_summary, simulate_rohrs,
                                    stability_interval)
 
-FAST = {"rtol": 1e-4, "atol": 1e-8, "dt": 0.05}
+FAST = {"rtol": 1e-4, "atol": 1e-8, "output_spacing": 0.05}
 #: simulate_rohrs's own guards, flagging
 FLAG = mc.Guards(gain_bound=100.0, bounds={"y": 100.0}, on_divergence="flag")
 
@@ -81,7 +81,8 @@ def test_unmodified_law_drifts_then_diverges_and_is_reported():
 
 def test_divergence_time_does_not_depend_on_the_tolerance():
     loose = simulate_rohrs(23.0, guards=FLAG, **FAST)
-    tight = simulate_rohrs(23.0, guards=FLAG, rtol=1e-6, atol=1e-9, dt=0.05)
+    tight = simulate_rohrs(23.0, guards=FLAG, rtol=1e-6, atol=1e-9,
+                           output_spacing=0.05)
     assert loose.diverged and tight.diverged
     assert loose.divergence.time == pytest.approx(tight.divergence.time,
                                                   abs=0.05)

@@ -45,7 +45,7 @@ def test_P_typed_in_the_reference_solves_the_lyapunov_equation():
 
 @pytest.mark.parametrize("features", [True, False])
 def test_wing_rock_matches_the_hand_written_loop(features):
-    resp, _ = wing_rock(T=10.0, features=features, rtol=1e-9, atol=1e-11)
+    resp, _ = wing_rock(horizon=10.0, features=features, rtol=1e-9, atol=1e-11)
     ref = reference_run(10.0, features)
     for row, name in enumerate(["theta", "p", "xm[0]", "xm[1]"]):
         np.testing.assert_allclose(resp.outputs[name], ref.y[row], atol=2e-6)
@@ -72,7 +72,7 @@ def test_features_make_the_tracking_error_far_smaller():
 
 
 @pytest.mark.parametrize("kwargs, exc, message", [
-    (dict(T=-1.0), ValueError, "T: must be > 0"),
+    (dict(horizon=-1.0), ValueError, "horizon: must be > 0"),
     (dict(features="yes"), TypeError, "features: expected a bool"),
     (dict(gamma_w=-1.0), ValueError, "gamma_w: must be > 0"),
     (dict(reference=3.0), TypeError, "reference: expected a function"),

@@ -66,8 +66,8 @@ def test_a_guarded_noisy_run_packs_its_noise_a_few_times(monkeypatch):
 
     monkeypatch.setattr(kernel_module._KernelFunction, "theta", theta)
     scenario = twr.paper_scenario().replace(
-        robot=twr.RobotOptions(noise_std=0.01, noise_dt=0.05))
-    response = twr.simulate(scenario, T=2.0)
+        robot=twr.RobotOptions(noise_std=0.01, noise_spacing=0.05))
+    response = twr.simulate(scenario, horizon=2.0)
     assert np.isfinite(response.outputs).all()
     # one pack per kernel function and horizon doubling (1 s, then 4 s)
     assert calls["pack"] < 50

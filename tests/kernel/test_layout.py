@@ -177,14 +177,14 @@ def test_a_specialised_batch_gives_the_general_batch_numbers():
     from mrac_control import twr
     base = twr.paper_scenario()
     runs = [base.replace(posture_a=(0.2, 3.0, psi)) for psi in (0.0, 1.0)]
-    general = twr.batch.simulate_batch(runs, T=2.0)
-    special = twr.batch.simulate_batch(runs, T=2.0, specialise=True)
+    general = twr.batch.simulate_batch(runs, horizon=2.0)
+    special = twr.batch.simulate_batch(runs, horizon=2.0, specialise=True)
     # the same equations with literal sizes: the same steps, to round-off
     np.testing.assert_allclose(special.states, general.states, rtol=1e-12,
                                atol=1e-12)
     np.testing.assert_array_equal(special.nfev, general.nfev)
     with pytest.raises(TypeError, match="specialise: expected a bool"):
-        twr.batch.simulate_batch(runs, T=2.0, specialise="yes")
+        twr.batch.simulate_batch(runs, horizon=2.0, specialise="yes")
 
 
 # --- the package's kernels declare their vectors ----------------------
@@ -282,17 +282,17 @@ def test_the_robot_vector_unpacks_to_its_options():
         wheel_radius=0.2, track_width=0.5, max_wheel_speed=12.0,
         saturation="scale", time_constant=(0.1, 0.25), slip=(0.9, 0.8),
         schedule=((2.0, {"heading_bias": 0.1}),), noise_std=0.01,
-        noise_dt=0.5, noise_seed=3, noise_interpolation="linear")
+        noise_spacing=0.5, noise_seed=3, noise_interpolation="linear")
     robot = twr.realistic_robot(options)
     theta = mc.kernel.kernel_of(robot).pack(robot.params, 2.0)
     values = ROBOT_LAYOUT.unpack(theta)
     assert {key: values[key] for key in (
         "wheel_radius", "track_width", "max_wheel_speed", "saturation",
-        "lag", "lag_rate_u", "lag_rate_r", "noise", "noise_dt",
+        "lag", "lag_rate_u", "lag_rate_r", "noise", "noise_spacing",
         "noise_interpolation", "segments")} == {
         "wheel_radius": 0.2, "track_width": 0.5, "max_wheel_speed": 12.0,
         "saturation": "scale", "lag": True, "lag_rate_u": 10.0,
-        "lag_rate_r": 4.0, "noise": True, "noise_dt": 0.5,
+        "lag_rate_r": 4.0, "noise": True, "noise_spacing": 0.5,
         "noise_interpolation": "linear", "segments": 2}
     np.testing.assert_array_equal(values["ground"],
                                   [[0.0, 0.9, 0.8, 1.0, 1.0, 0.0],
@@ -307,7 +307,7 @@ def test_the_robot_vector_unpacks_to_its_options():
 
 def test_a_longer_horizon_packs_a_longer_noise_table():
     robot = twr.realistic_robot(twr.RobotOptions(noise_std=0.01,
-                                                 noise_dt=0.1))
+                                                 noise_spacing=0.1))
     pack = mc.kernel.kernel_of(robot).pack
     short = ROBOT_LAYOUT.unpack(pack(robot.params, 1.0))["samples"]
     long = ROBOT_LAYOUT.unpack(pack(robot.params, 10.0))["samples"]

@@ -152,10 +152,10 @@ def test_twr_simulate_reports_gain_divergence():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         with pytest.raises(DivergenceError) as info:
-            twr.simulate(scenario, T=2.0, guards=mc.Guards(gain_bound=1.05))
+            twr.simulate(scenario, horizon=2.0, guards=mc.Guards(gain_bound=1.05))
         flag = mc.Guards(gain_bound=1.05, on_divergence="flag")
-        flagged = twr.simulate(scenario, T=2.0, guards=flag)
-        linear = twr.simulate_linear(scenario, T=2.0, guards=flag)
+        flagged = twr.simulate(scenario, horizon=2.0, guards=flag)
+        linear = twr.simulate_linear(scenario, horizon=2.0, guards=flag)
     err = info.value
     assert err.signal.startswith("mrac_K1[") and err.bound == 1.05
     assert 0 < err.time < 2.0
@@ -167,5 +167,5 @@ def test_twr_simulate_reports_gain_divergence():
     # without a bound the paper scenario runs to the end, unflagged
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ok = twr.simulate(scenario, T=0.5)
+        ok = twr.simulate(scenario, horizon=0.5)
     assert not ok.diverged and ok.time[-1] == 0.5

@@ -20,7 +20,7 @@ from mrac_control.twr.metrics import tracking_error_stats
 from mrac_control.twr import RobotOptions, paper_scenario, simulate
 
 T = 600.0
-NOISE = RobotOptions(noise_std=(0.05, 0.05, 0.025), noise_dt=0.5,
+NOISE = RobotOptions(noise_std=(0.05, 0.05, 0.025), noise_spacing=0.5,
                      noise_seed=2026)
 # rtol 1e-5: the drift per noise sample (~3e-3 in K1[0,0]) must be well
 # above the solver's error per step, or K1[0,0] would not come out
@@ -29,7 +29,7 @@ SOLVER = {"rtol": 1e-5, "atol": 1e-8}
 
 
 def run(**law_options):
-    scenario = paper_scenario().replace(robot=NOISE, dt=1.0, T=T,
+    scenario = paper_scenario().replace(robot=NOISE, output_spacing=1.0, horizon=T,
                                         **law_options)
     resp = simulate(scenario, **SOLVER)
     K1, K2 = gain_trajectories(resp)

@@ -140,11 +140,11 @@ def test_replace_changes_an_entry_and_refuses_an_unknown_one():
 
 def test_the_robot_run_keeps_its_scenario():
     sc = twr.paper_scenario()
-    resp = twr.simulate(sc, T=0.5)
+    resp = twr.simulate(sc, horizon=0.5)
     assert isinstance(resp, mc.SimulationResponse)
     assert isinstance(resp.scenario, twr.Scenario)
     assert resp.scenario.name == "paper" and resp.engine == "python"
-    assert twr.simulate(sc, T=0.5, engine="generated").engine == "generated"
+    assert twr.simulate(sc, horizon=0.5, engine="generated").engine == "generated"
 
 
 def test_the_windup_restatement_is_the_responses_divergence():
@@ -160,7 +160,7 @@ def test_the_windup_restatement_is_the_responses_divergence():
 
 def test_the_sampled_loop_keeps_its_samples_at_k_ts():
     Ts = 0.1
-    resp = twr.simulate(twr.paper_scenario(), T=0.5, sample_time=Ts)
+    resp = twr.simulate(twr.paper_scenario(), horizon=0.5, sample_time=Ts)
     assert isinstance(resp, mc.SimulationResponse)
     assert isinstance(resp.samples, ct.TimeResponseData)
     np.testing.assert_allclose(resp.samples.time, Ts * np.arange(5),
@@ -201,7 +201,7 @@ def test_concurrent_learning_keeps_its_history():
 
 
 def test_a_batch_run_is_the_subclass_with_its_scenario():
-    sc = twr.paper_scenario().replace(T=0.5)
+    sc = twr.paper_scenario().replace(horizon=0.5)
     batch = twr.batch.simulate_batch([sc, sc.replace(gamma_x=2.0)],
                                 engine="python")
     run = batch.response(1)
@@ -215,7 +215,7 @@ def test_the_bullet_run_is_the_subclass_with_its_flags():
     pytest.importorskip("pybullet")
     from mrac_control.twr.bullet import simulate_bullet
 
-    run = simulate_bullet("mrac", twr.circle(), T=0.5)
+    run = simulate_bullet("mrac", twr.circle(), horizon=0.5)
     assert isinstance(run, mc.SimulationResponse)
     assert run.engine == "bullet" and not run.diverged
     assert run.info["flipped"] is False and run.info["flip_time"] is None

@@ -306,7 +306,7 @@ def test_the_sampled_paper_run_past_its_stability_limit_stops_early():
     # run once took 241 s to fail; the default guards stop it when K1
     # passes 100 (the default bound of the paper's gains)
     with pytest.raises(mc.DivergenceError) as info:
-        twr.simulate(twr.paper_scenario(), T=60.0, sample_time=0.23)
+        twr.simulate(twr.paper_scenario(), horizon=60.0, sample_time=0.23)
     err = info.value
     assert err.reason == "bound" and err.bound == 100.0
     assert err.signal.startswith("mrac_K")
@@ -315,7 +315,7 @@ def test_the_sampled_paper_run_past_its_stability_limit_stops_early():
 
 def test_the_sampled_loop_bounds_the_commands_by_default():
     with pytest.raises(mc.DivergenceError) as info:
-        twr.simulate(twr.paper_scenario(), T=60.0, sample_time=0.23,
+        twr.simulate(twr.paper_scenario(), horizon=60.0, sample_time=0.23,
                      guards=mc.Guards(gain_bound=None))
     assert info.value.signal in ("u_a", "r_a")
     assert info.value.bound == twr.guards.DEFAULT_VELOCITY_BOUND
@@ -433,12 +433,12 @@ def test_the_integrator_template_is_a_string_with_no_marker():
 
 @pytest.fixture(scope="module")
 def paper_on_python():
-    return twr.simulate(twr.paper_scenario(), T=10.0)
+    return twr.simulate(twr.paper_scenario(), horizon=10.0)
 
 
 @pytest.mark.parametrize("engine", ENGINES[1:])
 def test_the_paper_loop_is_the_same_on_every_engine(engine, paper_on_python):
-    got = twr.simulate(twr.paper_scenario(), T=10.0, engine=engine)
+    got = twr.simulate(twr.paper_scenario(), horizon=10.0, engine=engine)
     assert list(got.state_labels) == list(paper_on_python.state_labels)
     np.testing.assert_allclose(got.states, paper_on_python.states,
                                rtol=1e-6, atol=1e-8)
@@ -461,5 +461,5 @@ def test_windup_is_the_same_report_on_every_engine(engine):
 
 def test_the_sampled_loop_refuses_another_engine():
     with pytest.raises(ValueError, match=r"^engine: the sampled loop"):
-        twr.simulate(twr.paper_scenario(), T=1.0, sample_time=0.05,
+        twr.simulate(twr.paper_scenario(), horizon=1.0, sample_time=0.05,
                      engine="compiled")

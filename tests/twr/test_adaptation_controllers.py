@@ -72,7 +72,7 @@ def test_matched_mrac_starts_at_the_lqr_gain_and_stays_there_nominally():
     # rad start), so the gains hardly move.
     sc = PAPER.replace(posture_a=(0.01, 2.01, 0.01))
     response = twr.simulate(sc.replace(xm0=sc.initial_error()),
-                            controller="mrac_matched", T=5.0, **TIGHT)
+                            controller="mrac_matched", horizon=5.0, **TIGHT)
     K1 = [final_state(response, f"mrac_K1[{j},{i}]")
           for j in range(2) for i in range(3)]
     np.testing.assert_allclose(K1, np.ravel(K), atol=1e-4)
@@ -142,7 +142,7 @@ def test_kanayama_i_poles_on_a_straight_line():
 @pytest.mark.parametrize("name", ["lqi", "kanayama_i"])
 def test_integral_baselines_remove_the_slip_error(name):
     sc = PAPER.replace(robot=twr.RobotOptions(slip=(0.5, 0.7)))
-    response = twr.simulate(sc, controller=name, T=60.0, **TIGHT)
+    response = twr.simulate(sc, controller=name, horizon=60.0, **TIGHT)
     np.testing.assert_array_less(final_error(response), 1e-6)
 
 
@@ -163,7 +163,7 @@ def test_generated_rhs_equals_the_loop_at_random_states(name, rng):
 
 def test_batch_runs_the_variants_from_one_design():
     runs = [PAPER.replace(robot=twr.RobotOptions(slip=s)) for s in (0.5, 0.8)]
-    batch = twr.batch.simulate_batch(runs, T=30.0, controller="mrac_matched_bias")
+    batch = twr.batch.simulate_batch(runs, horizon=30.0, controller="mrac_matched_bias")
     for i in range(len(runs)):
         np.testing.assert_array_less(final_error(batch.response(i)), 1e-5)
 

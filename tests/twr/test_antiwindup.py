@@ -20,7 +20,7 @@ def test_deficit_is_command_minus_delivered_velocities(rng):
 
 
 def test_without_a_wheel_limit_it_is_the_papers_mrac():
-    sc = twr.paper_scenario().replace(robot=twr.RobotOptions(), T=5.0)
+    sc = twr.paper_scenario().replace(robot=twr.RobotOptions(), horizon=5.0)
     plain = twr.simulate(sc, rtol=1e-10, atol=1e-12)
     shielded = twr.simulate(sc, controller="mrac_saturation", rtol=1e-10,
                             atol=1e-12)
@@ -29,7 +29,7 @@ def test_without_a_wheel_limit_it_is_the_papers_mrac():
 
 def test_the_shielded_law_does_not_wind_up_and_tracks():
     """25 rad/s, scaled: the paper's law winds up, the shielded one not."""
-    sc = twr.paper_scenario().replace(robot=WOUND, dt=0.02)
+    sc = twr.paper_scenario().replace(robot=WOUND, output_spacing=0.02)
     plain = twr.simulate(sc, guards=mc.Guards(on_divergence="flag"))
     assert plain.diverged and plain.divergence.reason == "windup"
     shielded = twr.simulate(sc, controller="mrac_saturation")
@@ -44,7 +44,7 @@ def test_the_shielded_law_does_not_wind_up_and_tracks():
 
 
 def test_the_fast_paths_run_it():
-    sc = twr.paper_scenario().replace(robot=WOUND, T=10.0)
+    sc = twr.paper_scenario().replace(robot=WOUND, horizon=10.0)
     ref = twr.simulate(sc, controller="mrac_saturation", rtol=1e-10,
                        atol=1e-12)
     batch = twr.batch.simulate_batch(sc, controller="mrac_saturation")
@@ -57,7 +57,7 @@ def test_the_fast_paths_run_it():
 def test_bad_input():
     with pytest.raises(ValueError, match="^robot: 'mrac_saturation' needs"):
         twr.simulate(twr.paper_scenario(), controller="mrac_saturation",
-                     T=1.0)
+                     horizon=1.0)
     with pytest.raises(ValueError, match="^robot: 'mrac_saturation' needs a "
                                          "realistic robot A .* got "
                                          "DynamicRobot"):

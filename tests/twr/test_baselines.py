@@ -151,7 +151,7 @@ def test_kanayama_default_pair_is_critically_damped():
 
 @pytest.mark.parametrize("name", ["lqr", "place", "kanayama"])
 def test_baseline_tracks_paper_scenario(name):
-    response = simulate(paper_scenario(), T=6.0, controller=name)
+    response = simulate(paper_scenario(), horizon=6.0, controller=name)
     error = position_error(response)
     assert error[0] == pytest.approx(np.hypot(1.0, 0.2))
     # inside 5 cm for the whole last second, not only at the end
@@ -160,7 +160,7 @@ def test_baseline_tracks_paper_scenario(name):
 
 def test_user_block_takes_the_law_place():
     law = lqr_law(2.0, 0.0, Q=np.diag([10.0, 10.0, 1.0]), name="my_lqr")
-    response = simulate(line_scenario(), T=5.0, controller=law)
+    response = simulate(line_scenario(), horizon=5.0, controller=law)
     assert position_error(response)[-1] < 0.05
 
 
@@ -224,4 +224,4 @@ def test_kanayama_gain_type():
 
 def test_unknown_controller_name():
     with pytest.raises(ValueError, match=r"^controller: unknown name 'pid'"):
-        simulate(paper_scenario(), T=1.0, controller="pid")
+        simulate(paper_scenario(), horizon=1.0, controller="pid")

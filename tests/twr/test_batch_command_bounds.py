@@ -29,7 +29,7 @@ def ramp(t):
 
 RAMP = twr.Scenario(u_b=ramp, r_b=0.0, K1_0=np.zeros((2, 3)),
                     K2_0=np.zeros((2, 3)), gamma_x=1e-9, gamma_r=1e-9,
-                    T=4.0, robot=twr.RobotOptions())
+                    horizon=4.0, robot=twr.RobotOptions())
 CASES = {
     "bound": (RAMP, {"velocity_bound": 5.0}, (5.0 - 0.1) / 2),
     "windup": (RAMP.replace(robot=twr.RobotOptions(max_wheel_speed=3.0)),

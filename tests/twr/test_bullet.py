@@ -76,7 +76,7 @@ def test_straight_line_at_the_commanded_speed():
     """
     hold = Hold(0.6, 0.0)
     line = twr.straight_line(speed=0.6, duration=3.0)
-    run = simulate_bullet(hold, line, T=3.0)
+    run = simulate_bullet(hold, line, horizon=3.0)
     assert hold.calls == 150                         # 3 s / 0.02 s
     late = run.time >= 1.0
     assert np.mean(run.outputs["u_a_true"][late]) == pytest.approx(
@@ -95,7 +95,7 @@ def test_straight_line_at_the_commanded_speed():
 def test_commands_are_clipped_to_the_limits():
     hold = Hold(3.0, -5.0)
     run = simulate_bullet(hold, twr.straight_line(duration=1.0, speed=0.4),
-                          T=0.2, robot=HuskyOptions(max_speed=0.5,
+                          horizon=0.2, robot=HuskyOptions(max_speed=0.5,
                                                     max_turn_rate=0.25))
     assert np.all(run.outputs["u_a"] == 3.0)          # what was asked
     assert np.all(run.outputs["u_a_applied"] == 0.5)  # what was applied
@@ -109,11 +109,11 @@ def test_commands_are_clipped_to_the_limits():
 
 def test_a_trajectory_faster_than_the_limits_is_refused():
     with pytest.raises(ValueError, match="trajectory: its speed"):
-        simulate_bullet("kanayama", twr.circle(radius=4.0, speed=1.5), T=0.2)
+        simulate_bullet("kanayama", twr.circle(radius=4.0, speed=1.5), horizon=0.2)
 
 
 def test_adaptive_inner_loop_runs_on_the_husky():
-    run = simulate_bullet("mrac", CIRCLE, T=1.0, offset=(0, -0.5, 0),
+    run = simulate_bullet("mrac", CIRCLE, horizon=1.0, offset=(0, -0.5, 0),
                           inner_loop="adaptive")
     learned = run.outputs["Lambda_r"]
     assert np.all((learned >= 0.05) & (learned <= 2.0))
@@ -123,7 +123,7 @@ def test_adaptive_inner_loop_runs_on_the_husky():
 
 def test_same_seed_same_result_bit_for_bit():
     noisy = HuskyOptions(position_noise=0.01, heading_noise=0.01)
-    runs = [simulate_bullet("mrac", CIRCLE, T=2.0, offset=(0, -0.5, 0),
+    runs = [simulate_bullet("mrac", CIRCLE, horizon=2.0, offset=(0, -0.5, 0),
                             robot=noisy, seed=seed) for seed in (7, 7, 8)]
     assert np.array_equal(runs[0].outputs, runs[1].outputs)
     assert np.array_equal(runs[0].states, runs[1].states)
@@ -142,7 +142,7 @@ def test_controllers_track_a_short_circle_upright(name, final):
     error grow beyond the start offset (10 % margin for the first
     samples, before the commands act).
     """
-    run = simulate_bullet(name, CIRCLE, T=5.0, offset=(0.0, -0.5, 0.0))
+    run = simulate_bullet(name, CIRCLE, horizon=5.0, offset=(0.0, -0.5, 0.0))
     d = distance(run)
     assert d[0] == pytest.approx(0.5, abs=0.01)
     assert d.max() < 0.55
@@ -157,7 +157,7 @@ def test_controllers_track_a_short_circle_upright(name, final):
 
 
 def test_response_signals_follow_the_package():
-    run = simulate_bullet("kanayama", CIRCLE, T=0.1)
+    run = simulate_bullet("kanayama", CIRCLE, horizon=0.1)
     for label in (TRACKING_OUTPUTS + CONTROL_OUTPUTS
                   + bullet.BULLET_OUTPUTS):
         assert label in run.output_labels
@@ -180,14 +180,14 @@ def test_tipping_is_reported():
     """
     line = twr.straight_line(duration=2.0)
     strong = dict(max_speed=5.0, motor_force=500.0)
-    tipped = simulate_bullet(Hold(5.0, 0.0), line, T=2.0,
+    tipped = simulate_bullet(Hold(5.0, 0.0), line, horizon=2.0,
                              robot=HuskyOptions(flip_angle=0.3, **strong))
     tilt, flag = tipped.outputs["tilt"], tipped.outputs["flipped"]
     assert tipped.info["flipped"]
     k = int(np.flatnonzero(tilt > 0.3)[0])
     assert tipped.info["flip_time"] == tipped.time[k]
     assert np.all(flag[:k] == 0) and np.all(flag[k:] == 1)
-    upright = simulate_bullet(Hold(5.0, 0.0), line, T=2.0,
+    upright = simulate_bullet(Hold(5.0, 0.0), line, horizon=2.0,
                               robot=HuskyOptions(**strong))
     assert not upright.info["flipped"] and upright.info["flip_time"] is None
     assert upright.outputs["tilt"].max() < math.radians(60)
@@ -207,38 +207,40 @@ def test_limits_must_be_positive(field, value):
         HuskyOptions(**{field: value})
 
 
-@pytest.mark.parametrize("Ts", [0.0, -0.02])
-def test_sample_time_must_be_positive(Ts):
-    with pytest.raises(ValueError, match="^Ts:"):
-        simulate_bullet("kanayama", CIRCLE, T=1.0, Ts=Ts)
+@pytest.mark.parametrize("sample_time", [0.0, -0.02])
+def test_sample_time_must_be_positive(sample_time):
+    with pytest.raises(ValueError, match="^sample_time:"):
+        simulate_bullet("kanayama", CIRCLE, horizon=1.0,
+                        sample_time=sample_time)
 
 
 def test_unknown_controller_name():
     with pytest.raises(ValueError, match="^controller: unknown name"):
-        simulate_bullet("no_such_law", CIRCLE, T=1.0)
+        simulate_bullet("no_such_law", CIRCLE, horizon=1.0)
 
 
 def test_controller_without_step():
     with pytest.raises(TypeError, match="^controller:"):
-        simulate_bullet(42, CIRCLE, T=1.0)
+        simulate_bullet(42, CIRCLE, horizon=1.0)
 
 
 def test_controller_at_another_sample_time():
     with pytest.raises(ValueError, match="^controller: sampled at"):
-        simulate_bullet(Hold(0.1, 0.0, Ts=0.05), CIRCLE, T=1.0, Ts=0.02)
+        simulate_bullet(Hold(0.1, 0.0, sample_time=0.05), CIRCLE,
+                        horizon=1.0, sample_time=0.02)
 
 
 def test_other_bad_arguments():
     with pytest.raises(TypeError, match="^trajectory:"):
-        simulate_bullet("kanayama", "circle", T=1.0)
+        simulate_bullet("kanayama", "circle", horizon=1.0)
     with pytest.raises(TypeError, match="^robot:"):
-        simulate_bullet("kanayama", CIRCLE, T=1.0, robot="husky")
-    with pytest.raises(ValueError, match="^T:"):
-        simulate_bullet("kanayama", CIRCLE, T=0.01, Ts=0.02)
+        simulate_bullet("kanayama", CIRCLE, horizon=1.0, robot="husky")
+    with pytest.raises(ValueError, match="^horizon:"):
+        simulate_bullet("kanayama", CIRCLE, horizon=0.01, sample_time=0.02)
     with pytest.raises(TypeError, match="^seed:"):
-        simulate_bullet("kanayama", CIRCLE, T=1.0, seed=-1)
+        simulate_bullet("kanayama", CIRCLE, horizon=1.0, seed=-1)
     with pytest.raises(ValueError, match="^discretization: only"):
-        simulate_bullet(HeldCommand(0.1, 0.0), CIRCLE, T=1.0,
+        simulate_bullet(HeldCommand(0.1, 0.0), CIRCLE, horizon=1.0,
                         discretization="euler")
     with pytest.raises(ValueError, match="^flip_angle:"):
         HuskyOptions(flip_angle=4.0)
@@ -330,7 +332,7 @@ def test_prediction_side_by_side_on_a_straight_line():
     centimetre (the settling of the contacts at the start).
     """
     line = twr.straight_line(speed=0.5, duration=3.0)
-    table = husky.husky_prediction(("kanayama",), line, T=1.0,
+    table = husky.husky_prediction(("kanayama",), line, horizon=1.0,
                                    offset=(0.0, 0.0, 0.0),
                                    options=twr.RobotOptions(
                                        wheel_radius=0.17775,
@@ -403,4 +405,4 @@ def test_unknown_keyword_is_a_type_error(func, args):
 def test_design_limits_only_for_a_named_controller():
     controller = twr.TrackingController(twr.paper_scenario(), 0.02)
     with pytest.raises(ValueError, match="design_limits"):
-        simulate_bullet(controller, CIRCLE, T=0.1, design_limits=False)
+        simulate_bullet(controller, CIRCLE, horizon=0.1, design_limits=False)

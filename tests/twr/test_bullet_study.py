@@ -36,7 +36,7 @@ def table():
 @pytest.fixture(scope="module")
 def kanayama_run():
     return simulate_bullet("kanayama", twr.circle(radius=4.0, speed=0.8), T,
-                           Ts=0.02, offset=OFFSET)
+                           sample_time=0.02, offset=OFFSET)
 
 
 def test_study_columns_and_rows(table):
@@ -98,7 +98,7 @@ def test_figure_eight_within_the_husky_limits():
     np.testing.assert_allclose(path.yaw_rate(t), turn, rtol=1e-9,
                                atol=1e-12)
     assert twr.check_feasibility(path, max_speed=1.0, max_yaw_rate=2.0,
-                                 T=40.0).feasible
+                                 horizon=40.0).feasible
 
 
 def test_default_controllers_leave_out_mrac_saturation():
@@ -112,13 +112,13 @@ def test_default_controllers_leave_out_mrac_saturation():
     ({"trajectories": []}, "^trajectories: needs at least one"),
     ({"controllers": ["pid"]}, "^controllers: unknown name 'pid'"),
     ({"controllers": ["mrac_saturation"]}, "^controllers: 'mrac_saturation'"),
-    ({"T": -1.0}, "^T:"),
-    ({"T": 0.01}, "^T: shorter than one sample"),
+    ({"horizon": -1.0}, "^horizon:"),
+    ({"horizon": 0.01}, "^horizon: shorter than one sample"),
     ({"offset": (0.0, 1.0)}, "^offset"),
 ])
 def test_study_bad_input(kwargs, match):
     args = {"controllers": ["kanayama"], "trajectories": ["circle"],
-            "T": 1.0, "progress": False, **kwargs}
+            "horizon": 1.0, "progress": False, **kwargs}
     with pytest.raises(ValueError, match=match):
         study.husky_study(**args)
 
@@ -134,7 +134,7 @@ def test_responses_only_without_an_executor():
 
 def test_cli_json_rows(capsys):
     code = main(["bullet", "--controller", "kanayama", "lqr",
-                 "--trajectory", "circle", "--T", "1", "--json"])
+                 "--trajectory", "circle", "--horizon", "1", "--json"])
     assert code == 0
     captured = capsys.readouterr()
     data = json.loads(captured.out)
@@ -146,7 +146,7 @@ def test_cli_json_rows(capsys):
 
 def test_cli_table_and_figure(tmp_path, capsys):
     code = main(["bullet", "--controller", "kanayama", "--trajectory",
-                 "figure-eight", "--T", "1", "--out", str(tmp_path)])
+                 "figure-eight", "--horizon", "1", "--out", str(tmp_path)])
     assert code == 0
     out = capsys.readouterr().out
     table = [line for line in out.splitlines() if line.startswith("|")]
@@ -166,7 +166,7 @@ def test_cli_missing_pybullet_names_the_extra(monkeypatch, capsys):
     for name in ("mrac_control.twr.bullet", "mrac_control.twr.models.bullet_world"):
         monkeypatch.delitem(sys.modules, name, raising=False)
     monkeypatch.setitem(sys.modules, "pybullet", None)
-    code = main(["bullet", "--controller", "kanayama", "--T", "1"])
+    code = main(["bullet", "--controller", "kanayama", "--horizon", "1"])
     assert code == 2
     err = capsys.readouterr().err
     assert err.startswith("mrac-twr bullet: error:")

@@ -20,7 +20,7 @@ T = 2.0
 
 @pytest.fixture(scope="module")
 def responses():
-    return run_comparison(("lqr", "kanayama"), ("paper", "line"), T=T)
+    return run_comparison(("lqr", "kanayama"), ("paper", "line"), horizon=T)
 
 
 def test_one_row_per_controller_and_scenario(responses):
@@ -40,7 +40,7 @@ def test_one_row_per_controller_and_scenario(responses):
 
 
 def test_compare_is_run_then_table():
-    frame = compare(("kanayama",), ("line",), T=1.0, band=0.5)
+    frame = compare(("kanayama",), ("line",), horizon=1.0, band=0.5)
     assert frame.shape == (1, 2 + len(METRIC_NAMES))
     # Kanayama starts 1.02 m off and is fast: inside 0.5 m well before 1 s
     assert 0.0 < frame.settling_time[0] < 1.0
@@ -61,7 +61,7 @@ def test_unsettled_is_nan(responses):
 def test_user_block_and_scenario_object_labels():
     block = lqr_law(2.0, 0.5, Q=10.0, name="lqr_q10")
     scenario = paper_scenario().replace(name="mine")
-    result = run_comparison((block, "kanayama"), (scenario,), T=0.5)
+    result = run_comparison((block, "kanayama"), (scenario,), horizon=0.5)
     assert list(result) == ["mine"]
     assert list(result["mine"]) == ["lqr_q10", "kanayama"]
 

@@ -96,7 +96,7 @@ def test_a_registered_controller_runs_on_the_loop(restore_registry):
         return twr.ControllerBlocks((_zero_law(name),), {})
 
     assert twr.CONTROLLERS["zero"] is zero_controller
-    response = twr.simulate(twr.paper_scenario(), T=2.0, controller="zero",
+    response = twr.simulate(twr.paper_scenario(), horizon=2.0, controller="zero",
                             rtol=1e-10, atol=1e-12)
     # with u = 0, A is a unicycle driven by u_b = 2, r_b = 0.5 from
     # (0.2, 3, pi/2): psi = psi0 + r t, x = x0 + (u/r)(sin psi - sin psi0)

@@ -91,17 +91,17 @@ def test_torque_limit_clips():
                                rtol=1e-8)
 
 
-def cascade_error(bandwidth, inner="pi", T=5.0):
+def cascade_error(bandwidth, inner="pi", horizon=5.0):
     sc = twr.paper_scenario()
     blocks = twr.controller_blocks("lqr", sc)
     robot = twr.DynamicRobot(inner=inner, bandwidth=bandwidth)
     loop = twr.tracking_loop(*blocks.blocks, robot_a=robot.block())
     x0 = initial_state(loop, {"robot_a": robot.initial_state(sc.posture_a),
                               "robot_b": sc.posture_b})
-    t = twr.time_points(sc, T)
+    t = twr.time_points(sc, horizon)
     U = np.vstack([np.full_like(t, 2.0), np.full_like(t, 0.5)])
     r = ct.input_output_response(loop, t, U, x0, solve_ivp_kwargs=TIGHT)
-    k = twr.simulate(sc, T=T, controller="lqr", **TIGHT)
+    k = twr.simulate(sc, horizon=horizon, controller="lqr", **TIGHT)
     return np.abs(r.outputs[:3] - k.outputs[:3]).max()
 
 
@@ -145,7 +145,7 @@ def test_bad_input_names_the_argument(kwargs, name):
 def test_dynamic_robot_runs_under_a_digital_controller():
     # The sampled loop holds the commands for Ts: it tends to the
     # continuous loop as Ts -> 0 (first order in Ts, zero-order hold).
-    sc = twr.paper_scenario().replace(T=5.0, robot=twr.DynamicRobot())
+    sc = twr.paper_scenario().replace(horizon=5.0, robot=twr.DynamicRobot())
     cont = twr.simulate(sc, controller="lqr", **TIGHT)
     labels = list(cont.output_labels)
 

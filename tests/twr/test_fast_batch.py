@@ -35,7 +35,7 @@ def test_each_run_is_scipy_rk45(engine, controller):
     timepts = twr.time_points(sc, 3.0)
     for rtol, atol in ((1e-6, 1e-9), (1e-9, 1e-11)):
         want = scipy_rk45(sc, controller, timepts, rtol, atol)
-        batch = twr.batch.simulate_batch(sc, T=3.0, controller=controller,
+        batch = twr.batch.simulate_batch(sc, horizon=3.0, controller=controller,
                                     rtol=rtol, atol=atol, engine=engine)
         assert batch.nfev[0] == want.nfev
         np.testing.assert_allclose(batch.states[0], want.y, rtol=1e-9,
@@ -46,8 +46,8 @@ def test_each_run_is_scipy_rk45(engine, controller):
 def test_a_run_does_not_depend_on_the_other_runs(engine):
     runs = [PAPER.replace(posture_a=(x, 3.0, psi))
             for x, psi in ((0.2, 1.5), (-2.0, -1.0), (1.0, 3.0))]
-    alone = twr.batch.simulate_batch(runs[1], T=2.0, engine=engine)
-    together = twr.batch.simulate_batch(runs, T=2.0, engine=engine)
+    alone = twr.batch.simulate_batch(runs[1], horizon=2.0, engine=engine)
+    together = twr.batch.simulate_batch(runs, horizon=2.0, engine=engine)
     np.testing.assert_allclose(together.states[1], alone.states[0],
                                rtol=1e-13, atol=1e-13)
     assert together.nfev[1] == alone.nfev[0]
@@ -61,15 +61,15 @@ def test_python_engine_works_without_numba(monkeypatch):
     from mrac_control.engine import codegen as _codegen
     monkeypatch.setattr(_jit, "NUMBA", False)
     monkeypatch.setattr(_codegen, "NUMBA", False)
-    batch = twr.batch.simulate_batch(PAPER, T=1.0)
+    batch = twr.batch.simulate_batch(PAPER, horizon=1.0)
     assert batch.engine == ["python"]
     with pytest.raises((ImportError, ValueError), match="^engine: 'numba'"):
-        twr.batch.simulate_batch(PAPER, T=1.0, engine="numba")
+        twr.batch.simulate_batch(PAPER, horizon=1.0, engine="numba")
     with pytest.raises(ImportError, match="^jit: True needs"):
         twr.batch.fused_loop(PAPER, jit=True)
-    fused = twr.batch.simulate_fused(PAPER, T=1.0)
+    fused = twr.batch.simulate_fused(PAPER, horizon=1.0)
     np.testing.assert_allclose(fused.states[:, -1],
-                               twr.simulate(PAPER, T=1.0).states[:, -1],
+                               twr.simulate(PAPER, horizon=1.0).states[:, -1],
                                rtol=1e-9)
 
 
@@ -79,9 +79,9 @@ def test_a_user_block_runs_on_the_python_engine():
     block = ct.nlsys(None, lambda t, x, u, p: -K @ u, inputs=["x_e", "y_e",
                                                                  "psi_e"],
                      outputs=["u[0]", "u[1]"], name="mine")
-    batch = twr.batch.simulate_batch(PAPER, T=2.0, controller=block)
+    batch = twr.batch.simulate_batch(PAPER, horizon=2.0, controller=block)
     assert batch.engine == ["python"]
-    ref = twr.batch.simulate_batch(PAPER, T=2.0, controller="lqr")
+    ref = twr.batch.simulate_batch(PAPER, horizon=2.0, controller="lqr")
     np.testing.assert_allclose(batch.states, ref.states, rtol=1e-9,
                                atol=1e-12)
 
@@ -91,9 +91,9 @@ def test_non_finite_state_is_flagged_not_nan(engine):
     runs = [PAPER, PAPER.replace(u_b=1e308)]
     # a command of 1e308 is refused at t = 0, as by twr.simulate
     with pytest.raises(ValueError, match=r"^velocity_bound: scenarios\[1\]"):
-        twr.batch.simulate_batch(runs, T=2.0, engine=engine)
+        twr.batch.simulate_batch(runs, horizon=2.0, engine=engine)
     with np.errstate(all="ignore"):
-        batch = twr.batch.simulate_batch(runs, T=2.0, engine=engine,
+        batch = twr.batch.simulate_batch(runs, horizon=2.0, engine=engine,
                                     guards=mc.Guards(on_divergence="flag"),
                                     velocity_bound=None)
         assert list(batch.diverged) == [False, True]
@@ -104,13 +104,13 @@ def test_non_finite_state_is_flagged_not_nan(engine):
         # the largest state at t = 0: robot A's y_a = 3 (the paper's start)
         assert error.signal == "robot_a_y_a"
         with pytest.raises(RuntimeError, match="^run 1 diverged"):
-            twr.batch.simulate_batch(runs, T=2.0, engine=engine,
+            twr.batch.simulate_batch(runs, horizon=2.0, engine=engine,
                                      velocity_bound=None)
 
 
 def test_batch_response_accessors():
     runs = [PAPER, twr.get_scenario("line")]
-    batch = twr.batch.simulate_batch(runs, T=2.0, controller=["mrac", "lqr"])
+    batch = twr.batch.simulate_batch(runs, horizon=2.0, controller=["mrac", "lqr"])
     assert len(batch) == 2 and "2 runs" in repr(batch)
     assert batch.controllers == ["mrac", "lqr"]
     assert batch.signal("x_e").shape == (2, batch.time.size)
@@ -131,8 +131,8 @@ def test_batch_response_accessors():
     assert len(metrics) == 2
     assert metrics[1]["final_position"] == pytest.approx(
         batch.final_position_error[1], rel=1e-12)
-    K1, K2 = twr.batch.simulate_batch([PAPER] * 2, T=2.0).final_gains()
-    ref = twr.simulate(PAPER, T=2.0, rtol=1e-10, atol=1e-12)
+    K1, K2 = twr.batch.simulate_batch([PAPER] * 2, horizon=2.0).final_gains()
+    ref = twr.simulate(PAPER, horizon=2.0, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(K1[1].ravel(), ref.states[6:12, -1], atol=1e-6)
     assert K2.shape == (2, 2, 3)
 
@@ -144,7 +144,7 @@ def test_state_layout_is_the_loops_own():
     code = LoopCode(loop)
     assert code.state_labels == list(loop.state_labels)
     batch = twr.batch.simulate_batch(PAPER.replace(robot=twr.RobotOptions(
-        time_constant=0.1)), T=0.5)
+        time_constant=0.1)), horizon=0.5)
     assert batch.state_labels == list(loop.state_labels)
 
 
@@ -177,15 +177,17 @@ BAD = [
      ValueError, r"^scenarios\[1\]\.gamma_x: must be finite"),
     ({"scenarios": [PAPER, mutated(Q=PAPER.Q + 1j * np.eye(3))]},
      ValueError, r"^scenarios\[1\]\.Q: must be real"),
-    ({"scenarios": [PAPER, PAPER.replace(T=10.0)], "T": None}, ValueError,
-     r"^T: the scenarios have different horizons"),
-    ({"scenarios": [PAPER, mutated(dt="0.01")]}, TypeError,
-     r"^scenarios\[1\]\.dt: expected a real number"),
-    ({"scenarios": [PAPER, PAPER.replace(dt=0.02)], "T": 1.0}, ValueError,
-     r"^timepts: the scenarios have different dt"),
-    ({"T": 1.0, "timepts": [0.0, 1.0]}, ValueError, r"^T: give T or timepts"),
+    ({"scenarios": [PAPER, PAPER.replace(horizon=10.0)], "horizon": None},
+     ValueError, r"^horizon: the scenarios have different horizons"),
+    ({"scenarios": [PAPER, mutated(output_spacing="0.01")]}, TypeError,
+     r"^scenarios\[1\]\.output_spacing: expected a real number"),
+    ({"scenarios": [PAPER, PAPER.replace(output_spacing=0.02)],
+      "horizon": 1.0}, ValueError,
+     r"^timepts: the scenarios have different output_spacing"),
+    ({"horizon": 1.0, "timepts": [0.0, 1.0]}, ValueError,
+     r"^horizon: give horizon or timepts"),
     ({"timepts": [0.0, 2.0, 1.0]}, ValueError, r"^timepts: needs at least 2"),
-    ({"T": -1.0}, ValueError, r"^T: must be"),
+    ({"horizon": -1.0}, ValueError, r"^horizon: must be"),
     ({"controller": "pid"}, ValueError, r"^controller: unknown name 'pid'"),
     ({"controller": ["mrac"] * 3}, ValueError, r"^controller: expected one "
                                                r"controller or 1"),
@@ -212,7 +214,7 @@ def test_bad_input_names_the_argument(kwargs, error, message):
     kwargs = dict(kwargs)
     scenarios = kwargs.pop("scenarios", [PAPER])
     if "timepts" not in kwargs:
-        kwargs.setdefault("T", 1.0)
+        kwargs.setdefault("horizon", 1.0)
     with pytest.raises(error, match=message):
         twr.batch.simulate_batch(scenarios, **kwargs)
 
@@ -223,4 +225,4 @@ def test_fused_bad_input():
     with pytest.raises(TypeError, match=r"^name: expected a str"):
         twr.batch.fused_loop(PAPER, name=3)
     with pytest.raises(ValueError, match=r"^driver: expected one of"):
-        twr.batch.simulate_fused(PAPER, T=1.0, driver="scipy")
+        twr.batch.simulate_fused(PAPER, horizon=1.0, driver="scipy")

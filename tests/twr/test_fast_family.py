@@ -22,22 +22,22 @@ from mrac_control.kernel.jit import numba_available
 TIGHT = {"rtol": 1e-10, "atol": 1e-12}
 
 CASES = {
-    "wing-rock-features": lambda: examples.wing_rock(T=10.0, **TIGHT),
-    "wing-rock-plain": lambda: examples.wing_rock(T=10.0, features=False,
+    "wing-rock-features": lambda: examples.wing_rock(horizon=10.0, **TIGHT),
+    "wing-rock-plain": lambda: examples.wing_rock(horizon=10.0, features=False,
                                                   **TIGHT),
     "wing-rock-rbf": lambda: examples.wing_rock(
-        T=10.0, features=mc.rbf(np.array([[a, b] for a in (-0.5, 0, 0.5)
+        horizon=10.0, features=mc.rbf(np.array([[a, b] for a in (-0.5, 0, 0.5)
                                           for b in (-0.5, 0, 0.5)]), 0.5,
                                 bias=True), **TIGHT),
-    "wing-rock-shl": lambda: examples.wing_rock(T=10.0, features=mc.shl(4),
+    "wing-rock-shl": lambda: examples.wing_rock(horizon=10.0, features=mc.shl(4),
                                                 **TIGHT),
     "wing-rock-projection": lambda: examples.wing_rock(
-        T=10.0, modification="projection", bound=5.0, **TIGHT),
-    "indirect": lambda: examples.mass_spring_damper(T=10.0),
-    "mit": lambda: examples.astrom_mit(1.0, T=20.0, **TIGHT),
-    "lyapunov-rule": lambda: examples.astrom_lyapunov(1.0, T=20.0, **TIGHT),
-    "l1": lambda: examples.l1_benchmark(T=5.0),
-    "satellite": lambda: examples.satellite_spin(T=5.0),
+        horizon=10.0, modification="projection", bound=5.0, **TIGHT),
+    "indirect": lambda: examples.mass_spring_damper(horizon=10.0),
+    "mit": lambda: examples.astrom_mit(1.0, horizon=20.0, **TIGHT),
+    "lyapunov-rule": lambda: examples.astrom_lyapunov(1.0, horizon=20.0, **TIGHT),
+    "l1": lambda: examples.l1_benchmark(horizon=5.0),
+    "satellite": lambda: examples.satellite_spin(horizon=5.0),
 }
 
 

@@ -18,7 +18,7 @@ from mrac_control.cli import main
 def test_sweep_rows_are_the_interconnected_loops_metrics():
     base = twr.paper_scenario()
     frame = twr.sweeps.sweep({"heading_offset": [-0.5, 0.5],
-                        "controller": ["mrac", "kanayama"]}, T=3.0)
+                        "controller": ["mrac", "kanayama"]}, horizon=3.0)
     assert list(frame.columns) == ["run", "heading_offset", "controller",
                                    *METRIC_NAMES, "settled", "diverged",
                                    "divergence"]
@@ -27,7 +27,7 @@ def test_sweep_rows_are_the_interconnected_loops_metrics():
     for row in frame.itertuples():
         psi = base.posture_a[2] + row.heading_offset
         sc = base.replace(posture_a=(base.posture_a[0], base.posture_a[1], psi))
-        want = tracking_metrics(twr.simulate(sc, T=3.0, controller=row.controller,
+        want = tracking_metrics(twr.simulate(sc, horizon=3.0, controller=row.controller,
                                              rtol=1e-10, atol=1e-12))
         for name in METRIC_NAMES:
             value = getattr(row, name)
@@ -35,7 +35,7 @@ def test_sweep_rows_are_the_interconnected_loops_metrics():
                 assert math.isnan(value) and not row.settled
             else:
                 assert value == pytest.approx(want[name], rel=1e-6, abs=1e-7)
-    assert frame.attrs["runs_per_second"] > 0 and frame.attrs["T"] == 3.0
+    assert frame.attrs["runs_per_second"] > 0 and frame.attrs["horizon"] == 3.0
 
 
 def test_scenario_variant_parameters():
@@ -53,9 +53,9 @@ def test_scenario_variant_parameters():
 
 
 def test_monte_carlo_draws_from_the_ranges():
-    frame = twr.sweeps.monte_carlo(5, seed=7, T=1.0,
+    frame = twr.sweeps.monte_carlo(5, seed=7, horizon=1.0,
                              ranges={"dx_a": (-0.2, 0.2), "psi_a": (0, 1)})
-    again = twr.sweeps.monte_carlo(5, seed=7, T=1.0,
+    again = twr.sweeps.monte_carlo(5, seed=7, horizon=1.0,
                              ranges={"dx_a": (-0.2, 0.2), "psi_a": (0, 1)})
     pd.testing.assert_frame_equal(frame, again)
     draws = np.random.default_rng(7)
@@ -65,14 +65,14 @@ def test_monte_carlo_draws_from_the_ranges():
 
 def test_unsettled_runs_have_nan_settling_time():
     """NaN (a float column), also when no run settles."""
-    frame = twr.sweeps.monte_carlo(3, seed=0, T=0.1)
+    frame = twr.sweeps.monte_carlo(3, seed=0, horizon=0.1)
     assert not frame["settled"].any()
     assert frame["settling_time"].dtype == np.float64
     assert frame["settling_time"].isna().all()
 
 
 def _small_monte_carlo(**kwargs):
-    return twr.sweeps.monte_carlo(6, seed=3, T=2.0, chunk_size=2, progress=False,
+    return twr.sweeps.monte_carlo(6, seed=3, horizon=2.0, chunk_size=2, progress=False,
                             **kwargs)
 
 
@@ -92,9 +92,9 @@ def test_same_rows_serially_on_a_process_pool_and_on_dask():
 
 
 def test_progress_bar(capsys):
-    twr.sweeps.monte_carlo(4, seed=1, T=0.5, chunk_size=2, progress=True)
+    twr.sweeps.monte_carlo(4, seed=1, horizon=0.5, chunk_size=2, progress=True)
     assert "4/4" in capsys.readouterr().err
-    twr.sweeps.monte_carlo(4, seed=1, T=0.5, chunk_size=2, progress=False)
+    twr.sweeps.monte_carlo(4, seed=1, horizon=0.5, chunk_size=2, progress=False)
     assert capsys.readouterr().err == ""
 
 
@@ -148,19 +148,19 @@ BAD = [
                          ids=[f"{i}-{b[4][1:14]}" for i, b in enumerate(BAD)])
 def test_bad_input_names_the_argument(func, args, kwargs, error, message):
     with pytest.raises(error, match=message):
-        func(*args, T=0.5, **kwargs)
+        func(*args, horizon=0.5, **kwargs)
 
 
 def test_cli_sweep(capsys):
-    assert main(["sweep", "--n", "4", "--seed", "2", "--T", "1", "--json"]) == 0
+    assert main(["sweep", "--n", "4", "--seed", "2", "--horizon", "1", "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
-    assert summary["n"] == 4 and summary["seed"] == 2 and summary["T"] == 1.0
+    assert summary["n"] == 4 and summary["seed"] == 2 and summary["horizon"] == 1.0
     assert summary["runs_per_second"] > 0
     final = summary["final_position"]
     assert final["q00"] <= final["q50"] <= final["q100"]
-    want = twr.sweeps.monte_carlo(4, seed=2, T=1.0)["final_position"]
+    want = twr.sweeps.monte_carlo(4, seed=2, horizon=1.0)["final_position"]
     assert final["q50"] == pytest.approx(float(np.median(want)), rel=1e-12)
-    assert main(["sweep", "--n", "3", "--seed", "2", "--T", "1"]) == 0
+    assert main(["sweep", "--n", "3", "--seed", "2", "--horizon", "1"]) == 0
     out = capsys.readouterr().out
     assert "settling time" in out and "runs/s" in out and "of 3" in out
 
@@ -178,7 +178,7 @@ def test_sweep_guards_reach_every_run():
     # the paper's 30 s take 175 steps: 2 s take more than 5, so every run
     # spends a budget of 5 and is a flagged row; the default budget passes
     grid = {"heading_offset": [-0.5, 0.5]}
-    tight = twr.sweeps.sweep(grid, T=2.0, guards=mc.Guards(max_steps=5))
+    tight = twr.sweeps.sweep(grid, horizon=2.0, guards=mc.Guards(max_steps=5))
     assert tight["diverged"].all()
     assert tight["divergence"].str.contains("5 solver steps").all()
-    assert not twr.sweeps.sweep(grid, T=2.0)["diverged"].any()
+    assert not twr.sweeps.sweep(grid, horizon=2.0)["diverged"].any()

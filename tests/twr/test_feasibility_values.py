@@ -30,9 +30,9 @@ def test_bad_arguments_name_themselves():
     path = straight_line(duration=4.0)
     with pytest.raises(TypeError, match="^trajectory: expected a Trajectory"):
         twr.check_feasibility("line")
-    with pytest.raises(ValueError, match="^T: the trajectory ends at 4 s"):
-        twr.check_feasibility(path, T=4.5)
-    twr.check_feasibility(path, T=4.0)
+    with pytest.raises(ValueError, match="^horizon: the trajectory ends at 4 s"):
+        twr.check_feasibility(path, horizon=4.5)
+    twr.check_feasibility(path, horizon=4.0)
     with pytest.raises(TypeError, match="^robot: expected a RobotOptions"):
         twr.check_feasibility(path, robot={"mass": 1})
     with pytest.raises(ValueError, match="^max_speed: must be > 0"):

@@ -134,12 +134,12 @@ def test_frozen_loop_of_lqr_is_its_sampled_linearisation():
     Ts = 0.5
     sc, d = _discrete(Ts)
     K = twr.controller_blocks("lqr", sc).blocks[0].params["K"]
-    frozen = FrozenLoop(sc, Ts, "lqr", None, 0.0, sc.T)
+    frozen = FrozenLoop(sc, Ts, "lqr", None, 0.0, sc.horizon)
     z = np.zeros(frozen.system.nstates)
     assert frozen.radius(z) == pytest.approx(
         max(abs(np.linalg.eigvals(d.A - d.B @ K))), rel=1e-6)
     # one sample late: (x[k+1], x[k]) = [[Ad, -Bd K], [I, 0]] (x[k], x[k-1])
-    frozen = FrozenLoop(sc, Ts, "lqr", None, 1.0, sc.T)
+    frozen = FrozenLoop(sc, Ts, "lqr", None, 1.0, sc.horizon)
     M = np.block([[d.A, -d.B @ K], [np.eye(3), np.zeros((3, 3))]])
     assert frozen.radius(z) == pytest.approx(max(abs(np.linalg.eigvals(M))),
                                              rel=1e-6)
@@ -151,7 +151,7 @@ def test_frozen_loop_of_the_mrac_reads_its_gains(k00, stable):
     # exp(-10 Ts), exp(-2 Ts), exp(-50 Ts) are < 1 and do not count
     Ts = 0.222
     sc, d = _discrete(Ts)
-    frozen = FrozenLoop(sc, Ts, "mrac", None, 0.0, sc.T)
+    frozen = FrozenLoop(sc, Ts, "mrac", None, 0.0, sc.horizon)
     K1 = np.array([[k00, 0.75, 0.08], [0.0, 1.0, 0.7]])
     z = np.zeros(frozen.system.nstates)
     labels = list(frozen.system.state_labels)
@@ -167,7 +167,7 @@ def test_the_study_sees_the_slow_divergence_at_30_s():
     # at 0.225 s the run ends in its band at 30 s (it diverges at ~47 s),
     # but its K1[0,0] has passed 2/Ts = 8.89: the loop test fails it
     study = twr.studies.sample_time_study(
-        controllers=["mrac"], sample_times=[0.2215, 0.222, 0.225], T=30.0)
+        controllers=["mrac"], sample_times=[0.2215, 0.222, 0.225], horizon=30.0)
     rows = study.table.set_index("sample_time")
     assert not rows.loc[0.225, "diverged"]
     assert rows.loc[0.225, "final_window_error"] < 0.05

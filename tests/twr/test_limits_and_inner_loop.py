@@ -72,7 +72,7 @@ def test_shielded_reference_model_adds_b_du():
 def test_commands_respect_the_limits(controller):
     scenario = twr.paper_scenario().replace(limits=LIMITS)
     for sample_time in (None, 0.01):
-        response = twr.simulate(scenario, T=3.0, controller=controller,
+        response = twr.simulate(scenario, horizon=3.0, controller=controller,
                                 sample_time=sample_time,
                                 guards=mc.Guards(on_divergence="flag"))
         assert np.max(np.abs(_out(response, "u_a"))) <= 3.0 + 1e-12
@@ -105,7 +105,7 @@ def test_kanayama_i_integrals_stay_bounded_under_clipping():
     # Without the gate the integrals wind up while the robot is clipped
     # (the Husky lost the robot: 5.6 m); with it they stay small.
     scenario = twr.paper_scenario().replace(limits=CommandLimits(2.2, 0.8))
-    response = twr.simulate(scenario, T=20.0, controller="kanayama_i",
+    response = twr.simulate(scenario, horizon=20.0, controller="kanayama_i",
                             sample_time=0.01)
     z = np.asarray(response.states[[i for i, s in
                                     enumerate(response.state_labels)
@@ -143,7 +143,7 @@ def test_pi_loop_matches_the_closed_form_on_a_lagging_plant():
 def test_adaptive_loop_learns_the_turning_efficiency(sample_time):
     scenario = twr.paper_scenario().replace(robot=SKID, limits=LIMITS,
                                             inner_loop="adaptive")
-    response = twr.simulate(scenario, T=20.0, sample_time=sample_time)
+    response = twr.simulate(scenario, horizon=20.0, sample_time=sample_time)
     # continuous: the gradient law's fixed point k = 1 / Lambda exactly;
     # sampled (Euler law, ZOH plant at Ts = 0.01 s = tau / 10): 1 %
     tolerance = 1e-3 if sample_time is None else 2e-2
@@ -180,10 +180,10 @@ def test_projection_keeps_the_learned_efficiency_in_its_bounds():
 
 def test_inner_loop_needs_measured_velocities():
     with pytest.raises(ValueError, match="inner_loop"):
-        twr.simulate(twr.paper_scenario().replace(inner_loop="pi"), T=1.0)
+        twr.simulate(twr.paper_scenario().replace(inner_loop="pi"), horizon=1.0)
     with pytest.raises(ValueError, match="time_constant"):
         twr.simulate(twr.paper_scenario().replace(
-            robot=twr.RobotOptions(slip=(1.0, 0.5)), inner_loop="pi"), T=1.0)
+            robot=twr.RobotOptions(slip=(1.0, 0.5)), inner_loop="pi"), horizon=1.0)
 
 
 def test_stepping_controller_takes_measured_velocity_only_with_a_loop():
@@ -210,7 +210,7 @@ def test_stepping_controller_takes_measured_velocity_only_with_a_loop():
 def test_stepping_controller_equals_the_sampled_loop_with_an_inner_loop():
     scenario = twr.paper_scenario().replace(robot=SKID, limits=LIMITS,
                                             inner_loop="pi")
-    response = twr.simulate(scenario, T=1.0, sample_time=0.01)
+    response = twr.simulate(scenario, horizon=1.0, sample_time=0.01)
     samples = response.samples
     controller = twr.TrackingController(scenario, 0.01)
     assert "u_a_true" in samples.input_labels
@@ -244,7 +244,7 @@ def test_shielded_reference_model_integrates_the_deficit():
     # finite differences of x_m against A_m x_m + B du, du = raw - clipped
     scenario = twr.paper_scenario().replace(
         limits=CommandLimits(2.1, 0.6, shield=True), dt=0.001)
-    response = twr.simulate(scenario, T=2.0, rtol=1e-10, atol=1e-12)
+    response = twr.simulate(scenario, horizon=2.0, rtol=1e-10, atol=1e-12)
     labels = list(response.state_labels)
     xm = np.array([response.states[labels.index(f"refmodel_xm[{i}]")]
                    for i in range(3)])
@@ -286,7 +286,7 @@ def test_generated_rhs_equals_the_loop_with_limits_and_an_inner_loop(inner):
 def test_batch_agrees_with_the_loop_with_an_adaptive_inner_loop():
     from mrac_control import twr
 
-    scenario = twr.paper_scenario().replace(T=5.0, robot=SKID, limits=LIMITS,
+    scenario = twr.paper_scenario().replace(horizon=5.0, robot=SKID, limits=LIMITS,
                                             inner_loop="adaptive")
     loop = twr.simulate(scenario, rtol=1e-10, atol=1e-12)
     batch = twr.batch.simulate_batch([scenario], rtol=1e-10, atol=1e-12)
@@ -301,7 +301,7 @@ def test_inner_loop_runs_on_the_dynamic_robot():
     scenario = twr.paper_scenario().replace(robot=twr.DynamicRobot(),
                                             limits=CommandLimits(3.0, 3.0),
                                             inner_loop="adaptive")
-    response = twr.simulate(scenario, T=10.0, controller="lqr")
+    response = twr.simulate(scenario, horizon=10.0, controller="lqr")
     assert _out(response, "Lambda_r")[-1] == pytest.approx(1.0, abs=1e-3)
     assert np.hypot(_out(response, "x_e"), _out(response, "y_e"))[-1] < 1e-3
 

@@ -95,7 +95,7 @@ def test_tracking_metrics_on_a_simulated_loop():
                 name="p_law")
     scenario = Scenario(name="behind", posture_a=(-1.0, 0.0, 0.0),
                         posture_b=(0.0, 0.0, 0.0), u_b=1.0, r_b=0.0,
-                        T=3.0, dt=0.001)
+                        horizon=3.0, output_spacing=0.001)
     response = simulate(scenario, controller=law, rtol=1e-10, atol=1e-12)
     m = tracking_metrics(response, band=0.1)
     iae, ise, itae = exp_integrals(1.0, a, 3.0)

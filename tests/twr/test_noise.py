@@ -7,8 +7,8 @@ from mrac_control.twr import NoiseSignal
 
 
 def test_same_seed_same_noise_any_evaluation_order():
-    a = NoiseSignal([0.1, 0.2, 0.05], dt=0.1, seed=5)
-    b = NoiseSignal([0.1, 0.2, 0.05], dt=0.1, seed=5)
+    a = NoiseSignal([0.1, 0.2, 0.05], spacing=0.1, seed=5)
+    b = NoiseSignal([0.1, 0.2, 0.05], spacing=0.1, seed=5)
     t = np.random.default_rng(0).uniform(0.0, 300.0, 500)
     forward = a(np.sort(t))
     backward = np.array([b(s) for s in np.sort(t)[::-1]]).T[:, ::-1]
@@ -22,7 +22,7 @@ def test_scalar_calls_give_the_sample_at_every_grid_time(interpolation):
     # The solver calls n(t) one time at a time. At t = k dt it must see
     # n_k, as the array call does -- also where t // dt rounds down
     # (1.0 // 0.1 = 9) and at chunk boundaries (k = 1024, 2048).
-    noise = NoiseSignal(1.0, dt=0.1, seed=8, interpolation=interpolation)
+    noise = NoiseSignal(1.0, spacing=0.1, seed=8, interpolation=interpolation)
     k = np.arange(2100)
     t = 0.1 * k
     want = noise.samples(k)[0]
@@ -36,8 +36,8 @@ def test_scalar_calls_give_the_sample_at_every_grid_time(interpolation):
 def test_noise_does_not_depend_on_the_horizon():
     # The value at a time is fixed by the seed alone: evaluating far
     # ahead first (a long simulation) does not change the early values.
-    early = NoiseSignal(1.0, dt=0.1, seed=2)(np.linspace(0, 5, 51))
-    late_first = NoiseSignal(1.0, dt=0.1, seed=2)
+    early = NoiseSignal(1.0, spacing=0.1, seed=2)(np.linspace(0, 5, 51))
+    late_first = NoiseSignal(1.0, spacing=0.1, seed=2)
     late_first(5000.0)
     np.testing.assert_array_equal(late_first(np.linspace(0, 5, 51)), early)
 
@@ -49,7 +49,7 @@ def test_grid_values_have_the_requested_statistics(interpolation):
     # mean s / sqrt(n) = 0.5 % of s. Tolerances of 4 standard errors
     # (1.4 %, 2 %) fail a correct generator with probability < 1e-4.
     std = np.array([0.02, 0.5, 3.0])
-    noise = NoiseSignal(std, dt=0.05, seed=1, interpolation=interpolation)
+    noise = NoiseSignal(std, spacing=0.05, seed=1, interpolation=interpolation)
     n = 40_000
     values = noise(0.05 * np.arange(n))  # grid times: the samples
     np.testing.assert_allclose(values, noise.samples(np.arange(n)), atol=1e-12)
@@ -95,24 +95,24 @@ def test_cubic_noise_is_continuously_differentiable():
 
 
 def test_zero_std_channel_is_silent():
-    noise = NoiseSignal([0.0, 1.0], dt=0.1, seed=0)
+    noise = NoiseSignal([0.0, 1.0], spacing=0.1, seed=0)
     assert np.all(noise(np.linspace(0, 50, 300))[0] == 0.0)
 
 
 def test_scalar_value_is_read_only():
-    value = NoiseSignal(1.0, dt=0.1)(0.37)
+    value = NoiseSignal(1.0, spacing=0.1)(0.37)
     with pytest.raises(ValueError):
         value[0] = 1.0
 
 
 @pytest.mark.parametrize("kwargs, error, name", [
-    ({"std": -1.0, "dt": 0.1}, ValueError, "std"),
-    ({"std": [0.1, np.nan], "dt": 0.1}, ValueError, "std"),
-    ({"std": 0.1, "dt": 0.0}, ValueError, "dt"),
-    ({"std": 0.1, "dt": -0.1}, ValueError, "dt"),
-    ({"std": 0.1, "dt": 0.1, "seed": -3}, TypeError, "seed"),
-    ({"std": 0.1, "dt": 0.1, "seed": 2.0}, TypeError, "seed"),
-    ({"std": 0.1, "dt": 0.1, "interpolation": "nearest"}, ValueError,
+    ({"std": -1.0, "spacing": 0.1}, ValueError, "std"),
+    ({"std": [0.1, np.nan], "spacing": 0.1}, ValueError, "std"),
+    ({"std": 0.1, "spacing": 0.0}, ValueError, "spacing"),
+    ({"std": 0.1, "spacing": -0.1}, ValueError, "spacing"),
+    ({"std": 0.1, "spacing": 0.1, "seed": -3}, TypeError, "seed"),
+    ({"std": 0.1, "spacing": 0.1, "seed": 2.0}, TypeError, "seed"),
+    ({"std": 0.1, "spacing": 0.1, "interpolation": "nearest"}, ValueError,
      "interpolation"),
 ])
 def test_bad_arguments(kwargs, error, name):
@@ -121,7 +121,7 @@ def test_bad_arguments(kwargs, error, name):
 
 
 def test_negative_or_nan_time_is_rejected():
-    noise = NoiseSignal(1.0, dt=0.1)
+    noise = NoiseSignal(1.0, spacing=0.1)
     with pytest.raises(ValueError, match="^t"):
         noise(-0.5)
     with pytest.raises(ValueError, match="^t"):

@@ -36,7 +36,7 @@ def test_grid_index_on_and_between_the_knots():
 
 def test_sample_indices_must_be_non_negative_integers():
     from mrac_control.twr.models.noise import NoiseSignal
-    noise = NoiseSignal(1.0, dt=0.1, seed=3)
+    noise = NoiseSignal(1.0, spacing=0.1, seed=3)
     assert noise.samples(np.array([0, 5])).shape == (1, 2)
     for bad in (np.array([-1]), np.array([0.5]), np.array([[1, 2]])):
         with pytest.raises(ValueError, match="^k: expected non-negative"):

@@ -44,7 +44,8 @@ def test_path_tracked_within_the_error_budget(path):
       so the limit binds only in the transient.
     """
     assert check_feasibility(path, robot=ROBOT).feasible
-    ideal = simulate(trajectory_scenario(path, offset=OFFSET, dt=0.02))
+    ideal = simulate(trajectory_scenario(path, offset=OFFSET,
+                                         output_spacing=0.02))
     real = simulate(trajectory_scenario(path, offset=OFFSET, robot=ROBOT,
                                         dt=0.02))
     t = np.linspace(0.0, path.duration, 3001)

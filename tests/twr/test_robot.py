@@ -149,9 +149,10 @@ def test_loop_outputs_and_states():
 
 
 def test_measured_posture_is_true_posture_plus_the_seeded_noise():
-    opts = RobotOptions(noise_std=(0.05, 0.03, 0.01), noise_dt=0.1,
+    opts = RobotOptions(noise_std=(0.05, 0.03, 0.01), noise_spacing=0.1,
                         noise_seed=11)
-    resp = simulate(paper_scenario().replace(robot=opts, dt=0.05), 3.0)
+    resp = simulate(paper_scenario().replace(robot=opts, output_spacing=0.05),
+                    3.0)
     noise = opts.noise()(resp.time)
     for row, coord in enumerate(("x", "y", "psi")):
         np.testing.assert_allclose(
@@ -161,7 +162,8 @@ def test_measured_posture_is_true_posture_plus_the_seeded_noise():
     assert not np.allclose(np.hypot(signal(resp, "x_e"), signal(resp, "y_e")),
                            true_position_error(resp))
     # same seed -> same run; another seed -> another run
-    again = simulate(paper_scenario().replace(robot=opts, dt=0.05), 3.0)
+    again = simulate(paper_scenario().replace(robot=opts, output_spacing=0.05),
+                    3.0)
     np.testing.assert_array_equal(again.outputs, resp.outputs)
     other = simulate(paper_scenario().replace(
         robot=opts.replace(noise_seed=12), dt=0.05), 3.0)
@@ -212,7 +214,7 @@ def test_saturated_loop_never_exceeds_the_wheel_limit():
     ("noise_std", -0.1, ValueError),
     ("noise_std", (0.1, 0.1), ValueError),
     ("noise_std", (0.1, -0.1, 0.1), ValueError),
-    ("noise_dt", 0.0, ValueError),
+    ("noise_spacing", 0.0, ValueError),
     ("noise_seed", -1, TypeError),
     ("noise_seed", 1.5, TypeError),
     ("noise_interpolation", "spline", ValueError),

@@ -52,7 +52,7 @@ def test_every_change_happens_at_its_time():
 def test_open_loop_path_matches_the_closed_form():
     # 0-2 s at 1 m/s, 2-3 s at 0.5 m/s: x = 2.5; 3-4 s turning at 0.1
     # rad/s at 0.5 m/s: an arc of radius 5.
-    response = open_loop(twr.RobotOptions(schedule=SCHEDULE[:2]), T=4.0)
+    response = open_loop(twr.RobotOptions(schedule=SCHEDULE[:2]), horizon=4.0)
     want = [2.5 + 0.5 * np.sin(0.1) / 0.1, 0.5 * (1 - np.cos(0.1)) / 0.1, 0.1]
     np.testing.assert_allclose(response.states[:, -1], want, rtol=1e-8)
 
@@ -60,7 +60,7 @@ def test_open_loop_path_matches_the_closed_form():
 def test_unequal_wheel_radii_turn_a_straight_command():
     # rho = (1.1, 0.9), b = 0.4: u = 1 m/s, r = 0.5 rad/s, a circle of
     # radius 2 m; at t = 2 s the heading is 1 rad.
-    response = open_loop(twr.RobotOptions(radius_error=(1.1, 0.9)), T=2.0)
+    response = open_loop(twr.RobotOptions(radius_error=(1.1, 0.9)), horizon=2.0)
     want = [2.0 * np.sin(1.0), 2.0 * (1 - np.cos(1.0)), 1.0]
     np.testing.assert_allclose(response.states[:, -1], want, rtol=1e-8)
 
@@ -85,7 +85,7 @@ def test_bias_weight_follows_a_mid_run_slip_step():
         schedule=((10.0, {"slip": 0.5}),)))
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", "Unused output", UserWarning)
-        response = twr.simulate(sc, T=30.0, controller="mrac_matched_bias",
+        response = twr.simulate(sc, horizon=30.0, controller="mrac_matched_bias",
                                 rtol=1e-9, atol=1e-12)
     labels = list(response.state_labels)
     W = np.array([response.states[labels.index(f"mrac_W[0,{j}]")]

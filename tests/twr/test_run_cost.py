@@ -19,7 +19,7 @@ from mrac_control.twr.run_cost import (EXPLICIT_STABILITY, MAX_SAMPLES,
                                        check_run_cost)
 
 PAPER = twr.paper_scenario()
-NOISY = PAPER.replace(robot=twr.RobotOptions(noise_std=0.01, noise_dt=1e-6))
+NOISY = PAPER.replace(robot=twr.RobotOptions(noise_std=0.01, noise_spacing=1e-6))
 STIFF = PAPER.replace(robot=twr.DynamicRobot(bandwidth=1e6))
 STIFF_MRAC = PAPER.replace(robot=twr.DynamicRobot(bandwidth=1e6,
                                                   inner="mrac"))
@@ -28,10 +28,10 @@ STIFF_MRAC = PAPER.replace(robot=twr.DynamicRobot(bandwidth=1e6,
 @pytest.mark.parametrize("engine", ["python", "generated", "compiled"])
 def test_a_noise_grid_finer_than_the_output_limit_is_refused(engine):
     # 30 s / 1e-6 s = 3e7 samples a channel > 1e7 (MAX_OUTPUT_POINTS)
-    with pytest.raises(ValueError, match="^noise_dt: 1e-06 s over T = 30 s "
+    with pytest.raises(ValueError, match="^noise_spacing: 1e-06 s over horizon = 30 s "
                                          "gives 3e\\+07 noise samples"):
         twr.simulate(NOISY, engine=engine)
-    with pytest.raises(ValueError, match="^noise_dt"):
+    with pytest.raises(ValueError, match="^noise_spacing"):
         twr.simulate(NOISY, sample_time=0.01)
 
 
@@ -75,7 +75,7 @@ def test_a_stiff_inner_loop_within_the_budget_or_implicit_is_not_refused():
 def test_a_sampled_run_of_too_many_samples_is_refused():
     # 30 s / 1e-5 s = 3e6 samples > MAX_SAMPLES
     assert 30 / 1e-5 > MAX_SAMPLES
-    with pytest.raises(ValueError, match="^sample_time: 1e-05 s over T = 30 "
+    with pytest.raises(ValueError, match="^sample_time: 1e-05 s over horizon = 30 "
                                          "s gives 3e\\+06 samples"):
         twr.simulate(PAPER, sample_time=1e-5)
     with pytest.raises(ValueError, match="^sample_time"):
@@ -87,10 +87,10 @@ def test_the_batch_stops_stiff_and_noisy_runs_on_their_step_budget():
     # at once (a diverged run of a sweep, not a refused sweep). A noise
     # grid of 1e-5 s (3e6 samples <= 1e7) is not refused anywhere.
     noisy = PAPER.replace(robot=twr.RobotOptions(noise_std=0.01,
-                                                 noise_dt=1e-5))
+                                                 noise_spacing=1e-5))
     check_run_cost(noisy, 30.0)
     batch = twr.batch.simulate_batch(
-        [STIFF, noisy], T=1.0,
+        [STIFF, noisy], horizon=1.0,
         guards=mc.Guards(max_steps=500, on_divergence="flag"))
     for run in range(2):
         error = batch.divergence(run)

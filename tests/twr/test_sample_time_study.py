@@ -33,7 +33,7 @@ def linear_limit(name, lo=1e-3, hi=2.0):
 ])
 def test_limit_agrees_with_the_sampled_linearisation(name, grid, T):
     study = twr.studies.sample_time_study(controllers=[name], sample_times=grid,
-                                       T=T)
+                                       horizon=T)
     limit = linear_limit(name)
     expected = max(Ts for Ts in grid if Ts < limit)
     assert study.limits[name] == expected
@@ -44,7 +44,7 @@ def test_limit_agrees_with_the_sampled_linearisation(name, grid, T):
 
 def test_study_table_and_figure():
     study = twr.studies.sample_time_study(controllers=["kanayama"],
-                                       sample_times=[0.01, 0.5], T=3.0)
+                                       sample_times=[0.01, 0.5], horizon=3.0)
     rows = study.table.set_index("sample_time")
     assert rows.loc[0.01, "converged"] and not rows.loc[0.5, "converged"]
     assert rows.loc[0.5, "final_window_error"] > 0.05 or rows.loc[0.5, "diverged"]
@@ -64,4 +64,4 @@ def test_study_table_and_figure():
 ])
 def test_bad_arguments(kwargs, pattern):
     with pytest.raises(ValueError, match=pattern):
-        twr.studies.sample_time_study(controllers=["lqr"], T=1.0, **kwargs)
+        twr.studies.sample_time_study(controllers=["lqr"], horizon=1.0, **kwargs)

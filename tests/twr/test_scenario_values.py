@@ -19,7 +19,7 @@ def test_paper_scenario_as_documented():
     np.testing.assert_array_equal(s.xm0, np.zeros(3))
     np.testing.assert_array_equal(s.r, np.zeros(3))
     assert s.gamma_x is None and s.gamma_r is None and s.law_options == {}
-    assert (s.T, s.dt) == (30.0, 0.01)
+    assert (s.horizon, s.output_spacing) == (30.0, 0.01)
     # the defaults of Scenario (its signature) are the paper's design
     d = twr.Scenario()
     for field in ("Am", "Bm", "Q", "K1_0", "K2_0", "xm0", "r"):

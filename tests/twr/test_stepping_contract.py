@@ -104,7 +104,7 @@ def test_a_time_off_the_next_sample_is_refused(t, what):
     message = str(info.value)
     assert message.startswith(f"t: expected the next sample at {expected!r}")
     assert f"got {t!r}" in message
-    assert "previous one, 0.1, plus Ts = 0.02" in message
+    assert "previous one, 0.1, plus sample_time = 0.02" in message
     assert re.search(what, message)
     assert_unchanged(ctrl, before)
     # the refused call changed nothing: the next sample is still 0.12

@@ -12,14 +12,14 @@ from mrac_control.twr import (RobotOptions, check_feasibility, circle,
 POINTS = [(0, 0), (5, 0), (8, 3), (8, 8), (4, 10), (0, 7)]
 
 
-def drive_reference_robot(trajectory, dt, T=None):
+def drive_reference_robot(trajectory, dt, horizon=None):
     """Integrate robot B (eqs. 6-8) on u_b, r_b sampled every dt.
 
     As `simulate` does, the inputs are given on a grid and interpolated
     linearly; the solver tolerances (1e-10) make its own error
     negligible, so what remains is the interpolation error, O(dt^2).
     """
-    T = trajectory.duration if T is None else T
+    T = trajectory.duration if horizon is None else horizon
     t = np.linspace(0.0, T, int(round(T / dt)) + 1)
     U = np.vstack([trajectory.u_b(t), trajectory.r_b(t)])
     resp = ct.input_output_response(
@@ -122,15 +122,15 @@ def test_flatness_error_is_the_second_order_input_interpolation():
 
 def test_scenario_from_trajectory_drives_robot_b_on_the_path():
     path = waypoint_path(POINTS)
-    scenario = trajectory_scenario(path, offset=(0.3, -0.2, 0.1), T=8.0)
+    scenario = trajectory_scenario(path, offset=(0.3, -0.2, 0.1), horizon=8.0)
     assert scenario.posture_a == pytest.approx(
         np.add(path.initial_posture(), (0.3, -0.2, 0.1)))
     resp = simulate(scenario)
     err = np.hypot(resp.outputs[3] - path.position(resp.time)[0],
                    resp.outputs[4] - path.position(resp.time)[1])
     assert err.max() < 1e-3
-    with pytest.raises(ValueError, match="^T"):
-        trajectory_scenario(path, T=path.duration + 1)
+    with pytest.raises(ValueError, match="^horizon"):
+        trajectory_scenario(path, horizon=path.duration + 1)
 
 
 # -- waypoint paths ----------------------------------------------------
@@ -223,7 +223,8 @@ def test_feasibility_says_where_the_figure_eight_turns_too_fast():
     path = figure_eight(half_width=a, half_height=b, period=T)
     w = 2 * np.pi / T
     limit = 4 * np.sqrt(2) * b * w / a  # |r_b| at the tops of the lobes
-    report = check_feasibility(path, max_yaw_rate=0.95 * limit, dt=0.001)
+    report = check_feasibility(path, max_yaw_rate=0.95 * limit,
+                               output_spacing=0.001)
     assert not report.feasible
     # one stretch around each lobe top t = T/8, 3T/8, 5T/8, 7T/8
     assert len(report.violations) == 4
@@ -250,7 +251,8 @@ def test_feasibility_bad_limits():
         check_feasibility(figure_eight(), max_yaw_rate=-1.0)
     with pytest.raises(TypeError, match="^robot"):
         check_feasibility(figure_eight(), robot=20.0)
-    # an open path cannot be checked past its end; the message names T
+    # an open path cannot be checked past its end; the message names
+    # the horizon
     path = waypoint_path(POINTS)
-    with pytest.raises(ValueError, match="^T"):
-        check_feasibility(path, T=path.duration + 1.0)
+    with pytest.raises(ValueError, match="^horizon"):
+        check_feasibility(path, horizon=path.duration + 1.0)

@@ -23,7 +23,7 @@ def replay(controller, samples):
                                         ("lqr", None), ("kanayama", None)])
 def test_stepping_controller_equals_the_sampled_loop(name, rule):
     sc = twr.paper_scenario()
-    resp = twr.simulate(sc, T=4.0, controller=name, sample_time=TS,
+    resp = twr.simulate(sc, horizon=4.0, controller=name, sample_time=TS,
                         discretization=rule, delay=0.5,
                         quantization={"x_a": 1e-3, "psi_a": 1e-3})
     ctrl = twr.TrackingController(sc, TS, controller=name, discretization=rule)
@@ -47,7 +47,7 @@ def test_sampled_paper_run_is_close_to_the_continuous_one():
 
 def test_save_and_load_round_trip_exactly(tmp_path):
     sc = twr.paper_scenario()
-    resp = twr.simulate(sc, T=2.0, sample_time=TS)
+    resp = twr.simulate(sc, horizon=2.0, sample_time=TS)
     first = twr.TrackingController(sc, TS)
     replay(first, resp.samples)
     path = tmp_path / "state.json"
@@ -105,10 +105,10 @@ def test_load_refuses_the_state_of_another_law(tmp_path):
 
 def test_sampling_options_need_a_sample_time():
     with pytest.raises(ValueError, match=r"^sample_time:"):
-        twr.simulate(twr.paper_scenario(), T=1.0, delay=1)
+        twr.simulate(twr.paper_scenario(), horizon=1.0, delay=1)
     with pytest.raises(ValueError, match=r"^sample_time: must be > 0"):
-        twr.simulate(twr.paper_scenario(), T=1.0, sample_time=-0.1)
-    with pytest.raises(ValueError, match=r"^Ts: must be > 0"):
+        twr.simulate(twr.paper_scenario(), horizon=1.0, sample_time=-0.1)
+    with pytest.raises(ValueError, match=r"^sample_time: must be > 0"):
         twr.TrackingController(twr.paper_scenario(), 0.0)
     with pytest.raises(TypeError, match=r"^source:"):
         twr.TrackingController("paper", TS)
@@ -117,7 +117,7 @@ def test_sampling_options_need_a_sample_time():
 def test_controller_blocks_source_and_realistic_robot():
     sc = twr.paper_scenario().replace(robot=twr.RobotOptions(
         max_wheel_speed=30.0, time_constant=0.05))
-    resp = twr.simulate(sc, T=2.0, sample_time=TS)
+    resp = twr.simulate(sc, horizon=2.0, sample_time=TS)
     assert "w_R" in resp.output_labels and "u_a" in resp.output_labels
     blocks = twr.controller_blocks("mrac", sc)
     ctrl = twr.TrackingController(blocks, TS, reference=sc.r)
@@ -134,17 +134,17 @@ def test_scenario_law_options_refuse_sampling_keywords(key, value):
 
 def test_cli_paper_with_a_sample_time(tmp_path, capsys):
     from mrac_control.cli import main
-    assert main(["paper", "--sample-time", "0.02", "--T", "2",
+    assert main(["paper", "--sample-time", "0.02", "--horizon", "2",
                  "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "sample time: 0.02 s (digital controller)" in out
     assert (tmp_path / "fig3_paths_Ts0.02.png").exists()    # its own name
-    assert main(["paper", "--delay", "1", "--T", "2",
+    assert main(["paper", "--delay", "1", "--horizon", "2",
                  "--out", str(tmp_path)]) == 2
     assert "sample_time: needed" in capsys.readouterr().err
 
 
 def test_continuous_only_options_are_refused_with_a_sample_time():
     with pytest.raises(ValueError, match=r"^max_step: not used"):
-        twr.simulate(twr.paper_scenario(), T=1.0, sample_time=TS,
+        twr.simulate(twr.paper_scenario(), horizon=1.0, sample_time=TS,
                      max_step=0.01)

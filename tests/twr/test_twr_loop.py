@@ -105,7 +105,7 @@ def test_reference_input_is_zero_so_K2_stays_at_its_initial_value(paper_response
 
 
 def test_linear_plant_mrac_from_the_initial_error():
-    scenario = twr.paper_scenario().replace(T=2.0)
+    scenario = twr.paper_scenario().replace(horizon=2.0)
     with pytest.warns(UserWarning, match="row 2"):     # unmatched (docs/paper_reading.md)
         resp = twr.simulate_linear(scenario)
     assert resp.output_labels[:3] == ["x[0]", "x[1]", "x[2]"]
@@ -121,8 +121,8 @@ def test_scenario_fields_are_checked():
         twr.simulate(twr.paper_scenario().replace(Am=np.diag([-1.0, 1.0, -1.0])))
     with pytest.raises(ValueError, match="posture_a: expected 3 entries"):
         twr.simulate(twr.paper_scenario().replace(posture_a=(0, 0)))
-    with pytest.raises(ValueError, match="T: must be"):
-        twr.simulate(twr.paper_scenario(), T=-1.0)
+    with pytest.raises(ValueError, match="horizon: must be"):
+        twr.simulate(twr.paper_scenario(), horizon=-1.0)
     with pytest.raises(TypeError, match="u_b: expected a number or a function"):
         twr.simulate(twr.paper_scenario().replace(u_b="fast"))
     with pytest.raises(ValueError, match="controller: unknown name 'pid'"):
@@ -133,7 +133,7 @@ def test_scenario_fields_are_checked():
 
 def test_linear_plant_mrac_equals_a_hand_written_ode():
     from scipy.integrate import solve_ivp
-    scenario = twr.paper_scenario().replace(T=5.0)
+    scenario = twr.paper_scenario().replace(horizon=5.0)
     with pytest.warns(UserWarning, match="row 2"):
         resp = twr.simulate_linear(scenario, rtol=1e-10, atol=1e-12)
     # eq. 19 at (u_b, r_a) = (2, 0.5), the reference model, eqs. 39, 41, r = 0

@@ -37,7 +37,7 @@ def test_study_separates_static_from_integral_action():
     # Slip 0.5 on the linear channel: a static law keeps an error (robot A
     # must be commanded 4 m/s for 2 m/s, which needs u_1 = -2 m/s of
     # feedback, so an error); integral action removes it.
-    frame = twr.studies.uncertainty_study(["lqr", "lqi"], SMALL, T=30.0)
+    frame = twr.studies.uncertainty_study(["lqr", "lqi"], SMALL, horizon=30.0)
     steady = frame.set_index(["controller", "case"])["steady_error"]
     assert steady["lqr", "slip_u=0.5"] > 0.1
     assert steady["lqi", "slip_u=0.5"] < 1e-4
@@ -50,8 +50,8 @@ def test_study_separates_static_from_integral_action():
 
 
 def test_batch_runner_agrees_with_simulate():
-    want = twr.studies.uncertainty_study(["lqi"], SMALL, T=20.0)
-    got = twr.studies.uncertainty_study(["lqi"], SMALL, T=20.0)
+    want = twr.studies.uncertainty_study(["lqi"], SMALL, horizon=20.0)
+    got = twr.studies.uncertainty_study(["lqi"], SMALL, horizon=20.0)
     for key in ("steady_error", "iae_after", "peak_wheel_speed"):
         np.testing.assert_allclose(got[key], want[key], rtol=1e-3,
                                    atol=1e-6)
@@ -60,7 +60,7 @@ def test_batch_runner_agrees_with_simulate():
 def test_table_and_figure():
     frame = twr.studies.uncertainty_study(["lqr"], {
         "nominal": uncertainty_grid()["nominal"],
-        "slip_u=0.5": uncertainty_grid()["slip_u=0.5"]}, T=10.0)
+        "slip_u=0.5": uncertainty_grid()["slip_u=0.5"]}, horizon=10.0)
     text = uncertainty_table(frame)
     assert text.splitlines()[0] == "| case | lqr |"
     fig = plot_uncertainty_study(frame)
@@ -71,7 +71,7 @@ def test_table_and_figure():
 
 @pytest.mark.parametrize("kwargs, name", [
     ({"controllers": ["nope"]}, "controllers"), ({"grid": {}}, "grid"),
-    ({"T": -1.0}, "T")])
+    ({"horizon": -1.0}, "horizon")])
 def test_bad_input(kwargs, name):
     with pytest.raises(ValueError, match=f"^{name}"):
         twr.studies.uncertainty_study(**kwargs)
@@ -81,7 +81,7 @@ def test_bad_input(kwargs, name):
 
 def test_cli_json_and_unknown_case(tmp_path, capsys):
     code = main(["compare", "--uncertainty", "nominal", "slip_r=0.5",
-                 "--controller", "lqi", "--T", "20", "--json",
+                 "--controller", "lqi", "--horizon", "20", "--json",
                  "--out", str(tmp_path)])
     assert code == 0
     data = json.loads(capsys.readouterr().out)
@@ -127,15 +127,15 @@ def test_dynamic_study_on_both_runners_and_the_cli(tmp_path, capsys):
     from mrac_control.twr.studies.uncertainty import dynamic_grid
     grid = {case: dynamic_grid()[case]
             for case in ("pi mass=3x", "mrac payload 3x @ 10")}
-    want = twr.studies.uncertainty_study(["lqr"], grid, T=20.0)
-    got = twr.studies.uncertainty_study(["lqr"], grid, T=20.0)
+    want = twr.studies.uncertainty_study(["lqr"], grid, horizon=20.0)
+    got = twr.studies.uncertainty_study(["lqr"], grid, horizon=20.0)
     for key in ("steady_error", "iae_after", "peak_wheel_speed",
                 "peak_torque"):
         np.testing.assert_allclose(got[key], want[key], rtol=1e-3,
                                    atol=1e-6)
     assert np.all(got["peak_torque"] > 0)
     code = main(["compare", "--robot", "dynamic", "--uncertainty",
-                 "pi nominal", "pi mass=3x", "--controller", "lqr", "--T",
+                 "pi nominal", "pi mass=3x", "--controller", "lqr", "--horizon",
                  "20", "--json", "--out", str(tmp_path)])
     assert code == 0
     data = json.loads(capsys.readouterr().out)

@@ -179,7 +179,7 @@ def test_generated_rhs_of_the_nested_adaptive_cascade(rng):
 
 def test_payload_step_breaks_the_pi_loop_not_the_adaptive_one():
     # Kanayama (fast outer loop) with a 3x payload at t = 10 s.
-    sc = twr.paper_scenario().replace(T=30.0)
+    sc = twr.paper_scenario().replace(horizon=30.0)
     nominal = twr.DynamicOptions()
     heavy = twr.DynamicOptions(payload=((10.0, 30.0, 1.5),))
     runs = [sc.replace(robot=twr.DynamicRobot(heavy, nominal, inner=inner))
@@ -200,7 +200,7 @@ def test_payload_step_breaks_the_pi_loop_not_the_adaptive_one():
 def test_fast_path_agrees_with_simulate_on_the_adaptive_cascade():
     # A heavier robot than the design (with a payload step, whose kink in
     # time limits both solvers' step control, the paths agree to 1e-5).
-    sc = twr.paper_scenario().replace(T=12.0, robot=twr.DynamicRobot(
+    sc = twr.paper_scenario().replace(horizon=12.0, robot=twr.DynamicRobot(
         twr.DynamicOptions(mass=30.0, inertia=1.5, friction_v=1.0),
         twr.DynamicOptions(), inner="mrac"))
     want = twr.simulate(sc, controller="kanayama", rtol=1e-10, atol=1e-12)

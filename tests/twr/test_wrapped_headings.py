@@ -70,7 +70,7 @@ def continuous_heading(psi):
 
 
 def stepping_run(source, measured=continuous_heading,
-                 reference=continuous_heading, controller="mrac", T=LAPS):
+                 reference=continuous_heading, controller="mrac", horizon=LAPS):
     """Drive the unicycle with a TrackingController on the paper circle.
 
     Returns the commands, robot A's (continuous) path and the final state.
@@ -78,7 +78,7 @@ def stepping_run(source, measured=continuous_heading,
     sc = twr.paper_scenario()
     ctrl = twr.TrackingController(source, TS, controller=controller)
     posture = np.array(sc.posture_a, dtype=float)
-    n = round(T / TS)
+    n = round(horizon / TS)
     commands, path = np.empty((n, 2)), np.empty((n + 1, 3))
     path[0] = posture
     for k in range(n):
@@ -151,7 +151,7 @@ def test_stepping_controller_on_a_trajectory_reference(controller):
     # version is np.unwrap of the samples (0.025 rad apart). A circle of
     # radius 1 m at 1 m/s: r_b = 1 rad/s, 1.3 laps in 8 s.
     path = twr.circle(radius=1.0, speed=1.0)
-    sc = twr.trajectory_scenario(path, offset=(0.3, -0.2, 0.4), T=8.0)
+    sc = twr.trajectory_scenario(path, offset=(0.3, -0.2, 0.4), horizon=8.0)
     t = TS * np.arange(round(8.0 / TS))
     xb, yb, psi_wrapped = path.posture(t)
     psi_continuous = np.unwrap(psi_wrapped)

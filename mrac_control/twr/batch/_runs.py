@@ -25,7 +25,8 @@ __all__ = ["Group", "group_runs", "plan_runs", "plan_bytes",
 
 #: Scenario fields that do not change a run's loop.
 PER_RUN_FIELDS = ("name", "description", "posture_a", "posture_b", "K1_0",
-                  "K2_0", "xm0", "r", "T", "dt")
+                  "K2_0", "xm0", "r", "horizon",
+                  "output_spacing")
 _DESIGN_FIELDS = tuple(f.name for f in dataclasses.fields(Scenario)
                        if f.name not in PER_RUN_FIELDS)
 
@@ -201,7 +202,7 @@ def group_runs(runs, controllers, timepts, memory_limit=None):
                  f"(states, outputs, inputs, parameters)",
                  "simulate fewer runs at a time (twr.sweeps.sweep and "
                  "twr.sweeps.monte_carlo run them in chunks) or on fewer time "
-                 "points (T, timepts)")
+                 "points (horizon, timepts)")
     groups = {}
     horizon = float(timepts[-1])
     for i, controller, design, checked in plan:

@@ -40,7 +40,7 @@ def _fused(scenario, controller, name, jit):
     def theta(params, t):
         key = id(params)
         if cache.get("key") != key or t > cache["horizon"]:
-            horizon = max(_FIRST_HORIZON, 2.0 * t, scenario.T)
+            horizon = max(_FIRST_HORIZON, 2.0 * t, scenario.horizon)
             cache.update(key=key, horizon=horizon,
                          theta=code.theta(params, horizon), params=params)
         return cache["theta"]
@@ -99,7 +99,8 @@ def fused_loop(scenario, controller="mrac", *, name="twr_loop", jit=None):
     return sys_, x0
 
 
-def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
+def simulate_fused(scenario, horizon=None, *, controller="mrac",
+                   method="RK45",
                    rtol=1e-6, atol=1e-9, max_step=None, guards=None,
                    velocity_bound="auto", windup_factor="auto", jit=None,
                    driver="direct"):
@@ -113,8 +114,9 @@ def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
     ----------
     scenario : Scenario
         The set-up.
-    T : float, optional
-        Horizon; default ``scenario.T``; outputs every ``scenario.dt``.
+    horizon : float, optional
+        Horizon (s); default ``scenario.horizon``; outputs every
+        ``scenario.output_spacing``.
     controller : str or control.InputOutputSystem, optional
         As in `twr.simulate`.
     method : str, optional
@@ -158,7 +160,7 @@ def simulate_fused(scenario, T=None, *, controller="mrac", method="RK45",
     sys_, x0, code, module, scenario, loop = _fused(
         scenario, controller, "twr_loop", jit)
     velocity_bounds(None, velocity_bound, windup_factor)   # check them
-    timepts = time_points(scenario, T)
+    timepts = time_points(scenario, horizon)
     U = loop_inputs(scenario, loop, timepts)
     wheels = wheel_limits(scenario)
     bounds = guard_bounds(loop, guards, loop_command_bounds(

@@ -60,28 +60,31 @@ def _controllers(controller, n):
     return [controller] * n
 
 
-def time_grid(runs, T, timepts):
+def time_grid(runs, horizon, timepts):
     """Return the common output times of the runs."""
     if timepts is not None:
-        if T is not None:
-            raise ValueError("T: give T or timepts, not both")
+        if horizon is not None:
+            raise ValueError("horizon: give horizon or timepts, not both")
         grid = as_vector(timepts, "timepts")
         if grid.size < 2 or np.any(np.diff(grid) <= 0):
             raise ValueError("timepts: needs at least 2 strictly increasing "
                              "times")
         return grid
-    if T is None:
-        horizons = {as_positive_scalar(run.T, f"scenarios[{i}].T")
+    if horizon is None:
+        horizons = {as_positive_scalar(run.horizon, f"scenarios[{i}].horizon")
                     for i, run in enumerate(runs)}
         if len(horizons) > 1:
-            raise ValueError(f"T: the scenarios have different horizons "
-                             f"{sorted(horizons)}; pass T or timepts")
-    steps = {as_positive_scalar(run.dt, f"scenarios[{i}].dt")
+            raise ValueError(f"horizon: the scenarios have different "
+                             f"horizons {sorted(horizons)}; pass horizon or "
+                             f"timepts")
+    steps = {as_positive_scalar(run.output_spacing,
+                                f"scenarios[{i}].output_spacing")
              for i, run in enumerate(runs)}
     if len(steps) > 1:
-        raise ValueError(f"timepts: the scenarios have different dt "
+        raise ValueError(f"timepts: the scenarios have different "
+                         f"output_spacing "
                          f"{sorted(steps)}; pass timepts")
-    return time_points(runs[0], T)
+    return time_points(runs[0], horizon)
 
 
 def batch_guards(guards, *, wall_time=False):
@@ -198,7 +201,8 @@ def run_groups(groups, timepts, *, rtol, atol, max_step, guards=None,
                          specialise=specialise)
 
 
-def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
+def simulate_batch(scenarios, horizon=None, *, controller="mrac",
+                   timepts=None,
                    rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, max_step=None,
                    guards=None, velocity_bound="auto",
                    windup_factor="auto", engine="auto", parallel=True,
@@ -234,12 +238,13 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     ----------
     scenarios : Scenario or sequence of Scenario
         The runs.
-    T : float, optional
-        Horizon; default the scenarios' common ``T``.
+    horizon : float, optional
+        Horizon (s); default the scenarios' common ``horizon``.
     controller : str, IO system or sequence of them, optional
         One controller for all runs or one per run. Default ``'mrac'``.
     timepts : array_like, optional
-        Output times (default 0, dt, ..., T of the scenarios).
+        Output times (default 0, output_spacing, ..., horizon of the
+        scenarios).
     rtol, atol : float, optional
         Tolerances; defaults `DEFAULT_RTOL` = 1e-9, `DEFAULT_ATOL` = 1e-11.
     max_step : float, optional
@@ -296,7 +301,7 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
         their bound as ``velocity_bound: scenarios[i]: ...``.
     MemoryBudgetError
         A `ValueError`: the batch's estimated memory is above
-        `memory_limit` (or a run's noise grid is, naming ``noise_dt``).
+        `memory_limit` (or a run's noise grid is, naming ``noise_spacing``).
     DivergenceError
         With ``guards.on_divergence='raise'``, for the first diverged
         run.
@@ -320,7 +325,7 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     >>> base = twr.paper_scenario()
     >>> runs = [base.replace(posture_a=(0.2, 3.0, psi))
     ...         for psi in np.linspace(0, np.pi, 4)]
-    >>> batch = twr.batch.simulate_batch(runs, T=10)
+    >>> batch = twr.batch.simulate_batch(runs, horizon=10)
     >>> batch.final_position_error.shape
     (4,)
     """
@@ -333,7 +338,7 @@ def simulate_batch(scenarios, T=None, *, controller="mrac", timepts=None,
     velocity_bounds(None, velocity_bound, windup_factor)   # check them
     parallel = _flag(parallel, "parallel")
     memory_limit = as_memory_limit(memory_limit)
-    grid = time_grid(runs, T, timepts)
+    grid = time_grid(runs, horizon, timepts)
     groups = group_runs(runs, controllers, grid, memory_limit)
     batch = run_groups(groups, grid, rtol=rtol, atol=atol, max_step=max_step,
                        guards=guards, engine=engine, parallel=parallel,

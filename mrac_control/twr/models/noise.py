@@ -19,23 +19,23 @@ _CHUNK = 1024  # samples generated (and cached) at a time
 
 
 @jitable
-def grid_index(t, dt):
-    """Return k with ``k dt <= t < (k + 1) dt`` on the knots ``k dt``.
+def grid_index(t, spacing):
+    """Return k with ``k h <= t < (k + 1) h`` on the knots ``k h``.
 
-    ``floor(t / dt)`` can be one off from the knots (1.0 / 0.1 = 10, but
-    1.0 // 0.1 = 9): it is corrected against them, so that every
+    Here h is the grid `spacing`. ``floor(t / h)`` can be one off from
+    the knots (1.0 / 0.1 = 10, but 1.0 // 0.1 = 9): it is corrected against them, so that every
     evaluation of a grid time picks the interval that starts there.
     """
-    k = int(math.floor(t / dt))
-    if dt * k > t:
+    k = int(math.floor(t / spacing))
+    if spacing * k > t:
         k -= 1
-    elif dt * (k + 1) <= t:
+    elif spacing * (k + 1) <= t:
         k += 1
     return k
 
 
 @jitable
-def noise_value(t, samples, start, dt, mode):
+def noise_value(t, samples, start, spacing, mode):
     """Return the noise n(t) of one channel from its samples.
 
     Parameters
@@ -47,26 +47,26 @@ def noise_value(t, samples, start, dt, mode):
         t plus 2).
     start : int
         Offset of n_0 in `samples`.
-    dt : float
+    spacing : float
         Grid spacing.
     mode : int
         0 hold, 1 linear, 2 cubic (the order of `INTERPOLATIONS`).
     """
-    k = grid_index(t, dt)
+    k = grid_index(t, spacing)
     y0 = samples[start + k]
     if mode == 0:
         return y0
     y1 = samples[start + k + 1]
-    s = t - dt * k
+    s = t - spacing * k
     if mode == 1:
-        return (y1 - y0) / dt * s + y0
+        return (y1 - y0) / spacing * s + y0
     # Catmull-Rom slopes, one-sided at t = 0 (n_{-1} = 2 n_0 - n_1).
     before = samples[start + k - 1] if k > 0 else 2.0 * y0 - y1
-    m0 = (y1 - before) / (2.0 * dt)
-    m1 = (samples[start + k + 2] - y0) / (2.0 * dt)
-    slope = (y1 - y0) / dt
-    c2 = (3.0 * slope - 2.0 * m0 - m1) / dt
-    c3 = (m0 + m1 - 2.0 * slope) / (dt * dt)
+    m0 = (y1 - before) / (2.0 * spacing)
+    m1 = (samples[start + k + 2] - y0) / (2.0 * spacing)
+    slope = (y1 - y0) / spacing
+    c2 = (3.0 * slope - 2.0 * m0 - m1) / spacing
+    c3 = (m0 + m1 - 2.0 * slope) / (spacing * spacing)
     return ((c3 * s + c2) * s + m0) * s + y0
 
 
@@ -114,7 +114,7 @@ class NoiseSignal:
     std : float or array_like
         Standard deviation of each channel (>= 0); its length sets the
         number of channels (a scalar: one channel).
-    dt : float
+    spacing : float
         Grid spacing (s), > 0.
     seed : int, optional
         Non-negative seed. Default 0.
@@ -123,22 +123,22 @@ class NoiseSignal:
     memory_limit : float, optional
         Bytes the grid of samples may take (8 per sample and channel);
         `table` refuses a horizon that needs more, with a
-        `mrac_control.MemoryBudgetError` naming ``dt``. Default None: a
+        `mrac_control.MemoryBudgetError` naming ``spacing``. Default None: a
         quarter of the machine's physical memory.
 
     Examples
     --------
-    >>> noise = NoiseSignal([0.01, 0.01, 0.005], dt=0.1, seed=3)
+    >>> noise = NoiseSignal([0.01, 0.01, 0.005], spacing=0.1, seed=3)
     >>> noise(0.25).shape, noise(np.linspace(0, 1, 11)).shape
     ((3,), (3, 11))
     """
 
-    def __init__(self, std, dt, seed=0, interpolation="cubic", *,
+    def __init__(self, std, spacing, seed=0, interpolation="cubic", *,
                  memory_limit=None):
         self.std = as_vector(std, "std")
         if np.any(self.std < 0):
             raise ValueError(f"std: must be >= 0, got {self.std.tolist()}")
-        self.dt = as_positive_scalar(dt, "dt")
+        self.spacing = as_positive_scalar(spacing, "spacing")
         self.seed = as_seed(seed, "seed")
         if interpolation not in INTERPOLATIONS:
             raise ValueError(f"interpolation: expected one of "
@@ -156,7 +156,7 @@ class NoiseSignal:
         return self.std.size
 
     def __repr__(self):
-        return (f"NoiseSignal(std={self.std.tolist()}, dt={self.dt}, "
+        return (f"NoiseSignal(std={self.std.tolist()}, spacing={self.spacing}, "
                 f"seed={self.seed}, interpolation={self.interpolation!r})")
 
     def samples(self, k):
@@ -165,7 +165,7 @@ class NoiseSignal:
         Parameters
         ----------
         k : int or array_like of int
-            Grid indices, >= 0 (sample k is the noise at t = k dt).
+            Grid indices, >= 0 (sample k is the noise at t = k spacing).
 
         Returns
         -------
@@ -201,11 +201,11 @@ class NoiseSignal:
         Raises
         ------
         MemoryBudgetError
-            A `ValueError` naming ``dt``, if the samples would take more
+            A `ValueError` naming ``spacing``, if the samples would take more
             than `memory_limit`.
         """
-        count = check_noise_grid(float(horizon), self.dt, self.size,
-                                 self.memory_limit, "dt")
+        count = check_noise_grid(float(horizon), self.spacing, self.size,
+                                 self.memory_limit, "spacing")
         have = self._table.shape[1]
         if have < count:
             # grow geometrically when the doubled grid fits
@@ -257,7 +257,7 @@ class NoiseSignal:
         for c in range(self.size):
             row = table[c]
             for i, ti in enumerate(t):
-                out[c, i] = noise_value(ti, row, 0, self.dt, self.mode)
+                out[c, i] = noise_value(ti, row, 0, self.spacing, self.mode)
         return out
 
     def _draw(self, chunk):

@@ -104,12 +104,12 @@ class RobotOptions:
         Standard deviation of the measurement noise on (x, y, psi) in m,
         m, rad (a scalar: the same number for all three). None (default)
         for exact measurements.
-    noise_dt : float
+    noise_spacing : float
         Grid spacing (s) of the noise samples, > 0. Default 0.1 (10 Hz,
         the rate of a GPS-like position fix). A simulation refuses a
-        grid whose samples (3 channels x horizon / noise_dt, 8 bytes
+        grid whose samples (3 channels x horizon / noise_spacing, 8 bytes
         each) would take more than a quarter of the machine's memory,
-        with a `mrac_control.MemoryBudgetError` naming ``noise_dt``.
+        with a `mrac_control.MemoryBudgetError` naming ``noise_spacing``.
     noise_seed : int
         Seed of the noise, >= 0. Default 0.
     noise_interpolation : {'cubic', 'linear', 'hold'}
@@ -132,7 +132,7 @@ class RobotOptions:
     heading_bias: float = 0.0
     schedule: tuple = ()
     noise_std: object = None
-    noise_dt: float = 0.1
+    noise_spacing: float = 0.1
     noise_seed: int = 0
     noise_interpolation: str = "cubic"
     initial_velocity: tuple = (0.0, 0.0)
@@ -198,7 +198,7 @@ class RobotOptions:
             if np.any(std < 0):
                 raise ValueError(f"noise_std: entries must be >= 0, got "
                                  f"{std.tolist()}")
-        dt = as_positive_scalar(self.noise_dt, "noise_dt")
+        dt = as_positive_scalar(self.noise_spacing, "noise_spacing")
         seed = as_seed(self.noise_seed, "noise_seed")
         if (not isinstance(self.noise_interpolation, str)
                 or self.noise_interpolation not in INTERPOLATIONS):
@@ -224,7 +224,7 @@ class RobotOptions:
         return dict(wheel_radius=R, track_width=b, max_wheel_speed=limit,
                     time_constant=as_tuple(tau), slip=as_tuple(slip),
                     radius_error=rho, heading_bias=beta, schedule=schedule,
-                    noise_std=as_tuple(std), noise_dt=dt, noise_seed=seed,
+                    noise_std=as_tuple(std), noise_spacing=dt, noise_seed=seed,
                     initial_velocity=as_tuple(v0))
 
     def noise(self):
@@ -239,7 +239,7 @@ class RobotOptions:
         opts = self.check()
         if opts.noise_std is None or not any(s > 0 for s in opts.noise_std):
             return None
-        return NoiseSignal(opts.noise_std, opts.noise_dt, opts.noise_seed,
+        return NoiseSignal(opts.noise_std, opts.noise_spacing, opts.noise_seed,
                            opts.noise_interpolation)
 
     def initial_state(self, posture):
@@ -333,7 +333,7 @@ def realistic_robot(options=None, **kwargs):
 #: Fields of `RobotOptions` that are parameters of `realistic_robot`.
 ROBOT_PARAMS = ("wheel_radius", "track_width", "max_wheel_speed",
                 "saturation", "time_constant", "slip", "radius_error",
-                "heading_bias", "schedule", "noise_std", "noise_dt",
+                "heading_bias", "schedule", "noise_std", "noise_spacing",
                 "noise_seed", "noise_interpolation")
 
 #: The robot's parameter vector: R, b, the wheel-speed limit (0: none)
@@ -348,7 +348,7 @@ ROBOT_LAYOUT = Layout(
     real("max_wheel_speed"),
     code("saturation", {mode: k for k, mode in enumerate(SATURATION_MODES)}),
     flag("lag"), real("lag_rate_u"), real("lag_rate_r"),
-    flag("noise"), real("noise_dt"),
+    flag("noise"), real("noise_spacing"),
     code("noise_interpolation",
          {mode: k for k, mode in enumerate(INTERPOLATIONS)}),
     size("samples", static=False), array("noise_table", 3, "samples"),
@@ -367,8 +367,8 @@ def _robot_values(params, horizon):
         # refused before the samples are drawn; a simulation holds up to
         # three grids at once: the samples, this vector and the vector of
         # the block's other function (update or output)
-        check_noise_grid(float(horizon), opts.noise_dt, noise.size, None,
-                         "noise_dt", copies=3)
+        check_noise_grid(float(horizon), opts.noise_spacing, noise.size, None,
+                         "noise_spacing", copies=3)
     rate_u, rate_r = (0.0, 0.0) if lag is None else (1.0 / tau for tau in lag)
     return dict(
         wheel_radius=opts.wheel_radius, track_width=opts.track_width,
@@ -376,7 +376,7 @@ def _robot_values(params, horizon):
                          else opts.max_wheel_speed),
         saturation=opts.saturation, lag=lag is not None,
         lag_rate_u=rate_u, lag_rate_r=rate_r, noise=noise is not None,
-        noise_dt=opts.noise_dt,
+        noise_spacing=opts.noise_spacing,
         noise_interpolation=opts.noise_interpolation,
         noise_table=(np.zeros((3, 0)) if noise is None
                      else noise.table(horizon)),
@@ -439,7 +439,7 @@ def robot_output(t, x, u, theta, y):
         count = int(theta[_L.samples])
         samples = vector(theta, _L.noise_table, 3 * count)
         for i in range(3):
-            y[i] += noise_value(t, samples, i * count, theta[_L.noise_dt],
+            y[i] += noise_value(t, samples, i * count, theta[_L.noise_spacing],
                                 _static(theta, _L.noise_interpolation))
     y[6], y[7] = ground_velocities(t, u_s, r_s, _ground(theta),
                                    theta[_L.wheel_radius],

@@ -64,7 +64,7 @@ def _controller_label(controller):
 
 
 def run_comparison(controllers=DEFAULT_CONTROLLERS,
-                   scenarios=DEFAULT_SCENARIOS, T=None):
+                   scenarios=DEFAULT_SCENARIOS, horizon=None):
     """Simulate every controller on every scenario.
 
     Parameters
@@ -75,8 +75,8 @@ def run_comparison(controllers=DEFAULT_CONTROLLERS,
     scenarios : sequence of str or Scenario, optional
         Names of `mrac_control.twr.SCENARIOS` or `Scenario` objects
         (labelled by their ``name``). Default all registered scenarios.
-    T : float, optional
-        Horizon of every run; default each scenario's own ``T``.
+    horizon : float, optional
+        Horizon of every run; default each scenario's own ``horizon``.
 
     Returns
     -------
@@ -96,7 +96,7 @@ def run_comparison(controllers=DEFAULT_CONTROLLERS,
     resolved = [get_scenario(s) for _, s in scen_pairs]
     for _, controller in ctrl_pairs:
         controller_blocks(controller, resolved[0])
-    return {label: {name: simulate(scenario, T, controller=controller)
+    return {label: {name: simulate(scenario, horizon, controller=controller)
                     for name, controller in ctrl_pairs}
             for (label, _), scenario in zip(scen_pairs, resolved)}
 
@@ -131,7 +131,7 @@ def comparison_table(responses, band=0.05):
 
 
 def compare(controllers=DEFAULT_CONTROLLERS, scenarios=DEFAULT_SCENARIOS,
-            T=None, band=0.05):
+            horizon=None, band=0.05):
     """Run controllers on scenarios and tabulate their metrics.
 
     `run_comparison` followed by `comparison_table`.
@@ -140,7 +140,7 @@ def compare(controllers=DEFAULT_CONTROLLERS, scenarios=DEFAULT_SCENARIOS,
     ----------
     controllers, scenarios : sequence, optional
         Controllers and scenarios, see `run_comparison`.
-    T : float, optional
+    horizon : float, optional
         Horizon (s), see `run_comparison`.
     band : float, optional
         Settling band of the position error (default 0.05 m).
@@ -150,7 +150,7 @@ def compare(controllers=DEFAULT_CONTROLLERS, scenarios=DEFAULT_SCENARIOS,
     pandas.DataFrame
         One row per controller x scenario, see `comparison_table`.
     """
-    return comparison_table(run_comparison(controllers, scenarios, T), band)
+    return comparison_table(run_comparison(controllers, scenarios, horizon), band)
 
 
 def _cell(value, precision, na_rep):

@@ -50,7 +50,7 @@ def _measure(case):
     u_c, r_c, heading, hold, window, Ts, robot = case
     run = simulate_bullet(HeldCommand(u_c, r_c, Ts),
                           straight_line(heading=heading, duration=hold),
-                          T=hold, robot=robot)
+                          horizon=hold, robot=robot)
     late = run.time >= hold - window
     u = float(np.mean(run.outputs["u_a_true"][late]))
     r = float(np.mean(run.outputs["r_a_true"][late]))
@@ -65,7 +65,7 @@ def _measure(case):
 def husky_efficiency(speeds=(0.2, 0.4, 0.6, 0.8, 1.0),
                      turn_rates=(0.25, 0.5, 1.0, 2.0),
                      headings=(0.0, np.pi / 8, np.pi / 4, 3 * np.pi / 8), *,
-                     hold=0.6, window=0.3, Ts=0.02, robot=None,
+                     hold=0.6, window=0.3, sample_time=0.02, robot=None,
                      executor=None, progress=False):
     """Measure the Husky's forward and turning efficiency, open loop.
 
@@ -93,7 +93,7 @@ def husky_efficiency(speeds=(0.2, 0.4, 0.6, 0.8, 1.0),
     window : float, optional
         Averaging window at the end of each run (s), in (0, hold].
         Default 0.3 (the wheels reach their speeds in well under 0.3 s).
-    Ts : float, optional
+    sample_time : float, optional
         Sample time of the held command (s). Default 0.02.
     robot : HuskyOptions, optional
         Default ``HuskyOptions()``.
@@ -131,7 +131,8 @@ def husky_efficiency(speeds=(0.2, 0.4, 0.6, 0.8, 1.0),
     window = as_positive_scalar(window, "window")
     if window > hold:
         raise ValueError(f"window: at most hold = {hold:g} s, got {window}")
-    cases = [(float(u), float(r), float(h), hold, window, Ts, robot)
+    cases = [(float(u), float(r), float(h), hold, window, sample_time,
+              robot)
              for u in speeds for r in turn_rates for h in headings]
     runner = map if executor is None else executor.map
     rows = list(tqdm(runner(_measure, cases), total=len(cases),
@@ -270,13 +271,15 @@ def _late_error(response, late_fraction):
 
 
 def husky_prediction(controllers=("kanayama", "mrac", "lqr"), trajectory=None,
-                     T=40.0, *, options=None, offset=(0.0, -1.0, 0.0),
-                     Ts=0.02, robot=None, late_fraction=0.25, progress=False):
+                     horizon=40.0, *, options=None, offset=(0.0, -1.0, 0.0),
+                     sample_time=0.02, robot=None, late_fraction=0.25,
+                     progress=False):
     """Compare the Bullet Husky with the realistic robot fitted to it.
 
     Each controller runs twice on the same trajectory, start offset and
     sample time: on the Bullet Husky (`simulate_bullet`) and on the
-    realistic robot of `options` (``twr.simulate(..., sample_time=Ts)``),
+    realistic robot of `options` (``twr.simulate(...,
+    sample_time=sample_time)``),
     e.g. the `fit_husky_options` of a `husky_efficiency` table. The
     realistic robot has no command limits (only the wheel-speed limit of
     its options), the Husky clips to its own.
@@ -288,14 +291,14 @@ def husky_prediction(controllers=("kanayama", "mrac", "lqr"), trajectory=None,
         and LQR.
     trajectory : Trajectory, optional
         Default the 4 m circle at 0.8 m/s.
-    T : float, optional
+    horizon : float, optional
         Horizon (s), > 0. Default 40.
     options : RobotOptions, optional
         The model; default the Husky's R and b with the slip fitted to
         the default `husky_efficiency` grid, (0.96, 0.37).
     offset : sequence of 3 floats, optional
         Start offset of robot A (m, m, rad). Default 1 m to the right.
-    Ts : float, optional
+    sample_time : float, optional
         Sample time (s), > 0. Default 0.02.
     robot : HuskyOptions, optional
         The Bullet robot. Default ``HuskyOptions()``.
@@ -328,7 +331,7 @@ def husky_prediction(controllers=("kanayama", "mrac", "lqr"), trajectory=None,
 
     trajectory = circle(radius=4.0, speed=0.8) if trajectory is None \
         else trajectory
-    T = as_positive_scalar(T, "T")
+    horizon = as_positive_scalar(horizon, "horizon")
     late_fraction = as_positive_scalar(late_fraction, "late_fraction")
     if late_fraction > 1.0:
         raise ValueError(f"late_fraction: at most 1, got {late_fraction}")
@@ -340,15 +343,16 @@ def husky_prediction(controllers=("kanayama", "mrac", "lqr"), trajectory=None,
         g = husky_geometry(robot)
         options = RobotOptions(wheel_radius=g.wheel_radius,
                                track_width=g.track_width, slip=(0.96, 0.37))
-    scenario = trajectory_scenario(trajectory, offset=offset, T=T,
-                                   robot=options)
+    scenario = trajectory_scenario(trajectory, offset=offset,
+                                   horizon=horizon, robot=options)
     rows = []
     for name in tqdm(controllers, desc="husky prediction",
                      disable=not progress):
-        bullet = simulate_bullet(name, trajectory, T, Ts=Ts, robot=robot,
+        bullet = simulate_bullet(name, trajectory, horizon,
+                                 sample_time=sample_time, robot=robot,
                                  design_limits=False,
                                  offset=offset)
-        model = simulate(scenario, controller=name, sample_time=Ts,
+        model = simulate(scenario, controller=name, sample_time=sample_time,
                          guards=Guards(on_divergence="flag"))
         rows.append({"controller": name,
                      **dict(zip(("bullet_late_error", "bullet_iae"),

@@ -152,7 +152,8 @@ def _run(case):
     from ..bullet import simulate_bullet
 
     name, inner, trajectory, T, Ts, robot, offset, design_limits = case
-    response = simulate_bullet(name, _trajectory(trajectory), T, Ts=Ts,
+    response = simulate_bullet(name, _trajectory(trajectory), T,
+                               sample_time=Ts,
                                robot=robot, offset=offset,
                                inner_loop=None if inner == "none" else inner,
                                design_limits=design_limits)
@@ -179,16 +180,17 @@ def _names(value, registry, name):
 
 
 def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
-                T=40.0, *, inner_loops=HUSKY_INNER_LOOPS, Ts=0.02, robot=None,
+                horizon=40.0, *, inner_loops=HUSKY_INNER_LOOPS,
+                sample_time=0.02, robot=None,
                 offset=(0.0, -1.0, 0.0), design_limits=True, executor=None,
                 progress=True, return_responses=False):
     """Compare controllers on the Bullet Husky, at its limits.
 
-    Each controller (by name, sampled at `Ts`), with each inner loop,
-    drives the Husky on each trajectory for `T` seconds, started
-    `offset` from the trajectory's start, built for the limits of
-    `robot` (see `mrac_control.twr.models.limits`) and clipped to them; each
-    run gives one row of `husky_metrics`.
+    Each controller (by name, sampled at `sample_time`), with each inner
+    loop, drives the Husky on each trajectory for `horizon` seconds,
+    started `offset` from the trajectory's start, built for the limits
+    of `robot` (see `mrac_control.twr.models.limits`) and clipped to
+    them; each run gives one row of `husky_metrics`.
 
     Parameters
     ----------
@@ -201,13 +203,13 @@ def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
         Keys of `HUSKY_TRAJECTORIES`: ``'circle'`` (radius 4 m, 0.8 m/s)
         and ``'figure-eight'`` (4 m x 2 m half-sizes, period 40 s).
         Default both.
-    T : float, optional
+    horizon : float, optional
         Horizon (s), > 0, at least one sample. Default 40.
     inner_loops : sequence of str, optional
         Keys of `HUSKY_INNER_LOOPS`: ``'none'``, ``'pi'`` and
         ``'adaptive'`` (see `mrac_control.twr.control.inner_loop`, with its
         default gains). Default all three.
-    Ts : float, optional
+    sample_time : float, optional
         Sample time (s), > 0. Default 0.02.
     robot : HuskyOptions, optional
         Limits and options of the Husky. Default ``HuskyOptions()``
@@ -249,7 +251,7 @@ def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
     Examples
     --------
     >>> from mrac_control.twr.studies.husky_study import husky_study
-    >>> table = husky_study(["kanayama"], ["circle"], T=1.0,
+    >>> table = husky_study(["kanayama"], ["circle"], horizon=1.0,
     ...                     inner_loops=["none"], progress=False)
     >>> list(table["controller"]), bool(table["flipped"][0])
     (['kanayama'], False)
@@ -266,11 +268,11 @@ def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
     trajectories = _names(trajectories, HUSKY_TRAJECTORIES, "trajectories")
     inner_loops = _names(inner_loops, dict.fromkeys(HUSKY_INNER_LOOPS),
                          "inner_loops")
-    T = as_positive_scalar(T, "T")
-    Ts = as_sample_time(Ts, "Ts", allow_continuous=False)
+    T = as_positive_scalar(horizon, "horizon")
+    Ts = as_sample_time(sample_time, "sample_time", allow_continuous=False)
     if T < Ts:
-        raise ValueError(f"T: shorter than one sample (Ts = {Ts:g} s), "
-                         f"got {T:g}")
+        raise ValueError(f"horizon: shorter than one sample (sample_time = "
+                         f"{Ts:g} s), got {T:g}")
     robot = as_husky_options(robot)
     offset = tuple(float(v) for v in as_vector(offset, "offset", 3))
     if return_responses and executor is not None:

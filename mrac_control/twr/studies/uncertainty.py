@@ -213,7 +213,7 @@ STUDY_ENGINES = (*ENGINES, "batch")
 FLAG = Guards(on_divergence="flag")
 
 
-def simulate_runs(runs, controller, T, engine="python"):
+def simulate_runs(runs, controller, horizon, engine="python"):
     """Integrate runs one by one with `twr.simulate` on `engine`.
 
     Returns
@@ -223,14 +223,14 @@ def simulate_runs(runs, controller, T, engine="python"):
         diverged run stopped, and where a robot has no such signal) and
         ``diverged`` (N,).
     """
-    timepts = time_points(runs[0], T)
+    timepts = time_points(runs[0], horizon)
     out = {key: np.full((len(runs), timepts.size), np.nan)
            for key in STUDY_SIGNALS}
     diverged = np.zeros(len(runs), dtype=bool)
     for i, run in enumerate(runs):
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", "Unused output", UserWarning)
-            response = simulate(run, T, controller=controller,
+            response = simulate(run, horizon, controller=controller,
                                 guards=FLAG, engine=engine)
         labels = list(response.output_labels)
         n = response.time.size
@@ -241,31 +241,31 @@ def simulate_runs(runs, controller, T, engine="python"):
     return dict(out, time=timepts, diverged=diverged)
 
 
-def batch_runs(runs, controller, T):
+def batch_runs(runs, controller, horizon):
     """Integrate the runs of one controller together with `simulate_batch`.
 
     Returns the dict `simulate_runs` returns (diverged runs flagged, NaN
     after their stop).
     """
-    batch = simulate_batch(runs, T, controller=controller, guards=FLAG)
+    batch = simulate_batch(runs, horizon, controller=controller, guards=FLAG)
     out = {key: batch.signal(key, missing=np.nan) for key in STUDY_SIGNALS}
     return dict(out, time=np.asarray(batch.time),
                 diverged=np.asarray(batch.diverged, dtype=bool))
 
 
 def _runner(engine):
-    """``runner(runs, controller, T)`` integrating on `engine`."""
+    """``runner(runs, controller, horizon)`` integrating on `engine`."""
     if not isinstance(engine, str) or engine not in STUDY_ENGINES:
         raise ValueError(f"engine: expected one of {STUDY_ENGINES}, got "
                          f"{engine!r}")
     if engine == "batch":
         return batch_runs
-    return lambda runs, controller, T: simulate_runs(runs, controller, T,
+    return lambda runs, controller, horizon: simulate_runs(runs, controller, horizon,
                                                      engine)
 
 
 def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
-                      T=30.0, *, engine="python", progress=False):
+                      horizon=30.0, *, engine="python", progress=False):
     """Run each controller over a grid of uncertain robots.
 
     Parameters
@@ -279,7 +279,7 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
         cases (merge the dicts to run both).
     base : Scenario, optional
         The scenario every case changes; default `paper_scenario()`.
-    T : float, optional
+    horizon : float, optional
         Horizon (s); default 30.
     engine : {'python', 'generated', 'compiled', 'batch'}, optional
         ``'python'`` (default), ``'generated'``, ``'compiled'``: every
@@ -300,7 +300,7 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
     Raises
     ------
     ValueError
-        If a controller name is unknown, `grid` is empty, `T` is not
+        If a controller name is unknown, `grid` is empty, `horizon` is not
         positive or `engine` is unknown.
     """
     from tqdm import tqdm
@@ -308,7 +308,7 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
     from ..._validation import lookup
     from ..control.registry import CONTROLLERS
 
-    T = as_positive_scalar(T, "T")
+    horizon = as_positive_scalar(horizon, "horizon")
     base = paper_scenario() if base is None else base
     if not isinstance(base, Scenario):
         raise TypeError(f"base: expected a Scenario, got "
@@ -321,11 +321,11 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
     for name in controllers:
         lookup(CONTROLLERS, name, "controllers")
     runner = _runner(engine)
-    runs = [base.replace(robot=options, T=T) for options, _ in grid.values()]
+    runs = [base.replace(robot=options, horizon=horizon) for options, _ in grid.values()]
     rows = []
     for name in tqdm(controllers, desc="uncertainty study",
                      disable=not progress):
-        result = runner(runs, name, T)
+        result = runner(runs, name, horizon)
         for i, (case, (_, t_change)) in enumerate(grid.items()):
             x_e, y_e, w_R, w_L, tau_R, tau_L = (result[k][i]
                                                 for k in STUDY_SIGNALS)

@@ -57,8 +57,8 @@ def _number(value):
     return value if isinstance(value, str) else float(value)
 
 
-def sweep_fingerprint(kind, rows, base, controller, T, band, rtol, atol,
-                      gain_bound, max_steps, sampler):
+def sweep_fingerprint(kind, rows, base, controller, horizon, band, rtol,
+                      atol, gain_bound, max_steps, sampler):
     """The fingerprint of a sweep's checkpoint (a dict of JSON values).
 
     Parameters
@@ -72,7 +72,7 @@ def sweep_fingerprint(kind, rows, base, controller, T, band, rtol, atol,
         The base scenario.
     controller : str or IO system
         Controller of the rows without one.
-    T, band, rtol, atol, gain_bound, max_steps
+    horizon, band, rtol, atol, gain_bound, max_steps
         The checked horizon (s), settling band and options.
     sampler : dict
         The grid or the sampler, readable: ``{'grid': ...}`` or
@@ -83,7 +83,7 @@ def sweep_fingerprint(kind, rows, base, controller, T, band, rtol, atol,
                            f"{digest([_row_text(r) for r in rows])}",
                    "base": f"{base.name!r}, digest {digest(base)}",
                    "controller": _controller(controller),
-                   "T": float(T), "band": float(band),
+                   "horizon": float(horizon), "band": float(band),
                    "rtol": float(rtol), "atol": float(atol),
                    "gain_bound": _number(gain_bound),
                    "max_steps": _number(max_steps),

@@ -124,7 +124,7 @@ def _positive_int(value, name):
     return int(value)
 
 
-def _check_budget(n, base, controller, T, chunk_size, executor,
+def _check_budget(n, base, controller, horizon, chunk_size, executor,
                   memory_limit, arg):
     """Refuse, before any row is built, a sweep above its memory limit.
 
@@ -137,7 +137,7 @@ def _check_budget(n, base, controller, T, chunk_size, executor,
                         f"{type(base).__name__}")
     chunk = _positive_int(DEFAULT_CHUNK_SIZE if chunk_size is None
                           else chunk_size, "chunk_size")
-    timepts = time_grid([base], T, None)
+    timepts = time_grid([base], horizon, None)
     try:
         plan = plan_runs([base], [controller], timepts)
     except (TypeError, ValueError) as exc:
@@ -151,12 +151,12 @@ def _check_budget(n, base, controller, T, chunk_size, executor,
                  f"{timepts.size:,} time points, {min(n, chunk):,} runs a "
                  f"chunk x {workers} worker(s))",
                  "run fewer runs per call (several calls, or a checkpoint "
-                 "file to resume), fewer time points (T), a smaller "
+                 "file to resume), fewer time points (horizon), a smaller "
                  "chunk_size, or pass a larger memory_limit")
 
 
-def _run(rows, base, controller, T, band, executor, chunk_size, progress,
-         engine, rtol, atol, arg, guards=None, checkpoint=None,
+def _run(rows, base, controller, horizon, band, executor, chunk_size,
+         progress, engine, rtol, atol, arg, guards=None, checkpoint=None,
          memory_limit=None, sampler=None):
     if base is None:
         base = paper_scenario()
@@ -186,7 +186,7 @@ def _run(rows, base, controller, T, band, executor, chunk_size, progress,
         except (TypeError, ValueError) as exc:
             raise type(exc)(f"{arg}[{i}].{exc}") from None
         controllers.append(row.get("controller", controller))
-    timepts = time_grid(runs, T, None)
+    timepts = time_grid(runs, horizon, None)
     fingerprint = None if checkpoint is None else sweep_fingerprint(
         "sweep" if arg == "grid" else "monte_carlo", rows, base, controller,
         timepts[-1], band, rtol, atol, gain_bound, max_steps, sampler or {})
@@ -240,12 +240,12 @@ def _run(rows, base, controller, T, band, executor, chunk_size, progress,
                         "engine": (engine if engine != "auto" else
                                    "numba" if numba_available() else
                                    "python"),
-                        "T": float(timepts[-1]),
+                        "horizon": float(timepts[-1]),
                         "band": band, "rtol": rtol, "atol": atol})
     return frame
 
 
-def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
+def sweep(grid, base=None, *, controller="mrac", horizon=None, band=0.05,
           executor=None, chunk_size=None, progress=None, engine="auto",
           rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, guards=None, checkpoint=None,
           memory_limit=None):
@@ -268,8 +268,9 @@ def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
     controller : str or IO system, optional
         Controller of the runs without a ``controller`` parameter
         (default ``'mrac'``; see `twr.simulate`).
-    T : float, optional
-        Horizon; default ``base.T``. Outputs every ``base.dt``.
+    horizon : float, optional
+        Horizon (s); default ``base.horizon``. Outputs every
+        ``base.output_spacing``.
     band : float, optional
         Settling band of the position error (m), default 0.05.
     executor : concurrent.futures.Executor, optional
@@ -296,7 +297,8 @@ def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
         skips the runs it holds (see
         `mrac_control.engine.checkpoint.run_chunks`). The file records
         what its rows belong to (the grid and every run's parameters,
-        `base`, `T`, `controller`, `band`, the tolerances, the guards'
+        `base`, `horizon`, `controller`, `band`, the tolerances, the
+        guards'
         ``gain_bound`` and ``max_steps``, the package version): a call with anything else is
         refused with a `ValueError` naming each difference, never mixed
         with the file's rows (``chunk_size``, `executor`, `engine` and
@@ -330,7 +332,7 @@ def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
         ``settling_time`` is NaN when the error never stays in the band),
         ``settled``, ``diverged`` and ``divergence`` (the message, or
         None); a diverged run's metrics are those up to its stop. ``frame.attrs`` holds ``elapsed`` (s),
-        ``runs_per_second``, ``engine``, ``T``, ``band``, ``rtol``,
+        ``runs_per_second``, ``engine``, ``horizon``, ``band``, ``rtol``,
         ``atol``.
 
     Raises
@@ -345,21 +347,21 @@ def sweep(grid, base=None, *, controller="mrac", T=None, band=0.05,
     --------
     >>> from mrac_control import twr
     >>> frame = twr.sweeps.sweep({"heading_offset": [-0.5, 0.5],
-    ...                        "Q_scale": [0.1, 1.0]}, T=5)
+    ...                        "Q_scale": [0.1, 1.0]}, horizon=5)
     >>> len(frame)
     4
     """
     memory_limit = as_memory_limit(memory_limit)
-    _check_budget(_grid_size(grid), base, controller, T, chunk_size,
+    _check_budget(_grid_size(grid), base, controller, horizon, chunk_size,
                   executor, memory_limit, "grid")
     rows = _grid_rows(grid)
-    return _run(rows, base, controller, T, band, executor, chunk_size,
+    return _run(rows, base, controller, horizon, band, executor, chunk_size,
                 progress, engine, rtol, atol, "grid", guards, checkpoint,
                 memory_limit, {"grid": grid_description(grid)})
 
 
 def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
-                T=None, band=0.05, executor=None, chunk_size=None,
+                horizon=None, band=0.05, executor=None, chunk_size=None,
                 progress=None, engine="auto", rtol=DEFAULT_RTOL,
                 atol=DEFAULT_ATOL, guards=None, checkpoint=None,
                 memory_limit=None):
@@ -381,7 +383,7 @@ def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
         the executor or the chunking.
     controller : str or IO system, optional
         As in `sweep`.
-    T : float, optional
+    horizon : float, optional
         As in `sweep`.
     band : float, optional
         As in `sweep`.
@@ -427,8 +429,8 @@ def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
     """
     n = _positive_int(n, "n")
     memory_limit = as_memory_limit(memory_limit)
-    _check_budget(n, base, controller, T, chunk_size, executor, memory_limit,
-                  "n")
+    _check_budget(n, base, controller, horizon, chunk_size, executor,
+                  memory_limit, "n")
     ranges = DEFAULT_RANGES if ranges is None else ranges
     if not isinstance(ranges, dict) or not ranges:
         raise TypeError("ranges: expected a non-empty dict name -> "
@@ -463,6 +465,6 @@ def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
         seeds = rng.integers(0, 2 ** 31, n)
         for row, noise_seed in zip(rows, seeds):
             row["robot.noise_seed"] = int(noise_seed)
-    return _run(rows, base, controller, T, band, executor, chunk_size,
+    return _run(rows, base, controller, horizon, band, executor, chunk_size,
                 progress, engine, rtol, atol, "ranges", guards, checkpoint,
                 memory_limit, sampler)

@@ -15,7 +15,7 @@ _COMPONENTS = {"x_a": ("posture_a", 0), "y_a": ("posture_a", 1),
                "y_b": ("posture_b", 1), "psi_b": ("posture_b", 2)}
 _OFFSETS = {"dx_a": 0, "dy_a": 1, "heading_offset": 2}
 _ROBOT_FIELDS = ("slip", "max_wheel_speed", "saturation", "time_constant",
-                 "noise_std", "noise_dt", "noise_seed", "noise_interpolation",
+                 "noise_std", "noise_spacing", "noise_seed", "noise_interpolation",
                  "wheel_radius", "track_width")
 
 #: Parameters a sweep can vary, with their meaning. Whole fields are
