@@ -226,9 +226,9 @@ def test_object_and_name_forms_agree(rng):
     assert by_name.params["modification"].params == {"bound": 4.0, "epsilon": 0.2}
 
 
-def law_alone_response(law, x, xm, r, T, K1_0, K2_0):
+def law_alone_response(law, x, xm, r, horizon, K1_0, K2_0):
     """Simulate the law block with constant inputs."""
-    t = np.linspace(0.0, T, 201)
+    t = np.linspace(0.0, horizon, 201)
     U = np.outer(np.concatenate([x, xm, r]), np.ones_like(t))
     return t, ct.input_output_response(
         law, t, U, np.concatenate([np.ravel(K1_0), np.ravel(K2_0)]),

@@ -28,10 +28,10 @@ from mrac_control.twr.simulate import time_points
 STATES, OUTPUTS, INPUTS = 21, 13, 5
 
 
-def paper_parameters(T):
+def paper_parameters(horizon):
     """Length of the paper loop's parameter vector, as the batch packs it."""
     scenario = twr.paper_scenario()
-    group = group_runs([scenario], ["mrac"], time_points(scenario, T))[0]
+    group = group_runs([scenario], ["mrac"], time_points(scenario, horizon))[0]
     return group.theta.shape[1]
 
 

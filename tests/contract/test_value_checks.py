@@ -127,10 +127,10 @@ def test_error_bound_is_exact_for_a_scaled_identity(a, q):
 R, B = 0.1, 0.4
 
 
-def drive(options, T, u, r, n=201):
+def drive(options, horizon, u, r, n=201):
     """Drive `realistic_robot(options)` alone with constant (u_a, r_a)."""
     robot = twr.realistic_robot(options)
-    t = np.linspace(0.0, T, n)
+    t = np.linspace(0.0, horizon, n)
     U = np.vstack([np.full(n, u), np.full(n, r)])
     return ct.input_output_response(
         robot, t, U, options.initial_state((0.0, 0.0, 0.0)),
@@ -248,7 +248,7 @@ def _robots(s, u_a, r_a, u_b, r_b):
             u_b * np.cos(s[5]), u_b * np.sin(s[5]), r_b]
 
 
-def reference_kanayama(T, dt=0.01):
+def reference_kanayama(horizon, dt=0.01):
     """Kanayama on the line scenario, written out (u_b = 2, r_b = 0)."""
     u_b, Kx, Ky, Kth = 2.0, 10.0, 64.0, 16.0
 
@@ -261,8 +261,8 @@ def reference_kanayama(T, dt=0.01):
         u1, u2 = law(_body_error(s))
         return _robots(s, u_b - u1, 0.0 - u2, u_b, 0.0)
 
-    t = np.arange(0.0, T + dt / 2, dt)
-    sol = solve_ivp(rhs, (0.0, T), [0.2, 3.0, np.pi / 2, 0.0, 2.0, 0.0],
+    t = np.arange(0.0, horizon + dt / 2, dt)
+    sol = solve_ivp(rhs, (0.0, horizon), [0.2, 3.0, np.pi / 2, 0.0, 2.0, 0.0],
                     t_eval=t, rtol=1e-11, atol=1e-12, method="DOP853")
     e = np.array([_body_error(s) for s in sol.y.T]).T
     u1, u2 = np.array([law(ek) for ek in e.T]).T
@@ -314,7 +314,7 @@ def test_compare_json_band_reaches_the_settling_time(capsys):
     assert data["rows"][0]["settling_time"] is None
 
 
-def reference_paper_mrac(T, dt=0.01):
+def reference_paper_mrac(horizon, dt=0.01):
     """The paper's MRAC loop written out (Sec. 3-4, DESIGN's reading).
 
     With r = 0 and x_m(0) = 0 the reference model stays at rest, e = x
@@ -333,7 +333,7 @@ def reference_paper_mrac(T, dt=0.01):
                 *np.outer(BtP @ x, x).ravel()]
 
     s0 = [0.2, 3.0, np.pi / 2, 0.0, 2.0, 0.0, *np.eye(2, 3).ravel()]
-    sol = solve_ivp(rhs, (0.0, T), s0, t_eval=[T], rtol=1e-11, atol=1e-12,
+    sol = solve_ivp(rhs, (0.0, horizon), s0, t_eval=[horizon], rtol=1e-11, atol=1e-12,
                     method="DOP853")
     return _body_error(sol.y[:, -1]), sol.y[6:, -1].reshape(2, 3)
 

@@ -17,7 +17,7 @@ def phi(th, p):
     return np.array([1.0, th, p, abs(th) * p, abs(p) * p, th ** 3])
 
 
-def reference_run(T, features):
+def reference_run(horizon, features):
     """The benchmark's loop typed out from the issue's text."""
     P = np.array([[1.5, 0.125], [0.125, 0.3125]])   # Am'P + P Am = -I by hand
     s_gain = np.array([0.0, 3.0]) @ P / 9.0         # (B'B)^-1 B'P
@@ -34,8 +34,8 @@ def reference_run(T, features):
         return np.concatenate([dx, dxm, s * x, [-s * r], dW])
 
     z0 = np.concatenate([[0.2, 0.0, 0.0, 0.0, 4 / 3, 2 / 3, 4 / 3], np.zeros(6)])
-    t = np.linspace(0, T, int(T / 0.01) + 1)
-    return solve_ivp(rhs, (0, T), z0, t_eval=t, rtol=1e-9, atol=1e-11)
+    t = np.linspace(0, horizon, int(horizon / 0.01) + 1)
+    return solve_ivp(rhs, (0, horizon), z0, t_eval=t, rtol=1e-9, atol=1e-11)
 
 
 def test_P_typed_in_the_reference_solves_the_lyapunov_equation():

@@ -16,9 +16,9 @@ TIGHT = {"rtol": 1e-10, "atol": 1e-12}
 R, B = 0.1, 0.4
 
 
-def run(options, torques, T, x0=(0, 0, 0, 0, 0), n=401):
+def run(options, torques, horizon, x0=(0, 0, 0, 0, 0), n=401):
     robot = dynamic_robot(options)
-    t = np.linspace(0.0, T, n)
+    t = np.linspace(0.0, horizon, n)
     U = np.outer(torques, np.ones_like(t))
     return ct.input_output_response(robot, t, U, list(x0),
                                     solve_ivp_kwargs=TIGHT)

@@ -243,7 +243,7 @@ def test_reference_model_is_shielded_only_when_asked():
 def test_shielded_reference_model_integrates_the_deficit():
     # finite differences of x_m against A_m x_m + B du, du = raw - clipped
     scenario = twr.paper_scenario().replace(
-        limits=CommandLimits(2.1, 0.6, shield=True), dt=0.001)
+        limits=CommandLimits(2.1, 0.6, shield=True), output_spacing=0.001)
     response = twr.simulate(scenario, horizon=2.0, rtol=1e-10, atol=1e-12)
     labels = list(response.state_labels)
     xm = np.array([response.states[labels.index(f"refmodel_xm[{i}]")]

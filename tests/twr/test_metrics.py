@@ -29,12 +29,12 @@ def analytic():
         u_a=1.0 - 4.0 * np.exp(-t), r_a=np.sin(t))
 
 
-def exp_integrals(amp, rate, T):
+def exp_integrals(amp, rate, horizon):
     """Integrals of amp e^(-rate t), amp^2 e^(-2 rate t), t amp e^(-rate t)."""
-    e = np.exp(-rate * T)
+    e = np.exp(-rate * horizon)
     iae = amp * (1 - e) / rate
     ise = amp ** 2 * (1 - e ** 2) / (2 * rate)
-    itae = amp * (1 / rate ** 2 - e * (T / rate + 1 / rate ** 2))
+    itae = amp * (1 / rate ** 2 - e * (horizon / rate + 1 / rate ** 2))
     return iae, ise, itae
 
 

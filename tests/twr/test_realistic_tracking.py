@@ -47,7 +47,7 @@ def test_path_tracked_within_the_error_budget(path):
     ideal = simulate(trajectory_scenario(path, offset=OFFSET,
                                          output_spacing=0.02))
     real = simulate(trajectory_scenario(path, offset=OFFSET, robot=ROBOT,
-                                        dt=0.02))
+                                        output_spacing=0.02))
     t = np.linspace(0.0, path.duration, 3001)
     u_max, r_max = path.u_b(t).max(), np.abs(path.r_b(t)).max()
     budget = (tracking_error_stats(ideal, SETTLE)["max"] + TAU * u_max
@@ -72,7 +72,7 @@ def test_slip_is_made_up_by_the_along_track_error():
     # under integral action, but their product stays put.
     scenario = trajectory_scenario(straight_line(speed=1.0, duration=30.0),
                                    robot=RobotOptions(slip=(0.8, 1.0)),
-                                   dt=0.05)
+                                   output_spacing=0.05)
     resp = simulate(scenario)
     K1, _ = gain_trajectories(resp)
     late = resp.time >= 15.0

@@ -18,9 +18,9 @@ from mrac_control.twr.models.robot import ROBOT_OUTPUTS
 R, B = 0.1, 0.4  # wheel radius, track width of the hand computations
 
 
-def constant_command(robot, T, u, r, x0, n=201):
+def constant_command(robot, horizon, u, r, x0, n=201):
     """Drive a robot block alone with constant (u_a, r_a)."""
-    t = np.linspace(0.0, T, n)
+    t = np.linspace(0.0, horizon, n)
     U = np.vstack([np.full(n, u), np.full(n, r)])
     return ct.input_output_response(
         robot, t, U, x0, solve_ivp_kwargs={"rtol": 1e-10, "atol": 1e-12})
@@ -166,7 +166,7 @@ def test_measured_posture_is_true_posture_plus_the_seeded_noise():
                     3.0)
     np.testing.assert_array_equal(again.outputs, resp.outputs)
     other = simulate(paper_scenario().replace(
-        robot=opts.replace(noise_seed=12), dt=0.05), 3.0)
+        robot=opts.replace(noise_seed=12), output_spacing=0.05), 3.0)
     assert not np.allclose(other.outputs, resp.outputs)
 
 

@@ -21,9 +21,9 @@ SCHEDULE = ((2.0, {"slip": 0.5}), (3.0, {"heading_bias": 0.1}),
             (3.5, {"radius_error": (1.1, 0.9), "slip": 1.0}))
 
 
-def open_loop(options, T, u_a=1.0, r_a=0.0):
+def open_loop(options, horizon, u_a=1.0, r_a=0.0):
     robot = twr.realistic_robot(options)
-    t = np.linspace(0.0, T, 201)
+    t = np.linspace(0.0, horizon, 201)
     U = np.vstack([np.full_like(t, u_a), np.full_like(t, r_a)])
     return ct.input_output_response(robot, t, U, [0.0, 0.0, 0.0],
                                     solve_ivp_kwargs=TIGHT)

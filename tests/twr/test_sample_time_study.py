@@ -27,13 +27,13 @@ def linear_limit(name, lo=1e-3, hi=2.0):
     return lo
 
 
-@pytest.mark.parametrize("name, grid, T", [
+@pytest.mark.parametrize("name, grid, horizon", [
     ("place", [0.03, 0.035, 0.04, 0.045], 12.0),
     ("lqr", [0.5, 0.8, 1.0], 20.0),
 ])
-def test_limit_agrees_with_the_sampled_linearisation(name, grid, T):
+def test_limit_agrees_with_the_sampled_linearisation(name, grid, horizon):
     study = twr.studies.sample_time_study(controllers=[name], sample_times=grid,
-                                       horizon=T)
+                                       horizon=horizon)
     limit = linear_limit(name)
     expected = max(Ts for Ts in grid if Ts < limit)
     assert study.limits[name] == expected

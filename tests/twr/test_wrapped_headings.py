@@ -203,12 +203,12 @@ def reporting_wrapped_yaw(plant, offset):
                     states=plant.state_labels, name=plant.name)
 
 
-def sampled_run(loop, plant, scenario, T):
+def sampled_run(loop, plant, scenario, horizon):
     nref = loop.controller.ninputs - 8
     U = np.array([scenario.u_b, scenario.r_b, *scenario.r[:nref]])
     return mc.simulate(mc.sampled_system(plant, loop.controller,
                                          sample_time=TS),
-                       np.linspace(0.0, T, int(round(T / TS)) + 1), U,
+                       np.linspace(0.0, horizon, int(round(horizon / TS)) + 1), U,
                        {"plant": loop.X0, "controller": loop.Z0},
                        rtol=1e-10, atol=1e-12)
 
