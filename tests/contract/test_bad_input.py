@@ -303,8 +303,8 @@ LIBRARY = [
     ("scenario-robot-type", scenario(robot="fast"), TypeError, "robot"),
     ("noise-std-negative", lambda: twr.NoiseSignal((-1.0, 0.0, 0.0), 0.1, 0),
      ValueError, "std"),
-    ("noise-dt-zero", lambda: twr.NoiseSignal((0.1, 0.0, 0.0), 0.0, 0),
-     ValueError, "dt"),
+    ("noise-spacing-zero", lambda: twr.NoiseSignal((0.1, 0.0, 0.0), 0.0, 0),
+     ValueError, "spacing"),
     ("trajectory-scenario-field", lambda: twr.trajectory_scenario(
         twr.circle(), u_b=3.0), TypeError, "u_b"),
     ("kanayama-gain-negative", lambda: twr.kanayama_law(Kx=-1.0), ValueError,
