@@ -124,13 +124,13 @@ def batch_bytes(runs, states, outputs, inputs, params, points):
                                  + 2 * params)
 
 
-def noise_points(horizon, dt):
+def noise_points(horizon, spacing):
     """Samples per channel of a noise grid of spacing `dt` on [0, horizon].
 
-    ``floor(horizon / dt) + 4``: the cubic interpolant reads two samples
+    ``floor(horizon / spacing) + 4``: the cubic interpolant reads two samples
     past the interval.
     """
-    return math.floor(horizon / dt) + 4
+    return math.floor(horizon / spacing) + 4
 
 
 def noise_grid_bytes(points, channels):
@@ -138,12 +138,12 @@ def noise_grid_bytes(points, channels):
     return FLOAT_BYTES * channels * points
 
 
-def check_noise_grid(horizon, dt, channels, memory_limit, name, copies=1):
+def check_noise_grid(horizon, spacing, channels, memory_limit, name, copies=1):
     """Refuse a noise grid on [0, horizon] above the memory limit.
 
     Parameters
     ----------
-    horizon, dt : float
+    horizon, spacing : float
         Interval the grid covers and its spacing (s).
     channels : int
         Noise channels.
@@ -160,10 +160,11 @@ def check_noise_grid(horizon, dt, channels, memory_limit, name, copies=1):
     int
         The samples per channel, `noise_points`.
     """
-    points = noise_points(horizon, dt)
+    points = noise_points(horizon, spacing)
     copies_text = f" x {copies} copies" if copies > 1 else ""
     check_memory(copies * noise_grid_bytes(points, channels), memory_limit,
-                 name, f"{dt:g} s over {horizon:g} s ({points:,} samples x "
+                 name, f"{spacing:g} s over {horizon:g} s ({points:,} "
+                 f"samples x "
                  f"{channels} channels{copies_text})",
                  f"raise {name} (a sensor's sample time is rarely below "
                  f"1 ms) or shorten the horizon")

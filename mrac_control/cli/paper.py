@@ -121,7 +121,8 @@ def run(args):
     scenario = paper_scenario()
     check_horizon(args.horizon, scenario.output_spacing)
     out = figure_folder(args)
-    response = simulate(scenario, horizon=args.horizon, sample_time=args.sample_time,
+    response = simulate(scenario, horizon=args.horizon,
+                        sample_time=args.sample_time,
                         delay=args.delay)
     written = []
     if out is not None:

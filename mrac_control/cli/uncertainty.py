@@ -88,7 +88,8 @@ def run_uncertainty(args):
     controllers = tuple(dict.fromkeys(args.controller or STUDY_CONTROLLERS))
     horizon = 30.0 if args.horizon is None else args.horizon
     out = figure_folder(args)
-    frame = uncertainty_study(controllers, grid, horizon=horizon, engine="batch",
+    frame = uncertainty_study(controllers, grid, horizon=horizon,
+                              engine="batch",
                              progress=True)
     written = []
     if out is not None:

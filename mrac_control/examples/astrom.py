@@ -36,7 +36,10 @@ _THETA_STAR = np.array([_BM / _B, -(_AM - _A) / _B])
 
 
 def astrom_time(horizon=100.0, output_spacing=0.1):
-    """Return the examples' time grid ``numpy.arange(0, horizon, output_spacing)``."""
+    """Return the examples' time grid.
+
+    ``numpy.arange(0, horizon, output_spacing)``.
+    """
     return np.arange(0.0, as_positive_scalar(horizon, "horizon"),
                      as_positive_scalar(output_spacing, "output_spacing"))
 
@@ -96,7 +99,8 @@ def astrom_mit(gamma=1.0, *, horizon=100.0, normalised=False, rtol=1e-6,
         (4, 2).
     """
     law = mit_rule_law(-_AM, gamma=gamma, normalised=normalised)
-    return _run(law, horizon, rtol, atol, f"astrom_5.2/gamma={gamma}", ["mit_theta1", "mit_theta2"])
+    return _run(law, horizon, rtol, atol, f"astrom_5.2/gamma={gamma}",
+                ["mit_theta1", "mit_theta2"])
 
 
 def astrom_lyapunov(gamma=1.0, *, horizon=100.0, rtol=1e-6, atol=1e-9):
@@ -122,4 +126,5 @@ def astrom_lyapunov(gamma=1.0, *, horizon=100.0, rtol=1e-6, atol=1e-9):
     law = adaptive_law(_B, 2.0, K1_0=0.0, K2_0=0.0, gamma_x=gamma,
                        gamma_r=gamma, law_form="transpose",
                        inputs=["y", "ym", "r"], outputs=["u"], name="mrac")
-    return _run(law, horizon, rtol, atol, f"astrom_5.7/gamma={gamma}", ["mrac_K2[0,0]", "mrac_K1[0,0]"])
+    return _run(law, horizon, rtol, atol, f"astrom_5.7/gamma={gamma}",
+                ["mrac_K2[0,0]", "mrac_K1[0,0]"])

@@ -47,9 +47,9 @@ MSD_BM = np.array([[0.0], [4.0]])
 
 
 def _grid(horizon, output_spacing):
-    horizon = as_positive_scalar(horizon, "horizon")
-    output_spacing = as_positive_scalar(output_spacing, "output_spacing")
-    return np.linspace(0.0, horizon, int(round(horizon / output_spacing)) + 1)
+    T = as_positive_scalar(horizon, "horizon")
+    dt = as_positive_scalar(output_spacing, "output_spacing")
+    return np.linspace(0.0, T, int(round(T / dt)) + 1)
 
 
 def _state_plant(A, B, name="plant"):
@@ -59,7 +59,8 @@ def _state_plant(A, B, name="plant"):
                  states=[f"x[{i}]" for i in range(n)], name=name)
 
 
-def satellite_spin(horizon=20.0, *, a=10.0, gamma=100.0, output_spacing=0.01, **options):
+def satellite_spin(horizon=20.0, *, a=10.0, gamma=100.0, output_spacing=0.01,
+                   **options):
     """Simulate the MIMO satellite-spin MRAC benchmark.
 
     Parameters
@@ -102,7 +103,8 @@ def satellite_spin(horizon=20.0, *, a=10.0, gamma=100.0, output_spacing=0.01, **
         outputs=["x[0]", "x[1]", "xm[0]", "xm[1]", "u[0]", "u[1]", "r[0]",
                  "r[1]"], name="satellite")
     x0 = initial_state(loop)
-    resp = simulate(loop, _grid(horizon, output_spacing), 0.0, x0, rtol=1e-6, atol=1e-8)
+    resp = simulate(loop, _grid(horizon, output_spacing), 0.0, x0, rtol=1e-6,
+                    atol=1e-8)
     K1, K2 = gain_trajectories(resp)
     final = {"K1": K1[:, :, -1], "K2": K2[:, :, -1]}
     true = {"K1": A - Am, "K2": Bm}
@@ -114,7 +116,8 @@ def satellite_spin(horizon=20.0, *, a=10.0, gamma=100.0, output_spacing=0.01, **
     return resp, summary
 
 
-def mass_spring_damper(horizon=60.0, *, gamma_A=10.0, gamma_B=10.0, output_spacing=0.02,
+def mass_spring_damper(horizon=60.0, *, gamma_A=10.0, gamma_B=10.0,
+                       output_spacing=0.02,
                        **options):
     """Simulate indirect MRAC on a mass-spring-damper.
 
@@ -151,7 +154,8 @@ def mass_spring_damper(horizon=60.0, *, gamma_A=10.0, gamma_B=10.0, output_spaci
         outputs=["x[0]", "x[1]", "xm[0]", "xm[1]", "u[0]", "r[0]",
                  "xhat[0]", "xhat[1]"], name="msd")
     x0 = initial_state(loop)
-    resp = simulate(loop, _grid(horizon, output_spacing), 0.0, x0, rtol=1e-6, atol=1e-8)
+    resp = simulate(loop, _grid(horizon, output_spacing), 0.0, x0, rtol=1e-6,
+                    atol=1e-8)
     labels = list(resp.state_labels)
     end = resp.states[:, -1]
     Ah = np.array([[end[labels.index(f"indirect_A_hat[{i},{j}]")]
@@ -277,9 +281,11 @@ def l1_benchmark(horizon=20.0, controller="l1", *, gamma=1000.0, lowpass=10.0,
     loop = ct.interconnect([source, _l1_plant(), model, law], inputs=[],
                            outputs=outputs, name="l1_benchmark")
     x0 = initial_state(loop)
-    resp = simulate(loop, _grid(horizon, output_spacing), 0.0, x0, rtol=rtol, atol=atol)
+    resp = simulate(loop, _grid(horizon, output_spacing), 0.0, x0, rtol=rtol,
+                    atol=atol)
     summary = BenchmarkSummary(
         f"l1_benchmark/{controller}",
-        window_rms(resp, ["x[0]"], ["xm[0]"], (horizon / 2, horizon)), (horizon / 2, horizon),
+        window_rms(resp, ["x[0]"], ["xm[0]"], (horizon / 2, horizon)),
+        (horizon / 2, horizon),
         extra={"reference_gain": kg})
     return resp, summary

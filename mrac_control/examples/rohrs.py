@@ -236,7 +236,8 @@ def rohrs_loop(modification=None, *, reference=None, **options):
     return loop, initial_state(loop)
 
 
-def simulate_rohrs(horizon=100.0, modification=None, *, output_spacing=0.02, guards=None,
+def simulate_rohrs(horizon=100.0, modification=None, *, output_spacing=0.02,
+                   guards=None,
                    reference=None, method="RK45", rtol=1e-5, atol=1e-8,
                    **options):
     """Simulate the Rohrs example, reporting divergence.
@@ -283,9 +284,11 @@ def simulate_rohrs(horizon=100.0, modification=None, *, output_spacing=0.02, gua
     horizon = as_positive_scalar(horizon, "horizon")
     output_spacing = as_positive_scalar(output_spacing, "output_spacing")
     if output_spacing > horizon:
-        raise ValueError(f"output_spacing: must not exceed horizon ({horizon}), got {output_spacing}")
+        raise ValueError(f"output_spacing: must not exceed horizon "
+                         f"({horizon}), got {output_spacing}")
     loop, x0 = rohrs_loop(modification, reference=reference, **options)
-    timepts = np.linspace(0.0, horizon, int(round(horizon / output_spacing)) + 1)
+    timepts = np.linspace(0.0, horizon,
+                          int(round(horizon / output_spacing)) + 1)
     if guards is None:
         guards = Guards(gain_bound=100.0, bounds={"y": 100.0})
     return simulate(loop, timepts, 0.0, x0, guards=guards, method=method,

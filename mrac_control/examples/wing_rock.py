@@ -205,8 +205,8 @@ def wing_rock_loop(features=True, *, reference=None, W_star=WING_ROCK_W_STAR,
     return loop, x0, law
 
 
-def wing_rock(horizon=40.0, features=True, *, output_spacing=0.01, rtol=1e-6, atol=1e-8,
-              reference=None, **options):
+def wing_rock(horizon=40.0, features=True, *, output_spacing=0.01, rtol=1e-6,
+              atol=1e-8, reference=None, **options):
     """Simulate the wing-rock benchmark.
 
     Parameters
@@ -235,7 +235,8 @@ def wing_rock(horizon=40.0, features=True, *, output_spacing=0.01, rtol=1e-6, at
     horizon = as_positive_scalar(horizon, "horizon")
     output_spacing = as_positive_scalar(output_spacing, "output_spacing")
     loop, x0, _ = wing_rock_loop(features, reference=reference, **options)
-    timepts = np.linspace(0.0, horizon, int(round(horizon / output_spacing)) + 1)
+    timepts = np.linspace(0.0, horizon,
+                          int(round(horizon / output_spacing)) + 1)
     response = simulate(loop, timepts, 0.0, x0, rtol=rtol, atol=atol)
     name = "wing_rock/" + (features.kind if isinstance(features, Features)
                            else "features" if features else "no features")
@@ -245,7 +246,8 @@ def wing_rock(horizon=40.0, features=True, *, output_spacing=0.01, rtol=1e-6, at
 def wing_rock_summary(response, name="wing_rock", window=None):
     """Return the tracking-error RMS and the final W of a response.
 
-    ``window`` defaults to (horizon/2, horizon) (20-40 s for the benchmark). The
+    ``window`` defaults to (horizon/2, horizon) (20-40 s for the
+    benchmark). The
     error is :math:`\\|x - x_m\\|`; ``final['W']`` and
     ``relative_error['W']`` (against `WING_ROCK_W_STAR`) are present
     when the law adapts W.
@@ -277,7 +279,8 @@ def wing_rock_steps_reference(t):
 
 
 def wing_rock_steps(horizon=40.0, concurrent=True, *, size=10, sample_time=0.2,
-                    cl_gain=1.0, output_spacing=0.01, rtol=1e-6, atol=1e-8, **options):
+                    cl_gain=1.0, output_spacing=0.01, rtol=1e-6, atol=1e-8,
+                    **options):
     """Wing rock on a step reference, plain law or concurrent learning.
 
     The plant, law and settings of `wing_rock`, r piecewise constant
@@ -307,13 +310,15 @@ def wing_rock_steps(horizon=40.0, concurrent=True, *, size=10, sample_time=0.2,
         As `wing_rock`; with concurrent learning the attribute
         ``history`` holds the final stack.
     summary : BenchmarkSummary
-        ``relative_error['W']`` is :math:`\\|W - W^*\\| / \\|W^*\\|` at horizon.
+        ``relative_error['W']`` is :math:`\\|W - W^*\\| / \\|W^*\\|` at the
+        horizon.
     """
     from ..blocks.concurrent import concurrent_learning
     from ..sim.history import concurrent_response
 
     horizon = as_positive_scalar(horizon, "horizon")
-    timepts = np.linspace(0.0, horizon, int(round(horizon / as_positive_scalar(output_spacing, "output_spacing")))
+    spacing = as_positive_scalar(output_spacing, "output_spacing")
+    timepts = np.linspace(0.0, horizon, int(round(horizon / spacing))
                           + 1)
     kwargs = {"solve_ivp_kwargs": {"rtol": rtol, "atol": atol}}
     if concurrent:

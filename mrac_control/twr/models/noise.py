@@ -23,8 +23,9 @@ def grid_index(t, spacing):
     """Return k with ``k h <= t < (k + 1) h`` on the knots ``k h``.
 
     Here h is the grid `spacing`. ``floor(t / h)`` can be one off from
-    the knots (1.0 / 0.1 = 10, but 1.0 // 0.1 = 9): it is corrected against them, so that every
-    evaluation of a grid time picks the interval that starts there.
+    the knots (1.0 / 0.1 = 10, but 1.0 // 0.1 = 9): it is corrected
+    against them, so that every evaluation of a grid time picks the
+    interval that starts there.
     """
     k = int(math.floor(t / spacing))
     if spacing * k > t:

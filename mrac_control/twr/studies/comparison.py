@@ -150,7 +150,8 @@ def compare(controllers=DEFAULT_CONTROLLERS, scenarios=DEFAULT_SCENARIOS,
     pandas.DataFrame
         One row per controller x scenario, see `comparison_table`.
     """
-    return comparison_table(run_comparison(controllers, scenarios, horizon), band)
+    return comparison_table(run_comparison(controllers, scenarios, horizon),
+                            band)
 
 
 def _cell(value, precision, na_rep):

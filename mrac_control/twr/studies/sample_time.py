@@ -155,8 +155,8 @@ def _decision(settled, frozen_radius, predicted_radius):
 
 
 def sample_time_study(scenario="paper", controllers=DEFAULT_CONTROLLERS,
-                      sample_times=DEFAULT_SAMPLE_TIMES, horizon=None, band=0.05,
-                      window=0.2, discretization=None, delay=0.0,
+                      sample_times=DEFAULT_SAMPLE_TIMES, horizon=None,
+                      band=0.05, window=0.2, discretization=None, delay=0.0,
                       quantization=None, state_bound=1e6, command_bound=1e3):
     """Tracking metrics of digital controllers as Ts grows.
 
@@ -233,7 +233,8 @@ def sample_time_study(scenario="paper", controllers=DEFAULT_CONTROLLERS,
         limit, failed = None, False
         for Ts in times:
             response = simulate_sampled(
-                scenario, horizon, controller=controller, sample_time=float(Ts),
+                scenario, horizon, controller=controller,
+                sample_time=float(Ts),
                 delay=delay, quantization=quantization,
                 discretization=discretization,
                 guards=Guards(state_bound=state_bound, on_divergence="flag"),

@@ -260,8 +260,8 @@ def _runner(engine):
                          f"{engine!r}")
     if engine == "batch":
         return batch_runs
-    return lambda runs, controller, horizon: simulate_runs(runs, controller, horizon,
-                                                     engine)
+    return lambda runs, controller, horizon: simulate_runs(
+        runs, controller, horizon, engine)
 
 
 def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
@@ -321,7 +321,8 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
     for name in controllers:
         lookup(CONTROLLERS, name, "controllers")
     runner = _runner(engine)
-    runs = [base.replace(robot=options, horizon=horizon) for options, _ in grid.values()]
+    runs = [base.replace(robot=options, horizon=horizon)
+            for options, _ in grid.values()]
     rows = []
     for name in tqdm(controllers, desc="uncertainty study",
                      disable=not progress):
