@@ -192,7 +192,7 @@ MUTANTS = [
       "u, r = body_pair(rho_R * w_R, rho_R * w_L, R, b)",
       "test_robot_schedule"),
     m("noise-linear-slope", "twr/models/noise.py",
-      "return (y1 - y0) / dt * s + y0", "return (y1 - y0) * s + y0",
+      "return (y1 - y0) / spacing * s + y0", "return (y1 - y0) * s + y0",
       "test_noise"),
     m("yaw-rate-not-squared", "twr/trajectories.py",
       "return (vel[0] * acc[1] - vel[1] * acc[0]) / speed2",
