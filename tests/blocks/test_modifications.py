@@ -226,9 +226,9 @@ def test_object_and_name_forms_agree(rng):
     assert by_name.params["modification"].params == {"bound": 4.0, "epsilon": 0.2}
 
 
-def law_alone_response(law, x, xm, r, T, K1_0, K2_0):
+def law_alone_response(law, x, xm, r, horizon, K1_0, K2_0):
     """Simulate the law block with constant inputs."""
-    t = np.linspace(0.0, T, 201)
+    t = np.linspace(0.0, horizon, 201)
     U = np.outer(np.concatenate([x, xm, r]), np.ones_like(t))
     return t, ct.input_output_response(
         law, t, U, np.concatenate([np.ravel(K1_0), np.ravel(K2_0)]),
@@ -296,7 +296,7 @@ def test_e_modification_and_dead_zone_freeze_gains_without_error(rng):
 
 def test_scenario_law_options_reach_the_twr_law():
     scenario = twr.paper_scenario().replace(
-        law_options={"modification": "sigma", "sigma": 0.5}, T=0.5)
+        law_options={"modification": "sigma", "sigma": 0.5}, horizon=0.5)
     blocks = twr.controller_blocks("mrac", scenario).blocks
     assert blocks[0].params["modification"] == mods.sigma_modification(0.5)
     # sigma-mod on the TWR: the gain derivative gains -sigma K1 Gx
@@ -338,6 +338,6 @@ def test_create_mrac_iosystem_and_simulate_linear_pass_law_options():
         law_options={"modification": "sigma", "sigma": 1.0})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        modified = twr.simulate_linear(scenario, T=1.0)
-        plain = twr.simulate_linear(scenario.replace(law_options={}), T=1.0)
+        modified = twr.simulate_linear(scenario, horizon=1.0)
+        plain = twr.simulate_linear(scenario.replace(law_options={}), horizon=1.0)
     assert not np.allclose(modified.states, plain.states)

@@ -17,7 +17,7 @@ def phi(th, p):
     return np.array([1.0, th, p, abs(th) * p, abs(p) * p, th ** 3])
 
 
-def reference_run(T, features):
+def reference_run(horizon, features):
     """The benchmark's loop typed out from the issue's text."""
     P = np.array([[1.5, 0.125], [0.125, 0.3125]])   # Am'P + P Am = -I by hand
     s_gain = np.array([0.0, 3.0]) @ P / 9.0         # (B'B)^-1 B'P
@@ -34,8 +34,8 @@ def reference_run(T, features):
         return np.concatenate([dx, dxm, s * x, [-s * r], dW])
 
     z0 = np.concatenate([[0.2, 0.0, 0.0, 0.0, 4 / 3, 2 / 3, 4 / 3], np.zeros(6)])
-    t = np.linspace(0, T, int(T / 0.01) + 1)
-    return solve_ivp(rhs, (0, T), z0, t_eval=t, rtol=1e-9, atol=1e-11)
+    t = np.linspace(0, horizon, int(horizon / 0.01) + 1)
+    return solve_ivp(rhs, (0, horizon), z0, t_eval=t, rtol=1e-9, atol=1e-11)
 
 
 def test_P_typed_in_the_reference_solves_the_lyapunov_equation():
@@ -45,7 +45,7 @@ def test_P_typed_in_the_reference_solves_the_lyapunov_equation():
 
 @pytest.mark.parametrize("features", [True, False])
 def test_wing_rock_matches_the_hand_written_loop(features):
-    resp, _ = wing_rock(T=10.0, features=features, rtol=1e-9, atol=1e-11)
+    resp, _ = wing_rock(horizon=10.0, features=features, rtol=1e-9, atol=1e-11)
     ref = reference_run(10.0, features)
     for row, name in enumerate(["theta", "p", "xm[0]", "xm[1]"]):
         np.testing.assert_allclose(resp.outputs[name], ref.y[row], atol=2e-6)
@@ -72,7 +72,7 @@ def test_features_make_the_tracking_error_far_smaller():
 
 
 @pytest.mark.parametrize("kwargs, exc, message", [
-    (dict(T=-1.0), ValueError, "T: must be > 0"),
+    (dict(horizon=-1.0), ValueError, "horizon: must be > 0"),
     (dict(features="yes"), TypeError, "features: expected a bool"),
     (dict(gamma_w=-1.0), ValueError, "gamma_w: must be > 0"),
     (dict(reference=3.0), TypeError, "reference: expected a function"),

@@ -18,9 +18,9 @@ from mrac_control.twr.models.robot import ROBOT_OUTPUTS
 R, B = 0.1, 0.4  # wheel radius, track width of the hand computations
 
 
-def constant_command(robot, T, u, r, x0, n=201):
+def constant_command(robot, horizon, u, r, x0, n=201):
     """Drive a robot block alone with constant (u_a, r_a)."""
-    t = np.linspace(0.0, T, n)
+    t = np.linspace(0.0, horizon, n)
     U = np.vstack([np.full(n, u), np.full(n, r)])
     return ct.input_output_response(
         robot, t, U, x0, solve_ivp_kwargs={"rtol": 1e-10, "atol": 1e-12})
@@ -149,9 +149,10 @@ def test_loop_outputs_and_states():
 
 
 def test_measured_posture_is_true_posture_plus_the_seeded_noise():
-    opts = RobotOptions(noise_std=(0.05, 0.03, 0.01), noise_dt=0.1,
+    opts = RobotOptions(noise_std=(0.05, 0.03, 0.01), noise_spacing=0.1,
                         noise_seed=11)
-    resp = simulate(paper_scenario().replace(robot=opts, dt=0.05), 3.0)
+    resp = simulate(paper_scenario().replace(robot=opts, output_spacing=0.05),
+                    3.0)
     noise = opts.noise()(resp.time)
     for row, coord in enumerate(("x", "y", "psi")):
         np.testing.assert_allclose(
@@ -161,10 +162,11 @@ def test_measured_posture_is_true_posture_plus_the_seeded_noise():
     assert not np.allclose(np.hypot(signal(resp, "x_e"), signal(resp, "y_e")),
                            true_position_error(resp))
     # same seed -> same run; another seed -> another run
-    again = simulate(paper_scenario().replace(robot=opts, dt=0.05), 3.0)
+    again = simulate(paper_scenario().replace(robot=opts, output_spacing=0.05),
+                    3.0)
     np.testing.assert_array_equal(again.outputs, resp.outputs)
     other = simulate(paper_scenario().replace(
-        robot=opts.replace(noise_seed=12), dt=0.05), 3.0)
+        robot=opts.replace(noise_seed=12), output_spacing=0.05), 3.0)
     assert not np.allclose(other.outputs, resp.outputs)
 
 
@@ -212,7 +214,7 @@ def test_saturated_loop_never_exceeds_the_wheel_limit():
     ("noise_std", -0.1, ValueError),
     ("noise_std", (0.1, 0.1), ValueError),
     ("noise_std", (0.1, -0.1, 0.1), ValueError),
-    ("noise_dt", 0.0, ValueError),
+    ("noise_spacing", 0.0, ValueError),
     ("noise_seed", -1, TypeError),
     ("noise_seed", 1.5, TypeError),
     ("noise_interpolation", "spline", ValueError),
