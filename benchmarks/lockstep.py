@@ -79,7 +79,6 @@ import time
 
 import numpy as np
 from numba import njit, prange
-from scipy.integrate import RK45
 
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
@@ -89,6 +88,9 @@ from peers_loop import (LABELS, initial_states, loop_parameters,  # noqa: E402
 from run import interleaved, machine  # noqa: E402
 
 from mrac_control import twr  # noqa: E402
+# the package integrator's method constants (tableau, step-size control)
+from mrac_control.engine.dopri import (  # noqa: E402
+    _A, _B, _C, _E, _EXPONENT, _MAX_FACTOR, _MIN_FACTOR, _P, _SAFETY)
 from mrac_control.engine.runners import integrate_group  # noqa: E402
 from mrac_control.sim.guards import DEFAULT_MAX_STEPS  # noqa: E402
 from mrac_control.sim.inputs import inputs_at  # noqa: E402
@@ -108,15 +110,6 @@ TIGHT = (1e-12, 1e-14)
 #: rtol 1e-9 (3.5e-8; the lockstep gives 1.2e-9 at 1e-9, 1.8e-8 at 1e-8,
 #: 4.2e-8 at 2e-8, measured once).
 EQUAL_ACCURACY_RTOL = 1.5e-8
-
-_A = np.ascontiguousarray(RK45.A)
-_B = np.ascontiguousarray(RK45.B)
-_C = np.ascontiguousarray(RK45.C)
-_E = np.ascontiguousarray(RK45.E)
-_P = np.ascontiguousarray(RK45.P)
-_EXPONENT = -1.0 / (RK45.error_estimator_order + 1)
-_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
-
 
 # --- the lockstep integrator --------------------------------------------
 
@@ -368,9 +361,7 @@ _PER_RUN_MODULE = """\
 import math
 import numpy as np
 from numba import njit, prange
-from scipy.integrate import RK45 as _RK45
 from peers_loop import make_fill
-_RK45_C = _RK45.C.copy()
 NSIG = NOUT = 1
 _fill = njit(cache=True, error_model="numpy")(make_fill(math.cos, math.sin))
 

@@ -6,7 +6,9 @@ on the same runs, in one process:
 
 - **package** -- the package's batch path (`package_batch`, the only
   call into the package's simulation code), numba, one adaptive
-  Dormand-Prince 5(4) step per run, numba threads over the runs;
+  Dormand-Prince 5(4) step per run, numba threads over the runs; with
+  the general compiled module and with the one specialised on the
+  runs' structure (``specialise=True``);
 - **jax/diffrax** -- ``jax.jit(jax.vmap(diffeqsolve))`` over the runs,
   ``Dopri5`` with ``PIDController`` (its defaults: an integral
   controller) at the same rtol/atol, float64, CPU;
@@ -66,7 +68,7 @@ RTOL, ATOL = DEFAULT_RTOL, DEFAULT_ATOL
 MAX_STEPS = 10_000
 
 
-def package_batch(scenario, postures_a, grid, rtol, atol):
+def package_batch(scenario, postures_a, grid, rtol, atol, specialise=False):
     """Run the package's batch; return states (N, nt, N_STATES), nfev (N,).
 
     The one call into the package's simulation code: repoint it here
@@ -74,21 +76,26 @@ def package_batch(scenario, postures_a, grid, rtol, atol):
     order, picked by label.
     """
     runs = [scenario.replace(posture_a=tuple(p)) for p in postures_a]
-    batch = twr.batch.simulate_batch(runs, timepts=grid, rtol=rtol, atol=atol)
+    batch = twr.batch.simulate_batch(runs, timepts=grid, rtol=rtol, atol=atol,
+                                     specialise=specialise)
     index = [batch.state_labels.index(label) for label in LABELS]
     return np.moveaxis(batch.states[:, index, :], 1, 2), batch.nfev
 
 
-def _package(scenario, grid):
-    def prepare(y0):
-        # loads the compiled loop from the disk cache (see
-        # `cold_compile_seconds` for an empty cache)
-        package_batch(scenario, y0[:1, :3], grid[:2], RTOL, ATOL)
+def _package(specialise):
+    def solver(scenario, grid):
+        def prepare(y0):
+            # loads the compiled loop from the disk cache (see
+            # `cold_compile_seconds` for an empty cache)
+            package_batch(scenario, y0[:1, :3], grid[:2], RTOL, ATOL,
+                          specialise)
 
-        def call():
-            return package_batch(scenario, y0[:, :3], grid, RTOL, ATOL)
-        return call, lambda out: (out[0], out[1].mean())
-    return prepare
+            def call():
+                return package_batch(scenario, y0[:, :3], grid, RTOL, ATOL,
+                                     specialise)
+            return call, lambda out: (out[0], out[1].mean())
+        return prepare
+    return solver
 
 
 def _scipy(method):
@@ -206,7 +213,8 @@ def _optional(module, build):
 #: name -> solver(scenario, grid) -> prepare(y0) -> (call, to_states),
 #: or None when the peer is not installed. prepare compiles.
 SOLVERS = {
-    "package (numba batch)": _package,
+    "package (numba batch)": _package(False),
+    "package (numba batch, specialised)": _package(True),
     "jax/diffrax Dopri5, vmap": _optional("diffrax", _jax),
     "scipy solve_ivp RK45, stacked": _scipy("RK45"),
     "scipy solve_ivp DOP853, stacked": _scipy("DOP853"),

@@ -10,9 +10,13 @@ step-size controller and quartic dense output), with the loop's inputs
 interpolated linearly between the output times as
 `control.input_output_response` does.
 
-The template's free names ``np``, ``njit``, ``prange``, ``_RK45``,
-``_RK45_C``, ``rhs``, ``out_fn``, ``NSIG`` and ``NOUT`` are those of the
-generated module, which defines them before it.
+The template's free names ``np``, ``njit``, ``prange``, ``rhs``,
+``out_fn``, ``NSIG`` and ``NOUT`` are those of the generated module,
+which defines them before it. The method's constants (the tableau
+``_A``, ``_B``, ``_C``, ``_E``, ``_P`` and the step-size controller's
+``_EXPONENT``, ``_SAFETY``, ``_MIN_FACTOR``, ``_MAX_FACTOR``) are this
+module's, imported by the template, so that every copy of the
+algorithm (the benchmarks' lockstep integrator too) reads them here.
 
 Status of a run (`mrac_control.sim.guards.STATUS_REASONS`): 0 success,
 1 the solver stopped (a step size below the spacing of floats: a
@@ -23,17 +27,27 @@ the budget of accepted steps is spent (the watched index is then the
 state that changes fastest, as `guarded_response` names it).
 """
 
+import numpy as np
+from scipy.integrate import RK45 as _RK45
+
 __all__ = ["SOURCE"]
 
-#: The integrator, as the text of a module (see above).
-SOURCE = '''\
-from mrac_control.sim.inputs import inputs_at
+# Dormand-Prince 5(4), scipy's tableau (nodes _C, stages _A, weights _B,
+# error weights _E, dense-output coefficients _P) and its step-size
+# controller.
 _A = np.ascontiguousarray(_RK45.A)
 _B = np.ascontiguousarray(_RK45.B)
+_C = np.ascontiguousarray(_RK45.C)
 _E = np.ascontiguousarray(_RK45.E)
 _P = np.ascontiguousarray(_RK45.P)
 _EXPONENT = -1.0 / (_RK45.error_estimator_order + 1)
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
+
+#: The integrator, as the text of a module (see above).
+SOURCE = '''\
+from mrac_control.sim.inputs import inputs_at
+from mrac_control.engine.dopri import (_A, _B, _C, _E, _P, _EXPONENT,
+                                       _SAFETY, _MIN_FACTOR, _MAX_FACTOR)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -214,7 +228,7 @@ def integrate_run(z0, theta, table, t_eval, rtol, atol, max_step, watch,
                     for j in range(s):
                         acc += K[j, i] * _A[s, j]
                     ytmp[i] = y[i] + acc * h
-                _derivative(t + _RK45_C[s] * h, ytmp, t_eval, table, theta,
+                _derivative(t + _C[s] * h, ytmp, t_eval, table, theta,
                             uin, sig, K[s])
             for i in range(n):
                 acc = 0.0
