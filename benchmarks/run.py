@@ -430,8 +430,10 @@ def verdict(name, value, target):
     if target is None:
         return "-"
     ratio = target / value if name in AT_MOST else value / target
-    return f"met ({ratio:.2f}x)" if ratio >= 1 else \
-        f"**missed by {1 / ratio:.1f}x**"
+    if ratio >= 1:
+        return f"met ({ratio:.2f}x)"
+    short = 1 / ratio
+    return f"**missed by {short:.{3 if short < 1.1 else 1}f}x**"
 
 
 def peer_table(peers, cold):

@@ -61,3 +61,18 @@ def test_peers_agree_with_the_package_in_smoke_mode():
         assert row["max_state_diff"] < 1e-6, row["solver"]
     table = peers.markdown(rows, peers.describe(info, peers.machine()))
     assert table.count("\n| ") == len(rows) + 1
+
+
+def test_the_benchmark_says_met_or_missed_by_the_factor():
+    run = _benchmark("run")
+    # 1,000 runs/s against a target of at least 3,000: a third of it
+    assert run.verdict("paper_batch_runs_per_second", 1000.0, 3000) == \
+        "**missed by 3.0x**"
+    assert run.verdict("monte_carlo_speedup_over_loop", 240.0, 200) == \
+        "met (1.20x)"
+    # at most 1.2x the hand-written rhs: 1.0x is within it by 1.2
+    assert run.verdict("fused_direct_over_handwritten", 1.0, 1.2) == \
+        "met (1.20x)"
+    assert run.verdict("fused_direct_over_handwritten", 2.4, 1.2) == \
+        "**missed by 2.0x**"
+    assert run.verdict("paper_batch_runs_per_cpu_second", 5.0, None) == "-"
