@@ -361,7 +361,9 @@ _PER_RUN_MODULE = """\
 import math
 import numpy as np
 from numba import njit, prange
+from scipy.integrate import RK45 as _RK45
 from peers_loop import make_fill
+from mrac_control.engine.dopri import _C as _RK45_C
 NSIG = NOUT = 1
 _fill = njit(cache=True, error_model="numpy")(make_fill(math.cos, math.sin))
 

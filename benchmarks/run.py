@@ -33,8 +33,9 @@ Measures, in one process and one run:
     skipped with a message.
 
 The targets are judged on the best package path at the largest N
-(1000): met, or missed by the factor it lacks. Each timing is the best of a few repeats (the machine is shared; the
-median is kept in the JSON too). Writes ``results/latest.json`` and
+(1000): met, or missed by the factor it lacks. Each timing is the best
+of a few repeats (the machine is shared; the median is kept in the JSON
+too). Writes ``results/latest.json`` and
 ``results/latest.md`` next to this file and quotes the table in
 ``README.md`` (between its ``latest.md`` markers); a run with --quick or
 --n writes ``results/quick.json`` and ``results/quick.md`` only.

@@ -495,7 +495,9 @@ def _load(code, jit, structure=None):
         parts.append(_opaque_source(code))
     if jit:
         register_jitables()     # the equations it calls, before it compiles
-        parts = ["from numba import njit, prange"] + parts
+        parts = ["from numba import njit, prange",
+                 "from scipy.integrate import RK45 as _RK45",
+                 "_RK45_C = _RK45.C.copy()"] + parts
         for name in code.defined:
             parts.append(f"{name} = njit(cache=True, nogil=True, "
                          f"error_model='numpy')({name})")
