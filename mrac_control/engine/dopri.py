@@ -12,7 +12,12 @@ interpolated linearly between the output times as
 
 The template's free names ``np``, ``njit``, ``prange``, ``_RK45``,
 ``_RK45_C``, ``rhs``, ``out_fn``, ``NSIG`` and ``NOUT`` are those of the
-generated module, which defines them before it.
+generated module, which defines them before it. The method's constants
+(`_CONSTANTS`: the tableau and the step-size controller's factors) are
+the template's first lines and, run here too, this module's names
+``_A``, ``_B``, ``_C``, ``_E``, ``_P``, ``_EXPONENT``, ``_SAFETY``,
+``_MIN_FACTOR``, ``_MAX_FACTOR``, so that another copy of the algorithm
+(the benchmarks' lockstep integrator) reads them from here.
 
 Status of a run (`mrac_control.sim.guards.STATUS_REASONS`): 0 success,
 1 the solver stopped (a step size below the spacing of floats: a
@@ -23,18 +28,29 @@ the budget of accepted steps is spent (the watched index is then the
 state that changes fastest, as `guarded_response` names it).
 """
 
+import numpy as np
+from scipy.integrate import RK45 as _RK45
+
 __all__ = ["SOURCE"]
 
-#: The integrator, as the text of a module (see above).
-SOURCE = '''\
-from mrac_control.sim.inputs import inputs_at
+#: Dormand-Prince 5(4): scipy's tableau and the step-size controller.
+_CONSTANTS = '''\
 _A = np.ascontiguousarray(_RK45.A)
 _B = np.ascontiguousarray(_RK45.B)
 _E = np.ascontiguousarray(_RK45.E)
 _P = np.ascontiguousarray(_RK45.P)
 _EXPONENT = -1.0 / (_RK45.error_estimator_order + 1)
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
+'''
+# the lines above, as this module's names
+exec(_CONSTANTS, {"np": np, "_RK45": _RK45}, globals())  # noqa: S102
+#: The nodes (the generated module's ``_RK45_C``).
+_C = _RK45.C.copy()
 
+#: The integrator, as the text of a module (see above).
+SOURCE = '''\
+from mrac_control.sim.inputs import inputs_at
+''' + _CONSTANTS + '''
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _derivative(t, y, times, table, theta, uin, sig, dz):

@@ -27,9 +27,9 @@ def test_a_batch_of_one_chunk_runs_on_one_thread(runs, entry, monkeypatch):
             calls.append(_name)
             return _original(*args)
         monkeypatch.setattr(module, name, spy)
-    batch = twr.batch.simulate_batch([sc] * runs, T=0.5)
+    batch = twr.batch.simulate_batch([sc] * runs, horizon=0.5)
     assert calls == [entry]
     # the same run on either loop gives the same numbers
-    one = twr.batch.simulate_batch([sc], T=0.5).final_position_error[0]
+    one = twr.batch.simulate_batch([sc], horizon=0.5).final_position_error[0]
     np.testing.assert_array_equal(batch.final_position_error,
                                   np.full(runs, one))
