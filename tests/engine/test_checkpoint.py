@@ -346,9 +346,10 @@ def test_monte_carlo_with_another_seed_refuses_the_checkpoint(tmp_path):
     ({"band": 0.1}, "band: 0.05 there, 0.1 here"),
     ({"guards": mc.Guards(max_steps=5000)},
      "max_steps: 10000.0 there, 5000.0 here"),
+    ({"guards": mc.Guards(bounds={"x_e": 5.0})}, "bounds: {} there, "),
     ({"base": twr.paper_scenario().replace(u_b=1.5)}, "base: "),
 ], ids=["n", "ranges", "seed-None", "horizon", "controller", "rtol", "band",
-        "max_steps", "base"])
+        "max_steps", "bounds", "base"])
 def test_monte_carlo_refuses_a_checkpoint_of_other_options(tmp_path, change,
                                                            key):
     ck = tmp_path / "ck.csv"

@@ -1,9 +1,11 @@
 """The uncertainty study: metrics by hand, both runners, figure, CLI."""
 
 import json
+from concurrent.futures import ProcessPoolExecutor
 
 import matplotlib
 import numpy as np
+import pandas as pd
 import pytest
 
 from mrac_control import twr
@@ -51,10 +53,30 @@ def test_study_separates_static_from_integral_action():
 
 def test_batch_runner_agrees_with_simulate():
     want = twr.studies.uncertainty_study(["lqi"], SMALL, horizon=20.0)
-    got = twr.studies.uncertainty_study(["lqi"], SMALL, horizon=20.0)
+    got = twr.studies.uncertainty_study(["lqi"], SMALL, horizon=20.0,
+                                        engine="batch")
     for key in ("steady_error", "iae_after", "peak_wheel_speed"):
         np.testing.assert_allclose(got[key], want[key], rtol=1e-3,
                                    atol=1e-6)
+
+
+def test_a_process_executor_gives_the_serial_rows():
+    # each controller's runs are one task; the rows come back in order
+    grid = {case: SMALL[case] for case in ("nominal", "slip_u=0.5")}
+    serial = twr.studies.uncertainty_study(["lqr", "kanayama"], grid,
+                                           horizon=3.0)
+    with ProcessPoolExecutor(2) as pool:
+        pooled = twr.studies.uncertainty_study(["lqr", "kanayama"], grid,
+                                               horizon=3.0, executor=pool)
+    pd.testing.assert_frame_equal(pooled, serial)
+    assert list(pooled["controller"]) == ["lqr", "lqr", "kanayama",
+                                          "kanayama"]
+
+
+def test_an_executor_without_submit_is_refused():
+    with pytest.raises(TypeError, match="^executor"):
+        twr.studies.uncertainty_study(["lqr"], SMALL, horizon=1.0,
+                                      executor=map)
 
 
 def test_table_and_figure():
@@ -128,7 +150,8 @@ def test_dynamic_study_on_both_runners_and_the_cli(tmp_path, capsys):
     grid = {case: dynamic_grid()[case]
             for case in ("pi mass=3x", "mrac payload 3x @ 10")}
     want = twr.studies.uncertainty_study(["lqr"], grid, horizon=20.0)
-    got = twr.studies.uncertainty_study(["lqr"], grid, horizon=20.0)
+    got = twr.studies.uncertainty_study(["lqr"], grid, horizon=20.0,
+                                        engine="batch")
     for key in ("steady_error", "iae_after", "peak_wheel_speed",
                 "peak_torque"):
         np.testing.assert_allclose(got[key], want[key], rtol=1e-3,

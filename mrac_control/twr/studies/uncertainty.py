@@ -241,31 +241,55 @@ def simulate_runs(runs, controller, horizon, engine="python"):
     return dict(out, time=timepts, diverged=diverged)
 
 
-def batch_runs(runs, controller, horizon):
+def batch_runs(runs, controller, horizon, parallel=True):
     """Integrate the runs of one controller together with `simulate_batch`.
 
     Returns the dict `simulate_runs` returns (diverged runs flagged, NaN
-    after their stop).
+    after their stop). `parallel` is `simulate_batch`'s.
     """
-    batch = simulate_batch(runs, horizon, controller=controller, guards=FLAG)
+    batch = simulate_batch(runs, horizon, controller=controller, guards=FLAG,
+                           parallel=parallel)
     out = {key: batch.signal(key, missing=np.nan) for key in STUDY_SIGNALS}
     return dict(out, time=np.asarray(batch.time),
                 diverged=np.asarray(batch.diverged, dtype=bool))
 
 
-def _runner(engine):
-    """``runner(runs, controller, horizon)`` integrating on `engine`."""
+def controller_runs(runs, controller, horizon, engine, parallel=True):
+    """Integrate one controller's runs on `engine`: the study's unit of work.
+
+    A module-level function, so a process executor can pickle it;
+    `parallel` is the batch's threads (off inside executor workers).
+    """
+    if engine == "batch":
+        return batch_runs(runs, controller, horizon, parallel)
+    return simulate_runs(runs, controller, horizon, engine)
+
+
+def _check_engine(engine):
     if not isinstance(engine, str) or engine not in STUDY_ENGINES:
         raise ValueError(f"engine: expected one of {STUDY_ENGINES}, got "
                          f"{engine!r}")
-    if engine == "batch":
-        return batch_runs
-    return lambda runs, controller, horizon: simulate_runs(
-        runs, controller, horizon, engine)
+
+
+def _results(runs, controllers, horizon, engine, executor, progress):
+    """Each controller's `controller_runs`, here or on `executor`, in order."""
+    from tqdm import tqdm
+
+    bar = dict(desc="uncertainty study", disable=not progress,
+               total=len(controllers))
+    if executor is None:
+        for name in tqdm(controllers, **bar):
+            yield controller_runs(runs, name, horizon, engine)
+        return
+    futures = [executor.submit(controller_runs, runs, name, horizon, engine,
+                               False) for name in controllers]
+    for future in tqdm(futures, **bar):
+        yield future.result()
 
 
 def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
-                      horizon=30.0, *, engine="python", progress=False):
+                      horizon=30.0, *, engine="python", executor=None,
+                      progress=False):
     """Run each controller over a grid of uncertain robots.
 
     Parameters
@@ -287,6 +311,11 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
         ``'batch'``: the runs of each controller together by
         `mrac_control.twr.batch.simulate_batch` (compiled with numba
         when available). The same rows to the solvers' tolerance.
+    executor : concurrent.futures.Executor, optional
+        Runs each controller's runs as one task on it (a
+        ``ProcessPoolExecutor``, dask's ``Client.get_executor()``);
+        default: in this process. The same rows as without it; on the
+        batch engine the workers do not start numba's threads.
     progress : bool, optional
         Show a progress bar over the controllers (tqdm). Default False.
 
@@ -302,9 +331,9 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
     ValueError
         If a controller name is unknown, `grid` is empty, `horizon` is not
         positive or `engine` is unknown.
+    TypeError
+        If `executor` has no ``submit``.
     """
-    from tqdm import tqdm
-
     from ..._validation import lookup
     from ..control.registry import CONTROLLERS
 
@@ -320,13 +349,16 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
         else list(controllers)
     for name in controllers:
         lookup(CONTROLLERS, name, "controllers")
-    runner = _runner(engine)
+    _check_engine(engine)
+    if executor is not None and not callable(getattr(executor, "submit",
+                                                     None)):
+        raise TypeError(f"executor: expected a concurrent.futures.Executor "
+                        f"(with submit), got {type(executor).__name__}")
     runs = [base.replace(robot=options, horizon=horizon)
             for options, _ in grid.values()]
     rows = []
-    for name in tqdm(controllers, desc="uncertainty study",
-                     disable=not progress):
-        result = runner(runs, name, horizon)
+    results = _results(runs, controllers, horizon, engine, executor, progress)
+    for name, result in zip(controllers, results):
         for i, (case, (_, t_change)) in enumerate(grid.items()):
             x_e, y_e, w_R, w_L, tau_R, tau_L = (result[k][i]
                                                 for k in STUDY_SIGNALS)

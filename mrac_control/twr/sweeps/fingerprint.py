@@ -4,7 +4,7 @@
 determines its rows: the runs (every run's parameters, as a digest, and
 the grid or the sampler and its seed, readable), the base scenario, the
 horizon, the controller, the tolerances, the settling band, the
-divergence bound and step budget, and the package's version. The
+divergence bounds and step budget, and the package's version. The
 checkpoint (`mrac_control.engine.checkpoint.run_chunks`) refuses a file
 written with another fingerprint, naming each key that differs.
 
@@ -58,7 +58,7 @@ def _number(value):
 
 
 def sweep_fingerprint(kind, rows, base, controller, horizon, band, rtol,
-                      atol, gain_bound, max_steps, sampler):
+                      atol, gain_bound, max_steps, sampler, bounds=None):
     """The fingerprint of a sweep's checkpoint (a dict of JSON values).
 
     Parameters
@@ -77,6 +77,10 @@ def sweep_fingerprint(kind, rows, base, controller, horizon, band, rtol,
     sampler : dict
         The grid or the sampler, readable: ``{'grid': ...}`` or
         ``{'n': ..., 'seed': ..., 'ranges': ...}``.
+    bounds : dict, optional
+        The guards' further bounds by signal label
+        (`mrac_control.Guards.bounds`); they stop runs, so they change
+        rows.
     """
     fingerprint = {"kind": kind, **sampler,
                    "runs": f"{len(rows)} runs, digest "
@@ -87,6 +91,8 @@ def sweep_fingerprint(kind, rows, base, controller, horizon, band, rtol,
                    "rtol": float(rtol), "atol": float(atol),
                    "gain_bound": _number(gain_bound),
                    "max_steps": _number(max_steps),
+                   "bounds": {str(label): float(limit) for label, limit
+                              in sorted((bounds or {}).items())},
                    "version": _version()}
     return json.loads(json.dumps(fingerprint, default=str))
 

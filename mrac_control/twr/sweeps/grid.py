@@ -189,7 +189,8 @@ def _run(rows, base, controller, horizon, band, executor, chunk_size,
     timepts = time_grid(runs, horizon, None)
     fingerprint = None if checkpoint is None else sweep_fingerprint(
         "sweep" if arg == "grid" else "monte_carlo", rows, base, controller,
-        timepts[-1], band, rtol, atol, gain_bound, max_steps, sampler or {})
+        timepts[-1], band, rtol, atol, gain_bound, max_steps, sampler or {},
+        guards.bounds)
     # bad input fails here, not as error rows: every controller, one run
     seen = {}
     for i, ctl in enumerate(controllers):
