@@ -312,6 +312,14 @@ def describe(extra, machine_info):
     return {**extra, "machine": machine_info, "versions": versions}
 
 
+def runs_text(info):
+    """The runs of `measure`'s `info` in words (the horizon, outputs, tolerances)."""
+    return (f"the paper scenario over T = {info['horizon']:g} s, "
+            f"{info['output_points']} output points, robot A's start "
+            f"perturbed (seed {info['seed']}), rtol {info['rtol']:g}, atol "
+            f"{info['atol']:g}")
+
+
 def markdown(rows, info):
     """Return the rows as a markdown table with the machine line."""
     m = info["machine"]
@@ -323,10 +331,7 @@ def markdown(rows, info):
         f"{m['load_average_start'][0]:.1f} at start, "
         f"{m['load_average_end'][0]:.1f} at end; {m['date']}.",
         "",
-        f"One run = the paper scenario over T = {info['horizon']:g} s, "
-        f"{info['output_points']} output points, robot A's start perturbed "
-        f"(seed {info['seed']}); rtol {info['rtol']:g}, atol "
-        f"{info['atol']:g}.",
+        f"One run = {runs_text(info)}.",
         "",
         "| solver | N | compile s | s (best) | CPU s | runs/s | "
         "runs per CPU s | package x (wall) | package x (CPU) | "

@@ -439,6 +439,8 @@ def verdict(name, value, target):
 
 def peer_table(peers, cold):
     """Return the lines of the combined table of (p) (package and peers)."""
+    import peers as peers_module
+
     rows = peers["rows"]
     n_values = sorted({r["N"] for r in rows})
     package = [r for r in rows if r["solver"].startswith("package")]
@@ -453,10 +455,8 @@ def peer_table(peers, cold):
     versions = ", ".join(f"{k} {v}" for k, v in peers["info"].items() if v)
     lines = [
         f"(p) The paper batch beside its peers ({versions or 'no peer'}"
-        f" installed), in this process: the paper scenario over T = "
-        f"{settings['horizon']:g} s, {settings['output_points']} output points, "
-        f"robot A's start perturbed (seed {settings['seed']}), rtol "
-        f"{settings['rtol']:g}, atol {settings['atol']:g}. \"best package "
+        f" installed), in this process: {peers_module.runs_text(settings)}."
+        f" \"best package "
         f"x\": the best package path's rate over the row's at N = {big} "
         "(above 1 the package is ahead); the difference is the largest "
         "over all states and output times from the package's general "

@@ -122,6 +122,17 @@ class Guards:
                              f" got {self.on_divergence!r}")
 
 
+def as_guards(guards):
+    """``Guards()`` for None; a `TypeError` naming ``guards`` for another
+    type."""
+    if guards is None:
+        return Guards()
+    if not isinstance(guards, Guards):
+        raise TypeError(f"guards: expected a mrac_control.Guards, got "
+                        f"{type(guards).__name__}")
+    return guards
+
+
 def _with_state_bound(sys, guards):
     """Guards whose `state_bound` is spelled out in `bounds` (by label)."""
     bound = guards.state_bound
@@ -261,10 +272,7 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
     >>> round(float(resp.states[0, -1]), 6) == round(0.8 ** 10, 6)
     True
     """
-    guards = Guards() if guards is None else guards
-    if not isinstance(guards, Guards):
-        raise TypeError(f"guards: expected a Guards, got "
-                        f"{type(guards).__name__}")
+    guards = as_guards(guards)
     if engine not in ENGINES:
         raise ValueError(f"engine: expected one of {ENGINES}, got "
                          f"{engine!r}")

@@ -18,7 +18,7 @@ from .._validation import as_budget, as_positive_scalar, as_sample_time
 from ..blocks.discrete import discretize
 from ..blocks.gains import initial_state
 from ..sim._sampling import fine_grid
-from ..sim.response import Guards, simulate
+from ..sim.response import as_guards, simulate
 from ..sim.sampled import sampled_system
 from .control.command import velocity_command
 from .control.registry import controller_blocks
@@ -197,17 +197,6 @@ def _per_signal(value, name, signals):
         return value
     value = as_positive_scalar(value, name, allow_zero=(name == "delay"))
     return {signal: value for signal in signals}
-
-
-def as_guards(guards):
-    """``Guards()`` for None; a `TypeError` naming ``guards`` for another
-    type."""
-    if guards is None:
-        return Guards()
-    if not isinstance(guards, Guards):
-        raise TypeError(f"guards: expected a mrac_control.Guards, got "
-                        f"{type(guards).__name__}")
-    return guards
 
 
 def simulate_sampled(scenario, horizon=None, *, sample_time, controller="mrac",

@@ -21,7 +21,8 @@ from .models.robot import RobotOptions
 from .models.robot_a import robot_a_block
 from .run_cost import check_run_cost
 from .scenario import MAX_OUTPUT_POINTS, Scenario
-from .sampled import as_guards, simulate_sampled
+from ..sim.response import as_guards
+from .sampled import simulate_sampled
 
 __all__ = ["build_loop", "simulate", "simulate_linear", "time_points",
            "loop_blocks", "loop_initial_state", "loop_inputs",

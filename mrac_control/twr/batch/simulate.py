@@ -8,7 +8,7 @@ from ..._validation import as_budget, as_positive_scalar, as_vector
 from ...sim.guards import DEFAULT_MAX_STEPS, DEFAULT_MAX_WALL_TIME
 from ..scenario import Scenario
 from ..simulate import time_points
-from ..sampled import as_guards
+from ...sim.response import as_guards
 from ...engine.runners import (ENGINES, check_options, group_outputs,
                                integrate_group, resolve_engine)
 from ..guards import (COMMAND_SIGNALS, command_bounds, velocity_bounds,
