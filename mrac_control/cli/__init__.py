@@ -17,7 +17,7 @@ import sys
 __all__ = ["main", "build_parser"]
 
 #: Subcommand modules, in the order ``--help`` lists them.
-_SUBCOMMANDS = ("paper", "compare", "sweep", "bullet")
+_SUBCOMMANDS = ("paper", "compare", "sweep", "bullet", "physics")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -10,7 +10,8 @@ out.
 
 __all__ = ["SCENARIOS", "CONTROLLERS", "DEFAULT_SCENARIOS",
            "DEFAULT_CONTROLLERS", "UNCERTAINTY_CASES", "DYNAMIC_CASES",
-           "HUSKY_CONTROLLERS", "HUSKY_TRAJECTORIES", "HUSKY_INNER_LOOPS"]
+           "HUSKY_CONTROLLERS", "HUSKY_TRAJECTORIES", "HUSKY_INNER_LOOPS",
+           "PHYSICS_ENGINES", "STUDY_ROBOTS", "STUDY_CASES"]
 
 #: ``sorted(mrac_control.twr.SCENARIOS)``.
 SCENARIOS = ("circle_far", "circle_reversed", "line", "paper")
@@ -42,3 +43,10 @@ HUSKY_CONTROLLERS = ("mrac", "lqr", "place", "kanayama", "lqi", "kanayama_i",
 HUSKY_TRAJECTORIES = ("circle", "figure-eight")
 #: `mrac_control.twr.studies.husky_study.HUSKY_INNER_LOOPS`.
 HUSKY_INNER_LOOPS = ("none", "pi", "adaptive")
+#: The keys of `mrac_control.twr.physics.PHYSICS_ENGINES`.
+PHYSICS_ENGINES = ("bullet", "mujoco")
+#: `mrac_control.twr.studies.physics_study.STUDY_ROBOTS`.
+STUDY_ROBOTS = ("husky", "caster")
+#: The keys of `mrac_control.twr.studies.physics_study.STUDY_CASES`.
+STUDY_CASES = ("circle", "circle-cw", "figure-eight", "payload",
+               "friction-halved", "noise", "sample-time-0.05")

@@ -25,3 +25,11 @@ def test_the_study_names_are_the_studies():
     assert names.HUSKY_CONTROLLERS == tuple(husky_study.HUSKY_CONTROLLERS)
     assert names.HUSKY_TRAJECTORIES == tuple(husky_study.HUSKY_TRAJECTORIES)
     assert names.HUSKY_INNER_LOOPS == tuple(husky_study.HUSKY_INNER_LOOPS)
+
+
+def test_the_physics_names_are_the_physics_study():
+    from mrac_control.twr.studies import physics_study
+
+    assert names.STUDY_ROBOTS == tuple(physics_study.STUDY_ROBOTS)
+    assert names.STUDY_CASES == tuple(physics_study.STUDY_CASES)
+    assert names.PHYSICS_ENGINES == ("bullet", "mujoco")
