@@ -5,9 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from mrac_control.twr.physics import (DriveGeometry, Robot, caster_robot,
-                                      find_drive, husky)
-from mrac_control.twr.physics.detect import JointInfo
+from mrac_control.twr.physics import DriveGeometry, Robot, caster_robot, husky
+from mrac_control.twr.physics.detect import JointInfo, find_drive
 
 Y, Z, X = np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0]), \
     np.array([1.0, 0.0, 0.0])
