@@ -11,6 +11,10 @@ the distance travelled (m) and the yaw turned (rad), and the change
 from the step twice as long: converged where it is below 20 % or
 0.1 cm (0.001 rad for a yaw). Then the CPU seconds of a 40 s run at
 50 Hz (`time.process_time`, steps in batches of one sample).
+
+With ``--closed-loop SECONDS``, also the late max error (cm, over the
+last quarter) of `simulate_physics` runs on the 4 m circle at 0.8 of
+the speed limit, per controller and inner loop, per step.
 """
 
 import argparse
@@ -72,6 +76,7 @@ def main():
     parser.add_argument("--servo", type=float,
                         default=MujocoWorld.SERVO_SPEED_ERROR)
     parser.add_argument("--horizon", type=float, default=3.0)
+    parser.add_argument("--closed-loop", type=float, default=0.0)
     args = parser.parse_args()
     world_class = type("World", (MujocoWorld,), {
         "CONE": args.cone, "INTEGRATOR": args.integrator,
@@ -100,6 +105,48 @@ def main():
                       f"{text[0]} | {yaw:.4f} | {text[1]} | "
                       f"{'' if cpu is None else f'{cpu:.2f}'} |", flush=True)
                 last = (dist, yaw)
+    if args.closed_loop:
+        closed_loop(world_class, args.steps, args.closed_loop)
+
+
+def late_max_error(world_class, robot, controller, inner, step, horizon):
+    """Late max error (cm) of a run on the circle at a physics step."""
+    from mrac_control.twr.physics import run
+    from mrac_control.twr.studies.physics_study import (STUDY_CASES,
+                                                        study_trajectory)
+    saved = run.engine_world
+    run.engine_world = lambda engine: world_class
+    try:
+        with world_class(robot, ground=False) as world:
+            max_speed = world.geometry.max_speed
+        response = run.simulate_physics(
+            controller, study_trajectory(STUDY_CASES["circle"], max_speed),
+            horizon, robot=robot, engine="mujoco", sample_time=0.02,
+            inner_loop=inner, options=run.PhysicsOptions(time_step=step))
+    finally:
+        run.engine_world = saved
+    error = np.hypot(response.outputs[list(response.output_labels).index(
+        "x_e")], response.outputs[list(response.output_labels).index("y_e")])
+    return 100 * float(np.max(error[3 * len(error) // 4:]))
+
+
+def closed_loop(world_class, steps, horizon):
+    print(f"\nlate max error (cm) over the last quarter of {horizon:g} s, "
+          f"circle of 4 m at 0.8 of the speed limit")
+    print("| robot | controller | inner loop | " + " | ".join(
+        f"{s:g} ms" for s in steps) + " |")
+    print("|---|---|---|" + "---:|" * len(steps))
+    for robot in (husky(), caster_robot()):
+        for controller, inner in (("kanayama_i", "pi"), ("mrac", None),
+                                  ("mrac", "pi")):
+            errors = [late_max_error(world_class, robot, controller, inner,
+                                     s / 1000, horizon) for s in steps]
+            text = [f"{errors[0]:.2f}"]
+            for old, new in zip(errors, errors[1:]):
+                ok = abs(new - old) <= 0.1 or abs(new - old) <= 0.2 * old
+                text.append(f"{new:.2f}" + ("" if ok else " (!)"))
+            print(f"| {robot.name} | {controller} | {inner} | "
+                  + " | ".join(text) + " |", flush=True)
 
 
 if __name__ == "__main__":

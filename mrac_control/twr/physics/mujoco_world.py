@@ -51,9 +51,14 @@ class MujocoWorld:
     A context manager: entering builds the model (the robot standing on
     the ground at `posture`, its lowest collision point at z = 0) and
     lets it settle for `SETTLE_TIME` with the wheels held; leaving frees
-    it. The solver settings are the class attributes below, chosen by a
-    convergence check (halving the step changes open-loop and tracking
-    results by less than 20 % or 0.1 cm; see the physics notes).
+    it. The solver settings are the class attributes below, chosen by
+    the convergence check of ``benchmarks/mujoco_step.py``: from 0.25 ms
+    to 0.125 ms the two-wheel robot's open-loop and tracking results
+    change by less than 20 % or 0.1 cm; a skid steer's do not converge
+    (the Husky's turn grows by about 15 % per halving: MuJoCo's soft
+    contacts lift a sliding wheel, measured as hops, by an amount that
+    shrinks with the step), and 0.125 ms would cost over 2 s of CPU per
+    40 s run. A 40 s run at 50 Hz costs about 1.2-1.5 s.
 
     Parameters
     ----------
