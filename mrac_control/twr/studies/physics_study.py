@@ -406,7 +406,7 @@ def physics_study(robots=("husky",), engines=("bullet",), controllers=None,
 
     from ..physics import PHYSICS_ENGINES
 
-    engines = _names(engines, PHYSICS_ENGINES, "engines")
+    engines = _names(engines, dict.fromkeys(PHYSICS_ENGINES), "engines")
     robots = tuple(_robot(r) for r in ((robots,) if isinstance(
         robots, str) else robots))
     if not robots:
