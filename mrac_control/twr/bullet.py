@@ -15,9 +15,9 @@ with the signals of `mrac_control.twr.simulate`, so
 The Husky is one robot of `mrac_control.twr.physics` (its
 `~mrac_control.twr.physics.husky`), and `simulate_bullet` is
 `~mrac_control.twr.physics.simulate_physics` on it with the options of
-`HuskyOptions`: the same numbers, bit for bit. Needs the optional extra ``bullet`` (``pip install
-"mrac_control[bullet]"``); `mrac_control.twr` does not import this
-module.
+`HuskyOptions`: the same numbers, bit for bit. Needs the optional extra
+``bullet`` (``pip install "mrac_control[bullet]"``); `mrac_control.twr`
+does not import this module.
 """
 
 from .models.bullet_world import (HuskyGeometry, HuskyOptions,
@@ -25,10 +25,10 @@ from .models.bullet_world import (HuskyGeometry, HuskyOptions,
                                   husky_geometry_of, husky_physics_options,
                                   husky_robot)
 from .physics.recorder import DEMAND_BOUND, PHYSICS_OUTPUTS
-from .physics.run import HeldCommand, _simulate
+from .physics.run import HeldCommand, _simulate  # noqa: F401 (its old home)
 
 __all__ = ["simulate_bullet", "husky_geometry", "HuskyOptions",
-           "HuskyGeometry", "HeldCommand", "BULLET_OUTPUTS", "DEMAND_BOUND"]
+           "HuskyGeometry", "BULLET_OUTPUTS", "DEMAND_BOUND"]
 
 #: Outputs after `TRACKING_OUTPUTS` and `CONTROL_OUTPUTS`: true posture
 #: (heading continuous), measured body velocities, the applied (clipped)
@@ -137,7 +137,7 @@ def simulate_bullet(controller, trajectory, horizon=None, *, sample_time=None,
     >>> from mrac_control.twr.bullet import simulate_bullet
     >>> run = simulate_bullet("kanayama", twr.circle(radius=4, speed=0.8),
     ...                       horizon=2.0)
-    >>> bool(run.flipped)
+    >>> run.info["flipped"]
     False
     """
     robot = as_husky_options(robot)

@@ -69,7 +69,7 @@ def test_public_packages_are_the_documented_ones():
         "mrac_control.kernel", "mrac_control.sim", "mrac_control.twr",
         "mrac_control.twr.batch", "mrac_control.twr.control",
         "mrac_control.twr.metrics", "mrac_control.twr.models",
-        "mrac_control.twr.plots", "mrac_control.twr.studies",
+        "mrac_control.twr.physics", "mrac_control.twr.plots", "mrac_control.twr.studies",
         "mrac_control.twr.sweeps", *PUBLIC_MODULES]
     pages = {path.stem for path in (DOCS / "api").glob("*.rst")}
     assert pages == {"index", "core", "twr", "metrics", "batch", "studies",

@@ -9,7 +9,9 @@ application moved into ``twr/``, 174 after, 170 once `simulate` took
 the loop entry points and the kernel its `Layout`, 171 once the sampled
 loop became a mode of `simulate`: `sampled_response` gave way to the
 `sampled_system` factory and the `SampledSystem` it returns, 172 with
-`block_info`).
+`block_info`, 182 with `mrac_control.twr.physics`, any robot on a physics
+engine; its `HeldCommand` moved there from ``mrac_control.twr.bullet``,
+which keeps the name for old code).
 """
 
 import importlib
@@ -82,6 +84,10 @@ PUBLIC = {
         "settling_time", "signal", "tracking_error_stats",
         "tracking_metrics", "tracking_summary", "true_position_error"],
     "mrac_control.twr.models": [],
+    "mrac_control.twr.physics": [
+        "caster_robot", "DriveGeometry", "engine_available", "HeldCommand",
+        "husky", "PHYSICS_ENGINES", "PhysicsOptions", "Robot",
+        "robot_geometry", "simulate_physics"],
     "mrac_control.twr.plots": [
         "plot_gains", "plot_paths", "plot_postures",
         "plot_robot_paths", "plot_wheel_speeds"],
@@ -98,7 +104,7 @@ PUBLIC = {
 #: Public names of the modules with their own API page.
 MODULES = {
     "mrac_control.twr.bullet": [
-        "BULLET_OUTPUTS", "DEMAND_BOUND", "HeldCommand",
+        "BULLET_OUTPUTS", "DEMAND_BOUND",
         "husky_geometry", "HuskyGeometry", "HuskyOptions",
         "simulate_bullet"],
     "mrac_control.twr.studies.husky": [
@@ -112,7 +118,7 @@ MODULES = {
 }
 
 #: Number of public names of the packages, and of the modules.
-TOTAL, MODULE_TOTAL = 172, 20
+TOTAL, MODULE_TOTAL = 182, 19
 
 
 @pytest.mark.parametrize("package", public_packages(),

@@ -65,9 +65,9 @@ class DriveGeometry(NamedTuple):
     Parameters
     ----------
     wheel_radius : float
-        R (m).
+        Wheel radius R (m).
     track_width : float
-        b (m), the left wheels' mean y minus the right ones'.
+        Track b (m), the left wheels' mean y minus the right ones'.
     wheelbase : float
         Largest minus smallest x of the driven wheels (m), 0 for two.
     left, right : tuple of str

@@ -102,6 +102,7 @@ def robot_geometry(robot=None, engine="bullet"):
     Returns
     -------
     DriveGeometry
+        Wheels, R, b, limits and masses.
 
     Raises
     ------

@@ -132,6 +132,7 @@ class Robot:
         Returns
         -------
         Robot
+            The changed description.
         """
         return dataclasses.replace(self, **changes)
 
@@ -165,6 +166,7 @@ def husky():
     Returns
     -------
     Robot
+        Its description: ``husky/husky.urdf`` with Clearpath's limits.
     """
     return Robot("husky/husky.urdf", max_speed=1.0, max_turn_rate=2.0,
                  motor_torque=50.0, friction=1.0, name="husky")
@@ -180,6 +182,7 @@ def caster_robot():
     Returns
     -------
     Robot
+        Its description: ``caster_robot.urdf``, all else from the model.
     """
     return Robot("caster_robot.urdf", name="caster_robot")
 
@@ -198,6 +201,7 @@ def model_path(robot):
     Returns
     -------
     str
+        The file's absolute path.
 
     Raises
     ------

@@ -301,7 +301,7 @@ def simulate_physics(controller, trajectory, horizon=None, *, robot=None,
     >>> run = physics.simulate_physics(
     ...     "kanayama", twr.circle(radius=2, speed=0.5), horizon=1.0,
     ...     robot=physics.caster_robot())
-    >>> run.engine, bool(run.flipped)
+    >>> run.engine, run.info["flipped"]
     ('bullet', False)
     """
     return _simulate(controller, trajectory, horizon, robot, engine,
