@@ -288,7 +288,8 @@ class BulletWorld:
             position, orientation = pybullet.multiplyTransforms(
                 position, orientation,
                 *pybullet.invertTransform(*self._inertial))
-            linear = linear + np.cross(angular, np.array(position) - com)
+            (a, b, c), (d, e, f) = angular, np.array(position) - com
+            linear = linear + (b * f - c * e, c * d - a * f, a * e - b * d)
         return np.array(position), orientation, linear, angular
 
     def _com(self):
@@ -374,4 +375,5 @@ class BulletWorld:
         speeds = [s * j[1] for s, j in zip(g.signs, joints)]
         n = len(g.left)
         return np.array([position[0], position[1], yaw, u, r, tilt,
-                         np.mean(speeds[n:]), np.mean(speeds[:n])])
+                         sum(speeds[n:]) / len(g.right),
+                         sum(speeds[:n]) / n])
