@@ -76,7 +76,7 @@ def run(args):
                                            husky_study)
 
     try:                        # the module, not a package attribute
-        importlib.import_module("..twr.models.bullet_world", __package__)
+        importlib.import_module("..twr.bullet", __package__)
     except ImportError as exc:
         print(f"mrac-twr bullet: error: {exc}", file=sys.stderr)
         return 2

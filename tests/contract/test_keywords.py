@@ -30,6 +30,7 @@ from _public import public_packages
 
 import mrac_control as mc
 from mrac_control import twr
+from mrac_control.twr import physics
 
 KEY = "not_a_keyword"
 EYE2, EYE3 = np.eye(2), np.eye(3)
@@ -103,6 +104,7 @@ T, E, C = P + "twr.", P + "examples.", P + "cli."
 M, PL, S = T + "metrics.", T + "plots.", T + "studies."
 B, SW = T + "batch.", T + "sweeps."
 K = P + "kernel."
+PH = P + "twr.physics."
 
 #: Minimal arguments of every public callable (lambdas: built on use).
 ARGS = {
@@ -280,6 +282,18 @@ ARGS = {
     E + "l1_benchmark": lambda: a(),
     E + "astrom_mit": lambda: a(),
     E + "astrom_lyapunov": lambda: a(),
+    # --- twr.physics (no engine is loaded: the keyword fails first) -------
+    PH + "Robot": lambda: a("x.urdf"),
+    PH + "Robot.replace": lambda: a(physics.Robot("x.urdf")),
+    PH + "husky": lambda: a(),
+    PH + "caster_robot": lambda: a(),
+    PH + "DriveGeometry": lambda: a(0.1, 0.4, 0.0, ("l",), ("r",),
+                                    (1.0, 1.0), 1.0, 5.0, 2.0),
+    PH + "robot_geometry": lambda: a(),
+    PH + "simulate_physics": lambda: a("kanayama", twr.circle()),
+    PH + "PhysicsOptions": lambda: a(),
+    PH + "HeldCommand": lambda: a(0.1, 0.0),
+    PH + "engine_available": lambda: a("bullet"),
     # --- cli --------------------------------------------------------------
     C + "main": lambda: a(["--help"]),
     C + "build_parser": lambda: a(),

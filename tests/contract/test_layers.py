@@ -7,7 +7,8 @@ tools) -> ``sim`` and ``engine`` (simulation service, generated code) ->
 the robot application ``twr`` (beside ``examples``) -> ``cli``. Inside
 ``twr`` the sub-layers are ``twr.models`` (robots) -> ``twr.control``
 (controllers) -> ``twr`` (its own modules: loop, scenarios, simulate,
-...) -> ``twr.metrics`` -> ``twr.plots`` and ``twr.batch`` ->
+...) -> ``twr.metrics`` and ``twr.physics`` (physics-engine robots; the
+Husky's ``twr.bullet`` is its face) -> ``twr.plots`` and ``twr.batch`` ->
 ``twr.sweeps`` and ``twr.studies``, then ``twr.face`` (``twr``'s
 ``__init__``, which re-exports the names of the lower sub-layers and
 imports the subnamespaces). A module imports only from its own folder,
@@ -27,12 +28,13 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2] / "mrac_control"
 ORDER = {"core": 0, "kernel": 1, "blocks": 2, "design": 2, "sim": 3,
          "engine": 3, "face": 4, "examples": 5, "twr.models": 5,
-         "twr.control": 6, "twr": 7, "twr.metrics": 8, "twr.plots": 9,
+         "twr.control": 6, "twr": 7, "twr.metrics": 8, "twr.physics": 8,
+         "twr.plots": 9,
          "twr.batch": 9, "twr.sweeps": 10, "twr.studies": 10,
          "twr.face": 11, "cli": 12}
 #: Folders of the robot application with a sub-layer of their own.
-TWR_FOLDERS = ("models", "control", "metrics", "plots", "batch", "sweeps",
-               "studies")
+TWR_FOLDERS = ("models", "control", "metrics", "physics", "plots", "batch",
+               "sweeps", "studies")
 #: Folders of the same layer that a folder may import from.
 SIBLINGS = {"blocks": {"design"}, "design": {"blocks"}, "engine": {"sim"},
             "sim": {"engine"}}
@@ -45,6 +47,8 @@ def layer(module):
         return "face"
     if module == "mrac_control.twr":          # twr's re-exports
         return "twr.face"
+    if module == "mrac_control.twr.bullet":   # the Husky over the physics
+        return "twr.physics"
     parts = module.split(".")
     if len(parts) > 2 and parts[1] == "twr" and parts[2] in TWR_FOLDERS:
         return f"twr.{parts[2]}"

@@ -84,7 +84,7 @@ ISSUE_MODULES = (
 ISSUE_WEIGHT = 4.0
 #: Modules not sampled: re-exports, and code that needs pybullet.
 SKIP = ("__init__.py", "__main__.py", "cli/bullet.py", "twr/bullet.py",
-        "twr/models/bullet_world.py")
+        "twr/physics/bullet_world.py", "twr/physics/mujoco_world.py")
 #: Test files of a module where the name heuristic of `tests_for` misses.
 TESTS = {
     "_validation.py": ("test_validation", "test_bad_input", "test_value_checks",

@@ -32,7 +32,7 @@ from scipy.integrate import trapezoid
 
 from ..._validation import as_positive_scalar, as_vector, check_keywords
 from ..bullet import HeldCommand, husky_geometry, simulate_bullet
-from ..models.bullet_world import as_husky_options
+from ..bullet import as_husky_options
 from ..models.robot import RobotOptions
 from ..trajectories import straight_line
 

@@ -258,7 +258,7 @@ def husky_study(controllers=None, trajectories=("circle", "figure-eight"),
     """
     from tqdm import tqdm
 
-    from ..models.bullet_world import as_husky_options
+    from ..bullet import as_husky_options
 
     controllers = HUSKY_CONTROLLERS if controllers is None else _names(
         controllers, CONTROLLERS, "controllers")
