@@ -92,9 +92,14 @@ def test_r2d2_is_refused_its_wheels_spin_about_x():
                              right_wheels=["head_swivel"]))
 
 
-def test_missing_file_and_other_formats():
+def test_missing_file_and_other_formats(tmp_path):
     with pytest.raises(ValueError, match="model: no file 'no/such.urdf'"):
         robot_geometry(Robot("no/such.urdf"))
+    mjcf = tmp_path / "robot.xml"
+    mjcf.write_text("<mujoco/>")
+    with pytest.raises(ValueError, match="model: the Bullet engine loads "
+                       "URDF files"):
+        robot_geometry(Robot(mjcf))
 
 
 def test_payload_is_added_to_the_base():
