@@ -256,20 +256,17 @@ class BulletWorld:
 
     def _place(self):
         """Lift the model onto the ground, put the tracked point at posture."""
-        lowest = min(self._call(pybullet.getAABB, self.body, k)[0][2]
-                     for k in range(-1, len(self.joints))
-                     if self._call(pybullet.getCollisionShapeData,
-                                   self.body, k))
+        lowest = min((self._call(pybullet.getAABB, self.body, k)[0][2]
+                      for k in range(-1, len(self.joints))
+                      if self._call(pybullet.getCollisionShapeData,
+                                    self.body, k)), default=0.0)
         lift = -lowest if lowest < -SPAWN_TOLERANCE else 0.0
         x, y, yaw = self.posture
-        self._offset = np.zeros(3)
-        if self.robot.tracked_point == "com":
+        if self.robot.tracked_point == "com":    # the origin, moved back
             position, _ = self._com()
-            self._offset = position - self._origin()[0]
-            x -= math.cos(yaw) * self._offset[0] - math.sin(yaw) * \
-                self._offset[1]
-            y -= math.sin(yaw) * self._offset[0] + math.cos(yaw) * \
-                self._offset[1]
+            dx, dy, _ = position - self._origin()[0]
+            x -= math.cos(yaw) * dx - math.sin(yaw) * dy
+            y -= math.sin(yaw) * dx + math.cos(yaw) * dy
         frame = ([x, y, lift], pybullet.getQuaternionFromEuler([0.0, 0.0,
                                                                 yaw]))
         if self._inertial != _IDENTITY:
