@@ -14,13 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..._validation import (as_finite_scalar, as_positive_scalar,
-                            as_sample_time, as_vector)
+from ..._validation import as_positive_scalar, as_sample_time, as_vector
 from ..control.registry import CONTROLLERS
 from ..feasibility import check_feasibility
 from ..models.limits import CommandLimits
 from ..models.noise import as_seed
-from ..models.posture import wrapped
 from ..stepping import TrackingController
 from ..trajectories import Trajectory
 from ..trajectory_scenario import trajectory_scenario

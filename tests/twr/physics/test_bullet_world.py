@@ -10,15 +10,12 @@ limits 10 rad/s and 2 N m, 6.0 kg of which the chassis 4.5 kg) and the
 robot written below. Runs are open loop (`HeldCommand`), 2-3 s.
 """
 
-import math
-
 import numpy as np
 import pytest
 
 pytest.importorskip("pybullet")
 
 from mrac_control import twr  # noqa: E402
-from mrac_control.twr import physics  # noqa: E402
 from mrac_control.twr.physics import (HeldCommand, PhysicsOptions,  # noqa
                                       Robot, caster_robot, husky,
                                       robot_geometry, simulate_physics)
