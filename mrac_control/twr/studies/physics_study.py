@@ -260,14 +260,14 @@ def physics_metrics(response, late_fraction=0.25):
 
 def _robot(value):
     """A `Robot` from a shipped robot's name or a `Robot`."""
-    from .. import physics
+    from ..physics import Robot, caster_robot, husky
 
-    if isinstance(value, physics.Robot):
+    if isinstance(value, Robot):
         return value
     if not isinstance(value, str):
         raise TypeError(f"robots: expected names or Robot descriptions, got "
                         f"{type(value).__name__}")
-    factory = {"husky": physics.husky, "caster": physics.caster_robot}
+    factory = {"husky": husky, "caster": caster_robot}
     return lookup(factory, value, "robots")()
 
 
