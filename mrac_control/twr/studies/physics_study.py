@@ -505,7 +505,7 @@ def target_table(table, target=0.01, factor=1.5, floor=1e-3):
     """
     rows = []
     usable = table[~table["diverged"].astype(bool)
-                   & (table["converged"].fillna(True).astype(bool))]
+                   & table["converged"].ne(False)]
     for (robot, engine, case), group in usable.groupby(
             ["robot", "engine", "case"], sort=False):
         family = group["controller"].map(_is_mrac)
