@@ -15,8 +15,10 @@ from . import mrac as mrac
 from . import baselines as baselines
 from . import integral as integral
 from . import adaptive_variants as adaptive_variants
+from . import adaptive_integral as adaptive_integral
 
 #: The controller modules: importing them registered their controllers.
-CONTROLLER_MODULES = (mrac, baselines, integral, adaptive_variants)
+CONTROLLER_MODULES = (mrac, baselines, integral, adaptive_variants,
+                      adaptive_integral)
 
 __all__ = []
