@@ -16,8 +16,8 @@ __all__ = ["SCENARIOS", "CONTROLLERS", "DEFAULT_SCENARIOS",
 SCENARIOS = ("circle_far", "circle_reversed", "line", "paper")
 #: ``sorted(mrac_control.twr.CONTROLLERS)``.
 CONTROLLERS = ("kanayama", "kanayama_i", "lqi", "lqr", "mrac", "mrac_bias",
-               "mrac_feedforward", "mrac_matched", "mrac_matched_bias",
-               "mrac_saturation", "place")
+               "mrac_feedforward", "mrac_integral", "mrac_matched",
+               "mrac_matched_bias", "mrac_saturation", "place")
 #: `mrac_control.twr.studies.comparison.DEFAULT_SCENARIOS`.
 DEFAULT_SCENARIOS = ("paper", "line", "circle_far", "circle_reversed")
 #: `mrac_control.twr.studies.comparison.DEFAULT_CONTROLLERS`.

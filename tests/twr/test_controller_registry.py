@@ -19,7 +19,7 @@ from mrac_control.twr.control import registry
 DOCS = pathlib.Path(__file__).resolve().parents[2] / "docs"
 PACKAGE = ["mrac", "mrac_saturation", "lqr", "place", "kanayama", "lqi",
            "kanayama_i", "mrac_bias", "mrac_feedforward", "mrac_matched",
-           "mrac_matched_bias"]
+           "mrac_matched_bias", "mrac_integral"]
 
 
 @pytest.fixture
@@ -36,7 +36,7 @@ def _zero_law(name="zero"):
                  outputs=["u[0]", "u[1]"], name=name)
 
 
-def test_the_package_registers_its_eleven_controllers():
+def test_the_package_registers_its_twelve_controllers():
     assert sorted(twr.CONTROLLERS) == sorted(PACKAGE)
 
 

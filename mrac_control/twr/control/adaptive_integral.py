@@ -56,13 +56,15 @@ __all__ = ["integral_augmented_model", "position_integrator",
 
 #: The parameter vector of `position_integrator`: the limits.
 INTEGRATOR_LAYOUT = Layout("mrac_integrator", *LIMIT_FIELDS)
+_S = INTEGRATOR_LAYOUT.slots
 _INPUTS = list(ERROR_LABELS) + ["u_b", "r_b", "u[0]", "u[1]"]
 
 
 @jitable
 def _integrator_update(t, x, u, theta, dz):
     """dz = (x_e, y_e) unless the demand (u_b - u_1, r_b - u_2) is clipped."""
-    integrate_unless_clipped(u[:5], u[5:7], theta[0], theta[1], dz)
+    integrate_unless_clipped(u[:5], u[5:7], theta[_S.limit_speed],
+                             theta[_S.limit_turn_rate], dz)
 
 
 @jitable

@@ -1,0 +1,111 @@
+"""The MRAC family on the Bullet Husky: an inner loop never makes it worse.
+
+Short runs (10 s) of the 4 m circle at 0.8 m/s, started 1 m to the
+right, built for the Husky's limits: each MRAC variant with the PI
+inner loop ends no farther off than without it, and none diverges with
+a 40 kg payload or at a 0.05 s sample time. `mrac_integral`'s reference
+model is the LQI closed loop, checked against its closed form.
+"""
+
+import numpy as np
+import pytest
+
+from mrac_control import twr
+from mrac_control.twr.control.adaptive_integral import (
+    integral_augmented_model, position_integrator)
+from mrac_control.twr.control.integral import lqi_gains
+
+VARIANTS = ["mrac", "mrac_bias", "mrac_feedforward", "mrac_matched",
+            "mrac_matched_bias", "mrac_integral"]
+HORIZON = 10.0
+
+
+def test_the_reference_model_is_the_lqi_closed_loop():
+    u_b, r_b = 0.8, 0.2
+    Am, Bm, K = integral_augmented_model(u_b, r_b)
+    Kx, Ki = lqi_gains(u_b, r_b)
+    A = np.zeros((5, 5))
+    A[0, 1], A[1, 0], A[1, 2] = r_b, -r_b, u_b   # eq. 19 at (u_b, r_b)
+    A[3, 0] = A[4, 1] = 1.0                      # z' = (x_e, y_e)
+    B = np.zeros((5, 2))
+    B[0, 0] = B[2, 1] = 1.0
+    np.testing.assert_allclose(K, np.hstack([Kx, Ki]))
+    np.testing.assert_allclose(Bm, B)
+    np.testing.assert_allclose(Am, A - B @ K)
+    assert np.all(np.linalg.eigvals(Am).real < 0)
+
+
+def test_the_integrator_stops_while_the_demand_is_clipped():
+    block = position_integrator(twr.CommandLimits(1.0, 2.0))
+    z = np.zeros(2)
+    inside = block.updfcn(0.0, z, [0.1, -0.2, 0.0, 0.8, 0.2, 0.0, 0.0],
+                          block.params)
+    # u_b - u_1 = 0.8 - (-0.5) = 1.3 m/s, beyond the 1 m/s limit
+    beyond = block.updfcn(0.0, z, [0.1, -0.2, 0.0, 0.8, 0.2, -0.5, 0.0],
+                          block.params)
+    np.testing.assert_allclose(inside, [0.1, -0.2])
+    np.testing.assert_allclose(beyond, [0.0, 0.0])
+
+
+def test_mrac_integral_starts_at_the_lqi_gains():
+    scenario = twr.trajectory_scenario(twr.circle(radius=4.0, speed=0.8))
+    blocks = twr.controller_blocks("mrac_integral", scenario)
+    K = integral_augmented_model(*scenario.operating_point())[2]
+    start = blocks.initial_state["mrac"]
+    np.testing.assert_allclose(start[:10], K.ravel())
+    np.testing.assert_allclose(start[10:], np.eye(2).ravel())
+
+
+# -- physics runs -----------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def bullet():
+    pytest.importorskip("pybullet")
+    from mrac_control.twr import bullet as module
+    return module
+
+
+def _late(run):
+    labels = list(run.output_labels)
+    outputs = np.asarray(run.outputs)
+    d = np.hypot(outputs[labels.index("x_e")], outputs[labels.index("y_e")])
+    t = np.asarray(run.time)
+    return float(d[t >= 0.75 * t[-1]].mean())
+
+
+def _run(bullet, name, inner, **kwargs):
+    return bullet.simulate_bullet(name, twr.circle(radius=4.0, speed=0.8),
+                                  HORIZON, offset=(0.0, -1.0, 0.0),
+                                  inner_loop=inner, **kwargs)
+
+
+@pytest.mark.parametrize("name", VARIANTS)
+def test_an_inner_loop_does_not_make_a_variant_worse(bullet, name):
+    without = _late(_run(bullet, name, None))
+    with_pi = _late(_run(bullet, name, "pi"))
+    assert with_pi <= without
+
+
+def _payload_world(bullet, mass):
+    import pybullet
+
+    class Loaded(bullet.HuskyWorld):
+        def _load(self):
+            super()._load()
+            base = pybullet.getDynamicsInfo(self.body, -1,
+                                            physicsClientId=self.client)[0]
+            pybullet.changeDynamics(self.body, -1, mass=base + mass,
+                                    physicsClientId=self.client)
+    return Loaded
+
+
+@pytest.mark.parametrize("name", VARIANTS)
+def test_no_variant_diverges_with_a_payload_or_a_coarse_sample(
+        bullet, monkeypatch, name):
+    coarse = _run(bullet, name, "pi", sample_time=0.05)
+    monkeypatch.setattr(bullet, "HuskyWorld", _payload_world(bullet, 40.0))
+    loaded = _run(bullet, name, "pi")
+    for run in (coarse, loaded):
+        assert run.divergence is None and not run.info["flipped"]
+        assert run.time[-1] == pytest.approx(HORIZON)
+        assert _late(run) < 1.0   # within 1 m of the circle: not lost
