@@ -37,7 +37,7 @@ DYNAMIC_CASES = tuple(
 #: `mrac_control.twr.studies.husky_study.HUSKY_CONTROLLERS`.
 HUSKY_CONTROLLERS = ("mrac", "lqr", "place", "kanayama", "lqi", "kanayama_i",
                      "mrac_bias", "mrac_feedforward", "mrac_matched",
-                     "mrac_matched_bias")
+                     "mrac_matched_bias", "mrac_integral")
 #: The names of `mrac_control.twr.studies.husky_study.HUSKY_TRAJECTORIES`.
 HUSKY_TRAJECTORIES = ("circle", "figure-eight")
 #: `mrac_control.twr.studies.husky_study.HUSKY_INNER_LOOPS`.

@@ -153,7 +153,7 @@ def mrac_integral_controller(scenario, Q=None, R=None, Qi=None,
     Returns
     -------
     ControllerBlocks
-        The integrator, the law and the reference model.
+        The law, the integrator and the reference model.
     """
     scenario = scenario.check()
     Am, Bm, K = integral_augmented_model(*scenario.operating_point(), Q, R,
@@ -182,5 +182,5 @@ def mrac_integral_controller(scenario, Q=None, R=None, Qi=None,
                 name: np.concatenate([np.ravel(K), np.ravel(K2_0), W_0]),
                 refmodel.name: xm0}
 
-    return ControllerBlocks((integrator, law, refmodel), state_of(scenario),
+    return ControllerBlocks((law, integrator, refmodel), state_of(scenario),
                             state_of)
