@@ -12,7 +12,7 @@ import pytest
 
 from mrac_control import twr
 from mrac_control.twr.control.adaptive_integral import (
-    integral_augmented_model, position_integrator)
+    integral_augmented_model, integral_design_weights, position_integrator)
 from mrac_control.twr.control.integral import lqi_gains
 
 VARIANTS = ["mrac", "mrac_bias", "mrac_feedforward", "mrac_matched",
@@ -47,10 +47,21 @@ def test_the_integrator_stops_while_the_demand_is_clipped():
     np.testing.assert_allclose(beyond, [0.0, 0.0])
 
 
+def test_the_design_weights_follow_brysons_rule():
+    Q, R, Qi = integral_design_weights(twr.CommandLimits(1.0, 2.0))
+    np.testing.assert_allclose(Q, 100.0 * np.eye(3))    # 1 / (0.1 m)^2
+    np.testing.assert_allclose(Qi, 100.0 * np.eye(2))   # 1 / (0.1 m s)^2
+    np.testing.assert_allclose(R, np.diag([1.0, 0.25]))  # 1/(1 m/s)^2, 1/(2 rad/s)^2
+    np.testing.assert_allclose(integral_design_weights()[1], np.eye(2))
+
+
 def test_mrac_integral_starts_at_the_lqi_gains():
-    scenario = twr.trajectory_scenario(twr.circle(radius=4.0, speed=0.8))
+    limits = twr.CommandLimits(1.0, 2.0)
+    scenario = twr.trajectory_scenario(twr.circle(radius=4.0, speed=0.8)
+                                       ).replace(limits=limits)
     blocks = twr.controller_blocks("mrac_integral", scenario)
-    K = integral_augmented_model(*scenario.operating_point())[2]
+    K = integral_augmented_model(*scenario.operating_point(), 100.0,
+                                 np.diag([1.0, 0.25]), 100.0)[2]
     start = blocks.initial_state["mrac"]
     np.testing.assert_allclose(start[:10], K.ravel())
     np.testing.assert_allclose(start[10:], np.eye(2).ravel())

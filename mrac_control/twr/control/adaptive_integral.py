@@ -52,7 +52,12 @@ from .integral import INTEGRATED, integrate_unless_clipped, lqi_gains
 from .registry import register
 
 __all__ = ["integral_augmented_model", "position_integrator",
-           "INTEGRATOR_LAYOUT"]
+           "integral_design_weights", "INTEGRATOR_LAYOUT", "ERROR_SCALE"]
+
+#: Bryson's rule for the design of `mrac_integral_controller`: the error
+#: (0.1 m, 0.1 m, 0.1 rad) and integral (0.1 m s) at which a correction
+#: may use a whole limit: weights 1 / 0.1^2 = 100.
+ERROR_SCALE = 0.1
 
 #: The parameter vector of `position_integrator`: the limits.
 INTEGRATOR_LAYOUT = Layout("mrac_integrator", *LIMIT_FIELDS)
@@ -127,6 +132,32 @@ def integral_augmented_model(u_b, r_b, Q=None, R=None, Qi=None):
     return A - Bm @ gain, Bm, gain
 
 
+def integral_design_weights(limits=None):
+    r"""Return the LQI weights (Q, R, Qi) of `mrac_integral_controller`.
+
+    Bryson's rule: each error and input weighted by the inverse square
+    of its largest acceptable value, :math:`Q = Q_i = I /` `ERROR_SCALE`
+    :sup:`2` and :math:`R = \operatorname{diag}(1/u_{max}^2,
+    1/r_{max}^2)` from the robot's limits (without limits R = I: 1 m/s
+    and 1 rad/s).
+
+    Parameters
+    ----------
+    limits : CommandLimits, optional
+        The robot's limits.
+
+    Returns
+    -------
+    Q : ndarray, (3, 3)
+    R : ndarray, (2, 2)
+    Qi : ndarray, (2, 2)
+    """
+    Q = np.eye(3) / ERROR_SCALE ** 2
+    R = (np.eye(2) if limits is None else
+         np.diag([1.0 / limits.speed ** 2, 1.0 / limits.turn_rate ** 2]))
+    return Q, R, np.eye(2) / ERROR_SCALE ** 2
+
+
 @register("mrac_integral")
 def mrac_integral_controller(scenario, Q=None, R=None, Qi=None,
                              name="mrac"):
@@ -134,10 +165,10 @@ def mrac_integral_controller(scenario, Q=None, R=None, Qi=None,
 
     The law reads ``x_e, y_e, psi_e, z[0], z[1]``; its reference model
     is the LQI closed loop of `integral_augmented_model` at the
-    scenario's operating point (so the gains start matched, K1(0) = [K
-    Ki], K2(0) = I, r = 0); the Lyapunov weight is ``blkdiag(scenario.Q,
-    Q_z)`` with :math:`Q_z` the mean of ``scenario.Q``'s position
-    weights on each integral. The learning rates are the scenario's
+    scenario's operating point, designed with `integral_design_weights`
+    (so the gains start matched, K1(0) = [K Ki], K2(0) = I, r = 0); the
+    Lyapunov weight is ``blkdiag(scenario.Q, Q_z)`` with :math:`Q_z` the
+    mean of ``scenario.Q``'s position weights on each integral. The learning rates are the scenario's
     ``gamma_x`` on the augmented state (a scalar, or identity), and its
     ``law_options``.
 
@@ -146,7 +177,8 @@ def mrac_integral_controller(scenario, Q=None, R=None, Qi=None,
     scenario : Scenario
         The set-up (operating point, limits, Q, learning rate).
     Q, R, Qi : float or array_like, optional
-        LQI weights of the design; default those of ``'lqi'``.
+        LQI weights of the design; default `integral_design_weights`
+        (Bryson's rule with the scenario's limits).
     name : str, optional
         Name of the law block.
 
@@ -156,6 +188,9 @@ def mrac_integral_controller(scenario, Q=None, R=None, Qi=None,
         The law, the integrator and the reference model.
     """
     scenario = scenario.check()
+    defaults = integral_design_weights(scenario.limits)
+    Q, R, Qi = (default if value is None else value
+                for value, default in zip((Q, R, Qi), defaults))
     Am, Bm, K = integral_augmented_model(*scenario.operating_point(), Q, R,
                                          Qi)
     Qs = np.asarray(scenario.Q, dtype=float)
