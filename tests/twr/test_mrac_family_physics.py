@@ -67,6 +67,17 @@ def test_mrac_integral_starts_at_the_lqi_gains():
     np.testing.assert_allclose(start[10:], np.eye(2).ravel())
 
 
+def test_a_shielded_design_shields_the_augmented_reference_model():
+    scenario = twr.trajectory_scenario(twr.circle(radius=4.0, speed=0.8)
+                                       ).replace(limits=twr.CommandLimits(
+                                           1.0, 2.0, shield=True))
+    blocks = twr.controller_blocks("mrac_integral", scenario)
+    refmodel = next(b for b in blocks.blocks if b.name == "refmodel")
+    Bm = integral_augmented_model(*scenario.operating_point())[1]
+    assert list(refmodel.input_labels)[-2:] == ["du[0]", "du[1]"]
+    np.testing.assert_allclose(np.asarray(refmodel.B)[:, -2:], Bm)
+
+
 # -- physics runs -----------------------------------------------------------
 
 @pytest.fixture(scope="module")

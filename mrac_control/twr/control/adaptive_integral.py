@@ -37,6 +37,7 @@ the linear model does not have. With the robot's limits
 them (conditional integration, as in the integral baselines).
 """
 
+import control as ct
 import numpy as np
 
 from ...blocks.gains import initial_state
@@ -45,7 +46,7 @@ from ...blocks.refmodel import lyapunov_matrix, reference_model
 from ...kernel.jit import jitable
 from ...kernel.kernel import Kernel, kernel_system
 from ...kernel.layout import Layout
-from ..models.limits import LIMIT_FIELDS, limit_params
+from ..models.limits import DEFICIT_OUTPUTS, LIMIT_FIELDS, limit_params
 from ..models.posture import ERROR_LABELS, linearized_plant
 from .controller_blocks import ControllerBlocks
 from .integral import INTEGRATED, integrate_unless_clipped, lqi_gains
@@ -158,6 +159,16 @@ def integral_design_weights(limits=None):
     return Q, R, np.eye(2) / ERROR_SCALE ** 2
 
 
+def _shielded(refmodel, Bm):
+    """The reference model that also reads the deficit du (Bm du)."""
+    return ct.ss(refmodel.A, np.hstack([refmodel.B, Bm]), refmodel.C,
+                 np.hstack([refmodel.D, np.zeros((5, 2))]),
+                 name=refmodel.name,
+                 inputs=[*refmodel.input_labels, *DEFICIT_OUTPUTS],
+                 states=list(refmodel.state_labels),
+                 outputs=list(refmodel.output_labels))
+
+
 @register("mrac_integral")
 def mrac_integral_controller(scenario, Q=None, R=None, Qi=None,
                              name="mrac"):
@@ -208,6 +219,8 @@ def mrac_integral_controller(scenario, Q=None, R=None, Qi=None,
                            + ["r[0]", "r[1]"]),
         **scenario.law_options)
     refmodel = reference_model(Am, Bm)
+    if scenario.limits is not None and scenario.limits.shield:
+        refmodel = _shielded(refmodel, Bm)
     W_0 = initial_state(law)[K.size + K2_0.size:]
 
     def state_of(run):
