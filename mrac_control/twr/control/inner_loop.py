@@ -53,34 +53,29 @@ import dataclasses
 import numpy as np
 
 from ...kernel.jit import jitable
-from ..._validation import as_positive_scalar, as_vector, lookup
+from ..._validation import as_vector, lookup
 from ...kernel.kernel import Kernel, kernel_system
-from ...kernel.layout import Layout, array, real, vector
+from ...kernel.layout import Layout, array, vector
 from ..models.limits import LIMIT_FIELDS, as_limits, clip_pair, limit_params, limited
+from .inner_adaptive import (ADAPTIVE_DEFAULTS, ADAPTIVE_LOOP_LAYOUT,
+                             DEMAND_SIGNALS, HEADING_SIGNAL,
+                             LEARNED_EFFICIENCY, MEASURED_VELOCITY,
+                             SATURATION_RULES, _positive_pair,
+                             adaptive_initial_state, adaptive_loop_output,
+                             adaptive_loop_update, velocity_adaptive_loop)
 
 __all__ = ["InnerLoop", "velocity_pi_loop", "velocity_adaptive_loop",
            "VELOCITY_LOOPS", "DEMAND_SIGNALS", "MEASURED_VELOCITY",
            "LEARNED_EFFICIENCY", "PI_GAINS", "ADAPTIVE_DEFAULTS",
            "inner_loop_block", "inner_loop_outputs", "pi_loop_update",
            "pi_loop_output", "adaptive_loop_update", "adaptive_loop_output",
-           "PI_LOOP_LAYOUT", "ADAPTIVE_LOOP_LAYOUT"]
+           "PI_LOOP_LAYOUT", "ADAPTIVE_LOOP_LAYOUT", "SATURATION_RULES",
+           "HEADING_SIGNAL", "ADAPTIVE_OPTIONS"]
 
-#: Signals the inner loop reads from the outer controller: the demand.
-DEMAND_SIGNALS = ["u_d", "r_d"]
-#: Robot A's measured body velocities the inner loop closes on.
-MEASURED_VELOCITY = ["u_a_true", "r_a_true"]
-#: Further outputs of the adaptive loop: the learned efficiencies.
-LEARNED_EFFICIENCY = ["Lambda_u", "Lambda_r"]
 #: Default gains of `velocity_pi_loop`: (kp_u, kp_r) and (ki_u, ki_r).
 #: The turn channel's integral gain is large because a skid-steer robot
 #: turns at a small, varying fraction of the commanded rate.
 PI_GAINS = {"kp": (0.5, 1.0), "ki": (10.0, 20.0)}
-#: Defaults of `velocity_adaptive_loop`: lag a (1/s), learning rates
-#: (gamma_u, gamma_r) and the bounds of the learned efficiency. On the
-#: Bullet Husky gamma_r = 2000 follows its heading-dependent efficiency
-#: more closely on the circle but loses the figure eight; 200 keeps both.
-ADAPTIVE_DEFAULTS = {"bandwidth": 10.0, "gamma": (20.0, 200.0),
-                     "efficiency_bounds": (0.05, 2.0)}
 
 
 def _pair(value, name):
@@ -92,14 +87,6 @@ def _pair(value, name):
 PI_LOOP_LAYOUT = Layout("pi_loop", array("inner_kp", 2, check=_pair),
                         array("inner_ki", 2, check=_pair), *LIMIT_FIELDS)
 _P = PI_LOOP_LAYOUT.slots
-#: The parameter vector of `velocity_adaptive_loop`: the lag a, the
-#: learning rates (gamma_u, gamma_r), the bounds (Lambda_min,
-#: Lambda_max) of the learned efficiency and the limits.
-ADAPTIVE_LOOP_LAYOUT = Layout(
-    "adaptive_loop", real("inner_bandwidth", check=as_positive_scalar),
-    array("inner_gamma", 2, check=_pair),
-    array("inner_efficiency_bounds", 2, check=_pair), *LIMIT_FIELDS)
-_A = ADAPTIVE_LOOP_LAYOUT.slots
 
 
 @jitable
@@ -138,89 +125,7 @@ def pi_loop_update(t, x, u, theta, dz):
     dz[1] = 0.0 if _frozen(raw_r, e_r, r_max, on) else e_r
 
 
-@jitable
-def adaptive_loop_output(t, x, u, theta, y):
-    """Write the clipped command c = k d and the efficiencies 1 / k.
-
-    x = (u_m, r_m, k_u, k_r); u = (u_d, r_d, u_a_true, r_a_true);
-    theta: `ADAPTIVE_LOOP_LAYOUT`.
-    """
-    k_min, k_max = _gain_bounds(theta)
-    k_u = _bounded(x[2], k_min, k_max)
-    k_r = _bounded(x[3], k_min, k_max)
-    c_u = k_u * u[0]
-    c_r = k_r * u[1]
-    u_max, r_max = theta[_A.limit_speed], theta[_A.limit_turn_rate]
-    if limited(u_max, r_max):
-        c_u, c_r = clip_pair(c_u, c_r, u_max, r_max)
-    y[0] = c_u
-    y[1] = c_r
-    y[2] = 1.0 / k_u
-    y[3] = 1.0 / k_r
-
-
-@jitable
-def _gain_bounds(theta):
-    """Return (k_min, k_max) = (1 / Lambda_max, 1 / Lambda_min)."""
-    bounds = vector(theta, _A.inner_efficiency_bounds, 2)
-    return 1.0 / bounds[1], 1.0 / bounds[0]
-
-
-@jitable
-def _bounded(k, k_min, k_max):
-    """The gain in use: the state clamped to [k_min, k_max].
-
-    The projection keeps the continuous state there; a sampled (Euler)
-    step may overshoot a bound by one step, never the gain in use.
-    """
-    return min(max(k, k_min), k_max)
-
-
-@jitable
-def _projected(rate, k, k_min, k_max):
-    """The rate of k, zeroed where it would leave [k_min, k_max]."""
-    if (k >= k_max and rate > 0.0) or (k <= k_min and rate < 0.0):
-        return 0.0
-    return rate
-
-
-@jitable
-def adaptive_loop_update(t, x, u, theta, dx):
-    """Write the reference model's and the gains' derivatives.
-
-    The reference model is driven by the demand the delivered command
-    realises, :math:`c_j / k_j` (:math:`= d_j` unless clipped).
-    """
-    a = theta[_A.inner_bandwidth]
-    gamma = vector(theta, _A.inner_gamma, 2)
-    k_min, k_max = _gain_bounds(theta)
-    u_max, r_max = theta[_A.limit_speed], theta[_A.limit_turn_rate]
-    on = limited(u_max, r_max)
-    for j in range(2):
-        k = _bounded(x[2 + j], k_min, k_max)
-        c = k * u[j]
-        if on:
-            limit = u_max if j == 0 else r_max
-            c = min(max(c, -limit), limit)
-        demand = c / k
-        dx[j] = a * (demand - x[j])
-        error = u[2 + j] - x[j]
-        dx[2 + j] = _projected(-gamma[j] * error * demand, x[2 + j],
-                               k_min, k_max)
-
-
 _PI = Kernel(pi_loop_update, pi_loop_output, PI_LOOP_LAYOUT.packing(None))
-_ADAPTIVE = Kernel(adaptive_loop_update, adaptive_loop_output,
-                   ADAPTIVE_LOOP_LAYOUT.packing(None), feedthrough=(0, 1))
-
-
-def _positive_pair(value, name, allow_zero=False):
-    pair = as_vector(value, name, 2)
-    if np.any(pair < 0) or (not allow_zero and np.any(pair == 0)):
-        bound = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{name}: entries must be {bound}, got "
-                         f"{pair.tolist()}")
-    return pair
 
 
 def velocity_pi_loop(kp=None, ki=None, limits=None, name="inner"):
@@ -262,55 +167,10 @@ def velocity_pi_loop(kp=None, ki=None, limits=None, name="inner"):
                          name=name)
 
 
-def velocity_adaptive_loop(bandwidth=None, gamma=None, efficiency_bounds=None,
-                           limits=None, name="inner"):
-    """Create the adaptive inner velocity loop (see the module).
-
-    Parameters
-    ----------
-    bandwidth : float, optional
-        The lag a (1/s) of the velocity model and its reference model,
-        > 0; default ``ADAPTIVE_DEFAULTS['bandwidth']`` (10).
-    gamma : pair of float, optional
-        Learning rates (gamma_u, gamma_r), > 0; default
-        ``ADAPTIVE_DEFAULTS['gamma']``.
-    efficiency_bounds : pair of float, optional
-        (Lambda_min, Lambda_max), 0 < min < 1 < max: the projection's
-        bounds on the learned efficiencies; default (0.05, 2).
-    limits : CommandLimits, optional
-        Clip the command to them (the reference model then follows the
-        demand the clipped command realises).
-    name : str, optional
-        Block name. Default ``'inner'``.
-
-    Returns
-    -------
-    control.NonlinearIOSystem
-        Inputs ``u_d, r_d, u_a_true, r_a_true``; states ``u_m, r_m,
-        k_u, k_r`` (start them at ``(0, 0, 1, 1)``: at rest, the nominal
-        robot); outputs ``u_a, r_a, Lambda_u, Lambda_r``.
-    """
-    bandwidth = as_positive_scalar(ADAPTIVE_DEFAULTS["bandwidth"]
-                                   if bandwidth is None else bandwidth,
-                                   "bandwidth")
-    gamma = _positive_pair(ADAPTIVE_DEFAULTS["gamma"] if gamma is None
-                           else gamma, "gamma")
-    bounds = _positive_pair(ADAPTIVE_DEFAULTS["efficiency_bounds"]
-                            if efficiency_bounds is None
-                            else efficiency_bounds, "efficiency_bounds")
-    if not bounds[0] < 1.0 < bounds[1]:
-        raise ValueError(f"efficiency_bounds: expected min < 1 < max (the "
-                         f"nominal robot inside), got {bounds.tolist()}")
-    params = {"inner_bandwidth": bandwidth, "inner_gamma": gamma,
-              "inner_efficiency_bounds": bounds,
-              **limit_params(as_limits(limits))}
-    return kernel_system(_ADAPTIVE, params,
-                         inputs=DEMAND_SIGNALS + MEASURED_VELOCITY,
-                         outputs=["u_a", "r_a", *LEARNED_EFFICIENCY],
-                         states=["u_m", "r_m", "k_u", "k_r"],
-                         gains=["k_u", "k_r"], name=name)
-
-
+#: Options of `velocity_adaptive_loop` an `InnerLoop` takes.
+ADAPTIVE_OPTIONS = ("bandwidth", "gamma", "efficiency_bounds", "saturation",
+                    "leakage", "dead_zone", "harmonics", "heading_period",
+                    "rate_feature")
 #: The inner loops by name.
 VELOCITY_LOOPS = ("pi", "adaptive")
 
@@ -327,8 +187,10 @@ class InnerLoop:
     kind : {'pi', 'adaptive'}
         `velocity_pi_loop` or `velocity_adaptive_loop`.
     options : dict
-        Keywords of that factory (``kp, ki`` or ``bandwidth, gamma,
-        efficiency_bounds``); the limits come from the scenario.
+        Keywords of that factory (``kp, ki`` or `ADAPTIVE_OPTIONS`:
+        ``bandwidth, gamma, efficiency_bounds, saturation, leakage,
+        dead_zone, harmonics, heading_period, rate_feature``); the
+        limits come from the scenario.
 
     Raises
     ------
@@ -345,7 +207,7 @@ class InnerLoop:
             raise TypeError(f"options: expected a dict, got "
                             f"{type(self.options).__name__}")
         allowed = (("kp", "ki") if self.kind == "pi"
-                   else ("bandwidth", "gamma", "efficiency_bounds"))
+                   else ADAPTIVE_OPTIONS)
         unknown = sorted(set(self.options) - set(allowed))
         if unknown:
             raise ValueError(f"options: {unknown} are not options of the "
@@ -379,11 +241,13 @@ class InnerLoop:
         -------
         ndarray
             Zero integrators (``'pi'``), or the reference model at rest
-            and the gains of the nominal robot, ``(0, 0, 1, 1)``.
+            and the gains of the nominal robot, ``(0, 0, 1, 1)`` (the
+            features' weights, if any, 0).
         """
         if self.kind == "pi":
             return np.zeros(2)
-        return np.array([0.0, 0.0, 1.0, 1.0])
+        return adaptive_initial_state(self.options.get("harmonics", 0),
+                                      self.options.get("rate_feature", False))
 
 
 def as_inner_loop(value, name="inner_loop"):
