@@ -6,22 +6,30 @@ holds its parameter layout, the kernel functions every engine runs
 
 Two additions to the one-parameter law of that module:
 
-- **Under a limit** (``saturation='freeze'``, the default) the gains
-  stop adapting on a channel whose command k d is clipped; the
-  reference model still follows the realised demand sat(k d) / k. While
-  clipped the gain no longer acts on the command, only on the
-  reference model, so the gradient step cannot change what the robot
-  does: it only fits the reference model to the robot. With a robot
-  slower than the model's lag a (a torque-limited or heavy robot), the
-  robot's rate during a reversal at the limit still has the old sign,
-  e d < 0, and the gain grows until the learned efficiency collapses to
-  its lower bound (a bang-bang cycle at the limit feeds itself: a large
-  gain makes every demand clip). ``saturation='learn'`` keeps the
-  former behaviour (Karason & Annaswamy: adapt on the realised demand).
-  ``leakage`` (sigma-modification toward the nominal gain 1) and
-  ``dead_zone`` (no adaptation while ``|e| <= dead_zone``) are the
-  textbook robust modifications (Ioannou & Sun 1996, ch. 8-9), kept as
-  options.
+- **Under a limit** (``saturation``). While a channel's command k d
+  is clipped, the gain no longer acts on the command, only on the
+  reference model (driven by the realised demand sat(k d) / k), so the
+  gradient step cannot change what the robot does: it fits the
+  reference model's lag to the robot's. A robot slower than that lag
+  (traction- or torque-limited) still turns the old way after a
+  reversal at the limit, e d < 0, the gain grows, the learned
+  efficiency collapses toward its lower bound, and the large gain makes
+  every demand clip: a bang-bang cycle at the limit that feeds itself.
+  ``'conditional'`` (the default) adapts a clipped channel only toward
+  bringing its command back inside the limit (the gain may fall, not
+  grow, as the PI loop's conditional integration) and compares the
+  measured velocity with the realised demand itself,
+  :math:`e = m_j - \bar d_j`, not with the reference model: a lag can
+  delay the robot's arrival at the demand but cannot make it exceed
+  it, so only a robot that delivers more than the gain assumes lowers
+  the gain. ``'freeze'`` stops adapting a clipped channel altogether
+  (it can then lock on a gain that makes the command clip);
+  ``'learn'`` adapts on the realised demand as if unclipped (Karason &
+  Annaswamy 1994; the former behaviour, exact when the lag is the
+  model's). ``leakage`` (sigma-modification toward the nominal gain
+  1) and ``dead_zone`` (no adaptation while ``|e| <= dead_zone``) are
+  the textbook robust modifications (Ioannou & Sun 1996, ch. 8-9),
+  kept as options.
 - **Features in heading** (``harmonics=h``): the turn channel's gain is
   :math:`k_r(\\psi, r_d) = \\theta^T \\phi` with :math:`\\phi = (1,
   \\cos(2\\pi i \\psi / P), \\sin(2\\pi i \\psi / P))_{i=1..h}` of
@@ -53,16 +61,16 @@ MEASURED_VELOCITY = ["u_a_true", "r_a_true"]
 LEARNED_EFFICIENCY = ["Lambda_u", "Lambda_r"]
 #: The measured heading a loop with features in heading reads.
 HEADING_SIGNAL = "psi_a"
-#: What the gains do on a clipped channel: stop, or adapt on the
-#: realised demand.
-SATURATION_RULES = {"freeze": 1, "learn": 0}
+#: What the gains do on a clipped channel: adapt only inward against the
+#: realised demand, stop, or adapt on the realised demand.
+SATURATION_RULES = {"conditional": 2, "freeze": 1, "learn": 0}
 #: Defaults of `velocity_adaptive_loop`: lag a (1/s), learning rates
 #: (gamma_u, gamma_r) and the bounds of the learned efficiency. On the
 #: Bullet Husky gamma_r = 2000 follows its heading-dependent efficiency
 #: more closely on the circle but loses the figure eight; 200 keeps both.
 ADAPTIVE_DEFAULTS = {"bandwidth": 10.0, "gamma": (20.0, 200.0),
                      "efficiency_bounds": (0.05, 2.0),
-                     "saturation": "freeze", "leakage": 0.0,
+                     "saturation": "conditional", "leakage": 0.0,
                      "dead_zone": 0.0, "harmonics": 0,
                      "heading_period": np.pi / 2, "rate_feature": False}
 
@@ -83,7 +91,7 @@ ADAPTIVE_LOOP_LAYOUT = Layout(
     "adaptive_loop", real("inner_bandwidth", check=as_positive_scalar),
     array("inner_gamma", 2, check=_pair),
     array("inner_efficiency_bounds", 2, check=_pair),
-    code("inner_saturation", SATURATION_RULES, default="freeze"),
+    code("inner_saturation", SATURATION_RULES, default="conditional"),
     real("inner_leakage", default=0.0, check=_nonnegative),
     real("inner_dead_zone", default=0.0, check=_nonnegative),
     real("inner_harmonics", default=0.0),
@@ -174,7 +182,7 @@ def adaptive_loop_update(t, x, u, theta, dx):
     k_min, k_max = _gain_bounds(theta)
     u_max, r_max = theta[_A.limit_speed], theta[_A.limit_turn_rate]
     on = limited(u_max, r_max)
-    freeze = theta[_A.inner_saturation] == 1.0
+    rule = theta[_A.inner_saturation]
     sigma, zone = theta[_A.inner_leakage], theta[_A.inner_dead_zone]
     psi = u[4] if theta[_A.inner_harmonics] > 0.0 else 0.0
     for j in range(2):
@@ -189,6 +197,9 @@ def adaptive_loop_update(t, x, u, theta, dx):
         demand = c / k
         dx[j] = a * (demand - x[j])
         error = u[2 + j] - x[j]
+        if clipped and rule == 2.0:
+            # against the realised demand itself: a lag cannot fake it
+            error = u[2 + j] - demand
         grad = 0.0 if abs(error) <= zone else -gamma[j] * error * demand
         first, count = (2, 1) if j == 0 else (3, _count(theta))
         effect = 0.0
@@ -196,11 +207,12 @@ def adaptive_loop_update(t, x, u, theta, dx):
             phi = 1.0 if j == 0 else _feature(i, theta, psi, u[1])
             nominal = 1.0 if i == 0 else 0.0
             rate = grad * phi - sigma * (x[first + i] - nominal)
-            if freeze and clipped:
-                rate = 0.0
             dx[first + i] = rate
             effect += rate * phi
-        if (raw >= k_max and effect > 0.0) or (raw <= k_min and effect < 0.0):
+        # a clipped channel's gain may only bring the command back in
+        stop = clipped and (rule == 1.0 or (rule == 2.0 and effect > 0.0))
+        if stop or (raw >= k_max and effect > 0.0) or (raw <= k_min
+                                                         and effect < 0.0):
             for i in range(count):
                 dx[first + i] = 0.0
 
@@ -261,7 +273,7 @@ def _options(bandwidth, gamma, efficiency_bounds, saturation, leakage,
 
 
 def velocity_adaptive_loop(bandwidth=None, gamma=None, efficiency_bounds=None,
-                           limits=None, name="inner", *, saturation="freeze",
+                           limits=None, name="inner", *, saturation="conditional",
                            leakage=0.0, dead_zone=0.0, harmonics=0,
                            heading_period=None, rate_feature=False):
     """Create the adaptive inner velocity loop (see the module).
@@ -282,9 +294,11 @@ def velocity_adaptive_loop(bandwidth=None, gamma=None, efficiency_bounds=None,
         demand the clipped command realises).
     name : str, optional
         Block name. Default ``'inner'``.
-    saturation : {'freeze', 'learn'}, optional
-        On a clipped channel the gains stop adapting (``'freeze'``,
-        default) or adapt on the realised demand (``'learn'``).
+    saturation : {'conditional', 'freeze', 'learn'}, optional
+        What a clipped channel's gains do: adapt only toward bringing
+        the command back inside, on the error against the realised
+        demand (``'conditional'``, default); stop (``'freeze'``); adapt
+        on the realised demand as if unclipped (``'learn'``).
     leakage : float, optional
         Sigma-modification (1/s), >= 0: each gain leaks toward the
         nominal robot's at this rate. Default 0.

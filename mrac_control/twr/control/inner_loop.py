@@ -37,10 +37,15 @@ loop then stops integrating a channel whose integrator pushes it
 further beyond its limit (conditional integration); the adaptive loop
 drives its reference model with the demand the clipped command
 realises, :math:`\\dot m_{m,j} = a (\\bar d_j - m_{m,j})`,
-:math:`\\bar d_j = \\operatorname{sat}(k_j d_j) / k_j`, and adapts on
-:math:`\\bar d_j` (Karason & Annaswamy 1994): the error equation is the
-unclipped one, so the gain learns the efficiency while clipped too and
-does not wind up. The blocks are python-control blocks
+:math:`\\bar d_j = \\operatorname{sat}(k_j d_j) / k_j` (Karason &
+Annaswamy 1994), and, while clipped, lets the gain only fall (bring
+the command back inside), on the error :math:`m_j - \\bar d_j` against
+the realised demand itself (``saturation='conditional'``): adapting
+as if unclipped makes a robot slower than the model's lag drive the
+learned efficiency to its lower bound in a bang-bang cycle at the
+limit (`mrac_control.twr.control.inner_adaptive`, which also holds
+the option of features in the measured heading, ``harmonics``). The
+blocks are python-control blocks
 like every other: `mrac_control.twr.simulate` runs them continuously
 around a robot A that outputs its true velocities (a realistic robot
 with a velocity lag, or the dynamic robot), and the sampled loop and
