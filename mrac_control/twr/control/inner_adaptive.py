@@ -170,6 +170,48 @@ def adaptive_loop_output(t, x, u, theta, y):
     y[3] = 1.0 / k_r
 
 
+#: Width of the band beyond a limit, as a fraction of it, over which a
+#: clipped channel's rule blends in from the unclipped law (which holds
+#: up to the limit): the right-hand side stays continuous, so a
+#: variable-step solver does not chatter on the limit (the boundary
+#: layer of a smooth projection).
+SATURATION_LAYER = 0.05
+
+
+@jitable
+def _inside(ratio):
+    """1 up to a limit (|k d| / limit <= 1), 0 beyond 1 + layer, linear."""
+    if ratio <= 1.0:
+        return 1.0
+    if ratio >= 1.0 + SATURATION_LAYER:
+        return 0.0
+    return (1.0 + SATURATION_LAYER - ratio) / SATURATION_LAYER
+
+
+@jitable
+def _gain_rates(x, u, theta, j, error, demand, psi, dx, weight, keep=1.0,
+                old=0.0):
+    """Write channel j's gain rates for `error`, or return their effect.
+
+    With weight < 0 nothing is written: the return value is the rate of
+    the gain in use (positive: the command grows). Else each rate is
+    ``old * dx + weight * keep * rate``.
+    """
+    gamma = vector(theta, _A.inner_gamma, 2)[j]
+    sigma, zone = theta[_A.inner_leakage], theta[_A.inner_dead_zone]
+    grad = 0.0 if abs(error) <= zone else -gamma * error * demand
+    first, count = (2, 1) if j == 0 else (3, _count(theta))
+    effect = 0.0
+    for i in range(count):
+        phi = 1.0 if j == 0 else _feature(i, theta, psi, u[1])
+        nominal = 1.0 if i == 0 else 0.0
+        rate = grad * phi - sigma * (x[first + i] - nominal)
+        effect += rate * phi
+        if weight >= 0.0:
+            dx[first + i] = old * dx[first + i] + weight * keep * rate
+    return effect
+
+
 @jitable
 def adaptive_loop_update(t, x, u, theta, dx):
     """Write the reference model's and the gains' derivatives.
@@ -178,41 +220,39 @@ def adaptive_loop_update(t, x, u, theta, dx):
     realises, :math:`c_j / k_j` (:math:`= d_j` unless clipped).
     """
     a = theta[_A.inner_bandwidth]
-    gamma = vector(theta, _A.inner_gamma, 2)
     k_min, k_max = _gain_bounds(theta)
     u_max, r_max = theta[_A.limit_speed], theta[_A.limit_turn_rate]
     on = limited(u_max, r_max)
     rule = theta[_A.inner_saturation]
-    sigma, zone = theta[_A.inner_leakage], theta[_A.inner_dead_zone]
     psi = u[4] if theta[_A.inner_harmonics] > 0.0 else 0.0
     for j in range(2):
         raw = _raw_gain(x, u, theta, j)
         k = _bounded(raw, k_min, k_max)
         c = k * u[j]
-        clipped = False
+        inside = 1.0
         if on:
             limit = u_max if j == 0 else r_max
-            clipped = abs(c) > limit
+            inside = _inside(abs(c) / limit)
             c = min(max(c, -limit), limit)
         demand = c / k
         dx[j] = a * (demand - x[j])
-        error = u[2 + j] - x[j]
-        if clipped and rule == 2.0:
-            # against the realised demand itself: a lag cannot fake it
-            error = u[2 + j] - demand
-        grad = 0.0 if abs(error) <= zone else -gamma[j] * error * demand
         first, count = (2, 1) if j == 0 else (3, _count(theta))
+        # unclipped law (also 'learn'): the reference model's error
+        _gain_rates(x, u, theta, j, u[2 + j] - x[j], demand, psi, dx, 1.0)
+        if inside < 1.0 and rule != 0.0:
+            # clipped (blended in over the layer): 'freeze' holds the
+            # gain; 'conditional' lets it fall only, on the error to
+            # the realised demand, which a lag cannot fake
+            rate = _gain_rates(x, u, theta, j, u[2 + j] - demand, demand,
+                               psi, dx, -1.0)
+            held = 0.0 if (rule == 1.0 or rate > 0.0) else 1.0
+            _gain_rates(x, u, theta, j, u[2 + j] - demand, demand, psi, dx,
+                        1.0 - inside, held, inside)
         effect = 0.0
         for i in range(count):
-            phi = 1.0 if j == 0 else _feature(i, theta, psi, u[1])
-            nominal = 1.0 if i == 0 else 0.0
-            rate = grad * phi - sigma * (x[first + i] - nominal)
-            dx[first + i] = rate
-            effect += rate * phi
-        # a clipped channel's gain may only bring the command back in
-        stop = clipped and (rule == 1.0 or (rule == 2.0 and effect > 0.0))
-        if stop or (raw >= k_max and effect > 0.0) or (raw <= k_min
-                                                         and effect < 0.0):
+            effect += dx[first + i] * (1.0 if j == 0 else
+                                       _feature(i, theta, psi, u[1]))
+        if (raw >= k_max and effect > 0.0) or (raw <= k_min and effect < 0.0):
             for i in range(count):
                 dx[first + i] = 0.0
 
