@@ -11,7 +11,6 @@ import numpy as np
 import pytest
 
 from mrac_control import twr
-from mrac_control.twr.control.inner_adaptive import ADAPTIVE_LOOP_LAYOUT
 from mrac_control.twr.control.inner_loop import (InnerLoop, adaptive_loop_output,
                                                  adaptive_loop_update,
                                                  velocity_adaptive_loop)
