@@ -13,13 +13,13 @@ extra; importing this module does not (the command line lists its
 names without loading Bullet).
 """
 
-import numpy as np
 import pandas as pd
 
 from ..._validation import (as_positive_scalar, as_sample_time, as_vector,
                            lookup)
 from ..control.registry import CONTROLLERS
 from ..trajectories import circle, figure_eight
+from .physics_study import EFFICIENCY_MIN_TURN, physics_metrics
 
 __all__ = ["husky_study", "husky_metrics", "HUSKY_CONTROLLERS",
            "HUSKY_TRAJECTORIES", "HUSKY_INNER_LOOPS", "STUDY_COLUMNS",
@@ -48,9 +48,6 @@ STUDY_COLUMNS = ("controller", "inner_loop", "trajectory", "late_error",
                  "learned_efficiency", "measured_efficiency",
                  "efficiency_tracking")
 
-#: Smallest applied turn rate (rad/s) at which `husky_metrics` reads the
-#: turning efficiency r / r_a of a sample (below it the ratio is noise).
-EFFICIENCY_MIN_TURN = 0.05
 
 #: Inner loops of `husky_study` by default: none, PI, adaptive.
 HUSKY_INNER_LOOPS = ("none", "pi", "adaptive")
@@ -112,39 +109,8 @@ def husky_metrics(response, late_fraction=0.25):
     ValueError
         If `late_fraction` is not in (0, 1].
     """
-    from .husky import _late_error
-
-    late_fraction = as_positive_scalar(late_fraction, "late_fraction")
-    if late_fraction > 1.0:
-        raise ValueError(f"late_fraction: at most 1, got {late_fraction}")
-    late, iae = _late_error(response, late_fraction)
-    out = response.outputs
-    u_d, r_d, u_a, r_a = (np.abs(np.asarray(out[k], float))
-                          for k in ("u_demand", "r_demand", "u_a", "r_a"))
-    robot = response.info["robot"]
-    at = 1.0 - 1e-12
-    beyond = ((u_d > robot.max_speed) | (r_d > robot.max_turn_rate)
-              | (u_a >= at * robot.max_speed)
-              | (r_a >= at * robot.max_turn_rate))
-    time = np.asarray(response.time)
-    window = time >= time[-1] * (1.0 - late_fraction)
-    applied = np.asarray(out["r_a_applied"], float)[:-1]
-    turned = np.asarray(out["r_a_true"], float)[1:]   # at the next sample
-    window = window[:-1] & (np.abs(applied) >= EFFICIENCY_MIN_TURN)
-    nan = float("nan")
-    eta = turned[window] / applied[window]
-    measured = float(np.mean(eta)) if eta.size else nan
-    learned = tracking = nan
-    if "Lambda_r" in response.output_labels and eta.size:
-        estimate = np.asarray(out["Lambda_r"], float)[:-1][window]
-        learned = float(np.mean(estimate))
-        tracking = float(np.mean(np.abs(estimate - eta) / np.abs(eta)))
-    return {"late_error": late, "iae": iae, "peak_u": float(u_d.max()),
-            "peak_r": float(r_d.max()), "at_limit": float(np.mean(beyond)),
-            "flipped": bool(response.info["flipped"]),
-            "diverged": bool(response.diverged),
-            "learned_efficiency": learned, "measured_efficiency": measured,
-            "efficiency_tracking": tracking}
+    metrics = physics_metrics(response, late_fraction)
+    return {key: metrics[key] for key in STUDY_COLUMNS[3:]}
 
 
 def _run(case):

@@ -173,7 +173,7 @@ def study_trajectory(case, max_speed):
 
 def _limits(response):
     """The robot's (speed, turn-rate) limits of a physics response."""
-    geometry = response.info["geometry"]
+    geometry = response.info.get("geometry")
     if hasattr(geometry, "max_speed"):
         return geometry.max_speed, geometry.max_turn_rate
     robot = response.info["robot"]
@@ -192,9 +192,11 @@ def physics_metrics(response, late_fraction=0.25):
     - ``late_error``, ``late_max_error``: mean and maximum of d over the
       late samples [m];
     - ``iae``: :math:`\\int d\\, dt`, trapezoidal [m s];
+    - ``peak_u``, ``peak_r``: largest :math:`|u_d|`, :math:`|r_d|`;
     - ``at_limit``: fraction of the samples with the demand beyond a
       limit or the command at one;
-    - ``max_tilt``: largest tilt of the body from upright (rad);
+    - ``max_tilt``: largest tilt of the body from upright (rad; NaN for
+      a response without ``tilt``);
     - ``flipped``, ``diverged``: the response's flags;
     - ``measured_efficiency``: mean over the late samples of the turning
       efficiency :math:`\\eta_k = r_{k+1} / r_{a,k}` (the turn rate at the
@@ -249,8 +251,10 @@ def physics_metrics(response, late_fraction=0.25):
     return {"late_error": float(np.mean(d[late])),
             "late_max_error": float(np.max(d[late])),
             "iae": float(np.trapezoid(d, time)),
+            "peak_u": float(u_d.max()), "peak_r": float(r_d.max()),
             "at_limit": float(np.mean(beyond)),
-            "max_tilt": float(np.max(out["tilt"])),
+            "max_tilt": (float(np.max(out["tilt"]))
+                         if "tilt" in response.output_labels else nan),
             "flipped": bool(response.info["flipped"]),
             "diverged": bool(response.diverged),
             "learned_efficiency": learned,

@@ -1,0 +1,150 @@
+"""Run the physics study of docs/guide/physics.md and print its tables.
+
+python docs/figures/make_physics_study.py [--workers 2] [--no-convergence]
+    [--robots husky caster] [--engines bullet mujoco]
+
+Every shipped robot x engine x controller x inner loop x case of
+`physics_study`, 40 s each at 50 Hz, with the convergence check (each run
+repeated at half the physics step; about 35 minutes on 2 cores). The rows
+go to docs/figures/physics_study.csv, one robot and engine at a time (a
+stopped run keeps what it finished); then the tables are printed in
+Markdown: late max error per case for every configuration, the target per
+case, the engines side by side, the learned against measured
+efficiencies. With --starts, the start-dependence check instead: a few
+configurations on the circle from each of three starts (docs/figures/
+physics_starts.csv).
+"""
+
+import argparse
+import math
+import pathlib
+from concurrent.futures import ProcessPoolExecutor
+
+import pandas as pd
+
+from mrac_control.twr.studies.physics_study import (physics_study,
+                                                    side_by_side,
+                                                    target_table)
+
+HERE = pathlib.Path(__file__).parent
+CSV = HERE / "physics_study.csv"
+STARTS_CSV = HERE / "physics_starts.csv"
+#: The three starts of the start-dependence check (offsets from the
+#: path's start, m, m, rad): 1 m to the right with the heading aligned,
+#: the paper's start offset (A 0.2 m ahead and 1 m to the left of B,
+#: turned 90 degrees), and the same position facing backwards.
+STARTS = {"right": (0.0, -1.0, 0.0), "paper": (0.2, 1.0, math.pi / 2),
+          "reversed": (0.2, 1.0, math.pi)}
+#: The configurations of the start-dependence check.
+START_CONFIGS = (("mrac_integral", "pi"), ("mrac_integral", "adaptive"),
+                 ("mrac", "pi"), ("kanayama_i", "pi"))
+
+
+def starts(robots, engines, workers):
+    """Late errors of a few configurations from each start, on the circle."""
+    frames = []
+    with ProcessPoolExecutor(workers) as executor:
+        for name, offset in STARTS.items():
+            for controller, inner in START_CONFIGS:
+                frames.append(physics_study(
+                    robots, engines, [controller], ["circle"],
+                    inner_loops=[inner], offset=offset, executor=executor,
+                    progress=False).assign(start=name))
+    table = pd.concat(frames, ignore_index=True)
+    table.to_csv(STARTS_CSV, index=False)
+    return table
+
+
+def start_table(table):
+    """The late errors by start, and their spread (max / min - 1)."""
+    wide = table.pivot_table(index=["robot", "engine", "controller",
+                                    "inner_loop"], columns="start",
+                             values=["late_error", "late_max_error"],
+                             aggfunc="first", sort=False)
+    out = []
+    for value in ("late_error", "late_max_error"):
+        part = wide[value][list(STARTS)]
+        spread = part.max(axis=1) / part.min(axis=1) - 1.0
+        part = (100 * part).round(2)
+        part["spread"] = (100 * spread).round(0).astype(int).astype(str) + " %"
+        out.append(f"\n{value} [cm] by start\n")
+        out.append(part.reset_index().to_markdown(index=False))
+    return "\n".join(out)
+
+
+def run(robots, engines, workers, convergence):
+    frames = []
+    with ProcessPoolExecutor(workers) as executor:
+        for robot in robots:
+            for engine in engines:
+                frames.append(physics_study(
+                    [robot], [engine], executor=executor,
+                    check_convergence=convergence))
+                pd.concat(frames).to_csv(CSV, index=False)
+    return pd.concat(frames, ignore_index=True)
+
+
+def cm(value):
+    return "-" if pd.isna(value) else f"{100 * value:.2f}"
+
+
+def tables(table):
+    """The study's tables in Markdown."""
+    out = []
+    table = table.copy()
+    mark = table["converged"].eq(False).map({True: "~", False: ""})
+    div = table["diverged"].map({True: "*", False: ""})
+    table["cell"] = [f"{cm(v)}{m}{d}" for v, m, d in
+                     zip(table["late_max_error"], mark, div)]
+    for (robot, engine), group in table.groupby(["robot", "engine"],
+                                                sort=False):
+        wide = group.pivot_table(index=["controller", "inner_loop"],
+                                 columns="case", values="cell",
+                                 aggfunc="first", sort=False)
+        out.append(f"\n### {robot} on {engine}: late max error [cm]\n")
+        out.append(wide.reset_index().to_markdown(index=False))
+    out.append("\n### The target per case\n")
+    target = target_table(table)
+    for column in ("static_error", "mrac_error", "allowed"):
+        target[column] = target[column].map(cm)
+    target["missed_by"] = target["missed_by"].map(lambda v: f"{v:.2f}")
+    out.append(target.to_markdown(index=False))
+    if table["engine"].nunique() > 1:
+        wide = side_by_side(table)
+        out.append("\n### Engines side by side (differing by more than 2x)\n")
+        flagged = wide[wide["differs"]]
+        out.append(f"{len(flagged)} of {len(wide)} rows differ by more "
+                   f"than 2x.\n")
+        out.append(flagged.to_markdown(index=False, floatfmt=".4f"))
+    adaptive = table[table["inner_loop"] == "adaptive"]
+    out.append("\n### Learned against measured turning efficiency\n")
+    out.append(adaptive.pivot_table(
+        index=["robot", "engine", "case"],
+        values=["learned_efficiency", "measured_efficiency",
+                "efficiency_tracking"], aggfunc="median").round(3)
+        .reset_index().to_markdown(index=False))
+    return "\n".join(out)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--robots", nargs="+", default=["husky", "caster"])
+    parser.add_argument("--engines", nargs="+", default=["bullet", "mujoco"])
+    parser.add_argument("--no-convergence", action="store_true")
+    parser.add_argument("--tables-only", action="store_true",
+                        help="print the tables of the existing CSV")
+    parser.add_argument("--starts", action="store_true",
+                        help="the start-dependence check instead")
+    args = parser.parse_args()
+    if args.starts:
+        print(start_table(starts(args.robots, args.engines, args.workers)))
+        return
+    table = (pd.read_csv(CSV) if args.tables_only else
+             run(args.robots, args.engines, args.workers,
+                 not args.no_convergence))
+    print(tables(table))
+
+
+if __name__ == "__main__":
+    main()
