@@ -138,14 +138,26 @@ def integral_design_weights(limits=None):
 
     Bryson's rule: each error and input weighted by the inverse square
     of its largest acceptable value, :math:`Q = Q_i = I /` `ERROR_SCALE`
-    :sup:`2` and :math:`R = \operatorname{diag}(1/u_{max}^2,
-    1/r_{max}^2)` from the robot's limits (without limits R = I: 1 m/s
-    and 1 rad/s).
+    :sup:`2` and :math:`R = \operatorname{diag}(1/\bar u^2, 1/\bar r^2)`
+    with :math:`\bar u = \min(u_{max}, \omega_d e)`, :math:`\bar r =
+    \min(r_{max}, \omega_d e)`, e = `ERROR_SCALE` and :math:`\omega_d`
+    the drive's full-scale bandwidth ``limits.bandwidth`` (its
+    acceleration over its speed limit; without limits R = I: 1 m/s and
+    1 rad/s). A channel's fastest pole is about :math:`\bar u / e`
+    (:math:`\bar r / e`): a design from the limits alone puts the turn
+    channel at :math:`r_{max} / e`, 50 rad/s on a robot turning up to
+    5 rad/s, and a correction that fast would need the whole turn-rate
+    range within 1/50 s; a drive that cannot accelerate that hard lags
+    it and the loop falls into a cycle between the turn limits. The
+    bound keeps each correction within the drive's acceleration
+    (for the turn channel too, as long as the robot's radius of gyration
+    about z is at most half its track: its yaw acceleration is then at
+    least 2 / b times its forward one).
 
     Parameters
     ----------
     limits : CommandLimits, optional
-        The robot's limits.
+        The robot's limits (and acceleration, if known).
 
     Returns
     -------
@@ -154,8 +166,12 @@ def integral_design_weights(limits=None):
     Qi : ndarray, (2, 2)
     """
     Q = np.eye(3) / ERROR_SCALE ** 2
-    R = (np.eye(2) if limits is None else
-         np.diag([1.0 / limits.speed ** 2, 1.0 / limits.turn_rate ** 2]))
+    if limits is None:
+        R = np.eye(2)
+    else:
+        fastest = limits.bandwidth * ERROR_SCALE
+        R = np.diag([1.0 / min(limits.speed, fastest) ** 2,
+                     1.0 / min(limits.turn_rate, fastest) ** 2])
     return Q, R, np.eye(2) / ERROR_SCALE ** 2
 
 

@@ -37,6 +37,7 @@ input constraints", IEEE Trans. Automatic Control 39(11):2325-2330, 1994.
 """
 
 import dataclasses
+import math
 
 import control as ct
 import numpy as np
@@ -69,6 +70,14 @@ class CommandLimits:
     shield : bool
         Shield every MRAC law's reference model from the clipping
         (`shield_reference_model`). Default False.
+    acceleration : float or None
+        Largest forward acceleration the drive can give (m/s^2), > 0, or
+        None (default: unknown). ``acceleration / speed`` is the drive's
+        full-scale bandwidth, the inverse of the time it takes from rest
+        to the speed limit; designs built from the limits
+        (``'mrac_integral'``) keep their bandwidth below it.
+        `mrac_control.twr.physics.simulate_physics` fills it from the
+        robot's motors (`DriveGeometry.max_acceleration`).
 
     Raises
     ------
@@ -86,6 +95,7 @@ class CommandLimits:
     speed: float
     turn_rate: float
     shield: bool = False
+    acceleration: float = None
 
     def __post_init__(self):
         if not isinstance(self.shield, bool):
@@ -95,6 +105,22 @@ class CommandLimits:
                            as_positive_scalar(self.speed, "speed"))
         object.__setattr__(self, "turn_rate",
                            as_positive_scalar(self.turn_rate, "turn_rate"))
+        if self.acceleration is not None:
+            object.__setattr__(self, "acceleration", as_positive_scalar(
+                self.acceleration, "acceleration"))
+
+    @property
+    def bandwidth(self):
+        """The drive's full-scale bandwidth ``acceleration / speed`` (1/s).
+
+        Returns
+        -------
+        float
+            ``inf`` when the acceleration is unknown.
+        """
+        if self.acceleration is None:
+            return math.inf
+        return self.acceleration / self.speed
 
     def as_array(self):
         """Return the limits as one array.

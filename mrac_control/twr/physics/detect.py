@@ -106,6 +106,18 @@ class DriveGeometry(NamedTuple):
         """All driven wheel joints, ``left + right``."""
         return self.left + self.right
 
+    @property
+    def max_acceleration(self):
+        """The drive's largest forward acceleration (m/s^2), from its motors.
+
+        The wheel servos' torque at the rims over the robot's mass,
+        :math:`n \\tau / (R M)` (n driven wheels): what the motors can
+        give. The grip may give less (a robot with weight on a caster,
+        heavy wheels, low friction); NaN while `total_mass` is unknown.
+        """
+        return (len(self.wheels) * self.motor_torque
+                / (self.wheel_radius * self.total_mass))
+
 
 def _describe(joint):
     axis = ", ".join(f"{v:.3g}" for v in joint.axis)

@@ -339,7 +339,8 @@ def _simulate(controller, trajectory, horizon, robot, engine, sample_time,
     times = Ts * np.arange(count + 1)
     with world_class(robot, scenario.posture_a, Ts / substeps) as world:
         g = world.geometry
-        limits = CommandLimits(g.max_speed, g.max_turn_rate)
+        limits = CommandLimits(g.max_speed, g.max_turn_rate,
+                               acceleration=g.max_acceleration)
         design = _design_limits(design_limits, limits)
         scenario = scenario.replace(
             limits=design if isinstance(controller, str) else None,

@@ -43,10 +43,7 @@ def test_mrac_integral_tracks_near_the_path():
     assert late_at_turn_limit("mrac_integral", (0.0, -0.02, 0.0)) < 0.05
 
 
-@pytest.mark.xfail(strict=True, reason="issue 29: mrac_integral's design "
-                   "(turn bandwidth r_max / 0.1 = 50 rad/s) is too fast for "
-                   "the caster's yaw acceleration; limit cycle from 1 m")
-@pytest.mark.parametrize("inner_loop", [None, "pi"])
+@pytest.mark.parametrize("inner_loop", [None, "pi", "adaptive"])
 def test_mrac_integral_leaves_the_turn_limit_from_1m(inner_loop):
     assert late_at_turn_limit("mrac_integral", (0.0, -1.0, 0.0),
                               inner_loop) < 0.05
