@@ -49,8 +49,19 @@ def test_mrac_integral_leaves_the_turn_limit_from_1m(inner_loop):
                               inner_loop) < 0.05
 
 
-@pytest.mark.xfail(strict=True, reason="issue 29: the PI inner loop's "
-                   "Husky-fitted gains put kanayama_i into the limit cycle "
-                   "from 1 m on the caster robot")
+@pytest.mark.xfail(strict=True, reason="issue 29: Kanayama's fixed gains "
+                   "(Ky v = 51 rad/s per m at 0.8 m/s) cycle on the caster "
+                   "from 2 m even without an inner loop; the PI loop's "
+                   "Husky-fitted gains bring the cycle in from 1 m")
 def test_kanayama_i_with_pi_leaves_the_turn_limit_from_1m():
     assert late_at_turn_limit("kanayama_i", (0.0, -1.0, 0.0), "pi") < 0.05
+
+
+@pytest.mark.xfail(strict=True, reason="issue 29: the adaptive inner loop's "
+                   "turn gain (gamma 200, model lag 10 rad/s) adapts faster "
+                   "than the caster's drive; its learned efficiency swings "
+                   "across its bounds and the loop cycles from the paper's "
+                   "start")
+def test_mrac_integral_with_adaptive_leaves_the_turn_limit_from_paper_start():
+    assert late_at_turn_limit("mrac_integral", (0.2, 1.0, np.pi / 2),
+                              "adaptive") < 0.05
