@@ -47,7 +47,8 @@ def test_design_weights_bounded_by_the_drive():
     for limits in (twr.CommandLimits(1.0, 5.0),
                    twr.CommandLimits(1.0, 2.0, acceleration=22.5)):
         _, R, _ = integral_design_weights(limits)
-        np.testing.assert_allclose(R, np.diag([1.0, 1 / limits.turn_rate ** 2]))
+        np.testing.assert_allclose(
+            R, np.diag([1.0, 1 / limits.turn_rate ** 2]))
 
 
 def test_design_fastest_pole_within_the_drive_bandwidth():
