@@ -13,8 +13,8 @@ pytest.importorskip("pybullet")
 
 from mrac_control import twr  # noqa: E402
 from mrac_control.twr.bullet import simulate_bullet  # noqa: E402
-from mrac_control.twr.models.bullet_world import (HuskyWorld,  # noqa: E402
-                                                  as_husky_options)
+from mrac_control.twr.physics import husky  # noqa: E402
+from mrac_control.twr.physics.bullet_world import BulletWorld  # noqa: E402
 from mrac_control.twr.models.wheels import wheel_pair  # noqa: E402
 
 #: The Husky's turning efficiency over headings and commands (open loop).
@@ -35,7 +35,7 @@ def _held_run(saturation, Ts=0.02):
     controller = twr.TrackingController(twr.controller_blocks(zero, scenario),
                                         Ts)
     rows = []
-    with HuskyWorld(as_husky_options(None), (0.0, 0.0, 0.0), Ts / 5) as world:
+    with BulletWorld(husky(), (0.0, 0.0, 0.0), Ts / 5) as world:
         R, b = world.geometry.wheel_radius, world.geometry.track_width
         for k in range(400):
             t = k * Ts

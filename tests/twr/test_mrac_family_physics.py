@@ -108,25 +108,15 @@ def test_an_inner_loop_does_not_make_a_variant_worse(bullet, name):
     assert with_pi <= without
 
 
-def _payload_world(bullet, mass):
-    import pybullet
-
-    class Loaded(bullet.HuskyWorld):
-        def _load(self):
-            super()._load()
-            base = pybullet.getDynamicsInfo(self.body, -1,
-                                            physicsClientId=self.client)[0]
-            pybullet.changeDynamics(self.body, -1, mass=base + mass,
-                                    physicsClientId=self.client)
-    return Loaded
-
-
 @pytest.mark.parametrize("name", VARIANTS)
-def test_no_variant_diverges_with_a_payload_or_a_coarse_sample(
-        bullet, monkeypatch, name):
+def test_no_variant_diverges_with_a_payload_or_a_coarse_sample(bullet, name):
+    from mrac_control.twr import physics
+
     coarse = _run(bullet, name, "pi", sample_time=0.05)
-    monkeypatch.setattr(bullet, "HuskyWorld", _payload_world(bullet, 40.0))
-    loaded = _run(bullet, name, "pi")
+    loaded = physics.simulate_physics(
+        name, twr.circle(radius=4.0, speed=0.8), HORIZON,
+        robot=physics.husky().replace(payload=40.0),
+        offset=(0.0, -1.0, 0.0), inner_loop="pi")
     for run in (coarse, loaded):
         assert run.divergence is None and not run.info["flipped"]
         assert run.time[-1] == pytest.approx(HORIZON)
