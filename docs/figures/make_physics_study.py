@@ -20,6 +20,7 @@ import math
 import pathlib
 from concurrent.futures import ProcessPoolExecutor
 
+import numpy as np
 import pandas as pd
 
 from mrac_control.twr.studies.physics_study import (physics_study,
@@ -88,6 +89,36 @@ def cm(value):
     return "-" if pd.isna(value) else f"{100 * value:.2f}"
 
 
+def configurations(table):
+    """Each MRAC configuration's error over the allowed one, case by case.
+
+    The allowed error of a (robot, engine, case) is that of
+    `target_table`; a configuration meets the target where its late max
+    error is at most that (an unconverged or diverged run misses).
+    """
+    target = target_table(table).set_index(["robot", "engine", "case"])
+    rows = []
+    family = table[table["controller"].str.startswith("mrac")]
+    for (controller, inner), group in family.groupby(
+            ["controller", "inner_loop"], sort=False):
+        ratios = []
+        for _, row in group.iterrows():
+            key = (row["robot"], row["engine"], row["case"])
+            if key not in target.index:
+                continue
+            unconverged = (pd.notna(row["converged"])
+                           and not bool(row["converged"]))
+            bad = bool(row["diverged"]) or unconverged
+            ratios.append(np.inf if bad else
+                          row["late_max_error"] / target.loc[key, "allowed"])
+        ratios = np.array(ratios)
+        rows.append({"configuration": f"{controller}+{inner}",
+                     "cases met": f"{int(np.sum(ratios <= 1))} of {ratios.size}",
+                     "median ratio": float(np.median(ratios)),
+                     "worst ratio": float(np.max(ratios))})
+    return pd.DataFrame(rows).sort_values("median ratio")
+
+
 def tables(table):
     """The study's tables in Markdown."""
     out = []
@@ -109,6 +140,8 @@ def tables(table):
         target[column] = target[column].map(cm)
     target["missed_by"] = target["missed_by"].map(lambda v: f"{v:.2f}")
     out.append(target.to_markdown(index=False))
+    out.append("\n### Each MRAC-family configuration against the target, all cases\n")
+    out.append(configurations(table).to_markdown(index=False))
     if table["engine"].nunique() > 1:
         wide = side_by_side(table)
         out.append("\n### Engines side by side (differing by more than 2x)\n")
