@@ -56,6 +56,10 @@ def starts(robots, engines, workers):
     return table
 
 
+def starts_only():
+    return pd.read_csv(STARTS_CSV)
+
+
 def start_table(table):
     """The late errors by start, and their spread (max / min - 1)."""
     wide = table.pivot_table(index=["robot", "engine", "controller",
@@ -65,7 +69,8 @@ def start_table(table):
     out = []
     for value in ("late_error", "late_max_error"):
         part = wide[value][list(STARTS)]
-        spread = part.max(axis=1) / part.min(axis=1) - 1.0
+        floored = np.maximum(part, 1e-3)      # under 1 mm counts as 1 mm
+        spread = floored.max(axis=1) / floored.min(axis=1) - 1.0
         part = (100 * part).round(2)
         part["spread"] = (100 * spread).round(0).astype(int).astype(str) + " %"
         out.append(f"\n{value} [cm] by start\n")
@@ -73,16 +78,21 @@ def start_table(table):
     return "\n".join(out)
 
 
-def run(robots, engines, workers, convergence):
+def run(robots, engines, workers, convergence, controllers=None):
+    """Run the study; with `controllers`, only theirs, replacing their rows."""
+    kept = []
+    if controllers is not None:
+        old = pd.read_csv(CSV)
+        kept = [old[~old["controller"].isin(controllers)]]
     frames = []
     with ProcessPoolExecutor(workers) as executor:
         for robot in robots:
             for engine in engines:
                 frames.append(physics_study(
-                    [robot], [engine], executor=executor,
+                    [robot], [engine], controllers, executor=executor,
                     check_convergence=convergence))
-                pd.concat(frames).to_csv(CSV, index=False)
-    return pd.concat(frames, ignore_index=True)
+                pd.concat(kept + frames).to_csv(CSV, index=False)
+    return pd.concat(kept + frames, ignore_index=True)
 
 
 def cm(value):
@@ -124,7 +134,7 @@ def tables(table):
     out = []
     table = table.copy()
     mark = table["converged"].eq(False).map({True: "~", False: ""})
-    div = table["diverged"].map({True: "*", False: ""})
+    div = table["diverged"].map({True: "!", False: ""})
     table["cell"] = [f"{cm(v)}{m}{d}" for v, m, d in
                      zip(table["late_max_error"], mark, div)]
     for (robot, engine), group in table.groupby(["robot", "engine"],
@@ -144,11 +154,27 @@ def tables(table):
     out.append(configurations(table).to_markdown(index=False))
     if table["engine"].nunique() > 1:
         wide = side_by_side(table)
-        out.append("\n### Engines side by side (differing by more than 2x)\n")
-        flagged = wide[wide["differs"]]
-        out.append(f"{len(flagged)} of {len(wide)} rows differ by more "
-                   f"than 2x.\n")
-        out.append(flagged.to_markdown(index=False, floatfmt=".4f"))
+        out.append("\n### Engines side by side\n")
+        out.append(f"{int(wide['differs'].sum())} of {len(wide)} rows differ "
+                   f"by more than 2x (errors under 1 mm count as 1 mm). By "
+                   f"robot and inner loop, how many differ and which engine "
+                   f"ends closer:\n")
+        wide["closer"] = np.where(wide["bullet"] < wide["mujoco"], "bullet",
+                                  "mujoco")
+        summary = wide[wide["differs"]].groupby(
+            ["robot", "inner_loop", "closer"]).size().unstack(fill_value=0)
+        totals = wide.groupby(["robot", "inner_loop"]).size()
+        summary["of"] = totals.reindex(summary.index)
+        out.append(summary.reset_index().to_markdown(index=False))
+        out.append("\nThe configurations of the target, both engines "
+                   "[cm]:\n")
+        chosen = wide[(wide["controller"].isin(["mrac_integral", "kanayama_i",
+                                                "mrac"]))
+                      & (wide["inner_loop"] == "pi")].copy()
+        for column in ("bullet", "mujoco"):
+            chosen[column] = chosen[column].map(cm)
+        chosen["ratio"] = chosen["ratio"].map(lambda v: f"{v:.1f}")
+        out.append(chosen.drop(columns=["differs"]).to_markdown(index=False))
     adaptive = table[table["inner_loop"] == "adaptive"]
     out.append("\n### Learned against measured turning efficiency\n")
     out.append(adaptive.pivot_table(
@@ -165,17 +191,20 @@ def main():
     parser.add_argument("--robots", nargs="+", default=["husky", "caster"])
     parser.add_argument("--engines", nargs="+", default=["bullet", "mujoco"])
     parser.add_argument("--no-convergence", action="store_true")
+    parser.add_argument("--controllers", nargs="+", default=None,
+                        help="rerun only these, replacing their rows")
     parser.add_argument("--tables-only", action="store_true",
                         help="print the tables of the existing CSV")
     parser.add_argument("--starts", action="store_true",
                         help="the start-dependence check instead")
     args = parser.parse_args()
     if args.starts:
-        print(start_table(starts(args.robots, args.engines, args.workers)))
+        print(start_table(starts_only() if args.tables_only else
+                          starts(args.robots, args.engines, args.workers)))
         return
     table = (pd.read_csv(CSV) if args.tables_only else
              run(args.robots, args.engines, args.workers,
-                 not args.no_convergence))
+                 not args.no_convergence, args.controllers))
     print(tables(table))
 
 

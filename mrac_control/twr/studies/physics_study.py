@@ -340,7 +340,7 @@ def physics_study(robots=("husky",), engines=("bullet",), controllers=None,
     return frame
 
 
-def side_by_side(table, value="late_max_error", ratio=2.0):
+def side_by_side(table, value="late_max_error", ratio=2.0, floor=1e-3):
     """Return the engines' results next to each other.
 
     Parameters
@@ -352,19 +352,22 @@ def side_by_side(table, value="late_max_error", ratio=2.0):
     ratio : float, optional
         Flag the rows whose engines differ by more than this factor
         (default 2).
+    floor : float, optional
+        Values below it count as it (default 1e-3 m): two errors under a
+        millimetre do not differ.
 
     Returns
     -------
     pandas.DataFrame
         One row per (robot, controller, inner loop, case), a column per
-        engine, ``ratio`` (largest over smallest) and ``differs``.
+        engine, ``ratio`` (largest over smallest, each at least `floor`)
+        and ``differs``.
     """
     wide = table.pivot_table(index=["robot", "controller", "inner_loop",
                                     "case"], columns="engine", values=value,
                              aggfunc="first")
-    values = wide.to_numpy(float)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        wide["ratio"] = np.nanmax(values, axis=1) / np.nanmin(values, axis=1)
+    values = np.maximum(wide.to_numpy(float), floor)
+    wide["ratio"] = np.nanmax(values, axis=1) / np.nanmin(values, axis=1)
     wide["differs"] = wide["ratio"] > ratio
     return wide.reset_index()
 

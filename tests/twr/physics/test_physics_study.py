@@ -144,6 +144,11 @@ def test_engines_side_by_side_flag_a_factor_of_two():
     assert wide.loc[0, "bullet"] == 0.01 and wide.loc[0, "mujoco"] == 0.025
     assert wide.loc[0, "ratio"] == pytest.approx(2.5)
     assert bool(wide.loc[0, "differs"])
+    # below a millimetre two errors do not differ
+    small = table.assign(late_max_error=[0.0002, 0.0009])
+    assert ps.side_by_side(small).loc[0, "ratio"] == 1.0
+    floored = table.assign(late_max_error=[0.0002, 0.0025])
+    assert ps.side_by_side(floored).loc[0, "ratio"] == pytest.approx(2.5)
 
 
 def test_convergence_is_within_a_fifth_or_a_millimetre():
