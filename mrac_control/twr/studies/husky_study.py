@@ -15,11 +15,10 @@ names without loading Bullet).
 
 import pandas as pd
 
-from ..._validation import (as_positive_scalar, as_sample_time, as_vector,
-                           lookup)
+from ..._validation import as_positive_scalar, as_sample_time, as_vector
 from ..control.registry import CONTROLLERS
 from ..trajectories import circle, figure_eight
-from .physics_study import EFFICIENCY_MIN_TURN, physics_metrics
+from .physics_study import EFFICIENCY_MIN_TURN, _names, physics_metrics
 
 __all__ = ["husky_study", "husky_metrics", "HUSKY_CONTROLLERS",
            "HUSKY_TRAJECTORIES", "HUSKY_INNER_LOOPS", "STUDY_COLUMNS",
@@ -130,19 +129,6 @@ def _run(case):
 def _row(case):
     """One run's row only (a response does not pickle)."""
     return _run(case)[0]
-
-
-def _names(value, registry, name):
-    """A tuple of distinct keys of `registry`, checked."""
-    names = (value,) if isinstance(value, str) else tuple(value)
-    if not names:
-        raise ValueError(f"{name}: needs at least one name")
-    for key in names:
-        if not isinstance(key, str):
-            raise TypeError(f"{name}: expected names (str), got "
-                            f"{type(key).__name__}")
-        lookup(registry, key, name)
-    return tuple(dict.fromkeys(names))
 
 
 def husky_study(controllers=None, trajectories=("circle", "figure-eight"),

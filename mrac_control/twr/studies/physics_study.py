@@ -223,6 +223,7 @@ def _check(spec):
 
 
 def _names(value, registry, name):
+    """A tuple of distinct keys of `registry`, checked."""
     names = (value,) if isinstance(value, str) else tuple(value)
     if not names:
         raise ValueError(f"{name}: needs at least one name")
