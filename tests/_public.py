@@ -9,7 +9,8 @@ import mrac_control
 #: Bullet ones: they need the ``bullet`` extra, so no package imports them).
 PUBLIC_MODULES = ("mrac_control.twr.bullet",
                   "mrac_control.twr.studies.husky",
-                  "mrac_control.twr.studies.husky_study")
+                  "mrac_control.twr.studies.husky_study",
+                  "mrac_control.twr.studies.physics_study")
 
 
 def public_packages():

@@ -115,10 +115,13 @@ MODULES = {
         "EFFICIENCY_MIN_TURN", "HUSKY_CONTROLLERS",
         "HUSKY_INNER_LOOPS", "husky_metrics", "husky_study",
         "HUSKY_TRAJECTORIES", "STUDY_COLUMNS"],
+    "mrac_control.twr.studies.physics_study": [
+        "physics_metrics", "physics_study", "side_by_side", "STUDY_CASES",
+        "study_trajectory", "StudyCase", "target_table"],
 }
 
 #: Number of public names of the packages, and of the modules.
-TOTAL, MODULE_TOTAL = 182, 19
+TOTAL, MODULE_TOTAL = 182, 26
 
 
 @pytest.mark.parametrize("package", public_packages(),

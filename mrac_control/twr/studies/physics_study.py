@@ -30,11 +30,8 @@ from .physics_cases import STUDY_CASES as STUDY_CASES
 from .physics_cases import StudyCase as StudyCase
 from .physics_cases import study_trajectory as study_trajectory
 
-__all__ = ["StudyCase", "STUDY_CASES", "STUDY_CONTROLLERS",
-           "STUDY_INNER_LOOPS", "STUDY_ROBOTS", "STUDY_COLUMNS",
-           "physics_study", "physics_metrics", "side_by_side",
-           "target_table", "study_trajectory", "CONVERGENCE_RTOL",
-           "CONVERGENCE_ATOL", "EFFICIENCY_MIN_TURN"]
+__all__ = ["physics_study", "physics_metrics", "side_by_side", "target_table",
+           "StudyCase", "STUDY_CASES", "study_trajectory"]
 
 #: Controllers of the study by default: every key of
 #: `mrac_control.twr.CONTROLLERS` but ``'mrac_saturation'``, whose
