@@ -166,18 +166,13 @@ def _robot(value):
     return lookup(factory, value, "robots")()
 
 
-def _label(robot):
-    return robot.name or robot.model
-
-
 def _run(spec):
     """One run of the study: its row of numbers."""
     from ..physics import PhysicsOptions, simulate_physics
 
     (robot, engine, controller, inner, case_name, case, horizon,
      sample_time, offset, time_step) = spec
-    limits = robot.max_speed
-    trajectory = study_trajectory(case, limits)
+    trajectory = study_trajectory(case, robot.max_speed)
     Ts = case.sample_time or sample_time
     options = PhysicsOptions(
         time_step=time_step, position_noise=case.noise[0],
@@ -191,7 +186,7 @@ def _run(spec):
         sample_time=Ts, offset=offset, options=options,
         inner_loop=None if inner == "none" else inner)
     cpu = _time.process_time() - start
-    return {"robot": _label(robot), "engine": engine,
+    return {"robot": robot.name, "engine": engine,
             "controller": controller, "inner_loop": inner, "case": case_name,
             **physics_metrics(response),
             "time_step": float(response.info["time_step"]),
