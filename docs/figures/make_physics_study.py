@@ -1,7 +1,8 @@
 """Run the physics study of docs/guide/physics.md and print its tables.
 
 python docs/figures/make_physics_study.py [--workers 2] [--no-convergence]
-    [--robots husky caster] [--engines bullet mujoco]
+    [--robots husky caster] [--engines bullet mujoco] [--controllers ...]
+    [--inner none pi adaptive]
 
 Every shipped robot x engine x controller x inner loop x case of
 `physics_study`, 40 s each at 50 Hz, with the convergence check (each run
@@ -23,9 +24,12 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 import pandas as pd
 
-from mrac_control.twr.studies.physics_study import (physics_study,
+from mrac_control.twr.studies.physics_study import (STUDY_INNER_LOOPS,
+                                                    physics_study,
                                                     side_by_side,
                                                     target_table)
+from mrac_control.twr.studies.physics_study import _robot as \
+    physics_study_robot
 
 HERE = pathlib.Path(__file__).parent
 CSV = HERE / "physics_study.csv"
@@ -78,18 +82,25 @@ def start_table(table):
     return "\n".join(out)
 
 
-def run(robots, engines, workers, convergence, controllers=None):
-    """Run the study; with `controllers`, only theirs, replacing their rows."""
+def run(robots, engines, workers, convergence, controllers=None,
+        inner_loops=STUDY_INNER_LOOPS):
+    """Run the study's selection, replacing its rows in the CSV."""
     kept = []
-    if controllers is not None:
+    if CSV.exists():
         old = pd.read_csv(CSV)
-        kept = [old[~old["controller"].isin(controllers)]]
+        names = [physics_study_robot(robot).name for robot in robots]
+        chosen = (old["robot"].isin(names) & old["engine"].isin(engines)
+                  & old["inner_loop"].isin(inner_loops))
+        if controllers is not None:
+            chosen &= old["controller"].isin(controllers)
+        kept = [old[~chosen]]
     frames = []
     with ProcessPoolExecutor(workers) as executor:
         for robot in robots:
             for engine in engines:
                 frames.append(physics_study(
                     [robot], [engine], controllers, executor=executor,
+                    inner_loops=inner_loops,
                     check_convergence=convergence))
                 pd.concat(kept + frames).to_csv(CSV, index=False)
     return pd.concat(kept + frames, ignore_index=True)
@@ -193,6 +204,9 @@ def main():
     parser.add_argument("--no-convergence", action="store_true")
     parser.add_argument("--controllers", nargs="+", default=None,
                         help="rerun only these, replacing their rows")
+    parser.add_argument("--inner", nargs="+", default=list(STUDY_INNER_LOOPS),
+                        help="rerun only these inner loops, replacing their "
+                        "rows")
     parser.add_argument("--tables-only", action="store_true",
                         help="print the tables of the existing CSV")
     parser.add_argument("--starts", action="store_true",
@@ -204,7 +218,7 @@ def main():
         return
     table = (pd.read_csv(CSV) if args.tables_only else
              run(args.robots, args.engines, args.workers,
-                 not args.no_convergence, args.controllers))
+                 not args.no_convergence, args.controllers, args.inner))
     print(tables(table))
 
 

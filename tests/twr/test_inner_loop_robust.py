@@ -33,36 +33,60 @@ def _rates(x, u, **options):
 
 
 # k_r = 2 and r_d = 0.8: the turn command 1.6 is clipped to 1, which
-# realises the demand 1 / 2 = 0.5; the speed command 0.6 is not clipped
-X = [0.5, 0.2, 1.0, 2.0]
+# realises the demand 1 / 2 = 0.5; the speed command 0.6 is not clipped.
+# The reference model (0.5, 0.45) is within 0.1 of each limit of its
+# demand and the filtered velocities (0.55, 0.7) equal the measured
+# ones: settled, so the unclipped law adapts at its full rate.
+X = [0.5, 0.45, 1.0, 2.0, 0.55, 0.7]
 
 
 def test_a_clipped_gain_may_only_fall_on_the_error_to_the_realised_demand():
     # the robot turns at 0.7 > 0.5: the gain falls at -200 (0.7 - 0.5) 0.5
     dx = _rates(X, [0.6, 0.8, 0.55, 0.7])
-    np.testing.assert_allclose(dx, [10.0 * (0.6 - 0.5), 10.0 * (0.5 - 0.2),
-                                    -20.0 * (0.55 - 0.5) * 0.6, -20.0])
+    np.testing.assert_allclose(dx, [10.0 * (0.6 - 0.5), 10.0 * (0.5 - 0.45),
+                                    -20.0 * (0.55 - 0.5) * 0.6, -20.0,
+                                    0.0, 0.0])
     # at 0.3 < 0.5 it would grow (the command further out): held
     assert _rates(X, [0.6, 0.8, 0.55, 0.3])[3] == 0.0
 
 
 def test_the_other_rules_under_a_limit():
     u = [0.6, 0.8, 0.55, 0.3]
-    # 'learn': the MRAC gradient on the reference model's error, 0.3 - 0.2
-    assert _rates(X, u, saturation="learn")[3] == pytest.approx(
-        -200.0 * 0.1 * 0.5)
+    settled = X[:5] + [0.3]
+    # 'learn': the MRAC gradient on the reference model's error, 0.3 - 0.45
+    assert _rates(settled, u, saturation="learn")[3] == pytest.approx(
+        -200.0 * (0.3 - 0.45) * 0.5)
     assert _rates(X, [0.6, 0.8, 0.55, 0.7], saturation="freeze")[3] == 0.0
     with pytest.raises(ValueError, match="saturation"):
         velocity_adaptive_loop(saturation="hold")
 
 
+def test_the_law_adapts_once_model_and_robot_have_settled():
+    # the turn limit is 1, so 'settled' is within 0.1: a reference model
+    # 0.15 from its demand half-way out (weight 2 - 0.15 / 0.1 = 0.5),
+    # 0.2 or more out of it, or a measured velocity 0.25 from its
+    # filtered value (still accelerating), stops adaptation
+    u = [0.6, 0.2, 0.55, 0.3]
+    rate = _rates([0.5, 0.05, 1.0, 2.0, 0.55, 0.3], u)
+    assert rate[3] == pytest.approx(0.5 * -200.0 * (0.3 - 0.05) * 0.2)
+    assert _rates([0.5, 0.0, 1.0, 2.0, 0.55, 0.3], u)[3] == 0.0
+    assert _rates([0.5, 0.2, 1.0, 2.0, 0.55, 0.05], u)[3] == 0.0
+    # without limits there is no scale to call settled: no gate
+    loop = velocity_adaptive_loop()
+    dx = np.empty(6)
+    adaptive_loop_update(0.0, np.array([0.5, 0.0, 1.0, 2.0, 0.55, 0.05]),
+                         np.array(u), _theta(loop), dx)
+    assert dx[3] == pytest.approx(-200.0 * (0.3 - 0.0) * 0.2)
+
+
 def test_leakage_and_dead_zone_by_hand():
     u = [0.6, 0.2, 0.55, 0.3]                      # nothing clipped
-    dx = _rates(X, u, leakage=0.5)
-    np.testing.assert_allclose(dx[2:], [-20.0 * 0.05 * 0.6 - 0.5 * 0.0,
-                                        -200.0 * 0.1 * 0.2 - 0.5 * 1.0])
-    dx = _rates(X, u, dead_zone=0.08)              # |e_u| = 0.05 inside
-    np.testing.assert_allclose(dx[2:], [0.0, -200.0 * 0.1 * 0.2])
+    x = [0.5, 0.2, 1.0, 2.0, 0.55, 0.3]            # settled
+    dx = _rates(x, u, leakage=0.5)
+    np.testing.assert_allclose(dx[2:4], [-20.0 * 0.05 * 0.6 - 0.5 * 0.0,
+                                         -200.0 * 0.1 * 0.2 - 0.5 * 1.0])
+    dx = _rates(x, u, dead_zone=0.08)              # |e_u| = 0.05 inside
+    np.testing.assert_allclose(dx[2:4], [0.0, -200.0 * 0.1 * 0.2])
     with pytest.raises(ValueError, match="leakage"):
         velocity_adaptive_loop(leakage=-1.0)
 
@@ -71,19 +95,19 @@ def test_heading_features_by_hand():
     loop = velocity_adaptive_loop(harmonics=1, rate_feature=True)
     assert loop.input_labels[-1] == "psi_a"
     assert loop.state_labels[3:] == ["k_r", "k_r_cos1", "k_r_sin1",
-                                     "k_r_rate"]
+                                     "k_r_rate", "u_f", "r_f"]
     psi, r_d = 0.3, 0.5
     phi = np.array([1.0, np.cos(4 * psi), np.sin(4 * psi), r_d])
     weights = np.array([1.5, 0.4, -0.2, 0.6])
-    x = np.concatenate([[0.5, 0.1, 1.0], weights])
+    x = np.concatenate([[0.5, 0.1, 1.0], weights, [0.55, 0.3]])
     u = np.array([0.6, r_d, 0.55, 0.3, psi + 2 * np.pi])  # wrapped or not
     k_r = weights @ phi
     y = loop.output(0.0, x, u)
     np.testing.assert_allclose(y[[1, 3]], [k_r * r_d, 1.0 / k_r])
     dx = loop.dynamics(0.0, x, u)
-    np.testing.assert_allclose(dx[3:], -200.0 * (0.3 - 0.1) * r_d * phi)
+    np.testing.assert_allclose(dx[3:-2], -200.0 * (0.3 - 0.1) * r_d * phi)
     assert InnerLoop("adaptive", {"harmonics": 1}).initial_state().tolist() \
-        == [0.0, 0.0, 1.0, 1.0, 0.0, 0.0]
+        == [0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0]
 
 
 def _square_demand(t, hold):
@@ -106,7 +130,7 @@ def test_limit_cycle_on_a_robot_slower_than_the_model(saturation, stays):
                              inputs=["u_d", "r_d"],
                              outputs=["r_a", "Lambda_r"])
     t = np.arange(0.0, 8.0, 0.005)
-    x0 = np.concatenate([[0.0, 0.0, 1.0, 1.0],
+    x0 = np.concatenate([InnerLoop("adaptive").initial_state(),
                          options.initial_state([0.0, 0.0, 0.0])])
     run = ct.input_output_response(system, t, _square_demand(t, 4.0), x0,
                                    solve_ivp_kwargs={"max_step": 0.005})
@@ -124,8 +148,8 @@ def test_sampled_law_holds_at_the_limit():
     # Euler law at Ts = 0.01 s on the exact ZOH of the same slow robot
     loop = velocity_adaptive_loop(limits=CommandLimits(1.0, 1.0))
     theta, Ts, tau, efficiency = _theta(loop), 0.01, 0.5, 0.5
-    x, r, y, dx = np.array([0.0, 0.0, 1.0, 1.0]), 0.0, np.empty(4), \
-        np.empty(4)
+    x, r, y, dx = InnerLoop("adaptive").initial_state(), 0.0, np.empty(4), \
+        np.empty(6)
     learned = []
     for k in range(900):
         u_d, r_d = _square_demand(np.array([k * Ts]), 5.0)[:, 0]
@@ -165,7 +189,7 @@ def _heading_plant_run(harmonics, horizon=30.0, dt=0.002):
 
 def test_heading_features_learn_a_heading_dependent_efficiency():
     x, errors = _heading_plant_run(1)
-    np.testing.assert_allclose(x[3:], [1.5, 0.5, 0.0], atol=0.03)
+    np.testing.assert_allclose(x[3:6], [1.5, 0.5, 0.0], atol=0.03)
     late = errors[-len(errors) // 4:]
     assert late.max() < 0.01
     _, plain = _heading_plant_run(0)

@@ -158,23 +158,35 @@ def test_adaptive_law_rate_is_the_mrac_gradient():
     theta = loop.outfcn.kernel.pack(loop.params, 1.0)
     x = np.array([0.5, 0.1, 1.0, 2.0])
     u = np.array([0.6, 0.2, 0.55, 0.3])  # demand, then measured velocities
-    dx = np.empty(4)
+    x = np.concatenate([x, [0.4, 0.2]])  # the measured ones filtered
+    dx = np.empty(6)
     adaptive_loop_update(0.0, x, u, theta, dx)
     np.testing.assert_allclose(dx[:2], 10.0 * (u[:2] - x[:2]))
-    np.testing.assert_allclose(dx[2:], [-20.0 * (0.55 - 0.5) * 0.6,
-                                        -200.0 * (0.3 - 0.1) * 0.2])
+    np.testing.assert_allclose(dx[2:4], [-20.0 * (0.55 - 0.5) * 0.6,
+                                         -200.0 * (0.3 - 0.1) * 0.2])
+    np.testing.assert_allclose(dx[4:], 10.0 * (u[2:] - x[4:]))
+    # a servo drive: the filtered measurements against the model
+    servo = velocity_adaptive_loop(bandwidth=10.0, gamma=(20.0, 200.0),
+                                   drive="servo")
+    adaptive_loop_update(0.0, x, u, servo.outfcn.kernel.pack(servo.params,
+                                                             1.0), dx)
+    np.testing.assert_allclose(dx[2:4], [-20.0 * (0.4 - 0.5) * 0.6,
+                                         -200.0 * (0.2 - 0.1) * 0.2])
+    with pytest.raises(ValueError, match="drive"):
+        velocity_adaptive_loop(drive="belt")
 
 
 def test_projection_keeps_the_learned_efficiency_in_its_bounds():
     loop = velocity_adaptive_loop(efficiency_bounds=(0.1, 2.0))
     theta = loop.outfcn.kernel.pack(loop.params, 1.0)
-    dx = np.empty(4)
+    dx = np.empty(6)
     # k_r at 1 / 0.1 = 10 and the error pushes it up: the rate is zeroed
-    adaptive_loop_update(0.0, np.array([0.0, 0.2, 1.0, 10.0]),
+    adaptive_loop_update(0.0, np.array([0.0, 0.2, 1.0, 10.0, 0.0, 0.0]),
                          np.array([0.0, 0.2, 0.0, 0.0]), theta, dx)
     assert dx[3] == 0.0
     # a state beyond the bound (one Euler step too far) is used clamped
-    y = loop.output(0.0, [0.0, 0.0, 1.0, 50.0], [0.0, 0.1, 0.0, 0.0])
+    y = loop.output(0.0, [0.0, 0.0, 1.0, 50.0, 0.0, 0.0],
+                    [0.0, 0.1, 0.0, 0.0])
     assert y[1] == pytest.approx(1.0) and y[3] == pytest.approx(0.1)
 
 

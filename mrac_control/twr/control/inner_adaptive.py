@@ -4,7 +4,13 @@ See `mrac_control.twr.control.inner_loop` for the law. This module
 holds its parameter layout, the kernel functions every engine runs
 (python, sampled, numba batch) and `velocity_adaptive_loop`.
 
-Two additions to the one-parameter law of that module:
+Three additions to the one-parameter law of that module:
+
+- **Settled adaptation and the servo drive** (`_settled`, ``drive``):
+  the gains adapt only once the reference model and the filtered
+  measured velocity have settled (`SETTLED`), and a servo drive's
+  measured velocity is filtered at the model's rate before it is
+  compared with the model (see that module).
 
 - **Under a limit** (``saturation``). While a channel's command k d
   is clipped, the gain no longer acts on the command, only on the
@@ -43,12 +49,13 @@ Two additions to the one-parameter law of that module:
 import numpy as np
 
 from ...kernel.jit import jitable
-from ..._validation import as_positive_scalar, as_vector
+from ..._validation import as_positive_scalar, as_vector, lookup
 from ...kernel.kernel import Kernel, kernel_system
 from ...kernel.layout import Layout, array, code, flag, real, vector
 from ..models.limits import LIMIT_FIELDS, as_limits, clip_pair, limit_params, limited
 
 __all__ = ["velocity_adaptive_loop", "ADAPTIVE_DEFAULTS", "SATURATION_RULES",
+           "DRIVES", "adaptive_rates", "SETTLED",
            "adaptive_loop_update", "adaptive_loop_output",
            "ADAPTIVE_LOOP_LAYOUT", "turn_features_count", "adaptive_initial_state", "DEMAND_SIGNALS",
            "MEASURED_VELOCITY", "LEARNED_EFFICIENCY", "HEADING_SIGNAL"]
@@ -72,7 +79,11 @@ ADAPTIVE_DEFAULTS = {"bandwidth": 10.0, "gamma": (20.0, 200.0),
                      "efficiency_bounds": (0.05, 2.0),
                      "saturation": "conditional", "leakage": 0.0,
                      "dead_zone": 0.0, "harmonics": 0,
-                     "heading_period": np.pi / 2, "rate_feature": False}
+                     "heading_period": np.pi / 2, "rate_feature": False,
+                     "drive": "lag"}
+#: What the law assumes of the robot's drive: a lag of the command at
+#: the model's own rate, or a velocity servo faster than it.
+DRIVES = ("lag", "servo")
 
 
 def _pair(value, name):
@@ -97,7 +108,7 @@ ADAPTIVE_LOOP_LAYOUT = Layout(
     real("inner_harmonics", default=0.0),
     real("inner_heading_period", default=np.pi / 2,
          check=as_positive_scalar),
-    flag("inner_rate_feature"), *LIMIT_FIELDS)
+    flag("inner_rate_feature"), flag("inner_servo"), *LIMIT_FIELDS)
 _A = ADAPTIVE_LOOP_LAYOUT.slots
 
 
@@ -125,6 +136,34 @@ def _count(theta):
     """Number of gain states of the turn channel."""
     return (1 + 2 * int(theta[_A.inner_harmonics])
             + int(theta[_A.inner_rate_feature]))
+
+
+@jitable
+def _settled(theta, j, demand, model, measured, filtered):
+    """1 while model and robot are settled, 0 from twice `SETTLED` on.
+
+    The law's model, a lag of the command, is exact only for a robot
+    faster than the lag; a torque- or grip-limited drive lags more on a
+    large change, whatever its efficiency. Its efficiency shows once
+    both have settled: the reference model near its demand and the
+    filtered velocity near the measured one, within a fraction
+    `SETTLED` of the channel's limit (no gate without limits).
+    """
+    limit = theta[_A.limit_speed] if j == 0 else theta[_A.limit_turn_rate]
+    if limit <= 0.0:
+        return 1.0
+    moving = max(abs(demand - model), abs(measured - filtered))
+    return min(max(2.0 - moving / (SETTLED * limit), 0.0), 1.0)
+
+
+#: How far from settled (a fraction of the limit) the gains still adapt.
+SETTLED = 0.1
+
+
+@jitable
+def _filtered(theta, j):
+    """Index of channel j's filtered measured velocity (after the gains)."""
+    return 3 + _count(theta) + j
 
 
 @jitable
@@ -237,8 +276,14 @@ def adaptive_loop_update(t, x, u, theta, dx):
         demand = c / k
         dx[j] = a * (demand - x[j])
         first, count = (2, 1) if j == 0 else (3, _count(theta))
-        # unclipped law (also 'learn'): the reference model's error
-        _gain_rates(x, u, theta, j, u[2 + j] - x[j], demand, psi, dx, 1.0)
+        measured = _filtered(theta, j)
+        dx[measured] = a * (u[2 + j] - x[measured])
+        # unclipped law (also 'learn'): the reference model's error,
+        # once the robot has settled
+        velocity = x[measured] if theta[_A.inner_servo] else u[2 + j]
+        _gain_rates(x, u, theta, j, velocity - x[j], demand, psi, dx,
+                    _settled(theta, j, demand, x[j], u[2 + j],
+                             x[measured]))
         if inside < 1.0 and rule != 0.0:
             # clipped (blended in over the layer): 'freeze' holds the
             # gain; 'conditional' lets it fall only, on the error to
@@ -270,6 +315,11 @@ def _positive_pair(value, name, allow_zero=False):
     return pair
 
 
+def _is_servo(drive):
+    lookup(dict.fromkeys(DRIVES), drive, "drive")
+    return drive == "servo"
+
+
 def turn_features_count(harmonics=0, rate_feature=False):
     """Number of gains of the turn channel: 1 + 2 harmonics (+ 1)."""
     return 1 + 2 * int(harmonics) + int(bool(rate_feature))
@@ -282,13 +332,28 @@ def _turn_states(harmonics, rate_feature):
     return names + (["k_r_rate"] if rate_feature else [])
 
 
+def adaptive_rates(limits=None):
+    """Return the default lag a and learning rates for a drive.
+
+    A reference model faster than the drive (which reaches full scale
+    only in ``1 / limits.bandwidth`` seconds) is one the robot cannot
+    follow, and a gain adapting faster than the model fits the drive's
+    lag instead of its efficiency. So a = min(a0, omega) and the rates
+    scale with it, gamma = gamma0 a / a0 (`ADAPTIVE_DEFAULTS`).
+    """
+    a0 = ADAPTIVE_DEFAULTS["bandwidth"]
+    a = a0 if limits is None else min(a0, limits.bandwidth)
+    return a, np.asarray(ADAPTIVE_DEFAULTS["gamma"], dtype=float) * a / a0
+
+
 def _options(bandwidth, gamma, efficiency_bounds, saturation, leakage,
-             dead_zone, harmonics, heading_period):
+             dead_zone, harmonics, heading_period, limits=None):
     """The checked options, defaults filled in."""
     d = ADAPTIVE_DEFAULTS
-    bandwidth = as_positive_scalar(d["bandwidth"] if bandwidth is None
+    lag, rates = adaptive_rates(limits)
+    bandwidth = as_positive_scalar(lag if bandwidth is None
                                    else bandwidth, "bandwidth")
-    gamma = _positive_pair(d["gamma"] if gamma is None else gamma, "gamma")
+    gamma = _positive_pair(rates if gamma is None else gamma, "gamma")
     bounds = _positive_pair(d["efficiency_bounds"] if efficiency_bounds is None
                             else efficiency_bounds, "efficiency_bounds")
     if not bounds[0] < 1.0 < bounds[1]:
@@ -315,17 +380,19 @@ def _options(bandwidth, gamma, efficiency_bounds, saturation, leakage,
 def velocity_adaptive_loop(bandwidth=None, gamma=None, efficiency_bounds=None,
                            limits=None, name="inner", *, saturation="conditional",
                            leakage=0.0, dead_zone=0.0, harmonics=0,
-                           heading_period=None, rate_feature=False):
+                           heading_period=None, rate_feature=False,
+                           drive="lag"):
     """Create the adaptive inner velocity loop (see the module).
 
     Parameters
     ----------
     bandwidth : float, optional
         The lag a (1/s) of the velocity model and its reference model,
-        > 0; default ``ADAPTIVE_DEFAULTS['bandwidth']`` (10).
+        > 0; default `adaptive_rates`: ``ADAPTIVE_DEFAULTS['bandwidth']``
+        (10), or the drive's bandwidth ``limits.bandwidth`` if lower.
     gamma : pair of float, optional
         Learning rates (gamma_u, gamma_r), > 0; default
-        ``ADAPTIVE_DEFAULTS['gamma']``.
+        ``ADAPTIVE_DEFAULTS['gamma']`` scaled as the lag.
     efficiency_bounds : pair of float, optional
         (Lambda_min, Lambda_max), 0 < min < 1 < max: the projection's
         bounds on the learned efficiencies; default (0.05, 2).
@@ -352,6 +419,12 @@ def velocity_adaptive_loop(bandwidth=None, gamma=None, efficiency_bounds=None,
         Period P (rad) of those features, > 0; default pi / 2.
     rate_feature : bool, optional
         Add the feature :math:`|r_d|` to the turn channel. Default False.
+    drive : {'lag', 'servo'}, optional
+        The robot's drive: a lag of the command at rate `bandwidth`
+        (``'lag'``, default: the law compares the measured velocity with
+        the reference model) or a velocity servo faster than that
+        (``'servo'``: the law compares the measured velocity filtered at
+        that rate, which a fast robot does not lead; a physics robot's).
 
     Returns
     -------
@@ -368,20 +441,24 @@ def velocity_adaptive_loop(bandwidth=None, gamma=None, efficiency_bounds=None,
     ValueError
         For an option out of its range (the message names it).
     """
+    limits = as_limits(limits)
     params = {**_options(bandwidth, gamma, efficiency_bounds, saturation,
-                         leakage, dead_zone, harmonics, heading_period),
+                         leakage, dead_zone, harmonics, heading_period,
+                         limits),
               "inner_rate_feature": bool(rate_feature),
-              **limit_params(as_limits(limits))}
+              "inner_servo": _is_servo(drive),
+              **limit_params(limits)}
     inputs = DEMAND_SIGNALS + MEASURED_VELOCITY + (
         [HEADING_SIGNAL] if params["inner_harmonics"] else [])
-    states = ["u_m", "r_m", "k_u"] + _turn_states(harmonics, rate_feature)
+    gains = ["k_u"] + _turn_states(harmonics, rate_feature)
+    states = ["u_m", "r_m", *gains, "u_f", "r_f"]
     return kernel_system(_ADAPTIVE, params, inputs=inputs,
                          outputs=["u_a", "r_a", *LEARNED_EFFICIENCY],
-                         states=states, gains=states[2:], name=name)
+                         states=states, gains=gains, name=name)
 
 
 def adaptive_initial_state(harmonics=0, rate_feature=False):
     """The loop's initial state: at rest, the nominal robot (gain 1)."""
-    x = np.zeros(3 + turn_features_count(harmonics, rate_feature))
+    x = np.zeros(5 + turn_features_count(harmonics, rate_feature))
     x[2] = x[3] = 1.0
     return x

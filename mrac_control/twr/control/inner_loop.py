@@ -32,6 +32,25 @@ keeping :math:`k_j` in :math:`[1/\\Lambda_{max}, 1/\\Lambda_{min}]`, so
 the learned efficiency :math:`\\hat\\Lambda_j = 1 / k_j` stays positive
 and bounded. The block outputs it (``Lambda_u``, ``Lambda_r``).
 
+The model's lag holds for a robot that lags its command at the model's
+rate (``drive='lag'``, the default: a model robot with a time constant
+1 / a). A physics robot's wheels are velocity servos, faster than any
+such lag for a small change and slower for a large one (the drive
+reaches a new speed only at its acceleration). So with
+``drive='servo'`` (the default of the physics runs) the law compares
+the measured velocity filtered at the same rate, :math:`\\dot m_{f,j} =
+a (m_j - m_{f,j})`, whose error equation is the one above with the
+filter as the known lag; a robot faster than the filter neither leads
+nor slows the model, so the loop adds no lag to the outer loop. Both
+adapt only once model and robot have settled, reference model within
+a tenth of the channel's limit of its demand and the filtered velocity
+within as much of the measured one: during a large change the error
+says how fast the drive accelerates, not how much of the command it
+delivers, and adapting on it drives the gain into a cycle at the
+limits. With the drive's bandwidth known (``limits.acceleration``) the
+lag is at most that bandwidth, a = min(10, omega), the learning rates
+scaled with it; the PI loop's integral gains likewise.
+
 Both loops clip c to the robot's `CommandLimits` (when given). The PI
 loop then stops integrating a channel whose integrator pushes it
 further beyond its limit (conditional integration); the adaptive loop
@@ -75,7 +94,7 @@ __all__ = ["InnerLoop", "velocity_pi_loop", "velocity_adaptive_loop",
            "inner_loop_block", "inner_loop_outputs", "pi_loop_update",
            "pi_loop_output", "adaptive_loop_update", "adaptive_loop_output",
            "PI_LOOP_LAYOUT", "ADAPTIVE_LOOP_LAYOUT", "SATURATION_RULES",
-           "HEADING_SIGNAL", "ADAPTIVE_OPTIONS"]
+           "HEADING_SIGNAL", "ADAPTIVE_OPTIONS", "pi_integral_gains"]
 
 #: Default gains of `velocity_pi_loop`: (kp_u, kp_r) and (ki_u, ki_r).
 #: The turn channel's integral gain is large because a skid-steer robot
@@ -130,6 +149,27 @@ def pi_loop_update(t, x, u, theta, dz):
     dz[1] = 0.0 if _frozen(raw_r, e_r, r_max, on) else e_r
 
 
+def pi_integral_gains(kp, limits=None):
+    """Return the default integral gains for `kp` on a drive.
+
+    On an efficiency-one robot the loop's integral pole sits at
+    :math:`k_i / (1 + k_p)`; a drive that reaches full scale only in
+    ``1 / limits.bandwidth`` seconds cannot follow a pole faster than
+    that, and an integrator that outruns it winds up against the
+    acceleration limit into a cycle. So
+    :math:`k_{i,j} = \\min(k_{i,j}^0, (1 + k_{p,j})\\,\\omega / 2)`,
+    :math:`\\omega` the drive's bandwidth, :math:`k^0` `PI_GAINS`.
+    """
+    ki = np.array(PI_GAINS["ki"], dtype=float)
+    bandwidth = np.inf if limits is None else limits.bandwidth
+    return np.minimum(ki, (1.0 + np.asarray(kp, dtype=float))
+                      * PI_POLE_FRACTION * bandwidth)
+
+
+#: The PI loop's integral pole as a fraction of the drive's bandwidth.
+PI_POLE_FRACTION = 0.5
+
+
 _PI = Kernel(pi_loop_update, pi_loop_output, PI_LOOP_LAYOUT.packing(None))
 
 
@@ -141,7 +181,8 @@ def velocity_pi_loop(kp=None, ki=None, limits=None, name="inner"):
     kp : pair of float, optional
         Proportional gains (kp_u, kp_r), >= 0; default ``PI_GAINS['kp']``.
     ki : pair of float, optional
-        Integral gains (1/s), > 0; default ``PI_GAINS['ki']``.
+        Integral gains (1/s), > 0; default `pi_integral_gains` (the
+        drive's bandwidth caps ``PI_GAINS['ki']``).
     limits : CommandLimits, optional
         Clip the command to them (and stop integrating a clipped
         channel).
@@ -161,11 +202,12 @@ def velocity_pi_loop(kp=None, ki=None, limits=None, name="inner"):
     >>> loop.output(0, [0.1, 0.0], [1.0, 0.0, 0.0, 0.0]).tolist()
     [1.5, 0.0]
     """
+    limits = as_limits(limits)
     kp = _positive_pair(PI_GAINS["kp"] if kp is None else kp, "kp",
                         allow_zero=True)
-    ki = _positive_pair(PI_GAINS["ki"] if ki is None else ki, "ki")
-    params = {"inner_kp": kp, "inner_ki": ki,
-              **limit_params(as_limits(limits))}
+    ki = _positive_pair(pi_integral_gains(kp, limits) if ki is None else ki,
+                        "ki")
+    params = {"inner_kp": kp, "inner_ki": ki, **limit_params(limits)}
     return kernel_system(_PI, params,
                          inputs=DEMAND_SIGNALS + MEASURED_VELOCITY,
                          outputs=["u_a", "r_a"], states=["z_u", "z_r"],
@@ -175,7 +217,7 @@ def velocity_pi_loop(kp=None, ki=None, limits=None, name="inner"):
 #: Options of `velocity_adaptive_loop` an `InnerLoop` takes.
 ADAPTIVE_OPTIONS = ("bandwidth", "gamma", "efficiency_bounds", "saturation",
                     "leakage", "dead_zone", "harmonics", "heading_period",
-                    "rate_feature")
+                    "rate_feature", "drive")
 #: The inner loops by name.
 VELOCITY_LOOPS = ("pi", "adaptive")
 

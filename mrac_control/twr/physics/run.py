@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..._validation import as_positive_scalar, as_sample_time, as_vector
+from ..control.inner_loop import InnerLoop, as_inner_loop
 from ..control.registry import CONTROLLERS
 from ..feasibility import check_feasibility
 from ..models.limits import CommandLimits
@@ -172,6 +173,21 @@ def _design_limits(value, robot_limits):
         return robot_limits if value in (None, True) else None
     raise TypeError(f"design_limits: expected a bool or CommandLimits, got "
                     f"{type(value).__name__}")
+
+
+def servo_inner_loop(inner_loop):
+    """The inner loop for a physics robot: an adaptive one sees a servo.
+
+    A physics robot's wheels are velocity servos, faster than the
+    adaptive loop's lag: its default ``drive`` is ``'servo'`` here
+    (`mrac_control.twr.velocity_adaptive_loop`); a ``drive`` given is
+    kept.
+    """
+    inner_loop = as_inner_loop(inner_loop)
+    if inner_loop is None or inner_loop.kind != "adaptive" \
+            or "drive" in inner_loop.options:
+        return inner_loop
+    return InnerLoop("adaptive", {**inner_loop.options, "drive": "servo"})
 
 
 def _check_feasible(trajectory, times, limits):
@@ -344,7 +360,7 @@ def _simulate(controller, trajectory, horizon, robot, engine, sample_time,
         design = _design_limits(design_limits, limits)
         scenario = scenario.replace(
             limits=design if isinstance(controller, str) else None,
-            inner_loop=inner_loop)
+            inner_loop=servo_inner_loop(inner_loop))
         if isinstance(controller, str):
             controller = TrackingController(scenario, Ts,
                                             controller=controller,

@@ -57,11 +57,9 @@ def test_kanayama_i_with_pi_leaves_the_turn_limit_from_1m():
     assert late_at_turn_limit("kanayama_i", (0.0, -1.0, 0.0), "pi") < 0.05
 
 
-@pytest.mark.xfail(strict=True, reason="issue 29: the adaptive inner loop's "
-                   "turn gain (gamma 200, model lag 10 rad/s) adapts faster "
-                   "than the caster's drive; its learned efficiency swings "
-                   "across its bounds and the loop cycles from the paper's "
-                   "start")
 def test_mrac_integral_with_adaptive_leaves_the_turn_limit_from_paper_start():
+    # the loop's lag and rates follow the drive's bandwidth, and it adapts
+    # only once robot and model have settled: from the paper's start the
+    # start transient at the limit no longer drives its gain into a cycle
     assert late_at_turn_limit("mrac_integral", (0.2, 1.0, np.pi / 2),
                               "adaptive") < 0.05
