@@ -19,6 +19,7 @@ __all__ = [
     "check_keywords", "keywords_of", "refuse_timebase", "as_solver_method",
     "as_tolerance", "as_budget", "as_positive_int", "ndim_of",
     "as_positive_pair", "as_finite_scalar", "as_sample_vector",
+    "MAX_MEASUREMENT",
     "as_real_list",
     "as_sample_time", "check_schur", "check_continuous", "check_discrete",
     "check_system_keywords", "SYSTEM_KEYWORDS",
@@ -151,13 +152,22 @@ def as_finite_scalar(value, name):
     return value
 
 
-def as_sample_vector(value, name, size):
+#: Largest magnitude of a measurement handed to a controller's step
+#: (`as_sample_vector`): 1e9 m is 25 times round the Earth, 1e9 rad 1.6e8
+#: turns, 1e9 m/s three times the speed of light; below it float64 still
+#: resolves 1.2e-7 (m or rad), beyond it a posture error and its command
+#: are meaningless (a posture of 1e200 gave commands of 1e200).
+MAX_MEASUREMENT = 1e9
+
+
+def as_sample_vector(value, name, size, bound=MAX_MEASUREMENT):
     """Return a measurement of `size` finite floats, cheaply.
 
     For values read once per sample (a controller's step), where
     `as_vector` (about ten microseconds) would add a third to the step:
-    one `numpy.asarray`, a shape check and a finiteness check. No
-    magnitude check.
+    one `numpy.asarray`, a shape check and one bound check: every entry
+    finite and of magnitude at most `bound` (`MAX_MEASUREMENT`; None:
+    finite only).
     """
     if value is None:
         raise TypeError(f"{name}: expected {size} numbers, got None")
@@ -171,6 +181,12 @@ def as_sample_vector(value, name, size):
     if not np.isfinite(vec).all():
         raise ValueError(f"{name}: has non-finite entries (NaN or inf), "
                          f"got {vec.tolist()}")
+    if bound is not None and not (np.abs(vec) <= bound).all():
+        raise ValueError(f"{name}: an entry of magnitude "
+                         f"{np.abs(vec).max():.3g} is above {bound:.0e} "
+                         f"(m, rad, m/s or rad/s), got {vec.tolist()}; "
+                         f"beyond it the posture error and the commands "
+                         f"mean nothing -- measure in a local frame")
     return vec
 
 

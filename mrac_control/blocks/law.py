@@ -3,8 +3,9 @@
 import numpy as np
 import scipy.linalg
 
-from .._validation import (as_learning_rate, as_matrix, check_full_column_rank,
-                          check_spd, check_system_keywords)
+from .._validation import (as_learning_rate, as_matrix, as_square_matrix,
+                          check_full_column_rank, check_hurwitz, check_spd,
+                          check_system_keywords)
 from .concurrent import check_concurrent, concurrent_kernel
 from .features import resolve_features
 from .gains import gain_labels, pack_gains
@@ -121,7 +122,9 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         the matching conditions :math:`A - B K_1^* = A_m`,
         :math:`B K_2^* = B_m` are checked with
         `mrac_control.ideal_gains` and a `mrac_control.MatchingWarning`
-        is issued when they fail. They do not change the law.
+        is issued when they fail; Am must be Hurwitz (else a
+        `ValueError` naming ``Am`` and its unstable eigenvalues). They do
+        not change the law.
     modification : None, str or Modification, optional
         None (default): the unmodified law. ``'sigma'``
         (sigma-modification, Ioannou & Kokotovic 1983), ``'e'``
@@ -199,7 +202,8 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
     Raises
     ------
     ValueError
-        If `B` is rank deficient, `P` is not SPD, a gain or learning rate
+        If `B` is rank deficient, `P` is not SPD, `Am` (given) is not
+        Hurwitz, a gain or learning rate
         has the wrong shape, or an entry is not finite; if a
         modification is unknown, lacks or has a wrong parameter, or the
         initial gains lie outside a projection bound; for unknown
@@ -225,6 +229,9 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         if A is None or Am is None or Bm is None:
             raise ValueError("A, Am, Bm: give all three to check the "
                              "matching condition, or none")
+        # a reference model that diverges is no model to follow: the
+        # matching residuals say nothing about it, so refuse it first
+        check_hurwitz(as_square_matrix(Am, "Am"), "Am")
         check_matching(A, B, Am, Bm, stacklevel=2)
     K1_0 = np.eye(m, n) if K1_0 is None else as_matrix(K1_0, "K1_0", (m, n))
     K2_0 = np.eye(m, n) if K2_0 is None else as_matrix(K2_0, "K2_0", (m, None))

@@ -15,7 +15,7 @@ import control as ct
 import numpy as np
 
 from .._validation import as_budget, as_positive_scalar, as_sample_time
-from ..blocks.discrete import discretize
+from ..blocks.discrete import DISCRETIZATIONS, discretize
 from ..blocks.gains import initial_state
 from ..sim._sampling import fine_grid
 from ..sim.response import as_guards, simulate
@@ -28,10 +28,11 @@ from .control.inner_loop import DEMAND_SIGNALS, LEARNED_EFFICIENCY, MEASURED_VEL
 from .loop import CONTROL_OUTPUTS, TRACKING_OUTPUTS, diagnostic_outputs
 from .models.posture import posture_error
 from .models.robot_a import robot_a_block
+from .feasibility import check_reference_limits
 from .run_cost import check_run_cost
 
 __all__ = ["SampledLoop", "sampled_loop", "digital_controller",
-           "simulate_sampled",
+           "simulate_sampled", "check_sample_time",
            "MEASURED_POSTURE", "REFERENCE_POSTURE"]
 
 #: Robot A's posture as the controller reads it (delayed, quantised).
@@ -167,6 +168,7 @@ def digital_controller(law_blocks, sample_time, discretization=None, *,
         the sampled law blocks.
     """
     Ts = sample_time
+    _check_discretization(discretization, law_blocks)
     sampled = tuple(discretize(block, Ts, discretization)
                     for block in law_blocks.blocks)
     command = (tuple(discretize(block, Ts, discretization)
@@ -191,6 +193,33 @@ def digital_controller(law_blocks, sample_time, discretization=None, *,
     return digital, initial_state(digital, law_blocks.initial_state), blocks
 
 
+def _check_discretization(rule, law_blocks):
+    """Refuse an unknown rule, whether or not a block has states to use it.
+
+    A static law (Kanayama's, LQR, pole placement) is only evaluated at
+    the samples, so no rule changes it; an unknown name is refused all
+    the same, naming the rules the sampled controllers support.
+    """
+    if rule is None or (isinstance(rule, str) and rule in DISCRETIZATIONS):
+        return
+    blocks = tuple(law_blocks.blocks) + tuple(law_blocks.command or ())
+    stateful = [b.name for b in blocks if b.nstates
+                and not isinstance(b, ct.StateSpace)]
+    what = (f"the law blocks {stateful} sample their states by it" if stateful
+            else "this controller's law has no states to discretise (it is "
+                 "evaluated at the samples), and every rule runs it the same")
+    raise ValueError(f"discretization: unknown rule {rule!r}; the sampled "
+                     f"controllers support {sorted(DISCRETIZATIONS)} ({what})")
+
+
+def check_sample_time(sample_time, horizon, what="the horizon"):
+    """Refuse a sample time longer than the horizon it samples."""
+    if sample_time > horizon:
+        raise ValueError(f"sample_time: {sample_time:g} s is longer than "
+                         f"{what} ({horizon:g} s): the controller would "
+                         f"run once, at t = 0, and hold its first command")
+
+
 def _per_signal(value, name, signals):
     """A scalar or dict for the given signals, as a dict (or None)."""
     if value is None or isinstance(value, dict):
@@ -202,7 +231,7 @@ def _per_signal(value, name, signals):
 def simulate_sampled(scenario, horizon=None, *, sample_time, controller="mrac",
                      delay=0.0, quantization=None, discretization=None,
                      method="RK45", rtol=1e-6, atol=1e-9, guards=None,
-                     velocity_bound="auto"):
+                     velocity_bound="auto", time_limit=None):
     """Simulate a scenario with a digital controller (sampled data).
 
     Robot A's posture is measured every `sample_time` seconds, `delay`
@@ -251,6 +280,10 @@ def simulate_sampled(scenario, horizon=None, *, sample_time, controller="mrac",
         (default): `mrac_control.twr.guards.DEFAULT_VELOCITY_BOUND`, as
         `simulate` bounds them; None: none. ``guards.bounds`` naming
         ``u_a`` or ``r_a`` overrides it.
+    time_limit : float, optional
+        Limit (s) of the estimated computing time (horizon / sample_time
+        samples at about 1 ms each, see
+        `mrac_control.twr.run_cost.check_run_cost`); default None: 600 s.
 
     Returns
     -------
@@ -268,7 +301,9 @@ def simulate_sampled(scenario, horizon=None, *, sample_time, controller="mrac",
     DivergenceError
         On divergence, when ``guards.on_divergence='raise'``.
     ValueError, TypeError
-        For a bad scenario field or option; the message names it.
+        For a bad scenario field or option, a sample time longer than
+        the horizon, a reference beyond ``scenario.limits``, or a run
+        estimated beyond `time_limit`; the message names the argument.
 
     Examples
     --------
@@ -283,7 +318,10 @@ def simulate_sampled(scenario, horizon=None, *, sample_time, controller="mrac",
          else as_positive_scalar(horizon, "horizon"))
     guards = as_guards(guards)
     Ts = as_sample_time(sample_time, "sample_time", allow_continuous=False)
-    check_run_cost(scenario, T, method=method, sample_time=Ts)
+    check_sample_time(Ts, T)
+    check_run_cost(scenario, T, method=method, sample_time=Ts,
+                   time_limit=time_limit)
+    check_reference_limits(scenario, T)
     loop = sampled_loop(scenario, sample_time, controller, discretization)
     nref = sum(1 for s in loop.controller.input_labels if s.startswith("r["))
 

@@ -12,6 +12,7 @@ from ..sim.response import ENGINES
 from ..sim.response import simulate as run_loop
 from ..blocks.refmodel import reference_model
 from .control.registry import controller_blocks
+from .feasibility import check_reference_limits
 from .guards import (loop_command_bounds, restated_response,
                      velocity_bounds, wheel_limits)
 from .loop import tracking_loop
@@ -48,12 +49,13 @@ def time_points(scenario, horizon=None):
     Raises
     ------
     ValueError
-        If `horizon` is not > 0, or horizon / output_spacing exceeds
-        `MAX_OUTPUT_POINTS`.
+        If `horizon` is not > 0 or shorter than one output step, or
+        horizon / output_spacing exceeds `MAX_OUTPUT_POINTS`.
     """
     horizon = as_positive_scalar(
         scenario.horizon if horizon is None else horizon, "horizon")
     spacing = scenario.output_spacing
+    _check_output_step(horizon, spacing)
     steps = horizon / spacing
     if not steps <= MAX_OUTPUT_POINTS:
         raise ValueError(f"horizon: {horizon:g} s at output_spacing = "
@@ -162,13 +164,17 @@ def _solver_options(method, rtol, atol, max_step):
             else as_positive_scalar(max_step, "max_step")}
 
 
+def _check_output_step(horizon, spacing):
+    """Refuse a horizon shorter than one output step (every door)."""
+    if horizon < spacing:
+        raise ValueError(f"horizon: shorter than one output step "
+                         f"(output_spacing = {spacing:g} s), got {horizon:g}")
+
+
 def _check_horizon(scenario, horizon):
     horizon = as_positive_scalar(
         scenario.horizon if horizon is None else horizon, "horizon")
-    if horizon < scenario.output_spacing:
-        raise ValueError(f"horizon: shorter than one output step "
-                         f"(output_spacing = {scenario.output_spacing:g} s), "
-                         f"got {horizon:g}")
+    _check_output_step(horizon, scenario.output_spacing)
     return horizon
 
 
@@ -176,7 +182,7 @@ def simulate(scenario, horizon=None, *, controller="mrac", engine="python",
              sample_time=None, guards=None, velocity_bound="auto",
              windup_factor="auto", method="RK45", rtol=1e-6, atol=1e-9,
              max_step=None, delay=0.0, quantization=None,
-             discretization=None):
+             discretization=None, time_limit=None):
     """Simulate robot A tracking robot B on the nonlinear kinematics.
 
     The loop of `build_loop` (robots, posture error of eq. 13, command
@@ -239,6 +245,14 @@ def simulate(scenario, horizon=None, *, controller="mrac", engine="python",
     delay, quantization, discretization : optional
         Measurement delay (samples), quantisation steps and the rule of
         the sampled law; see `simulate_sampled`. Need `sample_time`.
+    time_limit : float, optional
+        Limit (s) of the run's computing time, estimated before it
+        starts from its steps (samples of `sample_time`, noise samples
+        of the robot's ``noise_spacing``) as in
+        `mrac_control.twr.run_cost.check_run_cost`; a run estimated
+        beyond it is refused with a `mrac_control._budget.TimeBudgetError`
+        (a `ValueError`) giving the step count and the estimate. Default
+        None: `mrac_control._budget.DEFAULT_TIME_LIMIT` (600 s).
 
     Returns
     -------
@@ -258,7 +272,10 @@ def simulate(scenario, horizon=None, *, controller="mrac", engine="python",
         On divergence, when ``guards.on_divergence='raise'``.
     ValueError, TypeError
         For a bad scenario field, horizon (shorter than one output step)
-        or option; the message names it.
+        or option; for a reference beyond ``scenario.limits``
+        (`check_reference_limits`: robot B's speed or turn rate above
+        them; wheel speeds above the robot's limit only warn); for a run
+        estimated beyond `time_limit`. The message names the argument.
 
     Examples
     --------
@@ -289,13 +306,16 @@ def simulate(scenario, horizon=None, *, controller="mrac", engine="python",
             scenario, horizon, sample_time=sample_time, controller=controller,
             delay=delay, quantization=quantization,
             discretization=discretization, method=method, rtol=rtol,
-            atol=atol, guards=guards, velocity_bound=velocity_bound)
+            atol=atol, guards=guards, velocity_bound=velocity_bound,
+            time_limit=time_limit)
     scenario = _as_scenario(scenario)
     guards = as_guards(guards)
     options = _solver_options(method, rtol, atol, max_step)
     horizon = _check_horizon(scenario, horizon)
     check_run_cost(scenario, horizon, max_steps=guards.max_steps,
-                   method="RK45" if engine != "python" else method)
+                   method="RK45" if engine != "python" else method,
+                   engine=engine, time_limit=time_limit)
+    check_reference_limits(scenario, horizon)
     velocity_bounds(None, velocity_bound, windup_factor)   # check them
     loop, x0 = build_loop(scenario, controller)
     timepts = time_points(scenario, horizon)

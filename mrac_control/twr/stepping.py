@@ -26,7 +26,7 @@ from ..blocks.gains import block_info
 from ..kernel.kernel import kernel_of
 from .control.registry import ControllerBlocks, controller_blocks
 from .control.inner_loop import MEASURED_VELOCITY
-from .sampled import SampledLoop, digital_controller
+from .sampled import SampledLoop, check_sample_time, digital_controller
 from .scenario import Scenario
 
 __all__ = ["TrackingController", "STATE_FORMAT", "TIME_TOLERANCE"]
@@ -150,7 +150,9 @@ class TrackingController:
     Raises
     ------
     ValueError, TypeError
-        If `sample_time` is not > 0 or `source` is none of the above.
+        If `sample_time` is not > 0 (or, for a scenario, longer than its
+        horizon), `discretization` is not a known rule, or `source` is
+        none of the above.
 
     Notes
     -----
@@ -172,6 +174,9 @@ class TrackingController:
                  discretization=None, reference=None):
         self.sample_time = as_sample_time(sample_time, "sample_time",
                                           allow_continuous=False)
+        if isinstance(source, Scenario):
+            check_sample_time(self.sample_time, source.check().horizon,
+                              "the scenario's horizon")
         digital, Z0, blocks = self._loop(source, controller, discretization)
         rules = {block_info(b)["sampling"]["rule"] for b in blocks
                  if "sampling" in block_info(b)}
@@ -297,7 +302,9 @@ class TrackingController:
             or if `measured_posture`, `reference` or `measured_velocity`
             has the wrong length or a non-finite entry, or
             `measured_velocity` is missing for an inner loop or given
-            without one. The state is then unchanged.
+            without one, or an entry's magnitude is above
+            `mrac_control._validation.MAX_MEASUREMENT` (1e9: m, rad, m/s,
+            rad/s). The state is then unchanged.
         """
         t = self._check_time(t)
         posture = as_sample_vector(measured_posture, "measured_posture", 3)

@@ -24,7 +24,7 @@ from scipy.interpolate import CubicSpline
 from .._validation import as_matrix, as_positive_scalar, as_vector
 
 __all__ = ["Trajectory", "straight_line", "circle", "figure_eight",
-           "waypoint_path"]
+           "waypoint_path", "MAX_YAW_RATE"]
 
 
 class Trajectory:
@@ -264,6 +264,22 @@ class Trajectory:
         return self.yaw_rate(t)
 
 
+#: Largest turn rate of a reference path (rad/s), 160 turns a second: a
+#: hundred times what a wheeled robot turns (Clearpath's Husky: 2 rad/s,
+#: a micromouse 30 rad/s). A path beyond it is no robot's reference, and
+#: a simulation resolving its turns would need steps of under a
+#: millisecond (``circle(radius=1e-9)`` turns at 1e9 rad/s, a lap in 6 ns).
+MAX_YAW_RATE = 1e3
+
+
+def _check_yaw_rate(rate, name, what, advice):
+    if not rate <= MAX_YAW_RATE:
+        raise ValueError(f"{name}: {what} gives a turn rate of {rate:.3g} "
+                         f"rad/s, above MAX_YAW_RATE = {MAX_YAW_RATE:g} "
+                         f"rad/s (160 turns a second, a hundred times what a "
+                         f"wheeled robot turns); {advice}")
+
+
 def _point(value, name):
     return as_vector(value, name, 2)
 
@@ -349,6 +365,12 @@ def circle(center=(0.0, 0.0), radius=1.0, speed=1.0, start_angle=-np.pi / 2,
     -------
     Trajectory
         Periodic, with `duration` one lap.
+
+    Raises
+    ------
+    ValueError
+        For a bad argument, or a turn rate v / rho above `MAX_YAW_RATE`
+        (1e3 rad/s), naming ``radius``.
     """
     c = _point(center, "center")
     rho = as_positive_scalar(radius, "radius")
@@ -357,6 +379,8 @@ def circle(center=(0.0, 0.0), radius=1.0, speed=1.0, start_angle=-np.pi / 2,
     if not isinstance(clockwise, (bool, np.bool_)):
         raise TypeError(f"clockwise: expected a bool, got "
                         f"{type(clockwise).__name__}")
+    _check_yaw_rate(v / rho, "radius", f"{rho:g} m at speed {v:g} m/s",
+                    "enlarge the radius or lower the speed")
     omega = (-1.0 if clockwise else 1.0) * v / rho
 
     def path(t, nu):
@@ -405,12 +429,22 @@ def figure_eight(center=(0.0, 0.0), half_width=4.0, half_height=2.0,
     -------
     Trajectory
         Periodic, with `duration` one period.
+
+    Raises
+    ------
+    ValueError
+        For a bad argument, or a peak turn rate above `MAX_YAW_RATE`
+        (1e3 rad/s), naming ``period``.
     """
     c = _point(center, "center")
     a = as_positive_scalar(half_width, "half_width")
     b = as_positive_scalar(half_height, "half_height")
     T = as_positive_scalar(period, "period")
     w = 2 * np.pi / T
+    # the peaks: at the tips a w / 2b, at the tops of the lobes 4 sqrt(2) b w / a
+    _check_yaw_rate(max(a * w / (2 * b), 4 * np.sqrt(2) * b * w / a),
+                    "period", f"{T:g} s on a {2 * a:g} m x {2 * b:g} m figure "
+                    f"eight", "lengthen the period")
 
     def path(t, nu):
         s1, c1 = np.sin(w * t), np.cos(w * t)

@@ -106,8 +106,10 @@ def test_adaptive_law_warns_only_when_given_an_unmatched_model():
     with pytest.warns(mc.MatchingWarning, match="row 2") as record:
         mc.adaptive_law(B_TWR, P, A=A_TWR, Am=AM_PAPER, Bm=BM_PAPER)
     assert record[0].filename == __file__
-    K = np.array([[1.0, 0.5, 0.0], [0.0, 0.0, 3.0]])
-    Am = A_TWR - B_TWR @ K  # row 2 is A's row 2: matched by construction
+    # row 2 of A - B K is A's row 2: matched by construction; K places
+    # the poles at -1, -2, -3 (a reference model must be Hurwitz)
+    K = ct.place(A_TWR, B_TWR, [-1.0, -2.0, -3.0])
+    Am = A_TWR - B_TWR @ K
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         mc.adaptive_law(B_TWR, P, A=A_TWR, Am=Am, Bm=B_TWR)

@@ -44,6 +44,8 @@ from .wheels import SATURATION_MODES, body_pair, wheel_pair, saturated_pair
 __all__ = ["RobotOptions", "realistic_robot", "ROBOT_OUTPUTS",
            "robot_update", "robot_output", "ROBOT_LAYOUT", "ROBOT_PARAMS"]
 
+#: Spacing (s) of the noise grid when `RobotOptions.noise_spacing` is None.
+DEFAULT_NOISE_SPACING = 0.1
 #: Outputs of `realistic_robot` besides the measured ``x_a, y_a, psi_a``.
 ROBOT_OUTPUTS = ["x_a_true", "y_a_true", "psi_a_true", "u_a_true",
                  "r_a_true", "w_R", "w_L"]
@@ -104,9 +106,11 @@ class RobotOptions:
         Standard deviation of the measurement noise on (x, y, psi) in m,
         m, rad (a scalar: the same number for all three). None (default)
         for exact measurements.
-    noise_spacing : float
-        Grid spacing (s) of the noise samples, > 0. Default 0.1 (10 Hz,
-        the rate of a GPS-like position fix). A simulation refuses a
+    noise_spacing : float or None
+        Grid spacing (s) of the noise samples, > 0. Default None:
+        `DEFAULT_NOISE_SPACING`, 0.1 s (10 Hz, the rate of a GPS-like
+        position fix). Only with `noise_std`: without noise there are no
+        samples to space, so a spacing given alone is refused. A simulation refuses a
         grid whose samples (3 channels x horizon / noise_spacing, 8 bytes
         each) would take more than a quarter of the machine's memory,
         with a `mrac_control.MemoryBudgetError` naming ``noise_spacing``.
@@ -132,7 +136,7 @@ class RobotOptions:
     heading_bias: float = 0.0
     schedule: tuple = ()
     noise_std: object = None
-    noise_spacing: float = 0.1
+    noise_spacing: object = None
     noise_seed: int = 0
     noise_interpolation: str = "cubic"
     initial_velocity: tuple = (0.0, 0.0)
@@ -198,7 +202,13 @@ class RobotOptions:
             if np.any(std < 0):
                 raise ValueError(f"noise_std: entries must be >= 0, got "
                                  f"{std.tolist()}")
-        dt = as_positive_scalar(self.noise_spacing, "noise_spacing")
+        dt = (None if self.noise_spacing is None else
+              as_positive_scalar(self.noise_spacing, "noise_spacing"))
+        if dt is not None and std is None:
+            raise ValueError(f"noise_spacing: {dt:g} s given without "
+                             f"noise_std: there is no noise to sample, so "
+                             f"it would be unused; give noise_std too (or "
+                             f"leave noise_spacing at None)")
         seed = as_seed(self.noise_seed, "noise_seed")
         if (not isinstance(self.noise_interpolation, str)
                 or self.noise_interpolation not in INTERPOLATIONS):
@@ -239,8 +249,13 @@ class RobotOptions:
         opts = self.check()
         if opts.noise_std is None or not any(s > 0 for s in opts.noise_std):
             return None
-        return NoiseSignal(opts.noise_std, opts.noise_spacing, opts.noise_seed,
+        return NoiseSignal(opts.noise_std, opts.spacing(), opts.noise_seed,
                            opts.noise_interpolation)
+
+    def spacing(self):
+        """Return the noise grid's spacing (s): `noise_spacing` or its default."""
+        return (DEFAULT_NOISE_SPACING if self.noise_spacing is None
+                else float(self.noise_spacing))
 
     def initial_state(self, posture):
         """Return the initial state of `realistic_robot` at a posture.
@@ -359,15 +374,19 @@ _static = ROBOT_LAYOUT.static
 
 def _robot_values(params, horizon):
     """Return the `ROBOT_LAYOUT` values of `params` for a horizon."""
+    # params={'noise_std': None} turns a noisy robot's noise off: its
+    # spacing then has no samples to space
+    quiet = params.get("noise_std") is None
     opts = RobotOptions(**{key: params[key] for key in ROBOT_PARAMS
-                           if key in params}).check()
+                           if key in params and not (
+                               quiet and key == "noise_spacing")}).check()
     lag = opts.time_constant
     noise = opts.noise()
     if noise is not None:
         # refused before the samples are drawn; a simulation holds up to
         # three grids at once: the samples, this vector and the vector of
         # the block's other function (update or output)
-        check_noise_grid(float(horizon), opts.noise_spacing, noise.size, None,
+        check_noise_grid(float(horizon), noise.spacing, noise.size, None,
                          "noise_spacing", copies=3)
     rate_u, rate_r = (0.0, 0.0) if lag is None else (1.0 / tau for tau in lag)
     return dict(
@@ -376,7 +395,7 @@ def _robot_values(params, horizon):
                          else opts.max_wheel_speed),
         saturation=opts.saturation, lag=lag is not None,
         lag_rate_u=rate_u, lag_rate_r=rate_r, noise=noise is not None,
-        noise_spacing=opts.noise_spacing,
+        noise_spacing=opts.spacing(),
         noise_interpolation=opts.noise_interpolation,
         noise_table=(np.zeros((3, 0)) if noise is None
                      else noise.table(horizon)),
