@@ -223,7 +223,7 @@ def run_chunks(chunks, work, *args, executor=None, checkpoint=None,
     if path is not None and path.exists():
         stored, frame = read_frame(path)
         check_fingerprint(path, stored, fingerprint)
-        rows = {row["run"]: row for row in rows_of(path, frame)
+        rows = {row["run"]: row for row in rows_of(path, frame, stored)
                 if row["run"] in wanted}
     elif path is not None:
         write_rows(path, [], fingerprint)

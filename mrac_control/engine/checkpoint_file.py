@@ -4,18 +4,31 @@ A CSV checkpoint's first line is `HEADER` followed by JSON holding the
 fingerprint (``{"fingerprint": {...}}``), then the rows as a table; a
 Parquet checkpoint holds the same JSON in the frame's ``attrs``. Every
 error about the file is a `ValueError` naming its path.
+
+Each row carries a checksum (column `DIGEST_COLUMN`): 16 hex digits of
+the SHA-256 of the fingerprint and of the row's values as text
+(`row_digest`). A row whose values were edited by hand, or copied from
+the file of other runs, no longer matches it and is refused when the
+file is read: a checkpoint's rows are results, and a result edited by
+hand is not one. (The checksum guards against edits and mix-ups, not
+against forgery: anyone can recompute it.)
 """
 
+import hashlib
 import importlib.util
 import json
+import math
+import numbers
 import os
 import pathlib
 
+import numpy as np
 import pandas as pd
 
-__all__ = ["ERROR_COLUMN", "HEADER", "checkpoint_path", "read_frame",
-           "rows_of", "read_fingerprint", "read_checkpoint",
-           "check_fingerprint", "write_rows", "as_fingerprint"]
+__all__ = ["ERROR_COLUMN", "HEADER", "SUFFIXES", "DIGEST_COLUMN",
+           "checkpoint_path", "read_frame", "rows_of", "read_fingerprint",
+           "read_checkpoint", "check_fingerprint", "write_rows",
+           "as_fingerprint", "row_digest"]
 
 #: Column of the rows of runs that failed: ``'<ExceptionType>: message'``.
 ERROR_COLUMN = "error"
@@ -23,6 +36,10 @@ ERROR_COLUMN = "error"
 HEADER = "# mrac_control checkpoint "
 #: Key of the fingerprint in the ``attrs`` of a Parquet checkpoint.
 _ATTRS_KEY = "mrac_control_checkpoint"
+#: File suffix -> the format a checkpoint of that name is written in.
+SUFFIXES = {".csv": "CSV", ".parquet": "Parquet"}
+#: Column of each row's checksum, see `row_digest`.
+DIGEST_COLUMN = "row_digest"
 
 
 def checkpoint_path(checkpoint):
@@ -43,6 +60,13 @@ def checkpoint_path(checkpoint):
     if not path.parent.is_dir():
         raise ValueError(f"checkpoint: the folder {str(path.parent)!r} does "
                          f"not exist")
+    if path.suffix not in SUFFIXES:
+        what = (f"the suffix {path.suffix!r}" if path.suffix
+                else "no suffix")
+        raise ValueError(f"checkpoint: {str(path)!r} has {what}, but a "
+                         f"checkpoint is written as CSV ('.csv') or Parquet "
+                         f"('.parquet'); name it "
+                         f"{path.stem + '.csv'!r} (or .parquet)")
     if path.suffix == ".parquet" and importlib.util.find_spec("pyarrow") is None:
         raise ValueError("checkpoint: a .parquet checkpoint needs "
                          "pyarrow; install it or use a .csv file")
@@ -94,7 +118,73 @@ def read_frame(path):
     return fingerprint, frame
 
 
-def rows_of(path, frame):
+#: Texts pandas reads as a missing value (`pandas.read_csv`'s defaults).
+_NA_TEXT = frozenset({"", "#N/A", "#N/A N/A", "#NA", "-1.#IND", "-1.#QNAN",
+                      "-NaN", "-nan", "1.#IND", "1.#QNAN", "<NA>", "N/A", "NA",
+                      "NULL", "NaN", "None", "n/a", "nan", "null"})
+
+
+def _cell(value):
+    """A value as the text both formats give back (for `row_digest`)."""
+    if value is None or (isinstance(value, numbers.Real)
+                         and not isinstance(value, (bool, np.bool_))
+                         and math.isnan(value)):
+        return None                # a missing cell reads back as NaN
+    if isinstance(value, (bool, np.bool_)):
+        return str(bool(value))
+    if isinstance(value, numbers.Real):
+        return repr(float(value))
+    text = str(value)              # what CSV writes (a tuple, an array)
+    if text in _NA_TEXT:           # read back as NaN
+        return None
+    if text in ("True", "TRUE", "true", "False", "FALSE", "false"):
+        return str(text.lower() == "true")      # read back as a bool
+    try:                           # read back as a number
+        number = float(text)
+    except ValueError:
+        return text
+    return None if math.isnan(number) else repr(number)
+
+
+def row_digest(row, fingerprint):
+    """Return the checksum of a row of a checkpoint with a fingerprint.
+
+    16 hex digits of the SHA-256 of the fingerprint's JSON and the
+    row's cells (but `DIGEST_COLUMN`) as text, sorted by column; a
+    missing cell and None count alike, a number as its float's repr, so
+    that the checksum of a row read back from CSV or Parquet is the
+    checksum of the row written.
+    """
+    cells = {key: _cell(value) for key, value in row.items()
+             if key != DIGEST_COLUMN}
+    text = json.dumps([fingerprint, sorted(
+        (key, cell) for key, cell in cells.items() if cell is not None)],
+        sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _check_digests(path, rows, fingerprint):
+    """Refuse rows whose checksum does not match; drop the column."""
+    for row in rows:
+        stored = row.pop(DIGEST_COLUMN, None)
+        if not isinstance(stored, str) or stored != row_digest(row,
+                                                               fingerprint):
+            what = ("has no checksum" if not isinstance(stored, str)
+                    else "does not match its checksum")
+            raise ValueError(
+                f"checkpoint: {str(path)!r}: the row of run {row['run']} "
+                f"{what} ({DIGEST_COLUMN}): its values were edited, or "
+                f"copied from another file, after the run wrote them; a "
+                f"checkpoint's rows are results, so it is not used: delete "
+                f"the row (it is run again) or the file")
+    return rows
+
+
+def rows_of(path, frame, fingerprint=None):
+    """The rows of a checkpoint's frame, checked against their checksums.
+
+    `fingerprint` is the file's (None: `read_frame`'s, for the checksum).
+    """
     if frame is None:
         return []
     if "run" not in frame.columns:
@@ -105,6 +195,9 @@ def rows_of(path, frame):
         raise _corrupt(path, "its 'run' column does not hold distinct "
                              "integers")
     rows = frame.to_dict(orient="records")
+    if fingerprint is None:
+        fingerprint = read_frame(path)[0]
+    rows = _check_digests(path, rows, fingerprint)
     for row in rows:
         row["run"] = int(row["run"])
         if ERROR_COLUMN in row and not isinstance(row[ERROR_COLUMN], str):
@@ -143,7 +236,7 @@ def read_checkpoint(checkpoint):
     path = pathlib.Path(checkpoint)
     if not path.exists():
         return []
-    return rows_of(path, read_frame(path)[1])
+    return rows_of(path, *reversed(read_frame(path)))
 
 
 def _shown(value):
@@ -183,7 +276,9 @@ def write_rows(path, rows, fingerprint):
     A failed write removes its temporary file and leaves `path` as it
     was; the error names the path.
     """
-    frame = pd.DataFrame.from_records(rows)
+    frame = pd.DataFrame.from_records(
+        [{**row, DIGEST_COLUMN: row_digest(row, fingerprint)}
+         for row in rows])
     tmp = path.with_name(path.name + ".tmp")
     try:
         if path.suffix == ".parquet":
