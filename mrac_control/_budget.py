@@ -20,7 +20,7 @@ from ._validation import as_positive_scalar
 
 __all__ = ["TimeBudgetError", "DEFAULT_TIME_LIMIT", "SAMPLE_COST",
            "NOISE_SAMPLE_COST", "PHYSICS_SAMPLE_COST", "PHYSICS_STEP_COST",
-           "as_time_limit", "format_seconds", "check_time"]
+           "as_time_limit", "format_seconds", "format_cost", "check_time"]
 
 #: Default limit of the estimated computing time of one run (s): ten
 #: minutes, 13 times the longest run of the package's studies (the
@@ -82,7 +82,17 @@ def format_seconds(seconds):
     return f"{seconds:.2g} s"
 
 
-def check_time(steps, unit_cost, time_limit, name, what, advice):
+def format_cost(seconds):
+    """Return the cost of one step as text, e.g. '1 ms', '150 us'."""
+    if seconds >= 1:
+        return f"{seconds:.3g} s"
+    if seconds >= 1e-3:
+        return f"{seconds * 1e3:.3g} ms"
+    return f"{seconds * 1e6:.3g} us"
+
+
+def check_time(steps, unit_cost, time_limit, name, what, advice,
+               unit="step"):
     """Raise `TimeBudgetError` if `steps` x `unit_cost` exceeds the limit.
 
     Parameters
@@ -100,6 +110,8 @@ def check_time(steps, unit_cost, time_limit, name, what, advice):
         3e+06 samples'``.
     advice : str
         How to make it fit.
+    unit : str, optional
+        What one step is, for the message (default ``'step'``).
 
     Returns
     -------
@@ -111,7 +123,8 @@ def check_time(steps, unit_cost, time_limit, name, what, advice):
     if estimate > limit:
         raise TimeBudgetError(
             f"{name}: {what}, which would take at least about "
-            f"{format_seconds(estimate)} ({unit_cost * 1e6:.3g} us a step), "
+            f"{format_seconds(estimate)} ({format_cost(unit_cost)} a "
+            f"{unit}), "
             f"over the time limit of {format_seconds(limit)} (time_limit = "
             f"{limit:g} s); {advice}, or pass a larger time_limit",
             steps, estimate, limit)

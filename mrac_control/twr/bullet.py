@@ -234,7 +234,7 @@ def as_husky_options(robot):
 def simulate_bullet(controller, trajectory, horizon=None, *, sample_time=None,
                     robot=None,
                     offset=(0.0, 0.0, 0.0), seed=0, discretization=None,
-                    inner_loop=None, design_limits=None):
+                    inner_loop=None, design_limits=None, time_limit=None):
     """Simulate the Bullet Husky tracking a trajectory, sampled.
 
     Robot A is the Husky, started at the trajectory's initial posture
@@ -338,4 +338,5 @@ def simulate_bullet(controller, trajectory, horizon=None, *, sample_time=None,
                      _husky_options(robot), discretization,
                      inner_loop, design_limits,
                      info=lambda world: {"geometry": _husky_geometry_of(world),
-                                         "robot": robot})
+                                         "robot": robot},
+                     time_limit=time_limit)

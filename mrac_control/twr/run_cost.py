@@ -95,7 +95,7 @@ def _check_noise(robot, horizon, engine, time_limit):
         f"{noise.spacing:g} s over horizon = {horizon:g} s gives "
         f"{points:.3g} noise samples per channel for the solver to resolve "
         f"on the {engine!r} engine", "raise noise_spacing, shorten horizon "
-        "or use engine 'compiled'")
+        "or use engine 'compiled'", unit="noise sample")
 
 
 def check_run_cost(scenario, horizon, *, method="RK45", max_steps="auto",
@@ -143,7 +143,7 @@ def check_run_cost(scenario, horizon, *, method="RK45", max_steps="auto",
         check_time(samples, SAMPLE_COST, time_limit, "sample_time",
                    f"{sample_time:g} s over horizon = {horizon:g} s gives "
                    f"{samples:.3g} samples (each restarts the solver)",
-                   "raise sample_time or shorten horizon")
+                   "raise sample_time or shorten horizon", unit="sample")
         max_steps = DEFAULT_MAX_STEPS
     if isinstance(robot, DynamicRobot):
         _check_bandwidth(robot, horizon, method, max_steps)

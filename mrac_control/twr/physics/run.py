@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..._budget import PHYSICS_SAMPLE_COST, PHYSICS_STEP_COST, check_time
 from ..._validation import as_positive_scalar, as_sample_time, as_vector
 from ..control.registry import CONTROLLERS
 from ..feasibility import check_feasibility
@@ -204,7 +205,7 @@ def simulate_physics(controller, trajectory, horizon=None, *, robot=None,
                      engine="bullet", sample_time=None,
                      offset=(0.0, 0.0, 0.0), seed=0, options=None,
                      discretization=None, inner_loop=None,
-                     design_limits=None):
+                     design_limits=None, time_limit=None):
     """Simulate a physics robot tracking a trajectory, sampled.
 
     Robot A is `robot` in the `engine`'s world, its tracked point started
@@ -266,6 +267,13 @@ def simulate_physics(controller, trajectory, horizon=None, *, robot=None,
         True, the robot's; a `CommandLimits`; False, none (the commands
         are clipped at the robot all the same). Only for a named
         controller.
+    time_limit : float, optional
+        Limit (s) of the run's computing time, estimated before the
+        engine starts from its samples (horizon / sample_time) and
+        physics steps (`mrac_control._budget.PHYSICS_SAMPLE_COST`,
+        `PHYSICS_STEP_COST`); a run estimated beyond it is refused with a
+        `mrac_control._budget.TimeBudgetError` naming ``sample_time``.
+        Default None: 600 s.
 
     Returns
     -------
@@ -304,12 +312,22 @@ def simulate_physics(controller, trajectory, horizon=None, *, robot=None,
     """
     return _simulate(controller, trajectory, horizon, robot, engine,
                      sample_time, offset, seed, options, discretization,
-                     inner_loop, design_limits)
+                     inner_loop, design_limits, time_limit=time_limit)
+
+
+def _check_cost(engine, horizon, Ts, substeps, time_limit):
+    """Refuse a run whose samples and physics steps exceed the budget."""
+    count = horizon / Ts
+    check_time(count, PHYSICS_SAMPLE_COST + substeps * PHYSICS_STEP_COST.get(
+        engine, max(PHYSICS_STEP_COST.values())), time_limit, "sample_time",
+        f"{Ts:g} s over horizon = {horizon:g} s gives {count:.3g} samples "
+        f"of {substeps} {engine} physics step(s) each",
+        "raise sample_time or shorten horizon", unit="sample")
 
 
 def _simulate(controller, trajectory, horizon, robot, engine, sample_time,
               offset, seed, options, discretization, inner_loop,
-              design_limits, info=None):
+              design_limits, info=None, time_limit=None):
     """`simulate_physics`; `info(world)` adds to or overrides the info."""
     if not isinstance(trajectory, Trajectory):
         raise TypeError(f"trajectory: expected a Trajectory, got "
@@ -335,6 +353,7 @@ def _simulate(controller, trajectory, horizon, robot, engine, sample_time,
     rng = np.random.default_rng(as_seed(seed, "seed"))
     step = options.time_step or world_class.DEFAULT_TIME_STEP
     substeps = int(np.ceil(Ts / step * (1 - 1e-12)))
+    _check_cost(engine, scenario.horizon, Ts, substeps, time_limit)
     count = int(np.floor(scenario.horizon / Ts * (1 + 1e-12)))
     times = Ts * np.arange(count + 1)
     with world_class(robot, scenario.posture_a, Ts / substeps) as world:
