@@ -7,12 +7,16 @@ heavy is imported: `main` adds only the chosen subcommand's options, a
 subcommand module imports the simulation (python-control, numba, ...)
 only in ``run``; the choices of its options are the static copies of
 the registries' names in `mrac_control.cli.names`. ``mrac-twr --help``
-and an argument error of any subcommand return at once.
+and an argument error of any subcommand return at once. A library error
+is printed in the command line's words (`mrac_control.cli.errors`: the
+flags, not the Python keywords).
 """
 
 import argparse
 import importlib
 import sys
+
+from .errors import flag_message, flags_of
 
 __all__ = ["main", "build_parser"]
 
@@ -67,7 +71,8 @@ def build_parser(commands=None):
     for name in _SUBCOMMANDS:
         module = _module(name)
         if name in commands:
-            module.add_parser(subparsers).set_defaults(run=module.run)
+            sub = module.add_parser(subparsers)
+            sub.set_defaults(run=module.run, flags=flags_of(sub))
         else:
             subparsers.add_parser(name, help=module.HELP)
     return parser
@@ -103,7 +108,8 @@ def main(argv=None):
     try:
         return args.run(args) or 0
     except (ValueError, TypeError) as exc:
-        print(f"mrac-twr {args.command}: error: {exc}", file=sys.stderr)
+        print(f"mrac-twr {args.command}: error: "
+              f"{flag_message(exc, args.flags)}", file=sys.stderr)
         return 2
     except DivergenceError as exc:
         print(f"mrac-twr {args.command}: error: {exc}", file=sys.stderr)
