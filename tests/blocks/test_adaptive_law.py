@@ -163,3 +163,14 @@ def test_matched_mrac_tracks_and_lyapunov_function_does_not_increase():
     from scipy.integrate import trapezoid
     eQe = np.einsum("it,ij,jt->t", e, Q, e)
     np.testing.assert_allclose(V[0] - V[-1], trapezoid(eQe, t), rtol=1e-3)
+
+
+def test_a_non_hurwitz_reference_model_is_refused_naming_am():
+    # issue 30, item 7: Am = [[0, 1], [1, -1]] has eigenvalues
+    # (-1 +- sqrt(5)) / 2, one of them 0.618 > 0; it used to pass the
+    # matching check with a warning about row 1
+    B = np.array([[0.0], [1.0]])
+    Am = np.array([[0.0, 1.0], [1.0, -1.0]])
+    with pytest.raises(ValueError, match=r"^Am: not Hurwitz; eigenvalues with "
+                                         r"non-negative real part: 0\.618"):
+        mc.adaptive_law(B, np.eye(2), A=np.zeros((2, 2)), Am=Am, Bm=B)

@@ -382,3 +382,62 @@ def test_sweep_refuses_another_grid_and_resumes_the_same(tmp_path,
     again = twr.sweeps.sweep(grid, horizon=1.0, checkpoint=ck)
     np.testing.assert_array_equal(again["final_position"],
                                   first["final_position"])
+
+
+# --- issue 30, item 7: the file says what it holds ---------------------------
+
+@pytest.mark.parametrize("name, what", [("ck.json", "the suffix '.json'"),
+                                        ("ck", "no suffix")])
+def test_a_checkpoint_named_for_another_format_is_refused(tmp_path, name,
+                                                          what):
+    called = []
+    with pytest.raises(ValueError, match=f"^checkpoint: .*{name}' has {what}, "
+                                         f"but a checkpoint is written as CSV"):
+        run_chunks(CHUNKS, lambda idx: called.append(idx) or square(idx),
+                   checkpoint=tmp_path / name)
+    assert called == [] and list(tmp_path.iterdir()) == []
+
+
+def test_a_metric_edited_by_hand_is_refused(tmp_path):
+    path = tmp_path / "rows.csv"
+    run_chunks(CHUNKS, square, checkpoint=path, fingerprint={"kind": "toy"})
+    header, columns, *rows = path.read_text().splitlines()
+    names = columns.split(",")
+    assert "row_digest" in names and "row_digest" not in read_checkpoint(
+        path)[0]
+    # run 3's value is 9; a hand edit makes it 10
+    cells = rows[3].split(",")
+    assert cells[names.index("value")] in ("9", "9.0")
+    cells[names.index("value")] = "10"
+    edited = [header, columns, *rows[:3], ",".join(cells), *rows[4:]]
+    path.write_text("\n".join(edited) + "\n")
+    with pytest.raises(ValueError, match="^checkpoint: .*: the row of run 3 "
+                                         "does not match its checksum"):
+        read_checkpoint(path)
+    with pytest.raises(ValueError, match="the row of run 3"):
+        run_chunks(CHUNKS, square, checkpoint=path,
+                   fingerprint={"kind": "toy"})
+    # a row without its checksum is refused too; a deleted row is re-run
+    cells[names.index("row_digest")] = ""
+    path.write_text("\n".join([header, columns, *rows[:3], ",".join(cells),
+                               *rows[4:]]) + "\n")
+    with pytest.raises(ValueError, match="run 3 has no checksum"):
+        read_checkpoint(path)
+    path.write_text("\n".join([header, columns, *rows[:3], *rows[4:]]) + "\n")
+    seen = []
+    rows_back = run_chunks(CHUNKS, lambda idx: seen.extend(idx) or square(idx),
+                           checkpoint=path, fingerprint={"kind": "toy"})
+    assert seen == [3] and rows_back[3]["value"] == 9
+
+
+def test_rows_copied_from_the_file_of_other_runs_are_refused(tmp_path):
+    # the checksum covers the fingerprint: the same rows under another
+    # fingerprint do not match
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    run_chunks(CHUNKS, square, checkpoint=a, fingerprint={"T": 1.0})
+    run_chunks(CHUNKS, square, checkpoint=b, fingerprint={"T": 2.0})
+    rows_a = a.read_text().splitlines()[1:]
+    header_b = b.read_text().splitlines()[0]
+    b.write_text("\n".join([header_b, *rows_a]) + "\n")
+    with pytest.raises(ValueError, match="does not match its checksum"):
+        read_checkpoint(b)
