@@ -253,7 +253,14 @@ class RobotOptions:
                            opts.noise_interpolation)
 
     def spacing(self):
-        """Return the noise grid's spacing (s): `noise_spacing` or its default."""
+        """Return the noise grid's spacing: `noise_spacing` or its default.
+
+        Returns
+        -------
+        float
+            `noise_spacing` (s), or `DEFAULT_NOISE_SPACING` when it is
+            None.
+        """
         return (DEFAULT_NOISE_SPACING if self.noise_spacing is None
                 else float(self.noise_spacing))
 
