@@ -295,6 +295,9 @@ def simulate_bullet(controller, trajectory, horizon=None, *, sample_time=None,
         `mrac_control.twr.models.limits`); a `CommandLimits` (e.g. with
         ``shield=True``); False, none (the commands are clipped at the
         robot all the same). Only for a named controller.
+    time_limit : float, optional
+        Limit (s) of the estimated computing time, as in
+        `mrac_control.twr.physics.simulate_physics`. Default None: 600 s.
 
     Returns
     -------
