@@ -234,7 +234,7 @@ def as_husky_options(robot):
 def simulate_bullet(controller, trajectory, horizon=None, *, sample_time=None,
                     robot=None,
                     offset=(0.0, 0.0, 0.0), seed=0, discretization=None,
-                    inner_loop=None, design_limits=None):
+                    inner_loop=None, design_limits=None, time_limit=None):
     """Simulate the Bullet Husky tracking a trajectory, sampled.
 
     Robot A is the Husky, started at the trajectory's initial posture
@@ -295,6 +295,9 @@ def simulate_bullet(controller, trajectory, horizon=None, *, sample_time=None,
         `mrac_control.twr.models.limits`); a `CommandLimits` (e.g. with
         ``shield=True``); False, none (the commands are clipped at the
         robot all the same). Only for a named controller.
+    time_limit : float, optional
+        Limit (s) of the estimated computing time, as in
+        `mrac_control.twr.physics.simulate_physics`. Default None: 600 s.
 
     Returns
     -------
@@ -338,4 +341,5 @@ def simulate_bullet(controller, trajectory, horizon=None, *, sample_time=None,
                      _husky_options(robot), discretization,
                      inner_loop, design_limits,
                      info=lambda world: {"geometry": _husky_geometry_of(world),
-                                         "robot": robot})
+                                         "robot": robot},
+                     time_limit=time_limit)
