@@ -54,6 +54,7 @@ The docstring examples assume::
   >>> import mrac_control as mc
 """
 
+import functools as _functools
 import importlib as _importlib
 
 #: Where each public name lives: it is imported on first use (PEP 562),
@@ -134,6 +135,7 @@ __all__ = [
 ]
 
 
+@_functools.lru_cache(maxsize=1)
 def _version():
     from importlib import metadata
 

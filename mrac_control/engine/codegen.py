@@ -44,6 +44,7 @@ import time
 import control as ct
 import numpy as np
 
+from .. import _version
 from ..kernel.jit import NUMBA, register_jitables
 from .dopri import SOURCE as INTEGRATOR
 from ..kernel.kernel import (LINEAR_LAYOUT, kernel_of, linear_output,
@@ -631,16 +632,6 @@ def _package_digest():
     for path in sorted(package.rglob("*.py")):
         digest.update(path.read_bytes())
     return digest.hexdigest()
-
-
-@functools.lru_cache(maxsize=1)
-def _version():
-    from importlib import metadata
-
-    try:
-        return metadata.version("mrac_control")
-    except metadata.PackageNotFoundError:     # a source tree
-        return "0+unknown"
 
 
 def _touch(path):

@@ -23,7 +23,8 @@ import numpy as np
 from .._validation import (as_finite_scalar, as_real_list, as_sample_time,
                            as_sample_vector, as_vector)
 from ..blocks.gains import block_info
-from ..kernel.kernel import kernel_of
+from ..kernel.kernel import (kernel_of, linear_output, linear_update,
+                             pack_linear)
 from .control.registry import ControllerBlocks, controller_blocks
 from .control.inner_loop import MEASURED_VELOCITY
 from .sampled import SampledLoop, digital_controller
@@ -59,10 +60,9 @@ class _Block:
         self.outputs = np.array([index[s] for s in block.output_labels], int)
         self.params = dict(block.params)
         if isinstance(block, ct.StateSpace):
-            A, B, C, D = (np.asarray(M, dtype=float)
-                          for M in (block.A, block.B, block.C, block.D))
-            self.update = lambda t, z, v, params: A @ z + B @ v
-            self.output = lambda t, z, v, params: C @ z + D @ v
+            theta = pack_linear(block)
+            self.update = _linear(linear_update, theta, block.nstates)
+            self.output = _linear(linear_output, theta, block.noutputs)
         else:
             self.update, self.output = block.updfcn, block.outfcn
 
@@ -74,6 +74,15 @@ class _Block:
         if self.nstates:
             values += list(self.update(0.0, z, v, self.params))
         return [float(value) for value in values]
+
+
+def _linear(equation, theta, size):
+    """`linear_update` or `linear_output` as a block function."""
+    def block_function(t, z, v, params):
+        out = np.empty(size)
+        equation(t, z, v, theta, out)
+        return out
+    return block_function
 
 
 def _reads_input(block):

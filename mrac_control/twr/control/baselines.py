@@ -26,6 +26,7 @@ from ..models.posture import ERROR_LABELS, linearized_plant
 
 __all__ = ["lqr_law", "place_law", "kanayama_law", "LQR_Q", "LQR_R",
            "KANAYAMA_GAINS", "state_feedback_output", "kanayama_output",
+           "kanayama_terms",
            "state_feedback_block", "STATE_FEEDBACK_LAYOUT",
            "KANAYAMA_LAYOUT"]
 
@@ -243,10 +244,7 @@ def kanayama_law(Kx=None, Ky=None, Ktheta=None, **kwargs):
     Conf. Robotics and Automation, 1990, pp. 384-389.
     """
     check_system_keywords(kwargs, kanayama_law, refuse_dt=False)
-    given = {"Kx": Kx, "Ky": Ky, "Ktheta": Ktheta}
-    gains = {key: KANAYAMA_GAINS[key] if value is None
-             else as_positive_scalar(value, key)
-             for key, value in given.items()}
+    gains = _kanayama_gains(Kx, Ky, Ktheta)
     kwargs.setdefault("name", "kanayama")
     kwargs.setdefault("inputs", [*ERROR_LABELS, "u_b"])
     kwargs.setdefault("outputs", ["u[0]", "u[1]"])
@@ -254,13 +252,32 @@ def kanayama_law(Kx=None, Ky=None, Ktheta=None, **kwargs):
 
 
 @jitable
+def kanayama_terms(x_e, y_e, psi_e, u_b, Kx, Ky, Ktheta):
+    """Return Kanayama's (u_1, u_2) = (u_b - u_a, r_b - r_a).
+
+    The one copy of the law (`kanayama_law`), also the proportional
+    part of `mrac_control.twr.control.integral.kanayama_i_law`.
+    """
+    return (u_b * (1.0 - np.cos(psi_e)) - Kx * x_e,
+            -u_b * (Ky * y_e + Ktheta * np.sin(psi_e)))
+
+
+def _kanayama_gains(Kx, Ky, Ktheta):
+    """Return the gains by name: `KANAYAMA_GAINS` for None, else checked."""
+    given = {"Kx": Kx, "Ky": Ky, "Ktheta": Ktheta}
+    return {key: KANAYAMA_GAINS[key] if value is None
+            else as_positive_scalar(value, key)
+            for key, value in given.items()}
+
+
+@jitable
 def kanayama_output(t, x, u, theta, y):
-    """Write Kanayama's (u_1, u_2) for u = (x_e, y_e, psi_e, u_b).
+    """Write `kanayama_terms` for u = (x_e, y_e, psi_e, u_b).
 
     theta: `KANAYAMA_LAYOUT`.
     """
-    y[0] = u[3] * (1.0 - np.cos(u[2])) - theta[_K.Kx] * u[0]
-    y[1] = -u[3] * (theta[_K.Ky] * u[1] + theta[_K.Ktheta] * np.sin(u[2]))
+    y[0], y[1] = kanayama_terms(u[0], u[1], u[2], u[3], theta[_K.Kx],
+                                theta[_K.Ky], theta[_K.Ktheta])
 
 
 _KANAYAMA = Kernel(None, kanayama_output, KANAYAMA_LAYOUT.packing(None))

@@ -31,7 +31,8 @@ from .controller_blocks import ControllerBlocks
 from .registry import register
 from ...kernel.kernel import Kernel, kernel_system
 from ...kernel.layout import Layout, array, matrix, real
-from .baselines import KANAYAMA_GAINS, LQR_Q, LQR_R, _operating_plant
+from .baselines import (KANAYAMA_GAINS, LQR_Q, LQR_R, _operating_plant,
+                        _kanayama_gains, kanayama_terms)
 from ..models.limits import LIMIT_FIELDS, limit_params, limited, windup_gate
 from ..models.posture import ERROR_LABELS
 
@@ -221,10 +222,10 @@ def kanayama_i_output(t, x, u, theta, y):
 
     u = (x_e, y_e, psi_e, u_b); theta: `KANAYAMA_I_LAYOUT`.
     """
-    y[0] = (u[3] * (1.0 - np.cos(u[2])) - theta[_K.Kx] * u[0]
-            - theta[_K.Kix] * x[0])
-    y[1] = (-u[3] * (theta[_K.Ky] * u[1] + theta[_K.Ktheta] * np.sin(u[2]))
-            - u[3] * u[3] * theta[_K.Kiy] * x[1])
+    u_1, u_2 = kanayama_terms(u[0], u[1], u[2], u[3], theta[_K.Kx],
+                              theta[_K.Ky], theta[_K.Ktheta])
+    y[0] = u_1 - theta[_K.Kix] * x[0]
+    y[1] = u_2 - u[3] * u[3] * theta[_K.Kiy] * x[1]
 
 
 _KANAYAMA_I = Kernel(kanayama_i_update, kanayama_i_output,
@@ -277,10 +278,7 @@ def kanayama_i_law(Kx=None, Ky=None, Ktheta=None, Kix=None, Kiy=None,
         If a gain is not a positive number (the message names it).
     """
     check_system_keywords(kwargs, kanayama_i_law)
-    given = {"Kx": Kx, "Ky": Ky, "Ktheta": Ktheta}
-    gains = {key: KANAYAMA_GAINS[key] if value is None
-             else as_positive_scalar(value, key)
-             for key, value in given.items()}
+    gains = _kanayama_gains(Kx, Ky, Ktheta)
     gains["Kix"] = (gains["Kx"] ** 2 / 4 if Kix is None
                     else as_positive_scalar(Kix, "Kix"))
     gains["Kiy"] = (gains["Ky"] * gains["Ktheta"] / 4 if Kiy is None

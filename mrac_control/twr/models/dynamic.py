@@ -34,7 +34,6 @@ builds it, or the adaptive inner loop), so that the tracking loop
 becomes a cascade: kinematic controller -> velocity loop -> torques.
 """
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,6 +42,7 @@ from ...kernel.jit import jitable
 from ..._validation import as_positive_scalar, check_system_keywords
 from ...kernel.kernel import Kernel, kernel_system
 from ...kernel.layout import Layout, array, inner, matrix, nested, real, size
+from .kinematics import unicycle_rates
 from .wheels import wheel_pair
 
 __all__ = ["DynamicOptions", "dynamic_robot", "velocity_pi",
@@ -184,9 +184,7 @@ def dynamic_update(t, x, u, theta, dx):
             row = k
     mass, inertia = payload[row, 1], payload[row, 2]
     tau_R, tau_L = _torques(u, theta)
-    dx[0] = x[3] * math.cos(x[2])
-    dx[1] = x[3] * math.sin(x[2])
-    dx[2] = x[4]
+    unicycle_rates(x[3], x[4], x[2], dx)
     dx[3] = ((tau_R + tau_L) / R - theta[_D.friction_v] * x[3]) / mass
     dx[4] = (b / (2.0 * R) * (tau_R - tau_L)
              - theta[_D.friction_w] * x[4]) / inertia

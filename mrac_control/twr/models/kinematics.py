@@ -7,15 +7,26 @@ from ..._validation import check_system_keywords
 from ...kernel.kernel import Kernel, kernel_system
 from ...kernel.layout import NO_PARAMETERS
 
-__all__ = ["unicycle", "unicycle_update", "states_output", "UNICYCLE"]
+__all__ = ["unicycle", "unicycle_rates", "unicycle_update", "states_output",
+           "UNICYCLE"]
+
+
+@jitable
+def unicycle_rates(speed, turn_rate, heading, dx):
+    """Write the unicycle's (u cos psi, u sin psi, r) into dx[0:3].
+
+    The one copy of paper eqs. 3-8: every robot's posture (kinematic,
+    realistic, dynamic) moves by it.
+    """
+    dx[0] = speed * math.cos(heading)
+    dx[1] = speed * math.sin(heading)
+    dx[2] = turn_rate
 
 
 @jitable
 def unicycle_update(t, x, u, theta, dx):
-    """Write (u cos psi, u sin psi, r) for x = (x, y, psi), u = (u, r)."""
-    dx[0] = u[0] * math.cos(x[2])
-    dx[1] = u[0] * math.sin(x[2])
-    dx[2] = u[1]
+    """Write `unicycle_rates` for x = (x, y, psi), u = (u, r)."""
+    unicycle_rates(u[0], u[1], x[2], dx)
 
 
 @jitable

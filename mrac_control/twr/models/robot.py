@@ -24,7 +24,6 @@ step, and the fused block adds none.
 """
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,6 +35,7 @@ from ..._validation import (as_positive_scalar, as_vector,
 from ...kernel.kernel import Kernel, kernel_system
 from ...kernel.layout import (Layout, array, code, flag, matrix, real, size,
                              vector)
+from .kinematics import unicycle_rates
 from .noise import INTERPOLATIONS, NoiseSignal, as_seed, noise_value
 from .schedule import (SEGMENT, check_effect, check_schedule,
                        ground_velocities, schedule_table)
@@ -406,32 +406,30 @@ def _body_velocities(u, theta):
 
 
 @jitable
+def _true_velocities(t, x, theta, u_s, r_s):
+    """Return what the ground sees of the lag's state, or of (u_s, r_s)."""
+    if _static(theta, _L.lag):
+        u_s = x[3]
+        r_s = x[4]
+    return ground_velocities(t, u_s, r_s, _ground(theta),
+                             theta[_L.wheel_radius], theta[_L.track_width])
+
+
+@jitable
 def robot_update(t, x, u, theta, dx):
     """Write the derivative of the true posture (and lagged speeds)."""
     w_R, w_L, u_s, r_s = _body_velocities(u, theta)
     if _static(theta, _L.lag):
-        u_l = x[3]
-        r_l = x[4]
         dx[3] = theta[_L.lag_rate_u] * (u_s - x[3])
         dx[4] = theta[_L.lag_rate_r] * (r_s - x[4])
-    else:
-        u_l = u_s
-        r_l = r_s
-    u_t, r_t = ground_velocities(t, u_l, r_l, _ground(theta),
-                                 theta[_L.wheel_radius],
-                                 theta[_L.track_width])
-    dx[0] = u_t * math.cos(x[2])
-    dx[1] = u_t * math.sin(x[2])
-    dx[2] = r_t
+    u_t, r_t = _true_velocities(t, x, theta, u_s, r_s)
+    unicycle_rates(u_t, r_t, x[2], dx)
 
 
 @jitable
 def robot_output(t, x, u, theta, y):
     """Write the measured posture, then `ROBOT_OUTPUTS`."""
     w_R, w_L, u_s, r_s = _body_velocities(u, theta)
-    if _static(theta, _L.lag):
-        u_s = x[3]
-        r_s = x[4]
     for i in range(3):
         y[i] = x[i]
         y[3 + i] = x[i]
@@ -441,9 +439,7 @@ def robot_output(t, x, u, theta, y):
         for i in range(3):
             y[i] += noise_value(t, samples, i * count, theta[_L.noise_spacing],
                                 _static(theta, _L.noise_interpolation))
-    y[6], y[7] = ground_velocities(t, u_s, r_s, _ground(theta),
-                                   theta[_L.wheel_radius],
-                                   theta[_L.track_width])
+    y[6], y[7] = _true_velocities(t, x, theta, u_s, r_s)
     y[8] = w_R
     y[9] = w_L
 
