@@ -99,90 +99,26 @@ def _matched(scenario, features, gamma_w, name):
 
 @register("mrac_bias")
 def mrac_bias_controller(scenario, gamma_w=BIAS_GAMMA_W, name="mrac"):
-    """Return the paper's MRAC with the bias feature phi = 1.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The set-up (operating point, reference model, gains).
-    gamma_w : float, optional
-        Learning rate of the bias weight; default `BIAS_GAMMA_W`.
-    name : str, optional
-        Name of the law block.
-
-    Returns
-    -------
-    ControllerBlocks
-        The law and reference model, for `tracking_loop`.
-    """
+    """The paper's MRAC plus phi = 1, learning rate `gamma_w`."""
     return _paper(scenario, "bias", gamma_w, (), name)
 
 
 @register("mrac_feedforward")
 def mrac_feedforward_controller(scenario, gamma_w=FEEDFORWARD_GAMMA_W,
                                 name="mrac"):
-    """Return the paper's MRAC with the features phi = (u_b, r_b).
-
-    The law's feature inputs are the loop's ``u_b, r_b`` signals.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The set-up (operating point, reference model, gains).
-    gamma_w : float, optional
-        Learning rate of W (2 x 2); default `FEEDFORWARD_GAMMA_W`.
-    name : str, optional
-        Name of the law block.
-
-    Returns
-    -------
-    ControllerBlocks
-        The law and reference model, for `tracking_loop`.
-    """
+    """The paper's MRAC plus phi = (u_b, r_b), the loop's signals."""
     return _paper(scenario, external_features(2), gamma_w, ("u_b", "r_b"),
                   name)
 
 
 @register("mrac_matched")
 def mrac_matched_controller(scenario, name="mrac"):
-    """Return MRAC with an LQR-matched reference model.
-
-    Am = A - B K with K the LQR gain of `lqr_law` at the scenario's
-    operating point, Bm = B; the gains start at K1 = K, K2 = I (r has
-    two entries, zero).
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The set-up (operating point, reference model, gains).
-    name : str, optional
-        Name of the law block.
-
-    Returns
-    -------
-    ControllerBlocks
-        The law and reference model, for `tracking_loop`.
-    """
+    """MRAC with Am = A - B K of `lqr_law`, Bm = B, K1(0) = K, K2(0) = I."""
     return _matched(scenario, None, None, name)
 
 
 @register("mrac_matched_bias")
 def mrac_matched_bias_controller(scenario, gamma_w=BIAS_GAMMA_W,
                                  name="mrac"):
-    """Return the LQR-matched MRAC with the bias feature phi = 1.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The set-up (operating point, reference model, gains).
-    gamma_w : float, optional
-        Learning rate of the bias weight; default `BIAS_GAMMA_W`.
-    name : str, optional
-        Name of the law block.
-
-    Returns
-    -------
-    ControllerBlocks
-        The law and reference model, for `tracking_loop`.
-    """
+    """The LQR-matched MRAC plus phi = 1, learning rate `gamma_w`."""
     return _matched(scenario, "bias", gamma_w, name)

@@ -253,11 +253,7 @@ def kanayama_law(Kx=None, Ky=None, Ktheta=None, **kwargs):
 
 @jitable
 def kanayama_terms(x_e, y_e, psi_e, u_b, Kx, Ky, Ktheta):
-    """Return Kanayama's (u_1, u_2) = (u_b - u_a, r_b - r_a).
-
-    The one copy of the law (`kanayama_law`), also the proportional
-    part of `mrac_control.twr.control.integral.kanayama_i_law`.
-    """
+    """Return Kanayama's (u_1, u_2) = (u_b - u_a, r_b - r_a), both laws'."""
     return (u_b * (1.0 - np.cos(psi_e)) - Kx * x_e,
             -u_b * (Ky * y_e + Ktheta * np.sin(psi_e)))
 

@@ -13,11 +13,7 @@ __all__ = ["unicycle", "unicycle_rates", "unicycle_update", "states_output",
 
 @jitable
 def unicycle_rates(speed, turn_rate, heading, dx):
-    """Write the unicycle's (u cos psi, u sin psi, r) into dx[0:3].
-
-    The one copy of paper eqs. 3-8: every robot's posture (kinematic,
-    realistic, dynamic) moves by it.
-    """
+    """Write (u cos psi, u sin psi, r), eqs. 3-8, into dx[0:3] (all robots)."""
     dx[0] = speed * math.cos(heading)
     dx[1] = speed * math.sin(heading)
     dx[2] = turn_rate
