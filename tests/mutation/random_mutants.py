@@ -465,7 +465,7 @@ LEFT = {
         "specialised modules are built for numba only; their tests are "
         "slow-marked (a compile each), so the 'not slow' subset the "
         "mutants run never calls specialise()",
-    "engine/codegen.py:311:39:compare":
+    "engine/codegen.py:312:39:compare":
         "LoopCode.structure feeds only the numba specialisation (see "
         "specialise.py above): exercised by slow-marked tests only",
     "cli/uncertainty.py:89:16:compare":
