@@ -13,20 +13,20 @@ from mrac_control.kernel.kernel import (linear_output, linear_update,
                                         pack_linear)
 from mrac_control.twr import stepping
 
-#: x' = [[0, 1], [-2, -3]] x + [0, 1]^T u, y = [1, 0] x + 0.5 u.
-SYSTEM = ct.ss([[0.0, 1.0], [-2.0, -3.0]], [[0.0], [1.0]], [[1.0, 0.0]],
-               [[0.5]])
+#: x' = [[0, 1], [-2, -3]] x + [[0, 1], [1, 0]] u, y = x_1 + [0.5, 0.25] u.
+SYSTEM = ct.ss([[0.0, 1.0], [-2.0, -3.0]], [[0.0, 1.0], [1.0, 0.0]],
+               [[1.0, 0.0]], [[0.5, 0.25]])
 
 
 def test_linear_equations_by_hand():
     theta = pack_linear(SYSTEM)
-    x, u = np.array([1.0, 2.0]), np.array([3.0])
+    x, u = np.array([1.0, 2.0]), np.array([3.0, -1.0])
     dx, y = np.empty(2), np.empty(1)
     linear_update(0.0, x, u, theta, dx)
     linear_output(0.0, x, u, theta, y)
-    # x1' = x2 = 2; x2' = -2 - 6 + 3 = -5; y = 1 + 1.5
-    np.testing.assert_array_equal(dx, [2.0, -5.0])
-    np.testing.assert_array_equal(y, [2.5])
+    # x1' = x2 + u2 = 2 - 1; x2' = -2 - 6 + u1 = -5; y = 1 + 1.5 - 0.25
+    np.testing.assert_array_equal(dx, [1.0, -5.0])
+    np.testing.assert_array_equal(y, [2.25])
 
 
 def test_the_digital_controller_steps_state_space_blocks_by_them(monkeypatch):
