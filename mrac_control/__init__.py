@@ -54,7 +54,6 @@ The docstring examples assume::
   >>> import mrac_control as mc
 """
 
-import functools as _functools
 import importlib as _importlib
 
 #: Where each public name lives: it is imported on first use (PEP 562),
@@ -135,19 +134,10 @@ __all__ = [
 ]
 
 
-@_functools.lru_cache(maxsize=1)
-def _version():
-    from importlib import metadata
-
-    try:
-        return metadata.version("mrac_control")
-    except metadata.PackageNotFoundError:  # running from a source tree
-        return "0+unknown"
-
-
 def __getattr__(name):
     if name == "__version__":
-        value = _version()
+        from ._package import package_version
+        value = package_version()
     elif name in _LAZY:
         value = getattr(_importlib.import_module(_LAZY[name], __name__), name)
     elif name in _SUBPACKAGES:

@@ -44,7 +44,7 @@ import time
 import control as ct
 import numpy as np
 
-from .. import _version
+from .._package import package_version
 from ..kernel.jit import NUMBA, register_jitables
 from .dopri import SOURCE as INTEGRATOR
 from ..kernel.kernel import (LINEAR_LAYOUT, kernel_of, linear_output,
@@ -505,7 +505,7 @@ def _load(code, jit, structure=None):
         parts.append(INTEGRATOR)
     # numba's cache checks only this file: name the sources of the
     # functions it calls, so that a changed equation compiles anew.
-    parts.insert(0, f"# mrac_control {_version()}, equations: "
+    parts.insert(0, f"# mrac_control {package_version()}, equations: "
                     f"{_sources_digest(code)}")
     text = "\n".join(parts)
     digest = hashlib.sha1(text.encode()).hexdigest()[:16]

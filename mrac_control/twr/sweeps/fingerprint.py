@@ -20,7 +20,7 @@ import sys
 
 import numpy as np
 
-from ... import _version
+from ..._package import package_version
 from .variants import cell_value
 
 __all__ = ["sweep_fingerprint", "digest"]
@@ -93,7 +93,7 @@ def sweep_fingerprint(kind, rows, base, controller, horizon, band, rtol,
                    "max_steps": _number(max_steps),
                    "bounds": {str(label): float(limit) for label, limit
                               in sorted((bounds or {}).items())},
-                   "version": _version()}
+                   "version": package_version()}
     return json.loads(json.dumps(fingerprint, default=str))
 
 
