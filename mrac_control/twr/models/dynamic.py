@@ -341,23 +341,23 @@ _C = CASCADE_LAYOUT.slots
 
 @jitable
 def _cascade_torques(x, u, theta, tau):
-    """Write the PI torques of the cascade's state x and command u."""
+    """Write the PI torques of state x, command u; return the PI's input."""
     vel = np.empty(4)
     vel[0] = u[0]
     vel[1] = u[1]
     vel[2] = x[3]
     vel[3] = x[4]
     velocity_pi_output(0.0, x[5:], vel, inner(theta, _C.pi), tau)
+    return vel
 
 
 @jitable
 def cascade_update(t, x, u, theta, dx):
     """Write the derivative of the robot's and the PI's states."""
     tau = np.empty(2)
-    _cascade_torques(x, u, theta, tau)
+    vel = _cascade_torques(x, u, theta, tau)
     dynamic_update(t, x, tau, inner(theta, _C.dynamic), dx)
-    dx[5] = u[0] - x[3]
-    dx[6] = u[1] - x[4]
+    velocity_pi_update(t, x[5:], vel, inner(theta, _C.pi), dx[5:])
 
 
 @jitable
