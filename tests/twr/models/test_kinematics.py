@@ -3,7 +3,9 @@
 Its value at a chosen state by hand, then each robot -- kinematic,
 realistic (with and without its velocity lag), dynamic and the PI
 cascade -- moving its posture by that one function: with the function
-replaced, every robot's posture derivative follows the replacement.
+replaced, every robot's posture derivative follows the replacement; the
+realistic robot reports as its true velocities the ones its posture
+moves by.
 """
 
 import math
@@ -74,3 +76,18 @@ def test_unicycle_rates_on_the_axes(heading):
                                math.atan2(math.sin(heading),
                                           math.cos(heading)), atol=1e-15)
     assert dx[2] == -0.4
+
+
+@pytest.mark.parametrize("time_constant", [None, 0.2])
+def test_realistic_robot_reports_the_velocities_it_moves_by(time_constant):
+    # slip (0.8, 0.5) on (1, 0.4): the ground sees u = 0.8, r = 0.2, so
+    # x' = 0.8 cos 60 deg = 0.4, y' = 0.8 sin 60 deg, psi' = 0.2
+    block = realistic_robot(RobotOptions(slip=(0.8, 0.5),
+                                         time_constant=time_constant))
+    posture = [1.0, 2.0, PSI]
+    x, u = ((posture, [1.0, 0.4]) if time_constant is None
+            else (posture + [1.0, 0.4], [3.0, -2.0]))
+    np.testing.assert_allclose(block.dynamics(0.0, x, u)[:3],
+                               [0.4, 0.4 * math.sqrt(3.0), 0.2], rtol=1e-14)
+    true_velocities = block.output(0.0, x, u)[6:8]   # u_a_true, r_a_true
+    np.testing.assert_allclose(true_velocities, [0.8, 0.2], rtol=1e-14)
