@@ -34,7 +34,6 @@ builds it, or the adaptive inner loop), so that the tracking loop
 becomes a cascade: kinematic controller -> velocity loop -> torques.
 """
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,6 +42,7 @@ from ...kernel.jit import jitable
 from ..._validation import as_positive_scalar, check_system_keywords
 from ...kernel.kernel import Kernel, kernel_system
 from ...kernel.layout import Layout, array, inner, matrix, nested, real, size
+from .kinematics import unicycle_rates
 from .wheels import wheel_pair
 
 __all__ = ["DynamicOptions", "dynamic_robot", "velocity_pi",
@@ -184,9 +184,7 @@ def dynamic_update(t, x, u, theta, dx):
             row = k
     mass, inertia = payload[row, 1], payload[row, 2]
     tau_R, tau_L = _torques(u, theta)
-    dx[0] = x[3] * math.cos(x[2])
-    dx[1] = x[3] * math.sin(x[2])
-    dx[2] = x[4]
+    unicycle_rates(x[3], x[4], x[2], dx)
     dx[3] = ((tau_R + tau_L) / R - theta[_D.friction_v] * x[3]) / mass
     dx[4] = (b / (2.0 * R) * (tau_R - tau_L)
              - theta[_D.friction_w] * x[4]) / inertia
@@ -343,23 +341,23 @@ _C = CASCADE_LAYOUT.slots
 
 @jitable
 def _cascade_torques(x, u, theta, tau):
-    """Write the PI torques of the cascade's state x and command u."""
+    """Write the PI torques of state x, command u; return the PI's input."""
     vel = np.empty(4)
     vel[0] = u[0]
     vel[1] = u[1]
     vel[2] = x[3]
     vel[3] = x[4]
     velocity_pi_output(0.0, x[5:], vel, inner(theta, _C.pi), tau)
+    return vel
 
 
 @jitable
 def cascade_update(t, x, u, theta, dx):
     """Write the derivative of the robot's and the PI's states."""
     tau = np.empty(2)
-    _cascade_torques(x, u, theta, tau)
+    vel = _cascade_torques(x, u, theta, tau)
     dynamic_update(t, x, tau, inner(theta, _C.dynamic), dx)
-    dx[5] = u[0] - x[3]
-    dx[6] = u[1] - x[4]
+    velocity_pi_update(t, x[5:], vel, inner(theta, _C.pi), dx[5:])
 
 
 @jitable
