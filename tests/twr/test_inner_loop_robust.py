@@ -205,3 +205,39 @@ def test_features_learn_a_constant_efficiency_sampled():
     run = twr.simulate(scenario, horizon=20.0, sample_time=0.01)
     learned = np.asarray(run.outputs["Lambda_r"], float)
     assert learned[-1] == pytest.approx(0.4, rel=0.03)
+
+
+def test_the_drive_bandwidth_caps_the_default_gains():
+    from mrac_control.twr.control.inner_adaptive import adaptive_rates
+    from mrac_control.twr.control.inner_loop import pi_integral_gains
+
+    # a drive that reaches 1 m/s in 0.15 s: omega = 6.67 1/s; the PI
+    # integral pole ki / (1 + kp) at omega / 2: ki = 1.5 * 3.33, 2 * 3.33
+    slow = CommandLimits(1.0, 5.0, acceleration=20.0 / 3.0)
+    np.testing.assert_allclose(pi_integral_gains((0.5, 1.0), slow),
+                               [5.0, 20.0 / 3.0])
+    # 22.5 1/s (the Husky's motors) or unknown: the defaults (10, 20)
+    for limits in (CommandLimits(1.0, 2.0, acceleration=22.5),
+                   CommandLimits(1.0, 2.0), None):
+        np.testing.assert_allclose(pi_integral_gains((0.5, 1.0), limits),
+                                   [10.0, 20.0])
+    a, gamma = adaptive_rates(slow)
+    assert a == pytest.approx(20.0 / 3.0)
+    np.testing.assert_allclose(gamma, np.array([20.0, 200.0]) * a / 10.0)
+    assert adaptive_rates(None)[0] == 10.0
+    loop = velocity_adaptive_loop(limits=slow)
+    assert loop.params["inner_bandwidth"] == pytest.approx(20.0 / 3.0)
+    assert twr.velocity_pi_loop(limits=slow).params["inner_ki"][1] == \
+        pytest.approx(20.0 / 3.0)
+
+
+def test_physics_runs_give_the_adaptive_loop_a_servo_drive():
+    from mrac_control.twr.physics.run import servo_inner_loop
+
+    assert servo_inner_loop("adaptive").options == {"drive": "servo"}
+    kept = InnerLoop("adaptive", {"drive": "lag", "gamma": (1.0, 2.0)})
+    assert servo_inner_loop(kept) is kept
+    assert servo_inner_loop(InnerLoop("adaptive", {"harmonics": 1})
+                            ).options == {"harmonics": 1, "drive": "servo"}
+    assert servo_inner_loop("pi") == InnerLoop("pi")
+    assert servo_inner_loop(None) is None
