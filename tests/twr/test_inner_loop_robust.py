@@ -231,13 +231,20 @@ def test_the_drive_bandwidth_caps_the_default_gains():
         pytest.approx(20.0 / 3.0)
 
 
-def test_physics_runs_give_the_adaptive_loop_a_servo_drive():
+def test_physics_runs_give_the_adaptive_loop_its_robots_drive():
+    from mrac_control.twr.physics.detect import DriveGeometry
     from mrac_control.twr.physics.run import servo_inner_loop
 
-    assert servo_inner_loop("adaptive").options == {"drive": "servo"}
+    def drive(wheelbase):
+        return DriveGeometry(0.1, 0.4, wheelbase, ("l",), ("r",), (1.0, 1.0),
+                             1.0, 5.0, 2.0)
+
+    caster, skid = drive(0.0), drive(0.5)
+    assert servo_inner_loop("adaptive", caster).options == {"drive": "servo"}
+    assert servo_inner_loop("adaptive", skid).options == {"drive": "lag"}
     kept = InnerLoop("adaptive", {"drive": "lag", "gamma": (1.0, 2.0)})
-    assert servo_inner_loop(kept) is kept
-    assert servo_inner_loop(InnerLoop("adaptive", {"harmonics": 1})
+    assert servo_inner_loop(kept, caster) is kept
+    assert servo_inner_loop(InnerLoop("adaptive", {"harmonics": 1}), caster
                             ).options == {"harmonics": 1, "drive": "servo"}
-    assert servo_inner_loop("pi") == InnerLoop("pi")
-    assert servo_inner_loop(None) is None
+    assert servo_inner_loop("pi", caster) == InnerLoop("pi")
+    assert servo_inner_loop(None, caster) is None

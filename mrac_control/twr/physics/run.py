@@ -176,19 +176,23 @@ def _design_limits(value, robot_limits):
                     f"{type(value).__name__}")
 
 
-def servo_inner_loop(inner_loop):
-    """The inner loop for a physics robot: an adaptive one sees a servo.
+def servo_inner_loop(inner_loop, geometry):
+    """The inner loop for a physics robot, with the drive its wheels give.
 
-    A physics robot's wheels are velocity servos, faster than the
-    adaptive loop's lag: its default ``drive`` is ``'servo'`` here
-    (`mrac_control.twr.velocity_adaptive_loop`); a ``drive`` given is
-    kept.
+    A robot that turns on its wheels (two driven wheels, a caster:
+    wheelbase 0) has velocity servos faster than the adaptive loop's
+    lag in both channels: ``drive='servo'``
+    (`mrac_control.twr.control.inner_adaptive.velocity_adaptive_loop`).
+    A skid steer (driven wheels one behind the other) turns by sliding
+    them sideways, a friction-limited lag: ``drive='lag'``. A ``drive``
+    given is kept.
     """
     inner_loop = as_inner_loop(inner_loop)
     if inner_loop is None or inner_loop.kind != "adaptive" \
             or "drive" in inner_loop.options:
         return inner_loop
-    return InnerLoop("adaptive", {**inner_loop.options, "drive": "servo"})
+    drive = "servo" if geometry.wheelbase == 0.0 else "lag"
+    return InnerLoop("adaptive", {**inner_loop.options, "drive": drive})
 
 
 def _check_feasible(trajectory, times, limits):
@@ -379,7 +383,7 @@ def _simulate(controller, trajectory, horizon, robot, engine, sample_time,
         design = _design_limits(design_limits, limits)
         scenario = scenario.replace(
             limits=design if isinstance(controller, str) else None,
-            inner_loop=servo_inner_loop(inner_loop))
+            inner_loop=servo_inner_loop(inner_loop, g))
         if isinstance(controller, str):
             controller = TrackingController(scenario, Ts,
                                             controller=controller,
