@@ -36,7 +36,7 @@ The generic MRAC layers (folders ``kernel``, ``blocks``, ``design``,
   allocates more than its ``memory_limit``;
 - `discretize_law` -- a sampled version of a continuous law (also
   ``adaptive_law(..., dt=Ts)``, ``reference_model(..., dt=Ts)``);
-- `sampled_system`, `SampledSystem` -- a continuous plant under a
+- `sampled_system` -- a continuous plant under a
   discrete controller through a zero-order hold, with delay and
   quantisation (the sampled mode of `simulate`);
 - `draw_block_diagram`, `connection_table` -- the blocks of a loop and
@@ -61,29 +61,19 @@ import importlib as _importlib
 #: numba, pandas or matplotlib.
 _LAZY = {
     "adaptive_law": ".blocks.law",
-    "DISCRETIZATIONS": ".blocks.discrete",
     "discretize_law": ".blocks.discrete",
-    "ConcurrentLearning": ".blocks.concurrent",
-    "HistoryStack": ".blocks.concurrent",
     "concurrent_learning": ".blocks.concurrent",
     "DivergenceError": ".sim.guards",
     "MemoryBudgetError": "._memory",
-    "Features": ".blocks.features",
     "custom_features": ".blocks.features",
     "external_features": ".blocks.features",
     "rbf": ".blocks.features",
-    "gain_labels": ".blocks.gains",
     "gain_layout": ".blocks.gains",
     "indirect_adaptive_law": ".blocks.indirect",
     "gain_trajectories": ".blocks.gains",
-    "pack_gains": ".blocks.gains",
-    "unpack_gains": ".blocks.gains",
     "l1_adaptive_law": ".blocks.l1",
     "lyapunov_function": ".design.lyapunov",
-    "IdealGains": ".design.matching",
-    "MatchedModel": ".design.matching",
     "MatchingWarning": ".design.matching",
-    "check_matching": ".design.matching",
     "ideal_gains": ".design.matching",
     "matched_reference_model": ".design.matching",
     "mit_rule_law": ".blocks.mit_rule",
@@ -97,17 +87,14 @@ _LAZY = {
     "block_info": ".blocks.gains",
     "lyapunov_matrix": ".blocks.refmodel",
     "reference_model": ".blocks.refmodel",
-    "ReferenceModelReport": ".design.report",
     "reference_model_report": ".design.report",
     "ENGINES": ".sim.response",
     "Guards": ".sim.response",
     "simulate": ".sim.response",
     "SimulationResponse": ".sim.results",
     "sampled_system": ".sim.sampled",
-    "SampledSystem": ".sim.sampled",
     "connection_table": ".sim.diagram",
     "draw_block_diagram": ".sim.diagram",
-    "SHLFeatures": ".blocks.shl",
     "shl": ".blocks.shl",
 }
 
@@ -116,20 +103,15 @@ _SUBPACKAGES = ("blocks", "cli", "design", "engine", "examples", "kernel",
                 "sim", "twr")
 
 __all__ = [
-    "adaptive_law", "gain_labels", "gain_layout", "gain_trajectories", "pack_gains",
-    "unpack_gains", "lyapunov_function", "create_mrac_iosystem",
-    "initial_state", "block_info", "lyapunov_matrix", "reference_model",
-    "IdealGains", "MatchedModel", "MatchingWarning", "check_matching",
-    "ideal_gains", "matched_reference_model", "ReferenceModelReport",
-    "reference_model_report",
-    "DivergenceError", "MemoryBudgetError",
-    "Modification", "dead_zone",
-    "e_modification", "projection", "sigma_modification",
-    "DISCRETIZATIONS", "discretize_law", "sampled_system", "SampledSystem",
-    "Features", "rbf", "external_features", "custom_features",
-    "indirect_adaptive_law", "mit_rule_law", "ConcurrentLearning",
-    "HistoryStack", "concurrent_learning", "l1_adaptive_law", "shl",
-    "SHLFeatures", "simulate", "Guards", "ENGINES", "SimulationResponse",
+    "adaptive_law", "gain_layout", "gain_trajectories", "lyapunov_function",
+    "create_mrac_iosystem", "initial_state", "block_info", "lyapunov_matrix",
+    "reference_model", "MatchingWarning", "ideal_gains",
+    "matched_reference_model", "reference_model_report", "DivergenceError",
+    "MemoryBudgetError", "Modification", "dead_zone", "e_modification",
+    "projection", "sigma_modification", "discretize_law", "sampled_system",
+    "rbf", "external_features", "custom_features", "indirect_adaptive_law",
+    "mit_rule_law", "concurrent_learning", "l1_adaptive_law", "shl",
+    "simulate", "Guards", "ENGINES", "SimulationResponse",
     "draw_block_diagram", "connection_table",
 ]
 

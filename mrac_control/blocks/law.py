@@ -193,7 +193,7 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         law, is the packed ``[K1_0.ravel(), K2_0.ravel(), W_0.ravel()]``
         (then V_0 with ``shl`` features): `mrac_control.simulate` starts
         the law there (python-control starts every state at 0 unless
-        ``X0`` says otherwise); `mrac_control.unpack_gains` undoes the
+        ``X0`` says otherwise); `mrac_control.blocks.gains.unpack_gains` undoes the
         packing.
 
     Raises

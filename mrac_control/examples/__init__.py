@@ -15,16 +15,11 @@
 """
 
 from .rohrs import rohrs_gains as rohrs_gains
-from .rohrs import rohrs_input as rohrs_input
 from .rohrs import rohrs_law as rohrs_law
 from .rohrs import rohrs_loop as rohrs_loop
-from .rohrs import rohrs_plant as rohrs_plant
-from .rohrs import rohrs_reference as rohrs_reference
-from .rohrs import rohrs_reference_model as rohrs_reference_model
 from .rohrs import rohrs_summary as rohrs_summary
 from .rohrs import simulate_rohrs as simulate_rohrs
 from .rohrs import stability_interval as stability_interval
-from ._common import BenchmarkSummary as BenchmarkSummary
 from .astrom import astrom_lyapunov as astrom_lyapunov
 from .astrom import astrom_mit as astrom_mit
 from .benchmarks import l1_benchmark as l1_benchmark
@@ -35,10 +30,8 @@ from .wing_rock import wing_rock_loop as wing_rock_loop
 from .wing_rock import wing_rock_steps as wing_rock_steps
 
 __all__ = [
-    "rohrs_gains", "rohrs_input", "rohrs_law",
-    "rohrs_loop", "rohrs_plant", "rohrs_reference", "rohrs_reference_model",
-    "rohrs_summary", "simulate_rohrs", "stability_interval",
-    "BenchmarkSummary", "wing_rock", "wing_rock_loop", "wing_rock_steps",
-    "satellite_spin",
-    "mass_spring_damper", "l1_benchmark", "astrom_mit", "astrom_lyapunov",
+    "rohrs_gains", "rohrs_law", "rohrs_loop", "rohrs_summary",
+    "simulate_rohrs", "stability_interval", "wing_rock", "wing_rock_loop",
+    "wing_rock_steps", "satellite_spin", "mass_spring_damper", "l1_benchmark",
+    "astrom_mit", "astrom_lyapunov",
 ]

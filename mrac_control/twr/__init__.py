@@ -6,9 +6,10 @@ posture error of eq. 13 and its dynamics, eqs. 15 and 19, the realistic
 and the dynamic robot A, command limits), the controllers by name
 (`control`: `CONTROLLERS`, each controller module adding itself with
 `register`; `controller_blocks` builds one), then the tracking loop,
-the scenarios and trajectories, their simulation (`simulate`, the
-digital loop with ``simulate(..., sample_time=Ts)`` or
-`simulate_sampled`, `TrackingController` for a robot's own loop). This
+the scenarios and trajectories, their simulation (`simulate`, also of
+the digital loop with ``simulate(..., sample_time=Ts)``, whose plant
+and controller `sampled_loop` builds; `TrackingController` for a
+robot's own loop). This
 namespace re-exports the names of these layers. On top of them, the
 subnamespaces, each imported on its first use (``twr.batch``):
 
@@ -23,32 +24,23 @@ subnamespaces, each imported on its first use (``twr.batch``):
 """
 
 from .models.kinematics import unicycle as unicycle
-from .models.posture import body_frame_error as body_frame_error
 from .models.posture import error_dynamics as error_dynamics
 from .models.posture import linearized_plant as linearized_plant
 from .models.posture import posture_error as posture_error
 from .models.posture import twr_input_matrix as twr_input_matrix
-from .models.posture import wrap_angle as wrap_angle
 from .models.noise import NoiseSignal as NoiseSignal
 from .models.robot import RobotOptions as RobotOptions
 from .models.robot import realistic_robot as realistic_robot
-from .models.wheels import body_velocities as body_velocities
-from .models.wheels import saturate_wheel_speeds as saturate_wheel_speeds
-from .models.wheels import wheel_speeds as wheel_speeds
 from .models.dynamic import DynamicOptions as DynamicOptions
 from .models.dynamic import dynamic_robot as dynamic_robot
-from .models.dynamic import velocity_pi as velocity_pi
-from .models.velocity_mrac import velocity_mrac as velocity_mrac
 from .models.cascade import DynamicRobot as DynamicRobot
 from .models.cascade import dynamic_robot_a as dynamic_robot_a
 from .models.limits import CommandLimits as CommandLimits
-from .models.limits import limited_command as limited_command
 from .control.registry import CONTROLLERS as CONTROLLERS
 from .control.registry import controller_blocks as controller_blocks
 from .control.registry import register as register
 from .control.controller_blocks import ControllerBlocks as ControllerBlocks
 from .control.command import velocity_command as velocity_command
-from .control.antiwindup import saturation_deficit as saturation_deficit
 from .control.mrac import twr_adaptive_law as twr_adaptive_law
 from .control.baselines import kanayama_law as kanayama_law
 from .control.baselines import lqr_law as lqr_law
@@ -56,34 +48,23 @@ from .control.baselines import place_law as place_law
 from .control.integral import kanayama_i_law as kanayama_i_law
 from .control.integral import lqi_law as lqi_law
 from .control.inner_loop import InnerLoop as InnerLoop
-from .control.inner_loop import (velocity_adaptive_loop as
-                                 velocity_adaptive_loop)
-from .control.inner_loop import velocity_pi_loop as velocity_pi_loop
 from .loop import tracking_loop as tracking_loop
 from .scenario import Scenario as Scenario
 from .scenario import paper_scenario as paper_scenario
 from .scenarios import SCENARIOS as SCENARIOS
-from .scenarios import circle_far_scenario as circle_far_scenario
-from .scenarios import circle_reversed_scenario as circle_reversed_scenario
 from .scenarios import get_scenario as get_scenario
-from .scenarios import line_scenario as line_scenario
 from .trajectories import Trajectory as Trajectory
 from .trajectories import circle as circle
 from .trajectories import figure_eight as figure_eight
 from .trajectories import straight_line as straight_line
 from .trajectories import waypoint_path as waypoint_path
 from .trajectory_scenario import trajectory_scenario as trajectory_scenario
-from .feasibility import Feasibility as Feasibility
-from .feasibility import Violation as Violation
 from .feasibility import check_feasibility as check_feasibility
 from .simulate import build_loop as build_loop
 from .simulate import simulate as simulate
 from .simulate import simulate_linear as simulate_linear
 from .simulate import time_points as time_points
-from .sampled import SampledLoop as SampledLoop
-from .sampled import digital_controller as digital_controller
 from .sampled import sampled_loop as sampled_loop
-from .sampled import simulate_sampled as simulate_sampled
 from .stepping import TrackingController as TrackingController
 
 import importlib as _importlib
@@ -95,28 +76,19 @@ SUBNAMESPACES = ("metrics", "plots", "batch", "sweeps", "studies")
 
 __all__ = [
     # robots and posture error
-    "unicycle", "posture_error", "body_frame_error", "error_dynamics",
-    "linearized_plant", "twr_input_matrix", "wrap_angle",
-    "RobotOptions", "realistic_robot", "NoiseSignal", "wheel_speeds",
-    "body_velocities", "saturate_wheel_speeds",
+    "unicycle", "posture_error", "error_dynamics", "linearized_plant",
+    "twr_input_matrix", "RobotOptions", "realistic_robot", "NoiseSignal",
     "DynamicOptions", "dynamic_robot", "dynamic_robot_a", "DynamicRobot",
-    "velocity_pi", "velocity_mrac",
-    "CommandLimits", "limited_command",
+    "CommandLimits",
     # controllers
     "CONTROLLERS", "register", "controller_blocks", "ControllerBlocks",
-    "velocity_command", "saturation_deficit", "twr_adaptive_law",
-    "lqr_law", "place_law", "kanayama_law", "lqi_law", "kanayama_i_law",
-    "InnerLoop", "velocity_pi_loop", "velocity_adaptive_loop",
+    "velocity_command", "twr_adaptive_law", "lqr_law", "place_law",
+    "kanayama_law", "lqi_law", "kanayama_i_law", "InnerLoop",
     # loop, scenarios, trajectories, simulation
-    "tracking_loop",
-    "Scenario", "paper_scenario", "SCENARIOS", "line_scenario",
-    "circle_far_scenario", "circle_reversed_scenario", "get_scenario",
-    "Trajectory", "straight_line", "circle", "figure_eight",
-    "waypoint_path", "trajectory_scenario", "check_feasibility",
-    "Feasibility", "Violation",
-    "build_loop", "simulate", "simulate_linear", "time_points",
-    "simulate_sampled", "sampled_loop", "SampledLoop", "digital_controller",
-    "TrackingController",
+    "tracking_loop", "Scenario", "paper_scenario", "SCENARIOS", "get_scenario",
+    "Trajectory", "straight_line", "circle", "figure_eight", "waypoint_path",
+    "trajectory_scenario", "check_feasibility", "build_loop", "simulate",
+    "simulate_linear", "time_points", "sampled_loop", "TrackingController",
 ]
 
 

@@ -150,7 +150,7 @@ def digital_controller(law_blocks, sample_time, discretization=None, *,
         right only for continuous headings (it differs from the wrapped
         one only where the two are pi or more apart, e.g. psi_e = -pi
         exactly at the start of
-        `mrac_control.twr.circle_reversed_scenario`).
+        ``get_scenario('circle_reversed')``).
 
     Returns
     -------
@@ -273,8 +273,8 @@ def simulate_sampled(scenario, horizon=None, *, sample_time, controller="mrac",
     Examples
     --------
     >>> from mrac_control import twr
-    >>> resp = twr.simulate_sampled(twr.paper_scenario(), horizon=1.0,
-    ...                             sample_time=0.05)
+    >>> resp = twr.simulate(twr.paper_scenario(), horizon=1.0,
+    ...                     sample_time=0.05)
     >>> resp.samples.time[:3].tolist()
     [0.0, 0.05, 0.1]
     """

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import mrac_control as mc
+from mrac_control.blocks.gains import unpack_gains
 
 
 def law_derivative_by_formula(B, P, x, xm, r, gx, gr):
@@ -47,7 +48,7 @@ def test_law_signal_names_and_default_gains():
     assert law.output_labels == ["u[0]", "u[1]"]
     assert law.state_labels[:3] == ["K1[0,0]", "K1[0,1]", "K1[0,2]"]
     assert law.state_labels[6:9] == ["K2[0,0]", "K2[0,1]", "K2[0,2]"]
-    K1, K2 = mc.unpack_gains(mc.initial_state(law), 2, 3, 3)
+    K1, K2 = unpack_gains(mc.initial_state(law), 2, 3, 3)
     np.testing.assert_array_equal(K1, np.eye(2, 3))
     np.testing.assert_array_equal(K2, np.eye(2, 3))
 
@@ -122,7 +123,7 @@ def test_create_mrac_iosystem_returns_law_and_loop():
     assert loop.input_labels == ["r[0]"]
     assert loop.output_labels == ["x[0]", "x[1]", "xm[0]", "xm[1]", "u[0]"]
     assert "mrac_K1[0,1]" in loop.state_labels
-    K1, K2 = mc.unpack_gains(mc.initial_state(law), 1, 2, 1)
+    K1, K2 = unpack_gains(mc.initial_state(law), 1, 2, 1)
     np.testing.assert_array_equal(K1, np.eye(1, 2))
     np.testing.assert_array_equal(K2, np.eye(1, 1))
 

@@ -7,6 +7,7 @@ import mrac_control as mc
 from mrac_control.kernel.jit import NUMBA
 from mrac_control.examples.wing_rock import (WING_ROCK_A, WING_ROCK_W_STAR, wing_rock_loop,
                                              wing_rock_steps)
+from mrac_control.blocks.concurrent import HistoryStack
 from _compiled import assert_compiled_matches
 from _headline import assert_as_written, written
 
@@ -68,7 +69,7 @@ def test_concurrent_kernel_compiles_with_numba(rng):
 
 
 def test_stack_selection_maximises_the_minimum_singular_value():
-    stack = mc.HistoryStack(2, 2, 1, threshold=0.0)
+    stack = HistoryStack(2, 2, 1, threshold=0.0)
     assert stack.add([1.0, 0.0], [1.0]) and stack.add([1.0, 0.1], [2.0])
     assert stack.min_singular_value() == pytest.approx(
         np.linalg.svd([[1.0, 0.0], [1.0, 0.1]], compute_uv=False).min())
@@ -83,7 +84,7 @@ def test_stack_selection_maximises_the_minimum_singular_value():
 
 
 def test_stack_refuses_points_too_close_to_the_last():
-    stack = mc.HistoryStack(5, 2, 1, threshold=0.1)
+    stack = HistoryStack(5, 2, 1, threshold=0.1)
     assert stack.add([1.0, 0.0], [0.0])
     assert not stack.add([1.0, 0.1], [0.0])    # 0.01 / 1.005 < 0.1
     assert stack.add([1.0, 0.5], [0.0])         # 0.25 / 1.118 >= 0.1

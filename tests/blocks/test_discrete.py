@@ -6,6 +6,7 @@ import pytest
 import scipy.linalg
 
 import mrac_control as mc
+from mrac_control.blocks.gains import pack_gains
 
 # a reference model with a complex pair, so that exp(Am Ts) is not diagonal
 AM = np.array([[0.0, 1.0, 0.0], [-4.0, -1.2, 0.0], [0.0, 0.0, -3.0]])
@@ -129,10 +130,10 @@ def test_euler_law_steps_by_ts_times_the_continuous_rate():
     K1, K2 = rng.normal(size=(2, 3)), rng.normal(size=(2, 3))
     x, xm, r = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)
     v = np.concatenate([x, xm, r])
-    z = mc.pack_gains(K1, K2)
+    z = pack_gains(K1, K2)
     d1, d2 = hand_rate(K1, K2, x, xm, r)
     np.testing.assert_allclose(law.dynamics(0, z, v),
-                               mc.pack_gains(K1 + TS * d1, K2 + TS * d2))
+                               pack_gains(K1 + TS * d1, K2 + TS * d2))
     np.testing.assert_allclose(law.output(0, z, v), -K1 @ x + K2 @ r)
 
 
@@ -159,8 +160,8 @@ def test_sampled_sigma_modification_follows_its_formula():
     K1, K2 = rng.normal(size=(2, 3)), rng.normal(size=(2, 3))
     x, xm, r = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)
     d1, d2 = hand_rate(K1, K2, x, xm, r)
-    new = law.dynamics(0, mc.pack_gains(K1, K2), np.concatenate([x, xm, r]))
-    np.testing.assert_allclose(new, mc.pack_gains(K1 + TS * (d1 - sigma * K1),
+    new = law.dynamics(0, pack_gains(K1, K2), np.concatenate([x, xm, r]))
+    np.testing.assert_allclose(new, pack_gains(K1 + TS * (d1 - sigma * K1),
                                                   K2 + TS * (d2 - sigma * K2)))
 
 

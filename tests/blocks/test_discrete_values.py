@@ -12,6 +12,8 @@ import pytest
 
 import mrac_control as mc
 from mrac_control.blocks.discrete import discretize, sample_static
+from mrac_control.blocks.discrete import DISCRETIZATIONS
+from mrac_control.blocks.gains import pack_gains
 
 B = np.array([[1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
 P = np.diag([5.0, 2.5, 0.1])
@@ -43,9 +45,9 @@ def test_trapezoidal_rule_with_a_gain_dependent_rate():
     f1, f2 = sigma_rate(Z1, Z2, x, xm, r)
     K1, K2 = Z1 + h * f1, Z2 + h * f2
     g1, g2 = sigma_rate(K1, K2, x, xm, r)
-    z = mc.pack_gains(Z1, Z2)
+    z = pack_gains(Z1, Z2)
     np.testing.assert_allclose(law.dynamics(0, z, v),
-                               mc.pack_gains(K1 + h * g1, K2 + h * g2),
+                               pack_gains(K1 + h * g1, K2 + h * g2),
                                rtol=1e-12)
     np.testing.assert_allclose(law.output(0, z, v), -K1 @ x + K2 @ r,
                                rtol=1e-12)
@@ -70,9 +72,9 @@ def test_euler_is_the_default_rule_and_keeps_the_laws_signals():
     K1, K2, x, xm, r = _case(6)
     d1, d2 = sigma_rate(K1, K2, x, xm, r)
     np.testing.assert_allclose(
-        law.dynamics(0, mc.pack_gains(K1, K2), np.concatenate([x, xm, r])),
-        mc.pack_gains(K1 + TS * d1, K2 + TS * d2), rtol=1e-12)
-    assert set(mc.DISCRETIZATIONS) == {"euler", "trapezoidal"}
+        law.dynamics(0, pack_gains(K1, K2), np.concatenate([x, xm, r])),
+        pack_gains(K1 + TS * d1, K2 + TS * d2), rtol=1e-12)
+    assert set(DISCRETIZATIONS) == {"euler", "trapezoidal"}
 
 
 def test_discretize_law_without_a_sample_time_returns_the_law():

@@ -15,6 +15,7 @@ import scipy.linalg
 import mrac_control as mc
 from mrac_control.blocks import modifications as mods
 from mrac_control import twr
+from mrac_control.blocks.gains import unpack_gains
 
 
 def random_problem(rng, n, m, p):
@@ -251,7 +252,7 @@ def test_sigma_gains_follow_the_closed_form_solution(rng):
         K1_inf, K2_inf = np.outer(s, x) / sigma, -np.outer(s, r) / sigma
         K1 = K1_inf + (K1_0 - K1_inf) @ scipy.linalg.expm(-sigma * gx * t[k])
         K2 = K2_inf + (K2_0 - K2_inf) @ scipy.linalg.expm(-sigma * gr * t[k])
-        K1_sim, K2_sim = mc.unpack_gains(resp.states[:, k], m, n, p)
+        K1_sim, K2_sim = unpack_gains(resp.states[:, k], m, n, p)
         np.testing.assert_allclose(K1_sim, K1, rtol=1e-7, atol=1e-8)
         np.testing.assert_allclose(K2_sim, K2, rtol=1e-7, atol=1e-8)
 
@@ -267,7 +268,7 @@ def test_projection_stops_at_the_bound_and_aligns_with_the_update():
                           modification="projection", bound=bound)
     t, resp = law_alone_response(law, x, xm, r, 20.0, np.zeros((2, 2)),
                                  np.zeros((2, 1)))
-    K1, K2 = mc.unpack_gains(resp.states, 2, 2, 1)
+    K1, K2 = unpack_gains(resp.states, 2, 2, 1)
     theta = np.concatenate([K1, K2], axis=1)         # (2, 3, time)
     norms = np.linalg.norm(theta, axis=1)
     assert norms.max() <= bound * (1 + 1e-6)

@@ -22,7 +22,11 @@ from mrac_control.twr.metrics import settling_time
 from mrac_control.cli import main
 from mrac_control.sim.guards import (DivergenceError, default_gain_bound,
                                      guarded_response)
-from mrac_control.examples import rohrs_input, simulate_rohrs
+from mrac_control.examples import simulate_rohrs
+from mrac_control.examples.rohrs import rohrs_input
+from mrac_control.blocks.gains import unpack_gains
+from mrac_control.twr.models.wheels import saturate_wheel_speeds, wheel_speeds
+from mrac_control.twr.sampled import simulate_sampled
 
 EYE2, EYE3 = np.eye(2), np.eye(3)
 PAPER = twr.paper_scenario()
@@ -136,7 +140,7 @@ LIBRARY = [
         law_options={"sigmaa": 1.0}), TypeError, "sigmaa"),
     ("initial-state-unknown-block", lambda: mc.initial_state(
         twr.build_loop(PAPER)[0], {"nosuch": [0.0]}), ValueError, "values"),
-    ("unpack-gains-size", lambda: mc.unpack_gains(np.zeros(5), 2, 3, 3),
+    ("unpack-gains-size", lambda: unpack_gains(np.zeros(5), 2, 3, 3),
      ValueError, "state"),
     ("gain-trajectories-no-gains",
      lambda: mc.gain_trajectories(_response_without_gains()), ValueError,
@@ -214,7 +218,7 @@ LIBRARY = [
     ("simulate-guards-type", lambda: twr.simulate(PAPER, horizon=0.1,
                                                  guards={"gain_bound": 1.0}),
      TypeError, "guards"),
-    ("simulate-sampled-guards-type", lambda: twr.simulate_sampled(
+    ("simulate-sampled-guards-type", lambda: simulate_sampled(
         PAPER, horizon=0.1, sample_time=0.05, guards="flag"), TypeError, "guards"),
     ("simulate-linear-guards-type", lambda: twr.simulate_linear(
         PAPER, horizon=0.1, guards=1), TypeError, "guards"),
@@ -264,9 +268,9 @@ LIBRARY = [
     ("robot-saturation-mode",
      lambda: twr.RobotOptions(saturation="soft").check(), ValueError,
      "saturation"),
-    ("wheel-speeds-radius", lambda: twr.wheel_speeds(1.0, 0.0, 0.0, 0.4),
+    ("wheel-speeds-radius", lambda: wheel_speeds(1.0, 0.0, 0.0, 0.4),
      ValueError, "wheel_radius"),
-    ("saturate-mode", lambda: twr.saturate_wheel_speeds(1.0, 1.0, 5.0,
+    ("saturate-mode", lambda: saturate_wheel_speeds(1.0, 1.0, 5.0,
                                                         mode="soft"),
      ValueError, "mode"),
     # --- earth-fixed trajectories (issue 4, item 4) ---------------------
@@ -298,7 +302,7 @@ LIBRARY = [
         initial_velocity=(5.0, 0.0)).check(), ValueError,
      "initial_velocity"),
     ("saturate-limit-negative",
-     lambda: twr.saturate_wheel_speeds(1.0, 1.0, -5.0), ValueError,
+     lambda: saturate_wheel_speeds(1.0, 1.0, -5.0), ValueError,
      "max_wheel_speed"),
     ("scenario-robot-type", scenario(robot="fast"), TypeError, "robot"),
     ("noise-std-negative", lambda: twr.NoiseSignal((-1.0, 0.0, 0.0), 0.1, 0),

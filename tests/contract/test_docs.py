@@ -83,7 +83,7 @@ def test_public_packages_are_the_documented_ones():
 
 def test_every_public_name_is_in_the_reference():
     names, entries = public_names(), reference_entries()
-    assert len(names) > 180
+    assert len(names) > 150
     assert not names - entries, f"not in docs/api: {sorted(names - entries)}"
     assert not entries - names, f"not public: {sorted(entries - names)}"
 

@@ -2,7 +2,8 @@
 
 The public names are collected, not listed: the ``__all__`` of
 `mrac_control` and of each public subpackage (`twr` and its
-subnamespaces, `examples`, `cli`, and any added later), and the public methods and
+subnamespaces, `examples`, `cli`, and any added later), the names that
+left it for their defining module (`_public.MOVED`), and the public methods and
 properties those classes define. Each goes through
 `numpydoc.validate.validate`, and every check fails the test except the
 ones in `IGNORED`:
@@ -31,7 +32,7 @@ import re
 
 import pytest
 
-from _public import public_packages
+from _public import moved_objects, public_packages
 
 numpydoc_validate = pytest.importorskip("numpydoc.validate")
 
@@ -55,22 +56,25 @@ def _is_member(value):
 
 
 def public_objects():
-    """Qualified names of the public functions, classes and members."""
+    """Qualified names of the public functions, classes and members.
+
+    The packages' ``__all__``, then the names that left it for their
+    defining module (`_public.MOVED`), by that module's name.
+    """
+    exported = [(f"{package.__name__}.{name}", getattr(package, name))
+                for package in public_packages() for name in package.__all__]
     names, seen = [], set()
-    for package in public_packages():
-        for name in package.__all__:
-            obj = getattr(package, name)
-            if not (inspect.isfunction(obj) or inspect.isclass(obj)):
-                continue              # constants: see the test below
-            if id(obj) in seen:
-                continue
-            seen.add(id(obj))
-            qualified = f"{package.__name__}.{name}"
-            names.append(qualified)
-            if inspect.isclass(obj):
-                names += [f"{qualified}.{attr}"
-                          for attr, value in vars(obj).items()
-                          if not attr.startswith("_") and _is_member(value)]
+    for qualified, obj in [*exported, *moved_objects().items()]:
+        if not (inspect.isfunction(obj) or inspect.isclass(obj)):
+            continue                  # constants: see the test below
+        if id(obj) in seen:
+            continue
+        seen.add(id(obj))
+        names.append(qualified)
+        if inspect.isclass(obj):
+            names += [f"{qualified}.{attr}"
+                      for attr, value in vars(obj).items()
+                      if not attr.startswith("_") and _is_member(value)]
     return names
 
 

@@ -3,7 +3,8 @@
 python-control's habit (``control/tests/kwargs_test.py``): a misspelt
 keyword that is silently ignored is a bug the user never sees. Every
 public function, factory and class of the package (the ``__all__`` of
-`mrac_control` and of its public subpackages), and every public method
+`mrac_control` and of its public subpackages, and the names that left
+it for their defining module, `_public.MOVED`), and every public method
 of those classes that takes ``**kwargs``, is called here with its
 minimal arguments plus ``not_a_keyword=1``:
 
@@ -26,7 +27,7 @@ import inspect
 import numpy as np
 import pytest
 
-from _public import public_packages
+from _public import moved_objects, public_packages
 
 import mrac_control as mc
 from mrac_control import twr
@@ -45,21 +46,25 @@ def _takes_kwargs(func):
 
 
 def public_callables():
-    """Qualified name -> object, each object once (first export wins)."""
+    """Qualified name -> object, each object once (first export wins).
+
+    The packages' ``__all__``, then the names that left it for their
+    defining module (`_public.MOVED`), by that module's name.
+    """
+    exported = [(f"{package.__name__}.{name}", getattr(package, name))
+                for package in public_packages() for name in package.__all__]
     found, seen = {}, set()
-    for package in public_packages():
-        for name in package.__all__:
-            obj = getattr(package, name)
-            if not callable(obj) or id(obj) in seen:
-                continue
-            seen.add(id(obj))
-            found[f"{package.__name__}.{name}"] = obj
-            if not inspect.isclass(obj):
-                continue
-            for attr, member in vars(obj).items():
-                if (not attr.startswith("_") and inspect.isfunction(member)
-                        and _takes_kwargs(member)):
-                    found[f"{package.__name__}.{name}.{attr}"] = member
+    for qualified, obj in [*exported, *moved_objects().items()]:
+        if not callable(obj) or id(obj) in seen:
+            continue
+        seen.add(id(obj))
+        found[qualified] = obj
+        if not inspect.isclass(obj):
+            continue
+        for attr, member in vars(obj).items():
+            if (not attr.startswith("_") and inspect.isfunction(member)
+                    and _takes_kwargs(member)):
+                found[f"{qualified}.{attr}"] = member
     return found
 
 
@@ -110,10 +115,11 @@ PH = P + "twr.physics."
 ARGS = {
     # --- layer 1 --------------------------------------------------------
     P + "adaptive_law": lambda: a(EYE2, EYE2),
-    P + "gain_labels": lambda: a(2, 2, 2),
+    "mrac_control.blocks.gains.gain_labels": lambda: a(2, 2, 2),
     P + "gain_trajectories": lambda: a(response()),
-    P + "pack_gains": lambda: a(np.eye(2, 3), np.eye(2, 3)),
-    P + "unpack_gains": lambda: a(np.zeros(12), 2, 3, 3),
+    "mrac_control.blocks.gains.pack_gains":
+        lambda: a(np.eye(2, 3), np.eye(2, 3)),
+    "mrac_control.blocks.gains.unpack_gains": lambda: a(np.zeros(12), 2, 3, 3),
     P + "lyapunov_function": lambda: a(response(), EYE2, EYE2, EYE2, EYE2),
     P + "create_mrac_iosystem": lambda: a(
         _motor(), mc.reference_model([[0.0, 1.0], [-4.0, -4.0]],
@@ -122,12 +128,15 @@ ARGS = {
     P + "block_info": lambda: a(law()),
     P + "lyapunov_matrix": lambda: a(-EYE2, EYE2),
     P + "reference_model": lambda: a(-EYE2, EYE2),
-    P + "IdealGains": lambda: a(EYE2, EYE2, EYE2, EYE2, (), (), True, 1e-9),
-    P + "MatchedModel": lambda: a(None, EYE2, EYE2),
-    P + "check_matching": lambda: a(-EYE2, EYE2, -EYE2, EYE2),
+    "mrac_control.design.matching.IdealGains":
+        lambda: a(EYE2, EYE2, EYE2, EYE2, (), (), True, 1e-9),
+    "mrac_control.design.matching.MatchedModel": lambda: a(None, EYE2, EYE2),
+    "mrac_control.design.matching.check_matching":
+        lambda: a(-EYE2, EYE2, -EYE2, EYE2),
     P + "ideal_gains": lambda: a(-EYE2, EYE2, -EYE2, EYE2),
     P + "matched_reference_model": lambda: a(_motor(), poles=[-1.0, -2.0]),
-    P + "ReferenceModelReport": lambda: a(*([EYE2] * 8), 1.0, 1.0),
+    "mrac_control.design.report.ReferenceModelReport":
+        lambda: a(*([EYE2] * 8), 1.0, 1.0),
     P + "reference_model_report": lambda: a(mc.reference_model(-EYE2, EYE2)),
     P + "DivergenceError": lambda: a("diverged", time=1.0, signal="x"),
     P + "MemoryBudgetError": lambda: a("n: too big", 2.0, 1.0),
@@ -144,22 +153,25 @@ ARGS = {
     P + "sigma_modification": lambda: a(0.1),
     P + "discretize_law": lambda: a(law(), 0.1),
     P + "sampled_system": lambda: a(None, None),
-    P + "SampledSystem": lambda: a(None, None, 0.1, 0.0, None, "loop"),
-    P + "Features": lambda: a("external", 1),
+    "mrac_control.sim.sampled.SampledSystem":
+        lambda: a(None, None, 0.1, 0.0, None, "loop"),
+    "mrac_control.blocks.features.Features": lambda: a("external", 1),
     P + "rbf": lambda: a([[0.0, 0.0]], 1.0),
     P + "external_features": lambda: a(1),
     P + "custom_features": lambda: a(lambda x: x, 2),
     P + "indirect_adaptive_law": lambda: a(-EYE2, EYE2, A_0=-EYE2,
                                            B_0=EYE2),
     P + "mit_rule_law": lambda: a(1.0),
-    P + "ConcurrentLearning": lambda: a(10, 0.1, 1.0, 0.01),
-    P + "HistoryStack": lambda: a(10, 2, 2),
+    "mrac_control.blocks.concurrent.ConcurrentLearning":
+        lambda: a(10, 0.1, 1.0, 0.01),
+    "mrac_control.blocks.concurrent.HistoryStack": lambda: a(10, 2, 2),
     P + "concurrent_learning": lambda: a(),
     P + "l1_adaptive_law": lambda: a(-EYE2, EYE2),
     P + "shl": lambda: a(3),
-    P + "SHLFeatures": lambda: a("shl", 3),
+    "mrac_control.blocks.shl.SHLFeatures": lambda: a("shl", 3),
     # --- twr --------------------------------------------------------------
-    T + "saturation_deficit": lambda: a(0.1, 0.4),
+    "mrac_control.twr.control.antiwindup.saturation_deficit":
+        lambda: a(0.1, 0.4),
     T + "velocity_command": lambda: a(),
     T + "ControllerBlocks": lambda: a([], {}),
     T + "controller_blocks": lambda: a("mrac", scenario()),
@@ -167,12 +179,13 @@ ARGS = {
     T + "unicycle": lambda: a(),
     T + "tracking_loop": lambda: a(twr.kanayama_law()),
     T + "twr_adaptive_law": lambda: a(EYE3),
-    T + "body_frame_error": lambda: a((0.0, 0.0, 0.0), (1.0, 0.0, 0.0)),
+    "mrac_control.twr.models.posture.body_frame_error":
+        lambda: a((0.0, 0.0, 0.0), (1.0, 0.0, 0.0)),
     T + "error_dynamics": lambda: a(),
     T + "linearized_plant": lambda: a(2.0, 0.5),
     T + "posture_error": lambda: a(),
     T + "twr_input_matrix": lambda: a(),
-    T + "wrap_angle": lambda: a(4.0),
+    "mrac_control.twr.models.posture.wrap_angle": lambda: a(4.0),
     T + "Scenario": lambda: a(),
     T + "Scenario.replace": lambda: a(scenario(), horizon=1.0),
     T + "paper_scenario": lambda: a(),
@@ -183,13 +196,14 @@ ARGS = {
     T + "kanayama_law": lambda: a(),
     T + "lqr_law": lambda: a(2.0, 0.5),
     T + "place_law": lambda: a(2.0, 0.5, [-1.0, -2.0, -3.0]),
-    T + "circle_far_scenario": lambda: a(),
-    T + "circle_reversed_scenario": lambda: a(),
+    "mrac_control.twr.scenarios.circle_far_scenario": lambda: a(),
+    "mrac_control.twr.scenarios.circle_reversed_scenario": lambda: a(),
     T + "get_scenario": lambda: a("paper"),
-    T + "line_scenario": lambda: a(),
-    T + "Feasibility": lambda: a(True, (), {}, {}, np.zeros(2)),
-    T + "Violation": lambda: a("speed", 0.0, 1.0, (0, 0), (1, 0), 2.0, 0.5,
-                               1.0),
+    "mrac_control.twr.scenarios.line_scenario": lambda: a(),
+    "mrac_control.twr.feasibility.Feasibility":
+        lambda: a(True, (), {}, {}, np.zeros(2)),
+    "mrac_control.twr.feasibility.Violation":
+        lambda: a("speed", 0.0, 1.0, (0, 0), (1, 0), 2.0, 0.5, 1.0),
     T + "check_feasibility": lambda: a(twr.circle()),
     T + "NoiseSignal": lambda: a(0.1, 0.1),
     T + "RobotOptions": lambda: a(),
@@ -201,28 +215,35 @@ ARGS = {
     T + "straight_line": lambda: a(),
     T + "waypoint_path": lambda: a([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)]),
     T + "trajectory_scenario": lambda: a(twr.circle()),
-    T + "body_velocities": lambda: a(1.0, 1.0, 0.1, 0.4),
-    T + "saturate_wheel_speeds": lambda: a(1.0, 1.0, 0.5),
-    T + "wheel_speeds": lambda: a(1.0, 0.5, 0.1, 0.4),
-    T + "SampledLoop": lambda: a(None, None, np.zeros(1), np.zeros(1), ()),
+    "mrac_control.twr.models.wheels.body_velocities":
+        lambda: a(1.0, 1.0, 0.1, 0.4),
+    "mrac_control.twr.models.wheels.saturate_wheel_speeds":
+        lambda: a(1.0, 1.0, 0.5),
+    "mrac_control.twr.models.wheels.wheel_speeds":
+        lambda: a(1.0, 0.5, 0.1, 0.4),
+    "mrac_control.twr.sampled.SampledLoop":
+        lambda: a(None, None, np.zeros(1), np.zeros(1), ()),
     T + "sampled_loop": lambda: a(scenario(), 0.1),
-    T + "simulate_sampled": lambda: a(scenario(), sample_time=0.1),
-    T + "digital_controller": lambda: a([law()], 0.1),
+    "mrac_control.twr.sampled.simulate_sampled":
+        lambda: a(scenario(), sample_time=0.1),
+    "mrac_control.twr.sampled.digital_controller": lambda: a([law()], 0.1),
     T + "TrackingController": lambda: a(scenario(), 0.1),
     T + "lqi_law": lambda: a(2.0, 0.5),
     T + "kanayama_i_law": lambda: a(),
     T + "DynamicOptions": lambda: a(),
     T + "dynamic_robot": lambda: a(),
     T + "dynamic_robot_a": lambda: a(),
-    T + "velocity_pi": lambda: a(),
-    T + "velocity_mrac": lambda: a(),
+    "mrac_control.twr.models.dynamic.velocity_pi": lambda: a(),
+    "mrac_control.twr.models.velocity_mrac.velocity_mrac": lambda: a(),
     T + "DynamicRobot": lambda: a(),
     T + "DynamicRobot.replace": lambda: a(twr.DynamicRobot()),
     T + "CommandLimits": lambda: a(1.0, 2.0),
-    T + "limited_command": lambda: a(twr.CommandLimits(1.0, 2.0)),
+    "mrac_control.twr.models.limits.limited_command":
+        lambda: a(twr.CommandLimits(1.0, 2.0)),
     T + "InnerLoop": lambda: a("pi"),
-    T + "velocity_pi_loop": lambda: a(),
-    T + "velocity_adaptive_loop": lambda: a(),
+    "mrac_control.twr.control.inner_loop.velocity_pi_loop": lambda: a(),
+    "mrac_control.twr.control.inner_adaptive.velocity_adaptive_loop":
+        lambda: a(),
     # --- twr.metrics, twr.plots, twr.studies ---------------------------------------------------------
     M + "settling_time": lambda: a([0.0, 1.0], [1.0, 0.0]),
     PL + "plot_gains": lambda: a(response()),
@@ -238,7 +259,8 @@ ARGS = {
     S + "plot_error_overlay": lambda: a({}),
     S + "plot_path_overlay": lambda: a({}),
     S + "run_comparison": lambda: a(),
-    M + "metrics_from_arrays": lambda: a(*([np.zeros(2)] * 8)),
+    "mrac_control.twr.metrics.tracking.metrics_from_arrays":
+        lambda: a(*([np.zeros(2)] * 8)),
     M + "tracking_metrics": lambda: a(response()),
     P + "connection_table": lambda: a(response()),
     P + "draw_block_diagram": lambda: a(None),
@@ -246,7 +268,8 @@ ARGS = {
     PL + "plot_wheel_speeds": lambda: a(response()),
     M + "tracking_error_stats": lambda: a(response()),
     M + "true_position_error": lambda: a(response()),
-    S + "SampleTimeStudy": lambda: a(None, {}, "diverged", "paper"),
+    "mrac_control.twr.studies.sample_time.SampleTimeStudy":
+        lambda: a(None, {}, "diverged", "paper"),
     S + "plot_sample_time_study": lambda: a(None),
     S + "sample_time_study": lambda: a(),
     S + "plot_uncertainty_study": lambda: a(None),
@@ -264,16 +287,17 @@ ARGS = {
     SW + "scenario_variant": lambda: a(scenario()),
     # --- examples ---------------------------------------------------------
     E + "rohrs_gains": lambda: a(response()),
-    E + "rohrs_input": lambda: a(),
+    "mrac_control.examples.rohrs.rohrs_input": lambda: a(),
     E + "rohrs_law": lambda: a(),
     E + "rohrs_loop": lambda: a(),
-    E + "rohrs_plant": lambda: a(),
-    E + "rohrs_reference": lambda: a(0.0),
-    E + "rohrs_reference_model": lambda: a(),
+    "mrac_control.examples.rohrs.rohrs_plant": lambda: a(),
+    "mrac_control.examples.rohrs.rohrs_reference": lambda: a(0.0),
+    "mrac_control.examples.rohrs.rohrs_reference_model": lambda: a(),
     E + "rohrs_summary": lambda: a(response()),
     E + "simulate_rohrs": lambda: a(),
     E + "stability_interval": lambda: a(),
-    E + "BenchmarkSummary": lambda: a("x", 0.0, (0.0, 1.0)),
+    "mrac_control.examples._common.BenchmarkSummary":
+        lambda: a("x", 0.0, (0.0, 1.0)),
     E + "wing_rock": lambda: a(),
     E + "wing_rock_loop": lambda: a(),
     E + "wing_rock_steps": lambda: a(),

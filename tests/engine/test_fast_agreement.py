@@ -12,6 +12,7 @@ import pytest
 import mrac_control as mc
 from mrac_control import DivergenceError, twr
 from mrac_control.engine.codegen import LoopCode
+from mrac_control.twr.scenarios import circle_reversed_scenario, line_scenario
 
 T = 4.0
 TIGHT = {"rtol": 1e-10, "atol": 1e-12}
@@ -41,8 +42,8 @@ EIGHT = twr.trajectory_scenario(twr.figure_eight(), offset=(0.3, -0.2, 0.2),
 CASES = {
     "paper-mrac": (PAPER, "mrac"),
     "general-mrac": (general_scenario(), "mrac"),
-    "line-lqr": (twr.line_scenario(), "lqr"),
-    "reversed-place": (twr.circle_reversed_scenario(), "place"),
+    "line-lqr": (line_scenario(), "lqr"),
+    "reversed-place": (circle_reversed_scenario(), "place"),
     "paper-kanayama": (PAPER, "kanayama"),
     "sigma": (PAPER.replace(law_options={"modification": "sigma",
                                          "sigma": 0.3}), "mrac"),

@@ -14,9 +14,9 @@ from mrac_control import initial_state
 from mrac_control.sim.guards import DivergenceError
 from mrac_control.examples import rohrs
 from mrac_control.examples import (rohrs_gains, rohrs_law, rohrs_loop,
-                                   rohrs_plant, rohrs_reference_model,
                                    rohrs_summary, simulate_rohrs,
                                    stability_interval)
+from mrac_control.examples.rohrs import rohrs_plant, rohrs_reference_model
 
 FAST = {"rtol": 1e-4, "atol": 1e-8, "output_spacing": 0.05}
 #: simulate_rohrs's own guards, flagging

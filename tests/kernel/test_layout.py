@@ -8,7 +8,8 @@ import mrac_control as mc
 from mrac_control import examples, twr
 from mrac_control.kernel import layout as lay
 from mrac_control.kernel.law_equations import LAW_LAYOUT, law_update
-from mrac_control.twr.models.limits import LIMITS_LAYOUT, limit_params
+from mrac_control.twr.models.limits import (LIMITS_LAYOUT, limit_params,
+                                             limited_command)
 from mrac_control.twr.models.cascade import INNER_LOOPS
 from mrac_control.twr.models.robot import ROBOT_LAYOUT
 from mrac_control.kernel import Kernel, kernel_system
@@ -254,7 +255,7 @@ def test_every_kernel_of_the_examples_declares_its_layout():
 # --- round trips with hand-derived values ----------------------------
 
 def test_the_limits_vector_is_the_two_limits_or_zeros():
-    block = twr.limited_command(twr.CommandLimits(1.5, 2.5))
+    block = limited_command(twr.CommandLimits(1.5, 2.5))
     theta = mc.kernel.kernel_of(block).pack(block.params, 1.0)
     np.testing.assert_array_equal(theta, [1.5, 2.5])
     assert LIMITS_LAYOUT.unpack(theta) == {"limit_speed": 1.5,

@@ -21,6 +21,7 @@ import mrac_control as mc
 from mrac_control import twr
 from mrac_control.kernel.jit import NUMBA
 from mrac_control.kernel.kernel import Kernel, kernel_system, with_param_prefix
+from mrac_control.blocks.concurrent import HistoryStack
 
 ENGINES = [pytest.param(e, marks=pytest.mark.skipif(
     e == "compiled" and not NUMBA, reason="needs numba"))
@@ -196,7 +197,7 @@ def test_concurrent_learning_keeps_its_history():
         mc.concurrent_learning(4, sample_time=0.5, A=WING_ROCK_A)))
     resp = mc.simulate(loop, np.linspace(0.0, 1.0, 11), 0.0, x0)
     assert isinstance(resp, mc.SimulationResponse)
-    assert isinstance(resp.history, mc.HistoryStack)
+    assert isinstance(resp.history, HistoryStack)
     assert resp.engine == "python"
 
 

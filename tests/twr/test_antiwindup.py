@@ -6,12 +6,13 @@ import pytest
 import mrac_control as mc
 from mrac_control import gain_trajectories, twr
 from mrac_control.twr.metrics import true_position_error
+from mrac_control.twr.control.antiwindup import saturation_deficit
 
 WOUND = twr.RobotOptions(max_wheel_speed=25.0, saturation="scale")
 
 
 def test_deficit_is_command_minus_delivered_velocities(rng):
-    block = twr.saturation_deficit(0.1, 0.4)
+    block = saturation_deficit(0.1, 0.4)
     for _ in range(5):
         u_a, r_a, w_R, w_L = rng.normal(size=4) * [2, 1, 20, 20]
         u_s, r_s = 0.05 * (w_R + w_L), 0.1 * (w_R - w_L) / 0.4
@@ -64,4 +65,4 @@ def test_bad_input():
         twr.build_loop(twr.paper_scenario().replace(
             robot=twr.DynamicRobot()), "mrac_saturation")
     with pytest.raises(ValueError, match="^wheel_radius: must be > 0"):
-        twr.saturation_deficit(0.0, 0.4)
+        saturation_deficit(0.0, 0.4)

@@ -7,10 +7,10 @@ import scipy.linalg
 
 from mrac_control.twr.metrics import position_error
 from mrac_control.twr import (CONTROLLERS, controller_blocks, error_dynamics,
-                              kanayama_law, line_scenario, lqr_law,
-                              paper_scenario, place_law, simulate,
-                              velocity_command)
+                              kanayama_law, lqr_law, paper_scenario,
+                              place_law, simulate, velocity_command)
 from mrac_control.twr.control.baselines import KANAYAMA_GAINS
+from mrac_control.twr.scenarios import line_scenario
 
 ERRORS = ["x_e", "y_e", "psi_e"]
 

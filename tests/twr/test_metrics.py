@@ -4,9 +4,9 @@ import control as ct
 import numpy as np
 import pytest
 
-from mrac_control.twr.metrics.tracking import METRIC_NAMES
-from mrac_control.twr.metrics import (metrics_from_arrays, settling_time,
-                                      tracking_metrics)
+from mrac_control.twr.metrics.tracking import (METRIC_NAMES,
+                                               metrics_from_arrays)
+from mrac_control.twr.metrics import settling_time, tracking_metrics
 from mrac_control.twr import Scenario, simulate
 
 # d(t) = d0 exp(-a t) along a fixed direction; heading theta0 exp(-b t)

@@ -9,9 +9,11 @@ import numpy as np
 import pytest
 
 import mrac_control as mc
-from mrac_control.twr import (RobotOptions, body_velocities,
-                              build_loop, paper_scenario, realistic_robot,
-                              saturate_wheel_speeds, simulate, wheel_speeds)
+from mrac_control.twr import (RobotOptions, build_loop, paper_scenario,
+                              realistic_robot, simulate)
+from mrac_control.twr.models.wheels import (body_velocities,
+                                            saturate_wheel_speeds,
+                                            wheel_speeds)
 from mrac_control.twr.metrics import signal, true_position_error
 from mrac_control.twr.models.robot import ROBOT_OUTPUTS
 

@@ -17,6 +17,7 @@ import mrac_control as mc
 from mrac_control import twr
 from mrac_control.twr.run_cost import (EXPLICIT_STABILITY, MAX_SAMPLES,
                                        check_run_cost)
+from mrac_control.twr.sampled import simulate_sampled
 
 PAPER = twr.paper_scenario()
 NOISY = PAPER.replace(robot=twr.RobotOptions(noise_std=0.01, noise_spacing=1e-6))
@@ -79,7 +80,7 @@ def test_a_sampled_run_of_too_many_samples_is_refused():
                                          "s gives 3e\\+06 samples"):
         twr.simulate(PAPER, sample_time=1e-5)
     with pytest.raises(ValueError, match="^sample_time"):
-        twr.simulate_sampled(PAPER, sample_time=1e-5)
+        simulate_sampled(PAPER, sample_time=1e-5)
 
 
 def test_the_batch_stops_stiff_and_noisy_runs_on_their_step_budget():

@@ -6,8 +6,8 @@ import pytest
 
 from mrac_control.twr import (RobotOptions, check_feasibility, circle,
                               figure_eight, simulate, straight_line,
-                              trajectory_scenario, unicycle, waypoint_path,
-                              wrap_angle)
+                              trajectory_scenario, unicycle, waypoint_path)
+from mrac_control.twr.models.posture import wrap_angle
 
 POINTS = [(0, 0), (5, 0), (8, 3), (8, 8), (4, 10), (0, 7)]
 

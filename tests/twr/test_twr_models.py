@@ -6,6 +6,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from mrac_control import twr
+from mrac_control.twr.models.posture import body_frame_error, wrap_angle
 
 
 def test_unicycle_matches_kinematics(rng):
@@ -51,8 +52,8 @@ def test_posture_error_wraps_only_when_asked():
     wrapped = twr.posture_error(wrap=True).output(0, [], pa + pb)[2]
     assert raw == pytest.approx(6.0)
     assert wrapped == pytest.approx(6.0 - 2 * np.pi)
-    assert twr.wrap_angle(np.pi) == pytest.approx(np.pi)
-    assert twr.wrap_angle(-np.pi) == pytest.approx(np.pi)
+    assert wrap_angle(np.pi) == pytest.approx(np.pi)
+    assert wrap_angle(-np.pi) == pytest.approx(np.pi)
 
 
 def test_error_dynamics_equal_finite_difference_of_eq13():
@@ -74,7 +75,7 @@ def test_error_dynamics_equal_finite_difference_of_eq13():
     h = 1e-4
     for k in range(1, 80, 7):
         tk = t[k]
-        err = [twr.body_frame_error(sol.sol(tt)[:3], sol.sol(tt)[3:]) for tt in (tk - h, tk, tk + h)]
+        err = [body_frame_error(sol.sol(tt)[:3], sol.sol(tt)[3:]) for tt in (tk - h, tk, tk + h)]
         fd = (err[2] - err[0]) / (2 * h)
         np.testing.assert_allclose(dyn.dynamics(tk, err[1], vel(tk)), fd, atol=1e-6)
 

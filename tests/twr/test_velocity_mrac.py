@@ -11,7 +11,8 @@ from mrac_control import twr
 from mrac_control.blocks.law import adaptive_law
 from mrac_control.kernel.kernel import with_param_prefix
 from mrac_control.blocks.gains import initial_state
-from mrac_control.twr.models.velocity_mrac import velocity_model, wrench_torques
+from mrac_control.twr.models.velocity_mrac import (velocity_model, velocity_mrac,
+                                                   wrench_torques)
 from mrac_control.engine.response import input_output_response
 from mrac_control.twr.models.cascade import DYNAMIC_OUTPUTS
 
@@ -25,7 +26,7 @@ NOMINAL = twr.DynamicOptions(mass=10.0, inertia=0.5, friction_v=2.0,
 def velocity_loop(true, nominal=NOMINAL, bandwidth=20.0, gamma=None):
     """The dynamic robot closed by the adaptive velocity loop."""
     robot = twr.dynamic_robot(true)
-    inner = twr.velocity_mrac(nominal, bandwidth, gamma)
+    inner = velocity_mrac(nominal, bandwidth, gamma)
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", "Unused output", UserWarning)
         return ct.interconnect([robot, inner], inputs=["u_a", "r_a"],

@@ -22,7 +22,7 @@ import pytest
 import mrac_control as mc
 from mrac_control import twr
 from mrac_control.twr.models.posture import (POSTURE_ERROR_LAYOUT, heading_error,
-                                      posture_error_output)
+                                             posture_error_output, wrap_angle)
 
 TS = 0.025                  # below place's and Kanayama's largest stable Ts
 LAPS = 30.0                 # the paper circle: r_b = 0.5 rad/s, 12.6 s a lap
@@ -97,9 +97,9 @@ def continuous_run(controller):
 #: How the headings reach the controller: (measured, reference) maps of
 #: the continuous headings.
 VARIANTS = {
-    "measured wrapped": (twr.wrap_angle, continuous_heading),
+    "measured wrapped": (wrap_angle, continuous_heading),
     "measured wrapped + 6 pi, reference wrapped":
-        (lambda psi: twr.wrap_angle(psi) + 3 * TWO_PI, twr.wrap_angle),
+        (lambda psi: wrap_angle(psi) + 3 * TWO_PI, wrap_angle),
     "measured - 4 pi, reference + 2 pi":
         (lambda psi: psi - 2 * TWO_PI, lambda psi: psi + TWO_PI),
 }
@@ -129,7 +129,7 @@ def test_the_raw_heading_difference_breaks_on_wrapped_headings():
     sc = twr.paper_scenario()
     raw = twr.sampled_loop(sc, TS, "lqr", wrap=False)
     _, path, _ = stepping_run(raw, controller="lqr")
-    _, lost, _ = stepping_run(raw, twr.wrap_angle, controller="lqr")
+    _, lost, _ = stepping_run(raw, wrap_angle, controller="lqr")
     target = np.array(paper_reference(LAPS)[:2])
     assert np.hypot(*(path[-1, :2] - target)) < 1e-6
     assert np.hypot(*(lost[-1, :2] - target)) > 0.5
@@ -168,7 +168,7 @@ def test_stepping_controller_on_a_trajectory_reference(controller):
         return np.array(commands), posture
 
     continuous, end = run(psi_continuous, continuous_heading)
-    wrapped, wrapped_end = run(psi_wrapped, twr.wrap_angle)
+    wrapped, wrapped_end = run(psi_wrapped, wrap_angle)
     np.testing.assert_allclose(wrapped, continuous, rtol=0, atol=1e-9)
     np.testing.assert_allclose(wrapped_end, end, rtol=0, atol=1e-9)
 
@@ -194,8 +194,8 @@ def reporting_wrapped_yaw(plant, offset):
 
     def output(t, x, u, params):
         y = np.array(plant.output(t, x, u), dtype=float)
-        y[i_a] = twr.wrap_angle(y[i_a]) + offset
-        y[i_b] = twr.wrap_angle(y[i_b])
+        y[i_a] = wrap_angle(y[i_a]) + offset
+        y[i_b] = wrap_angle(y[i_b])
         return y
 
     return ct.nlsys(lambda t, x, u, params: plant.dynamics(t, x, u), output,

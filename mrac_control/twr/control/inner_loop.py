@@ -197,8 +197,8 @@ def velocity_pi_loop(kp=None, ki=None, limits=None, name="inner"):
 
     Examples
     --------
-    >>> from mrac_control import twr
-    >>> loop = twr.velocity_pi_loop(kp=(0.0, 0.0), ki=(5.0, 5.0))
+    >>> from mrac_control.twr.control.inner_loop import velocity_pi_loop
+    >>> loop = velocity_pi_loop(kp=(0.0, 0.0), ki=(5.0, 5.0))
     >>> loop.output(0, [0.1, 0.0], [1.0, 0.0, 0.0, 0.0]).tolist()
     [1.5, 0.0]
     """

@@ -71,7 +71,7 @@ def dynamic_robot_a(options=None, nominal=None, bandwidth=20.0, inner="pi",
         ``velocity_mrac``).
     gamma : float, optional
         Learning rate of ``'mrac'``; default
-        `mrac_control.twr.velocity_mrac.DEFAULT_VELOCITY_GAMMA`.
+        `mrac_control.twr.models.velocity_mrac.DEFAULT_VELOCITY_GAMMA`.
     name : str, optional
         Block name. Default ``'robot_a'``.
 

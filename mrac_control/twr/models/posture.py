@@ -133,7 +133,7 @@ def posture_error(wrap=False, **kwargs):
         multiple of 2 pi either heading carries, so no law, integrator
         or adaptive gain downstream sees a 2 pi jump. Inside (-pi, pi]
         the difference is passed on unchanged, bit for bit. The digital
-        controller (`mrac_control.twr.digital_controller`,
+        controller (`mrac_control.twr.sampled_loop`,
         `mrac_control.twr.TrackingController`) wraps.
     **kwargs
         Passed on to `control.nlsys`; default name ``'posture_error'``.

@@ -17,7 +17,6 @@ from .comparison import markdown_table as markdown_table
 from .comparison import plot_error_overlay as plot_error_overlay
 from .comparison import plot_path_overlay as plot_path_overlay
 from .comparison import run_comparison as run_comparison
-from .sample_time import SampleTimeStudy as SampleTimeStudy
 from .sample_time import plot_sample_time_study as plot_sample_time_study
 from .sample_time import sample_time_study as sample_time_study
 from .uncertainty import dynamic_grid as dynamic_grid
@@ -28,6 +27,5 @@ from .uncertainty import uncertainty_table as uncertainty_table
 
 __all__ = ["compare", "run_comparison", "comparison_table", "markdown_table",
            "plot_path_overlay", "plot_error_overlay", "sample_time_study",
-           "SampleTimeStudy", "plot_sample_time_study", "uncertainty_grid",
-           "dynamic_grid", "uncertainty_study", "uncertainty_table",
-           "plot_uncertainty_study"]
+           "plot_sample_time_study", "uncertainty_grid", "dynamic_grid",
+           "uncertainty_study", "uncertainty_table", "plot_uncertainty_study"]

@@ -117,8 +117,8 @@ def comparison_table(responses, band=0.05):
     pandas.DataFrame
         One row per (scenario, controller) with columns ``scenario``,
         ``controller`` and the keys of `METRIC_NAMES` (see
-        `mrac_control.twr.metrics.metrics_from_arrays`); a settling time of
-        NaN means the error does not stay inside the band.
+        `mrac_control.twr.metrics.tracking.metrics_from_arrays`); a settling
+        time of NaN means the error does not stay inside the band.
     """
     rows = [{"scenario": scen, "controller": ctrl,
              **tracking_metrics(response, band)}

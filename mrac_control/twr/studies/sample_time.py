@@ -197,11 +197,11 @@ def sample_time_study(scenario="paper", controllers=DEFAULT_CONTROLLERS,
     window : float, optional
         Final fraction of the horizon checked, in (0, 1]; default 0.2.
     discretization : str, optional
-        Discretisation of the laws, see `mrac_control.twr.simulate_sampled`.
+        Discretisation of the laws, see `mrac_control.twr.simulate`.
     delay : float or dict, optional
-        Computation delay (s), see `mrac_control.twr.simulate_sampled`.
+        Computation delay (s), see `mrac_control.twr.simulate`.
     quantization : float or dict, optional
-        Measurement quantisation, see `mrac_control.twr.simulate_sampled`.
+        Measurement quantisation, see `mrac_control.twr.simulate`.
     state_bound : float, optional
         Divergence bound of the states (default 1e6).
     command_bound : float, optional

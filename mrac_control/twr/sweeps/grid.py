@@ -255,7 +255,7 @@ def sweep(grid, base=None, *, controller="mrac", horizon=None, band=0.05,
     Each run is `scenario_variant` of `base` with one combination of
     values, simulated by `simulate_batch`'s integrator (per-run
     Dormand-Prince 5(4) error control) and summarised by
-    `mrac_control.twr.metrics.metrics_from_arrays`.
+    `mrac_control.twr.metrics.tracking.metrics_from_arrays`.
 
     Parameters
     ----------
