@@ -7,7 +7,7 @@ noise samples a solver must resolve (horizon / noise_spacing), physics
 steps -- times the cost of one step (`SAMPLE_COST`, `NOISE_SAMPLE_COST`,
 `PHYSICS_SAMPLE_COST`, `PHYSICS_STEP_COST`), and raises `TimeBudgetError`
 when the estimate is above a limit: the keyword ``time_limit`` (seconds)
-of `twr.simulate`, `twr.simulate_sampled` and
+of `twr.simulate`, `twr.sampled.simulate_sampled` and
 `twr.physics.simulate_physics`, by default `DEFAULT_TIME_LIMIT`.
 
 The costs of one step were measured on a 2-core machine (2026) and

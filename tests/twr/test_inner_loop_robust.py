@@ -13,7 +13,8 @@ import pytest
 from mrac_control import twr
 from mrac_control.twr.control.inner_loop import (InnerLoop, adaptive_loop_output,
                                                  adaptive_loop_update,
-                                                 velocity_adaptive_loop)
+                                                 velocity_adaptive_loop,
+                                                 velocity_pi_loop)
 from mrac_control.twr.models.limits import CommandLimits
 from mrac_control.twr.models.robot import realistic_robot
 
@@ -227,7 +228,7 @@ def test_the_drive_bandwidth_caps_the_default_gains():
     assert adaptive_rates(None)[0] == 10.0
     loop = velocity_adaptive_loop(limits=slow)
     assert loop.params["inner_bandwidth"] == pytest.approx(20.0 / 3.0)
-    assert twr.velocity_pi_loop(limits=slow).params["inner_ki"][1] == \
+    assert velocity_pi_loop(limits=slow).params["inner_ki"][1] == \
         pytest.approx(20.0 / 3.0)
 
 

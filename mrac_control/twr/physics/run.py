@@ -181,8 +181,8 @@ def servo_inner_loop(inner_loop):
 
     A physics robot's wheels are velocity servos, faster than the
     adaptive loop's lag: its default ``drive`` is ``'servo'`` here
-    (`mrac_control.twr.velocity_adaptive_loop`); a ``drive`` given is
-    kept.
+    (`mrac_control.twr.control.inner_adaptive.velocity_adaptive_loop`);
+    a ``drive`` given is kept.
     """
     inner_loop = as_inner_loop(inner_loop)
     if inner_loop is None or inner_loop.kind != "adaptive" \
