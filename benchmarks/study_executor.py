@@ -10,7 +10,7 @@ once per machine, not per study).
 
 Usage::
 
-    python benchmarks/study_executor.py [--engines batch python]
+    python benchmarks/study_executor.py [--engines auto python]
 """
 
 import argparse
@@ -31,13 +31,13 @@ def timed(engine, executor=None):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--engines", nargs="+", default=["batch", "python"])
+    parser.add_argument("--engines", nargs="+", default=["auto", "python"])
     args = parser.parse_args()
     workers = os.cpu_count() or 1
     print(f"| engine | in this process (s) | {workers}-process pool (s) | "
           f"speed-up |\n|---|---:|---:|---:|")
     for engine in args.engines:
-        if engine == "batch":
+        if engine == "auto":
             with ProcessPoolExecutor(workers) as pool:    # compile once
                 timed(engine, pool)
             timed(engine)

@@ -58,7 +58,9 @@ def add_parser(subparsers):
     parser.add_argument("--engine", action="extend", nargs="+",
                         choices=PHYSICS_ENGINES, metavar="NAME",
                         help="physics engine(s): bullet, mujoco (default "
-                             "bullet)")
+                             "bullet); the simulator of the robot, not one "
+                             "of the integration engines (python, "
+                             "generated, ...) of mc.simulate")
     parser.add_argument("--controller", action="extend", nargs="+",
                         choices=HUSKY_CONTROLLERS, metavar="NAME",
                         help="controller(s) (default all: "

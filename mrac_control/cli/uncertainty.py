@@ -89,8 +89,7 @@ def run_uncertainty(args):
     horizon = 30.0 if args.horizon is None else args.horizon
     out = figure_folder(args)
     frame = uncertainty_study(controllers, grid, horizon=horizon,
-                              engine="batch",
-                             progress=True)
+                              engine="auto", progress=True)
     written = []
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)

@@ -3,6 +3,7 @@
 import control as ct
 import numpy as np
 
+from ..sim.engines import DEFAULT_ATOL, DEFAULT_RTOL, as_engine
 from ..sim.guards import ON_DIVERGENCE, checked_bounds, start_outside_error
 from ..sim.results import SimulationResponse
 from .._validation import as_vector
@@ -10,7 +11,7 @@ from .codegen import LoopCode, compiling
 from .runners import (bound_of, check_options, run_error, solve_run,
                        watched_states)
 
-__all__ = ["input_output_response", "direct_response"]
+__all__ = ["input_output_response", "direct_response", "compiled_module"]
 
 
 def direct_response(code, module, theta, x0, U, timepts, *, rtol, atol,
@@ -81,11 +82,24 @@ def _inputs(U, ninputs, timepts):
     return U
 
 
+def compiled_module(code, engine):
+    """Whether `engine` ('auto', 'generated', 'compiled') runs `code`
+    compiled; an `ImportError` naming ``engine`` if it cannot."""
+    if engine == "compiled" and not code.jit:
+        from ..kernel.jit import NUMBA
+
+        raise ImportError(
+            "engine: 'compiled' needs numba (pip install numba)" if not NUMBA
+            else "engine: 'compiled' needs a loop of kernel blocks (a block "
+                 "is not one); use engine='generated'")
+    return code.jit if engine == "auto" else engine == "compiled"
+
+
 def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
-                          params=None, *, method="RK45", rtol=1e-6,
-                          atol=1e-9, max_step=None, gain_bound=None,
-                          max_steps="auto", on_divergence="raise", jit=None,
-                          bounds=None):
+                          params=None, *, method="RK45", rtol=DEFAULT_RTOL,
+                          atol=DEFAULT_ATOL, max_step=None, gain_bound=None,
+                          max_steps="auto", on_divergence="raise",
+                          engine="auto", bounds=None):
     """Simulate any interconnected system on generated code.
 
     The same call and result as `control.input_output_response` for a
@@ -93,8 +107,9 @@ def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
     (`mrac_control.kernel`: every law, reference model, plant and source
     of this package) or state-space systems: its right-hand side is
     generated from the blocks' own equations and integrated with
-    `scipy.integrate.solve_ivp`, compiled by numba when it can be. Other
-    blocks run in Python through their own functions.
+    `scipy.integrate.solve_ivp` (the ``'generated'`` and ``'compiled'``
+    engines of `mrac_control.sim.engines.ENGINES`). Other blocks run in
+    Python through their own functions.
 
     Parameters
     ----------
@@ -112,7 +127,7 @@ def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
     method : str, optional
         `solve_ivp` method. Default ``'RK45'``.
     rtol, atol, max_step : float, optional
-        Solver options.
+        Solver options; defaults `DEFAULT_RTOL`, `DEFAULT_ATOL`, none.
     gain_bound : 'auto', float or None, optional
         Stop when an adaptive gain reaches this bound (``'auto'``: 100
         times the largest initial gain, at least 100). Default None.
@@ -120,8 +135,10 @@ def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
         Budget of step attempts; default 10,000.
     on_divergence : {'raise', 'flag'}, optional
         Raise `DivergenceError` (default) or flag the response.
-    jit : bool, optional
-        Compiled (True), Python (False) or compiled when possible (None).
+    engine : {'auto', 'generated', 'compiled'}, optional
+        The right-hand side in Python (``'generated'``), compiled by
+        numba (``'compiled'``), or compiled when it can be (``'auto'``,
+        default).
     bounds : dict, optional
         Further bounds by state or output label, as in
         `guarded_response`.
@@ -151,13 +168,10 @@ def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
     if params is not None and not isinstance(params, dict):
         raise TypeError(f"params: expected a dict, got "
                         f"{type(params).__name__}")
+    engine = as_engine(engine, ("auto", "generated", "compiled"),
+                       "input_output_response")
     code = LoopCode(sys)
-    if jit is not None and not isinstance(jit, bool):
-        raise TypeError(f"jit: expected None or a bool, got "
-                        f"{type(jit).__name__}")
-    if jit and not code.jit:
-        raise ImportError("jit: True needs numba and a loop of kernel blocks")
-    compiled = code.jit if jit is None else jit
+    compiled = compiled_module(code, engine)
     module = code.bind_params(code.module(compiled), params)
     theta = code.theta(params, float(timepts[-1]))
     U = _inputs(inputs, sys.ninputs, timepts)

@@ -1,9 +1,12 @@
-"""Integration of a group of runs: the numba engine and the Python one.
+"""Integration of a group of runs, on the engines of the batch.
 
-Both integrate every run with the Dormand-Prince 5(4) pair of
-`scipy.integrate.solve_ivp` (``method='RK45'``), the numba engine with
-the compiled copy of `mrac_control.engine.dopri`, the Python engine with `solve_ivp`
-itself, so that the two agree step for step. A run stops early, flagged,
+Every engine integrates every run with the Dormand-Prince 5(4) pair of
+`scipy.integrate.solve_ivp` (``method='RK45'``): ``'compiled_dopri'``
+with the compiled copy of `mrac_control.engine.dopri` (the right-hand
+side and the integrator compiled together), ``'compiled'`` and
+``'generated'`` with `solve_ivp` itself on the compiled or the Python
+right-hand side, so that they agree step for step (the names of
+`mrac_control.sim.engines.ENGINES`). A run stops early, flagged,
 when a watched state (an adaptive gain) reaches its bound, when a state
 stops being finite, or when its budget of accepted steps is spent; the
 defaults are those of `twr.simulate` (`mrac_control.sim.guards`).
@@ -14,23 +17,30 @@ from scipy.integrate import solve_ivp
 
 from ..sim._watch import STATUS_REASONS, fastest_state, stop_error
 from .._validation import as_budget, as_positive_scalar
+from ..sim.engines import as_engine
 from ..sim.guards import DEFAULT_MAX_STEPS, ON_DIVERGENCE, gain_bound_value
 from ..blocks.gains import gain_layout
 from ..sim.inputs import inputs_at
 from .codegen import compiling
 
-__all__ = ["ENGINES", "resolve_engine", "integrate_group", "group_outputs",
+__all__ = ["BATCH_ENGINES", "resolve_engine", "check_method", "integrate_group", "group_outputs",
            "Outcome", "watched_states", "solve_run", "run_error", "input_function",
            "check_options"]
 
-#: Integration engines.
-ENGINES = ("auto", "numba", "python")
+#: The engines of the batch (names of `mrac_control.sim.engines.ENGINES`).
+BATCH_ENGINES = ("auto", "compiled_dopri", "compiled", "generated")
+#: Where the engines the batch does not run do run.
+BATCH_ELSEWHERE = {
+    "python": "python-control's engine runs one run at a time in "
+              "twr.simulate(engine='python'); the batch's Python engine "
+              "is 'generated'",
+}
 #: Runs per chunk of the numba engine's parallel loop.
 PARALLEL_CHUNK = 4
 
 
 def check_options(rtol, atol, max_step, gain_bound, max_steps, on_divergence,
-                  engine):
+                  engine, door="simulate_batch"):
     """Validate the solver and divergence options; return them."""
     rtol = as_positive_scalar(rtol, "rtol")
     atol = as_positive_scalar(atol, "atol")
@@ -44,27 +54,46 @@ def check_options(rtol, atol, max_step, gain_bound, max_steps, on_divergence,
     if on_divergence not in ON_DIVERGENCE:
         raise ValueError(f"on_divergence: must be one of {ON_DIVERGENCE}, "
                          f"got {on_divergence!r}")
-    if engine not in ENGINES:
-        raise ValueError(f"engine: expected one of {ENGINES}, got {engine!r}")
+    as_engine(engine, BATCH_ENGINES, door, hints=BATCH_ELSEWHERE)
     return rtol, atol, max_step, gain_bound, max_steps
 
 
-def resolve_engine(engine, code):
-    """Return 'numba' or 'python' for a group's `LoopCode`."""
-    if engine not in ENGINES:
-        raise ValueError(f"engine: expected one of {ENGINES}, got {engine!r}")
-    if engine == "python":
-        return "python"
+def check_method(method, engine):
+    """Refuse a `method` other than ``'RK45'`` on ``'compiled_dopri'``."""
+    if engine == "compiled_dopri" and method != "RK45":
+        raise ValueError(f"method: the compiled integrator "
+                         f"(engine='compiled_dopri') is the Dormand-Prince "
+                         f"5(4) pair of 'RK45' only, got {method!r}; "
+                         f"engine='compiled' or 'generated' runs any "
+                         f"solve_ivp method")
+    return method
+
+
+def resolve_engine(engine, code, method="RK45"):
+    """Return the engine that runs a group's `LoopCode` with `method`.
+
+    ``'auto'`` is ``'compiled_dopri'`` when the loop compiles and
+    `method` is ``'RK45'``, ``'compiled'`` when it compiles, else
+    ``'generated'``; a compiled engine on a loop that does not compile
+    is an `ImportError` (no numba) or a `ValueError`, naming ``engine``.
+    """
+    as_engine(engine, BATCH_ENGINES, "simulate_batch", hints=BATCH_ELSEWHERE)
+    check_method(method, engine)
+    if engine == "generated":
+        return engine
     if code.jit:
-        return "numba"
-    if engine == "numba":
+        if engine == "auto":
+            return "compiled_dopri" if method == "RK45" else "compiled"
+        return engine
+    if engine != "auto":
         from ..kernel.jit import NUMBA
         if not NUMBA:
-            raise ImportError("engine: 'numba' needs numba "
-                              "(pip install numba)")
-        raise ValueError("engine: 'numba' cannot compile this loop (a block "
-                         "is not a kernel); use engine='auto' or 'python'")
-    return "python"
+            raise ImportError(f"engine: {engine!r} needs numba "
+                              f"(pip install numba)")
+        raise ValueError(f"engine: {engine!r} cannot compile this loop (a "
+                         f"block is not a kernel); use engine='auto' or "
+                         f"'generated'")
+    return "generated"
 
 
 def watched_states(code, gain_bound, z0, signal_bounds=None):
@@ -150,8 +179,8 @@ def group_outputs(group, engine, specialise, states, timepts):
     group : Group
         The runs (``code``, ``theta``, ``table``; the table's columns are
         the inputs at `timepts`, or its first ones).
-    engine : {'numba', 'python'}
-        The engine that runs the group.
+    engine : {'compiled_dopri', 'compiled', 'generated'}
+        The engine that runs the group (`resolve_engine`).
     specialise : bool
         Whether the compiled module is specialised on the runs.
     states : ndarray, (M, nz, nt)
@@ -162,13 +191,13 @@ def group_outputs(group, engine, specialise, states, timepts):
     M, nt = states.shape[0], timepts.size
     table = np.ascontiguousarray(group.table[:, :, :nt])
     out = np.empty((M, len(code.output_labels), nt))
-    if engine == "numba":
+    if engine == "compiled_dopri":
         module = code.module(True, group.theta if specialise else None)
         with compiling(module, "outputs_runs", code.loop.name):
             module.outputs_runs(np.ascontiguousarray(states), group.theta,
                                 table, timepts, out)
         return out
-    module = code.module(False)
+    module = code.module(engine == "compiled")
     sig = np.zeros(module.NSIG)
     for i in range(M):
         for k in range(nt):
@@ -179,8 +208,11 @@ def group_outputs(group, engine, specialise, states, timepts):
 
 def integrate_group(group, timepts, *, rtol, atol, max_step, gain_bound,
                     max_steps, engine, parallel=True, specialise=False,
-                    signal_bounds=None):
+                    signal_bounds=None, method="RK45"):
     """Integrate the runs of a `Group`; return an `Outcome`.
+
+    `method` is the `solve_ivp` method of the ``'compiled'`` and
+    ``'generated'`` engines (``'compiled_dopri'`` is ``'RK45'``).
 
     With `specialise` the compiled module is specialised on the runs'
     structure (`LoopCode.module`): faster per run, one more compile per
@@ -197,7 +229,7 @@ def integrate_group(group, timepts, *, rtol, atol, max_step, gain_bound,
     t_stop = np.zeros(M)
     budget = np.iinfo(np.int64).max if max_steps is None else int(max_steps)
     bounds = np.ascontiguousarray(bounds)
-    if engine == "numba":
+    if engine == "compiled_dopri":
         module = code.module(True, group.theta if specialise else None)
         args = (group.z0, group.theta, group.table, timepts, rtol, atol,
                 max_step, watch, bounds, budget, states, status, t_stop,
@@ -220,12 +252,14 @@ def integrate_group(group, timepts, *, rtol, atol, max_step, gain_bound,
                 module.integrate_serial(*args)
         return Outcome(states, status, t_stop, which, nfev, watch, bounds,
                        max_steps)
-    module = code.module(False)
-    for i in range(M):
-        result = solve_run(module, group.z0[i], group.theta[i],
-                           group.table[i], timepts, rtol, atol, max_step,
-                           watch, bounds[i], budget)
-        states[i], status[i], t_stop[i], which[i], nfev[i] = result
+    module = code.module(engine == "compiled")
+    with compiling(module, "rhs", code.loop.name):
+        for i in range(M):
+            result = solve_run(module, group.z0[i], group.theta[i],
+                               group.table[i], timepts, rtol, atol,
+                               max_step, watch, bounds[i], budget,
+                               method)
+            states[i], status[i], t_stop[i], which[i], nfev[i] = result
     return Outcome(states, status, t_stop, which, nfev, watch, bounds,
                    max_steps)
 

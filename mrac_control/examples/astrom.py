@@ -23,6 +23,7 @@ from .._validation import as_positive_scalar
 from ..blocks.law import adaptive_law
 from ..blocks.mit_rule import mit_rule_law
 from ..blocks.gains import initial_state
+from ..sim.engines import DEFAULT_ATOL, DEFAULT_RTOL
 from ..sim.response import simulate
 from ._common import BenchmarkSummary, relative_error, window_rms
 
@@ -73,8 +74,8 @@ def _run(law, horizon, rtol, atol, name, theta_labels):
     return resp, summary
 
 
-def astrom_mit(gamma=1.0, *, horizon=100.0, normalised=False, rtol=1e-6,
-               atol=1e-9):
+def astrom_mit(gamma=1.0, *, horizon=100.0, normalised=False,
+               rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL):
     """Simulate Example 5.2 (MIT rule) at adaptation gain `gamma`.
 
     Parameters
@@ -103,7 +104,8 @@ def astrom_mit(gamma=1.0, *, horizon=100.0, normalised=False, rtol=1e-6,
                 ["mit_theta1", "mit_theta2"])
 
 
-def astrom_lyapunov(gamma=1.0, *, horizon=100.0, rtol=1e-6, atol=1e-9):
+def astrom_lyapunov(gamma=1.0, *, horizon=100.0, rtol=DEFAULT_RTOL,
+                    atol=DEFAULT_ATOL):
     """Simulate Example 5.7 (Lyapunov rule) at adaptation gain `gamma`.
 
     Parameters

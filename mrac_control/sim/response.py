@@ -8,8 +8,13 @@ or a user's, on the engine asked for:
 - ``'generated'``: one right-hand side generated from the blocks'
   equations (`mrac_control.kernel`), in Python, integrated by
   `scipy.integrate.solve_ivp`;
-- ``'compiled'``: the same right-hand side and a Dormand-Prince 5(4)
-  integrator compiled together by numba.
+- ``'compiled'``: the same right-hand side compiled by numba, still
+  integrated by `scipy.integrate.solve_ivp` (any of its methods). The
+  package's compiled Dormand-Prince integrator (``'compiled_dopri'``)
+  runs many runs at once, in `mrac_control.twr.batch.simulate_batch`.
+
+The names are those of `mrac_control.sim.engines.ENGINES`, the one
+vocabulary of every door.
 
 A `SampledSystem` (a continuous plant under a discrete controller, see
 `sampled_system`) runs in the sampled mode of the ``'python'`` engine:
@@ -31,7 +36,8 @@ import control as ct
 import numpy as np
 
 from .params import check_params
-from .._validation import as_budget, as_positive_scalar
+from .._validation import as_budget, as_positive_scalar, as_solver_method
+from .engines import DEFAULT_ATOL, DEFAULT_RTOL, ENGINES, as_engine
 from .guards import (DEFAULT_MAX_STEPS, DEFAULT_MAX_WALL_TIME,
                          ON_DIVERGENCE, guarded_response)
 from ..blocks.concurrent import HistoryStack
@@ -40,14 +46,12 @@ from ..blocks.gains import initial_state as block_initial_state
 from .history import concurrent_law, concurrent_response
 from .sampled import SampledSystem, simulate_sampled
 
-__all__ = ["simulate", "Guards", "ENGINES", "DEFAULT_RTOL", "DEFAULT_ATOL"]
+__all__ = ["simulate", "Guards", "ENGINES", "SIMULATE_ENGINES",
+           "DEFAULT_RTOL", "DEFAULT_ATOL"]
 
-#: The engines of `simulate`.
-ENGINES = ("python", "generated", "compiled")
-#: Relative tolerance of every engine.
-DEFAULT_RTOL = 1e-6
-#: Absolute tolerance of every engine.
-DEFAULT_ATOL = 1e-9
+#: The engines of `simulate` (and `mrac_control.twr.simulate`), names of
+#: `ENGINES`.
+SIMULATE_ENGINES = ("python", "generated", "compiled")
 
 
 @dataclass(frozen=True)
@@ -120,6 +124,14 @@ class Guards:
         if self.on_divergence not in ON_DIVERGENCE:
             raise ValueError(f"on_divergence: must be one of {ON_DIVERGENCE},"
                              f" got {self.on_divergence!r}")
+
+
+#: Where the engines that `simulate` does not run do run.
+ELSEWHERE = {
+    "compiled_dopri": "the compiled integrator runs many runs at once in "
+                      "mrac_control.twr.batch.simulate_batch",
+    "auto": "name the engine: 'compiled' is the fastest here",
+}
 
 
 def as_guards(guards):
@@ -210,17 +222,21 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
         an empty stack).
     engine : {'python', 'generated', 'compiled'}, optional
         Default ``'python'`` (`control.input_output_response`; a sampled
-        loop runs on it only).
-        ``'compiled'`` needs numba and a loop of kernel blocks. A loop
+        loop runs on it only). ``'generated'``: the loop's right-hand
+        side generated from its blocks' equations; ``'compiled'``: that
+        right-hand side compiled by numba (it needs numba and a loop of
+        kernel blocks); both under `scipy.integrate.solve_ivp`, as
+        ``'python'``. See `mrac_control.sim.engines.ENGINES`; the
+        package's compiled integrator (``'compiled_dopri'``) runs in
+        `mrac_control.twr.batch.simulate_batch`. A loop
         with a concurrent-learning law (`mrac_control.concurrent_learning`)
         runs on ``'python'`` only, in segments between the law's sample
         instants, each offering a point to the stack.
     guards : Guards, optional
         What stops the run; default ``Guards()`` (the safe defaults).
     method : str, optional
-        `scipy.integrate.solve_ivp` method of the ``'python'`` and
-        ``'generated'`` engines (the compiled one is RK45). Default
-        ``'RK45'``.
+        `scipy.integrate.solve_ivp` method, on every engine of
+        `simulate`. Default ``'RK45'``.
     rtol, atol : float, optional
         Solver tolerances, the same on every engine. Defaults
         `DEFAULT_RTOL` (1e-6) and `DEFAULT_ATOL` (1e-9).
@@ -273,9 +289,9 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
     True
     """
     guards = as_guards(guards)
-    if engine not in ENGINES:
-        raise ValueError(f"engine: expected one of {ENGINES}, got "
-                         f"{engine!r}")
+    as_engine(engine, SIMULATE_ENGINES, "mc.simulate",
+              hints=ELSEWHERE)
+    method = as_solver_method(method, "method")
     if params is not None and not isinstance(params, dict):
         raise TypeError(f"params: expected a dict, got "
                         f"{type(params).__name__}")
@@ -333,4 +349,4 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
         sys, timepts, inputs, x0, params, method=method, rtol=rtol,
         atol=atol, max_step=max_step, gain_bound=guards.gain_bound,
         max_steps=guards.max_steps, on_divergence=guards.on_divergence,
-        jit=engine == "compiled", bounds=guards.bounds)
+        engine=engine, bounds=guards.bounds)

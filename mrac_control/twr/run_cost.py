@@ -39,7 +39,7 @@ __all__ = ["check_run_cost", "EXPLICIT_STABILITY", "MAX_SAMPLES"]
 
 #: Extent c of the stability region of the explicit methods along the
 #: negative real axis (h |lambda| <= c): Dormand-Prince 5(4) (RK45, and
-#: the generated and compiled engines) 3.31, Bogacki-Shampine 3(2)
+#: the compiled integrator of the batch) 3.31, Bogacki-Shampine 3(2)
 #: (RK23) 2.51, DOP853 6.0 (Hairer & Wanner, Solving ODEs II, IV.2).
 EXPLICIT_STABILITY = {"RK45": 3.31, "RK23": 2.51, "DOP853": 6.0}
 #: Most samples of one sampled run (see the module's docstring).
@@ -64,7 +64,7 @@ def _check_bandwidth(robot, horizon, method, max_steps):
             f"{c:g} / {robot.bandwidth:g} s, so {horizon:g} s need at least "
             f"{steps:.3g} steps, more than max_steps = {max_steps:,}; lower "
             f"the bandwidth, shorten horizon, use an implicit method "
-            f"(method='Radau' or 'LSODA', engine 'python') or raise "
+            f"(method='Radau' or 'LSODA') or raise "
             f"max_steps")
 
 
@@ -98,8 +98,9 @@ def check_run_cost(scenario, horizon, *, method="RK45", max_steps="auto",
     horizon : float
         The horizon (s).
     method : str or OdeSolver subclass, optional
-        The solver; the generated and compiled engines use ``'RK45'``'s
-        Dormand-Prince pair. Default ``'RK45'``.
+        The `scipy.integrate.solve_ivp` method the run uses (on every
+        engine of `twr.simulate`; the batch's compiled integrator is
+        ``'RK45'``'s Dormand-Prince pair). Default ``'RK45'``.
     max_steps : 'auto', int or None, optional
         The step budget (``'auto'``: `DEFAULT_MAX_STEPS`; None: none, and
         no bandwidth check). A sampled

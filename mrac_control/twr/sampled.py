@@ -18,6 +18,7 @@ from .._validation import as_budget, as_positive_scalar, as_sample_time
 from ..blocks.discrete import discretize
 from ..blocks.gains import initial_state
 from ..sim._sampling import fine_grid
+from ..sim.engines import DEFAULT_ATOL, DEFAULT_RTOL
 from ..sim.response import as_guards, simulate
 from ..sim.sampled import sampled_system
 from .control.command import velocity_command
@@ -201,7 +202,8 @@ def _per_signal(value, name, signals):
 
 def simulate_sampled(scenario, horizon=None, *, sample_time, controller="mrac",
                      delay=0.0, quantization=None, discretization=None,
-                     method="RK45", rtol=1e-6, atol=1e-9, guards=None,
+                     method="RK45", rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL,
+                     guards=None,
                      velocity_bound="auto"):
     """Simulate a scenario with a digital controller (sampled data).
 

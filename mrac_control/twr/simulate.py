@@ -8,7 +8,8 @@ from .._validation import (as_positive_scalar, as_solver_method,
                            as_tolerance)
 from ..blocks.gains import initial_state
 from ..sim.loop import create_mrac_iosystem
-from ..sim.response import ENGINES
+from ..sim.engines import DEFAULT_ATOL, DEFAULT_RTOL, as_engine
+from ..sim.response import ELSEWHERE, SIMULATE_ENGINES
 from ..sim.response import simulate as run_loop
 from ..blocks.refmodel import reference_model
 from .control.registry import controller_blocks
@@ -174,8 +175,8 @@ def _check_horizon(scenario, horizon):
 
 def simulate(scenario, horizon=None, *, controller="mrac", engine="python",
              sample_time=None, guards=None, velocity_bound="auto",
-             windup_factor="auto", method="RK45", rtol=1e-6, atol=1e-9,
-             max_step=None, delay=0.0, quantization=None,
+             windup_factor="auto", method="RK45", rtol=DEFAULT_RTOL,
+             atol=DEFAULT_ATOL, max_step=None, delay=0.0, quantization=None,
              discretization=None):
     """Simulate robot A tracking robot B on the nonlinear kinematics.
 
@@ -197,9 +198,13 @@ def simulate(scenario, horizon=None, *, controller="mrac", engine="python",
         ``'mrac'`` (default), another registered name, or a block.
     engine : {'python', 'generated', 'compiled'}, optional
         The engine of `mrac_control.simulate`: python-control (default),
-        the loop's generated right-hand side, or that code compiled by
-        numba; the same guards on each. The sampled loop runs on
-        python-control.
+        the loop's generated right-hand side, or that right-hand side
+        compiled by numba, each under `scipy.integrate.solve_ivp` with
+        `method`; the same guards on each. The sampled loop runs on
+        python-control. The package's compiled integrator
+        (``'compiled_dopri'``) runs in
+        `mrac_control.twr.batch.simulate_batch`; see
+        `mrac_control.sim.engines.ENGINES`.
     sample_time : float, optional
         Run the controller digitally every `sample_time` seconds, with
         its commands held between samples (`simulate_sampled`, the
@@ -230,10 +235,12 @@ def simulate(scenario, horizon=None, *, controller="mrac", engine="python",
         larger): saturation windup. ``'auto'``: `DEFAULT_WINDUP_FACTOR`
         (10); None: off. See `mrac_control.twr.velocity_bounds`.
     method : str or scipy.integrate.OdeSolver subclass, optional
-        `scipy.integrate.solve_ivp` method. Default ``'RK45'``.
+        `scipy.integrate.solve_ivp` method, on every engine. Default
+        ``'RK45'``.
     rtol, atol : float, optional
-        Solver tolerances, finite and > 0 (rtol < 1). Defaults 1e-6
-        and 1e-9.
+        Solver tolerances, finite and > 0 (rtol < 1). Defaults
+        `mrac_control.sim.engines.DEFAULT_RTOL` (1e-6) and
+        `DEFAULT_ATOL` (1e-9).
     max_step : float, optional
         Largest solver step, finite and > 0.
     delay, quantization, discretization : optional
@@ -268,9 +275,7 @@ def simulate(scenario, horizon=None, *, controller="mrac", engine="python",
     >>> resp.diverged, resp.engine
     (False, 'python')
     """
-    if engine not in ENGINES:
-        raise ValueError(f"engine: expected one of {ENGINES}, got "
-                         f"{engine!r}")
+    as_engine(engine, SIMULATE_ENGINES, "twr.simulate", hints=ELSEWHERE)
     if sample_time is not None or delay or quantization or discretization:
         if engine != "python":
             raise ValueError(f"engine: the sampled loop runs on "
@@ -295,7 +300,7 @@ def simulate(scenario, horizon=None, *, controller="mrac", engine="python",
     options = _solver_options(method, rtol, atol, max_step)
     horizon = _check_horizon(scenario, horizon)
     check_run_cost(scenario, horizon, max_steps=guards.max_steps,
-                   method="RK45" if engine != "python" else method)
+                   method=options["method"])
     velocity_bounds(None, velocity_bound, windup_factor)   # check them
     loop, x0 = build_loop(scenario, controller)
     timepts = time_points(scenario, horizon)
@@ -319,7 +324,7 @@ def _as_scenario(scenario):
 
 
 def simulate_linear(scenario, horizon=None, *, guards=None, method="RK45",
-                    rtol=1e-6, atol=1e-9, max_step=None):
+                    rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, max_step=None):
     """Simulate the MRAC on the linearised plant alone (eq. 19).
 
     The plant is `linearized_plant` at the scenario's operating point

@@ -1,7 +1,9 @@
 """Many runs of the tracking loop at once, on its generated code.
 
 - `simulate_batch` -- many scenarios (initial postures, gains, robots)
-  integrated together, numba or Python, each run with its own
+  integrated together, on the package's compiled Dormand-Prince
+  integrator (``engine='compiled_dopri'``) or `scipy.integrate.solve_ivp`
+  run by run (``'compiled'``, ``'generated'``), each run with its own
   Dormand-Prince 5(4) error control; a `BatchResponse`;
 - `fused_loop`, `simulate_fused` -- one run's loop as a single
   `control.nlsys` whose right-hand side is the generated code (same

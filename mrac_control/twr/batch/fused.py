@@ -7,34 +7,29 @@ from ...sim.guards import guarded_response
 from ...kernel.kernel import _FIRST_HORIZON
 from ..simulate import build_loop, loop_inputs, time_points
 from ...engine.codegen import LoopCode
+from ..._validation import as_solver_method
 from .simulate import batch_guards, check_options, guard_bounds
 from ..guards import (loop_command_bounds, restated_response,
                       velocity_bounds, wheel_limits)
-from ...engine.response import direct_response
+from ...engine.response import compiled_module, direct_response
+from ...sim.engines import DEFAULT_ATOL, DEFAULT_RTOL, as_engine
+from ...sim.response import ELSEWHERE
 
-__all__ = ["fused_loop", "simulate_fused", "DRIVERS"]
+__all__ = ["fused_loop", "simulate_fused", "FUSED_ENGINES"]
 
-#: Ways `simulate_fused` integrates the fused system.
-DRIVERS = ("direct", "input_output_response")
-
-
-def _module(code, jit):
-    if jit is not None and not isinstance(jit, bool):
-        raise TypeError(f"jit: expected None or a bool, got "
-                        f"{type(jit).__name__}")
-    if jit and not code.jit:
-        raise ImportError("jit: True needs numba and a loop of kernel "
-                          "blocks")
-    return code.module(code.jit if jit is None else jit)
+#: The engines of `simulate_fused` (names of
+#: `mrac_control.sim.engines.ENGINES`); `fused_loop` takes all but
+#: ``'python'``.
+FUSED_ENGINES = ("auto", "python", "generated", "compiled")
 
 
-def _fused(scenario, controller, name, jit):
+def _fused(scenario, controller, name, engine):
     if not isinstance(name, str):
         raise TypeError(f"name: expected a str, got {type(name).__name__}")
     scenario = scenario.check()
     loop, x0 = build_loop(scenario, controller)
     code = LoopCode(loop)
-    module = _module(code, jit)
+    module = code.module(compiled_module(code, engine))
     cache = {}
 
     def theta(params, t):
@@ -65,7 +60,8 @@ def _fused(scenario, controller, name, jit):
     return sys_, x0, code, module, scenario, loop
 
 
-def fused_loop(scenario, controller="mrac", *, name="twr_loop", jit=None):
+def fused_loop(scenario, controller="mrac", *, name="twr_loop",
+               engine="auto"):
     """Create the tracking loop as one fused `control.nlsys`.
 
     The system has the inputs, outputs and state names of the loop of
@@ -84,9 +80,10 @@ def fused_loop(scenario, controller="mrac", *, name="twr_loop", jit=None):
         As in `twr.simulate`. Default ``'mrac'``.
     name : str, optional
         System name; default ``'twr_loop'`` like `tracking_loop`.
-    jit : bool, optional
-        Evaluate the compiled code (True), the plain Python one (False),
-        or compiled when possible (None, default).
+    engine : {'auto', 'generated', 'compiled'}, optional
+        Evaluate the generated code in Python (``'generated'``),
+        compiled by numba (``'compiled'``), or compiled when it can be
+        (``'auto'``, default).
 
     Returns
     -------
@@ -95,15 +92,16 @@ def fused_loop(scenario, controller="mrac", *, name="twr_loop", jit=None):
     x0 : ndarray
         Initial state, in the order of ``sys.state_labels``.
     """
-    sys_, x0, *_ = _fused(scenario, controller, name, jit)
+    engine = as_engine(engine, ("auto", "generated", "compiled"),
+                       "fused_loop")
+    sys_, x0, *_ = _fused(scenario, controller, name, engine)
     return sys_, x0
 
 
 def simulate_fused(scenario, horizon=None, *, controller="mrac",
-                   method="RK45",
-                   rtol=1e-6, atol=1e-9, max_step=None, guards=None,
-                   velocity_bound="auto", windup_factor="auto", jit=None,
-                   driver="direct"):
+                   method="RK45", rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL,
+                   max_step=None, guards=None, velocity_bound="auto",
+                   windup_factor="auto", engine="auto"):
     """Simulate a scenario on the fused loop (like `twr.simulate`).
 
     Same call and result as `mrac_control.twr.simulate`: the response
@@ -120,28 +118,32 @@ def simulate_fused(scenario, horizon=None, *, controller="mrac",
     controller : str or control.InputOutputSystem, optional
         As in `twr.simulate`.
     method : str, optional
-        `scipy.integrate.solve_ivp` method. Default ``'RK45'``.
+        `scipy.integrate.solve_ivp` method, on every engine. Default
+        ``'RK45'``.
     rtol, atol : float, optional
-        Solver tolerances. Defaults 1e-6 and 1e-9 (as `twr.simulate`).
+        Solver tolerances. Defaults
+        `mrac_control.sim.engines.DEFAULT_RTOL` (1e-6) and
+        `DEFAULT_ATOL` (1e-9), as `twr.simulate`.
     max_step : float, optional
         Largest solver step.
     guards : mrac_control.Guards, optional
         What stops the run, as in `twr.simulate`; default ``Guards()``.
         A number as ``state_bound`` is refused, and one as
-        ``max_wall_time`` unless ``driver='input_output_response'``
+        ``max_wall_time`` unless ``engine='python'``
         (`mrac_control.twr.batch.simulate.batch_guards`).
     velocity_bound, windup_factor : optional
         Bounds on the commanded velocities, as in `twr.simulate` (the
         same defaults; a run whose commands start at their bound is
         refused, a stop with saturated wheels is ``reason='windup'``).
-    jit : bool, optional
-        See `fused_loop`.
-    driver : {'direct', 'input_output_response'}, optional
-        ``'direct'`` (default) integrates the generated right-hand side
-        with `scipy.integrate.solve_ivp` itself, interpolating the
-        inputs as python-control does; ``'input_output_response'`` runs
-        the fused system through python-control's driver
-        (`mrac_control.guarded_response`), the reference.
+    engine : {'auto', 'python', 'generated', 'compiled'}, optional
+        ``'generated'`` and ``'compiled'`` integrate the generated
+        right-hand side, in Python or compiled by numba, with
+        `scipy.integrate.solve_ivp` itself, interpolating the inputs as
+        python-control does; ``'auto'`` (default) is ``'compiled'`` when
+        the loop compiles, else ``'generated'``; ``'python'`` runs the
+        fused system (its generated right-hand side, in Python) through
+        python-control's own driver (`mrac_control.guarded_response`),
+        the reference. See `mrac_control.sim.engines.ENGINES`.
 
     Returns
     -------
@@ -149,24 +151,25 @@ def simulate_fused(scenario, horizon=None, *, controller="mrac",
         As `twr.simulate`, with ``scenario``, ``diverged`` and
         ``divergence``.
     """
-    if driver not in DRIVERS:
-        raise ValueError(f"driver: expected one of {DRIVERS}, got "
-                         f"{driver!r}")
-    guards = batch_guards(guards,
-                          wall_time=driver == "input_output_response")
+    engine = as_engine(engine, FUSED_ENGINES, "simulate_fused",
+                       hints=ELSEWHERE)
+    method = as_solver_method(method, "method")
+    guards = batch_guards(guards, wall_time=engine == "python")
     rtol, atol, max_step, gain_bound, max_steps = check_options(
         rtol, atol, max_step, guards.gain_bound, guards.max_steps,
         guards.on_divergence, "auto")
     sys_, x0, code, module, scenario, loop = _fused(
-        scenario, controller, "twr_loop", jit)
+        scenario, controller, "twr_loop",
+        "generated" if engine == "python" else engine)
     velocity_bounds(None, velocity_bound, windup_factor)   # check them
     timepts = time_points(scenario, horizon)
     U = loop_inputs(scenario, loop, timepts)
     wheels = wheel_limits(scenario)
     bounds = guard_bounds(loop, guards, loop_command_bounds(
         loop, x0, U[:, 0], wheels, velocity_bound, windup_factor))
-    engine = "compiled" if code.jit and jit is not False else "generated"
-    if driver == "input_output_response":
+    if engine == "auto":
+        engine = "compiled" if code.jit else "generated"
+    if engine == "python":
         kwargs = {"rtol": rtol, "atol": atol}
         if np.isfinite(max_step):
             kwargs["max_step"] = max_step

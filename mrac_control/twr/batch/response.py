@@ -56,7 +56,8 @@ class BatchResponse:
     t_stop : ndarray, (N,)
         Time at which a diverged run stopped (its states are NaN after).
     engine : list of str
-        ``'numba'`` or ``'python'`` for each run.
+        The engine of each run: ``'compiled_dopri'``, ``'compiled'`` or
+        ``'generated'`` (`mrac_control.sim.engines.ENGINES`).
     """
 
     def __init__(self, time, groups, outcomes, engines, specialise=False):
@@ -317,8 +318,7 @@ class BatchResponse:
             input_labels=group.code.input_labels, sysname="twr_loop",
             title=f"Batch run {i} ({self.controllers[i]})", return_x=True,
             scenario=self.scenarios[i], divergence=divergence,
-            nfev=self.nfev[i], engine="compiled" if self.engine[i] == "numba"
-            else "generated")
+            nfev=self.nfev[i], engine=self.engine[i])
 
     def metrics(self, band=0.05):
         """Return `metrics_from_arrays` of every run, a list of dicts.

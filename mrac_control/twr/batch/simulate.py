@@ -4,29 +4,25 @@ import numpy as np
 
 from ...kernel.jit import numba_available
 from ..._memory import as_memory_limit
-from ..._validation import as_budget, as_positive_scalar, as_vector
+from ..._validation import (as_budget, as_positive_scalar, as_solver_method,
+                            as_vector)
 from ...sim.guards import DEFAULT_MAX_STEPS, DEFAULT_MAX_WALL_TIME
 from ..scenario import Scenario
 from ..simulate import time_points
 from ...sim.response import as_guards
-from ...engine.runners import (ENGINES, check_options, group_outputs,
-                               integrate_group, resolve_engine)
+from ...engine.runners import (BATCH_ENGINES, check_method, check_options,
+                               group_outputs, integrate_group,
+                               resolve_engine)
+from ...sim.engines import BATCH_ATOL, BATCH_RTOL
 from ..guards import (COMMAND_SIGNALS, command_bounds, velocity_bounds,
                       wheel_limits)
 from ._runs import group_runs
 from .response import BatchResponse
 
-__all__ = ["simulate_batch", "ENGINES", "numba_available", "DEFAULT_RTOL",
-           "DEFAULT_ATOL", "check_options", "command_limits", "list_of",
+__all__ = ["simulate_batch", "BATCH_ENGINES", "numba_available",
+           "check_options", "command_limits", "list_of",
            "run_groups", "batch_guards",
            "time_grid"]
-
-#: Default relative tolerance of `simulate_batch`: with `DEFAULT_ATOL`,
-#: tight enough that final position errors and gains agree with a
-#: tightly integrated interconnected loop to better than 1e-6.
-DEFAULT_RTOL = 1e-9
-#: Default absolute tolerance of `simulate_batch` (see `DEFAULT_RTOL`).
-DEFAULT_ATOL = 1e-11
 
 
 def list_of(items, name, kind, expected, noun):
@@ -175,7 +171,7 @@ def command_limits(group, engine, specialise, timepts, velocity_bound="auto",
 
 def run_groups(groups, timepts, *, rtol, atol, max_step, guards=None,
                engine="auto", parallel=True, specialise=False,
-               velocity_bound="auto", windup_factor="auto"):
+               velocity_bound="auto", windup_factor="auto", method="RK45"):
     """Integrate groups of runs; return a `BatchResponse`.
 
     Each run is bounded as `twr.simulate` bounds it: `guards`
@@ -188,14 +184,15 @@ def run_groups(groups, timepts, *, rtol, atol, max_step, guards=None,
                           integer=True)
     outcomes, engines = [], []
     for group in groups:
-        which = resolve_engine(engine, group.code)
+        which = resolve_engine(engine, group.code, method)
         limits = guard_bounds(group.code.loop, guards, command_limits(
             group, which, specialise, timepts, velocity_bound,
             windup_factor))
         outcomes.append(integrate_group(
             group, timepts, rtol=rtol, atol=atol, max_step=max_step,
             gain_bound=gain_bound, max_steps=max_steps, engine=which,
-            parallel=parallel, specialise=specialise, signal_bounds=limits))
+            parallel=parallel, specialise=specialise, signal_bounds=limits,
+            method=method))
         engines.append(which)
     return BatchResponse(timepts, groups, outcomes, engines,
                          specialise=specialise)
@@ -203,10 +200,10 @@ def run_groups(groups, timepts, *, rtol, atol, max_step, guards=None,
 
 def simulate_batch(scenarios, horizon=None, *, controller="mrac",
                    timepts=None,
-                   rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, max_step=None,
+                   rtol=BATCH_RTOL, atol=BATCH_ATOL, max_step=None,
                    guards=None, velocity_bound="auto",
                    windup_factor="auto", engine="auto", parallel=True,
-                   memory_limit=None, specialise=False):
+                   memory_limit=None, specialise=False, method="RK45"):
     """Simulate many variants of the tracking loop at once.
 
     Each run is a `Scenario` -- anything `mrac_control.twr.simulate`
@@ -220,19 +217,24 @@ def simulate_batch(scenarios, horizon=None, *, controller="mrac",
     their initial state, inputs and noise seed.
 
     **Integrator.** Every run is integrated by the Dormand-Prince 5(4)
-    pair with its *own* adaptive step, exactly the algorithm of
-    `scipy.integrate.solve_ivp` with ``method='RK45'`` (same initial
-    step, error norm, step-size controller and dense output), and the
+    pair with its *own* adaptive step (with the default `method`),
+    exactly the algorithm of `scipy.integrate.solve_ivp` with
+    ``method='RK45'`` (same initial step, error norm, step-size
+    controller and dense output), and the
     inputs are interpolated between the output times as
     `control.input_output_response` does. A run is integrated as if it
     were alone.
 
-    **Engines.** ``'numba'`` compiles the generated loop and the
-    integrator (numba ``prange`` over the runs; numba caches the code on
-    disk, so a loop structure compiles once per machine); ``'python'``
-    runs `solve_ivp` on the generated Python right-hand side run by run
-    (slow, no compiler needed); ``'auto'`` (default) takes numba when it
-    is installed and every block is a kernel.
+    **Engines** (the names of `mrac_control.sim.engines.ENGINES`).
+    ``'compiled_dopri'`` compiles the generated loop and the package's
+    Dormand-Prince integrator together (numba ``prange`` over the runs;
+    numba caches the code on disk, so a loop structure compiles once per
+    machine); ``'compiled'`` runs `solve_ivp` run by run on the compiled
+    right-hand side, ``'generated'`` on the Python one (slow, no
+    compiler needed); ``'auto'`` (default) takes ``'compiled_dopri'``
+    when numba is installed and every block is a kernel, else
+    ``'generated'``. The python-control engine (``'python'``) runs one
+    run at a time, in `twr.simulate`.
 
     Parameters
     ----------
@@ -246,7 +248,9 @@ def simulate_batch(scenarios, horizon=None, *, controller="mrac",
         Output times (default 0, output_spacing, ..., horizon of the
         scenarios).
     rtol, atol : float, optional
-        Tolerances; defaults `DEFAULT_RTOL` = 1e-9, `DEFAULT_ATOL` = 1e-11.
+        Tolerances; defaults `mrac_control.sim.engines.BATCH_RTOL` =
+        1e-9 and `BATCH_ATOL` = 1e-11, tighter than `twr.simulate`'s
+        (1e-6 and 1e-9) on purpose: see `BATCH_RTOL`.
     max_step : float, optional
         Largest step.
     guards : mrac_control.Guards, optional
@@ -270,12 +274,18 @@ def simulate_batch(scenarios, horizon=None, *, controller="mrac",
         deliver (``reason='windup'``); a run whose commands start at
         their bound is refused. As in `twr.simulate` (defaults 1e3 and
         10, `mrac_control.twr.guards`).
-    engine : {'auto', 'numba', 'python'}, optional
+    engine : {'auto', 'compiled_dopri', 'compiled', 'generated'}, optional
+        See **Engines** above. Default ``'auto'``.
     parallel : bool, optional
         Use numba's threads (default True); the sweeps switch it off
         inside executor workers. A group of at most four runs (one of
         the threads' chunks) runs on one thread either way, so it runs
         serially and does not compile the threaded loop.
+    method : str, optional
+        `scipy.integrate.solve_ivp` method of the ``'compiled'`` and
+        ``'generated'`` engines; ``'compiled_dopri'`` is ``'RK45'``'s
+        pair and refuses another (``'auto'`` then takes ``'compiled'``).
+        Default ``'RK45'``.
     memory_limit : float, optional
         Bytes the batch may allocate: its estimate (below) is checked
         before any per-run array is made, and a batch above the limit
@@ -285,7 +295,7 @@ def simulate_batch(scenarios, horizon=None, *, controller="mrac",
     specialise : bool, optional
         Compile the loop specialised on its runs' structure: every
         block's sizes, codes and flags as literals, so numba unrolls the
-        loops they bound (``'numba'`` engine; runs of different
+        loops they bound (``'compiled_dopri'`` engine; runs of different
         structures in one group fall back to the general code). Faster
         per run, one more compile per structure (cached on disk): worth
         it for a structure that runs again. Default False.
@@ -337,6 +347,7 @@ def simulate_batch(scenarios, horizon=None, *, controller="mrac",
     rtol, atol, max_step, _, _ = check_options(
         rtol, atol, max_step, guards.gain_bound, guards.max_steps,
         guards.on_divergence, engine)
+    method = check_method(as_solver_method(method, "method"), engine)
     velocity_bounds(None, velocity_bound, windup_factor)   # check them
     parallel = _flag(parallel, "parallel")
     memory_limit = as_memory_limit(memory_limit)
@@ -346,7 +357,7 @@ def simulate_batch(scenarios, horizon=None, *, controller="mrac",
                        guards=guards, engine=engine, parallel=parallel,
                        specialise=_flag(specialise, "specialise"),
                        velocity_bound=velocity_bound,
-                       windup_factor=windup_factor)
+                       windup_factor=windup_factor, method=method)
     if guards.on_divergence == "raise" and batch.diverged.any():
         raise batch.divergence(int(np.flatnonzero(batch.diverged)[0]))
     return batch

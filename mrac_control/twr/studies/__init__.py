@@ -5,7 +5,7 @@
 - `sample_time_study` -- digital controllers against their sample time;
 - `uncertainty_study` on `uncertainty_grid` or `dynamic_grid` -- the
   controllers on robots that differ from the design, one by one or on
-  the batch path (``engine='batch'``), with its table and figure.
+  ``simulate_batch`` (``engine='auto'``), with its table and figure.
 
 The Husky studies need pybullet: `mrac_control.twr.studies.husky` and
 `mrac_control.twr.studies.husky_study`.

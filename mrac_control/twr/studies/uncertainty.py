@@ -12,8 +12,10 @@ torque, diverged. `plot_uncertainty_study` draws the steady error
 against slip, mass or inertia, one line per controller;
 `uncertainty_table` formats the rows. The runs are integrated on the
 engine asked for: `mrac_control.twr.simulate` run by run (on any of its
-engines), or all runs of a controller together on the batch path
-(``engine='batch'``, `mrac_control.twr.batch.simulate_batch`).
+engines), or all runs of a controller together by
+`mrac_control.twr.batch.simulate_batch` (``engine='compiled_dopri'``, the
+package's compiled integrator, or ``'auto'``, that one when numba is
+installed).
 """
 
 import dataclasses
@@ -28,7 +30,8 @@ from ..models.cascade import INNER_LOOPS, DynamicRobot
 from ..models.dynamic import DynamicOptions
 from ..models.robot import RobotOptions
 from ..scenario import Scenario, paper_scenario
-from ...sim.response import ENGINES, Guards
+from ...sim.engines import as_engine
+from ...sim.response import SIMULATE_ENGINES, Guards
 from ..simulate import simulate, time_points
 from ..batch.simulate import simulate_batch
 from ..plots.responses import figure_and_axes
@@ -207,8 +210,12 @@ def uncertainty_metrics(time, x_e, y_e, w_R, w_L, t_change=0.0,
             "peak_wheel_speed": _peak(w_R, w_L), "peak_torque": torque}
 
 
-#: Engines of `uncertainty_study`: those of `twr.simulate`, and the batch.
-STUDY_ENGINES = (*ENGINES, "batch")
+#: Engines of `uncertainty_study`: those of `twr.simulate` (run by run),
+#: then those it runs on `simulate_batch` (all runs of a controller
+#: together).
+STUDY_ENGINES = (*SIMULATE_ENGINES, "compiled_dopri", "auto")
+#: The engines `uncertainty_study` runs on `simulate_batch`.
+BATCH_PATH = ("compiled_dopri", "auto")
 #: The guards of a study run: the defaults, a divergence flagged.
 FLAG = Guards(on_divergence="flag")
 
@@ -241,14 +248,14 @@ def simulate_runs(runs, controller, horizon, engine="python"):
     return dict(out, time=timepts, diverged=diverged)
 
 
-def batch_runs(runs, controller, horizon, parallel=True):
+def batch_runs(runs, controller, horizon, parallel=True, engine="auto"):
     """Integrate the runs of one controller together with `simulate_batch`.
 
     Returns the dict `simulate_runs` returns (diverged runs flagged, NaN
-    after their stop). `parallel` is `simulate_batch`'s.
+    after their stop). `parallel` and `engine` are `simulate_batch`'s.
     """
     batch = simulate_batch(runs, horizon, controller=controller, guards=FLAG,
-                           parallel=parallel)
+                           parallel=parallel, engine=engine)
     out = {key: batch.signal(key, missing=np.nan) for key in STUDY_SIGNALS}
     return dict(out, time=np.asarray(batch.time),
                 diverged=np.asarray(batch.diverged, dtype=bool))
@@ -260,15 +267,13 @@ def controller_runs(runs, controller, horizon, engine, parallel=True):
     A module-level function, so a process executor can pickle it;
     `parallel` is the batch's threads (off inside executor workers).
     """
-    if engine == "batch":
-        return batch_runs(runs, controller, horizon, parallel)
+    if engine in BATCH_PATH:
+        return batch_runs(runs, controller, horizon, parallel, engine)
     return simulate_runs(runs, controller, horizon, engine)
 
 
 def _check_engine(engine):
-    if not isinstance(engine, str) or engine not in STUDY_ENGINES:
-        raise ValueError(f"engine: expected one of {STUDY_ENGINES}, got "
-                         f"{engine!r}")
+    as_engine(engine, STUDY_ENGINES, "uncertainty_study")
 
 
 def _results(runs, controllers, horizon, engine, executor, progress):
@@ -305,12 +310,15 @@ def uncertainty_study(controllers=STUDY_CONTROLLERS, grid=None, base=None,
         The scenario every case changes; default `paper_scenario()`.
     horizon : float, optional
         Horizon (s); default 30.
-    engine : {'python', 'generated', 'compiled', 'batch'}, optional
+    engine : {'python', 'generated', 'compiled', 'compiled_dopri', 'auto'}, optional
         ``'python'`` (default), ``'generated'``, ``'compiled'``: every
         run by `mrac_control.twr.simulate` on that engine;
-        ``'batch'``: the runs of each controller together by
-        `mrac_control.twr.batch.simulate_batch` (compiled with numba
-        when available). The same rows to the solvers' tolerance.
+        ``'compiled_dopri'`` and ``'auto'``: the runs of each controller
+        together by `mrac_control.twr.batch.simulate_batch` on that
+        engine (``'auto'``: the compiled integrator when numba is
+        installed, else ``'generated'``), at its tolerances. The names
+        of `mrac_control.sim.engines.ENGINES`; the same rows to the
+        solvers' tolerance.
     executor : concurrent.futures.Executor, optional
         Runs each controller's runs as one task on it (a
         ``ProcessPoolExecutor``, dask's ``Client.get_executor()``);

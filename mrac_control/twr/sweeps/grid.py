@@ -15,8 +15,9 @@ from ..._validation import as_positive_scalar
 from ..metrics.tracking import METRIC_NAMES
 from ..scenario import Scenario, paper_scenario
 from ..batch._runs import group_runs, plan_bytes, plan_runs
-from ..batch.simulate import (DEFAULT_ATOL, DEFAULT_RTOL, batch_guards,
-                              check_options, list_of, run_groups, time_grid)
+from ..batch.simulate import (batch_guards, check_options, list_of,
+                              run_groups, time_grid)
+from ...sim.engines import BATCH_ATOL, BATCH_RTOL
 from ...engine.checkpoint import ERROR_COLUMN, run_chunks
 from .fingerprint import (grid_description, seed_description,
                           sweep_fingerprint)
@@ -167,7 +168,8 @@ def _run(rows, base, controller, horizon, band, executor, chunk_size,
     band = as_positive_scalar(band, "band")
     guards = batch_guards(guards)
     rtol, atol, _, gain_bound, max_steps = check_options(
-        rtol, atol, None, guards.gain_bound, guards.max_steps, "flag", engine)
+        rtol, atol, None, guards.gain_bound, guards.max_steps, "flag", engine,
+        door="sweep" if arg == "grid" else "monte_carlo")
     chunk_size = _positive_int(DEFAULT_CHUNK_SIZE if chunk_size is None
                                else chunk_size, "chunk_size")
     if progress is not None and not isinstance(progress, bool):
@@ -239,8 +241,8 @@ def _run(rows, base, controller, horizon, band, executor, chunk_size,
     frame.attrs.update({"elapsed": elapsed,
                         "runs_per_second": n / elapsed if elapsed else math.inf,
                         "engine": (engine if engine != "auto" else
-                                   "numba" if numba_available() else
-                                   "python"),
+                                   "compiled_dopri" if numba_available()
+                                   else "generated"),
                         "horizon": float(timepts[-1]),
                         "band": band, "rtol": rtol, "atol": atol})
     return frame
@@ -248,7 +250,7 @@ def _run(rows, base, controller, horizon, band, executor, chunk_size,
 
 def sweep(grid, base=None, *, controller="mrac", horizon=None, band=0.05,
           executor=None, chunk_size=None, progress=None, engine="auto",
-          rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, guards=None, checkpoint=None,
+          rtol=BATCH_RTOL, atol=BATCH_ATOL, guards=None, checkpoint=None,
           memory_limit=None):
     """Simulate every combination of a parameter grid.
 
@@ -283,7 +285,7 @@ def sweep(grid, base=None, *, controller="mrac", horizon=None, band=0.05,
     progress : bool, optional
         Show a tqdm progress bar; default: when there is more than one
         chunk (tqdm then still hides itself without a terminal).
-    engine : {'auto', 'numba', 'python'}, optional
+    engine : {'auto', 'compiled_dopri', 'compiled', 'generated'}, optional
         See `simulate_batch`.
     rtol, atol : float, optional
         Tolerances, see `simulate_batch`.
@@ -363,8 +365,8 @@ def sweep(grid, base=None, *, controller="mrac", horizon=None, band=0.05,
 
 def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
                 horizon=None, band=0.05, executor=None, chunk_size=None,
-                progress=None, engine="auto", rtol=DEFAULT_RTOL,
-                atol=DEFAULT_ATOL, guards=None, checkpoint=None,
+                progress=None, engine="auto", rtol=BATCH_RTOL,
+                atol=BATCH_ATOL, guards=None, checkpoint=None,
                 memory_limit=None):
     """Simulate runs with parameters drawn uniformly at random.
 
@@ -394,7 +396,7 @@ def monte_carlo(n, base=None, *, ranges=None, seed=None, controller="mrac",
         As in `sweep`.
     progress : bool, optional
         As in `sweep`.
-    engine : {'auto', 'numba', 'python'}, optional
+    engine : {'auto', 'compiled_dopri', 'compiled', 'generated'}, optional
         As in `sweep`.
     rtol, atol : float, optional
         As in `sweep`.
