@@ -95,14 +95,13 @@ from mrac_control.engine.runners import integrate_group  # noqa: E402
 from mrac_control.sim.guards import DEFAULT_MAX_STEPS  # noqa: E402
 from mrac_control.sim.inputs import inputs_at  # noqa: E402
 from mrac_control.twr.batch._runs import group_runs  # noqa: E402
-from mrac_control.twr.batch.simulate import (  # noqa: E402
-    DEFAULT_ATOL, DEFAULT_RTOL)
+from mrac_control.sim.engines import BATCH_ATOL, BATCH_RTOL  # noqa: E402
 
 __all__ = ["make_lockstep", "package_stage", "rows_stage", "column_stage",
            "make_parallel", "per_run_integrator", "numpy_lockstep",
            "measure", "markdown", "main"]
 
-RTOL, ATOL = DEFAULT_RTOL, DEFAULT_ATOL
+RTOL, ATOL = BATCH_RTOL, BATCH_ATOL
 #: The reference's tolerances.
 TIGHT = (1e-12, 1e-14)
 #: The lockstep's rtol (atol = rtol / 100) whose largest final error from
@@ -534,7 +533,8 @@ def _paths(scenario, postures, grid):
                 outcome = integrate_group(
                     group, grid, rtol=RTOL, atol=ATOL, max_step=np.inf,
                     gain_bound="auto", max_steps=DEFAULT_MAX_STEPS,
-                    engine="numba", parallel=parallel, specialise=True)
+                    engine="compiled_dopri", parallel=parallel,
+                    specialise=True)
                 return outcome.states[:, :, -1], float(outcome.nfev.mean())
             return call
         return prepare

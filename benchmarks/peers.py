@@ -57,13 +57,12 @@ from peers_loop import (LABELS, N_STATES, initial_states,  # noqa: E402
 from run import machine, timed  # noqa: E402
 
 from mrac_control import twr  # noqa: E402
-from mrac_control.twr.batch.simulate import (  # noqa: E402
-    DEFAULT_ATOL, DEFAULT_RTOL)
+from mrac_control.sim.engines import BATCH_ATOL, BATCH_RTOL  # noqa: E402
 
 __all__ = ["package_batch", "measure", "describe", "markdown", "main",
            "SOLVERS"]
 
-RTOL, ATOL = DEFAULT_RTOL, DEFAULT_ATOL
+RTOL, ATOL = BATCH_RTOL, BATCH_ATOL
 #: Step budget of every solver (the package's default, 10,000).
 MAX_STEPS = 10_000
 

@@ -72,12 +72,13 @@ import scipy  # noqa: E402
 from handwritten import solve_paper  # noqa: E402
 from mrac_control import twr  # noqa: E402
 from mrac_control.kernel.jit import numba_available  # noqa: E402
-from mrac_control.twr.batch.simulate import DEFAULT_ATOL, DEFAULT_RTOL  # noqa: E402
+from mrac_control.sim.engines import (  # noqa: E402
+    BATCH_ATOL, BATCH_RTOL, DEFAULT_ATOL, DEFAULT_RTOL)
 
 T = 20.0
 #: Tolerances of twr.simulate (and so of (a), (b), (c)).
-TOL_A = (1e-6, 1e-9)
-TOL_BATCH = (DEFAULT_RTOL, DEFAULT_ATOL)
+TOL_A = (DEFAULT_RTOL, DEFAULT_ATOL)
+TOL_BATCH = (BATCH_RTOL, BATCH_ATOL)
 __all__ = ["main", "machine", "markdown", "timed", "interleaved",
            "realistic_base", "cold_compile", "verdict", "peer_table"]
 
@@ -296,13 +297,13 @@ def main(argv=None):
     funcs = [lambda: solve_paper(checked, x0, grid, *TOL_A),
              lambda: twr.batch.simulate_fused(scenario, horizon=T),
              lambda: twr.batch.simulate_fused(scenario, horizon=T,
-                                         driver="input_output_response")]
+                                              engine="python")]
     times = interleaved(funcs, 4 * repeat)
     record("(b) hand-written rhs + solve_ivp", "b", times[0])
     record("(c) fused loop, direct solve_ivp driver", "c", times[1],
-           engine="numba" if numba_available() else "python")
+           engine="compiled" if numba_available() else "generated")
     record("(c) fused loop, input_output_response driver", "c_ioresp",
-           times[2], engine="numba" if numba_available() else "python")
+           times[2], engine="python")
     for tol, specials in ((TOL_BATCH, (False, True)), (TOL_A, (False,))):
         for n in n_values:
             runs = [scenario] * n
@@ -313,21 +314,23 @@ def main(argv=None):
                     lambda: twr.batch.simulate_batch(
                         runs, horizon=T, rtol=tol[0], atol=tol[1],
                         specialise=special), reps(n)),
-                    n=n, engine="numba", tol=tol)
+                    n=n, engine="compiled_dopri", tol=tol)
     record("(d) paper batch, Python engine", "d_python", timed(
-        lambda: twr.batch.simulate_batch([scenario] * 10, horizon=T, engine="python"),
-        1), n=10, engine="python", tol=TOL_BATCH)
+        lambda: twr.batch.simulate_batch([scenario] * 10, horizon=T,
+                                         engine="generated"),
+        1), n=10, engine="generated", tol=TOL_BATCH)
     for special in (False, True):
         record("(e) realistic batch (figure eight, all effects)"
                + (", specialised" if special else ""),
                "e_special" if special else "e", timed(
                    lambda: twr.batch.simulate_batch(real_runs,
                                                     specialise=special),
-                   max(1, repeat - 1)), n=n_real, engine="numba",
+                   max(1, repeat - 1)), n=n_real, engine="compiled_dopri",
                tol=TOL_BATCH)
     record("(f) realistic monte_carlo with metrics", "f", timed(
         lambda: twr.sweeps.monte_carlo(n_real, real, seed=0, progress=False),
-        max(1, repeat - 1)), n=n_real, engine="numba", tol=TOL_BATCH)
+        max(1, repeat - 1)), n=n_real, engine="compiled_dopri",
+        tol=TOL_BATCH)
     n_loop = min(5, n_real)
     record("(f0) loop of twr.simulate on the realistic runs", "f0", timed(
         lambda: [twr.simulate(run, rtol=TOL_BATCH[0], atol=TOL_BATCH[1])

@@ -13,7 +13,8 @@ The generic MRAC layers (folders ``kernel``, ``blocks``, ``design``,
   `l1_adaptive_law`;
 - `create_mrac_iosystem` -- law and closed loop around a plant;
 - `simulate`, `Guards` -- the simulation service: any loop of blocks
-  on the ``'python'``, ``'generated'`` or ``'compiled'`` engine, from
+  on the ``'python'``, ``'generated'`` or ``'compiled'`` engine (the
+  names of `ENGINES`, the one table of every door's engines), from
   each block's own initial state, with one set of guards; a loop with
   a concurrent-learning law records its stack as it runs;
   `SimulationResponse` -- what every simulation returns: python-control's
@@ -99,7 +100,7 @@ _LAZY = {
     "reference_model": ".blocks.refmodel",
     "ReferenceModelReport": ".design.report",
     "reference_model_report": ".design.report",
-    "ENGINES": ".sim.response",
+    "ENGINES": ".sim.engines",
     "Guards": ".sim.response",
     "simulate": ".sim.response",
     "SimulationResponse": ".sim.results",

@@ -341,8 +341,8 @@ LIBRARY = [
         2, horizon=1.0, guards="flag"), TypeError, "guards"),
     ("rohrs-old-y-bound", lambda: simulate_rohrs(1.0, y_bound=None),
      TypeError, "y_bound"),
-    ("fused-driver-unknown", lambda: twr.batch.simulate_fused(
-        PAPER, horizon=1.0, driver="odeint"), ValueError, "driver"),
+    ("fused-engine-unknown", lambda: twr.batch.simulate_fused(
+        PAPER, horizon=1.0, engine="odeint"), ValueError, "engine"),
     # --- Rohrs example ---------------------------------------------------
     ("rohrs-horizon-zero", lambda: simulate_rohrs(0.0), ValueError,
      "horizon"),

@@ -81,7 +81,7 @@ def test_batch_final_error_is_the_true_distance():
     scenario = twr.paper_scenario().replace(
         horizon=1.0, robot=twr.RobotOptions(noise_std=(0.2, 0.2, 0.0),
                                       noise_seed=3))
-    batch = twr.batch.simulate_batch([scenario], engine="python")
+    batch = twr.batch.simulate_batch([scenario], engine="generated")
     ref = twr.simulate(scenario)
     true_end = true_position_error(ref)[-1]
     assert abs(position_error(ref)[-1] - true_end) > 0.02

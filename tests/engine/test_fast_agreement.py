@@ -129,8 +129,7 @@ def test_fused_response_agrees_with_the_loop(name, references):
 def test_fused_drivers_agree():
     sc, controller = CASES["everything"]
     direct = twr.batch.simulate_fused(sc, horizon=2.0, **TIGHT)
-    reference = twr.batch.simulate_fused(sc, horizon=2.0, driver="input_output_response",
-                                    **TIGHT)
+    reference = twr.batch.simulate_fused(sc, horizon=2.0, engine="python", **TIGHT)
     assert_close(direct.outputs, reference.outputs, 1e-8)
     assert_close(direct.states, reference.states, 1e-8)
 
@@ -217,8 +216,8 @@ def test_python_engine_agrees_with_the_loop(references):
     names = ["general-mrac", "everything"]
     batch = twr.batch.simulate_batch([CASES[n][0] for n in names], horizon=T,
                                 controller=[CASES[n][1] for n in names],
-                                engine="python")
-    assert batch.engine == ["python", "python"]
+                                engine="generated")
+    assert batch.engine == ["generated", "generated"]
     for i, name in enumerate(names):
         assert_close(batch.response(i).states, references[name].states, 1e-6)
 
@@ -286,7 +285,7 @@ def test_divergence_has_the_semantics_of_twr_simulate():
 def test_step_budget_ends_a_stiff_run():
     sc = PAPER.replace(gamma_x=1e9)
     stops = []
-    for engine in ("numba", "python"):
+    for engine in ("compiled_dopri", "generated"):
         batch = twr.batch.simulate_batch(
             sc, horizon=5.0, engine=engine, velocity_bound=None,
             guards=mc.Guards(max_steps=3000, on_divergence="flag",

@@ -18,14 +18,17 @@ def _loop(outputs=("y",)):
 
 def test_step_response_and_siso_flag():
     t = np.linspace(0.0, 2.0, 21)
-    resp = input_output_response(_loop(), t, 1.0, 0.0, jit=False, rtol=1e-10,
+    resp = input_output_response(_loop(), t, 1.0, 0.0, engine="generated",
+                                 rtol=1e-10,
                                  atol=1e-12)
     np.testing.assert_allclose(resp.outputs, 1.0 - np.exp(-t), atol=1e-8)
     assert resp.issiso
-    two = input_output_response(_loop(("y", "y2")), t, 1.0, 0.0, jit=False,
+    two = input_output_response(_loop(("y", "y2")), t, 1.0, 0.0,
+                                engine="generated",
                                 rtol=1e-10, atol=1e-12)
     assert not two.issiso
     np.testing.assert_allclose(two.outputs[1], 2.0 * (1.0 - np.exp(-t)),
                                atol=1e-8)
     with pytest.raises(ValueError, match="^inputs: has non-finite"):
-        input_output_response(_loop(), t, np.full(t.size, np.nan), jit=False)
+        input_output_response(_loop(), t, np.full(t.size, np.nan),
+                              engine="generated")

@@ -20,11 +20,12 @@ import pytest
 import mrac_control as mc
 from mrac_control import twr
 from mrac_control.kernel.jit import NUMBA
+from mrac_control.sim.response import SIMULATE_ENGINES
 from mrac_control.kernel.kernel import Kernel, kernel_system, with_param_prefix
 
 ENGINES = [pytest.param(e, marks=pytest.mark.skipif(
     e == "compiled" and not NUMBA, reason="needs numba"))
-    for e in mc.ENGINES]
+    for e in SIMULATE_ENGINES]
 BOUND = 10.0
 
 
@@ -203,7 +204,7 @@ def test_concurrent_learning_keeps_its_history():
 def test_a_batch_run_is_the_subclass_with_its_scenario():
     sc = twr.paper_scenario().replace(horizon=0.5)
     batch = twr.batch.simulate_batch([sc, sc.replace(gamma_x=2.0)],
-                                engine="python")
+                                engine="generated")
     run = batch.response(1)
     assert isinstance(run, mc.SimulationResponse)
     assert run.scenario is batch.scenarios[1]

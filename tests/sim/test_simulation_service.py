@@ -23,11 +23,12 @@ from mrac_control import twr
 from mrac_control.examples.astrom import _siso_blocks
 from mrac_control.kernel.kernel import Kernel, kernel_system
 from mrac_control.kernel.jit import numba_available
-from mrac_control.sim.response import DEFAULT_ATOL, DEFAULT_RTOL
+from mrac_control.sim.response import (DEFAULT_ATOL, DEFAULT_RTOL,
+                                       SIMULATE_ENGINES)
 
 ENGINES = [pytest.param(e, marks=pytest.mark.skipif(
     e == "compiled" and not numba_available(), reason="needs numba"))
-    for e in mc.ENGINES]
+    for e in SIMULATE_ENGINES]
 T = np.linspace(0.0, 10.0, 101)
 AM = np.array([[0.0, 1.0], [-4.0, -4.0]])
 BM = np.array([[0.0], [4.0]])
@@ -168,7 +169,13 @@ def test_a_wall_time_budget_is_refused_by_the_generated_engines():
 
 
 @pytest.mark.parametrize("kwargs, error, match", [
-    (dict(engine="numba"), ValueError, r"^engine: expected one of"),
+    (dict(engine="numba"), ValueError, r"^engine: mc.simulate runs one of "
+                                       r"'python', 'generated', 'compiled'; "
+                                       r"got 'numba'"),
+    (dict(engine="compiled_dopri"), ValueError, r"^engine: mc.simulate "
+     r"runs one of .*; got 'compiled_dopri'; the compiled integrator runs "
+     r"many runs at once in mrac_control.twr.batch.simulate_batch"),
+    (dict(method="LSODX"), ValueError, r"^method: unknown solve_ivp method"),
     (dict(guards={"gain_bound": 1}), TypeError, r"^guards: expected"),
     (dict(params=[1]), TypeError, r"^params: expected a dict"),
     (dict(rtol=-1), ValueError, r"^rtol"),
@@ -218,7 +225,7 @@ def test_call_params_reach_a_plain_block(engine):
 
 @pytest.mark.skipif(not numba_available(), reason="needs numba")
 def test_the_compiled_engine_refuses_a_block_it_cannot_compile():
-    with pytest.raises(ImportError, match=r"^jit: True needs numba and a "
+    with pytest.raises(ImportError, match=r"^engine: 'compiled' needs a "
                        r"loop of kernel blocks"):
         mc.simulate(_first_order_loop(), [0.0, 1.0], 1.0, engine="compiled")
 
@@ -353,7 +360,7 @@ USER_KERNEL = textwrap.dedent("""
 
 
 def _engines_here():
-    return [e for e in mc.ENGINES[1:]
+    return [e for e in SIMULATE_ENGINES[1:]
             if e != "compiled" or numba_available()]
 
 

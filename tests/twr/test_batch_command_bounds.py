@@ -19,7 +19,7 @@ from mrac_control.kernel.jit import numba_available
 from mrac_control.twr.batch import simulate_batch, simulate_fused
 
 FLAG = mc.Guards(on_divergence="flag")
-ENGINES = ["python", pytest.param("numba", marks=pytest.mark.skipif(
+ENGINES = ["generated", pytest.param("compiled_dopri", marks=pytest.mark.skipif(
     not numba_available(), reason="numba is not installed"))]
 
 
@@ -69,12 +69,12 @@ def test_batch_stops_where_simulate_does(reason, engine):
     check_stop(info.value, reason, t_stop)
 
 
-@pytest.mark.parametrize("driver", ["direct", "input_output_response"])
+@pytest.mark.parametrize("engine", ["generated", "python"])
 @pytest.mark.parametrize("reason", CASES)
-def test_fused_stops_where_simulate_does(reason, driver):
+def test_fused_stops_where_simulate_does(reason, engine):
     scenario, options, t_stop = CASES[reason]
-    response = simulate_fused(scenario, guards=FLAG, jit=False,
-                              driver=driver, **options)
+    response = simulate_fused(scenario, guards=FLAG, engine=engine,
+                              **options)
     check_stop(response.divergence, reason, t_stop)
 
 
@@ -85,17 +85,17 @@ def test_a_run_started_at_its_bound_is_refused_as_by_simulate():
         twr.simulate(at_bound, velocity_bound=5.0)
     with pytest.raises(ValueError, match=r"^velocity_bound: scenarios\[1\]: "
                                          "the initial command u_a = 6"):
-        simulate_batch([RAMP, at_bound], velocity_bound=5.0, engine="python")
+        simulate_batch([RAMP, at_bound], velocity_bound=5.0, engine="generated")
     with pytest.raises(ValueError, match="^velocity_bound: the initial"):
-        simulate_fused(at_bound, velocity_bound=5.0, jit=False)
+        simulate_fused(at_bound, velocity_bound=5.0, engine="generated")
 
 
 def test_no_bound_lets_the_run_go_on():
     scenario, options, _ = CASES["bound"]
-    batch = simulate_batch(scenario, engine="python", velocity_bound=None)
+    batch = simulate_batch(scenario, engine="generated", velocity_bound=None)
     assert not batch.diverged[0]
     with pytest.raises(ValueError, match="^windup_factor: must be > 1"):
-        simulate_batch(scenario, engine="python", windup_factor=0.5)
+        simulate_batch(scenario, engine="generated", windup_factor=0.5)
 
 
 @pytest.mark.parametrize("engine", ENGINES)
@@ -105,5 +105,5 @@ def test_guards_bounds_stop_a_batch_run_as_a_velocity_bound(engine):
     guards = mc.Guards(bounds={"u_a": 5.0}, on_divergence="flag")
     batch = simulate_batch(RAMP, engine=engine, guards=guards)
     check_stop(batch.divergence(0), "bound", t_stop)
-    fused = simulate_fused(RAMP, guards=guards, jit=False)
+    fused = simulate_fused(RAMP, guards=guards, engine="generated")
     check_stop(fused.divergence, "bound", t_stop)

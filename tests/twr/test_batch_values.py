@@ -12,7 +12,7 @@ pytestmark = pytest.mark.filterwarnings("ignore:Unused output")
 def test_python_batch_matches_single_runs_and_caches_its_outputs():
     s = twr.paper_scenario()
     runs = [s, s.replace(posture_a=(0.0, 3.5, np.pi / 2))]
-    batch = simulate_batch(runs, horizon=1.0, engine="python")
+    batch = simulate_batch(runs, horizon=1.0, engine="generated")
     assert len(batch) == 2 and batch.time[-1] == pytest.approx(1.0)
     x_e = batch.signal("x_e")
     assert x_e.shape == (2, batch.time.size)

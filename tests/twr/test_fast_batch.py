@@ -15,7 +15,7 @@ from mrac_control import twr
 from mrac_control.engine.codegen import LoopCode
 from mrac_control.kernel.jit import numba_available
 
-ENGINES = ["python", pytest.param("numba", marks=pytest.mark.skipif(
+ENGINES = ["generated", pytest.param("compiled_dopri", marks=pytest.mark.skipif(
     not numba_available(), reason="numba is not installed"))]
 PAPER = twr.paper_scenario()
 
@@ -62,11 +62,13 @@ def test_python_engine_works_without_numba(monkeypatch):
     monkeypatch.setattr(_jit, "NUMBA", False)
     monkeypatch.setattr(_codegen, "NUMBA", False)
     batch = twr.batch.simulate_batch(PAPER, horizon=1.0)
-    assert batch.engine == ["python"]
-    with pytest.raises((ImportError, ValueError), match="^engine: 'numba'"):
-        twr.batch.simulate_batch(PAPER, horizon=1.0, engine="numba")
-    with pytest.raises(ImportError, match="^jit: True needs"):
-        twr.batch.fused_loop(PAPER, jit=True)
+    assert batch.engine == ["generated"]
+    for engine in ("compiled_dopri", "compiled"):
+        with pytest.raises(ImportError, match=f"^engine: '{engine}' needs "
+                                              f"numba"):
+            twr.batch.simulate_batch(PAPER, horizon=1.0, engine=engine)
+    with pytest.raises(ImportError, match="^engine: 'compiled' needs numba"):
+        twr.batch.fused_loop(PAPER, engine="compiled")
     fused = twr.batch.simulate_fused(PAPER, horizon=1.0)
     np.testing.assert_allclose(fused.states[:, -1],
                                twr.simulate(PAPER, horizon=1.0).states[:, -1],
@@ -80,7 +82,7 @@ def test_a_user_block_runs_on_the_python_engine():
                                                                  "psi_e"],
                      outputs=["u[0]", "u[1]"], name="mine")
     batch = twr.batch.simulate_batch(PAPER, horizon=2.0, controller=block)
-    assert batch.engine == ["python"]
+    assert batch.engine == ["generated"]
     ref = twr.batch.simulate_batch(PAPER, horizon=2.0, controller="lqr")
     np.testing.assert_allclose(batch.states, ref.states, rtol=1e-9,
                                atol=1e-12)
@@ -192,7 +194,18 @@ BAD = [
     ({"controller": ["mrac"] * 3}, ValueError, r"^controller: expected one "
                                                r"controller or 1"),
     ({"controller": 3}, TypeError, r"^controller: expected a name"),
-    ({"engine": "gpu"}, ValueError, r"^engine: expected one of"),
+    ({"engine": "gpu"}, ValueError, r"^engine: simulate_batch runs one of "
+                                    r"'auto', 'compiled_dopri', 'compiled', "
+                                    r"'generated'; got 'gpu'$"),
+    ({"engine": "python"}, ValueError, r"^engine: simulate_batch runs one of"
+                                       r".*the batch's Python engine is "
+                                       r"'generated'"),
+    ({"engine": "numba"}, ValueError, r"^engine: .*former 'numba' is "
+                                      r"'compiled_dopri'"),
+    ({"engine": "compiled_dopri", "method": "LSODA"}, ValueError,
+     r"^method: the compiled integrator \(engine='compiled_dopri'\) is the "
+     r"Dormand-Prince 5\(4\) pair of 'RK45' only, got 'LSODA'"),
+    ({"method": "rk45"}, ValueError, r"^method: unknown solve_ivp method"),
     ({"rtol": 0.0}, ValueError, r"^rtol: must be > 0"),
     ({"atol": "1e-9"}, TypeError, r"^atol: expected a real number"),
     ({"max_step": -1.0}, ValueError, r"^max_step: must be > 0"),
@@ -220,9 +233,20 @@ def test_bad_input_names_the_argument(kwargs, error, message):
 
 
 def test_fused_bad_input():
-    with pytest.raises(TypeError, match=r"^jit: expected None or a bool"):
-        twr.batch.fused_loop(PAPER, jit="yes")
+    with pytest.raises(ValueError, match=r"^engine: fused_loop runs one of "
+                                         r"'auto', 'generated', 'compiled'; "
+                                         r"got 'yes'"):
+        twr.batch.fused_loop(PAPER, engine="yes")
+    with pytest.raises(ValueError, match=r"^engine: fused_loop runs one of"):
+        twr.batch.fused_loop(PAPER, engine="python")
     with pytest.raises(TypeError, match=r"^name: expected a str"):
         twr.batch.fused_loop(PAPER, name=3)
-    with pytest.raises(ValueError, match=r"^driver: expected one of"):
-        twr.batch.simulate_fused(PAPER, horizon=1.0, driver="scipy")
+    with pytest.raises(ValueError, match=r"^engine: simulate_fused runs one "
+                                         r"of 'auto', 'python', 'generated', "
+                                         r"'compiled'; got 'scipy'"):
+        twr.batch.simulate_fused(PAPER, horizon=1.0, engine="scipy")
+    with pytest.raises(ValueError, match=r"^engine: simulate_fused runs one "
+                                         r"of .*'compiled_dopri'.*many runs"):
+        twr.batch.simulate_fused(PAPER, horizon=1.0, engine="compiled_dopri")
+    with pytest.raises(TypeError, match="unexpected keyword argument 'jit'"):
+        twr.batch.simulate_fused(PAPER, horizon=1.0, jit=False)

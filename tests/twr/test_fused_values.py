@@ -4,6 +4,7 @@ import types
 
 import pytest
 
+from mrac_control.engine.response import compiled_module
 from mrac_control.twr.batch import fused
 
 
@@ -11,18 +12,21 @@ def _code(jit):
     return types.SimpleNamespace(jit=jit, module=lambda use_jit: use_jit)
 
 
-def test_jit_none_follows_the_code_and_a_bool_is_obeyed():
-    assert fused._module(_code(True), None) is True
-    assert fused._module(_code(False), None) is False
-    assert fused._module(_code(True), False) is False
-    assert fused._module(_code(True), True) is True
-    assert fused.DRIVERS == ("direct", "input_output_response")
+def test_auto_follows_the_code_and_a_name_is_obeyed():
+    assert compiled_module(_code(True), "auto") is True
+    assert compiled_module(_code(False), "auto") is False
+    assert compiled_module(_code(True), "generated") is False
+    assert compiled_module(_code(False), "generated") is False
+    assert compiled_module(_code(True), "compiled") is True
+    assert fused.FUSED_ENGINES == ("auto", "python", "generated", "compiled")
 
 
-def test_bad_jit_values():
-    with pytest.raises(TypeError, match="^jit: expected None or a bool, got str"):
-        fused._module(_code(True), "yes")
-    with pytest.raises(TypeError, match="^jit: expected None or a bool, got int"):
-        fused._module(_code(True), 1)
-    with pytest.raises(ImportError, match="^jit: True needs numba"):
-        fused._module(_code(False), True)
+def test_compiled_needs_code_that_compiles(monkeypatch):
+    from mrac_control.kernel import jit as _jit
+    monkeypatch.setattr(_jit, "NUMBA", True)
+    with pytest.raises(ImportError, match="^engine: 'compiled' needs a loop "
+                                          "of kernel blocks"):
+        compiled_module(_code(False), "compiled")
+    monkeypatch.setattr(_jit, "NUMBA", False)
+    with pytest.raises(ImportError, match=r"^engine: 'compiled' needs numba"):
+        compiled_module(_code(False), "compiled")

@@ -54,7 +54,7 @@ def test_study_separates_static_from_integral_action():
 def test_batch_runner_agrees_with_simulate():
     want = twr.studies.uncertainty_study(["lqi"], SMALL, horizon=20.0)
     got = twr.studies.uncertainty_study(["lqi"], SMALL, horizon=20.0,
-                                        engine="batch")
+                                        engine="auto")
     for key in ("steady_error", "iae_after", "peak_wheel_speed"):
         np.testing.assert_allclose(got[key], want[key], rtol=1e-3,
                                    atol=1e-6)
@@ -151,7 +151,7 @@ def test_dynamic_study_on_both_runners_and_the_cli(tmp_path, capsys):
             for case in ("pi mass=3x", "mrac payload 3x @ 10")}
     want = twr.studies.uncertainty_study(["lqr"], grid, horizon=20.0)
     got = twr.studies.uncertainty_study(["lqr"], grid, horizon=20.0,
-                                        engine="batch")
+                                        engine="auto")
     for key in ("steady_error", "iae_after", "peak_wheel_speed",
                 "peak_torque"):
         np.testing.assert_allclose(got[key], want[key], rtol=1e-3,
