@@ -128,7 +128,8 @@ BAD = [
     (twr.sweeps.sweep, ({"dx_a": [0.0]},), {"progress": "yes"}, TypeError,
      r"^progress: expected None or a bool"),
     (twr.sweeps.sweep, ({"dx_a": [0.0]},), {"engine": "gpu"}, ValueError,
-     r"^engine: expected one of"),
+     r"^engine: sweep runs one of 'auto', 'compiled_dopri', 'compiled', "
+     r"'generated'; got 'gpu'"),
     (twr.sweeps.monte_carlo, (0,), {}, ValueError, r"^n: must be > 0"),
     (twr.sweeps.monte_carlo, (2.5,), {}, TypeError, r"^n: expected an integer"),
     (twr.sweeps.monte_carlo, (2,), {"ranges": {"dx_a": (1.0, 0.0)}}, ValueError,

@@ -3,7 +3,8 @@
 import control as ct
 import numpy as np
 
-from ...sim.guards import guarded_response
+from ...blocks.gains import gain_layout
+from ...sim.guards import gain_bound_value, guarded_response
 from ...kernel.kernel import _FIRST_HORIZON
 from ..simulate import build_loop, loop_inputs, time_points
 from ...engine.codegen import LoopCode
@@ -58,6 +59,16 @@ def _fused(scenario, controller, name, engine):
                     outputs=code.output_labels, states=code.state_labels,
                     params=dict(loop.params))
     return sys_, x0, code, module, scenario, loop
+
+
+def _gain_bounds(loop, x0, gain_bound):
+    """The gain bound of `loop`'s adaptive gains, by state label."""
+    gains = gain_layout(loop)
+    value = gain_bound_value(gain_bound, np.asarray(x0)[gains])
+    if value is None:
+        return {}
+    return {label: value for label, gain in zip(loop.state_labels, gains)
+            if gain}
 
 
 def fused_loop(scenario, controller="mrac", *, name="twr_loop",
@@ -173,8 +184,10 @@ def simulate_fused(scenario, horizon=None, *, controller="mrac",
         kwargs = {"rtol": rtol, "atol": atol}
         if np.isfinite(max_step):
             kwargs["max_step"] = max_step
+        # the fused system declares no gains: bound the loop's by label
+        bounds = {**_gain_bounds(loop, x0, gain_bound), **bounds}
         response = guarded_response(
-            sys_, timepts, U, x0, gain_bound=gain_bound, bounds=bounds or None,
+            sys_, timepts, U, x0, gain_bound=None, bounds=bounds or None,
             max_steps=max_steps, max_wall_time=guards.max_wall_time,
             on_divergence="flag", solve_ivp_method=method,
             solve_ivp_kwargs=kwargs)
