@@ -48,7 +48,8 @@ FILE_MARKS = {"test_notebooks.py": ("notebooks", "slow"),
 NUMBA_FILES = {"test_fast_agreement.py", "test_fast_batch.py",
                "test_fast_family.py", "test_fast_sweep.py",
                "test_fast_independent.py", "test_velocity_mrac.py",
-               "test_uncertainty_study.py", "test_checkpoint.py"}
+               "test_uncertainty_study.py", "test_checkpoint.py",
+               "test_engines.py"}
 
 
 def _longest_first(item):

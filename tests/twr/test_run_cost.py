@@ -49,6 +49,17 @@ def test_a_stiff_inner_loop_is_refused_for_an_explicit_solver(scenario,
         twr.simulate(scenario, sample_time=0.01)
 
 
+@pytest.mark.parametrize("engine", ["python", "generated", "compiled"])
+def test_the_check_uses_the_method_the_engine_runs(engine):
+    # every engine of twr.simulate runs solve_ivp with `method`: RK23
+    # (Bogacki-Shampine, stable for h * 1e6 <= 2.51) needs 30 * 1e6 / 2.51
+    # steps on each, not the 30 * 1e6 / 3.31 of RK45
+    steps = 30 * 1e6 / 2.51
+    with pytest.raises(ValueError, match="^bandwidth: .* explicit RK23 "
+                       ".* at least " + re.escape(f"{steps:.3g} steps")):
+        twr.simulate(STIFF, engine=engine, method="RK23")
+
+
 def test_the_stability_limits_of_the_explicit_methods():
     # the real-axis extent of |R(z)| <= 1, R the method's stability
     # polynomial: 1 + z + z^2/2 + ... (+ z^5/120 + z^6/600 for DP5)
