@@ -203,7 +203,7 @@ def simulate_batch(scenarios, horizon=None, *, controller="mrac",
                    rtol=BATCH_RTOL, atol=BATCH_ATOL, max_step=None,
                    guards=None, velocity_bound="auto",
                    windup_factor="auto", engine="auto", parallel=True,
-                   memory_limit=None, specialise=False, method="RK45"):
+                   method="RK45", memory_limit=None, specialise=False):
     """Simulate many variants of the tracking loop at once.
 
     Each run is a `Scenario` -- anything `mrac_control.twr.simulate`
