@@ -386,7 +386,7 @@ class LoopCode:
         """
         if jit and not self.jit:
             raise ValueError("jit: this loop has blocks numba cannot "
-                             "compile; use the Python engine")
+                             "compile; use engine='generated'")
         structure = None
         if jit and theta is not None:
             rows = np.atleast_2d(np.asarray(theta, dtype=float))

@@ -35,7 +35,7 @@ BATCH_ELSEWHERE = {
               "twr.simulate(engine='python'); the batch's Python engine "
               "is 'generated'",
 }
-#: Runs per chunk of the numba engine's parallel loop.
+#: Runs per chunk of the compiled integrator's parallel loop.
 PARALLEL_CHUNK = 4
 
 
