@@ -9,7 +9,7 @@ from typing import Callable, Union
 import numpy as np
 
 from .._validation import (as_learning_rate, as_matrix, as_positive_scalar,
-                           as_vector)
+                           as_vector, lookup)
 from ..blocks.law import adaptive_law
 from ..blocks.modifications import make_modification
 from ..blocks.refmodel import lyapunov_matrix
@@ -20,10 +20,26 @@ from .models.limits import as_limits
 from .models.robot import RobotOptions
 
 __all__ = ["Scenario", "paper_scenario", "check_law_options",
-           "SCENARIO_LAW_FIELDS"]
+           "scenario_fields", "FIELD_ROLES", "SCENARIO_LAW_FIELDS"]
 
-#: Keywords of `adaptive_law` a Scenario sets from its own fields.
-SCENARIO_LAW_FIELDS = ("K1_0", "K2_0", "gamma_x", "gamma_r")
+#: The roles a `Scenario` field can play, each declared once in the
+#: field's metadata (``roles``) and read by `scenario_fields`.
+FIELD_ROLES = {
+    "law": "a keyword of adaptive_law the scenario sets from its own field",
+    "per_run": "does not change a run's loop: the batch runs share one",
+    "sweep": "a sweep can set it whole (a key of SWEEP_PARAMETERS)",
+}
+
+
+def _field(default=dataclasses.MISSING, *, factory=dataclasses.MISSING,
+           roles=()):
+    """A dataclass field whose metadata declares its `FIELD_ROLES`."""
+    unknown = set(roles) - set(FIELD_ROLES)
+    if unknown:
+        raise ValueError(f"roles: unknown {sorted(unknown)}; roles are "
+                         f"{sorted(FIELD_ROLES)}")
+    return field(default=default, default_factory=factory,
+                 metadata={"roles": frozenset(roles)})
 
 
 def check_law_options(options, name="law_options"):
@@ -146,24 +162,30 @@ class Scenario:
         lag, or a `DynamicRobot`). None (default): none.
     """
 
-    name: str = "scenario"
-    posture_a: tuple = (0.0, 0.0, 0.0)
-    posture_b: tuple = (0.0, 0.0, 0.0)
-    u_b: Velocity = 1.0
-    r_b: Velocity = 0.0
-    Am: np.ndarray = field(default_factory=lambda: np.diag([-10.0, -2.0, -50.0]))
-    Bm: np.ndarray = field(default_factory=lambda: np.eye(3))
-    Q: np.ndarray = field(default_factory=lambda: np.diag([100.0, 10.0, 10.0]))
-    K1_0: np.ndarray = field(default_factory=lambda: np.eye(2, 3))
-    K2_0: np.ndarray = field(default_factory=lambda: np.eye(2, 3))
-    xm0: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    r: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    gamma_x: object = None
-    gamma_r: object = None
+    name: str = _field("scenario", roles=["per_run"])
+    posture_a: tuple = _field((0.0, 0.0, 0.0), roles=["per_run", "sweep"])
+    posture_b: tuple = _field((0.0, 0.0, 0.0), roles=["per_run", "sweep"])
+    u_b: Velocity = _field(1.0, roles=["sweep"])
+    r_b: Velocity = _field(0.0, roles=["sweep"])
+    Am: np.ndarray = _field(factory=lambda: np.diag([-10.0, -2.0, -50.0]),
+                            roles=["sweep"])
+    Bm: np.ndarray = _field(factory=lambda: np.eye(3), roles=["sweep"])
+    Q: np.ndarray = _field(factory=lambda: np.diag([100.0, 10.0, 10.0]),
+                           roles=["sweep"])
+    K1_0: np.ndarray = _field(factory=lambda: np.eye(2, 3),
+                              roles=["law", "per_run", "sweep"])
+    K2_0: np.ndarray = _field(factory=lambda: np.eye(2, 3),
+                              roles=["law", "per_run", "sweep"])
+    xm0: np.ndarray = _field(factory=lambda: np.zeros(3),
+                             roles=["per_run", "sweep"])
+    r: np.ndarray = _field(factory=lambda: np.zeros(3),
+                           roles=["per_run", "sweep"])
+    gamma_x: object = _field(None, roles=["law", "sweep"])
+    gamma_r: object = _field(None, roles=["law", "sweep"])
     law_options: dict = field(default_factory=dict)
-    horizon: float = 30.0
-    output_spacing: float = 0.01
-    description: str = ""
+    horizon: float = _field(30.0, roles=["per_run"])
+    output_spacing: float = _field(0.01, roles=["per_run"])
+    description: str = _field("", roles=["per_run"])
     robot: object = None
     limits: object = None
     inner_loop: object = None
@@ -309,6 +331,41 @@ class Scenario:
                              f"{horizon:g} s gives more than "
                              f"{MAX_OUTPUT_POINTS:,} output points")
         return fields
+
+
+def scenario_fields(role, cls=None):
+    """Return the names of the `Scenario` fields that play a role.
+
+    Each field declares its roles once, in its metadata (``roles``).
+
+    Parameters
+    ----------
+    role : str
+        A key of `FIELD_ROLES`: ``'law'`` (keywords of `adaptive_law`
+        the scenario sets from its own fields), ``'per_run'`` (fields
+        that do not change a run's loop) or ``'sweep'`` (fields a sweep
+        can set whole).
+    cls : type, optional
+        A dataclass whose fields declare roles the same way (a subclass
+        of `Scenario` with fields of its own); default `Scenario`.
+
+    Returns
+    -------
+    tuple of str
+        The fields, in declaration order.
+
+    Raises
+    ------
+    ValueError
+        If `role` is not a key of `FIELD_ROLES`.
+    """
+    lookup(FIELD_ROLES, role, "role")
+    return tuple(f.name for f in dataclasses.fields(cls or Scenario)
+                 if role in f.metadata.get("roles", ()))
+
+
+#: Keywords of `adaptive_law` a Scenario sets from its own fields.
+SCENARIO_LAW_FIELDS = scenario_fields("law")
 
 
 def paper_scenario():

@@ -16,17 +16,15 @@ import numpy as np
 
 from ..._memory import batch_bytes, check_memory
 from ..._validation import as_matrix, as_vector
-from ..scenario import Scenario
+from ..scenario import Scenario, scenario_fields
 from ..simulate import loop_blocks, loop_initial_state, loop_inputs
 from ...engine.codegen import LoopCode
 
 __all__ = ["Group", "group_runs", "plan_runs", "plan_bytes",
            "PER_RUN_FIELDS"]
 
-#: Scenario fields that do not change a run's loop.
-PER_RUN_FIELDS = ("name", "description", "posture_a", "posture_b", "K1_0",
-                  "K2_0", "xm0", "r", "horizon",
-                  "output_spacing")
+#: Scenario fields that do not change a run's loop (role ``'per_run'``).
+PER_RUN_FIELDS = scenario_fields("per_run")
 _DESIGN_FIELDS = tuple(f.name for f in dataclasses.fields(Scenario)
                        if f.name not in PER_RUN_FIELDS)
 

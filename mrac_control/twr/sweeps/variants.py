@@ -4,12 +4,11 @@ import numpy as np
 
 from ..._validation import as_matrix, as_vector
 from ..models.robot import RobotOptions
-from ..scenario import Scenario
+from ..scenario import Scenario, scenario_fields
 
 __all__ = ["SWEEP_PARAMETERS", "scenario_variant", "cell_value"]
 
-_FIELDS = ("posture_a", "posture_b", "u_b", "r_b", "Am", "Bm", "Q", "K1_0",
-           "K2_0", "xm0", "r", "gamma_x", "gamma_r")
+_FIELDS = scenario_fields("sweep")
 _COMPONENTS = {"x_a": ("posture_a", 0), "y_a": ("posture_a", 1),
                "psi_a": ("posture_a", 2), "x_b": ("posture_b", 0),
                "y_b": ("posture_b", 1), "psi_b": ("posture_b", 2)}
