@@ -7,8 +7,8 @@ from mrac_control.examples import rohrs_gains, simulate_rohrs, stability_interva
 
 flag = mc.Guards(gain_bound=100.0, bounds={"y": 100.0}, on_divergence="flag")
 runs = {"unmodified": simulate_rohrs(100.0, guards=flag),
-        "sigma-modification 0.2": simulate_rohrs(100.0, "sigma", sigma=0.2, guards=flag),
-        "e-modification 1.0": simulate_rohrs(100.0, "e", sigma=1.0, guards=flag)}
+        "sigma-modification 0.2": simulate_rohrs(100.0, mc.sigma_modification(0.2), guards=flag),
+        "e-modification 1.0": simulate_rohrs(100.0, mc.e_modification(1.0), guards=flag)}
 low, _, _ = stability_interval()
 fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
 for name, resp in runs.items():

@@ -13,7 +13,8 @@ from ..kernel.kernel import Kernel, kernel_system
 from ..kernel.law_equations import LAW_LAYOUT, law_output, law_update
 from .discrete import discretize_law
 from ..design.matching import check_matching
-from .modifications import kernel_modification, make_modification
+from .modifications import (as_modification, kernel_modification,
+                            refuse_removed_keywords)
 from .shl import shl_initial_V, shl_kernel
 
 __all__ = ["adaptive_law", "LAW_FORMS", "law_error_gain"]
@@ -42,8 +43,7 @@ def law_error_gain(B, P, law_form="paper"):
 
 
 def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
-                 A=None, Am=None, Bm=None, modification=None, sigma=None,
-                 bound=None, epsilon=None, width=None, features=None,
+                 A=None, Am=None, Bm=None, modification=None, features=None,
                  gamma_w=None, W_0=None, law_form="paper", adapt_input=False,
                  concurrent_learning=None, dt=None, discretization=None,
                  **kwargs):
@@ -82,7 +82,9 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
 
     and for a matched plant :math:`\\dot V = -e^T Q e` for both.
 
-    A robust `modification` replaces the gain derivative
+    A robust `modification`, one object with its parameters
+    (``modification=mc.sigma_modification(0.1)``), replaces the gain
+    derivative
     (`mrac_control.blocks.modifications`); with the stacked gains
     :math:`\\Theta = [K_1\\; K_2\\; W^T]`, :math:`\\bar\\phi = [x; -r;
     \\phi]` and :math:`\\Gamma = \\operatorname{blkdiag}(\\Gamma_x,
@@ -97,8 +99,9 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         \\text{deadzone:} \\quad \\dot\\Theta &= \\max(0, 1 - d/\\|e\\|)
             \\, s \\bar\\phi^T \\Gamma
 
-    and ``'projection'`` keeps each row of :math:`\\Theta` in the ball
-    of radius ``bound`` (see `mrac_control.blocks.modifications.Projection`).
+    and `mrac_control.projection` keeps each row of :math:`\\Theta` in
+    the ball of radius ``bound`` (see
+    `mrac_control.blocks.modifications.Projection`).
 
     Parameters
     ----------
@@ -125,24 +128,15 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         is issued when they fail; Am must be Hurwitz (else a
         `ValueError` naming ``Am`` and its unstable eigenvalues). They do
         not change the law.
-    modification : None, str or Modification, optional
-        None (default): the unmodified law. ``'sigma'``
-        (sigma-modification, Ioannou & Kokotovic 1983), ``'e'``
-        (e-modification, Narendra & Annaswamy 1987), ``'projection'``
-        (Pomet & Praly 1992; Lavretsky & Wise 2013) or ``'deadzone'``
-        (Peterson & Narendra 1982) with the parameters below, or an
-        object from `mrac_control.blocks.modifications` (e.g.
-        ``projection(5.0)``).
-    sigma : float, optional
-        Leakage gain >= 0 of ``'sigma'`` and ``'e'``.
-    bound : float, optional
-        Radius > 0 of the ball each row of [K1 K2 W^T] is kept in by
-        ``'projection'``; the initial gains must lie inside it.
-    epsilon : float, optional
-        Boundary-layer width > 0 of ``'projection'`` (default 0.1): it
-        acts from norm ``bound / sqrt(1 + epsilon)`` on.
-    width : float, optional
-        Dead-zone half-width d >= 0 on ``||x - xm||`` of ``'deadzone'``.
+    modification : None or Modification, optional
+        None (default): the unmodified law. Else one object with its
+        parameters: `mrac_control.sigma_modification` ``(sigma)``
+        (Ioannou & Kokotovic 1983), `mrac_control.e_modification`
+        ``(sigma)`` (Narendra & Annaswamy 1987),
+        `mrac_control.projection` ``(bound, epsilon=0.1)`` (Pomet &
+        Praly 1992; Lavretsky & Wise 2013; the initial gains must lie
+        inside the bound) or `mrac_control.dead_zone` ``(width)``
+        (Peterson & Narendra 1982).
     features : None, str or Features, optional
         Uncertainty features phi of the adaptive term
         :math:`u_{ad} = W^T \\phi`: ``'bias'`` (phi = 1), ``'states'``
@@ -204,13 +198,14 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
     ValueError
         If `B` is rank deficient, `P` is not SPD, `Am` (given) is not
         Hurwitz, a gain or learning rate
-        has the wrong shape, or an entry is not finite; if a
-        modification is unknown, lacks or has a wrong parameter, or the
+        has the wrong shape, or an entry is not finite; if the
         initial gains lie outside a projection bound; for unknown
         features or law forms.
     TypeError
-        If `modification` is not None, a name or a `Modification`, or a
-        modification parameter is not a number.
+        If `modification` is not None or a `Modification` (a name is
+        refused with the factory to call), or a keyword the law no
+        longer takes (``sigma``, ``bound``, ``epsilon``, ``width``) is
+        given: the message says what to pass instead.
 
     Notes
     -----
@@ -219,6 +214,7 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
     them as arrays. The equations are `mrac_control.kernel.law_equations`'s, the
     functions the fast paths compile.
     """
+    refuse_removed_keywords(kwargs, "adaptive_law")
     check_system_keywords(kwargs, adaptive_law)
     B = as_matrix(B, "B")
     n, m = B.shape
@@ -244,8 +240,7 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
     if not isinstance(adapt_input, bool):
         raise TypeError(f"adapt_input: expected a bool, got "
                         f"{type(adapt_input).__name__}")
-    modification = make_modification(modification, sigma=sigma, bound=bound,
-                                     epsilon=epsilon, width=width)
+    modification = as_modification(modification)
     if modification is not None:
         modification.check_gains(np.hstack([K1_0, K2_0, W_0.T]))
     params = {"law_gain": law_error_gain(B, P, law_form),
@@ -311,7 +306,7 @@ def _law_kernel(feats, n, m, p, q, adapt_input):
             *([as_learning_rate(params["gamma_w"], "gamma_w", q)] if q
               else []))
         mod, mod_1, mod_2 = kernel_modification(
-            make_modification(params.get("modification")))
+            as_modification(params.get("modification")))
         return dict(n=n, m=m, p=p, q=q, feature=code, modification=mod,
                     mod_1=mod_1, mod_2=mod_2, adapt_input=adapt_input,
                     S=S, gamma=gamma, centers=centers, nc=nc,

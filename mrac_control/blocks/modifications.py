@@ -3,8 +3,8 @@
 The paper's law (eqs. 39, 41) is a pure integrator of the tracking error:
 with bounded disturbances or unmodelled dynamics its gains can drift
 without bound (Rohrs et al., 1985; see `mrac_control.examples.rohrs`).
-The classical cures, selectable with ``adaptive_law(...,
-modification=...)``, are written here for the stacked gain matrix
+The classical cures, given as one object, ``adaptive_law(...,
+modification=sigma_modification(0.1))``, are written here for the stacked gain matrix
 
 .. math::
 
@@ -60,18 +60,18 @@ References
    1985.
 """
 
-import inspect
 from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
 
-from .._validation import as_positive_scalar, lookup
+from .._validation import as_positive_scalar
 from ..kernel.law_equations import MODIFICATION_CODES, theta_rate
 
 __all__ = ["Modification", "SigmaModification", "EModification",
            "Projection", "DeadZone", "sigma_modification", "e_modification",
-           "projection", "dead_zone", "MODIFICATIONS", "make_modification",
+           "projection", "dead_zone", "MODIFICATIONS", "REMOVED_KEYWORDS",
+           "as_modification", "refuse_removed_keywords",
            "kernel_modification"]
 
 
@@ -337,25 +337,54 @@ def dead_zone(width):
     return DeadZone(as_positive_scalar(width, "width", allow_zero=True))
 
 
-#: Modification factories by name; their arguments are the parameters.
+#: Modification factories by name (the names of `MODIFICATION_CODES`).
 MODIFICATIONS = {"sigma": sigma_modification, "e": e_modification,
                  "projection": projection, "deadzone": dead_zone}
 
+#: What to pass in place of the modification keywords the law no longer
+#: takes: a modification is given as one object.
+REMOVED_KEYWORDS = {
+    "sigma": "modification=mc.sigma_modification(sigma) (or "
+             "mc.e_modification(sigma))",
+    "bound": "modification=mc.projection(bound)",
+    "epsilon": "modification=mc.projection(bound, epsilon)",
+    "width": "modification=mc.dead_zone(width)",
+}
 
-def make_modification(modification=None, **params):
-    """Resolve a modification given by name, object or None.
+
+def refuse_removed_keywords(keywords, owner):
+    """Raise `TypeError` for a keyword of `REMOVED_KEYWORDS`.
 
     Parameters
     ----------
-    modification : None, str or Modification
-        None (the paper's law), a key of `MODIFICATIONS` (``'sigma'``,
-        ``'e'``, ``'projection'``, ``'deadzone'``), or an object made by
+    keywords : iterable of str
+        The keywords a caller passed.
+    owner : str
+        The function (or option dict) they were passed to.
+
+    Raises
+    ------
+    TypeError
+        Naming the first removed keyword and what to pass instead.
+    """
+    for key in keywords:
+        if key in REMOVED_KEYWORDS:
+            raise TypeError(f"{key}: not a keyword of {owner}; a "
+                            f"modification is one object, pass "
+                            f"{REMOVED_KEYWORDS[key]}")
+
+
+def as_modification(modification, name="modification"):
+    """Return a modification checked: None or a `Modification` object.
+
+    Parameters
+    ----------
+    modification : None or Modification
+        None (the paper's law), or an object made by
         `sigma_modification`, `e_modification`, `projection` or
         `dead_zone`.
-    **params
-        The parameters of a modification given by name (``sigma``,
-        ``bound``, ``epsilon``, ``width``); entries that are None are
-        ignored.
+    name : str, optional
+        The argument name the message starts with.
 
     Returns
     -------
@@ -363,38 +392,23 @@ def make_modification(modification=None, **params):
 
     Raises
     ------
-    ValueError
-        For an unknown name, a parameter the modification does not
-        have, a missing required parameter, or a parameter given with an
-        object or without a modification.
     TypeError
-        If `modification` has another type.
+        If `modification` is a name (the message says which factory to
+        call) or has another type.
     """
-    given = {key: value for key, value in params.items() if value is not None}
     if modification is None or isinstance(modification, Modification):
-        if given:
-            key = sorted(given)[0]
-            what = ("without a modification" if modification is None else
-                    "with a Modification object (set it there)")
-            raise ValueError(f"{key}: given {what}; pass "
-                             f"modification='sigma', 'e', 'projection' or "
-                             f"'deadzone'")
         return modification
-    if not isinstance(modification, str):
-        raise TypeError(f"modification: expected None, a name or a "
-                        f"Modification, got {type(modification).__name__}")
-    factory = lookup(MODIFICATIONS, modification, "modification")
-    names = inspect.signature(factory).parameters
-    for key in sorted(given):
-        if key not in names:
-            raise ValueError(f"{key}: not a parameter of the "
-                             f"{modification!r} modification (its "
-                             f"parameters: {', '.join(names)})")
-    for key, arg in names.items():
-        if arg.default is inspect.Parameter.empty and key not in given:
-            raise ValueError(f"{key}: required by the {modification!r} "
-                             f"modification")
-    return factory(**given)
+    if isinstance(modification, str):
+        factory = MODIFICATIONS.get(modification)
+        hint = (f"mc.{factory.__name__}(...)" if factory is not None else
+                "one of " + ", ".join(f"mc.{f.__name__}(...)"
+                                      for f in MODIFICATIONS.values()))
+        raise TypeError(f"{name}: a modification is an object with its "
+                        f"parameters, not the name {modification!r}; pass "
+                        f"{hint}")
+    raise TypeError(f"{name}: expected None or a Modification (e.g. "
+                    f"mc.sigma_modification(0.1)), got "
+                    f"{type(modification).__name__}")
 
 
 def kernel_modification(modification):

@@ -135,13 +135,13 @@ def rohrs_law(modification=None, *, initial_gains=ROHRS_INITIAL_GAINS,
 
     Parameters
     ----------
-    modification : None, str or Modification, optional
-        Robust modification, see `adaptive_law`.
+    modification : None or Modification, optional
+        Robust modification, see `adaptive_law` (e.g.
+        ``mc.sigma_modification(0.2)``).
     initial_gains : (float, float), optional
         :math:`(k_y(0), k_r(0))`; default (-0.65, 1.14).
     **options
-        Further keywords of `adaptive_law` (``sigma``, ``bound``,
-        ``epsilon``, ``width``, ``gamma_x``, ``gamma_r``).
+        Further keywords of `adaptive_law` (``gamma_x``, ``gamma_r``).
 
     Returns
     -------
@@ -211,13 +211,12 @@ def rohrs_loop(modification=None, *, reference=None, **options):
 
     Parameters
     ----------
-    modification : None, str or Modification, optional
+    modification : None or Modification, optional
         Robust modification of the law, see `adaptive_law`.
     reference : callable, optional
         The reference r(t); default `rohrs_reference`.
     **options
-        Passed on to `rohrs_law` (modification parameters,
-        ``initial_gains``, learning rates).
+        Passed on to `rohrs_law` (``initial_gains``, learning rates).
 
     Returns
     -------
@@ -246,8 +245,8 @@ def simulate_rohrs(horizon=100.0, modification=None, *, output_spacing=0.02,
     ----------
     horizon : float, optional
         Horizon in seconds (default 100).
-    modification : None, str or Modification, optional
-        See `adaptive_law`; e.g. ``'sigma'`` with ``sigma=0.2``.
+    modification : None or Modification, optional
+        See `adaptive_law`; e.g. ``mc.sigma_modification(0.2)``.
     output_spacing : float, optional
         Output spacing (default 0.02 s, about 20 samples per period of
         the 16.1 rad/s component of r).
@@ -272,7 +271,7 @@ def simulate_rohrs(horizon=100.0, modification=None, *, output_spacing=0.02,
         (the divergence time agrees with rtol = 1e-6 to 0.05 s, see the
         tests).
     **options
-        Modification parameters and other `rohrs_law` keywords.
+        Other `rohrs_law` keywords (``initial_gains``, learning rates).
 
     Returns
     -------

@@ -197,7 +197,7 @@ def create_mrac_iosystem(plant, refmodel, Q=None, *, B=None, K1_0=None,
         reference model and the law need distinct names.
     law_options : dict, optional
         Further keywords of `adaptive_law`, e.g. a robust modification
-        ``{'modification': 'e', 'sigma': 0.5}``.
+        ``{'modification': mc.e_modification(0.5)}``.
     state_signals : list of str, optional
         The plant's outputs that are its states x[0..n-1], in order, e.g.
         ``['y[0]', 'y[1]']`` for ``ct.ss(A, B, np.eye(2), 0)`` with

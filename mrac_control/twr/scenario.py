@@ -11,7 +11,7 @@ import numpy as np
 from .._validation import (as_learning_rate, as_matrix, as_positive_scalar,
                            as_vector, lookup)
 from ..blocks.law import adaptive_law
-from ..blocks.modifications import make_modification
+from ..blocks.modifications import REMOVED_KEYWORDS, as_modification
 from ..blocks.refmodel import lyapunov_matrix
 from .models.posture import body_frame_error
 from .models.cascade import DynamicRobot
@@ -48,8 +48,8 @@ def check_law_options(options, name="law_options"):
     Parameters
     ----------
     options : dict or None
-        Keyword arguments such as ``{'modification': 'sigma',
-        'sigma': 0.1}``.
+        Keyword arguments such as ``{'modification':
+        mc.sigma_modification(0.1)}``.
     name : str, optional
         Name of the argument, for messages.
 
@@ -61,11 +61,13 @@ def check_law_options(options, name="law_options"):
     Raises
     ------
     TypeError
-        If `options` is not a dict with string keys.
+        If `options` is not a dict with string keys, the modification
+        is not None or a `Modification` object, or a key is a
+        modification parameter the law no longer takes (``sigma``,
+        ``bound``, ``epsilon``, ``width``).
     ValueError
-        If a key is not a keyword-only parameter of `adaptive_law`, is
-        one the caller sets itself (initial gains, learning rates), or
-        the modification and its parameters do not fit together.
+        If a key is not a keyword-only parameter of `adaptive_law`, or
+        is one the caller sets itself (initial gains, learning rates).
     """
     if options is None:
         return {}
@@ -77,6 +79,11 @@ def check_law_options(options, name="law_options"):
                if arg.kind is inspect.Parameter.KEYWORD_ONLY
                and key not in SCENARIO_LAW_FIELDS]
     for key in options:
+        if key in REMOVED_KEYWORDS:
+            raise TypeError(f"{name}: {key!r} is not a keyword of "
+                            f"adaptive_law; a modification is one object, "
+                            f"pass {REMOVED_KEYWORDS[key]} (the key "
+                            f"'modification')")
         if key in SCENARIO_LAW_FIELDS:
             raise ValueError(f"{name}: {key!r} is set by its own field, not "
                              f"here")
@@ -87,9 +94,7 @@ def check_law_options(options, name="law_options"):
         if key not in allowed:
             raise ValueError(f"{name}: unknown option {key!r}; options are "
                              f"{allowed}")
-    make_modification(options.get("modification"),
-                      **{key: options.get(key)
-                         for key in ("sigma", "bound", "epsilon", "width")})
+    as_modification(options.get("modification"), f"{name}['modification']")
     return dict(options)
 
 #: Most output time points horizon / output_spacing of a scenario (see
@@ -136,7 +141,7 @@ class Scenario:
         Learning rates; None is the identity (the paper's law).
     law_options : dict
         Further keywords of `mrac_control.adaptive_law`, e.g. a robust
-        modification: ``{'modification': 'sigma', 'sigma': 0.1}``.
+        modification: ``{'modification': mc.sigma_modification(0.1)}``.
         Empty (default): the paper's law.
     horizon : float
         Length of the simulated time (s).

@@ -154,7 +154,7 @@ def test_trapezoidal_law_is_the_tustin_integrator_of_the_rate():
 
 def test_sampled_sigma_modification_follows_its_formula():
     sigma = 0.7
-    law = mc.adaptive_law(B, P, modification="sigma", sigma=sigma, dt=TS)
+    law = mc.adaptive_law(B, P, modification=mc.sigma_modification(sigma), dt=TS)
     rng = np.random.default_rng(3)
     K1, K2 = rng.normal(size=(2, 3)), rng.normal(size=(2, 3))
     x, xm, r = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)

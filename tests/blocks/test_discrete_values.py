@@ -33,7 +33,7 @@ def _case(seed):
 
 
 def test_trapezoidal_rule_with_a_gain_dependent_rate():
-    law = mc.adaptive_law(B, P, modification="sigma", sigma=SIGMA, dt=TS,
+    law = mc.adaptive_law(B, P, modification=mc.sigma_modification(SIGMA), dt=TS,
                           discretization="trapezoidal")
     assert mc.block_info(law)["sampling"] == {"dt": TS, "rule": "trapezoidal"}
     Z1, Z2, x, xm, r = _case(4)
@@ -58,7 +58,7 @@ def test_trapezoidal_rule_with_a_gain_dependent_rate():
 
 
 def test_euler_is_the_default_rule_and_keeps_the_laws_signals():
-    cont = mc.adaptive_law(B, P, modification="sigma", sigma=SIGMA)
+    cont = mc.adaptive_law(B, P, modification=mc.sigma_modification(SIGMA))
     law = mc.discretize_law(cont, TS)
     assert mc.block_info(law)["sampling"] == {"dt": TS, "rule": "euler"}
     assert law.dt == TS and law.name == cont.name

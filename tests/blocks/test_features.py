@@ -121,7 +121,7 @@ def test_sigma_modification_leaks_W_like_the_other_gains(rng):
     n, m, p, sigma = 2, 1, 1, 0.3
     B, P = rng.normal(size=(n, m)), spd(rng, n)
     law = mc.adaptive_law(B, P, K2_0=[[0.0]], features="states", gamma_w=2.0,
-                          modification="sigma", sigma=sigma)
+                          modification=mc.sigma_modification(sigma))
     K1, K2, W = rng.normal(size=(m, n)), rng.normal(size=(m, p)), rng.normal(size=(n, m))
     x, xm, r = rng.normal(size=n), rng.normal(size=n), rng.normal(size=p)
     dot, _, _ = by_formula(B, P, K1, K2, W, x, xm, r, x, np.eye(n), np.eye(p), 2 * np.eye(n))

@@ -56,7 +56,7 @@ def test_sigma_modification_matches_formula(rng, n, m, p):
     B, P, gx, gr = random_problem(rng, n, m, p)
     sigma = 0.37
     law = mc.adaptive_law(B, P, K2_0=np.zeros((m, p)), gamma_x=gx,
-                          gamma_r=gr, modification="sigma", sigma=sigma)
+                          gamma_r=gr, modification=mc.sigma_modification(sigma))
     for _ in range(5):
         K1, K2, x, xm, r = random_point(rng, n, m, p)
         d1, d2, _ = plain_rate(B, P, gx, gr, K1, K2, x, xm, r)
@@ -70,7 +70,7 @@ def test_e_modification_matches_formula(rng, n, m, p):
     B, P, gx, gr = random_problem(rng, n, m, p)
     sigma = 0.8
     law = mc.adaptive_law(B, P, K2_0=np.zeros((m, p)), gamma_x=gx,
-                          gamma_r=gr, modification="e", sigma=sigma)
+                          gamma_r=gr, modification=mc.e_modification(sigma))
     for _ in range(5):
         K1, K2, x, xm, r = random_point(rng, n, m, p)
         d1, d2, s = plain_rate(B, P, gx, gr, K1, K2, x, xm, r)
@@ -89,8 +89,7 @@ def test_dead_zone_matches_formula_inside_and_outside(rng, n, m, p):
         d1, d2, _ = plain_rate(B, P, gx, gr, K1, K2, x, xm, r)
         for width in (0.5 * size, 2.0 * size):
             law = mc.adaptive_law(B, P, K2_0=np.zeros((m, p)), gamma_x=gx,
-                                  gamma_r=gr, modification="deadzone",
-                                  width=width)
+                                  gamma_r=gr, modification=mc.dead_zone(width))
             got1, got2 = law_rate(law, K1, K2, x, xm, r)
             mu = 0.0 if size <= width else 1.0 - width / size
             np.testing.assert_allclose(got1, mu * d1, atol=1e-12)
@@ -120,8 +119,7 @@ def test_projection_matches_formula_in_all_three_regions(rng, n, m, p):
     bound, eps = 2.0, 0.3
     inner = bound / np.sqrt(1 + eps)
     law = mc.adaptive_law(B, P, K1_0=np.zeros((m, n)), K2_0=np.zeros((m, p)),
-                          gamma_x=gx, gamma_r=gr, modification="projection",
-                          bound=bound, epsilon=eps)
+                          gamma_x=gx, gamma_r=gr, modification=mc.projection(bound, eps))
     regions = set()
     for _ in range(30):
         K1, K2, x, xm, r = random_point(rng, n, m, p)
@@ -152,8 +150,7 @@ def test_projection_is_tangent_on_the_bound_and_keeps_lyapunov_term(rng):
     G = scipy.linalg.block_diag(gx, gr)
     bound = 3.0
     law = mc.adaptive_law(B, P, K1_0=np.zeros((m, n)), K2_0=np.zeros((m, p)),
-                          gamma_x=gx, gamma_r=gr, modification="projection",
-                          bound=bound)
+                          gamma_x=gx, gamma_r=gr, modification=mc.projection(bound))
     outward = 0
     for _ in range(40):
         K1, K2, x, xm, r = random_point(rng, n, m, p)
@@ -178,8 +175,7 @@ def test_modification_off_is_the_paper_law(rng):
     n, m, p = 3, 2, 3
     B, P, gx, gr = random_problem(rng, n, m, p)
     plain = mc.adaptive_law(B, P, gamma_x=gx, gamma_r=gr)
-    off = mc.adaptive_law(B, P, gamma_x=gx, gamma_r=gr, modification=None,
-                          sigma=None, bound=None, epsilon=None, width=None)
+    off = mc.adaptive_law(B, P, gamma_x=gx, gamma_r=gr, modification=None)
     assert plain.params["modification"] is None and off.params["modification"] is None
     BpP = np.linalg.solve(B.T @ B, B.T) @ P
     for _ in range(10):
@@ -199,16 +195,16 @@ def test_modification_off_is_the_paper_law(rng):
                               plain.output(0.0, gains, signals))
 
 
-@pytest.mark.parametrize("modification, params", [
-    ("sigma", {"sigma": 0.0}), ("e", {"sigma": 0.0}),
-    ("deadzone", {"width": 0.0}), ("projection", {"bound": 1e6})])
-def test_degenerate_parameters_give_the_plain_law(rng, modification, params):
+@pytest.mark.parametrize("modification", [
+    mods.sigma_modification(0.0), mods.e_modification(0.0),
+    mods.dead_zone(0.0), mods.projection(1e6)])
+def test_degenerate_parameters_give_the_plain_law(rng, modification):
     n, m, p = 3, 2, 2
     B, P, gx, gr = random_problem(rng, n, m, p)
     plain = mc.adaptive_law(B, P, K2_0=np.zeros((m, p)), gamma_x=gx,
                             gamma_r=gr)
     law = mc.adaptive_law(B, P, K2_0=np.zeros((m, p)), gamma_x=gx,
-                          gamma_r=gr, modification=modification, **params)
+                          gamma_r=gr, modification=modification)
     for _ in range(5):
         K1, K2, x, xm, r = random_point(rng, n, m, p)
         for a, b in zip(law_rate(law, K1, K2, x, xm, r),
@@ -216,14 +212,31 @@ def test_degenerate_parameters_give_the_plain_law(rng, modification, params):
             np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
 
 
-def test_object_and_name_forms_agree(rng):
-    B, P, gx, gr = random_problem(rng, 2, 1, 1)
-    by_name = mc.adaptive_law(B, P, K2_0=[[0.0]], modification="projection",
-                              bound=4.0, epsilon=0.2)
-    by_object = mc.adaptive_law(B, P, K2_0=[[0.0]],
-                                modification=mods.projection(4.0, 0.2))
-    assert by_name.params["modification"] == by_object.params["modification"]
-    assert by_name.params["modification"].params == {"bound": 4.0, "epsilon": 0.2}
+def test_a_modification_is_one_object():
+    B, P = np.eye(2), np.eye(2)
+    law = mc.adaptive_law(B, P, K2_0=[[0.0], [0.0]],
+                          modification=mc.projection(4.0, 0.2))
+    assert law.params["modification"] == mods.Projection(4.0, 0.2)
+    assert law.params["modification"].params == {"bound": 4.0, "epsilon": 0.2}
+    # a name alone has no parameters: refused, saying which factory to call
+    with pytest.raises(TypeError, match=r"^modification: .*not the name "
+                       r"'deadzone'; pass mc\.dead_zone\(\.\.\.\)"):
+        mc.adaptive_law(B, P, modification="deadzone")
+
+
+@pytest.mark.parametrize("key, value, instead", [
+    ("sigma", 0.1, r"mc\.sigma_modification\(sigma\) \(or mc\.e_modification"),
+    ("bound", 5.0, r"mc\.projection\(bound\)"),
+    ("epsilon", 0.1, r"mc\.projection\(bound, epsilon\)"),
+    ("width", 0.2, r"mc\.dead_zone\(width\)"),
+    ("sigma", None, r"mc\.sigma_modification")])
+def test_a_removed_keyword_says_what_to_pass(key, value, instead):
+    with pytest.raises(TypeError, match=rf"^{key}: not a keyword of "
+                       rf"adaptive_law; .*pass modification={instead}"):
+        mc.adaptive_law(np.eye(2), np.eye(2), **{key: value})
+    with pytest.raises(TypeError, match=rf"^law_options: '{key}' is not a "
+                       rf"keyword of adaptive_law; .*{instead}"):
+        twr.paper_scenario().replace(law_options={key: value})
 
 
 def law_alone_response(law, x, xm, r, horizon, K1_0, K2_0):
@@ -244,7 +257,7 @@ def test_sigma_gains_follow_the_closed_form_solution(rng):
     K1_0, K2_0, x, xm, r = random_point(rng, n, m, p)
     sigma = 0.7
     law = mc.adaptive_law(B, P, K1_0=K1_0, K2_0=K2_0, gamma_x=gx,
-                          gamma_r=gr, modification="sigma", sigma=sigma)
+                          gamma_r=gr, modification=mc.sigma_modification(sigma))
     t, resp = law_alone_response(law, x, xm, r, 5.0, K1_0, K2_0)
     s = np.linalg.solve(B.T @ B, B.T @ P @ (x - xm))
     for k in (50, 120, 200):
@@ -264,7 +277,7 @@ def test_projection_stops_at_the_bound_and_aligns_with_the_update():
     x, xm, r = np.array([1.0, 0.5]), np.array([0.0, 0.0]), np.array([0.3])
     bound = 2.0
     law = mc.adaptive_law(B, P, K1_0=np.zeros((2, 2)), K2_0=np.zeros((2, 1)),
-                          modification="projection", bound=bound)
+                          modification=mc.projection(bound))
     t, resp = law_alone_response(law, x, xm, r, 20.0, np.zeros((2, 2)),
                                  np.zeros((2, 1)))
     K1, K2 = mc.unpack_gains(resp.states, 2, 2, 1)
@@ -284,11 +297,11 @@ def test_e_modification_and_dead_zone_freeze_gains_without_error(rng):
     n, m, p = 2, 1, 1
     B, P, gx, gr = random_problem(rng, n, m, p)
     K1_0, K2_0, x, _, r = random_point(rng, n, m, p)
-    for modification, params, xm in [
-            ("e", {"sigma": 2.0}, x),
-            ("deadzone", {"width": 1.0}, x + 0.5 / np.sqrt(n))]:
+    for modification, xm in [
+            (mods.e_modification(2.0), x),
+            (mods.dead_zone(1.0), x + 0.5 / np.sqrt(n))]:
         law = mc.adaptive_law(B, P, K1_0=K1_0, K2_0=K2_0, gamma_x=gx,
-                              gamma_r=gr, modification=modification, **params)
+                              gamma_r=gr, modification=modification)
         _, resp = law_alone_response(law, x, xm, r, 3.0, K1_0, K2_0)
         np.testing.assert_allclose(resp.states[:, -1], resp.states[:, 0],
                                    atol=1e-12)
@@ -296,7 +309,7 @@ def test_e_modification_and_dead_zone_freeze_gains_without_error(rng):
 
 def test_scenario_law_options_reach_the_twr_law():
     scenario = twr.paper_scenario().replace(
-        law_options={"modification": "sigma", "sigma": 0.5}, horizon=0.5)
+        law_options={"modification": mc.sigma_modification(0.5)}, horizon=0.5)
     blocks = twr.controller_blocks("mrac", scenario).blocks
     assert blocks[0].params["modification"] == mods.sigma_modification(0.5)
     # sigma-mod on the TWR: the gain derivative gains -sigma K1 Gx
@@ -325,7 +338,7 @@ def test_create_mrac_iosystem_and_simulate_linear_pass_law_options():
                   outputs=["x[0]", "x[1]"], name="plant")
     refmodel = mc.reference_model(-np.eye(2), np.eye(2))
     law, loop = mc.create_mrac_iosystem(
-        plant, refmodel, law_options={"modification": "e", "sigma": 0.4})
+        plant, refmodel, law_options={"modification": mc.e_modification(0.4)})
     assert law.params["modification"] == mods.e_modification(0.4)
     K1, K2 = np.array([[1.0, 0.2], [0.0, 1.0]]), np.eye(2)
     x, xm, r = np.array([0.3, -0.2]), np.array([0.1, 0.1]), np.array([1.0, 0.0])
@@ -335,7 +348,7 @@ def test_create_mrac_iosystem_and_simulate_linear_pass_law_options():
     np.testing.assert_allclose(got1, np.outer(s, x) - leak * K1, atol=1e-12)
     np.testing.assert_allclose(got2, -np.outer(s, r) - leak * K2, atol=1e-12)
     scenario = twr.paper_scenario().replace(
-        law_options={"modification": "sigma", "sigma": 1.0})
+        law_options={"modification": mc.sigma_modification(1.0)})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         modified = twr.simulate_linear(scenario, horizon=1.0)

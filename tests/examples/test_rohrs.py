@@ -88,9 +88,10 @@ def test_divergence_time_does_not_depend_on_the_tolerance():
                                                   abs=0.05)
 
 
-@pytest.mark.parametrize("modification, sigma", [("sigma", 0.2), ("e", 1.0)])
-def test_sigma_and_e_modification_stay_bounded_over_100_s(modification, sigma):
-    response = simulate_rohrs(100.0, modification, sigma=sigma, **FAST)
+@pytest.mark.parametrize("modification", [mc.sigma_modification(0.2),
+                                          mc.e_modification(1.0)])
+def test_sigma_and_e_modification_stay_bounded_over_100_s(modification):
+    response = simulate_rohrs(100.0, modification, **FAST)
     assert not response.diverged and response.time[-1] == 100.0
     ky, kr = rohrs_gains(response)
     y = response.outputs[0]
@@ -106,13 +107,13 @@ def test_sigma_and_e_modification_stay_bounded_over_100_s(modification, sigma):
 
 
 def test_sigma_too_small_does_not_prevent_the_burst():
-    response = simulate_rohrs(60.0, "sigma", sigma=0.05, guards=FLAG, **FAST)
+    response = simulate_rohrs(60.0, mc.sigma_modification(0.05), guards=FLAG, **FAST)
     assert response.diverged and response.divergence.time > 25.0
 
 
 def test_projection_keeps_gains_in_the_bound_at_every_sample():
     bound = 5.0
-    response = simulate_rohrs(100.0, "projection", bound=bound, **FAST)
+    response = simulate_rohrs(100.0, mc.projection(bound), **FAST)
     ky, kr = rohrs_gains(response)
     norm = np.hypot(ky, kr)
     assert norm.max() <= bound * (1 + 1e-6)
@@ -122,7 +123,7 @@ def test_projection_keeps_gains_in_the_bound_at_every_sample():
 
 def test_projection_beyond_the_stability_limit_bounds_gains_not_output():
     bound = 25.0
-    response = simulate_rohrs(60.0, "projection", bound=bound, guards=FLAG,
+    response = simulate_rohrs(60.0, mc.projection(bound), guards=FLAG,
                               **FAST)
     ky, kr = rohrs_gains(response)
     # exact arithmetic keeps the norm <= bound; with |y| near 100 the
@@ -135,7 +136,7 @@ def test_projection_beyond_the_stability_limit_bounds_gains_not_output():
 
 def test_wide_dead_zone_switches_adaptation_off():
     # |e| never reaches 0.7 here, so the gains never move
-    response = simulate_rohrs(30.0, "deadzone", width=0.7, **FAST)
+    response = simulate_rohrs(30.0, mc.dead_zone(0.7), **FAST)
     ky, kr = rohrs_gains(response)
     np.testing.assert_allclose(ky, -0.65, atol=1e-12)
     np.testing.assert_allclose(kr, 1.14, atol=1e-12)

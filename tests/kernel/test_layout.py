@@ -241,7 +241,7 @@ def test_every_kernel_of_the_examples_declares_its_layout():
     from mrac_control.examples import benchmarks, _sources
     loops = [examples.wing_rock_loop(features)[0]
              for features in (True, False, mc.shl(4))]
-    loops += [examples.rohrs_loop()[0], examples.rohrs_loop("sigma", sigma=0.1)[0],
+    loops += [examples.rohrs_loop()[0], examples.rohrs_loop(mc.sigma_modification(0.1))[0],
               benchmarks._l1_plant(),
               _sources.sine_source([[1.0]], [[2.0]], square=True),
               _sources.step_source(1.0, [0.0, 1.0]),

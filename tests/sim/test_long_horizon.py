@@ -15,6 +15,7 @@ modifications are for.
 import numpy as np
 import pytest
 
+import mrac_control as mc
 from mrac_control import gain_trajectories
 from mrac_control.twr.metrics import tracking_error_stats
 from mrac_control.twr import RobotOptions, paper_scenario, simulate
@@ -57,7 +58,7 @@ def test_without_modification_the_gain_drifts(unmodified):
 
 def test_with_sigma_modification_the_gains_stay_bounded(unmodified):
     sigma, noise = 0.05, NOISE.noise_std[0]
-    resp, K1 = run(law_options={"modification": "sigma", "sigma": sigma})
+    resp, K1 = run(law_options={"modification": mc.sigma_modification(sigma)})
     _, K1_plain = unmodified
     half = resp.time >= T / 2
     assert np.all(np.isfinite(K1))

@@ -32,7 +32,7 @@ CASES = {
     "wing-rock-shl": lambda: examples.wing_rock(horizon=10.0, features=mc.shl(4),
                                                 **TIGHT),
     "wing-rock-projection": lambda: examples.wing_rock(
-        horizon=10.0, modification="projection", bound=5.0, **TIGHT),
+        horizon=10.0, modification=mc.projection(5.0), **TIGHT),
     "indirect": lambda: examples.mass_spring_damper(horizon=10.0),
     "mit": lambda: examples.astrom_mit(1.0, horizon=20.0, **TIGHT),
     "lyapunov-rule": lambda: examples.astrom_lyapunov(1.0, horizon=20.0, **TIGHT),
