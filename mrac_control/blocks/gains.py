@@ -9,6 +9,12 @@ start when it is built (``gains=`` and ``initial_state=`` of
 is not a parameter (``info=``); `gain_layout`, `initial_state` and
 `block_info` read the declarations, of a block or of a loop block by
 block. Declared there, not set as attributes, they survive copies.
+
+A law whose gains are matrices declares their shapes too, in the order
+of its gain states (``info={'gain_matrices': (('K1', m, n), ('K2', m,
+p))}``, as `mrac_control.adaptive_law` does); `gain_blocks` reads them,
+and `gain_trajectories` finds K1 and K2 through them, whatever the
+states are named.
 """
 
 import re
@@ -19,7 +25,7 @@ import numpy as np
 from .._validation import as_vector
 
 __all__ = ["gain_labels", "pack_gains", "unpack_gains", "gain_trajectories",
-           "gain_layout", "initial_state", "block_info"]
+           "gain_layout", "gain_blocks", "initial_state", "block_info"]
 
 
 def gain_layout(sys):
@@ -60,6 +66,67 @@ def gain_layout(sys):
     if declared is None or len(declared) != sys.nstates:
         return np.zeros(sys.nstates, dtype=bool)
     return np.array(declared, dtype=bool)
+
+
+def gain_blocks(sys):
+    """Return the gain matrices each block of a system declares.
+
+    A block declares which of its states are gains (``gains=`` of
+    `mrac_control.kernel.kernel_system`, see `gain_layout`) and, for a
+    law whose gains are matrices, their names and shapes in the order of
+    those states (the entry ``gain_matrices`` of its `block_info`, e.g.
+    ``(('K1', m, n), ('K2', m, p))``, each row-major). Names of the
+    states play no part.
+
+    Parameters
+    ----------
+    sys : control.InputOutputSystem
+        A block or an interconnected system (searched block by block,
+        nested ones too).
+
+    Returns
+    -------
+    dict
+        Block to ``{matrix name: (state labels, shape)}``, the labels
+        as they appear in ``sys.state_labels``, row-major. A block is
+        named by its place in `sys`: its name, prefixed by the names of
+        the systems it is nested in and ``'_'`` (python-control's prefix
+        of its states). Blocks that declare no gain matrices (or whose
+        declaration does not fit their gain states) are left out.
+
+    Examples
+    --------
+    >>> from mrac_control.blocks.gains import gain_blocks
+    >>> law = mc.adaptive_law([[0.0], [1.0]], np.eye(2), K2_0=[[1.0]])
+    >>> {name: shape for name, (_, shape) in gain_blocks(law)["mrac"].items()}
+    {'K1': (1, 2), 'K2': (1, 1)}
+    """
+    if not isinstance(sys, ct.InputOutputSystem):
+        raise TypeError(f"sys: expected a control IO system, got "
+                        f"{type(sys).__name__}")
+    found = {}
+    _collect_gain_blocks(sys, None, list(sys.state_labels), found)
+    return found
+
+
+def _collect_gain_blocks(sys, path, labels, found):
+    """Add the declared gain matrices of `sys` (states `labels`)."""
+    if isinstance(sys, ct.InterconnectedSystem):
+        for block, start in zip(sys.syslist, sys.state_offset):
+            inner = block.name if path is None else f"{path}_{block.name}"
+            _collect_gain_blocks(block, inner,
+                                 labels[start:start + block.nstates], found)
+        return
+    rows = [label for label, flag in zip(labels, gain_layout(sys)) if flag]
+    declared = block_info(sys).get("gain_matrices") or ()
+    sizes = [int(r) * int(c) for _, r, c in declared]
+    if not declared or sum(sizes) != len(rows):
+        return
+    matrices, start = {}, 0
+    for (name, r, c), size in zip(declared, sizes):
+        matrices[name] = (tuple(rows[start:start + size]), (int(r), int(c)))
+        start += size
+    found[sys.name if path is None else path] = matrices
 
 
 def initial_state(sys, values=None):
@@ -135,8 +202,9 @@ def block_info(sys):
     """Return what a block declares about itself beyond its parameters.
 
     The entries of ``info=`` of `mrac_control.kernel.kernel_system`, the
-    factories' facts: an `adaptive_law` with concurrent learning
-    declares ``concurrent_learning`` (its settings) and
+    factories' facts: an `adaptive_law` declares ``gain_matrices``
+    (names and shapes of its gains, see `gain_blocks`), with concurrent
+    learning also ``concurrent_learning`` (its settings) and
     ``input_matrix`` (B); a sampled law (`discretize_law`) its law's
     entries and ``sampling``, ``{'dt': Ts, 'rule': rule}``; an
     `l1_adaptive_law` ``predictor_bound`` and ``reference_gain``. An
@@ -239,20 +307,91 @@ def unpack_gains(state, m, n, p):
     return K1, K2
 
 
+#: The standard names of the gains, ``<block>_K1[j,i]``: read only from
+#: a response that does not carry its system's declaration.
 _GAIN = re.compile(r"^(?:(?P<block>.+)_)?(?P<which>K[12])\[(?P<j>\d+),(?P<i>\d+)\]$")
+
+
+def response_gain_blocks(response, law=None):
+    """Return the gain matrices of a response, block by block.
+
+    From the declaration of `law` when it is a block, else from the one
+    `mrac_control.simulate` records in the response (``info['gains']``,
+    see `gain_blocks`); a response without one (e.g. of
+    `control.input_output_response`) is read by the standard names
+    ``<block>_K1[j,i]``, ``<block>_K2[j,k]``.
+
+    Parameters
+    ----------
+    response : control.TimeResponseData
+        A response with ``states`` and ``state_labels``.
+    law : str or control.InputOutputSystem, optional
+        A block: its declaration is read, its states found in the
+        response under their labels or prefixed by ``<name>_``.
+
+    Returns
+    -------
+    dict
+        As `gain_blocks`, with labels of the response's states.
+    """
+    labels = list(response.state_labels or [])
+    if isinstance(law, ct.InputOutputSystem):
+        known = set(labels)
+        found = {}
+        for block, matrices in gain_blocks(law).items():
+            for prefix in ("", f"{law.name}_"):
+                if all(prefix + lab in known for rows, _ in matrices.values()
+                       for lab in rows):
+                    found[block] = {name: (tuple(prefix + lab for lab in rows),
+                                           shape)
+                                    for name, (rows, shape) in matrices.items()}
+                    break
+        return found
+    info = getattr(response, "info", None) or {}
+    if info.get("gains") is not None:
+        return dict(info["gains"])
+    return _gains_by_name(labels)
+
+
+def _gains_by_name(labels):
+    """Gain matrices from the standard state names (see `_GAIN`)."""
+    entries = {}
+    for label in labels:
+        match = _GAIN.match(label)
+        if match:
+            entries.setdefault(match["block"], []).append(match)
+    found = {}
+    for block, matches in entries.items():
+        matrices = {}
+        for which in ("K1", "K2"):
+            own = [m for m in matches if m["which"] == which]
+            rows = 1 + max((int(m["j"]) for m in own), default=-1)
+            cols = 1 + max((int(m["i"]) for m in own), default=-1)
+            by_index = {(int(m["j"]), int(m["i"])): m.string for m in own}
+            matrices[which] = (tuple(by_index.get((j, i)) for j in range(rows)
+                                     for i in range(cols)), (rows, cols))
+        found[block] = matrices
+    return found
 
 
 def gain_trajectories(response, law=None):
     """Extract K1(t) and K2(t) from a simulation response.
 
+    The gains are the states the law declares (see `gain_blocks`),
+    whatever their names: `mrac_control.simulate` records the
+    declaration in its response. A response without it (e.g. of
+    `control.input_output_response`) is read by the standard names
+    ``K1[j,i]``, ``K2[j,k]`` (possibly prefixed with ``<block>_``),
+    unless `law` is the block itself.
+
     Parameters
     ----------
     response : control.TimeResponseData
-        A response whose states include the gains (``K1[j,i]``,
-        ``K2[j,k]``, possibly prefixed with ``<block>_``).
-    law : str, optional
-        Name of the adaptive-law block. Needed only when the response
-        holds the gains of more than one law.
+        A response whose states include the gains.
+    law : str or control.InputOutputSystem, optional
+        The adaptive-law block, by name (needed only when the response
+        holds the gains of more than one law) or itself (its
+        declaration is then read).
 
     Returns
     -------
@@ -275,15 +414,13 @@ def gain_trajectories(response, law=None):
         raise TypeError(f"response: expected a simulation response "
                         f"(control.TimeResponseData, with states and "
                         f"state_labels), got {type(response).__name__}")
-    labels = list(response.state_labels or [])
-    found = {}
-    for row, label in enumerate(labels):
-        match = _GAIN.match(label)
-        if match:
-            found.setdefault(match["block"], []).append((match, row))
+    found = {block: matrices for block, matrices in
+             response_gain_blocks(response, law).items()
+             if "K1" in matrices and "K2" in matrices}
     if not found:
-        raise ValueError("response: has no gain states named K1[j,i]/K2[j,k]")
-    if law is None:
+        raise ValueError("response: has no gain states K1, K2 (declared by "
+                         "the law, or named K1[j,i]/K2[j,k])")
+    if isinstance(law, ct.InputOutputSystem) or law is None:
         if len(found) > 1:
             raise ValueError(f"law: the response has gains of several blocks "
                              f"{sorted(map(str, found))}; name one")
@@ -291,17 +428,15 @@ def gain_trajectories(response, law=None):
     if law not in found:
         raise ValueError(f"law: no gains of a block named {law!r}; found "
                          f"{sorted(map(str, found))}")
-    entries = found[law]
     states = np.asarray(response.states)
-    size = {"K1": [0, 0], "K2": [0, 0]}
-    for match, _ in entries:
-        dims = size[match["which"]]
-        dims[0] = max(dims[0], int(match["j"]) + 1)
-        dims[1] = max(dims[1], int(match["i"]) + 1)
-    ntime = states.shape[-1]
-    K1 = np.zeros((size["K1"][0], size["K1"][1], ntime))
-    K2 = np.zeros((size["K2"][0], size["K2"][1], ntime))
-    for match, row in entries:
-        target = K1 if match["which"] == "K1" else K2
-        target[int(match["j"]), int(match["i"])] = states[row]
-    return K1, K2
+    states = states.reshape(len(response.state_labels), -1)
+    row = {label: k for k, label in enumerate(response.state_labels)}
+    out = []
+    for which in ("K1", "K2"):
+        labels, shape = found[law][which]
+        values = np.zeros((len(labels), states.shape[-1]))
+        for k, label in enumerate(labels):
+            if label is not None:
+                values[k] = states[row[label]]
+        out.append(values.reshape(shape + (states.shape[-1],)))
+    return out[0], out[1]

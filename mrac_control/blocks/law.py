@@ -191,7 +191,10 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         (then V_0 with ``shl`` features): `mrac_control.simulate` starts
         the law there (python-control starts every state at 0 unless
         ``X0`` says otherwise); `mrac_control.unpack_gains` undoes the
-        packing.
+        packing. It declares every state a gain (`mrac_control.gain_layout`)
+        and their matrices, ``K1`` (m x n), ``K2`` (m x p), then ``W``
+        and ``V`` (``block_info(law)['gain_matrices']``), so the readers
+        of the gains find them under any state names.
 
     Raises
     ------
@@ -283,8 +286,11 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
     kwargs.setdefault("states", states)
     start = np.concatenate([pack_gains(K1_0, K2_0), np.ravel(W_0)] + (
         [np.ravel(shl_initial_V(feats, n))] if shl_net else []))
-    info = (None if concurrent_learning is None else
-            {"concurrent_learning": concurrent_learning, "input_matrix": B})
+    info = {"gain_matrices": (("K1", m, n), ("K2", m, p))
+            + ((("W", q, m),) if q else ())
+            + ((("V", n + 1, feats.hidden),) if shl_net else ())}
+    if concurrent_learning is not None:
+        info.update(concurrent_learning=concurrent_learning, input_matrix=B)
     law = kernel_system(kernel, params, gains=True, initial_state=start,
                         info=info, **kwargs)
     return discretize_law(law, dt, discretization)

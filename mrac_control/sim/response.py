@@ -24,6 +24,7 @@ on each. The default tolerances are one pair for every engine,
 defaults of 1e-3 and 1e-6, so that the engines agree).
 """
 
+import functools
 from dataclasses import dataclass, replace
 from typing import Optional
 
@@ -35,9 +36,10 @@ from .._validation import as_budget, as_positive_scalar
 from .guards import (DEFAULT_MAX_STEPS, DEFAULT_MAX_WALL_TIME,
                          ON_DIVERGENCE, guarded_response)
 from ..blocks.concurrent import HistoryStack
-from ..blocks.gains import gain_layout
+from ..blocks.gains import gain_layout, response_gain_blocks
 from ..blocks.gains import initial_state as block_initial_state
 from .history import concurrent_law, concurrent_response
+from .results import SimulationResponse
 from .sampled import SampledSystem, simulate_sampled
 
 __all__ = ["simulate", "Guards", "ENGINES", "DEFAULT_RTOL", "DEFAULT_ATOL"]
@@ -160,6 +162,31 @@ def _initial_state(sys, initial_state):
     return block_initial_state(sys, initial_state)
 
 
+def _records_gains(run):
+    """Record in `run`'s response the gains its system declares.
+
+    ``info['gains']`` (see `mrac_control.blocks.gains.gain_blocks`), so that
+    `mrac_control.gain_trajectories` reads the declared states whatever
+    their names, and no undeclared state for its name.
+    """
+    @functools.wraps(run)
+    def simulate(sys, *args, **kwargs):
+        response = run(sys, *args, **kwargs)
+        block = sys.controller if isinstance(sys, SampledSystem) else sys
+        if not isinstance(response, SimulationResponse) \
+                or "gains" in response.info \
+                or not isinstance(block, ct.InputOutputSystem):
+            return response
+        gains = response_gain_blocks(response, block)
+        if not gains and block is not sys:
+            return response     # a sampled loop's controller not found
+        # recorded even when empty: no state is then read as a gain
+        return SimulationResponse.from_response(response,
+                                                extra={"gains": gains})
+    return simulate
+
+
+@_records_gains
 def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
              engine="python", guards=None, method="RK45", rtol=DEFAULT_RTOL,
              atol=DEFAULT_ATOL, max_step=None):

@@ -44,7 +44,9 @@ def test_concurrent_learning_law_declares_its_settings_and_b():
         info = mc.block_info(each)
         assert info["concurrent_learning"].size == 3
         np.testing.assert_array_equal(info["input_matrix"], B)
-    assert mc.block_info(mc.adaptive_law(B, P)) == {}
+    # without concurrent learning, the law declares its gain matrices only
+    assert mc.block_info(mc.adaptive_law(B, P)) == {
+        "gain_matrices": (("K1", 1, 2), ("K2", 1, 2))}
 
 
 def test_sampled_law_declares_its_sampling_and_keeps_the_laws_info():

@@ -5,6 +5,7 @@ import numpy as np
 from ..metrics.tracking import metrics_from_arrays
 from ...engine.runners import group_outputs
 from ..guards import wheel_limits, windup_error
+from ...blocks.gains import gain_blocks
 from ...sim.results import SimulationResponse
 
 __all__ = ["BatchResponse", "METRIC_SIGNALS"]
@@ -215,6 +216,9 @@ class BatchResponse:
     def final_gains(self, law="mrac"):
         """Return the gains K1 (N, m, n) and K2 (N, m, p) at the end.
 
+        The states the law declares as K1 and K2 (see
+        `mrac_control.blocks.gains.gain_blocks`), whatever their names.
+
         Parameters
         ----------
         law : str, optional
@@ -232,18 +236,15 @@ class BatchResponse:
         ValueError
             If some runs have no gains of the block `law`.
         """
-        labels = [lab for lab in self.groups[0].code.state_labels
-                  if lab.startswith(f"{law}_K")]
-        if not labels:
+        declared = gain_blocks(self.groups[0].code.loop).get(law, {})
+        if "K1" not in declared or "K2" not in declared:
             raise ValueError(f"controller: runs have no gains of {law!r}")
-        k1 = [lab for lab in labels if lab.startswith(f"{law}_K1")]
-        k2 = [lab for lab in labels if lab.startswith(f"{law}_K2")]
-        m = 1 + max(int(lab.split("[")[1].split(",")[0]) for lab in k1)
-        K1 = np.array([self._final(lab) for lab in k1]).T.reshape(len(self),
-                                                                  m, -1)
-        K2 = np.array([self._final(lab) for lab in k2]).T.reshape(len(self),
-                                                                  m, -1)
-        return K1, K2
+        out = []
+        for which in ("K1", "K2"):
+            labels, shape = declared[which]
+            final = np.array([self._final(lab) for lab in labels])
+            out.append(final.T.reshape((len(self),) + shape))
+        return out[0], out[1]
 
     def divergence(self, i):
         """Return the `DivergenceError` of run `i`, or None.
@@ -318,7 +319,7 @@ class BatchResponse:
             title=f"Batch run {i} ({self.controllers[i]})", return_x=True,
             scenario=self.scenarios[i], divergence=divergence,
             nfev=self.nfev[i], engine="compiled" if self.engine[i] == "numba"
-            else "generated")
+            else "generated", extra={"gains": gain_blocks(group.code.loop)})
 
     def metrics(self, band=0.05):
         """Return `metrics_from_arrays` of every run, a list of dicts.

@@ -2,30 +2,25 @@
 
 import numpy as np
 
-import re
-
-from ...blocks.gains import gain_trajectories
+from ...blocks.gains import gain_trajectories, response_gain_blocks
 from .tracking import settling_time
 from .signals import heading_error, position_error
 
 __all__ = ["tracking_summary"]
 
-#: A gain state, ``<block>_K1[j,i]``; those of blocks inside robot A (a
-#: dynamic robot's adaptive inner loop, ``robot_a_velocity_mrac_law_...``)
-#: are not the controller's.
-_GAIN = re.compile(r"^(?:(?P<block>.+)_)?K[12]\[\d+,\d+\]$")
+#: The block of robot A in a tracking loop: the gains of blocks inside
+#: it (a dynamic robot's adaptive inner loop) are not the controller's.
+_ROBOT_A = "robot_a_"
 
 
 def _controller_gains(response):
     """K1, K2 of the controller's law, or None (robot A's excluded)."""
-    laws = set()
-    for label in response.state_labels or []:
-        match = _GAIN.match(label)
-        if match and not label.startswith("robot_a_"):
-            laws.add(match["block"])
+    laws = [block for block, matrices in response_gain_blocks(response).items()
+            if "K1" in matrices and "K2" in matrices
+            and not str(block).startswith(_ROBOT_A)]
     if len(laws) != 1:
         return None
-    return gain_trajectories(response, law=laws.pop())
+    return gain_trajectories(response, law=laws[0])
 
 
 def tracking_summary(response, band=0.05):
@@ -45,10 +40,10 @@ def tracking_summary(response, band=0.05):
         wrapped), ``settling_time`` (s after which the position error
         stays under `band`, or None if it never does), ``band``,
         ``horizon``, and, when the controller has adaptive gains, ``K1``
-        and ``K2`` at the final time as nested lists. The gains of a
+        and ``K2`` at the final time as nested lists: the states its law
+        declares (see `mrac_control.gain_trajectories`). The gains of a
         block inside robot A (the adaptive inner loop of a
-        `DynamicRobot`, states ``robot_a_...K1[j,i]``) are not the
-        controller's and are not reported.
+        `DynamicRobot`) are not the controller's and are not reported.
     """
     pos = position_error(response)
     head = heading_error(response)
