@@ -1,9 +1,9 @@
-"""Naming, packing and extraction of the adaptive gains.
+"""Declarations of the adaptive gains, and their extraction.
 
-The adaptive law stores K1 (m x n) and K2 (m x p) as states named
-``K1[j,i]`` and ``K2[j,k]``, row-major. Inside an interconnected system
-python-control prefixes them with the block name, e.g. ``mrac_K1[0,0]``.
-A block declares which of its states are gains and where its states
+The adaptive law stores K1 (m x n) and K2 (m x p) as states, by default
+named ``K1[j,i]`` and ``K2[j,k]``, row-major (`gain_labels`). Inside an
+interconnected system python-control prefixes them with the block name,
+e.g. ``mrac_K1[0,0]``. A block declares which of its states are gains and where its states
 start when it is built (``gains=`` and ``initial_state=`` of
 `mrac_control.kernel.kernel_system`), and any other fact about it that
 is not a parameter (``info=``); `gain_layout`, `initial_state` and
@@ -24,8 +24,8 @@ import numpy as np
 
 from .._validation import as_vector
 
-__all__ = ["gain_labels", "pack_gains", "unpack_gains", "gain_trajectories",
-           "gain_layout", "gain_blocks", "initial_state", "block_info"]
+__all__ = ["gain_trajectories", "gain_layout", "gain_blocks",
+           "initial_state", "block_info", "response_gain_blocks"]
 
 
 def gain_layout(sys):
@@ -240,71 +240,6 @@ def block_info(sys):
                      getattr(sys, "updfcn", None)):
         info.update(getattr(function, "info", None) or {})
     return info
-
-
-def gain_labels(m, n, p):
-    """Return the state names of the gains, K1 first, row-major.
-
-    Parameters
-    ----------
-    m, n, p : int
-        Number of plant inputs, plant states and reference inputs.
-
-    Returns
-    -------
-    list of str
-        ``K1[j,i]`` (m x n) then ``K2[j,k]`` (m x p), row-major.
-    """
-    return ([f"K1[{j},{i}]" for j in range(m) for i in range(n)]
-            + [f"K2[{j},{k}]" for j in range(m) for k in range(p)])
-
-
-def pack_gains(K1, K2):
-    """Stack K1 and K2 into the law's state vector (row-major).
-
-    Parameters
-    ----------
-    K1, K2 : array_like
-        The gains, m x n and m x p.
-
-    Returns
-    -------
-    ndarray
-        The m (n + p) entries, in the order of `gain_labels`.
-    """
-    return np.concatenate([np.ravel(K1), np.ravel(K2)])
-
-
-def unpack_gains(state, m, n, p):
-    """Split the law's state vector into K1 (m x n) and K2 (m x p).
-
-    Parameters
-    ----------
-    state : array_like
-        The m (n + p) gain entries (the inverse of `pack_gains`), or an
-        array of them with further axes (e.g. time) after the first.
-    m, n, p : int
-        Number of plant inputs, plant states and reference inputs.
-
-    Returns
-    -------
-    K1 : ndarray
-        Shape (m, n) followed by the further axes of `state`.
-    K2 : ndarray
-        Shape (m, p) followed by the further axes of `state`.
-
-    Raises
-    ------
-    ValueError
-        If `state` does not have m (n + p) entries along its first axis.
-    """
-    state = np.asarray(state, dtype=float)
-    if state.shape[0] != m * (n + p):
-        raise ValueError(f"state: expected {m * (n + p)} gain entries, "
-                         f"got {state.shape[0]}")
-    K1 = state[:m * n].reshape((m, n) + state.shape[1:])
-    K2 = state[m * n:].reshape((m, p) + state.shape[1:])
-    return K1, K2
 
 
 #: The standard names of the gains, ``<block>_K1[j,i]``: read only from

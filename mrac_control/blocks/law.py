@@ -8,7 +8,7 @@ from .._validation import (as_learning_rate, as_matrix, as_square_matrix,
                           check_system_keywords)
 from .concurrent import check_concurrent, concurrent_kernel
 from .features import resolve_features
-from .gains import gain_labels, pack_gains
+from .gain_packing import gain_labels, pack_gains
 from ..kernel.kernel import Kernel, kernel_system
 from ..kernel.law_equations import LAW_LAYOUT, law_output, law_update
 from .discrete import discretize_law
