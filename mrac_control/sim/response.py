@@ -260,7 +260,10 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
         With the system's labels; its ``engine``, ``diverged`` and
         ``divergence``, and the engine's counts (``steps`` on
         ``'python'``, ``nfev`` on the generated engines); for a
-        concurrent-learning law its ``history``, the final stack. A
+        concurrent-learning law its ``history``, the final stack; its
+        ``info['gains']`` the gain matrices the system's blocks declare
+        (`mrac_control.blocks.gains.gain_blocks`), which
+        `mrac_control.gain_trajectories` reads. A
         sampled loop's: outputs = plant outputs (continuous) then
         controller outputs (held); states = plant states then controller
         states (held); inputs = the exogenous inputs; its ``samples`` a
