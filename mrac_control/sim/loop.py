@@ -6,6 +6,7 @@ import numpy as np
 from .._validation import (as_matrix, check_keywords, keywords_of,
                           refuse_timebase)
 from ..blocks.law import adaptive_law
+from ..blocks.modifications import refuse_removed_keywords
 from ..design.matching import check_matching
 from ..blocks.refmodel import lyapunov_matrix
 
@@ -141,6 +142,7 @@ def _check_loop_keywords(kwargs, law_options, refmodel):
     if not isinstance(law_options, dict):
         raise TypeError(f"law_options: expected a dict, got "
                         f"{type(law_options).__name__}")
+    refuse_removed_keywords(law_options, "adaptive_law (in law_options)")
     allowed = keywords_of(adaptive_law, exclude=_LAW_SET_HERE) + ["params"]
     check_keywords(law_options, [k for k in allowed if k not in (
         "name", "inputs", "outputs")], "law_options of create_mrac_iosystem")

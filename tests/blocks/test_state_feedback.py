@@ -123,7 +123,11 @@ def test_inputs_and_outputs_are_passed_on_to_interconnect():
     (named_motor(), {"dt": 0.01}, ValueError,
      r"^dt: create_mrac_iosystem is a continuous-time model"),
     (named_motor(), {"law_options": {"sigmaa": 1.0}}, TypeError,
-     r"^sigmaa: unknown keyword of law_options.*did you mean sigma"),
+     r"^sigmaa: unknown keyword of law_options.*known keywords are .*"
+     r"modification"),
+    (named_motor(), {"law_options": {"sigma": 1.0}}, TypeError,
+     r"^sigma: not a keyword of adaptive_law \(in law_options\); a "
+     r"modification is one object, pass modification=mc.sigma_modification"),
     (named_motor(), {"law_name": 3}, TypeError, r"^law_name: expected"),
 ])
 def test_bad_plants_and_keywords_are_refused(plant, kwargs, error, message):
