@@ -1,14 +1,15 @@
 """Declarations of the adaptive gains, and their extraction.
 
 The adaptive law stores K1 (m x n) and K2 (m x p) as states, by default
-named ``K1[j,i]`` and ``K2[j,k]``, row-major (`gain_labels`). Inside an
-interconnected system python-control prefixes them with the block name,
-e.g. ``mrac_K1[0,0]``. A block declares which of its states are gains and where its states
-start when it is built (``gains=`` and ``initial_state=`` of
-`mrac_control.kernel.kernel_system`), and any other fact about it that
-is not a parameter (``info=``); `gain_layout`, `initial_state` and
-`block_info` read the declarations, of a block or of a loop block by
-block. Declared there, not set as attributes, they survive copies.
+named ``K1[j,i]`` and ``K2[j,k]``, row-major (`mrac_control.gain_labels`).
+Inside an interconnected system python-control prefixes them with the
+block name, e.g. ``mrac_K1[0,0]``. A block declares which of its states
+are gains and where its states start when it is built (``gains=`` and
+``initial_state=`` of `mrac_control.kernel.kernel_system`), and any
+other fact about it that is not a parameter (``info=``); `gain_layout`,
+`initial_state` and `block_info` read the declarations, of a block or of
+a loop block by block. Declared there, not set as attributes, they
+survive copies.
 
 A law whose gains are matrices declares their shapes too, in the order
 of its gain states (``info={'gain_matrices': (('K1', m, n), ('K2', m,
