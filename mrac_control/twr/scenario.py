@@ -114,7 +114,8 @@ class Scenario:
     `ValueError`/`TypeError` naming the field at once. A field changed
     by assignment afterwards is checked by `check` (which `simulate`
     calls). Angles are in radians, lengths in metres, time in
-    seconds.
+    seconds. Each field declares in its metadata the roles it plays
+    (`FIELD_ROLES`; `scenario_fields` lists the fields of a role).
 
     Parameters
     ----------
