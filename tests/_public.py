@@ -17,9 +17,9 @@ PUBLIC_MODULES = ("mrac_control.twr.bullet",
 #: module that defines it: former package name -> defining module. The
 #: contract tests (keywords, docstrings) keep checking them there.
 MOVED = {
-    "mrac_control.gain_labels": "mrac_control.blocks.gains",
-    "mrac_control.pack_gains": "mrac_control.blocks.gains",
-    "mrac_control.unpack_gains": "mrac_control.blocks.gains",
+    "mrac_control.gain_labels": "mrac_control.blocks.gain_packing",
+    "mrac_control.pack_gains": "mrac_control.blocks.gain_packing",
+    "mrac_control.unpack_gains": "mrac_control.blocks.gain_packing",
     "mrac_control.IdealGains": "mrac_control.design.matching",
     "mrac_control.MatchedModel": "mrac_control.design.matching",
     "mrac_control.ReferenceModelReport": "mrac_control.design.report",

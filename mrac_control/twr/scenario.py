@@ -9,9 +9,9 @@ from typing import Callable, Union
 import numpy as np
 
 from .._validation import (as_learning_rate, as_matrix, as_positive_scalar,
-                           as_vector)
+                           as_vector, lookup)
 from ..blocks.law import adaptive_law
-from ..blocks.modifications import make_modification
+from ..blocks.modifications import REMOVED_KEYWORDS, as_modification
 from ..blocks.refmodel import lyapunov_matrix
 from .models.posture import body_frame_error
 from .models.cascade import DynamicRobot
@@ -20,10 +20,26 @@ from .models.limits import as_limits
 from .models.robot import RobotOptions
 
 __all__ = ["Scenario", "paper_scenario", "check_law_options",
-           "SCENARIO_LAW_FIELDS"]
+           "scenario_fields", "FIELD_ROLES", "SCENARIO_LAW_FIELDS"]
 
-#: Keywords of `adaptive_law` a Scenario sets from its own fields.
-SCENARIO_LAW_FIELDS = ("K1_0", "K2_0", "gamma_x", "gamma_r")
+#: The roles a `Scenario` field can play, each declared once in the
+#: field's metadata (``roles``) and read by `scenario_fields`.
+FIELD_ROLES = {
+    "law": "a keyword of adaptive_law the scenario sets from its own field",
+    "per_run": "does not change a run's loop: the batch runs share one",
+    "sweep": "a sweep can set it whole (a key of SWEEP_PARAMETERS)",
+}
+
+
+def _field(default=dataclasses.MISSING, *, factory=dataclasses.MISSING,
+           roles=()):
+    """A dataclass field whose metadata declares its `FIELD_ROLES`."""
+    unknown = set(roles) - set(FIELD_ROLES)
+    if unknown:
+        raise ValueError(f"roles: unknown {sorted(unknown)}; roles are "
+                         f"{sorted(FIELD_ROLES)}")
+    return field(default=default, default_factory=factory,
+                 metadata={"roles": frozenset(roles)})
 
 
 def check_law_options(options, name="law_options"):
@@ -32,8 +48,8 @@ def check_law_options(options, name="law_options"):
     Parameters
     ----------
     options : dict or None
-        Keyword arguments such as ``{'modification': 'sigma',
-        'sigma': 0.1}``.
+        Keyword arguments such as ``{'modification':
+        mc.sigma_modification(0.1)}``.
     name : str, optional
         Name of the argument, for messages.
 
@@ -45,11 +61,13 @@ def check_law_options(options, name="law_options"):
     Raises
     ------
     TypeError
-        If `options` is not a dict with string keys.
+        If `options` is not a dict with string keys, the modification
+        is not None or a `Modification` object, or a key is a
+        modification parameter the law no longer takes (``sigma``,
+        ``bound``, ``epsilon``, ``width``).
     ValueError
-        If a key is not a keyword-only parameter of `adaptive_law`, is
-        one the caller sets itself (initial gains, learning rates), or
-        the modification and its parameters do not fit together.
+        If a key is not a keyword-only parameter of `adaptive_law`, or
+        is one the caller sets itself (initial gains, learning rates).
     """
     if options is None:
         return {}
@@ -61,6 +79,11 @@ def check_law_options(options, name="law_options"):
                if arg.kind is inspect.Parameter.KEYWORD_ONLY
                and key not in SCENARIO_LAW_FIELDS]
     for key in options:
+        if key in REMOVED_KEYWORDS:
+            raise TypeError(f"{name}: {key!r} is not a keyword of "
+                            f"adaptive_law; a modification is one object, "
+                            f"pass {REMOVED_KEYWORDS[key]} (the key "
+                            f"'modification')")
         if key in SCENARIO_LAW_FIELDS:
             raise ValueError(f"{name}: {key!r} is set by its own field, not "
                              f"here")
@@ -71,9 +94,7 @@ def check_law_options(options, name="law_options"):
         if key not in allowed:
             raise ValueError(f"{name}: unknown option {key!r}; options are "
                              f"{allowed}")
-    make_modification(options.get("modification"),
-                      **{key: options.get(key)
-                         for key in ("sigma", "bound", "epsilon", "width")})
+    as_modification(options.get("modification"), f"{name}['modification']")
     return dict(options)
 
 #: Most output time points horizon / output_spacing of a scenario (see
@@ -93,7 +114,8 @@ class Scenario:
     `ValueError`/`TypeError` naming the field at once. A field changed
     by assignment afterwards is checked by `check` (which `simulate`
     calls). Angles are in radians, lengths in metres, time in
-    seconds.
+    seconds. Each field declares in its metadata the roles it plays
+    (`FIELD_ROLES`; `scenario_fields` lists the fields of a role).
 
     Parameters
     ----------
@@ -120,7 +142,7 @@ class Scenario:
         Learning rates; None is the identity (the paper's law).
     law_options : dict
         Further keywords of `mrac_control.adaptive_law`, e.g. a robust
-        modification: ``{'modification': 'sigma', 'sigma': 0.1}``.
+        modification: ``{'modification': mc.sigma_modification(0.1)}``.
         Empty (default): the paper's law.
     horizon : float
         Length of the simulated time (s).
@@ -146,24 +168,30 @@ class Scenario:
         lag, or a `DynamicRobot`). None (default): none.
     """
 
-    name: str = "scenario"
-    posture_a: tuple = (0.0, 0.0, 0.0)
-    posture_b: tuple = (0.0, 0.0, 0.0)
-    u_b: Velocity = 1.0
-    r_b: Velocity = 0.0
-    Am: np.ndarray = field(default_factory=lambda: np.diag([-10.0, -2.0, -50.0]))
-    Bm: np.ndarray = field(default_factory=lambda: np.eye(3))
-    Q: np.ndarray = field(default_factory=lambda: np.diag([100.0, 10.0, 10.0]))
-    K1_0: np.ndarray = field(default_factory=lambda: np.eye(2, 3))
-    K2_0: np.ndarray = field(default_factory=lambda: np.eye(2, 3))
-    xm0: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    r: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    gamma_x: object = None
-    gamma_r: object = None
+    name: str = _field("scenario", roles=["per_run"])
+    posture_a: tuple = _field((0.0, 0.0, 0.0), roles=["per_run", "sweep"])
+    posture_b: tuple = _field((0.0, 0.0, 0.0), roles=["per_run", "sweep"])
+    u_b: Velocity = _field(1.0, roles=["sweep"])
+    r_b: Velocity = _field(0.0, roles=["sweep"])
+    Am: np.ndarray = _field(factory=lambda: np.diag([-10.0, -2.0, -50.0]),
+                            roles=["sweep"])
+    Bm: np.ndarray = _field(factory=lambda: np.eye(3), roles=["sweep"])
+    Q: np.ndarray = _field(factory=lambda: np.diag([100.0, 10.0, 10.0]),
+                           roles=["sweep"])
+    K1_0: np.ndarray = _field(factory=lambda: np.eye(2, 3),
+                              roles=["law", "per_run", "sweep"])
+    K2_0: np.ndarray = _field(factory=lambda: np.eye(2, 3),
+                              roles=["law", "per_run", "sweep"])
+    xm0: np.ndarray = _field(factory=lambda: np.zeros(3),
+                             roles=["per_run", "sweep"])
+    r: np.ndarray = _field(factory=lambda: np.zeros(3),
+                           roles=["per_run", "sweep"])
+    gamma_x: object = _field(None, roles=["law", "sweep"])
+    gamma_r: object = _field(None, roles=["law", "sweep"])
     law_options: dict = field(default_factory=dict)
-    horizon: float = 30.0
-    output_spacing: float = 0.01
-    description: str = ""
+    horizon: float = _field(30.0, roles=["per_run"])
+    output_spacing: float = _field(0.01, roles=["per_run"])
+    description: str = _field("", roles=["per_run"])
     robot: object = None
     limits: object = None
     inner_loop: object = None
@@ -309,6 +337,41 @@ class Scenario:
                              f"{horizon:g} s gives more than "
                              f"{MAX_OUTPUT_POINTS:,} output points")
         return fields
+
+
+def scenario_fields(role, cls=None):
+    """Return the names of the `Scenario` fields that play a role.
+
+    Each field declares its roles once, in its metadata (``roles``).
+
+    Parameters
+    ----------
+    role : str
+        A key of `FIELD_ROLES`: ``'law'`` (keywords of `adaptive_law`
+        the scenario sets from its own fields), ``'per_run'`` (fields
+        that do not change a run's loop) or ``'sweep'`` (fields a sweep
+        can set whole).
+    cls : type, optional
+        A dataclass whose fields declare roles the same way (a subclass
+        of `Scenario` with fields of its own); default `Scenario`.
+
+    Returns
+    -------
+    tuple of str
+        The fields, in declaration order.
+
+    Raises
+    ------
+    ValueError
+        If `role` is not a key of `FIELD_ROLES`.
+    """
+    lookup(FIELD_ROLES, role, "role")
+    return tuple(f.name for f in dataclasses.fields(cls or Scenario)
+                 if role in f.metadata.get("roles", ()))
+
+
+#: Keywords of `adaptive_law` a Scenario sets from its own fields.
+SCENARIO_LAW_FIELDS = scenario_fields("law")
 
 
 def paper_scenario():

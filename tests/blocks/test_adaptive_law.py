@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import mrac_control as mc
-from mrac_control.blocks.gains import unpack_gains
+from mrac_control.blocks.gain_packing import unpack_gains
 
 
 def law_derivative_by_formula(B, P, x, xm, r, gx, gr):

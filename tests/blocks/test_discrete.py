@@ -6,7 +6,7 @@ import pytest
 import scipy.linalg
 
 import mrac_control as mc
-from mrac_control.blocks.gains import pack_gains
+from mrac_control.blocks.gain_packing import pack_gains
 
 # a reference model with a complex pair, so that exp(Am Ts) is not diagonal
 AM = np.array([[0.0, 1.0, 0.0], [-4.0, -1.2, 0.0], [0.0, 0.0, -3.0]])
@@ -155,7 +155,7 @@ def test_trapezoidal_law_is_the_tustin_integrator_of_the_rate():
 
 def test_sampled_sigma_modification_follows_its_formula():
     sigma = 0.7
-    law = mc.adaptive_law(B, P, modification="sigma", sigma=sigma, dt=TS)
+    law = mc.adaptive_law(B, P, modification=mc.sigma_modification(sigma), dt=TS)
     rng = np.random.default_rng(3)
     K1, K2 = rng.normal(size=(2, 3)), rng.normal(size=(2, 3))
     x, xm, r = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)

@@ -13,7 +13,7 @@ import pytest
 import mrac_control as mc
 from mrac_control.blocks.discrete import discretize, sample_static
 from mrac_control.blocks.discrete import DISCRETIZATIONS
-from mrac_control.blocks.gains import pack_gains
+from mrac_control.blocks.gain_packing import pack_gains
 
 B = np.array([[1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
 P = np.diag([5.0, 2.5, 0.1])
@@ -35,7 +35,7 @@ def _case(seed):
 
 
 def test_trapezoidal_rule_with_a_gain_dependent_rate():
-    law = mc.adaptive_law(B, P, modification="sigma", sigma=SIGMA, dt=TS,
+    law = mc.adaptive_law(B, P, modification=mc.sigma_modification(SIGMA), dt=TS,
                           discretization="trapezoidal")
     assert mc.block_info(law)["sampling"] == {"dt": TS, "rule": "trapezoidal"}
     Z1, Z2, x, xm, r = _case(4)
@@ -60,7 +60,7 @@ def test_trapezoidal_rule_with_a_gain_dependent_rate():
 
 
 def test_euler_is_the_default_rule_and_keeps_the_laws_signals():
-    cont = mc.adaptive_law(B, P, modification="sigma", sigma=SIGMA)
+    cont = mc.adaptive_law(B, P, modification=mc.sigma_modification(SIGMA))
     law = mc.discretize_law(cont, TS)
     assert mc.block_info(law)["sampling"] == {"dt": TS, "rule": "euler"}
     assert law.dt == TS and law.name == cont.name

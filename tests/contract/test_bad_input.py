@@ -24,7 +24,7 @@ from mrac_control.sim.guards import (DivergenceError, default_gain_bound,
                                      guarded_response)
 from mrac_control.examples import simulate_rohrs
 from mrac_control.examples.rohrs import rohrs_input
-from mrac_control.blocks.gains import unpack_gains
+from mrac_control.blocks.gain_packing import unpack_gains
 from mrac_control.twr.models.wheels import saturate_wheel_speeds, wheel_speeds
 from mrac_control.twr.sampled import simulate_sampled
 
@@ -104,28 +104,27 @@ LIBRARY = [
      ValueError, "gamma_r"),
     ("law-unknown-keyword", law(gama_x=1.0), TypeError, "gama_x"),
     # --- robust modifications (issue 4, item 1) ------------------------
-    ("mod-unknown-name", law(modification="leak"), ValueError,
+    ("mod-unknown-name", law(modification="leak"), TypeError,
+     "modification"),
+    ("mod-name-not-object", law(modification="sigma"), TypeError,
      "modification"),
     ("mod-wrong-type", law(modification=42), TypeError, "modification"),
-    ("mod-sigma-negative", law(modification="sigma", sigma=-0.1), ValueError,
+    ("mod-sigma-negative", lambda: mc.sigma_modification(-0.1), ValueError,
      "sigma"),
-    ("mod-sigma-missing", law(modification="e"), ValueError, "sigma"),
-    ("mod-sigma-text", law(modification="sigma", sigma="big"), TypeError,
+    ("mod-sigma-text", lambda: mc.sigma_modification("big"), TypeError,
      "sigma"),
-    ("mod-bound-zero", law(modification="projection", bound=0.0),
-     ValueError, "bound"),
-    ("mod-epsilon-negative", law(modification="projection", bound=5.0,
-                                 epsilon=-0.1), ValueError, "epsilon"),
-    ("mod-width-nan", law(modification="deadzone", width=np.nan), ValueError,
-     "width"),
-    ("mod-foreign-parameter", law(modification="sigma", sigma=0.1, bound=2.0),
-     ValueError, "bound"),
-    ("mod-parameter-without-modification", law(sigma=0.1), ValueError,
-     "sigma"),
-    ("mod-parameter-with-object", law(modification=mods.dead_zone(0.1),
-                                      width=0.2), ValueError, "width"),
-    ("mod-gains-outside-bound", law(K1_0=5 * EYE2, modification="projection",
-                                    bound=1.0), ValueError, "K1_0"),
+    ("mod-bound-zero", lambda: mc.projection(0.0), ValueError, "bound"),
+    ("mod-epsilon-negative", lambda: mc.projection(5.0, -0.1), ValueError,
+     "epsilon"),
+    ("mod-width-nan", lambda: mc.dead_zone(np.nan), ValueError, "width"),
+    ("mod-removed-keyword", law(modification=mc.sigma_modification(0.1),
+                                bound=2.0), TypeError, "bound"),
+    ("mod-removed-keyword-alone", law(sigma=0.1), TypeError, "sigma"),
+    ("mod-removed-keyword-with-object", law(modification=mods.dead_zone(0.1),
+                                            width=0.2), TypeError, "width"),
+    ("mod-gains-outside-bound", law(K1_0=5 * EYE2,
+                                    modification=mc.projection(1.0)),
+     ValueError, "K1_0"),
     ("mod-factory-bound-inf", lambda: mc.projection(np.inf), ValueError,
      "bound"),
     # --- loop construction and helpers ---------------------------------
@@ -200,7 +199,9 @@ LIBRARY = [
     ("scenario-law-options-field", scenario(law_options={"K1_0": EYE3}),
      ValueError, "law_options"),
     ("scenario-law-options-sigma", scenario(law_options={
-        "modification": "sigma", "sigma": -1.0}), ValueError, "sigma"),
+        "modification": "sigma", "sigma": 0.1}), TypeError, "law_options"),
+    ("scenario-law-options-name", scenario(law_options={
+        "modification": "sigma"}), TypeError, "law_options"),
     # --- TWR simulation and blocks -------------------------------------
     ("simulate-unknown-controller",
      lambda: twr.simulate(PAPER, horizon=0.1, controller="pid"), ValueError,
@@ -353,7 +354,7 @@ LIBRARY = [
     ("rohrs-output-spacing-above-horizon",
      lambda: simulate_rohrs(1.0, output_spacing=2.0), ValueError,
      "output_spacing"),
-    ("rohrs-modification", lambda: simulate_rohrs(1.0, "sigmaa"), ValueError,
+    ("rohrs-modification", lambda: simulate_rohrs(1.0, "sigmaa"), TypeError,
      "modification"),
     ("rohrs-reference-type", lambda: rohrs_input(reference=3.0), TypeError,
      "reference"),
