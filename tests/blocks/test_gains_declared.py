@@ -152,7 +152,7 @@ def test_batch_final_gains_read_the_declared_gains():
         warnings.simplefilter("ignore")
         batch = twr.batch.simulate_batch(
             [scenario, scenario], controller=_renamed_mrac(scenario),
-            engine="python")
+            engine="generated")
         paper = twr.simulate(scenario)
     assert "ctl_decoy_K1[0,0]" in batch.state_labels
     K1, K2 = batch.final_gains("ctl_law")

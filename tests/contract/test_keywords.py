@@ -115,11 +115,11 @@ PH = P + "twr.physics."
 ARGS = {
     # --- layer 1 --------------------------------------------------------
     P + "adaptive_law": lambda: a(EYE2, EYE2),
-    "mrac_control.blocks.gains.gain_labels": lambda: a(2, 2, 2),
+    "mrac_control.blocks.gain_packing.gain_labels": lambda: a(2, 2, 2),
     P + "gain_trajectories": lambda: a(response()),
-    "mrac_control.blocks.gains.pack_gains":
+    "mrac_control.blocks.gain_packing.pack_gains":
         lambda: a(np.eye(2, 3), np.eye(2, 3)),
-    "mrac_control.blocks.gains.unpack_gains": lambda: a(np.zeros(12), 2, 3, 3),
+    "mrac_control.blocks.gain_packing.unpack_gains": lambda: a(np.zeros(12), 2, 3, 3),
     P + "lyapunov_function": lambda: a(response(), EYE2, EYE2, EYE2, EYE2),
     P + "create_mrac_iosystem": lambda: a(
         _motor(), mc.reference_model([[0.0, 1.0], [-4.0, -4.0]],
