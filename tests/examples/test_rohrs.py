@@ -164,3 +164,19 @@ def test_summary_and_loop_signals():
     assert summary["final_kr"] == pytest.approx(K2[-1])
     e = response.outputs[0] - response.outputs[1]   # 1 s: all in the tail
     assert summary["rms_e_last"] == pytest.approx(np.sqrt(np.mean(e ** 2)))
+
+
+# ----------------------------------------------------------------------
+# Rohrs' plant against its transfer function 2/(s+1) * 229/(s^2+30s+229).
+
+def test_rohrs_plant_gain_and_poles():
+    plant = rohrs_plant()
+    assert plant.input_labels == ["u"] and plant.output_labels == ["y"]
+    assert plant.name == "plant"
+    np.testing.assert_allclose(plant.dcgain(), 2.0, rtol=1e-12)
+    np.testing.assert_allclose(sorted(np.linalg.eigvals(plant.A), key=np.imag),
+                               [-15 - 2j, -1, -15 + 2j], atol=1e-9)
+    # the high-frequency gain: s^3 G(s) -> 2 * 229 = 458
+    s = 1e4j
+    G = (plant.C @ np.linalg.solve(s * np.eye(3) - plant.A, plant.B))[0, 0]
+    np.testing.assert_allclose(abs(G) * 1e12, 458.0, rtol=1e-2)

@@ -16,7 +16,7 @@ import pytest
 from mrac_control import twr
 from mrac_control.twr.control import registry
 
-DOCS = pathlib.Path(__file__).resolve().parents[2] / "docs"
+DOCS = pathlib.Path(__file__).resolve().parents[3] / "docs"
 PACKAGE = ["mrac", "mrac_saturation", "lqr", "place", "kanayama", "lqi",
            "kanayama_i", "mrac_bias", "mrac_feedforward", "mrac_matched",
            "mrac_matched_bias", "mrac_integral"]
