@@ -348,7 +348,7 @@ _ADDED = set()
 
 def tests_for(relpath, _cache={}):
     """The test files of a module: the ones of `TESTS` and of
-    ``mutate.py``'s table, the ones named for it (``test_<stem>_values``
+    ``mutate.py``'s table, the ones named for it (``test_<stem>``
     always), then those that use its names
     most (at most `MAX_TESTS`; the contract tests, which import and check
     the whole package and take a minute, only where named)."""
@@ -375,7 +375,7 @@ def tests_for(relpath, _cache={}):
     named = [f for f in _cache if len(stem) > 2 and stem in f.stem
              and "contract" not in f.parts]
     for f in named:
-        if f.stem.endswith("_values") or len(chosen) < MAX_TESTS:
+        if f.stem == "test_" + stem or len(chosen) < MAX_TESTS:
             add(f)
     if len(chosen) < MAX_TESTS:
         tree = ast.parse((PACKAGE / relpath).read_text())
