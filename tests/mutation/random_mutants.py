@@ -87,13 +87,12 @@ SKIP = ("__init__.py", "__main__.py", "cli/bullet.py", "twr/bullet.py",
         "twr/physics/bullet_world.py", "twr/physics/mujoco_world.py")
 #: Test files of a module where the name heuristic of `tests_for` misses.
 TESTS = {
-    "_validation.py": ("test_validation", "test_bad_input", "test_value_checks",
-                       "test_validation_values"),
-    "_memory.py": ("test_memory_budget", "test_memory_values"),
+    "_validation.py": ("test_validation", "test_bad_input", "test_value_checks"),
+    "_memory.py": ("test_memory_budget",),
     "sim/guards.py": ("test_divergence", "test_bad_input",
-                      "test_guards_values"),
+                      "test_guards"),
     "sim/_watch.py": ("test_divergence", "test_long_horizon",
-                      "test_guards_values"),
+                      "test_guards"),
     "sim/_sampling.py": ("test_sampled", "test_twr_digital"),
     "sim/sampled.py": ("test_sampled", "test_twr_digital"),
     "twr/sampled.py": ("test_twr_digital",),
@@ -108,16 +107,16 @@ TESTS = {
     "kernel/law_equations.py": ("test_adaptive_law", "test_modifications",
                                 "test_features"),
     "engine/runners.py": ("test_fast_early_stage", "test_fast_independent",
-                          "test_divergence", "test_batch_values"),
+                          "test_divergence", "test_batch"),
     "sim/history.py": ("test_concurrent", "test_response_data"),
     "cli/options.py": ("test_analysis_and_cli", "test_cli_compare"),
     "twr/guards.py": ("test_safe_defaults",),
-    "twr/plots/responses.py": ("test_plots_values",),
-    "twr/batch/response.py": ("test_batch_values",),
-    "sim/response.py": ("test_simulate_values",),
-    "twr/batch/simulate.py": ("test_batch_values",),
-    "twr/plots/robot.py": ("test_plots_values",),
-    "twr/studies/comparison.py": ("test_plots_values",),
+    "twr/plots/responses.py": ("test_plots",),
+    "twr/batch/response.py": ("test_batch",),
+    "sim/response.py": ("test_simulate",),
+    "twr/batch/simulate.py": ("test_batch",),
+    "twr/plots/robot.py": ("test_plots",),
+    "twr/studies/comparison.py": ("test_plots",),
 }
 MAX_TESTS = 3
 
@@ -349,7 +348,7 @@ _ADDED = set()
 
 def tests_for(relpath, _cache={}):
     """The test files of a module: the ones of `TESTS` and of
-    ``mutate.py``'s table, the ones named for it (``test_<stem>_values``
+    ``mutate.py``'s table, the ones named for it (``test_<stem>``
     always), then those that use its names
     most (at most `MAX_TESTS`; the contract tests, which import and check
     the whole package and take a minute, only where named)."""
@@ -376,7 +375,7 @@ def tests_for(relpath, _cache={}):
     named = [f for f in _cache if len(stem) > 2 and stem in f.stem
              and "contract" not in f.parts]
     for f in named:
-        if f.stem.endswith("_values") or len(chosen) < MAX_TESTS:
+        if f.stem == "test_" + stem or len(chosen) < MAX_TESTS:
             add(f)
     if len(chosen) < MAX_TESTS:
         tree = ast.parse((PACKAGE / relpath).read_text())
