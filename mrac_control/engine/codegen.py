@@ -37,6 +37,7 @@ import inspect
 import marshal
 import os
 import pathlib
+import re
 import sys
 import tempfile
 import time
@@ -45,7 +46,7 @@ import control as ct
 import numpy as np
 
 from .._package import package_version
-from ..kernel.jit import NUMBA, register_jitables
+from ..kernel.jit import NUMBA, jitable, register_jitables
 from .dopri import SOURCE as INTEGRATOR
 from ..kernel.kernel import (LINEAR_LAYOUT, kernel_of, linear_output,
                              linear_update, pack_linear)
@@ -496,6 +497,7 @@ def _load(code, jit, structure=None):
         parts.append(_opaque_source(code))
     if jit:
         register_jitables()     # the equations it calls, before it compiles
+        _register_user_equations(code)
         parts = ["from numba import njit, prange",
                  "from scipy.integrate import RK45 as _RK45",
                  "_RK45_C = _RK45.C.copy()"] + parts
@@ -574,7 +576,20 @@ def compiling(module, entry, loop, stream=None):
     print(f"mrac_control: compiling the loop {loop!r} ({entry}) with numba; "
           f"once per machine, then cached ...", file=stream, flush=True)
     start = time.perf_counter()
-    yield
+    from numba.core.errors import TypingError
+
+    try:
+        yield
+    except TypingError as error:
+        found = re.findall(r"Untyped global name '(\w+)'", str(error))
+        what = (f"it calls {found[-1]!r}, which numba cannot type" if found
+                else str(error).strip().splitlines()[0])
+        raise TypeError(
+            f"engine: the loop {loop!r} does not compile with numba "
+            f"({what}): a block's kernel functions and every "
+            f"function they call must be numba code; mark a helper with "
+            f"mrac_control.kernel.jitable, or run engine='generated'"
+        ) from error
     print(f"mrac_control: compiled the loop {loop!r} ({entry}) in "
           f"{time.perf_counter() - start:.1f} s", file=stream, flush=True)
 
@@ -615,6 +630,20 @@ def _function_code(func):
         return inspect.getsource(func).encode()
     except (OSError, TypeError):
         return marshal.dumps(func.__code__)
+
+
+def _register_user_equations(code):
+    """Let compiled code call a user's kernel functions not marked `jitable`.
+
+    A kernel written in a notebook cell or a script is compiled like the
+    package's own (`mrac_control.kernel.jitable` registers it with
+    numba); a helper it calls must still be marked `jitable` itself.
+    """
+    for block in _all_blocks(code):
+        if block.named and block.jit:
+            for func in (block.update, block.output):
+                if func is not None and not hasattr(func, "_jit_inline"):
+                    jitable(func)
 
 
 def _all_blocks(code):
