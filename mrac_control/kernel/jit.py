@@ -8,19 +8,17 @@ function. Without numba the decorator does nothing and the fast paths
 fall back to Python.
 
 numba is not imported with the package (it takes a second or more): the
-decorated functions are recorded, and registered together as soon as
-numba is imported -- by the engine when it compiles a loop, by `njit`,
-or by a user's own ``import numba`` (a one-shot import hook watches for
-it) -- and every function decorated after that is registered at once.
-Compiled code therefore finds every equation, whoever imports numba.
+decorated functions are recorded, and registered together by
+`register_jitables` -- which the engine calls before it compiles a loop,
+and `njit` before it compiles a function -- and every function decorated
+after that is registered at once. Your own ``numba.njit`` code that
+calls the package's equations compiles with `njit` of this module, or
+after a call of `register_jitables`.
 """
 
 import importlib
-import importlib.abc
 import importlib.util
-import sys
 import threading
-import warnings
 
 __all__ = ["jitable", "njit", "numba_available", "register_jitables",
            "NUMBA"]
@@ -57,9 +55,8 @@ def _register(func, inline):
 def register_jitables():
     """Import numba and register every `jitable` function decorated so far.
 
-    Called before the engine compiles a loop and by `njit`; ``import
-    numba`` anywhere calls it too. Calling it again registers only what
-    was decorated since.
+    Called before the engine compiles a loop and by `njit`. Calling it
+    again registers only what was decorated since.
 
     Raises
     ------
@@ -107,51 +104,3 @@ def njit(*args, **kwargs):
     if len(args) == 1 and callable(args[0]) and not kwargs:
         return args[0]
     return lambda func: func
-
-
-class _AfterNumba(importlib.abc.MetaPathFinder):
-    """Register the pending equations right after ``import numba`` runs.
-
-    Finds numba's own spec (once, then leaves `sys.meta_path`) and wraps
-    its loader, so that numba's ``__init__`` runs unchanged and
-    `register_jitables` follows it.
-    """
-
-    def find_spec(self, name, path=None, target=None):
-        if name != "numba":
-            return None
-        try:
-            sys.meta_path.remove(self)
-        except ValueError:
-            pass
-        spec = importlib.util.find_spec(name)
-        if spec is None or spec.loader is None:
-            return spec
-        spec.loader = _ThenRegister(spec.loader)
-        return spec
-
-
-class _ThenRegister(importlib.abc.Loader):
-    """numba's loader, followed by `register_jitables`."""
-
-    def __init__(self, loader):
-        self.loader = loader
-
-    def create_module(self, spec):
-        return self.loader.create_module(spec)
-
-    def exec_module(self, module):
-        module.__loader__ = module.__spec__.loader = self.loader
-        self.loader.exec_module(module)
-        try:
-            register_jitables()
-        except Exception as exc:   # a broken numba: the compile will say
-            warnings.warn(f"mrac_control could not register its equations "
-                          f"with numba: {exc}", RuntimeWarning, stacklevel=2)
-
-
-if NUMBA:
-    if "numba" in sys.modules:
-        register_jitables()
-    else:
-        sys.meta_path.insert(0, _AfterNumba())
