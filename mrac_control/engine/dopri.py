@@ -13,11 +13,11 @@ interpolated linearly between the output times as
 The template's free names ``np``, ``njit``, ``prange``, ``_RK45``,
 ``_RK45_C``, ``rhs``, ``out_fn``, ``NSIG`` and ``NOUT`` are those of the
 generated module, which defines them before it. The method's constants
-(`_CONSTANTS`: the tableau and the step-size controller's factors) are
-the template's first lines and, run here too, this module's names
-``_A``, ``_B``, ``_C``, ``_E``, ``_P``, ``_EXPONENT``, ``_SAFETY``,
-``_MIN_FACTOR``, ``_MAX_FACTOR``, so that another copy of the algorithm
-(the benchmarks' lockstep integrator) reads them from here.
+(the tableau and the step-size controller's factors) are this module's
+names ``_A``, ``_B``, ``_C``, ``_E``, ``_P``, ``_EXPONENT``, ``_SAFETY``,
+``_MIN_FACTOR``, ``_MAX_FACTOR``, which the template imports (numba
+freezes them into the compiled code) and another copy of the algorithm
+(the benchmarks' lockstep integrator) reads from here.
 
 Status of a run (`mrac_control.sim.guards.STATUS_REASONS`): 0 success,
 1 the solver stopped (a step size below the spacing of floats: a
@@ -34,23 +34,20 @@ from scipy.integrate import RK45 as _RK45
 __all__ = ["SOURCE"]
 
 #: Dormand-Prince 5(4): scipy's tableau and the step-size controller.
-_CONSTANTS = '''\
 _A = np.ascontiguousarray(_RK45.A)
 _B = np.ascontiguousarray(_RK45.B)
 _E = np.ascontiguousarray(_RK45.E)
 _P = np.ascontiguousarray(_RK45.P)
 _EXPONENT = -1.0 / (_RK45.error_estimator_order + 1)
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
-'''
-# the lines above, as this module's names
-exec(_CONSTANTS, {"np": np, "_RK45": _RK45}, globals())  # noqa: S102
 #: The nodes (the generated module's ``_RK45_C``).
 _C = _RK45.C.copy()
 
 #: The integrator, as the text of a module (see above).
 SOURCE = '''\
 from mrac_control.sim.inputs import inputs_at
-''' + _CONSTANTS + '''
+from mrac_control.engine.dopri import (_A, _B, _E, _P, _EXPONENT, _SAFETY,
+                                       _MIN_FACTOR, _MAX_FACTOR)
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _derivative(t, y, times, table, theta, uin, sig, dz):
