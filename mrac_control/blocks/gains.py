@@ -172,17 +172,26 @@ def initial_state(sys, values=None):
     >>> mc.initial_state(law).tolist()
     [0.0, 0.0, 0.5, 1.0]
     """
+    return stacked_initial_state(sys, values, "values")
+
+
+def stacked_initial_state(sys, values, name):
+    """`initial_state` of a system, its errors naming `name`.
+
+    The dict parser of every door (`mrac_control.sim.inputs`), where
+    `values` is the caller's argument `name` (e.g. ``initial_state``).
+    """
     if not isinstance(sys, (ct.NonlinearIOSystem, ct.StateSpace)):
         raise TypeError(f"sys: expected a control.NonlinearIOSystem or "
                         f"StateSpace (a system with a state), got "
                         f"{type(sys).__name__}")
     if values is not None and not isinstance(values, dict):
-        raise TypeError(f"values: expected a dict of block name to initial "
+        raise TypeError(f"{name}: expected a dict of block name to initial "
                         f"state, got {type(values).__name__}")
     if not isinstance(sys, ct.InterconnectedSystem):
         if values is not None:
-            raise TypeError("values: a dict of block names needs an "
-                            "interconnected system")
+            raise TypeError(f"{name}: a dict of block names needs an "
+                            f"interconnected system")
         declared = getattr(getattr(sys, "updfcn", None), "initial_state",
                            None)
         return (np.zeros(sys.nstates) if declared is None
@@ -192,9 +201,9 @@ def initial_state(sys, values=None):
     for block in sys.syslist:
         value = values.pop(block.name, None)
         x0.append(initial_state(block) if value is None else as_vector(
-            np.ravel(value), f"values[{block.name!r}]", block.nstates))
+            np.ravel(value), f"{name}[{block.name!r}]", block.nstates))
     if values:
-        raise ValueError(f"values: no subsystem with states named "
+        raise ValueError(f"{name}: no subsystem with states named "
                          f"{sorted(values)}; subsystems are "
                          f"{sorted(s.name for s in sys.syslist)}")
     return np.concatenate(x0) if x0 else np.zeros(0)

@@ -6,7 +6,7 @@ import numpy as np
 from ..sim.engines import DEFAULT_ATOL, DEFAULT_RTOL, as_engine
 from ..sim.guards import ON_DIVERGENCE, checked_bounds, start_outside_error
 from ..sim.results import SimulationResponse
-from .._validation import as_vector
+from ..sim.inputs import as_initial_state, as_inputs, as_timepts
 from .codegen import LoopCode, compiling
 from .runners import (bound_of, check_options, run_error, solve_run,
                        watched_states)
@@ -69,19 +69,6 @@ def direct_response(code, module, theta, x0, U, timepts, *, rtol, atol,
     return response
 
 
-def _inputs(U, ninputs, timepts):
-    U = np.asarray(U, dtype=float)
-    if U.ndim == 0:
-        return np.full((ninputs, timepts.size), float(U))
-    U = U.reshape(ninputs, -1) if U.ndim == 1 and ninputs == 1 else U
-    if U.shape != (ninputs, timepts.size):
-        raise ValueError(f"inputs: expected a scalar or shape ({ninputs}, "
-                         f"{timepts.size}), got {np.shape(U)}")
-    if not np.all(np.isfinite(U)):
-        raise ValueError("inputs: has non-finite entries (NaN or inf)")
-    return U
-
-
 def compiled_module(code, engine):
     """Whether `engine` ('auto', 'generated', 'compiled') runs `code`
     compiled; an `ImportError` naming ``engine`` if it cannot."""
@@ -121,7 +108,8 @@ def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
         The loop's inputs (a scalar or one row per input), interpolated
         linearly between the time points as python-control does.
     initial_state : float or array_like, optional
-        X0 in the order of ``sys.state_labels``.
+        As `mrac_control.simulate`'s (an array in the order of
+        ``sys.state_labels``, or a dict of block name to initial state).
     params : dict, optional
         Parameters overriding the blocks' (as python-control's).
     method : str, optional
@@ -158,13 +146,9 @@ def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
                          f"got {on_divergence!r}")
     rtol, atol, max_step, gain_bound, max_steps = check_options(
         rtol, atol, max_step, gain_bound, max_steps, on_divergence, "auto")
-    timepts = as_vector(timepts, "timepts")
-    if timepts.size < 2 or np.any(np.diff(timepts) <= 0):
-        raise ValueError("timepts: needs at least 2 strictly increasing "
-                         "times")
-    x0 = np.asarray(initial_state, dtype=float)
-    x0 = np.full(sys.nstates, float(x0)) if x0.ndim == 0 else x0.ravel()
-    x0 = as_vector(x0, "initial_state", sys.nstates)
+    timepts = as_timepts(timepts)
+    x0 = as_initial_state(initial_state, sys)
+    U = as_inputs(inputs, sys.ninputs, timepts)
     if params is not None and not isinstance(params, dict):
         raise TypeError(f"params: expected a dict, got "
                         f"{type(params).__name__}")
@@ -174,7 +158,6 @@ def input_output_response(sys, timepts, inputs=0.0, initial_state=0.0,
     compiled = compiled_module(code, engine)
     module = code.bind_params(code.module(compiled), params)
     theta = code.theta(params, float(timepts[-1]))
-    U = _inputs(inputs, sys.ninputs, timepts)
     return direct_response(code, module, theta, x0, U, timepts, rtol=rtol,
                            atol=atol, max_step=max_step,
                            gain_bound=gain_bound, max_steps=max_steps,

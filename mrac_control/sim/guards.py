@@ -40,10 +40,11 @@ import control as ct
 import numpy as np
 
 from ._watch import STATUS_REASONS, DivergenceError, Watch, divergence
+from .inputs import as_initial_state, as_inputs, as_timepts, input_function
 from .results import SimulationResponse
 from ..blocks.gains import gain_layout
-from .._validation import (as_budget, as_positive_scalar, as_vector,
-                          check_keywords, keywords_of)
+from .._validation import (as_budget, as_positive_scalar, check_keywords,
+                          keywords_of)
 
 __all__ = ["DivergenceError", "guarded_response", "ON_DIVERGENCE",
            "DEFAULT_GAIN_BOUND_FACTOR", "DEFAULT_GAIN_BOUND_FLOOR",
@@ -195,41 +196,6 @@ def _watch_list(sys, states, outputs, gain_bound, bounds, x0):
     return tuple(out)
 
 
-def _input_at(timepts, inputs, ninputs):
-    """Return u(t), interpolated as input_output_response does it.
-
-    `inputs` is a scalar (every input constant) or has one row per input
-    and one column per time point (a 1D array for a single input), the
-    shapes `control.input_output_response` accepts.
-    """
-    try:
-        U = np.asarray(inputs, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"inputs: expected numbers ({exc})") from None
-    if U.ndim == 0:
-        return lambda t: np.full(ninputs, float(U))
-    shape = U.shape
-    if U.ndim == 1 and ninputs == 1:
-        U = U.reshape(1, -1)
-    if U.shape != (ninputs, len(timepts)):
-        raise ValueError(f"inputs: expected a scalar or shape ({ninputs}, "
-                         f"{len(timepts)}) (inputs x time points), got "
-                         f"shape {shape}")
-    return lambda t: np.array([np.interp(t, timepts, row) for row in U])
-
-
-def _initial_vector(initial_state, sys, labels):
-    x0 = np.asarray(initial_state, dtype=float)
-    x0 = np.full(sys.nstates, float(x0)) if x0.ndim == 0 else x0.reshape(-1)
-    if x0.size != sys.nstates:
-        raise ValueError(f"initial_state: expected {sys.nstates} entries, "
-                         f"got {x0.size}")
-    if not np.all(np.isfinite(x0)):
-        bad = labels[int(np.flatnonzero(~np.isfinite(x0))[0])]
-        raise ValueError(f"initial_state: {bad} is not finite")
-    return x0
-
-
 #: Keywords of `control.input_output_response` that `guarded_response`
 #: passes on (the others it sets itself).
 _IORESP_KEYWORDS = keywords_of(
@@ -324,17 +290,15 @@ def guarded_response(sys, timepts, inputs=0.0, initial_state=0.0, *,
                           integer=True)
     max_wall_time = as_budget(max_wall_time, "max_wall_time",
                               DEFAULT_MAX_WALL_TIME)
-    timepts = as_vector(timepts, "timepts")
-    if timepts.size < 2 or np.any(np.diff(timepts) <= 0):
-        raise ValueError("timepts: must be at least two strictly increasing "
-                         "time points")
+    timepts = as_timepts(timepts)
     labels = list(sys.state_labels)
     outputs = list(sys.output_labels)
-    x0 = _initial_vector(initial_state, sys, labels)
+    x0 = as_initial_state(initial_state, sys)
     sidx, slim, oidx, olim = _watch_list(sys, labels, outputs, gain_bound,
                                          bounds, x0)
     names = [labels[k] for k in sidx] + [outputs[k] for k in oidx]
-    u_at = _input_at(timepts, inputs, sys.ninputs)
+    table = as_inputs(inputs, sys.ninputs, timepts)
+    u_at = input_function(timepts, table)
     watch = Watch(sys, labels, names, sidx, oidx,
                    np.concatenate([slim, olim]), u_at, kwargs.get("params"),
                    float(timepts[0]), x0, max_steps, max_wall_time)

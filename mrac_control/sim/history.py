@@ -10,12 +10,12 @@ through the law's parameter ``cl_stack``.
 
 import numpy as np
 
-from .._validation import as_vector
 from ..blocks.concurrent import CL_LAYOUT, HistoryStack
 from ..blocks.gains import block_info
 from ..kernel.kernel import kernel_of
 from ..kernel.law_equations import feature_values, law_sizes
 from .guards import guarded_response
+from .inputs import as_initial_state, as_inputs, as_timepts, input_function
 from ..kernel.layout import inner
 from .results import SimulationResponse
 
@@ -34,17 +34,6 @@ def _law_block(loop, law):
             return index, block
     raise ValueError(f"law: no block named {law!r} in the loop; blocks are "
                      f"{[b.name for b in loop.syslist]}")
-
-
-def _input_function(U, timepts, ninputs):
-    U = np.asarray(U, dtype=float)
-    if U.ndim == 0:
-        return lambda t: np.full((ninputs,) + np.shape(t), float(U))
-    U = U.reshape(ninputs, -1)
-    if U.shape[1] != timepts.size:
-        raise ValueError(f"U: expected {timepts.size} columns, got "
-                         f"{U.shape[1]}")
-    return lambda t: np.array([np.interp(t, timepts, row) for row in U])
 
 
 class _Recorder:
@@ -104,7 +93,8 @@ def concurrent_law(loop):
     return names[0] if names else None
 
 
-def concurrent_response(loop, timepts, U=0.0, X0=0.0, *, law="mrac",
+def concurrent_response(loop, timepts, inputs=0.0, initial_state=0.0, *,
+                        law="mrac",
                         params=None, history=None, solve_ivp_method="RK45",
                         solve_ivp_kwargs=None, **guards):
     """Simulate a loop whose law records a concurrent-learning stack.
@@ -123,11 +113,11 @@ def concurrent_response(loop, timepts, U=0.0, X0=0.0, *, law="mrac",
         The closed loop containing the law.
     timepts : array_like
         Increasing output times.
-    U : float or array_like, optional
+    inputs : float or array_like, optional
         Loop inputs: a constant or an array (ninputs x len(timepts)),
         interpolated linearly as python-control does.
-    X0 : float or array_like, optional
-        Initial state of the loop.
+    initial_state : float, dict or array_like, optional
+        Initial state of the loop (as `mrac_control.simulate`'s).
     law : str, optional
         Name of the law block (default ``'mrac'``).
     params : dict, optional
@@ -153,21 +143,20 @@ def concurrent_response(loop, timepts, U=0.0, X0=0.0, *, law="mrac",
     Raises
     ------
     ValueError
-        If `law` names no block with concurrent learning, or U has the
-        wrong size.
+        If `law` names no block with concurrent learning, or `timepts`,
+        `inputs` or `initial_state` is bad (`mrac_control.sim.inputs`).
     DivergenceError
         When a guard stops a segment (unless ``on_divergence='flag'``).
     """
     index, block = _law_block(loop, law)
-    timepts = np.asarray(timepts, dtype=float)
+    timepts = as_timepts(timepts)
     rec = _Recorder(loop, index, block)
     N = rec.n + rec.p + rec.q
     active = slice(0, N) if rec.spec.A is None else slice(N - rec.q, N)
     stack = (HistoryStack(rec.spec.size, N, rec.m, rec.spec.threshold,
                           active) if history is None else history)
-    u_of = _input_function(U, timepts, loop.ninputs)
-    x = (np.full(loop.nstates, float(X0)) if np.ndim(X0) == 0
-         else as_vector(np.ravel(X0), "X0", loop.nstates))
+    u_of = input_function(timepts, as_inputs(inputs, loop.ninputs, timepts))
+    x = as_initial_state(initial_state, loop)
     ts = rec.spec.sample_time
     bounds = np.unique(np.concatenate([
         timepts[0] + ts * np.arange(int((timepts[-1] - timepts[0]) / ts) + 1),

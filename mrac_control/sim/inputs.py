@@ -1,18 +1,113 @@
-"""A loop's inputs between the output times, as python-control has them."""
+"""One contract at the door: time points, inputs and initial states.
+
+Every simulation path (`mrac_control.simulate` on each engine,
+`guarded_response`, the concurrent-learning and sampled modes, the
+generated engines' `input_output_response`) reads its arguments through
+these functions, so that one bad input gets one message, starting with
+the caller's own name for the argument (passed in as `name`).
+
+The inputs between the time points are interpolated linearly and held
+at the ends, as `control.input_output_response` does: `input_function`
+in Python, `inputs_at` inside the compiled right-hand sides.
+"""
 
 import numpy as np
 
+from .._validation import _as_real_array, _check_magnitude, as_vector
 from ..kernel.jit import jitable
 
-__all__ = ["inputs_at"]
+__all__ = ["as_timepts", "as_inputs", "as_initial_state", "input_function",
+           "inputs_at"]
+
+
+def as_timepts(timepts, name="timepts"):
+    """Return `timepts` as a finite, strictly increasing 1D float array.
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming `name`, for non-numbers, another shape, a non-finite
+        entry, fewer than two points or points not strictly increasing.
+    """
+    timepts = as_vector(timepts, name)
+    if timepts.size < 2 or np.any(np.diff(timepts) <= 0):
+        raise ValueError(f"{name}: must be at least two strictly increasing "
+                         f"time points")
+    return timepts
+
+
+def as_inputs(inputs, ninputs, timepts, name="inputs", vector=False):
+    """Return the table of the inputs, shape (ninputs, len(timepts)).
+
+    `inputs` is a scalar (every input constant), one row per input and
+    one column per time point (a 1D array for a single input), or, with
+    ``vector=True``, one constant vector of ``ninputs`` entries.
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming `name`, for non-numbers, a non-finite entry or another
+        shape.
+    """
+    table = _as_real_array(inputs, name, "scalar or array")
+    if not np.all(np.isfinite(table)):
+        raise ValueError(f"{name}: has non-finite entries (NaN or inf)")
+    _check_magnitude(table, name)
+    npts = len(timepts)
+    if table.ndim == 0:
+        return np.full((ninputs, npts), float(table))
+    if vector and table.ndim == 1 and table.size == ninputs:
+        return np.repeat(table[:, None], npts, axis=1)
+    if table.ndim == 1 and ninputs == 1:
+        table = table.reshape(1, -1)
+    if table.shape != (ninputs, npts):
+        also = f", {ninputs} entries," if vector else ""
+        raise ValueError(f"{name}: expected a scalar{also} or shape "
+                         f"({ninputs}, {npts}) (inputs x time points), got "
+                         f"shape {np.shape(inputs)}")
+    return table
+
+
+def as_initial_state(initial_state, sys, name="initial_state"):
+    """Return a system's initial state as a finite vector of its size.
+
+    A scalar fills every state; None or a dict (block name -> that
+    block's initial state) gives every other block its own initial
+    state (`mrac_control.initial_state`).
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming `name` (or ``name['block']``), for non-numbers, a wrong
+        size, a non-finite entry, or a dict for a single block or naming
+        no block.
+    """
+    from ..blocks.gains import stacked_initial_state
+
+    if initial_state is None or isinstance(initial_state, dict) or \
+            not hasattr(sys, "nstates"):
+        return stacked_initial_state(sys, initial_state, name)
+    x0 = _as_real_array(initial_state, name, "vector")
+    if x0.ndim == 0:
+        x0 = np.full(sys.nstates, float(x0))
+    return as_vector(x0.ravel(), name, sys.nstates)
+
+
+def input_function(timepts, table):
+    """Return u(t): the table's rows interpolated linearly at t.
+
+    Held at the first and last column outside `timepts`; t may be a
+    scalar (a vector of inputs) or an array (one column per time).
+    """
+    return lambda t: np.array([np.interp(t, timepts, row) for row in table])
 
 
 @jitable
 def inputs_at(t, times, table, uin):
     """Write the inputs at t into `uin`, linear between the columns.
 
-    The interpolation of `control.input_output_response` (clipped at the
-    ends): both fast engines call this one function.
+    The interpolation of `input_function` (clipped at the ends) in the
+    form the compiled right-hand sides call.
     """
     n = times.size
     idx = np.searchsorted(times, t)

@@ -43,8 +43,8 @@ from .guards import (DEFAULT_MAX_STEPS, DEFAULT_MAX_WALL_TIME,
                          ON_DIVERGENCE, guarded_response)
 from ..blocks.concurrent import HistoryStack
 from ..blocks.gains import gain_layout, response_gain_blocks
-from ..blocks.gains import initial_state as block_initial_state
 from .history import concurrent_law, concurrent_response
+from .inputs import as_initial_state, as_timepts
 from .results import SimulationResponse
 from .sampled import SampledSystem, simulate_sampled
 
@@ -161,17 +161,6 @@ def _with_state_bound(sys, guards):
               zip(sys.state_labels, gains) if not gain}
     bounds.update(guards.bounds or {})
     return replace(guards, bounds=bounds, state_bound=None)
-
-
-def _initial_state(sys, initial_state):
-    """Each block's own initial state, unless given."""
-    if initial_state is not None and not isinstance(initial_state, dict):
-        return initial_state
-    if isinstance(initial_state, dict) and not isinstance(
-            sys, ct.InterconnectedSystem):
-        raise TypeError("initial_state: a dict of block names needs an "
-                        "interconnected system")
-    return block_initial_state(sys, initial_state)
 
 
 def _records_gains(run):
@@ -338,7 +327,8 @@ def simulate(sys, timepts, inputs=0.0, initial_state=None, params=None, *,
         return simulate_sampled(sys, timepts, inputs, initial_state, params,
                                 guards, ivp)
     guards = _with_state_bound(sys, guards)
-    x0 = _initial_state(sys, initial_state)
+    timepts = as_timepts(timepts)
+    x0 = as_initial_state(initial_state, sys)
     law = concurrent_law(sys)
     if law is not None and engine != "python":
         raise ValueError(f"engine: the law {law!r} records a concurrent-"

@@ -22,7 +22,7 @@ from ._watch import fastest_state, stop_error
 from .._validation import as_sample_time, as_vector
 from .guards import DEFAULT_MAX_WALL_TIME, gain_bound_value
 from ..blocks.gains import gain_layout
-from ..blocks.gains import initial_state as block_initial_state
+from .inputs import as_initial_state, as_inputs, as_timepts, input_function
 
 __all__ = ["sampled_system", "SampledSystem", "DEFAULT_SAMPLED_STATE_BOUND"]
 
@@ -207,14 +207,10 @@ def _split_state(system, initial_state):
                              f"sampled loop's are 'plant' and 'controller'")
         parts = []
         for key, sys in (("plant", plant), ("controller", controller)):
-            value = given.get(key)
-            if value is None or isinstance(value, dict):
-                parts.append(block_initial_state(sys, value))
-            else:
-                parts.append(as_vector(value, f"initial_state[{key!r}]",
-                                       sys.nstates))
+            parts.append(as_initial_state(given.get(key), sys,
+                                          f"initial_state[{key!r}]"))
         return parts
-    x0 = as_vector(initial_state, "initial_state", system.nstates)
+    x0 = as_initial_state(initial_state, system)
     return x0[:plant.nstates], x0[plant.nstates:]
 
 
@@ -227,25 +223,11 @@ def _exogenous(inputs, system, timepts):
         value(0.0)
         return value
     try:
-        array = np.asarray(inputs, dtype=float)
-    except (TypeError, ValueError):
+        table = as_inputs(inputs, n, timepts, vector=True)
+    except TypeError:
         raise TypeError(f"inputs: expected numbers or a function of time, "
                         f"got {type(inputs).__name__}") from None
-    if not np.all(np.isfinite(array)):
-        raise ValueError("inputs: has non-finite entries (NaN or inf)")
-    if array.ndim == 0:
-        const = np.full(n, float(array))
-        return lambda t: const
-    if array.ndim == 1 and array.size == n:
-        return lambda t: array
-    if array.ndim == 1 and n == 1 and array.size == timepts.size:
-        array = array.reshape(1, -1)
-    if array.shape != (n, timepts.size):
-        raise ValueError(f"inputs: expected a scalar, {n} entries "
-                         f"({system.input_labels}), a function of time or "
-                         f"shape ({n}, {timepts.size}) (inputs x time "
-                         f"points), got shape {np.shape(inputs)}")
-    return lambda t: np.array([np.interp(t, timepts, row) for row in array])
+    return input_function(timepts, table)
 
 
 def _limits(system, guards, z0):
@@ -330,10 +312,7 @@ def simulate_sampled(system, timepts, inputs, initial_state, params, guards,
     `guards` is a checked `Guards`, `solver` the keywords of `solve_ivp`.
     """
     Ts = system.sample_time
-    timepts = as_vector(timepts, "timepts")
-    if timepts.size < 2 or np.any(np.diff(timepts) <= 0):
-        raise ValueError("timepts: must be at least two strictly increasing "
-                         "time points")
+    timepts = as_timepts(timepts)
     if timepts[0] != 0:
         raise ValueError(f"timepts: a sampled loop starts at its first "
                          f"sample, t = 0; got timepts[0] = {timepts[0]:g}")
