@@ -88,9 +88,12 @@ def as_initial_state(initial_state, sys, name="initial_state"):
             not hasattr(sys, "nstates"):
         return stacked_initial_state(sys, initial_state, name)
     x0 = _as_real_array(initial_state, name, "vector")
-    if x0.ndim == 0:
-        x0 = np.full(sys.nstates, float(x0))
-    return as_vector(x0.ravel(), name, sys.nstates)
+    x0 = np.full(sys.nstates, float(x0)) if x0.ndim == 0 else x0.ravel()
+    labels = list(getattr(sys, "state_labels", ()))
+    if x0.size == sys.nstates == len(labels) and not np.all(np.isfinite(x0)):
+        bad = labels[int(np.flatnonzero(~np.isfinite(x0))[0])]
+        raise ValueError(f"{name}: {bad} is not finite")
+    return as_vector(x0, name, sys.nstates)
 
 
 def input_function(timepts, table):
@@ -99,15 +102,18 @@ def input_function(timepts, table):
     Held at the first and last column outside `timepts`; t may be a
     scalar (a vector of inputs) or an array (one column per time).
     """
-    return lambda t: np.array([np.interp(t, timepts, row) for row in table])
+    rows = table.shape[0]
+    return lambda t: np.array([np.interp(t, timepts, row) for row in table]
+                              ).reshape((rows,) + np.shape(t))
 
 
 @jitable
 def inputs_at(t, times, table, uin):
     """Write the inputs at t into `uin`, linear between the columns.
 
-    The interpolation of `input_function` (clipped at the ends) in the
-    form the compiled right-hand sides call.
+    The interpolation of `input_function` in the form the compiled
+    right-hand sides call; outside the time points it extrapolates the
+    first or last segment (the solvers never evaluate there).
     """
     n = times.size
     idx = np.searchsorted(times, t)

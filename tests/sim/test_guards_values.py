@@ -14,9 +14,18 @@ import pytest
 
 from mrac_control.sim._watch import (STATUS_REASONS, DivergenceError, Watch,
                                      fastest_state, stop_error)
-from mrac_control.sim.guards import (ON_DIVERGENCE, _initial_vector, _input_at,
-                                     checked_bounds, gain_bound_value,
-                                     guarded_response, start_outside_error)
+from mrac_control.sim.guards import (ON_DIVERGENCE, checked_bounds,
+                                     gain_bound_value, guarded_response,
+                                     start_outside_error)
+from mrac_control.sim.inputs import as_initial_state, as_inputs, input_function
+
+
+def _input_at(timepts, inputs, ninputs):
+    return input_function(timepts, as_inputs(inputs, ninputs, timepts))
+
+
+def _initial_vector(initial_state, sys, labels):
+    return as_initial_state(initial_state, sys)
 
 
 def line(rate=1.0):
@@ -170,7 +179,7 @@ def test_input_at_interpolates_like_input_output_response():
     with pytest.raises(ValueError, match=r"^inputs: expected a scalar or "
                        r"shape \(2, 3\).*got shape \(3,\)"):
         _input_at(t, np.zeros(3), 2)
-    with pytest.raises(TypeError, match="^inputs: expected numbers"):
+    with pytest.raises(TypeError, match="^inputs: expected a numeric"):
         _input_at(t, "fast", 1)
 
 

@@ -4,13 +4,13 @@ import control as ct
 import numpy as np
 import pytest
 
-from mrac_control.sim.response import _initial_state
+from mrac_control.sim.inputs import as_initial_state as _initial_state
 
 
 def test_initial_state_given_dict_or_blocks_own():
     plant = ct.ss(-1.0, 1.0, 1.0, 0.0, inputs="u", outputs="y", name="p")
     given = np.array([0.7])
-    assert _initial_state(plant, given) is given
+    np.testing.assert_array_equal(_initial_state(plant, given), given)
     with pytest.raises(TypeError, match="^initial_state: a dict of block "
                        "names needs an interconnected system"):
         _initial_state(plant, {"p": [1.0]})
