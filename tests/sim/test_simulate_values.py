@@ -4,7 +4,11 @@ import control as ct
 import numpy as np
 import pytest
 
-from mrac_control.sim.inputs import as_initial_state as _initial_state
+from mrac_control.sim.inputs import as_initial_state
+
+
+def _initial_state(sys, initial_state):
+    return as_initial_state(initial_state, sys)
 
 
 def test_initial_state_given_dict_or_blocks_own():
