@@ -25,7 +25,7 @@ T = np.linspace(0.0, 1.0, 11)
 
 
 def _integrators():
-    """Two integrators x_k' = u, y_k = x_k, as a loop (2 states, 1 input)."""
+    """Two integrators x' = u, y = x, side by side (2 states, 1 input)."""
     a = ct.ss(0.0, 1.0, 1.0, 0.0, inputs="u", outputs="ya", states="xa",
               name="a")
     b = ct.ss(0.0, 1.0, 1.0, 0.0, inputs="u", outputs="yb", states="xb",
@@ -155,17 +155,27 @@ def test_both_forms_of_the_interpolator_agree_with_the_hand_values():
     assert u(-1.0)[0] == 0.0 and u(4.0)[0] == 1.0
 
 
+def _cascade():
+    """xa' = u, xb' = xa: xb is the double integral of u."""
+    a = ct.ss(0.0, 1.0, 1.0, 0.0, inputs="u", outputs="ya", states="xa",
+              name="a")
+    b = ct.ss(0.0, 1.0, 1.0, 0.0, inputs="ya", outputs="yb", states="xb",
+              name="b")
+    return ct.interconnect([a, b], inputs="u", outputs=["ya", "yb"],
+                           name="cascade")
+
+
 @pytest.mark.parametrize("engine", ["python", "generated"])
-def test_the_integral_of_the_input_on_each_engine(engine):
-    # x' = u(t): x(1) = 1 (0 to 2 in 1 s), x(3) = 1 + 2 * 1.5 = 4,
-    # x(2) = 1 + (2 + 1.5) / 2 = 2.75
+def test_the_integrals_of_the_input_on_each_engine(engine):
+    # on [0, 1] u = 2t: xa = t^2, xb = t^3 / 3; on [1, 3], s = t - 1,
+    # u = 2 - s / 2: xa = 1 + 2 s - s^2 / 4, xb = 1/3 + s + s^2 - s^3 / 12
     t = np.array([0.0, 1.0, 2.0, 3.0])
-    u = np.interp(t, TIMES, ROW)
-    resp = mc.simulate(LOOP, t, u, [0.0, 1.0], engine=engine, rtol=1e-10,
-                       atol=1e-12, max_step=0.5)
+    u = np.array([0.0, 2.0, 1.5, 1.0])
+    resp = mc.simulate(_cascade(), t, u, [0.0, 0.0], engine=engine,
+                       rtol=1e-10, atol=1e-12, max_step=0.25)
     np.testing.assert_allclose(resp.states[0], [0.0, 1.0, 2.75, 4.0],
                                atol=1e-8)
-    np.testing.assert_allclose(resp.states[1], [1.0, 2.0, 3.75, 5.0],
+    np.testing.assert_allclose(resp.states[1], [0.0, 1 / 3, 2.25, 17 / 3],
                                atol=1e-8)
     np.testing.assert_allclose(np.ravel(resp.inputs), u)
 
