@@ -6,9 +6,9 @@ generated engines' `input_output_response`) reads its arguments through
 these functions, so that one bad input gets one message, starting with
 the caller's own name for the argument (passed in as `name`).
 
-The inputs between the time points are interpolated linearly and held
-at the ends, as `control.input_output_response` does: `input_function`
-in Python, `inputs_at` inside the compiled right-hand sides.
+The inputs between the time points are interpolated linearly, as
+`control.input_output_response` does: `input_function` in Python,
+`inputs_at` inside the compiled right-hand sides.
 """
 
 import numpy as np
@@ -22,6 +22,13 @@ __all__ = ["as_timepts", "as_inputs", "as_initial_state", "input_function",
 
 def as_timepts(timepts, name="timepts"):
     """Return `timepts` as a finite, strictly increasing 1D float array.
+
+    Parameters
+    ----------
+    timepts : array_like
+        The output times.
+    name : str, optional
+        The caller's name of the argument, which the messages start with.
 
     Raises
     ------
@@ -42,6 +49,23 @@ def as_inputs(inputs, ninputs, timepts, name="inputs", vector=False):
     `inputs` is a scalar (every input constant), one row per input and
     one column per time point (a 1D array for a single input), or, with
     ``vector=True``, one constant vector of ``ninputs`` entries.
+
+    Parameters
+    ----------
+    inputs : float or array_like
+        The inputs.
+    ninputs : int
+        The system's number of inputs.
+    timepts : ndarray
+        The checked time points (`as_timepts`).
+    name : str, optional
+        The caller's name of the argument.
+    vector : bool, optional
+        Whether one constant vector is accepted (a sampled loop's).
+
+    Returns
+    -------
+    ndarray
 
     Raises
     ------
@@ -74,6 +98,19 @@ def as_initial_state(initial_state, sys, name="initial_state"):
     A scalar fills every state; None or a dict (block name -> that
     block's initial state) gives every other block its own initial
     state (`mrac_control.initial_state`).
+
+    Parameters
+    ----------
+    initial_state : None, float, dict or array_like
+        The initial state.
+    sys : control.InputOutputSystem or SampledSystem
+        The system (its ``nstates``, ``state_labels`` and blocks).
+    name : str, optional
+        The caller's name of the argument.
+
+    Returns
+    -------
+    ndarray
 
     Raises
     ------

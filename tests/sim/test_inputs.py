@@ -96,9 +96,6 @@ def test_each_bad_input_gets_one_message_on_every_door(case, door):
     if door == "compiled":
         pytest.importorskip("numba")
     kwargs, error, message = BAD[case]
-    if door not in ("python", "generated", "compiled") and \
-            isinstance(kwargs.get("initial_state"), dict):
-        kwargs = dict(kwargs)   # the lower doors take the dict as well
     with pytest.raises(error, match="^" + re.escape(message)):
         _call(door, kwargs)
 
