@@ -588,7 +588,7 @@ def compiling(module, entry, loop, stream=None):
             f"engine: the loop {loop!r} does not compile with numba "
             f"({what}): a block's kernel functions and every "
             f"function they call must be numba code; mark a helper with "
-            f"mrac_control.kernel.jitable, or run engine='generated'"
+            f"mrac_control.kernel.jit.jitable, or run engine='generated'"
         ) from error
     print(f"mrac_control: compiled the loop {loop!r} ({entry}) in "
           f"{time.perf_counter() - start:.1f} s", file=stream, flush=True)
@@ -636,7 +636,7 @@ def _register_user_equations(code):
     """Let compiled code call a user's kernel functions not marked `jitable`.
 
     A kernel written in a notebook cell or a script is compiled like the
-    package's own (`mrac_control.kernel.jitable` registers it with
+    package's own (`mrac_control.kernel.jit.jitable` registers it with
     numba); a helper it calls must still be marked `jitable` itself.
     """
     for block in _all_blocks(code):

@@ -56,5 +56,5 @@ def test_an_untyped_helper_is_refused_by_name():
     assert np.ravel(run.outputs)[-1] == pytest.approx(np.exp(-2.0), rel=1e-5)
     with pytest.raises(TypeError, match=r"^engine: the loop 'user_helped' "
                        r"does not compile with numba \(it calls "
-                       r"'untyped_rate'.*kernel\.jitable"):
+                       r"'untyped_rate'.*kernel\.jit\.jitable"):
         mc.simulate(loop, np.linspace(0.0, 1.0, 11), engine="compiled")
