@@ -192,8 +192,8 @@ def _bounded(k, k_min, k_max):
 def adaptive_loop_output(t, x, u, theta, y):
     """Write the clipped command c = k d and the efficiencies 1 / k.
 
-    x = (u_m, r_m, k_u, theta_r...); u = (u_d, r_d, u_a_true, r_a_true
-    [, psi_a]); theta: `ADAPTIVE_LOOP_LAYOUT`.
+    x = (u_m, r_m, k_u, theta_r..., u_f, r_f); u = (u_d, r_d, u_a_true,
+    r_a_true[, psi_a]); theta: `ADAPTIVE_LOOP_LAYOUT`.
     """
     k_min, k_max = _gain_bounds(theta)
     k_u = _bounded(_raw_gain(x, u, theta, 0), k_min, k_max)
@@ -430,8 +430,9 @@ def velocity_adaptive_loop(bandwidth=None, gamma=None, efficiency_bounds=None,
     -------
     control.NonlinearIOSystem
         Inputs ``u_d, r_d, u_a_true, r_a_true`` (and ``psi_a`` with
-        harmonics); states ``u_m, r_m, k_u, k_r`` and, with features,
-        ``k_r_cos1, k_r_sin1, ..., k_r_rate`` (start them at the
+        harmonics); states ``u_m, r_m, k_u, k_r``, with features
+        ``k_r_cos1, k_r_sin1, ..., k_r_rate``, then the filtered measured
+        velocities ``u_f, r_f`` (start them at rest and the gains at the
         nominal robot, `InnerLoop.initial_state`); outputs ``u_a, r_a,
         Lambda_u, Lambda_r`` (the learned efficiencies at the current
         heading and demand).

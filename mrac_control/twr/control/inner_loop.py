@@ -287,9 +287,10 @@ class InnerLoop:
         Returns
         -------
         ndarray
-            Zero integrators (``'pi'``), or the reference model at rest
-            and the gains of the nominal robot, ``(0, 0, 1, 1)`` (the
-            features' weights, if any, 0).
+            Zero integrators (``'pi'``), or the reference model and the
+            filtered velocities at rest and the gains of the nominal
+            robot, ``(0, 0, 1, 1, 0, 0)`` (the features' weights, if any,
+            0, before the filtered velocities).
         """
         if self.kind == "pi":
             return np.zeros(2)
