@@ -37,7 +37,9 @@ rate (``drive='lag'``, the default: a model robot with a time constant
 1 / a). A physics robot's wheels are velocity servos, faster than any
 such lag for a small change and slower for a large one (the drive
 reaches a new speed only at its acceleration). So with
-``drive='servo'`` (the default of the physics runs) the law compares
+``drive='servo'`` (the physics runs' choice for a robot that turns on
+its wheels; a skid steer, which turns by sliding them, keeps 'lag') the
+law compares
 the measured velocity filtered at the same rate, :math:`\\dot m_{f,j} =
 a (m_j - m_{f,j})`, whose error equation is the one above with the
 filter as the known lag; a robot faster than the filter neither leads
