@@ -125,16 +125,21 @@ def test_the_cli_parser_lists_every_subcommand():
 
 
 def test_numba_imported_later_still_compiles_the_equations():
-    """An equation decorated before ``import numba`` reaches compiled code."""
+    """An equation decorated before numba is imported reaches compiled code.
+
+    A user's own compiled function that calls the package's equations is
+    compiled with `mrac_control.kernel.jit.njit`, which registers them
+    first (there is no import hook on numba).
+    """
     done = run_python("""
 import sys
 import numpy as np
 from mrac_control.twr.models.posture import (POSTURE_ERROR_LAYOUT,
                                              posture_error_output)
 assert "numba" not in sys.modules
-import numba
+from mrac_control.kernel.jit import njit
 
-@numba.njit
+@njit
 def compiled(u, theta):
     y = np.zeros(3)
     posture_error_output(0.0, np.zeros(0), u, theta, y)

@@ -186,7 +186,7 @@ def test_the_cli_refuses_a_runaway_sweep_before_simulating():
     assert result.stdout == ""
     err = result.stderr.strip().splitlines()
     assert len(err) == 1
-    assert err[0].startswith("mrac-twr sweep: error: n: 100,000,000 runs")
+    assert err[0].startswith("mrac-twr sweep: error: --n: 100,000,000 runs")
     assert "over the memory limit" in err[0]
 
 

@@ -97,7 +97,7 @@ def test_input_output_response_bad_input():
     loop, x0, _ = examples.wing_rock_loop(False)
     with pytest.raises(TypeError, match="^sys: expected"):
         input_output_response(ct.ss(-1, 1, 1, 0), [0, 1])
-    with pytest.raises(ValueError, match="^timepts: needs"):
+    with pytest.raises(ValueError, match="^timepts: must be at least two"):
         input_output_response(loop, [0.0], 0.0, x0)
     with pytest.raises(ValueError, match="^initial_state: expected"):
         input_output_response(loop, [0.0, 1.0], 0.0, x0[:3])

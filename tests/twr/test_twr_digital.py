@@ -141,7 +141,7 @@ def test_cli_paper_with_a_sample_time(tmp_path, capsys):
     assert (tmp_path / "fig3_paths_Ts0.02.png").exists()    # its own name
     assert main(["paper", "--delay", "1", "--horizon", "2",
                  "--out", str(tmp_path)]) == 2
-    assert "sample_time: needed" in capsys.readouterr().err
+    assert "--sample-time: needed" in capsys.readouterr().err
 
 
 def test_continuous_only_options_are_refused_with_a_sample_time():
