@@ -24,14 +24,16 @@ from mrac_control.sim.inputs import (as_initial_state, as_inputs, as_timepts,
 T = np.linspace(0.0, 1.0, 11)
 
 
+def _integrator(name, signal):
+    """x' = signal, y = x, its signals named after `name`."""
+    return ct.ss(0.0, 1.0, 1.0, 0.0, inputs=signal, outputs=f"y{name}",
+                 states=f"x{name}", name=name)
+
+
 def _integrators():
     """Two integrators x' = u, y = x, side by side (2 states, 1 input)."""
-    a = ct.ss(0.0, 1.0, 1.0, 0.0, inputs="u", outputs="ya", states="xa",
-              name="a")
-    b = ct.ss(0.0, 1.0, 1.0, 0.0, inputs="u", outputs="yb", states="xb",
-              name="b")
-    return ct.interconnect([a, b], inputs="u", outputs=["ya", "yb"],
-                           name="pair")
+    return ct.interconnect([_integrator("a", "u"), _integrator("b", "u")],
+                           inputs="u", outputs=["ya", "yb"], name="pair")
 
 
 LOOP = _integrators()
@@ -154,12 +156,8 @@ def test_both_forms_of_the_interpolator_agree_with_the_hand_values():
 
 def _cascade():
     """xa' = u, xb' = xa: xb is the double integral of u."""
-    a = ct.ss(0.0, 1.0, 1.0, 0.0, inputs="u", outputs="ya", states="xa",
-              name="a")
-    b = ct.ss(0.0, 1.0, 1.0, 0.0, inputs="ya", outputs="yb", states="xb",
-              name="b")
-    return ct.interconnect([a, b], inputs="u", outputs=["ya", "yb"],
-                           name="cascade")
+    return ct.interconnect([_integrator("a", "u"), _integrator("b", "ya")],
+                           inputs="u", outputs=["ya", "yb"], name="cascade")
 
 
 @pytest.mark.parametrize("engine", ["python", "generated"])
