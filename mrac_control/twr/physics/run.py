@@ -176,7 +176,7 @@ def _design_limits(value, robot_limits):
                     f"{type(value).__name__}")
 
 
-def servo_inner_loop(inner_loop, geometry):
+def physics_inner_loop(inner_loop, geometry):
     """The inner loop for a physics robot, with the drive its wheels give.
 
     A robot that turns on its wheels (two driven wheels, a caster:
@@ -383,7 +383,7 @@ def _simulate(controller, trajectory, horizon, robot, engine, sample_time,
         design = _design_limits(design_limits, limits)
         scenario = scenario.replace(
             limits=design if isinstance(controller, str) else None,
-            inner_loop=servo_inner_loop(inner_loop, g))
+            inner_loop=physics_inner_loop(inner_loop, g))
         if isinstance(controller, str):
             controller = TrackingController(scenario, Ts,
                                             controller=controller,

@@ -234,18 +234,18 @@ def test_the_drive_bandwidth_caps_the_default_gains():
 
 def test_physics_runs_give_the_adaptive_loop_its_robots_drive():
     from mrac_control.twr.physics.detect import DriveGeometry
-    from mrac_control.twr.physics.run import servo_inner_loop
+    from mrac_control.twr.physics.run import physics_inner_loop
 
     def drive(wheelbase):
         return DriveGeometry(0.1, 0.4, wheelbase, ("l",), ("r",), (1.0, 1.0),
                              1.0, 5.0, 2.0)
 
     caster, skid = drive(0.0), drive(0.5)
-    assert servo_inner_loop("adaptive", caster).options == {"drive": "servo"}
-    assert servo_inner_loop("adaptive", skid).options == {"drive": "lag"}
+    assert physics_inner_loop("adaptive", caster).options == {"drive": "servo"}
+    assert physics_inner_loop("adaptive", skid).options == {"drive": "lag"}
     kept = InnerLoop("adaptive", {"drive": "lag", "gamma": (1.0, 2.0)})
-    assert servo_inner_loop(kept, caster) is kept
-    assert servo_inner_loop(InnerLoop("adaptive", {"harmonics": 1}), caster
+    assert physics_inner_loop(kept, caster) is kept
+    assert physics_inner_loop(InnerLoop("adaptive", {"harmonics": 1}), caster
                             ).options == {"harmonics": 1, "drive": "servo"}
-    assert servo_inner_loop("pi", caster) == InnerLoop("pi")
-    assert servo_inner_loop(None, caster) is None
+    assert physics_inner_loop("pi", caster) == InnerLoop("pi")
+    assert physics_inner_loop(None, caster) is None
