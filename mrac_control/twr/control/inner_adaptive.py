@@ -247,7 +247,9 @@ def _gain_rates(x, u, theta, j, error, demand, psi, dx, weight, keep=1.0,
         rate = grad * phi - sigma * (x[first + i] - nominal)
         effect += rate * phi
         if weight >= 0.0:
-            dx[first + i] = old * dx[first + i] + weight * keep * rate
+            # the first write reads nothing: dx may hold anything
+            previous = old * dx[first + i] if old != 0.0 else 0.0
+            dx[first + i] = previous + weight * keep * rate
     return effect
 
 
