@@ -5,6 +5,7 @@ import dataclasses
 import numpy as np
 
 from .._validation import as_positive_scalar, as_vector
+from .models.posture import body_frame_error, wrapped
 from .scenario import Scenario
 from .trajectories import Trajectory
 
@@ -19,6 +20,17 @@ def trajectory_scenario(trajectory, *, offset=(0.0, 0.0, 0.0), horizon=None,
     \\psi(0))`, and is driven by the flat inputs :math:`u_b(t), r_b(t)`
     of the trajectory (`mrac_control.twr.trajectories`); robot A starts
     at :math:`\\xi_a(0) = \\xi_b(0) + \\delta`.
+
+    The reference model starts at the initial posture error,
+    :math:`x_m(0) = x(0)` (heading wrapped), so the MRAC error
+    :math:`e = x - x_m` starts at zero and the laws adapt only to what
+    the model does not predict. The paper's scenario starts the model at
+    zero: the law then begins with an error as large as the offset,
+    which a robot at its speed or turn-rate limit cannot remove as fast
+    as the model asks, and its gains grow from that error alone (on the
+    shipped caster robot, ``'mrac_matched_bias'`` from 1 m off diverged
+    in 15 of its 42 physics runs that way, and in 1 from the error's
+    start). Give ``xm0`` to choose another start.
 
     Parameters
     ----------
@@ -65,6 +77,9 @@ def trajectory_scenario(trajectory, *, offset=(0.0, 0.0, 0.0), horizon=None,
                             f"place robot A")
     posture_b = np.array(trajectory.initial_posture())
     fields.setdefault("description", f"robot B on {trajectory!r}")
+    if "xm0" not in fields:
+        error = body_frame_error(posture_b + delta, posture_b)
+        fields["xm0"] = np.array([error[0], error[1], wrapped(error[2])])
     scenario = Scenario(name=trajectory.name if name is None else name,
                         posture_a=tuple(posture_b + delta),
                         posture_b=tuple(posture_b),

@@ -133,6 +133,25 @@ def test_scenario_from_trajectory_drives_robot_b_on_the_path():
         trajectory_scenario(path, horizon=path.duration + 1)
 
 
+def test_the_reference_model_starts_at_the_initial_posture_error():
+    # robot B starts at (0, -4) heading 0 on the circle; A is offset by
+    # (0.2, 1.0, pi/2), so it heads pi/2 from (0.2, -3): B - A = (-0.2,
+    # -1.0) in the earth frame, seen from a robot facing +y: x_e = -1.0
+    # (behind), y_e = 0.2 (to its left, -x), psi_e = -pi/2
+    path = circle(radius=4.0, speed=0.8)
+    assert path.initial_posture() == pytest.approx((0.0, -4.0, 0.0))
+    scenario = trajectory_scenario(path, offset=(0.2, 1.0, np.pi / 2))
+    np.testing.assert_allclose(scenario.xm0, [-1.0, 0.2, -np.pi / 2],
+                               atol=1e-12)
+    # a heading offset of 3 pi / 2 is wrapped to -pi / 2 as well
+    turned = trajectory_scenario(path, offset=(0.0, 0.0, 1.5 * np.pi))
+    np.testing.assert_allclose(turned.xm0, [0.0, 0.0, np.pi / 2],
+                               atol=1e-12)
+    # given, it is kept
+    zero = trajectory_scenario(path, offset=(0.2, 1.0, 0.0), xm0=np.zeros(3))
+    np.testing.assert_array_equal(zero.xm0, np.zeros(3))
+
+
 # -- waypoint paths ----------------------------------------------------
 
 def test_waypoint_path_interpolates_points_and_times():

@@ -121,3 +121,23 @@ def test_no_variant_diverges_with_a_payload_or_a_coarse_sample(bullet, name):
         assert run.divergence is None and not run.info["flipped"]
         assert run.time[-1] == pytest.approx(HORIZON)
         assert _late(run) < 1.0   # within 1 m of the circle: not lost
+
+
+def test_matched_bias_on_the_caster_starts_its_model_at_the_error():
+    # issue 29: with the reference model at zero, the law began 1 m from
+    # a model the robot at its speed limit could not reach, and its
+    # gains grew from that error alone until the run diverged (at 5.5 s
+    # on MuJoCo); with the model at the initial error it tracks
+    pytest.importorskip("mujoco")
+    from mrac_control.twr import physics
+
+    run = physics.simulate_physics(
+        "mrac_matched_bias", twr.circle(radius=4.0, speed=0.8), 40.0,
+        robot=physics.caster_robot(), engine="mujoco",
+        offset=(0.0, -1.0, 0.0))
+    assert run.divergence is None
+    controller = run.info["controller"]
+    controller.reset()          # robot B 1 m to the left, heading aligned
+    np.testing.assert_allclose(controller.state["refmodel"], [0.0, 1.0, 0.0],
+                               atol=1e-12)
+    assert _late(run) < 0.01
