@@ -22,6 +22,7 @@ from ..sim.engines import DEFAULT_ATOL, DEFAULT_RTOL
 from ..sim.response import as_guards, simulate
 from ..sim.sampled import sampled_system
 from .control.command import velocity_command
+from .control.adaptation_gate import sampled_gate
 from .control.registry import controller_blocks
 from .guards import DEFAULT_VELOCITY_BOUND
 from .models.kinematics import unicycle
@@ -172,7 +173,7 @@ def digital_controller(law_blocks, sample_time, discretization=None, *,
     _check_discretization(discretization, law_blocks)
     sampled = tuple(discretize(block, Ts, discretization)
                     for block in law_blocks.blocks)
-    command = (tuple(discretize(block, Ts, discretization)
+    command = (tuple(discretize(sampled_gate(block, Ts), Ts, discretization)
                      for block in law_blocks.command)
                if law_blocks.command is not None
                else (velocity_command(dt=Ts),))

@@ -50,6 +50,7 @@ from ..models.limits import DEFICIT_OUTPUTS, LIMIT_FIELDS, limit_params
 from ..models.posture import ERROR_LABELS, linearized_plant
 from .controller_blocks import ControllerBlocks
 from .integral import INTEGRATED, integrate_unless_clipped, lqi_gains
+from .mrac import law_options, with_adapt_input
 from .registry import register
 
 __all__ = ["integral_augmented_model", "position_integrator",
@@ -228,12 +229,13 @@ def mrac_integral_controller(scenario, Q=None, R=None, Qi=None,
     integrator = position_integrator(scenario.limits,
                                      name=f"{name}_integrator")
     K2_0 = np.eye(2)
+    options = law_options(scenario)
     law = adaptive_law(
         Bm, lyapunov_matrix(Am, Qa), K1_0=K, K2_0=K2_0, gamma_x=gamma,
-        name=name, inputs=(list(ERROR_LABELS) + ["z[0]", "z[1]"]
-                           + [f"xm[{i}]" for i in range(5)]
-                           + ["r[0]", "r[1]"]),
-        **scenario.law_options)
+        name=name, inputs=with_adapt_input(
+            list(ERROR_LABELS) + ["z[0]", "z[1]"]
+            + [f"xm[{i}]" for i in range(5)] + ["r[0]", "r[1]"], options),
+        **options)
     refmodel = reference_model(Am, Bm)
     if scenario.limits is not None and scenario.limits.shield:
         refmodel = _shielded(refmodel, Bm)

@@ -39,7 +39,7 @@ from ...design.matching import matched_reference_model
 from ...blocks.refmodel import lyapunov_matrix, reference_model
 from .baselines import LQR_Q, LQR_R
 from .controller_blocks import ControllerBlocks
-from .mrac import twr_adaptive_law
+from .mrac import law_options, twr_adaptive_law
 from .registry import register
 from ..models.posture import ERROR_LABELS, linearized_plant
 
@@ -60,7 +60,7 @@ def _variant(scenario, Am, Bm, K1_0, K2_0, features, gamma_w, extra_inputs,
              name, fixed_gains):
     """Build the law and its reference model; return ControllerBlocks."""
     scenario = scenario.check()
-    options = dict(scenario.law_options)
+    options = law_options(scenario)
     if features is not None:
         options.update(features=features, gamma_w=gamma_w)
     p = K2_0.shape[1]

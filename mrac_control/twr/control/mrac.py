@@ -16,6 +16,7 @@ from ...blocks.refmodel import reference_model
 from ..models.limits import shield_reference_model
 from ..models.posture import ERROR_LABELS, twr_input_matrix
 from ..models.robot import RobotOptions
+from .adaptation_gate import ADAPT_SIGNAL, holds_gains
 from .antiwindup import saturation_deficit
 from .controller_blocks import ControllerBlocks
 from .registry import register
@@ -46,7 +47,25 @@ def twr_adaptive_law(P, **kwargs):
     p = 3 if K2_0 is None else as_matrix(K2_0, "K2_0", (2, None)).shape[1]
     kwargs.setdefault("inputs", ERROR_LABELS + [f"xm[{i}]" for i in range(3)]
                       + [f"r[{k}]" for k in range(p)])
+    kwargs["inputs"] = with_adapt_input(kwargs["inputs"], kwargs)
     return adaptive_law(twr_input_matrix(), P, **kwargs)
+
+
+def with_adapt_input(inputs, options):
+    """`inputs`, with ``adapt`` last when ``options['adapt_input']``."""
+    inputs = list(inputs)
+    if options.get("adapt_input") and ADAPT_SIGNAL not in inputs:
+        inputs.append(ADAPT_SIGNAL)
+    return inputs
+
+
+def law_options(scenario):
+    """The scenario's ``law_options``, with ``adapt_input`` when it holds
+    the gains while clipped (`holds_gains`)."""
+    options = dict(scenario.law_options)
+    if holds_gains(scenario):
+        options["adapt_input"] = True
+    return options
 
 
 @register("mrac")
@@ -71,7 +90,7 @@ def mrac_controller(scenario, name="mrac"):
     law = twr_adaptive_law(scenario.lyapunov_matrix(), K1_0=scenario.K1_0,
                            K2_0=scenario.K2_0, gamma_x=scenario.gamma_x,
                            gamma_r=scenario.gamma_r, name=name,
-                           **scenario.law_options)
+                           **law_options(scenario))
     refmodel = reference_model(scenario.Am, scenario.Bm)
     W_0 = initial_state(law)[np.size(scenario.K1_0)
                              + np.size(scenario.K2_0):]

@@ -17,6 +17,7 @@ from ..._validation import lookup
 from ...blocks.gains import initial_state
 from .command import velocity_command
 from .controller_blocks import ControllerBlocks
+from .adaptation_gate import ADAPT_SIGNAL, adaptation_gate
 from .inner_loop import DEMAND_SIGNALS, as_inner_loop
 from ..models.limits import limited_command, shield_reference_model
 
@@ -87,7 +88,9 @@ def controller_blocks(controller, scenario, **options):
     With ``scenario.limits`` the commands are clipped to them, the
     integral laws stop integrating while clipped, and, with
     ``limits.shield``, the reference model of every MRAC law reads the
-    deficit (see `mrac_control.twr.models.limits`); with
+    deficit (see `mrac_control.twr.models.limits`), with
+    ``limits.hold_gains`` every MRAC law holds its gains while clipped
+    (`mrac_control.twr.control.adaptation_gate`); with
     ``scenario.inner_loop`` an inner velocity loop
     (`mrac_control.twr.control.inner_loop`) follows the command block. Both are
     in ``command`` of the result.
@@ -157,6 +160,11 @@ def _with_command(blocks, scenario):
     if inner is not None:
         command.append(inner.block(limits))
         extra = {"inner": inner.initial_state()}
+    if limits is not None and limits.hold_gains and any(
+            ADAPT_SIGNAL in block.input_labels for block in law_blocks):
+        gate = adaptation_gate(limits)
+        command.append(gate)
+        extra[gate.name] = initial_state(gate)
     state_of = blocks.state_of
     return ControllerBlocks(
         law_blocks, {**blocks.initial_state, **extra},

@@ -16,6 +16,9 @@ a `Scenario` (field ``limits``); with them, every controller of
   robot for more than the demand when it turns less than asked);
 - an inner velocity loop clips its own command and does not wind up
   (see `mrac_control.twr.control.inner_loop`);
+- with ``hold_gains=True``, every MRAC law holds its gains while its
+  demand is clipped (`mrac_control.twr.control.adaptation_gate`), the
+  adaptive laws' conditional integration;
 - with ``shield=True``, every MRAC law's reference model reads the
   deficit through B of eq. 19, :math:`\\dot x_m = A_m x_m + B_m r +
   B\\, du` (Karason & Annaswamy 1994, `shield_reference_model`): the
@@ -70,6 +73,10 @@ class CommandLimits:
     shield : bool
         Shield every MRAC law's reference model from the clipping
         (`shield_reference_model`). Default False.
+    hold_gains : bool
+        Hold every MRAC law's gains while its demand is clipped
+        (`mrac_control.twr.control.adaptation_gate`), as the integral
+        laws hold their integrators. Default False.
     acceleration : float or None
         Largest forward acceleration the drive can give (m/s^2), > 0, or
         None (default: unknown). ``acceleration / speed`` is the drive's
@@ -82,8 +89,8 @@ class CommandLimits:
     Raises
     ------
     ValueError, TypeError
-        If a limit is not a finite number > 0, or `shield` not a bool
-        (the message names it).
+        If a limit is not a finite number > 0, or `shield` or
+        `hold_gains` not a bool (the message names it).
 
     Examples
     --------
@@ -96,11 +103,13 @@ class CommandLimits:
     turn_rate: float
     shield: bool = False
     acceleration: float = None
+    hold_gains: bool = False
 
     def __post_init__(self):
-        if not isinstance(self.shield, bool):
-            raise TypeError(f"shield: expected a bool, got "
-                            f"{type(self.shield).__name__}")
+        for name in ("shield", "hold_gains"):
+            if not isinstance(getattr(self, name), bool):
+                raise TypeError(f"{name}: expected a bool, got "
+                                f"{type(getattr(self, name)).__name__}")
         object.__setattr__(self, "speed",
                            as_positive_scalar(self.speed, "speed"))
         object.__setattr__(self, "turn_rate",

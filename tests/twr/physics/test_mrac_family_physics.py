@@ -141,3 +141,21 @@ def test_matched_bias_on_the_caster_starts_its_model_at_the_error():
     np.testing.assert_allclose(controller.state["refmodel"], [0.0, 1.0, 0.0],
                                atol=1e-12)
     assert _late(run) < 0.01
+
+
+def test_holding_the_gains_while_clipped_keeps_matched_bias_on_the_caster():
+    # the caster robot at Ts = 0.05 s with the PI loop: the demand sits
+    # at the speed limit while the robot catches up from 1 m behind, and
+    # the bias weight learned from that error until the run diverged (at
+    # 12 s); holding the gains while clipped, it tracks
+    pytest.importorskip("pybullet")
+    from mrac_control.twr import physics
+
+    robot = physics.caster_robot()
+    limits = twr.CommandLimits(1.0, 5.0, hold_gains=True)
+    run = physics.simulate_physics(
+        "mrac_matched_bias", twr.circle(radius=4.0, speed=0.8), 40.0,
+        robot=robot, offset=(0.0, -1.0, 0.0), inner_loop="pi",
+        sample_time=0.05, design_limits=limits)
+    assert run.divergence is None
+    assert _late(run) < 0.01

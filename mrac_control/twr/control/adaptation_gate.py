@@ -1,0 +1,158 @@
+"""Hold an MRAC law's gains while its demand is clipped.
+
+The MRAC error equation :math:`\\dot e = A_m e + B\\, \\Delta\\Theta\\,
+\\bar\\phi` assumes that the robot receives the law's input. While the
+command is clipped to a limit it does not, and the tracking error grows
+from what the robot cannot do, not from a wrong gain; a law that keeps
+adapting then learns from that error alone (the gains wind up), as an
+integrator would. The integral laws stop integrating there
+(`mrac_control.twr.models.limits.windup_gate`); `adaptation_gate` is the
+same rule for the adaptive laws: its output ``adapt`` multiplies every
+gain rate of a law built with ``adapt_input=True``
+(`mrac_control.adaptive_law`).
+
+The gate is a first-order lag, :math:`\\dot g = (c - g) / \\tau`, of
+how far the demand is inside its limits: :math:`c = 1` while the deficit
+du is zero, falling linearly to 0 as a deficit grows to `GATE_LAYER`
+of its channel's limit (a boundary layer: an on/off gate chatters on
+the limit, the gains held and released at every step). The lag is
+there because the law's outputs read their inputs: a gate without a
+state, read by the law from the command its outputs form, would close
+an algebraic loop. `CommandLimits` with
+``hold_gains=True`` adds it to every MRAC law of
+`mrac_control.twr.CONTROLLERS`.
+"""
+
+from ..._validation import as_positive_scalar
+from ...kernel.jit import jitable
+from ...kernel.kernel import Kernel, kernel_of, kernel_system
+from ...kernel.layout import Layout, real
+from ..models.limits import (DEFICIT_OUTPUTS, LIMIT_FIELDS, CommandLimits,
+                             limit_params)
+
+__all__ = ["adaptation_gate", "holds_gains", "gate_target", "sampled_gate",
+           "GATE_TIME_CONSTANT", "GATE_LAYER", "GATE_LAYOUT", "ADAPT_SIGNAL"]
+
+#: Time constant of the gate (s): the gains stop within a few of it.
+GATE_TIME_CONSTANT = 0.02
+#: Deficit, as a fraction of its channel's limit, at which the gate is 0.
+GATE_LAYER = 0.05
+#: The gate's output, the input ``adapt`` of a law.
+ADAPT_SIGNAL = "adapt"
+#: The parameter vector of `adaptation_gate`: the time constant.
+GATE_LAYOUT = Layout("adaptation_gate",
+                     real("gate_time_constant", check=as_positive_scalar),
+                     *LIMIT_FIELDS)
+_G = GATE_LAYOUT.slots
+
+
+@jitable
+def gate_target(du_u, du_r, u_max, r_max):
+    """c: 1 without a deficit, 0 from `GATE_LAYER` of a limit on, linear."""
+    c = 1.0
+    for deficit, limit in ((du_u, u_max), (du_r, r_max)):
+        if limit > 0.0:
+            c = min(c, 1.0 - abs(deficit) / (GATE_LAYER * limit))
+    return max(c, 0.0)
+
+
+@jitable
+def adaptation_gate_update(t, x, u, theta, dx):
+    """Write g' = (c - g) / tau for the deficit u = du (`gate_target`)."""
+    target = gate_target(u[0], u[1], theta[_G.limit_speed],
+                         theta[_G.limit_turn_rate])
+    dx[0] = (target - x[0]) / theta[_G.gate_time_constant]
+
+
+@jitable
+def adaptation_gate_output(t, x, u, theta, y):
+    """Write the gate g (its state)."""
+    y[0] = x[0]
+
+
+_GATE = Kernel(adaptation_gate_update, adaptation_gate_output,
+               GATE_LAYOUT.packing(None), feedthrough=False)
+
+
+def adaptation_gate(limits, time_constant=GATE_TIME_CONSTANT,
+                    name="adaptation_gate"):
+    """Create the block that holds the MRAC gains while clipped.
+
+    Parameters
+    ----------
+    limits : CommandLimits
+        The limits the deficit is measured against.
+    time_constant : float, optional
+        tau of the gate's lag (s), > 0. Default `GATE_TIME_CONSTANT`.
+    name : str, optional
+        Name of the block.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``du[0], du[1]`` (the deficit of
+        `mrac_control.twr.models.limits.limited_command`), one state and
+        output ``adapt``, starting at 1 (adapting).
+
+    Raises
+    ------
+    ValueError
+        If `time_constant` is not a finite number > 0.
+    TypeError
+        If `limits` is not a `CommandLimits`.
+    """
+    if not isinstance(limits, CommandLimits):
+        raise TypeError(f"limits: expected a CommandLimits, got "
+                        f"{type(limits).__name__}")
+    tau = as_positive_scalar(time_constant, "time_constant")
+    return kernel_system(_GATE, {"gate_time_constant": tau,
+                                 **limit_params(limits)}, name=name,
+                         inputs=list(DEFICIT_OUTPUTS),
+                         outputs=[ADAPT_SIGNAL], states=[ADAPT_SIGNAL],
+                         initial_state=[1.0])
+
+
+def holds_gains(scenario):
+    """True if the scenario's limits ask the MRAC laws to hold their gains.
+
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Returns
+    -------
+    bool
+        ``scenario.limits.hold_gains`` (False without limits).
+    """
+    return scenario.limits is not None and scenario.limits.hold_gains
+
+
+def sampled_gate(block, sample_time):
+    """Return `block` ready to be sampled at `sample_time`.
+
+    An `adaptation_gate` gets a lag no shorter than the sample time: its
+    Euler step :math:`g_{k+1} = g_k + T_s (c_k - g_k) / \\tau` then
+    neither overshoots nor oscillates (with :math:`\\tau = T_s` it is
+    the one-sample delay :math:`g_{k+1} = c_k`). Any other block is
+    returned as it is.
+
+    Parameters
+    ----------
+    block : control.InputOutputSystem
+    sample_time : float
+        Ts > 0 (s).
+
+    Returns
+    -------
+    control.InputOutputSystem
+    """
+    if kernel_of(block) is not _GATE:
+        return block
+    params = dict(block.params)
+    params["gate_time_constant"] = max(params["gate_time_constant"],
+                                       float(sample_time))
+    return kernel_system(_GATE, params, name=block.name,
+                         inputs=list(block.input_labels),
+                         outputs=list(block.output_labels),
+                         states=list(block.state_labels),
+                         initial_state=[1.0])
