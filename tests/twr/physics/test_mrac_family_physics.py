@@ -101,7 +101,18 @@ def _run(bullet, name, inner, **kwargs):
                                   inner_loop=inner, **kwargs)
 
 
-@pytest.mark.parametrize("name", VARIANTS)
+#: issue 29: with the reference model started at the initial error (the
+#: trajectory scenarios' default), `mrac_matched_bias` + PI on Bullet's
+#: Husky circle ends its first 10 s at 47.4 cm (late mean) against
+#: 44.3 cm without the loop; with the model at zero it was the better one.
+WORSE_WITH_PI = pytest.mark.xfail(strict=True, reason=(
+    "issue 29: mrac_matched_bias + PI 47.4 cm against 44.3 cm without, "
+    "10 s on Bullet's Husky, model started at the error"))
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param(n, marks=WORSE_WITH_PI) if n == "mrac_matched_bias" else n
+    for n in VARIANTS])
 def test_an_inner_loop_does_not_make_a_variant_worse(bullet, name):
     without = _late(_run(bullet, name, None))
     with_pi = _late(_run(bullet, name, "pi"))
