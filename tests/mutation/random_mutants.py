@@ -17,7 +17,10 @@ depend on who chose the mutants. The operators:
   ``pass``.
 
 Strings, f-strings, docstrings, annotations and ``__all__`` are left
-alone. Each mutant is one textual replacement at the node's position
+alone, except the code templates of `TEMPLATES` (the compiled
+integrator's source, a string that every generated loop module
+compiles): their text is parsed and mutated as code, each mutant
+checked to parse as a template too. Each mutant is one textual replacement at the node's position
 (the rest of the file is unchanged), checked to parse and to change the
 syntax tree. It is run like ``mutate.py``'s: in a scratch copy of the
 repository, one at a time, with ``python -m pytest -x -q -m "not slow"``
@@ -31,8 +34,9 @@ on the test files of its module (`tests_for`) and a per-mutant timeout:
   others have no test yet.
 
 The sample: every module gets a share of it in proportion to its number
-of sites, times `ISSUE_WEIGHT` for the modules of issue 20's table
-(`ISSUE_MODULES`); a seeded draw within each module; the whole shuffled,
+of sites, times `ISSUE_WEIGHT` for the modules of the issue the seed was
+drawn for (`ISSUE_MODULES`: seed 20 for issue 20's table, seed 30 for
+issue 30's areas); a seeded draw within each module; the whole shuffled,
 so that any prefix of it is itself a stratified random sample.
 
 Run from the repository root with the package's venv::
@@ -43,13 +47,17 @@ Run from the repository root with the package's venv::
     python tests/mutation/random_mutants.py --rerun survived  # after new tests
     python tests/mutation/random_mutants.py --rerun open      # and timeouts
     python tests/mutation/random_mutants.py --report
+    python tests/mutation/random_mutants.py --results \
+        tests/mutation/random-results-30.json --before --sample 100 --seed 30
 
 ``--before`` leaves out the test files that ``main`` does not have (the
 score before new tests); a re-run records the first status as
 ``before``. The sample of a seed is fixed; parts split it into
 interleaved slices, ``--limit N`` stops after N mutants, and mutants
 already in the results file are skipped, so the same command continues
-an interrupted run. Results: ``tests/mutation/random-results.json``.
+an interrupted run. Results: ``tests/mutation/random-results.json``
+(issue 20's sample, seed 20), or the file of ``--results`` (issue 30's,
+seed 30: ``random-results-30.json``); each file has its own sample.
 """
 
 import argparse
@@ -73,15 +81,35 @@ from mutate import MUTANTS, run_planted, scratch_copy  # noqa: E402
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "mrac_control"
 RESULTS = pathlib.Path(__file__).with_name("random-results.json")
+#: The results file of this run (``--results``; default `RESULTS`).
+RESULTS_FILE = [RESULTS]
 
-#: The modules of issue 20's table of survivors (and the one that timed
-#: out): their weight in the stratified sample is `ISSUE_WEIGHT`.
-ISSUE_MODULES = (
-    "blocks/discrete.py", "twr/studies/sample_time.py", "blocks/indirect.py",
-    "sim/guards.py", "sim/_watch.py", "sim/_sampling.py", "blocks/l1.py",
-    "twr/models/dynamic.py", "engine/checkpoint.py", "_validation.py",
-    "twr/control/adaptive_variants.py", "engine/dopri.py")
-ISSUE_WEIGHT = 4.0
+#: The modules weighted by `ISSUE_WEIGHT` in the sample of a seed: for
+#: seed 20 those of issue 20's table of survivors (and the one that timed
+#: out); for seed 30 those of issue 30's areas (the guards' state bound
+#: and NaN report, checkpoint rows and fingerprints, the MIT and indirect
+#: laws' gain declarations, the PI loop's conditional integration, the
+#: adaptive inner loop, the L1 bound, the MRAC variants' run-time gains,
+#: the integrator's step-size control). Other seeds: the latest issue's.
+ISSUE_MODULES = {
+    20: ("blocks/discrete.py", "twr/studies/sample_time.py",
+         "blocks/indirect.py", "sim/guards.py", "sim/_watch.py",
+         "sim/_sampling.py", "blocks/l1.py", "twr/models/dynamic.py",
+         "engine/checkpoint.py", "_validation.py",
+         "twr/control/adaptive_variants.py", "engine/dopri.py"),
+    30: ("sim/guards.py", "sim/_watch.py", "engine/checkpoint.py",
+         "engine/checkpoint_file.py", "twr/sweeps/fingerprint.py",
+         "blocks/mit_rule.py", "blocks/indirect.py",
+         "twr/control/inner_loop.py", "twr/control/inner_adaptive.py",
+         "blocks/l1.py", "twr/control/adaptive_variants.py",
+         "engine/dopri.py"),
+}
+#: The weight of a seed's `ISSUE_MODULES` (issue 30's: about half the
+#: sample in its areas).
+ISSUE_WEIGHT = {20: 4.0, 30: 6.0}
+#: Code kept in a string and compiled elsewhere: module -> names of the
+#: module-level string constants mutated as code.
+TEMPLATES = {"engine/dopri.py": ("SOURCE",)}
 #: Modules not sampled: re-exports, and code that needs pybullet.
 SKIP = ("__init__.py", "__main__.py", "cli/bullet.py", "twr/bullet.py",
         "twr/physics/bullet_world.py", "twr/physics/mujoco_world.py")
@@ -252,12 +280,35 @@ def _byte_col(line, col):
     return len(line.encode()[:col].decode(errors="ignore"))
 
 
-def sites(relpath):
-    """Every mutant of one module: dicts with id, position and new text."""
-    text = (PACKAGE / relpath).read_text()
-    lines = text.splitlines(keepends=True)
+def _templates(relpath, text, tree):
+    """(start, first line, text) of each code template of the module: a
+    string literal whose text is its source text (no escapes), starting
+    on the line after its opening quotes."""
     starts = _offsets(text)
-    tree = ast.parse(text)
+    for node in tree.body:
+        if not (isinstance(node, ast.Assign) and len(node.targets) == 1
+                and isinstance(node.targets[0], ast.Name)
+                and node.targets[0].id in TEMPLATES.get(relpath, ())
+                and isinstance(node.value, ast.Constant)
+                and isinstance(node.value.value, str)):
+            continue
+        value = node.value
+        head = starts[value.lineno - 1] + value.col_offset
+        opening = text[head:head + 5]
+        if opening not in ("'''\\\n", '"""\\\n'):
+            raise ValueError(f"{relpath}: template {node.targets[0].id} "
+                             f"must open with three quotes and a backslash")
+        start = starts[value.lineno]
+        if text[start:start + len(value.value)] != value.value:
+            raise ValueError(f"{relpath}: template {node.targets[0].id} "
+                             f"has escapes: its text is not its source")
+        yield start, value.lineno, value.value
+
+
+def _sites_in(text, tree):
+    """(node, operator, change, start, end, new text) in one code text."""
+    starts = _offsets(text)
+    lines = text.splitlines(keepends=True)
     skip = _skipped_nodes(tree)
     parents = _mark_parents(tree)
     docstrings = {id(b[0]) for n in ast.walk(tree)
@@ -294,17 +345,35 @@ def sites(relpath):
             elif isinstance(new.value, (int, float)) and new.value < 0:
                 new_text = f"({new_text})"
             out.append((node, op, what, a, b, new_text))
+    return out
+
+
+def sites(relpath):
+    """Every mutant of one module: dicts with id, position and new text
+    (a mutant of a code template also with the template's span)."""
+    text = (PACKAGE / relpath).read_text()
+    lines = text.splitlines(keepends=True)
+    tree = ast.parse(text)
+    found = [(0, 0, None, item) for item in _sites_in(text, tree)]
+    for start, line0, code in _templates(relpath, text, tree):
+        span = (start, start + len(code))
+        found += [(start, line0, span, item)
+                  for item in _sites_in(code, ast.parse(code))]
     result = []
     seen = collections.Counter()
-    for node, op, what, a, b, new_text in out:
-        key = f"{relpath}:{node.lineno}:{node.col_offset}:{op}"
+    for offset, line0, span, (node, op, what, a, b, new_text) in found:
+        line = node.lineno + line0
+        key = f"{relpath}:{line}:{node.col_offset}:{op}"
         seen[key] += 1
         if seen[key] > 1:
             key += f"#{seen[key]}"
-        result.append({"id": key, "file": "mrac_control/" + relpath,
-                       "line": node.lineno, "operator": op, "change": what,
-                       "start": a, "end": b, "new": new_text,
-                       "source": lines[node.lineno - 1].strip()})
+        site = {"id": key, "file": "mrac_control/" + relpath,
+                "line": line, "operator": op, "change": what,
+                "start": a + offset, "end": b + offset, "new": new_text,
+                "source": lines[line - 1].strip()}
+        if span is not None:
+            site["template"] = span
+        result.append(site)
     return result
 
 
@@ -315,6 +384,12 @@ def valid(site, _dumps={}):
         _dumps[site["file"]] = ast.dump(ast.parse(text))
     mutated = text[:site["start"]] + site["new"] + text[site["end"]:]
     try:
+        if "template" in site:      # the template's code must parse too
+            a, b = site["template"]
+            code = text[a:b]
+            ast.parse(mutated[a:b - len(text) + len(mutated)])
+            return ast.dump(ast.parse(code)) != ast.dump(ast.parse(
+                mutated[a:b - len(text) + len(mutated)]))
         return ast.dump(ast.parse(mutated)) != _dumps[site["file"]]
     except SyntaxError:
         return False
@@ -407,7 +482,9 @@ def sample(n, seed, table=None):
     in proportion to its number of sites times its weight (largest
     remainder), then a seeded draw within each module."""
     table = table or all_sites()
-    weight = {mod: len(s) * (ISSUE_WEIGHT if mod in ISSUE_MODULES else 1.0)
+    issue = seed if seed in ISSUE_MODULES else max(ISSUE_MODULES)
+    weight = {mod: len(s) * (ISSUE_WEIGHT[issue]
+                             if mod in ISSUE_MODULES[issue] else 1.0)
               for mod, s in table.items()}
     total = sum(weight.values())
     quota = {mod: n * w / total for mod, w in weight.items()}
@@ -442,11 +519,12 @@ def run_one(site, tree, env, timeout, also=()):
 
 
 def load():
-    return json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
+    path = RESULTS_FILE[0]
+    return json.loads(path.read_text()) if path.exists() else {}
 
 
 def save(results):
-    RESULTS.write_text(json.dumps(results, indent=1, sort_keys=True) + "\n")
+    RESULTS_FILE[0].write_text(json.dumps(results, indent=1, sort_keys=True) + "\n")
 
 
 #: Survivors left, and why no test was added (mutant id: why).
@@ -554,7 +632,10 @@ def main(argv=None):
     parser.add_argument("--list", action="store_true",
                         help="print the sample and its test files, no run")
     parser.add_argument("--report", action="store_true")
+    parser.add_argument("--results", type=pathlib.Path, default=RESULTS,
+                        help="the results file (default %(default)s)")
     args = parser.parse_args(argv)
+    RESULTS_FILE[0] = args.results
     if args.before:
         NEW_TESTS.update(new_test_files())
     results = load()
