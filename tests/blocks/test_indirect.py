@@ -111,6 +111,8 @@ def test_satellite_spin_adaptation_beats_the_nominal_design():
 
 @pytest.mark.parametrize("kwargs, exc, message", [
     (dict(Am=np.eye(2)), ValueError, "Am: "),
+    # the state's dimension is Am's rows (x' = Am x + ...)
+    (dict(Am=np.ones((2, 3))), ValueError, "^Am: expected shape 2x2, got 2x3"),
     (dict(Bm=np.ones((3, 1))), ValueError, "Bm: expected shape 2x"),
     (dict(B_0=[[0.0], [0.0]]), ValueError, "B_0: must have full column rank"),
     (dict(gamma_A=0.0), ValueError, "gamma_A: must be > 0"),

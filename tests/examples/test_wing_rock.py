@@ -120,3 +120,13 @@ def test_step_reference_changes_every_five_seconds_and_repeats():
     assert wing_rock_steps_reference(12.0) == -0.4
     assert wing_rock_steps_reference(39.9) == 0.8
     assert wing_rock_steps_reference(40.0) == 0.0          # period 40 s
+
+
+def test_the_summary_reads_the_final_W_of_the_six_feature_law():
+    response, summary = wing_rock(horizon=0.2, output_spacing=0.05)
+    labels = list(response.state_labels)
+    W = np.array([response.states[labels.index(f"mrac_W[{k},0]")][-1]
+                  for k in range(6)])
+    np.testing.assert_array_equal(summary.final["W"], W)
+    np.testing.assert_array_equal(summary.true["W"], WING_ROCK_W_STAR)
+    assert set(summary.final) == {"W"}

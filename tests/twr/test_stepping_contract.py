@@ -343,3 +343,17 @@ def test_a_directory_is_an_unreadable_file(tmp_path):
     with pytest.raises(ValueError, match=r"^path: cannot read a controller "
                                          r"state from"):
         controller().load(tmp_path)
+
+
+def test_an_input_that_no_block_produces_is_named():
+    # a block reading no input in its output (D = 0, as a reference
+    # model) could be ordered anyway; its missing input is named instead
+    import control as ct
+    from mrac_control.twr.stepping import _order
+
+    ref = ct.ss(-1.0, 1.0, 1.0, 0.0, inputs="nowhere", outputs="y",
+                name="ref")
+    with pytest.raises(ValueError, match=r"^source: no block produces the "
+                                         r"inputs \['nowhere'\]$"):
+        _order([ref], known=["u_b"])
+    assert _order([ref], known=["nowhere"]) == [ref]

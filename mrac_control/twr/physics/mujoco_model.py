@@ -252,8 +252,9 @@ def _actuator_limits(model, joint):
                  and model.actuator_biasprm[a, 2] < 0)
         if servo and model.actuator_ctrllimited[a]:
             velocity = float(np.max(np.abs(model.actuator_ctrlrange[a])))
-    if model.jnt_actfrclimited[joint]:
-        effort = float(np.max(np.abs(model.jnt_actfrcrange[joint])))
+    if model.jnt_actfrclimited[joint]:     # it clamps the servo's force
+        clamp = float(np.max(np.abs(model.jnt_actfrcrange[joint])))
+        effort = clamp if effort is None else min(effort, clamp)
     return velocity, effort
 
 

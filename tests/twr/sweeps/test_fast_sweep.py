@@ -66,6 +66,7 @@ def test_monte_carlo_draws_from_the_ranges():
 def test_unsettled_runs_have_nan_settling_time():
     """NaN (a float column), also when no run settles."""
     frame = twr.sweeps.monte_carlo(3, seed=0, horizon=0.1)
+    assert frame["controller"].tolist() == ["mrac"] * 3   # named in each row
     assert not frame["settled"].any()
     assert frame["settling_time"].dtype == np.float64
     assert frame["settling_time"].isna().all()
