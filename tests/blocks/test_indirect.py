@@ -238,3 +238,12 @@ def test_gains_solve_the_matching_equations_with_fewer_inputs_than_states():
                                rtol=1e-10)
     np.testing.assert_allclose(K2, np.linalg.lstsq(Bh, BM, rcond=None)[0],
                                rtol=1e-10)
+
+
+def test_the_estimates_are_the_declared_gains_and_not_the_predictor():
+    # n = 3, m = 2: A_hat (9) and B_hat (6) are gains, xhat (3) is not
+    from mrac_control import gain_layout
+
+    law = indirect_adaptive_law(AM, BM, A_0=np.zeros((3, 3)), B_0=B0)
+    assert law.state_labels[15:] == ["xhat[0]", "xhat[1]", "xhat[2]"]
+    assert gain_layout(law).tolist() == [True] * 15 + [False] * 3

@@ -143,3 +143,13 @@ def test_gamma_is_a_python_control_parameter():
         runs.append(ct.input_output_response(loop, t, np.ones_like(t), 0.0, params=params,
                                              solve_ivp_kwargs={"rtol": 1e-9}).outputs)
     np.testing.assert_allclose(runs[0], runs[1], atol=1e-7)
+
+
+@pytest.mark.parametrize("states", [None, ["a", "b", "c", "d"]])
+def test_the_adjusted_parameters_are_the_declared_gains(states):
+    # states (r_f, y_f, theta1, theta2): the filters are not gains, the
+    # two adjusted parameters are, under any names
+    from mrac_control import gain_layout
+
+    law = mit_rule_law(2.0, **({} if states is None else {"states": states}))
+    assert gain_layout(law).tolist() == [False, False, True, True]
