@@ -225,6 +225,37 @@ def test_flagged_crossing_of_a_line_at_its_closed_form_time():
     assert resp.time[-1] <= 0.6 + 1e-9
 
 
+def test_a_nan_at_a_bound_is_reported_as_not_finite_when_it_appears():
+    # x = 1 - t, y = sqrt(x): finite (and far inside its bound 10) until
+    # t = 1, NaN after; the report says the output is not finite, at the
+    # time it turned NaN, with no value shown (the bound kept)
+    root = ct.nlsys(lambda t, x, u, p: np.full(1, -1.0),
+                    lambda t, x, u, p: np.sqrt(x), inputs=0, states=["x"],
+                    outputs=["y"], name="root")
+    with np.errstate(invalid="ignore"):
+        resp = guarded_response(root, np.linspace(0.0, 2.0, 21), 0.0, 1.0,
+                                bounds={"y": 10.0}, on_divergence="flag")
+    error = resp.divergence
+    assert (error.reason, error.signal, error.bound) == ("nonfinite", "y",
+                                                         10.0)
+    assert np.isnan(error.value)
+    assert error.time == pytest.approx(1.0, abs=1e-6)
+    assert str(error).startswith(f"simulation diverged at t = "
+                                 f"{error.time:.6g}: y is not finite")
+    assert resp.time[-1] <= 1.0 + 1e-6
+
+
+def test_a_state_bound_reports_the_crossing_value_and_bound():
+    # x = 0.5 + 2 t reaches its bound 1.7 at t = 0.6: value and bound 1.7
+    resp = guarded_response(line(2.0), np.linspace(0, 1, 11), 0.0, 0.5,
+                            bounds={"x": 1.7}, on_divergence="flag")
+    error = resp.divergence
+    assert (error.reason, error.signal, error.bound) == ("bound", "x", 1.7)
+    assert error.time == pytest.approx(0.6, abs=1e-9)
+    assert error.value == pytest.approx(1.7, abs=1e-8)
+    assert "x = 1.7 reached its bound 1.7" in str(error)
+
+
 def test_documented_defaults_of_the_guard():
     from mrac_control.sim import guards
     assert guards.DEFAULT_MAX_STEPS == 10_000
