@@ -129,6 +129,8 @@ TESTS = {
     "twr/models/cascade.py": ("test_dynamic_robot",),
     "twr/control/adaptive_variants.py": ("test_adaptation_controllers",),
     "engine/checkpoint.py": ("test_checkpoint",),
+    "engine/checkpoint_file.py": ("test_checkpoint",),
+    "twr/sweeps/fingerprint.py": ("test_fingerprint", "test_checkpoint"),
     "engine/dopri.py": ("test_fast_independent", "test_fast_early_stage"),
     "blocks/gains.py": ("test_state_feedback", "test_adaptive_law"),
     "blocks/law.py": ("test_adaptive_law", "test_state_feedback",
