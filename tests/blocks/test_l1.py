@@ -328,3 +328,23 @@ def test_predictor_follows_the_model_with_zero_estimates():
                                rtol=1e-13)
     np.testing.assert_allclose(pred.output(0.0, z, v)[:m + n],
                                np.concatenate([np.zeros(m), xh]), atol=1e-15)
+
+
+@pytest.mark.parametrize("m, gain, want", [
+    # P = diag(5, 2): lambda_min 2; b = 3, Gamma = 9
+    (1, None, np.sqrt(4 * 9 / (9 * 2))),                 # sqrt(2)
+    (2, None, np.sqrt(2 * 4 * 9 / (9 * 2))),             # m inputs: x m
+    (1, (0.5, 1.5), np.sqrt((4 * 9 + 1.0) / (9 * 2))),   # omega spread 1
+])
+def test_predictor_error_bound_is_the_lemmas_closed_form(m, gain, want):
+    from mrac_control.blocks.l1 import predictor_error_bound
+
+    params = {"l1_P": np.diag([5.0, 2.0]), "l1_bound": 3.0, "l1_gamma": 9.0}
+    if gain is not None:
+        params.update(l1_input_gain=True, l1_omega_l=gain[0],
+                      l1_omega_u=gain[1])
+    assert predictor_error_bound(params, m) == pytest.approx(want, rel=1e-14)
+    # an input gain declared known has no spread, whatever its interval
+    params.update(l1_input_gain=False, l1_omega_l=0.1, l1_omega_u=9.0)
+    assert predictor_error_bound(params, 1) == pytest.approx(np.sqrt(2.0),
+                                                             rel=1e-14)
