@@ -504,18 +504,40 @@ def sample(n, seed, table=None):
     return drawn
 
 
+def _status(code, tail):
+    return ("survived" if code in (0, 5) and "passed" in tail
+            else "caught" if code == 1 else "timeout" if code is None
+            else "error")
+
+
 def run_one(site, tree, env, timeout, also=()):
-    """Run one mutant on its module's test files (and the files `also`)."""
+    """Run one mutant on its module's test files (and the files `also`).
+
+    In two pytest runs: first the files written for the survivors and
+    the module's own ``test_<stem>.py``, then, if the mutant survived
+    them, the others (in the time left). One run would not do: the test
+    order of ``conftest.py`` puts the long groups first, so with ``-x``
+    a slow file would run before the targeted one that kills the mutant.
+    """
+    relpath = site["file"][len("mrac_control/"):]
     path = tree / site["file"]
     original = path.read_text()
-    tests = tests_for(site["file"][len("mrac_control/"):])
+    planted = original[:site["start"]] + site["new"] + original[site["end"]:]
+    tests = tests_for(relpath)
     tests += [t for t in also if t not in tests]
-    code, tail, seconds = run_planted(
-        path, original[:site["start"]] + site["new"] + original[site["end"]:],
-        tree, env, tests, timeout, options=("-m", "not slow"))
-    status = ("survived" if code in (0, 5) and "passed" in tail
-              else "caught" if code == 1 else "timeout" if code is None
-              else "error")
+    own = "test_" + pathlib.Path(relpath).stem.lstrip("_")
+    first = [t for t in tests
+             if t in _ADDED or pathlib.Path(t).stem == own]
+    phases = [first, [t for t in tests if t not in first]] if first else [tests]
+    seconds, status, tail = 0.0, "survived", ""
+    for files in filter(None, phases):
+        code, tail, spent = run_planted(path, planted, tree, env, files,
+                                        timeout - seconds,
+                                        options=("-m", "not slow"))
+        seconds = round(seconds + spent, 1)
+        status = _status(code, tail)
+        if status != "survived" or seconds >= timeout:
+            break
     keep = ("id", "file", "line", "operator", "change", "source")
     return {**{k: site[k] for k in keep}, "tests": tests, "status": status,
             "seconds": seconds, "summary": tail}
