@@ -233,3 +233,19 @@ def test_time_bases():
         check_discrete(disc, "controller", 0.2)
     with pytest.raises(ValueError, match="^controller: .*got 'c', continuous-time"):
         check_discrete(cont, "controller", 0.1)
+
+
+def test_check_spd_names_the_smallest_eigenvalue():
+    from mrac_control._validation import check_spd
+
+    # diag(1, -2): eigenvalue -2; [[2, 1], [1, 2]] has 1 and 3
+    with pytest.raises(ValueError, match=r"^M: must be positive definite; "
+                                         r"smallest eigenvalue is -2$"):
+        check_spd(np.diag([1.0, -2.0]), "M")
+    with pytest.raises(ValueError, match=r"^M: must be positive semidefinite; "
+                                         r"smallest eigenvalue is -2$"):
+        check_spd(np.diag([1.0, -2.0]), "M", semidefinite=True)
+    np.testing.assert_allclose(check_spd(np.array([[2.0, 1.0], [1.0, 2.0]]),
+                                         "M"), [1.0, 3.0])
+    # within the tolerance of a semidefinite check: -0.5e-10 passes
+    check_spd(np.diag([1.0, -0.5e-10]), "M", semidefinite=True)

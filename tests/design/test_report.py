@@ -35,3 +35,18 @@ def test_report_table_columns_are_aligned():
     # right-justified columns: every row as long as the header
     assert len(row1) == len(head) == len(row2)
     assert row1.split()[1:] == ["2", "0.3", "1.667"]
+
+
+def test_bounds_take_times_as_a_list():
+    # V(t) <= V(0) exp(-alpha t), |e(t)| <= sqrt(kappa) |e(0)| exp(-alpha t / 2)
+    rep = mc.reference_model_report(AM, np.diag([1.0, 3.0]))
+    t = [0.0, 1.0, 2.5]
+    alpha, kappa = rep.decay_rate, rep.condition_number
+    np.testing.assert_allclose(rep.error_bound(t, 2.0),
+                               2.0 * np.sqrt(kappa) * np.exp(-alpha * np.array(t) / 2),
+                               rtol=1e-14)
+    np.testing.assert_allclose(rep.V_bound(t, 3.0),
+                               3.0 * np.exp(-alpha * np.array(t)), rtol=1e-14)
+    P = rep.P
+    assert kappa == pytest.approx(np.linalg.eigvalsh(P).max()
+                                  / np.linalg.eigvalsh(P).min(), rel=1e-12)

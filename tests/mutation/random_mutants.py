@@ -135,6 +135,7 @@ TESTS = {
     "blocks/gains.py": ("test_state_feedback", "test_adaptive_law"),
     "blocks/law.py": ("test_adaptive_law", "test_state_feedback",
                       "test_features"),
+    "kernel/kernel.py": ("test_linear_block", "test_user_kernel"),
     "kernel/law_equations.py": ("test_adaptive_law", "test_modifications",
                                 "test_features"),
     "engine/runners.py": ("test_fast_early_stage", "test_fast_independent",

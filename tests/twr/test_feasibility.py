@@ -37,3 +37,22 @@ def test_bad_arguments_name_themselves():
         twr.check_feasibility(path, robot={"mass": 1})
     with pytest.raises(ValueError, match="^max_speed: must be > 0"):
         twr.check_feasibility(path, max_speed=0.0)
+
+
+def test_a_scenarios_path_is_robot_bs_unicycle():
+    # constant u_b = 2, r_b = 0.5 from (1, -1) heading 0.3: a circle of
+    # radius 4, x = 1 + 4 (sin(0.3 + t/2) - sin 0.3), y = -1 - 4 (cos(...)
+    # - cos 0.3); the trapezoidal rule is exact for psi (r constant)
+    from mrac_control.twr.feasibility import _reference
+
+    sc = twr.paper_scenario().replace(u_b=2.0, r_b=0.5,
+                                      posture_b=(1.0, -1.0, 0.3))
+    t = np.linspace(0.0, 3.0, 3001)
+    u, r, path = _reference(sc, t)
+    np.testing.assert_allclose(u, 2.0)
+    np.testing.assert_allclose(r, 0.5)
+    psi = 0.3 + 0.5 * t
+    np.testing.assert_allclose(path[0], 1.0 + 4.0 * (np.sin(psi) - np.sin(0.3)),
+                               atol=1e-6)
+    np.testing.assert_allclose(path[1], -1.0 - 4.0 * (np.cos(psi) - np.cos(0.3)),
+                               atol=1e-6)
