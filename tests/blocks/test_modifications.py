@@ -114,10 +114,11 @@ def projection_by_formula(K1, K2, s, x, r, gx, gr, bound, eps):
     return out1, out2
 
 
+@pytest.mark.parametrize("eps", [0.3, 3.0])    # epsilon > 1 is allowed too
 @pytest.mark.parametrize("n, m, p", SIZES)
-def test_projection_matches_formula_in_all_three_regions(rng, n, m, p):
+def test_projection_matches_formula_in_all_three_regions(rng, n, m, p, eps):
     B, P, gx, gr = random_problem(rng, n, m, p)
-    bound, eps = 2.0, 0.3
+    bound = 2.0
     inner = bound / np.sqrt(1 + eps)
     law = mc.adaptive_law(B, P, K1_0=np.zeros((m, n)), K2_0=np.zeros((m, p)),
                           gamma_x=gx, gamma_r=gr, modification=mc.projection(bound, eps))

@@ -169,7 +169,10 @@ def test_the_study_refuses_bad_names():
                            "mrac_saturation"),
                           ({"cases": ["moon"]}, "cases"),
                           ({"inner_loops": ["pd"]}, "inner_loops"),
-                          ({"robots": [3]}, "robots")):
+                          ({"robots": [3]}, "robots"),
+                          ({"robots": []}, "^robots: needs at least one name$"),
+                          ({"controllers": ()},
+                           "^controllers: needs at least one name$")):
         with pytest.raises((ValueError, TypeError), match=match):
             ps.physics_study(progress=False, **kwargs)
 
