@@ -170,7 +170,7 @@ def test_the_study_refuses_bad_names():
                           ({"cases": ["moon"]}, "cases"),
                           ({"inner_loops": ["pd"]}, "inner_loops"),
                           ({"robots": [3]}, "robots"),
-                          ({"robots": []}, "^robots: needs at least one name$"),
+                          ({"engines": []}, "^engines: needs at least one name$"),
                           ({"controllers": ()},
                            "^controllers: needs at least one name$")):
         with pytest.raises((ValueError, TypeError), match=match):
