@@ -129,6 +129,8 @@ TESTS = {
     "twr/models/cascade.py": ("test_dynamic_robot",),
     "twr/control/adaptive_variants.py": ("test_adaptation_controllers",),
     "engine/checkpoint.py": ("test_checkpoint",),
+    "twr/batch/_runs.py": ("test_fast_batch", "test_batch"),
+    "twr/physics/recorder.py": ("test_run",),
     "engine/checkpoint_file.py": ("test_checkpoint",),
     "twr/sweeps/fingerprint.py": ("test_fingerprint", "test_checkpoint"),
     "engine/dopri.py": ("test_fast_independent", "test_fast_early_stage"),
@@ -530,7 +532,8 @@ def run_one(site, tree, env, timeout, also=()):
     first = [t for t in tests
              if t in _ADDED or pathlib.Path(t).stem == own]
     phases = [first, [t for t in tests if t not in first]] if first else [tests]
-    seconds, status, tail = 0.0, "survived", ""
+    # no test files: pytest would collect the whole suite
+    seconds, status, tail = 0.0, "survived", "no test files"
     for files in filter(None, phases):
         code, tail, spent = run_planted(path, planted, tree, env, files,
                                         timeout - seconds,
