@@ -99,6 +99,34 @@ def test_an_interrupt_keeps_the_finished_chunks_and_resume_skips_them(
     assert_rows(read_checkpoint(path), range(10))
 
 
+def test_an_interrupt_cancels_the_chunks_not_yet_started():
+    # one worker thread: chunk 0 runs, then chunk 1 starts and waits in
+    # the worker until after the interrupt (raised by the progress
+    # callback of chunk 0 once chunk 1 runs), so chunks 2 and 3 are still
+    # pending then and must never run
+    import threading
+    from concurrent.futures import ThreadPoolExecutor
+
+    started, release, calls = threading.Event(), threading.Event(), []
+
+    def work(indices):
+        calls.append(indices[0])
+        if indices[0] == 3:
+            started.set()
+            release.wait(10.0)
+        return square(indices)
+
+    def progress(count):
+        started.wait(10.0)              # chunk 1 is running now
+        raise KeyboardInterrupt
+
+    with ThreadPoolExecutor(max_workers=1) as executor:
+        with pytest.raises(KeyboardInterrupt):
+            run_chunks(CHUNKS, work, executor=executor, progress=progress)
+        release.set()
+    assert calls == [0, 3]
+
+
 @pytest.fixture
 def pool():
     with ProcessPoolExecutor(max_workers=2) as executor:

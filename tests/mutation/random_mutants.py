@@ -179,6 +179,19 @@ EQUIVALENT = {
     "sim/diagram.py:477:51:constant":
         "z-order 5 or 6 of the input labels: either is above every other "
         "artist of the diagram (at most 4), so the drawing is the same",
+    # seed 30 (issue 30)
+    "examples/rohrs.py:315:28:index#2":
+        "K2[0, -1] for K2[0, 0]: Rohrs' law has one reference input "
+        "(K2 is 1 x 1 at each time), so index -1 is index 0",
+    "engine/codegen.py:510:17:constant":
+        "the header comment (version, digest of the equations) as the "
+        "module's second line instead of its first: it is still in the "
+        "text, whose digest names the module and which numba's cache "
+        "checks, so a changed equation still compiles anew",
+    "twr/control/inner_adaptive.py:273:17:constant":
+        "`inside = 1.0` -> 1.05 in adaptive_loop_update: without limits "
+        "it is read only by `inside < 1.0` (false for both); with limits "
+        "it is set by _inside() before it is read",
 }
 
 _BINOP = {ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div,
@@ -585,6 +598,16 @@ LEFT = {
     "examples/benchmarks.py:219:55:constant":
         "l1_benchmark's solver atol 1e-8 -> 1.05e-8: undocumented, and the "
         "results move far below any stated accuracy of the benchmark",
+    # seed 30 (issue 30)
+    "twr/studies/_frozen.py:175:8:delete":
+        "the reference inputs r of the frozen loop's operating point: the "
+        "controllers the study linearises use r linearly, u = -K1 x + "
+        "K2 r with K held and left out, x_m' = Am x_m + Bm r, so the "
+        "Jacobian does not depend on r (radius at r = 0 and at r = "
+        "(0.7, -1.3, 2) equal to 1e-11, the linearisation's round-off, "
+        "for mrac, mrac_feedforward, mrac_integral, mrac_matched, "
+        "mrac_matched_bias); 'mrac_saturation', whose clip could make r "
+        "matter, needs a realistic robot and was not tried",
 }
 
 
