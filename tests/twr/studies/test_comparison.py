@@ -46,6 +46,20 @@ def test_compare_is_run_then_table():
     assert 0.0 < frame.settling_time[0] < 1.0
 
 
+def test_compare_settles_in_a_band_of_5_cm_by_default():
+    # the LQR loop's error decays at about 1.06 /s near 5 cm (see
+    # test_unsettled_is_nan), so a band 5 % wider is reached about
+    # ln(1.05) / 1.06 = 0.05 s earlier, several output intervals
+    def settling(**band):
+        return compare(("lqr",), ("paper",), horizon=6.0,
+                       **band).settling_time[0]
+
+    default = settling()
+    assert 2.8 < default < 6.0
+    assert default == settling(band=0.05)
+    assert settling(band=0.0525) < default < settling(band=0.0475)
+
+
 def test_unsettled_is_nan(responses):
     # the slowest pole of the linearised LQR loop (default weights, paper
     # operating point) has real part about -1.06, so from 1.02 m the error
