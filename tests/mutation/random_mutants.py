@@ -188,6 +188,13 @@ EQUIVALENT = {
         "module's second line instead of its first: it is still in the "
         "text, whose digest names the module and which numba's cache "
         "checks, so a changed equation still compiles anew",
+    "engine/dopri.py:211:13:compare":
+        "`elif h_abs < min_step: h_abs = min_step` with <=: at equality "
+        "it assigns h_abs the value it has (NaN fails both)",
+    "engine/checkpoint_file.py:198:7:compare":
+        "rows_of re-reads the file's fingerprint when given one: every "
+        "caller (run_chunks, read_checkpoint) passes the fingerprint "
+        "read_frame read from that same file, so it is the same one",
     "twr/control/inner_adaptive.py:273:17:constant":
         "`inside = 1.0` -> 1.05 in adaptive_loop_update: without limits "
         "it is read only by `inside < 1.0` (false for both); with limits "
