@@ -72,3 +72,12 @@ def test_inner_loop_block_is_the_named_loop_at_rest():
     np.testing.assert_allclose(block.output(0.0, z, u),
                                [1.0 + 0.5 * 0.2 + 10 * 0.1,
                                 0.5 + 1.0 * 0.2 + 20 * -0.2], rtol=1e-13)
+
+
+def test_the_outputs_an_inner_loop_adds_to_the_tracking_loop():
+    from mrac_control.twr.control.inner_loop import inner_loop_outputs
+
+    assert inner_loop_outputs(None) == []
+    assert inner_loop_outputs("pi") == ["u_d", "r_d"]          # the demand
+    assert inner_loop_outputs("adaptive") == ["u_d", "r_d", "Lambda_u",
+                                              "Lambda_r"]
