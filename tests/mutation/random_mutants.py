@@ -24,14 +24,16 @@ checked to parse as a template too. Each mutant is one textual replacement at th
 (the rest of the file is unchanged), checked to parse and to change the
 syntax tree. It is run like ``mutate.py``'s: in a scratch copy of the
 repository, one at a time, with ``python -m pytest -x -q -m "not slow"``
-on the test files of its module (`tests_for`) and a per-mutant timeout:
+on the test files of its module (`tests_for`; the targeted ones first,
+in a run of their own, see `run_one`) and a per-mutant timeout:
 
 - ``caught``: the tests failed; ``timeout``: they ran past the timeout
   (counted apart); ``error``: pytest could not run them (a mutant that
   breaks the import is reported so, and counts as caught);
-- ``survived``: they passed; `EQUIVALENT` says why for those that cannot
-  be caught (the change does not alter behaviour), `LEFT` why the
-  others have no test yet.
+- ``survived``: they passed (or the module has no test files);
+  `EQUIVALENT` says why for those that cannot be caught (the change
+  does not alter behaviour; counted apart also when they timed out),
+  `LEFT` why the others have no test yet.
 
 The sample: every module gets a share of it in proportion to its number
 of sites, times `ISSUE_WEIGHT` for the modules of the issue the seed was
@@ -146,7 +148,7 @@ TESTS = {
     "cli/options.py": ("test_analysis_and_cli", "test_cli_compare"),
     "twr/guards.py": ("test_safe_defaults",),
     "twr/plots/responses.py": ("test_plots",),
-    "twr/batch/response.py": ("test_batch",),
+    "twr/batch/response.py": ("test_batch_response", "test_batch"),
     "sim/response.py": ("test_simulate",),
     "twr/batch/simulate.py": ("test_batch",),
     "twr/plots/robot.py": ("test_plots",),
@@ -547,7 +549,8 @@ def run_one(site, tree, env, timeout, also=()):
     original = path.read_text()
     planted = original[:site["start"]] + site["new"] + original[site["end"]:]
     tests = tests_for(relpath)
-    tests += [t for t in also if t not in tests]
+    # the files of an earlier run, unless renamed or removed since
+    tests += [t for t in also if t not in tests and (ROOT / t).is_file()]
     own = "test_" + pathlib.Path(relpath).stem.lstrip("_")
     first = [t for t in tests
              if t in _ADDED or pathlib.Path(t).stem == own]
@@ -607,14 +610,15 @@ LEFT = {
         "results move far below any stated accuracy of the benchmark",
     # seed 30 (issue 30)
     "twr/studies/_frozen.py:175:8:delete":
-        "the reference inputs r of the frozen loop's operating point: the "
-        "controllers the study linearises use r linearly, u = -K1 x + "
-        "K2 r with K held and left out, x_m' = Am x_m + Bm r, so the "
-        "Jacobian does not depend on r (radius at r = 0 and at r = "
-        "(0.7, -1.3, 2) equal to 1e-11, the linearisation's round-off, "
+        "the reference inputs r of the frozen loop's operating point: "
+        "every registered controller with r inputs uses r linearly (u = "
+        "-K1 x + K2 r with K held and left out, x_m' = Am x_m + Bm r), so "
+        "the Jacobian does not depend on r: the radius at r = 0 and at "
+        "the scenario's r agree to 1e-11 (the linearisation's round-off) "
         "for mrac, mrac_feedforward, mrac_integral, mrac_matched, "
-        "mrac_matched_bias); 'mrac_saturation', whose clip could make r "
-        "matter, needs a realistic robot and was not tried",
+        "mrac_matched_bias and mrac_saturation (three states, scales 0.3 "
+        "to 30). Only a controller nonlinear in r would show it; none is "
+        "registered, so no test",
 }
 
 
@@ -636,7 +640,9 @@ def report(results):
         for k, status in enumerate((r.get("before", r["status"]),
                                     r["status"])):
             kind = _kind(status)
-            if kind == "survived" and r["id"] in EQUIVALENT:
+            # an equivalent mutant cannot be killed, whether its tests
+            # passed or ran out of time
+            if kind in ("survived", "timeout") and r["id"] in EQUIVALENT:
                 kind = "equivalent"
             by[mod][k][kind] += 1
     head = (f"{'module':34s} {'n':>3s} | {'kill':>4s} {'t/o':>3s} {'surv':>4s} "

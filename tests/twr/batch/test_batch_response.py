@@ -1,6 +1,5 @@
 """BatchResponse: what each run of a batch reports about itself."""
 
-import mrac_control as mc
 from mrac_control import twr
 
 PAPER = twr.paper_scenario()
