@@ -111,6 +111,8 @@ def test_satellite_spin_adaptation_beats_the_nominal_design():
 
 @pytest.mark.parametrize("kwargs, exc, message", [
     (dict(Am=np.eye(2)), ValueError, "Am: "),
+    # the state's dimension is Am's rows (x' = Am x + ...)
+    (dict(Am=np.ones((2, 3))), ValueError, "^Am: expected shape 2x2, got 2x3"),
     (dict(Bm=np.ones((3, 1))), ValueError, "Bm: expected shape 2x"),
     (dict(B_0=[[0.0], [0.0]]), ValueError, "B_0: must have full column rank"),
     (dict(gamma_A=0.0), ValueError, "gamma_A: must be > 0"),
@@ -236,3 +238,12 @@ def test_gains_solve_the_matching_equations_with_fewer_inputs_than_states():
                                rtol=1e-10)
     np.testing.assert_allclose(K2, np.linalg.lstsq(Bh, BM, rcond=None)[0],
                                rtol=1e-10)
+
+
+def test_the_estimates_are_the_declared_gains_and_not_the_predictor():
+    # n = 3, m = 2: A_hat (9) and B_hat (6) are gains, xhat (3) is not
+    from mrac_control import gain_layout
+
+    law = indirect_adaptive_law(AM, BM, A_0=np.zeros((3, 3)), B_0=B0)
+    assert law.state_labels[15:] == ["xhat[0]", "xhat[1]", "xhat[2]"]
+    assert gain_layout(law).tolist() == [True] * 15 + [False] * 3
