@@ -329,7 +329,9 @@ class LoopCode:
 
     def _source(self, structure=None):
         p = self.prefix
-        head = ["import math", "import numpy as np", ""]
+        head = ["import math", "import numpy as np",
+                "from mrac_control.kernel.views import borrowed as _borrowed",
+                ""]
         nested = []
         #: names of the functions this source defines (numba wraps them)
         self.defined = [f"{p}rhs", f"{p}out_fn"]
@@ -354,6 +356,7 @@ class LoopCode:
                              f"{alias} = _specialise(_{alias}, "
                              f"{_tables_source(tables)})"]
         rhs = ["", "", f"def {p}rhs(t, z, uin, theta, dz, sig):"]
+        rhs += _borrow_lines("z", "uin", "theta", "dz", "sig")
         rhs += self._outputs_src()
         xo = self.offsets["x"]
         for b, block in enumerate(self.blocks):
@@ -363,6 +366,7 @@ class LoopCode:
                 rhs.append("    " + self._call(
                     b, "upd", f"dz[{xo[b]}:{xo[b + 1]}]"))
         out = ["", "", f"def {p}out_fn(t, z, uin, theta, y, sig):"]
+        out += _borrow_lines("z", "uin", "theta", "y", "sig")
         out += self._outputs_src()
         O = np.asarray(self.loop.output_map)
         for k in range(O.shape[0]):
@@ -438,6 +442,11 @@ class LoopCode:
         bounds = nb + 1 + np.concatenate([[0], np.cumsum([p.size
                                                           for p in parts])])
         return np.concatenate([bounds.astype(float), *parts])
+
+
+def _borrow_lines(*names):
+    """Rebind the arguments to views without reference counts (free views)."""
+    return [f"    {name} = _borrowed({name})" for name in names]
 
 
 def _nested_calls(p, b, inner):

@@ -44,11 +44,21 @@ def structure_tables(layout, theta):
 
 
 def _constant_reader(table):
-    """A ``static(theta, slot)`` returning the literal values of `table`."""
-    lines = ["def static(theta, slot):"]
-    lines += [f"    if slot == {slot}:\n        return {value}"
-              for slot, value in sorted(table.items())]
-    lines.append("    return int(theta[slot])")
+    """A ``static(theta, slot)`` returning the literal values of `table`.
+
+    One lookup in a tuple of literals (-1 where theta is read): an
+    ``if`` per slot, inlined at each of a kernel's reads, made numba's
+    compile of a specialised loop take twice as long.
+    """
+    values = tuple(table.get(slot, -1)
+                   for slot in range(max(table, default=-1) + 1))
+    lines = [f"VALUES = {values!r}",
+             "def static(theta, slot):",
+             f"    if slot < {len(values)}:",
+             "        value = VALUES[slot]",
+             "        if value >= 0:",
+             "            return value",
+             "    return int(theta[slot])"]
     scope = {}
     exec("\n".join(lines), scope)       # noqa: S102 - numbers only
     return jitable(inline=True)(scope["static"])

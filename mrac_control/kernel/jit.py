@@ -20,14 +20,16 @@ import importlib
 import importlib.util
 import threading
 
-__all__ = ["jitable", "njit", "numba_available", "register_jitables",
-           "NUMBA"]
+__all__ = ["jitable", "compiled_as", "njit", "numba_available",
+           "register_jitables", "NUMBA"]
 
 #: True when numba is installed (found on the path; imported on first use).
 NUMBA = importlib.util.find_spec("numba") is not None
 
 #: (function, inline) decorated before numba was imported.
 _PENDING = []
+#: (function, factory) of `compiled_as` waiting for numba.
+_PENDING_OVERLOADS = []
 #: Set once numba is imported and `_PENDING` registered.
 _READY = threading.Event()
 _LOCK = threading.RLock()
@@ -67,9 +69,12 @@ def register_jitables():
 
     with _LOCK:
         pending, _PENDING[:] = list(_PENDING), []
+        overloads, _PENDING_OVERLOADS[:] = list(_PENDING_OVERLOADS), []
         _READY.set()
         for func, inline in pending:
             _register(func, inline)
+        for func, factory in overloads:
+            _overload(func, factory)
 
 
 def jitable(func=None, *, inline=False):
@@ -92,6 +97,33 @@ def jitable(func=None, *, inline=False):
             else:
                 _PENDING.append((func, inline))
     return func
+
+
+def _overload(func, factory):
+    from numba.extending import overload
+
+    overload(func, inline="always")(factory())
+
+
+def compiled_as(func):
+    """Give `func` another body in compiled code, from a factory.
+
+    ``@compiled_as(func)`` decorates a factory called once numba is
+    imported; it returns numba's typing function for `func` (see
+    ``numba.extending.overload``), typically a lambda returning an
+    implementation built on a numba intrinsic. Python callers keep
+    calling `func` itself. For what Python cannot say: an array view
+    without its reference count, a matrix view without a reshape call.
+    """
+    def decorate(factory):
+        if NUMBA:
+            with _LOCK:
+                if _READY.is_set():
+                    _overload(func, factory)
+                else:
+                    _PENDING_OVERLOADS.append((func, factory))
+        return factory
+    return decorate
 
 
 def njit(*args, **kwargs):

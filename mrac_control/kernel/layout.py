@@ -32,6 +32,7 @@ from collections import namedtuple
 import numpy as np
 
 from .jit import jitable
+from .views import rows as as_rows
 
 __all__ = ["Layout", "size", "code", "flag", "real", "array", "scratch",
            "nested", "vector", "matrix", "inner", "NO_PARAMETERS"]
@@ -445,7 +446,7 @@ def vector(theta, slot, length):
 def matrix(theta, slot, rows, cols):
     """Return the row-major (rows x cols) array at `slot` (a view)."""
     start = int(theta[slot])
-    return theta[start:start + rows * cols].reshape((rows, cols))
+    return as_rows(theta[start:start + rows * cols], rows, cols)
 
 
 @jitable(inline=True)
