@@ -268,11 +268,15 @@ class LoopCode:
         O = np.asarray(self.loop.output_map)
         return {k for k in range(O.shape[0]) if np.any(O[k][reads] != 0)}
 
-    def _call(self, b, which, first_arg):
+    def _call(self, b, which, first_arg, header=None):
         xo, uo = self.offsets["x"], self.offsets["u"]
-        x = f"z[{xo[b]}:{xo[b + 1]}]"
-        u = f"sig[{self.ny + uo[b]}:{self.ny + uo[b + 1]}]"
-        th = f"theta[int(theta[{b}]):int(theta[{b + 1}])]"
+        x = _window_src("z", xo[b], xo[b + 1])
+        u = _window_src("sig", self.ny + uo[b], self.ny + uo[b + 1])
+        if header is None:
+            th = (f"_window(theta, int(theta[{b}]), "
+                  f"int(theta[{b + 1}]) - int(theta[{b}]))")
+        else:
+            th = _window_src("theta", header[b], header[b + 1])
         return f"{self.prefix}{which}{b}(t, {x}, {u}, {th}, {first_arg})"
 
     def _inputs_src(self, b):
@@ -290,7 +294,7 @@ class LoopCode:
                 lines += self._inputs_src(b)
             if self.blocks[b].sys.noutputs:
                 lines.append("    " + self._call(
-                    b, "out", f"sig[{yo[b]}:{yo[b + 1]}]"))
+                    b, "out", _window_src("sig", yo[b], yo[b + 1])))
         return lines
 
     def structure(self, theta):
@@ -331,6 +335,7 @@ class LoopCode:
         p = self.prefix
         head = ["import math", "import numpy as np",
                 "from mrac_control.kernel.views import borrowed as _borrowed",
+                "from mrac_control.kernel.views import window as _window",
                 ""]
         nested = []
         #: names of the functions this source defines (numba wraps them)
@@ -364,7 +369,7 @@ class LoopCode:
                 if len(block.through) < block.sys.noutputs:
                     rhs += self._inputs_src(b)
                 rhs.append("    " + self._call(
-                    b, "upd", f"dz[{xo[b]}:{xo[b + 1]}]"))
+                    b, "upd", _window_src("dz", xo[b], xo[b + 1])))
         out = ["", "", f"def {p}out_fn(t, z, uin, theta, y, sig):"]
         out += _borrow_lines("z", "uin", "theta", "y", "sig")
         out += self._outputs_src()
@@ -442,6 +447,11 @@ class LoopCode:
         bounds = nb + 1 + np.concatenate([[0], np.cumsum([p.size
                                                           for p in parts])])
         return np.concatenate([bounds.astype(float), *parts])
+
+
+def _window_src(name, start, stop):
+    """The source of the view ``name[start:stop]`` with a literal length."""
+    return f"_window({name}, {start}, {stop - start})"
 
 
 def _borrow_lines(*names):

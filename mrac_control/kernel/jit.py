@@ -51,7 +51,12 @@ def numba_available():
 def _register(func, inline):
     from numba.extending import register_jitable
 
-    register_jitable(inline="always" if inline else "never")(func)
+    # forceinline: LLVM inlines the equation into its caller, so that a
+    # loop's right-hand side is one function (numba's own IR inliner,
+    # inline="always", is for the small helpers: on whole equations it
+    # multiplies the compile time).
+    register_jitable(inline="always" if inline else "never",
+                     forceinline=True)(func)
 
 
 def register_jitables():
@@ -82,9 +87,9 @@ def jitable(func=None, *, inline=False):
 
     The function is returned unchanged: Python calls it as it is, and
     numba (when installed) compiles it where compiled code calls it;
-    ``inline=True`` asks numba to inline it into its callers (small
-    helpers on the hot path; inlining whole block equations made numba's
-    inliner warn about its own IR, so they stay calls). The registration
+    ``inline=True`` asks numba to inline it into its callers in its own
+    IR (small helpers on the hot path); every function is inlined by
+    LLVM in any case. The registration
     waits until numba is imported (see `register_jitables`).
     """
     if func is None:

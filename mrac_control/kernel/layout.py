@@ -32,7 +32,7 @@ from collections import namedtuple
 import numpy as np
 
 from .jit import jitable
-from .views import rows as as_rows
+from .views import rows as as_rows, window
 
 __all__ = ["Layout", "size", "code", "flag", "real", "array", "scratch",
            "nested", "vector", "matrix", "inner", "NO_PARAMETERS"]
@@ -438,15 +438,13 @@ def _static_reader():
 @jitable(inline=True)
 def vector(theta, slot, length):
     """Return the `length` numbers of the array at `slot` (a view)."""
-    start = int(theta[slot])
-    return theta[start:start + length]
+    return window(theta, int(theta[slot]), length)
 
 
 @jitable(inline=True)
 def matrix(theta, slot, rows, cols):
     """Return the row-major (rows x cols) array at `slot` (a view)."""
-    start = int(theta[slot])
-    return as_rows(theta[start:start + rows * cols], rows, cols)
+    return as_rows(window(theta, int(theta[slot]), rows * cols), rows, cols)
 
 
 @jitable(inline=True)

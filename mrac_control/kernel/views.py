@@ -10,13 +10,17 @@ more than its arithmetic. The generated functions therefore take
 reference count, so that every view of them is free. The caller keeps
 the arrays alive for the whole call, which is all a view needs.
 
-In Python both functions are plain: `borrowed` returns its argument and
-`rows` reshapes.
+`window` cuts a view whose length is what the caller says, not clipped
+to the array's length at run time: with a literal length, numba unrolls
+the loops over it, as over a hand-written kernel's literal indices.
+
+In Python the functions are plain: `borrowed` returns its argument,
+`window` slices and `rows` reshapes.
 """
 
 from .jit import compiled_as
 
-__all__ = ["borrowed", "rows"]
+__all__ = ["borrowed", "window", "rows"]
 
 
 def borrowed(array):
@@ -28,6 +32,17 @@ def borrowed(array):
     return array
 
 
+def window(array, start, length):
+    """Return the `length` entries of a vector from `start` (a view).
+
+    ``array[start:start + length]``; compiled, the view's length is
+    `length` itself, not clipped to the array's: a literal length stays
+    a literal, so loops over the view unroll. The caller guarantees that
+    the entries exist (not checked when compiled).
+    """
+    return array[start:start + length]
+
+
 def rows(flat, nrows, ncols):
     """Return the C-ordered (nrows x ncols) view of a contiguous vector.
 
@@ -35,6 +50,17 @@ def rows(flat, nrows, ncols):
     this is not checked: the layouts size every array).
     """
     return flat[:nrows * ncols].reshape((nrows, ncols))
+
+
+def _step(context, builder, arraytype, source):
+    """The stride of a vector: a constant when it is C-contiguous."""
+    from numba.core import cgutils, types
+
+    if arraytype.layout == "C":
+        return context.get_constant(
+            types.intp, context.get_abi_sizeof(
+                context.get_data_type(arraytype.dtype)))
+    return cgutils.unpack_tuple(builder, source.strides, 1)[0]
 
 
 @compiled_as(borrowed)
@@ -62,9 +88,41 @@ def _borrowed_compiled():
     return lambda array: impl
 
 
+@compiled_as(window)
+def _window_compiled():
+    from numba.core import cgutils, types
+    from numba.np.arrayobj import make_array, populate_array
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def _view(typingctx, array, start, length):
+        if not (isinstance(array, types.Array) and array.ndim == 1):
+            return None
+
+        def codegen(context, builder, sig, args):
+            source = make_array(sig.args[0])(context, builder, args[0])
+            view = make_array(sig.return_type)(context, builder)
+            begin = context.cast(builder, args[1], sig.args[1], types.intp)
+            count = context.cast(builder, args[2], sig.args[2], types.intp)
+            step = _step(context, builder, sig.args[0], source)
+            data = cgutils.pointer_add(builder, source.data,
+                                       builder.mul(begin, step))
+            populate_array(view, data=data, shape=[count], strides=[step],
+                           itemsize=source.itemsize, meminfo=source.meminfo,
+                           parent=source.parent)
+            context.nrt.incref(builder, sig.args[0], args[0])
+            return view._getvalue()
+
+        return array(array, start, length), codegen
+
+    def impl(array, start, length):
+        return _view(array, start, length)
+    return lambda array, start, length: impl
+
+
 @compiled_as(rows)
 def _rows_compiled():
-    from numba.core import cgutils, types
+    from numba.core import types
     from numba.np.arrayobj import make_array, populate_array
     from numba.extending import intrinsic
 
@@ -80,7 +138,7 @@ def _rows_compiled():
             view = make_array(result)(context, builder)
             n = context.cast(builder, args[1], sig.args[1], types.intp)
             m = context.cast(builder, args[2], sig.args[2], types.intp)
-            step = cgutils.unpack_tuple(builder, source.strides, 1)[0]
+            step = _step(context, builder, sig.args[0], source)
             populate_array(view, data=source.data, shape=[n, m],
                            strides=[builder.mul(m, step), step],
                            itemsize=source.itemsize, meminfo=source.meminfo,
