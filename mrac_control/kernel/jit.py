@@ -119,6 +119,16 @@ def compiled_as(func):
     implementation built on a numba intrinsic. Python callers keep
     calling `func` itself. For what Python cannot say: an array view
     without its reference count, a matrix view without a reshape call.
+
+    Parameters
+    ----------
+    func : function
+        The Python function.
+
+    Returns
+    -------
+    callable
+        A decorator of the factory (which it returns unchanged).
     """
     def decorate(factory):
         if NUMBA:

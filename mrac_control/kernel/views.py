@@ -28,6 +28,16 @@ def borrowed(array):
 
     Only for an array the caller keeps alive while the result is used
     (the arguments of a function, within its call).
+
+    Parameters
+    ----------
+    array : ndarray
+
+    Returns
+    -------
+    ndarray
+        `array` (compiled: a copy of its header with no reference count,
+        so views of it cost no calls into numba's runtime).
     """
     return array
 
@@ -37,8 +47,19 @@ def window(array, start, length):
 
     ``array[start:start + length]``; compiled, the view's length is
     `length` itself, not clipped to the array's: a literal length stays
-    a literal, so loops over the view unroll. The caller guarantees that
-    the entries exist (not checked when compiled).
+    a literal, so loops over the view unroll.
+
+    Parameters
+    ----------
+    array : ndarray, 1-D
+    start, length : int
+        The caller guarantees ``start + length <= array.size`` (not
+        checked when compiled).
+
+    Returns
+    -------
+    ndarray
+        The view.
     """
     return array[start:start + length]
 
@@ -46,8 +67,18 @@ def window(array, start, length):
 def rows(flat, nrows, ncols):
     """Return the C-ordered (nrows x ncols) view of a contiguous vector.
 
-    The vector must hold at least ``nrows * ncols`` numbers (compiled,
-    this is not checked: the layouts size every array).
+    Parameters
+    ----------
+    flat : ndarray, 1-D
+        At least ``nrows * ncols`` numbers (compiled, this is not
+        checked: the layouts size every array).
+    nrows, ncols : int
+
+    Returns
+    -------
+    ndarray
+        The (nrows, ncols) view of the first ``nrows * ncols`` numbers,
+        made without numba's reshape call when compiled.
     """
     return flat[:nrows * ncols].reshape((nrows, ncols))
 
