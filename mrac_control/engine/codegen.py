@@ -197,6 +197,14 @@ class LoopCode:
             offsets["u"].append(offsets["u"][-1] + s.ninputs)
             offsets["y"].append(offsets["y"][-1] + s.noutputs)
         self.offsets = offsets
+        # the signal buffer: block outputs, block inputs, then the
+        # buffers of the nested loops (no allocation per evaluation)
+        self.scratch = {}
+        self.nsig = self.ny + self.nu
+        for b, block in enumerate(self.blocks):
+            if block.sub is not None:
+                self.scratch[b] = self.nsig
+                self.nsig += block.sub.nsig
         self.order = self._order()
 
     def _order(self):
@@ -277,6 +285,10 @@ class LoopCode:
                   f"int(theta[{b + 1}]) - int(theta[{b}]))")
         else:
             th = _window_src("theta", header[b], header[b + 1])
+        if b in self.scratch:
+            start = self.scratch[b]
+            first_arg += ", " + _window_src(
+                "sig", start, start + self.blocks[b].sub.nsig)
         return f"{self.prefix}{which}{b}(t, {x}, {u}, {th}, {first_arg})"
 
     def _inputs_src(self, b):
@@ -379,7 +391,7 @@ class LoopCode:
                        f"{_expr(O[k], np.zeros(0), self.ny)}")
         sizes = [f"{p}NZ = {self.loop.nstates}",
                  f"{p}NOUT = {self.loop.noutputs}",
-                 f"{p}NSIG = {self.ny + self.nu}"]
+                 f"{p}NSIG = {self.nsig}"]
         return "\n".join(head + nested + sizes + rhs + out) + "\n"
 
     # --- modules -------------------------------------------------------
@@ -460,13 +472,16 @@ def _borrow_lines(*names):
 
 
 def _nested_calls(p, b, inner):
-    """Block functions of a nested loop: its rhs and outputs, own buffer."""
+    """Block functions of a nested loop: its rhs and outputs.
+
+    Its signal buffer is a part of the outer loop's (`LoopCode.scratch`).
+    """
     q = inner.prefix
-    return [f"def {p}upd{b}(t, x, u, theta, dx):",
-            f"    {q}rhs(t, x, u, theta, dx, np.zeros({q}NSIG))",
+    return [f"def {p}upd{b}(t, x, u, theta, dx, sig):",
+            f"    {q}rhs(t, x, u, theta, dx, sig)",
             "",
-            f"def {p}out{b}(t, x, u, theta, y):",
-            f"    {q}out_fn(t, x, u, theta, y, np.zeros({q}NSIG))",
+            f"def {p}out{b}(t, x, u, theta, y, sig):",
+            f"    {q}out_fn(t, x, u, theta, y, sig)",
             ""]
 
 

@@ -6,8 +6,8 @@ the blocks' sizes, codes and flags as literals; numba's LLVM inlines
 every block equation. What they compute must still be what the
 generated Python module computes from the same kernel functions, to
 round-off, on every kind of loop: the paper's, the realistic robot's,
-every controller, the inner loops (nested loops), limits, noise,
-features and modifications. Compiling a structure costs 10-20 s of CPU,
+every controller, the inner loops, limits, noise, features,
+modifications and a loop nested in a loop. Compiling a structure costs 10-20 s of CPU,
 so a few structures that hold every kind of block are compiled; on every
 structure the tests build, the module specialised on it (its literal
 tables, run in Python on the same kernels) equals the general one. And
@@ -190,3 +190,42 @@ def test_other_numbers_of_one_structure_share_its_module():
     other = code.theta({"slip": 0.5, "noise_seed": 4}, 5.0)
     assert not np.array_equal(other, theta)
     assert code.module(True, other) is code.module(True, theta)
+
+
+def _nested_loop():
+    """A loop of two state-space blocks, inside a loop with a third."""
+    import control as ct
+
+    plant = ct.ss([[-1.0, 0.5], [0.0, -2.0]], [[1.0], [0.3]], [[1.0, 0.0]],
+                  [[0.0]], inputs="v", outputs="y", name="plant")
+    gain = ct.ss([], [], [], [[-0.7]], inputs="y", outputs="w", name="gain")
+    # v = r - w: a feedback loop of its own, with an input from outside
+    inner = ct.interconnect([plant, gain],
+                            connections=[["plant.v", "-gain.w"],
+                                         ["gain.y", "plant.y"]],
+                            inplist=["plant.v"], inputs="r",
+                            outlist=["plant.y", "gain.w"], outputs=["y", "w"],
+                            name="inner")
+    filt = ct.ss([[-3.0]], [[3.0]], [[1.0]], [[0.0]], inputs="y",
+                 outputs="f", name="filt")
+    return ct.interconnect([inner, filt], inputs="r",
+                           outputs=["y", "w", "f"],
+                           connections=[["filt.y", "inner.y"]],
+                           name="outer")
+
+
+def test_a_nested_loop_writes_its_signals_into_the_outer_buffer(rng):
+    loop = _nested_loop()
+    code = LoopCode(loop)
+    assert code.scratch and code.nsig > code.ny + code.nu   # its own part
+    theta = code.theta(None, 1.0)
+    compiled = code.module(True)
+    for _ in range(3):
+        t, z = rng.uniform(0, 1), rng.normal(size=loop.nstates)
+        uin = rng.normal(size=loop.ninputs)
+        want = loop._rhs(t, z, uin)
+        for module in (code.module(False), compiled):
+            dz = np.zeros(loop.nstates)
+            sig = np.full(module.NSIG, np.nan)   # nothing read unwritten
+            module.rhs(t, z, uin, theta, dz, sig)
+            np.testing.assert_allclose(dz, want, rtol=1e-13, atol=1e-14)
