@@ -89,8 +89,8 @@ def jitable(func=None, *, inline=False):
     numba (when installed) compiles it where compiled code calls it;
     ``inline=True`` asks numba to inline it into its callers in its own
     IR (small helpers on the hot path); every function is inlined by
-    LLVM in any case. The registration
-    waits until numba is imported (see `register_jitables`).
+    LLVM in any case. The registration waits until numba is imported
+    (see `register_jitables`).
     """
     if func is None:
         return lambda f: jitable(f, inline=inline)
