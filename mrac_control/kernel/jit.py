@@ -20,14 +20,16 @@ import importlib
 import importlib.util
 import threading
 
-__all__ = ["jitable", "njit", "numba_available", "register_jitables",
-           "NUMBA"]
+__all__ = ["jitable", "compiled_as", "njit", "numba_available",
+           "register_jitables", "NUMBA"]
 
 #: True when numba is installed (found on the path; imported on first use).
 NUMBA = importlib.util.find_spec("numba") is not None
 
 #: (function, inline) decorated before numba was imported.
 _PENDING = []
+#: (function, factory) of `compiled_as` waiting for numba.
+_PENDING_OVERLOADS = []
 #: Set once numba is imported and `_PENDING` registered.
 _READY = threading.Event()
 _LOCK = threading.RLock()
@@ -49,7 +51,12 @@ def numba_available():
 def _register(func, inline):
     from numba.extending import register_jitable
 
-    register_jitable(inline="always" if inline else "never")(func)
+    # forceinline: LLVM inlines the equation into its caller, so that a
+    # loop's right-hand side is one function (numba's own IR inliner,
+    # inline="always", is for the small helpers: on whole equations it
+    # multiplies the compile time).
+    register_jitable(inline="always" if inline else "never",
+                     forceinline=True)(func)
 
 
 def register_jitables():
@@ -67,9 +74,12 @@ def register_jitables():
 
     with _LOCK:
         pending, _PENDING[:] = list(_PENDING), []
+        overloads, _PENDING_OVERLOADS[:] = list(_PENDING_OVERLOADS), []
         _READY.set()
         for func, inline in pending:
             _register(func, inline)
+        for func, factory in overloads:
+            _overload(func, factory)
 
 
 def jitable(func=None, *, inline=False):
@@ -77,10 +87,10 @@ def jitable(func=None, *, inline=False):
 
     The function is returned unchanged: Python calls it as it is, and
     numba (when installed) compiles it where compiled code calls it;
-    ``inline=True`` asks numba to inline it into its callers (small
-    helpers on the hot path; inlining whole block equations made numba's
-    inliner warn about its own IR, so they stay calls). The registration
-    waits until numba is imported (see `register_jitables`).
+    ``inline=True`` asks numba to inline it into its callers in its own
+    IR (small helpers on the hot path); every function is inlined by
+    LLVM in any case. The registration waits until numba is imported
+    (see `register_jitables`).
     """
     if func is None:
         return lambda f: jitable(f, inline=inline)
@@ -92,6 +102,43 @@ def jitable(func=None, *, inline=False):
             else:
                 _PENDING.append((func, inline))
     return func
+
+
+def _overload(func, factory):
+    from numba.extending import overload
+
+    overload(func, inline="always")(factory())
+
+
+def compiled_as(func):
+    """Give `func` another body in compiled code, from a factory.
+
+    ``@compiled_as(func)`` decorates a factory called once numba is
+    imported; it returns numba's typing function for `func` (see
+    ``numba.extending.overload``), typically a lambda returning an
+    implementation built on a numba intrinsic. Python callers keep
+    calling `func` itself. For what Python cannot say: an array view
+    without its reference count, a matrix view without a reshape call.
+
+    Parameters
+    ----------
+    func : function
+        The Python function.
+
+    Returns
+    -------
+    callable
+        A decorator of the factory (which it returns unchanged).
+    """
+    def decorate(factory):
+        if NUMBA:
+            with _LOCK:
+                if _READY.is_set():
+                    _overload(func, factory)
+                else:
+                    _PENDING_OVERLOADS.append((func, factory))
+        return factory
+    return decorate
 
 
 def njit(*args, **kwargs):
