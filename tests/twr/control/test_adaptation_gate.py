@@ -104,8 +104,7 @@ def test_the_batch_agrees_with_the_loop_when_holding_the_gains():
     scenario = twr.paper_scenario().replace(horizon=5.0, limits=limits,
                                             robot=ROBOT)
     loop = twr.simulate(scenario, rtol=1e-10, atol=1e-12)
-    batch = twr.batch.simulate_batch([scenario], rtol=1e-10, atol=1e-12,
-                                     engine="generated")
+    batch = twr.batch.simulate_batch([scenario], rtol=1e-10, atol=1e-12)
     for name in ("x_e", "y_e"):
         labels = list(loop.output_labels)
         np.testing.assert_allclose(batch.signal(name)[0],
