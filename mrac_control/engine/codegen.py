@@ -197,6 +197,14 @@ class LoopCode:
             offsets["u"].append(offsets["u"][-1] + s.ninputs)
             offsets["y"].append(offsets["y"][-1] + s.noutputs)
         self.offsets = offsets
+        # the signal buffer: block outputs, block inputs, then the
+        # buffers of the nested loops (no allocation per evaluation)
+        self.scratch = {}
+        self.nsig = self.ny + self.nu
+        for b, block in enumerate(self.blocks):
+            if block.sub is not None:
+                self.scratch[b] = self.nsig
+                self.nsig += block.sub.nsig
         self.order = self._order()
 
     def _order(self):
@@ -268,11 +276,19 @@ class LoopCode:
         O = np.asarray(self.loop.output_map)
         return {k for k in range(O.shape[0]) if np.any(O[k][reads] != 0)}
 
-    def _call(self, b, which, first_arg):
+    def _call(self, b, which, first_arg, header=None):
         xo, uo = self.offsets["x"], self.offsets["u"]
-        x = f"z[{xo[b]}:{xo[b + 1]}]"
-        u = f"sig[{self.ny + uo[b]}:{self.ny + uo[b + 1]}]"
-        th = f"theta[int(theta[{b}]):int(theta[{b + 1}])]"
+        x = _window_src("z", xo[b], xo[b + 1])
+        u = _window_src("sig", self.ny + uo[b], self.ny + uo[b + 1])
+        if header is None:
+            th = (f"_window(theta, int(theta[{b}]), "
+                  f"int(theta[{b + 1}]) - int(theta[{b}]))")
+        else:
+            th = _window_src("theta", header[b], header[b + 1])
+        if b in self.scratch:
+            start = self.scratch[b]
+            first_arg += ", " + _window_src(
+                "sig", start, start + self.blocks[b].sub.nsig)
         return f"{self.prefix}{which}{b}(t, {x}, {u}, {th}, {first_arg})"
 
     def _inputs_src(self, b):
@@ -290,7 +306,7 @@ class LoopCode:
                 lines += self._inputs_src(b)
             if self.blocks[b].sys.noutputs:
                 lines.append("    " + self._call(
-                    b, "out", f"sig[{yo[b]}:{yo[b + 1]}]"))
+                    b, "out", _window_src("sig", yo[b], yo[b + 1])))
         return lines
 
     def structure(self, theta):
@@ -329,7 +345,10 @@ class LoopCode:
 
     def _source(self, structure=None):
         p = self.prefix
-        head = ["import math", "import numpy as np", ""]
+        head = ["import math", "import numpy as np",
+                "from mrac_control.kernel.views import borrowed as _borrowed",
+                "from mrac_control.kernel.views import window as _window",
+                ""]
         nested = []
         #: names of the functions this source defines (numba wraps them)
         self.defined = [f"{p}rhs", f"{p}out_fn"]
@@ -354,6 +373,7 @@ class LoopCode:
                              f"{alias} = _specialise(_{alias}, "
                              f"{_tables_source(tables)})"]
         rhs = ["", "", f"def {p}rhs(t, z, uin, theta, dz, sig):"]
+        rhs += _borrow_lines("z", "uin", "theta", "dz", "sig")
         rhs += self._outputs_src()
         xo = self.offsets["x"]
         for b, block in enumerate(self.blocks):
@@ -361,8 +381,9 @@ class LoopCode:
                 if len(block.through) < block.sys.noutputs:
                     rhs += self._inputs_src(b)
                 rhs.append("    " + self._call(
-                    b, "upd", f"dz[{xo[b]}:{xo[b + 1]}]"))
+                    b, "upd", _window_src("dz", xo[b], xo[b + 1])))
         out = ["", "", f"def {p}out_fn(t, z, uin, theta, y, sig):"]
+        out += _borrow_lines("z", "uin", "theta", "y", "sig")
         out += self._outputs_src()
         O = np.asarray(self.loop.output_map)
         for k in range(O.shape[0]):
@@ -370,7 +391,7 @@ class LoopCode:
                        f"{_expr(O[k], np.zeros(0), self.ny)}")
         sizes = [f"{p}NZ = {self.loop.nstates}",
                  f"{p}NOUT = {self.loop.noutputs}",
-                 f"{p}NSIG = {self.ny + self.nu}"]
+                 f"{p}NSIG = {self.nsig}"]
         return "\n".join(head + nested + sizes + rhs + out) + "\n"
 
     # --- modules -------------------------------------------------------
@@ -440,14 +461,27 @@ class LoopCode:
         return np.concatenate([bounds.astype(float), *parts])
 
 
+def _window_src(name, start, stop):
+    """The source of the view ``name[start:stop]`` with a literal length."""
+    return f"_window({name}, {start}, {stop - start})"
+
+
+def _borrow_lines(*names):
+    """Rebind the arguments to views without reference counts (free views)."""
+    return [f"    {name} = _borrowed({name})" for name in names]
+
+
 def _nested_calls(p, b, inner):
-    """Block functions of a nested loop: its rhs and outputs, own buffer."""
+    """Block functions of a nested loop: its rhs and outputs.
+
+    Its signal buffer is a part of the outer loop's (`LoopCode.scratch`).
+    """
     q = inner.prefix
-    return [f"def {p}upd{b}(t, x, u, theta, dx):",
-            f"    {q}rhs(t, x, u, theta, dx, np.zeros({q}NSIG))",
+    return [f"def {p}upd{b}(t, x, u, theta, dx, sig):",
+            f"    {q}rhs(t, x, u, theta, dx, sig)",
             "",
-            f"def {p}out{b}(t, x, u, theta, y):",
-            f"    {q}out_fn(t, x, u, theta, y, np.zeros({q}NSIG))",
+            f"def {p}out{b}(t, x, u, theta, y, sig):",
+            f"    {q}out_fn(t, x, u, theta, y, sig)",
             ""]
 
 

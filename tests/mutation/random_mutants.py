@@ -17,22 +17,28 @@ depend on who chose the mutants. The operators:
   ``pass``.
 
 Strings, f-strings, docstrings, annotations and ``__all__`` are left
-alone. Each mutant is one textual replacement at the node's position
+alone, except the code templates of `TEMPLATES` (the compiled
+integrator's source, a string that every generated loop module
+compiles): their text is parsed and mutated as code, each mutant
+checked to parse as a template too. Each mutant is one textual replacement at the node's position
 (the rest of the file is unchanged), checked to parse and to change the
 syntax tree. It is run like ``mutate.py``'s: in a scratch copy of the
 repository, one at a time, with ``python -m pytest -x -q -m "not slow"``
-on the test files of its module (`tests_for`) and a per-mutant timeout:
+on the test files of its module (`tests_for`; the targeted ones first,
+in a run of their own, see `run_one`) and a per-mutant timeout:
 
 - ``caught``: the tests failed; ``timeout``: they ran past the timeout
   (counted apart); ``error``: pytest could not run them (a mutant that
   breaks the import is reported so, and counts as caught);
-- ``survived``: they passed; `EQUIVALENT` says why for those that cannot
-  be caught (the change does not alter behaviour), `LEFT` why the
-  others have no test yet.
+- ``survived``: they passed (or the module has no test files);
+  `EQUIVALENT` says why for those that cannot be caught (the change
+  does not alter behaviour; counted apart also when they timed out),
+  `LEFT` why the others have no test yet.
 
 The sample: every module gets a share of it in proportion to its number
-of sites, times `ISSUE_WEIGHT` for the modules of issue 20's table
-(`ISSUE_MODULES`); a seeded draw within each module; the whole shuffled,
+of sites, times `ISSUE_WEIGHT` for the modules of the issue the seed was
+drawn for (`ISSUE_MODULES`: seed 20 for issue 20's table, seed 30 for
+issue 30's areas); a seeded draw within each module; the whole shuffled,
 so that any prefix of it is itself a stratified random sample.
 
 Run from the repository root with the package's venv::
@@ -43,13 +49,17 @@ Run from the repository root with the package's venv::
     python tests/mutation/random_mutants.py --rerun survived  # after new tests
     python tests/mutation/random_mutants.py --rerun open      # and timeouts
     python tests/mutation/random_mutants.py --report
+    python tests/mutation/random_mutants.py --results \
+        tests/mutation/random-results-30.json --before --sample 100 --seed 30
 
 ``--before`` leaves out the test files that ``main`` does not have (the
 score before new tests); a re-run records the first status as
 ``before``. The sample of a seed is fixed; parts split it into
 interleaved slices, ``--limit N`` stops after N mutants, and mutants
 already in the results file are skipped, so the same command continues
-an interrupted run. Results: ``tests/mutation/random-results.json``.
+an interrupted run. Results: ``tests/mutation/random-results.json``
+(issue 20's sample, seed 20), or the file of ``--results`` (issue 30's,
+seed 30: ``random-results-30.json``); each file has its own sample.
 """
 
 import argparse
@@ -73,15 +83,35 @@ from mutate import MUTANTS, run_planted, scratch_copy  # noqa: E402
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "mrac_control"
 RESULTS = pathlib.Path(__file__).with_name("random-results.json")
+#: The results file of this run (``--results``; default `RESULTS`).
+RESULTS_FILE = [RESULTS]
 
-#: The modules of issue 20's table of survivors (and the one that timed
-#: out): their weight in the stratified sample is `ISSUE_WEIGHT`.
-ISSUE_MODULES = (
-    "blocks/discrete.py", "twr/studies/sample_time.py", "blocks/indirect.py",
-    "sim/guards.py", "sim/_watch.py", "sim/_sampling.py", "blocks/l1.py",
-    "twr/models/dynamic.py", "engine/checkpoint.py", "_validation.py",
-    "twr/control/adaptive_variants.py", "engine/dopri.py")
-ISSUE_WEIGHT = 4.0
+#: The modules weighted by `ISSUE_WEIGHT` in the sample of a seed: for
+#: seed 20 those of issue 20's table of survivors (and the one that timed
+#: out); for seed 30 those of issue 30's areas (the guards' state bound
+#: and NaN report, checkpoint rows and fingerprints, the MIT and indirect
+#: laws' gain declarations, the PI loop's conditional integration, the
+#: adaptive inner loop, the L1 bound, the MRAC variants' run-time gains,
+#: the integrator's step-size control). Other seeds: the latest issue's.
+ISSUE_MODULES = {
+    20: ("blocks/discrete.py", "twr/studies/sample_time.py",
+         "blocks/indirect.py", "sim/guards.py", "sim/_watch.py",
+         "sim/_sampling.py", "blocks/l1.py", "twr/models/dynamic.py",
+         "engine/checkpoint.py", "_validation.py",
+         "twr/control/adaptive_variants.py", "engine/dopri.py"),
+    30: ("sim/guards.py", "sim/_watch.py", "engine/checkpoint.py",
+         "engine/checkpoint_file.py", "twr/sweeps/fingerprint.py",
+         "blocks/mit_rule.py", "blocks/indirect.py",
+         "twr/control/inner_loop.py", "twr/control/inner_adaptive.py",
+         "blocks/l1.py", "twr/control/adaptive_variants.py",
+         "engine/dopri.py"),
+}
+#: The weight of a seed's `ISSUE_MODULES` (issue 30's: about half the
+#: sample in its areas).
+ISSUE_WEIGHT = {20: 4.0, 30: 6.0}
+#: Code kept in a string and compiled elsewhere: module -> names of the
+#: module-level string constants mutated as code.
+TEMPLATES = {"engine/dopri.py": ("SOURCE",)}
 #: Modules not sampled: re-exports, and code that needs pybullet.
 SKIP = ("__init__.py", "__main__.py", "cli/bullet.py", "twr/bullet.py",
         "twr/physics/bullet_world.py", "twr/physics/mujoco_world.py")
@@ -101,9 +131,15 @@ TESTS = {
     "twr/models/cascade.py": ("test_dynamic_robot",),
     "twr/control/adaptive_variants.py": ("test_adaptation_controllers",),
     "engine/checkpoint.py": ("test_checkpoint",),
+    "twr/batch/_runs.py": ("test_fast_batch", "test_batch"),
+    "twr/physics/recorder.py": ("test_run",),
+    "engine/checkpoint_file.py": ("test_checkpoint",),
+    "twr/sweeps/fingerprint.py": ("test_fingerprint", "test_checkpoint"),
     "engine/dopri.py": ("test_fast_independent", "test_fast_early_stage"),
     "blocks/gains.py": ("test_state_feedback", "test_adaptive_law"),
-    "blocks/law.py": ("test_adaptive_law", "test_state_feedback"),
+    "blocks/law.py": ("test_adaptive_law", "test_state_feedback",
+                      "test_features"),
+    "kernel/kernel.py": ("test_linear_block", "test_user_kernel"),
     "kernel/law_equations.py": ("test_adaptive_law", "test_modifications",
                                 "test_features"),
     "engine/runners.py": ("test_fast_early_stage", "test_fast_independent",
@@ -112,7 +148,7 @@ TESTS = {
     "cli/options.py": ("test_analysis_and_cli", "test_cli_compare"),
     "twr/guards.py": ("test_safe_defaults",),
     "twr/plots/responses.py": ("test_plots",),
-    "twr/batch/response.py": ("test_batch",),
+    "twr/batch/response.py": ("test_batch_response", "test_batch"),
     "sim/response.py": ("test_simulate",),
     "twr/batch/simulate.py": ("test_batch",),
     "twr/plots/robot.py": ("test_plots",),
@@ -145,6 +181,26 @@ EQUIVALENT = {
     "sim/diagram.py:477:51:constant":
         "z-order 5 or 6 of the input labels: either is above every other "
         "artist of the diagram (at most 4), so the drawing is the same",
+    # seed 30 (issue 30)
+    "examples/rohrs.py:315:28:index#2":
+        "K2[0, -1] for K2[0, 0]: Rohrs' law has one reference input "
+        "(K2 is 1 x 1 at each time), so index -1 is index 0",
+    "engine/codegen.py:510:17:constant":
+        "the header comment (version, digest of the equations) as the "
+        "module's second line instead of its first: it is still in the "
+        "text, whose digest names the module and which numba's cache "
+        "checks, so a changed equation still compiles anew",
+    "engine/dopri.py:211:13:compare":
+        "`elif h_abs < min_step: h_abs = min_step` with <=: at equality "
+        "it assigns h_abs the value it has (NaN fails both)",
+    "engine/checkpoint_file.py:198:7:compare":
+        "rows_of re-reads the file's fingerprint when given one: every "
+        "caller (run_chunks, read_checkpoint) passes the fingerprint "
+        "read_frame read from that same file, so it is the same one",
+    "twr/control/inner_adaptive.py:273:17:constant":
+        "`inside = 1.0` -> 1.05 in adaptive_loop_update: without limits "
+        "it is read only by `inside < 1.0` (false for both); with limits "
+        "it is set by _inside() before it is read",
 }
 
 _BINOP = {ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div,
@@ -252,12 +308,35 @@ def _byte_col(line, col):
     return len(line.encode()[:col].decode(errors="ignore"))
 
 
-def sites(relpath):
-    """Every mutant of one module: dicts with id, position and new text."""
-    text = (PACKAGE / relpath).read_text()
-    lines = text.splitlines(keepends=True)
+def _templates(relpath, text, tree):
+    """(start, first line, text) of each code template of the module: a
+    string literal whose text is its source text (no escapes), starting
+    on the line after its opening quotes."""
     starts = _offsets(text)
-    tree = ast.parse(text)
+    for node in tree.body:
+        if not (isinstance(node, ast.Assign) and len(node.targets) == 1
+                and isinstance(node.targets[0], ast.Name)
+                and node.targets[0].id in TEMPLATES.get(relpath, ())
+                and isinstance(node.value, ast.Constant)
+                and isinstance(node.value.value, str)):
+            continue
+        value = node.value
+        head = starts[value.lineno - 1] + value.col_offset
+        opening = text[head:head + 5]
+        if opening not in ("'''\\\n", '"""\\\n'):
+            raise ValueError(f"{relpath}: template {node.targets[0].id} "
+                             f"must open with three quotes and a backslash")
+        start = starts[value.lineno]
+        if text[start:start + len(value.value)] != value.value:
+            raise ValueError(f"{relpath}: template {node.targets[0].id} "
+                             f"has escapes: its text is not its source")
+        yield start, value.lineno, value.value
+
+
+def _sites_in(text, tree):
+    """(node, operator, change, start, end, new text) in one code text."""
+    starts = _offsets(text)
+    lines = text.splitlines(keepends=True)
     skip = _skipped_nodes(tree)
     parents = _mark_parents(tree)
     docstrings = {id(b[0]) for n in ast.walk(tree)
@@ -294,17 +373,35 @@ def sites(relpath):
             elif isinstance(new.value, (int, float)) and new.value < 0:
                 new_text = f"({new_text})"
             out.append((node, op, what, a, b, new_text))
+    return out
+
+
+def sites(relpath):
+    """Every mutant of one module: dicts with id, position and new text
+    (a mutant of a code template also with the template's span)."""
+    text = (PACKAGE / relpath).read_text()
+    lines = text.splitlines(keepends=True)
+    tree = ast.parse(text)
+    found = [(0, 0, None, item) for item in _sites_in(text, tree)]
+    for start, line0, code in _templates(relpath, text, tree):
+        span = (start, start + len(code))
+        found += [(start, line0, span, item)
+                  for item in _sites_in(code, ast.parse(code))]
     result = []
     seen = collections.Counter()
-    for node, op, what, a, b, new_text in out:
-        key = f"{relpath}:{node.lineno}:{node.col_offset}:{op}"
+    for offset, line0, span, (node, op, what, a, b, new_text) in found:
+        line = node.lineno + line0
+        key = f"{relpath}:{line}:{node.col_offset}:{op}"
         seen[key] += 1
         if seen[key] > 1:
             key += f"#{seen[key]}"
-        result.append({"id": key, "file": "mrac_control/" + relpath,
-                       "line": node.lineno, "operator": op, "change": what,
-                       "start": a, "end": b, "new": new_text,
-                       "source": lines[node.lineno - 1].strip()})
+        site = {"id": key, "file": "mrac_control/" + relpath,
+                "line": line, "operator": op, "change": what,
+                "start": a + offset, "end": b + offset, "new": new_text,
+                "source": lines[line - 1].strip()}
+        if span is not None:
+            site["template"] = span
+        result.append(site)
     return result
 
 
@@ -315,6 +412,12 @@ def valid(site, _dumps={}):
         _dumps[site["file"]] = ast.dump(ast.parse(text))
     mutated = text[:site["start"]] + site["new"] + text[site["end"]:]
     try:
+        if "template" in site:      # the template's code must parse too
+            a, b = site["template"]
+            code = text[a:b]
+            ast.parse(mutated[a:b - len(text) + len(mutated)])
+            return ast.dump(ast.parse(code)) != ast.dump(ast.parse(
+                mutated[a:b - len(text) + len(mutated)]))
         return ast.dump(ast.parse(mutated)) != _dumps[site["file"]]
     except SyntaxError:
         return False
@@ -407,7 +510,9 @@ def sample(n, seed, table=None):
     in proportion to its number of sites times its weight (largest
     remainder), then a seeded draw within each module."""
     table = table or all_sites()
-    weight = {mod: len(s) * (ISSUE_WEIGHT if mod in ISSUE_MODULES else 1.0)
+    issue = seed if seed in ISSUE_MODULES else max(ISSUE_MODULES)
+    weight = {mod: len(s) * (ISSUE_WEIGHT[issue]
+                             if mod in ISSUE_MODULES[issue] else 1.0)
               for mod, s in table.items()}
     total = sum(weight.values())
     quota = {mod: n * w / total for mod, w in weight.items()}
@@ -424,29 +529,54 @@ def sample(n, seed, table=None):
     return drawn
 
 
+def _status(code, tail):
+    return ("survived" if code in (0, 5) and "passed" in tail
+            else "caught" if code == 1 else "timeout" if code is None
+            else "error")
+
+
 def run_one(site, tree, env, timeout, also=()):
-    """Run one mutant on its module's test files (and the files `also`)."""
+    """Run one mutant on its module's test files (and the files `also`).
+
+    In two pytest runs: first the files written for the survivors and
+    the module's own ``test_<stem>.py``, then, if the mutant survived
+    them, the others (in the time left). One run would not do: the test
+    order of ``conftest.py`` puts the long groups first, so with ``-x``
+    a slow file would run before the targeted one that kills the mutant.
+    """
+    relpath = site["file"][len("mrac_control/"):]
     path = tree / site["file"]
     original = path.read_text()
-    tests = tests_for(site["file"][len("mrac_control/"):])
-    tests += [t for t in also if t not in tests]
-    code, tail, seconds = run_planted(
-        path, original[:site["start"]] + site["new"] + original[site["end"]:],
-        tree, env, tests, timeout, options=("-m", "not slow"))
-    status = ("survived" if code in (0, 5) and "passed" in tail
-              else "caught" if code == 1 else "timeout" if code is None
-              else "error")
+    planted = original[:site["start"]] + site["new"] + original[site["end"]:]
+    tests = tests_for(relpath)
+    # the files of an earlier run, unless renamed or removed since
+    tests += [t for t in also if t not in tests and (ROOT / t).is_file()]
+    own = "test_" + pathlib.Path(relpath).stem.lstrip("_")
+    first = [t for t in tests
+             if t in _ADDED or pathlib.Path(t).stem == own]
+    phases = [first, [t for t in tests if t not in first]] if first else [tests]
+    # no test files: pytest would collect the whole suite
+    seconds, status, tail = 0.0, "survived", "no test files"
+    for files in filter(None, phases):
+        code, tail, spent = run_planted(path, planted, tree, env, files,
+                                        timeout - seconds,
+                                        options=("-m", "not slow"))
+        seconds = round(seconds + spent, 1)
+        status = _status(code, tail)
+        if status != "survived" or seconds >= timeout:
+            break
     keep = ("id", "file", "line", "operator", "change", "source")
     return {**{k: site[k] for k in keep}, "tests": tests, "status": status,
             "seconds": seconds, "summary": tail}
 
 
 def load():
-    return json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
+    path = RESULTS_FILE[0]
+    return json.loads(path.read_text()) if path.exists() else {}
 
 
 def save(results):
-    RESULTS.write_text(json.dumps(results, indent=1, sort_keys=True) + "\n")
+    RESULTS_FILE[0].write_text(json.dumps(results, indent=1, sort_keys=True) + "\n")
 
 
 #: Survivors left, and why no test was added (mutant id: why).
@@ -478,6 +608,17 @@ LEFT = {
     "examples/benchmarks.py:219:55:constant":
         "l1_benchmark's solver atol 1e-8 -> 1.05e-8: undocumented, and the "
         "results move far below any stated accuracy of the benchmark",
+    # seed 30 (issue 30)
+    "twr/studies/_frozen.py:175:8:delete":
+        "the reference inputs r of the frozen loop's operating point: "
+        "every registered controller with r inputs uses r linearly (u = "
+        "-K1 x + K2 r with K held and left out, x_m' = Am x_m + Bm r), so "
+        "the Jacobian does not depend on r: the radius at r = 0 and at "
+        "the scenario's r agree to 1e-11 (the linearisation's round-off) "
+        "for mrac, mrac_feedforward, mrac_integral, mrac_matched, "
+        "mrac_matched_bias and mrac_saturation (three states, scales 0.3 "
+        "to 30). Only a controller nonlinear in r would show it; none is "
+        "registered, so no test",
 }
 
 
@@ -499,7 +640,9 @@ def report(results):
         for k, status in enumerate((r.get("before", r["status"]),
                                     r["status"])):
             kind = _kind(status)
-            if kind == "survived" and r["id"] in EQUIVALENT:
+            # an equivalent mutant cannot be killed, whether its tests
+            # passed or ran out of time
+            if kind in ("survived", "timeout") and r["id"] in EQUIVALENT:
                 kind = "equivalent"
             by[mod][k][kind] += 1
     head = (f"{'module':34s} {'n':>3s} | {'kill':>4s} {'t/o':>3s} {'surv':>4s} "
@@ -554,7 +697,10 @@ def main(argv=None):
     parser.add_argument("--list", action="store_true",
                         help="print the sample and its test files, no run")
     parser.add_argument("--report", action="store_true")
+    parser.add_argument("--results", type=pathlib.Path, default=RESULTS,
+                        help="the results file (default %(default)s)")
     args = parser.parse_args(argv)
+    RESULTS_FILE[0] = args.results
     if args.before:
         NEW_TESTS.update(new_test_files())
     results = load()
