@@ -73,10 +73,6 @@ class CommandLimits:
     shield : bool
         Shield every MRAC law's reference model from the clipping
         (`shield_reference_model`). Default False.
-    hold_gains : bool
-        Hold every MRAC law's gains while its demand is clipped
-        (`mrac_control.twr.control.adaptation_gate`), as the integral
-        laws hold their integrators. Default False.
     acceleration : float or None
         Largest forward acceleration the drive can give (m/s^2), > 0, or
         None (default: unknown). ``acceleration / speed`` is the drive's
@@ -85,6 +81,10 @@ class CommandLimits:
         (``'mrac_integral'``) keep their bandwidth below it.
         `mrac_control.twr.physics.simulate_physics` fills it from the
         robot's motors (`DriveGeometry.max_acceleration`).
+    hold_gains : bool
+        Hold every MRAC law's gains while its demand is clipped
+        (`mrac_control.twr.control.adaptation_gate`), as the integral
+        laws hold their integrators. Default False.
 
     Raises
     ------
