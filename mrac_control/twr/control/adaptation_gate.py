@@ -39,7 +39,7 @@ GATE_TIME_CONSTANT = 0.02
 GATE_LAYER = 0.05
 #: The gate's output, the input ``adapt`` of a law.
 ADAPT_SIGNAL = "adapt"
-#: The parameter vector of `adaptation_gate`: the time constant.
+#: The parameter vector of `adaptation_gate`: the time constant, the limits.
 GATE_LAYOUT = Layout("adaptation_gate",
                      real("gate_time_constant", check=as_positive_scalar),
                      *LIMIT_FIELDS)
