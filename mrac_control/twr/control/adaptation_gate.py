@@ -13,8 +13,9 @@ gain rate of a law built with ``adapt_input=True``
 
 The gate is a first-order lag, :math:`\\dot g = (c - g) / \\tau`, of
 how far the demand is inside its limits: :math:`c = 1` while the deficit
-du is zero, falling linearly to 0 as a deficit grows to `GATE_LAYER`
-of its channel's limit (a boundary layer: an on/off gate chatters on
+du is zero, falling linearly to 0 as a deficit grows to
+`SATURATION_LAYER` of its channel's limit (the boundary layer of the
+adaptive inner loop's clipped channel, `inside_limit`: an on/off gate chatters on
 the limit, the gains held and released at every step). The lag is
 there because the law's outputs read their inputs: a gate without a
 state, read by the law from the command its outputs form, would close
@@ -28,15 +29,13 @@ from ...kernel.jit import jitable
 from ...kernel.kernel import Kernel, kernel_of, kernel_system
 from ...kernel.layout import Layout, real
 from ..models.limits import (DEFICIT_OUTPUTS, LIMIT_FIELDS, CommandLimits,
-                             limit_params)
+                             inside_limit, limit_params)
 
 __all__ = ["adaptation_gate", "holds_gains", "gate_target", "sampled_gate",
-           "GATE_TIME_CONSTANT", "GATE_LAYER", "GATE_LAYOUT", "ADAPT_SIGNAL"]
+           "GATE_TIME_CONSTANT", "GATE_LAYOUT", "ADAPT_SIGNAL"]
 
 #: Time constant of the gate (s): the gains stop within a few of it.
 GATE_TIME_CONSTANT = 0.02
-#: Deficit, as a fraction of its channel's limit, at which the gate is 0.
-GATE_LAYER = 0.05
 #: The gate's output, the input ``adapt`` of a law.
 ADAPT_SIGNAL = "adapt"
 #: The parameter vector of `adaptation_gate`: the time constant, the limits.
@@ -48,12 +47,16 @@ _G = GATE_LAYOUT.slots
 
 @jitable
 def gate_target(du_u, du_r, u_max, r_max):
-    """c: 1 without a deficit, 0 from `GATE_LAYER` of a limit on, linear."""
+    """c: 1 without a deficit, 0 from `SATURATION_LAYER` of a limit on.
+
+    The deficit du of a clipped channel is how far its demand is beyond
+    the limit, so c is `inside_limit` of the demand's ratio to it.
+    """
     c = 1.0
     for deficit, limit in ((du_u, u_max), (du_r, r_max)):
         if limit > 0.0:
-            c = min(c, 1.0 - abs(deficit) / (GATE_LAYER * limit))
-    return max(c, 0.0)
+            c = min(c, inside_limit(1.0 + abs(deficit) / limit))
+    return c
 
 
 @jitable
@@ -105,8 +108,12 @@ def adaptation_gate(limits, time_constant=GATE_TIME_CONSTANT,
         raise TypeError(f"limits: expected a CommandLimits, got "
                         f"{type(limits).__name__}")
     tau = as_positive_scalar(time_constant, "time_constant")
-    return kernel_system(_GATE, {"gate_time_constant": tau,
-                                 **limit_params(limits)}, name=name,
+    return _gate_system({"gate_time_constant": tau, **limit_params(limits)},
+                        name)
+
+
+def _gate_system(params, name):
+    return kernel_system(_GATE, params, name=name,
                          inputs=list(DEFICIT_OUTPUTS),
                          outputs=[ADAPT_SIGNAL], states=[ADAPT_SIGNAL],
                          initial_state=[1.0])
@@ -151,8 +158,4 @@ def sampled_gate(block, sample_time):
     params = dict(block.params)
     params["gate_time_constant"] = max(params["gate_time_constant"],
                                        float(sample_time))
-    return kernel_system(_GATE, params, name=block.name,
-                         inputs=list(block.input_labels),
-                         outputs=list(block.output_labels),
-                         states=list(block.state_labels),
-                         initial_state=[1.0])
+    return _gate_system(params, block.name)

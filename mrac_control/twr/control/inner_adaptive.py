@@ -52,7 +52,8 @@ from ...kernel.jit import jitable
 from ..._validation import as_positive_scalar, as_vector, lookup
 from ...kernel.kernel import Kernel, kernel_system
 from ...kernel.layout import Layout, array, code, flag, real, vector
-from ..models.limits import LIMIT_FIELDS, as_limits, clip_pair, limit_params, limited
+from ..models.limits import (LIMIT_FIELDS, as_limits, clip_pair,
+                             inside_limit, limit_params, limited)
 
 __all__ = ["velocity_adaptive_loop", "ADAPTIVE_DEFAULTS", "SATURATION_RULES",
            "DRIVES", "adaptive_rates", "SETTLED",
@@ -209,24 +210,6 @@ def adaptive_loop_output(t, x, u, theta, y):
     y[3] = 1.0 / k_r
 
 
-#: Width of the band beyond a limit, as a fraction of it, over which a
-#: clipped channel's rule blends in from the unclipped law (which holds
-#: up to the limit): the right-hand side stays continuous, so a
-#: variable-step solver does not chatter on the limit (the boundary
-#: layer of a smooth projection).
-SATURATION_LAYER = 0.05
-
-
-@jitable
-def _inside(ratio):
-    """1 up to a limit (|k d| / limit <= 1), 0 beyond 1 + layer, linear."""
-    if ratio <= 1.0:
-        return 1.0
-    if ratio >= 1.0 + SATURATION_LAYER:
-        return 0.0
-    return (1.0 + SATURATION_LAYER - ratio) / SATURATION_LAYER
-
-
 @jitable
 def _gain_rates(x, u, theta, j, error, demand, psi, dx, weight, keep=1.0,
                 old=0.0):
@@ -273,7 +256,7 @@ def adaptive_loop_update(t, x, u, theta, dx):
         inside = 1.0
         if on:
             limit = u_max if j == 0 else r_max
-            inside = _inside(abs(c) / limit)
+            inside = inside_limit(abs(c) / limit)
             c = min(max(c, -limit), limit)
         demand = c / k
         dx[j] = a * (demand - x[j])

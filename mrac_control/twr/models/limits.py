@@ -54,7 +54,8 @@ from .posture import twr_input_matrix
 __all__ = ["CommandLimits", "HUSKY_LIMITS", "limited_command",
            "limited_command_output", "windup_gate", "clip_pair", "limited",
            "shield_reference_model", "limit_params", "DEFICIT_OUTPUTS",
-           "LIMIT_FIELDS", "LIMITS_LAYOUT"]
+           "LIMIT_FIELDS", "LIMITS_LAYOUT", "SATURATION_LAYER",
+           "inside_limit"]
 
 #: Outputs of `limited_command` after the clipped commands.
 DEFICIT_OUTPUTS = ["du[0]", "du[1]"]
@@ -225,6 +226,27 @@ def windup_gate(u, r, u_max, r_max):
     if abs(u) > u_max or abs(r) > r_max:
         return 0.0
     return 1.0
+
+
+#: Width of the band beyond a limit, as a fraction of it, over which a
+#: rule that holds up to the limit blends out (the adaptive inner loop's
+#: clipped channel, `mrac_control.twr.control.adaptation_gate`): the
+#: right-hand side stays continuous, so a variable-step solver does not
+#: chatter on the limit (the boundary layer of a smooth projection).
+SATURATION_LAYER = 0.05
+
+
+@jitable
+def inside_limit(ratio):
+    """1 up to a limit (ratio = |value| / limit <= 1), 0 beyond 1 + layer.
+
+    Linear across the layer `SATURATION_LAYER`.
+    """
+    if ratio <= 1.0:
+        return 1.0
+    if ratio >= 1.0 + SATURATION_LAYER:
+        return 0.0
+    return (1.0 + SATURATION_LAYER - ratio) / SATURATION_LAYER
 
 
 @jitable

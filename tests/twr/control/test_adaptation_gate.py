@@ -5,10 +5,10 @@ import pytest
 
 import mrac_control as mc
 from mrac_control import twr
-from mrac_control.twr.control.adaptation_gate import (GATE_LAYER,
-                                                      GATE_TIME_CONSTANT,
+from mrac_control.twr.control.adaptation_gate import (GATE_TIME_CONSTANT,
                                                       adaptation_gate,
                                                       gate_target)
+from mrac_control.twr.models.limits import SATURATION_LAYER as GATE_LAYER
 
 ROBOT = twr.RobotOptions(slip=(1.0, 0.4), time_constant=0.1)
 
