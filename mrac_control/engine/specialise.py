@@ -12,7 +12,6 @@ same layouts; numba then compiles constants where there were reads.
 import types
 
 from ..kernel.jit import NUMBA, jitable
-from ..kernel.layout import Layout
 
 __all__ = ["specialise", "structure_tables"]
 
@@ -65,8 +64,7 @@ def _constant_reader(table):
 
 
 def _readers(tables):
-    return {id(Layout.registry[name].static): _constant_reader(table)
-            for name, table in tables.items() if name in Layout.registry}
+    return {name: _constant_reader(table) for name, table in tables.items()}
 
 
 def specialise(func, tables, _memo=None):
@@ -99,8 +97,9 @@ def specialise(func, tables, _memo=None):
     changed = False
     for name in code.co_names:
         value = scope.get(name)
-        if id(value) in readers:
-            scope[name] = readers[id(value)]
+        layout = getattr(value, "layout_name", None)
+        if layout in readers:
+            scope[name] = readers[layout]
             changed = True
         elif (isinstance(value, types.FunctionType)
               and getattr(value, "__module__", "").startswith(_PACKAGE)):

@@ -245,9 +245,6 @@ class Layout:
         The declared fields, in order.
     """
 
-    #: Every layout by name (the specialised engine finds them here).
-    registry = {}
-
     def __init__(self, name, *fields):
         names = [f.name for f in fields]
         dup = sorted({n for n in names if names.count(n) > 1})
@@ -257,8 +254,7 @@ class Layout:
         self._check = {f.name: f.check for f in fields}
         self.slots = namedtuple(f"{name.title().replace('_', '')}Slots",
                                 names)(*range(len(fields)))
-        self.static = _static_reader()
-        Layout.registry[name] = self
+        self.static = _static_reader(name)
 
     def __repr__(self):
         rows = ", ".join(
@@ -428,10 +424,15 @@ class _Packing:
         return self.layout.pack(self.values(params, horizon))
 
 
-def _static_reader():
-    """Return a new ``static(theta, slot)`` (one per layout)."""
+def _static_reader(name):
+    """Return a new ``static(theta, slot)`` of the layout `name`.
+
+    The reader carries the layout's name, so that the specialised
+    engine recognises it among a kernel's globals.
+    """
     def static(theta, slot):
         return int(theta[slot])
+    static.layout_name = name
     return jitable(inline=True)(static)
 
 
