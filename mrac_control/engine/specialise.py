@@ -51,16 +51,15 @@ def _constant_reader(table):
     """
     values = tuple(table.get(slot, -1)
                    for slot in range(max(table, default=-1) + 1))
-    lines = [f"VALUES = {values!r}",
-             "def static(theta, slot):",
-             f"    if slot < {len(values)}:",
-             "        value = VALUES[slot]",
-             "        if value >= 0:",
-             "            return value",
-             "    return int(theta[slot])"]
-    scope = {}
-    exec("\n".join(lines), scope)       # noqa: S102 - numbers only
-    return jitable(inline=True)(scope["static"])
+    count = len(values)
+
+    def static(theta, slot):
+        if slot < count:
+            value = values[slot]
+            if value >= 0:
+                return value
+        return int(theta[slot])
+    return jitable(inline=True)(static)
 
 
 def _readers(tables):

@@ -61,13 +61,24 @@ from .trajectories import waypoint_path as waypoint_path
 from .trajectory_scenario import trajectory_scenario as trajectory_scenario
 from .feasibility import check_feasibility as check_feasibility
 from .simulate import build_loop as build_loop
-from .simulate import simulate as simulate
+from .simulate import simulate as _simulate_one
 from .simulate import simulate_linear as simulate_linear
 from .simulate import time_points as time_points
 from .sampled import sampled_loop as sampled_loop
 from .stepping import TrackingController as TrackingController
 
+import functools as _functools
 import importlib as _importlib
+
+
+@_functools.wraps(_simulate_one)
+def simulate(scenario, *args, **kwargs):
+    # many scenarios go to the batch, imported on first use
+    if isinstance(scenario, (list, tuple)):
+        from .batch.many import simulate_many
+        return simulate_many(scenario, *args, **kwargs)
+    return _simulate_one(scenario, *args, **kwargs)
+
 
 #: The subnamespaces (``twr.batch.simulate_batch``), each imported on its
 #: first use (PEP 562): pandas, the batch engine and the figures load

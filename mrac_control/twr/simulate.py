@@ -179,7 +179,7 @@ def _check_horizon(scenario, horizon):
     return horizon
 
 
-def simulate(scenario, horizon=None, *, controller="mrac", engine="python",
+def simulate(scenario, horizon=None, *, controller="mrac", engine=None,
              sample_time=None, guards=None, velocity_bound="auto",
              windup_factor="auto", method="RK45", rtol=DEFAULT_RTOL,
              atol=DEFAULT_ATOL, max_step=None, delay=0.0, quantization=None,
@@ -195,15 +195,21 @@ def simulate(scenario, horizon=None, *, controller="mrac", engine="python",
 
     Parameters
     ----------
-    scenario : Scenario
-        E.g. `paper_scenario()`.
+    scenario : Scenario, or list or tuple of Scenario
+        E.g. `paper_scenario()`. Many scenarios run at once on the
+        batch (`mrac_control.twr.batch.simulate_batch`, each run
+        integrated as if alone, with the tolerances given here) and give
+        a `BatchResponse`; the sampled options are then refused.
     horizon : float, optional
         Horizon (s); default ``scenario.horizon``. Outputs are sampled
         every ``scenario.output_spacing``.
     controller : str or control.InputOutputSystem, optional
-        ``'mrac'`` (default), another registered name, or a block.
+        ``'mrac'`` (default), another registered name, or a block (for
+        many scenarios, also one per scenario).
     engine : {'python', 'generated', 'compiled'}, optional
-        The engine of `mrac_control.simulate`: python-control (default),
+        For many scenarios one of the batch's, ``'auto'`` (the default
+        there), ``'compiled_dopri'``, ``'compiled'``, ``'generated'``.
+        For one, the engine of `mrac_control.simulate`: python-control (default),
         the loop's generated right-hand side, or that right-hand side
         compiled by numba, each under `scipy.integrate.solve_ivp` with
         `method`; the same guards on each. The sampled loop runs on
@@ -263,8 +269,9 @@ def simulate(scenario, horizon=None, *, controller="mrac", engine="python",
 
     Returns
     -------
-    SimulationResponse
-        Outputs ``x_a, y_a, psi_a, x_b, y_b, psi_b, x_e, y_e, psi_e,
+    SimulationResponse or BatchResponse
+        For many scenarios a `BatchResponse` (``.response(i)`` is run i
+        as below). Outputs ``x_a, y_a, psi_a, x_b, y_b, psi_b, x_e, y_e, psi_e,
         u_a, r_a, u[0], u[1]``; states include the gains
         (``mrac_K1[j,i]``, ``mrac_K2[j,k]``). With ``scenario.robot``
         set, ``x_a, y_a, psi_a`` are robot A's *measured* posture and
@@ -292,7 +299,8 @@ def simulate(scenario, horizon=None, *, controller="mrac", engine="python",
     >>> resp.diverged, resp.engine
     (False, 'python')
     """
-    as_engine(engine, SIMULATE_ENGINES, "twr.simulate", hints=ELSEWHERE)
+    engine = as_engine("python" if engine is None else engine,
+                       SIMULATE_ENGINES, "twr.simulate", hints=ELSEWHERE)
     if sample_time is not None or delay or quantization or discretization:
         if engine != "python":
             raise ValueError(f"engine: the sampled loop runs on "
