@@ -17,7 +17,7 @@ from .modifications import (as_modification, kernel_modification,
                             refuse_removed_keywords)
 from .shl import shl_initial_V, shl_kernel
 
-__all__ = ["adaptive_law", "LAW_FORMS", "law_error_gain"]
+__all__ = ["adaptive_law", "LAW_FORMS", "law_error_gain", "adaptation_inputs"]
 
 #: Forms of the law's error signal s, see `adaptive_law`.
 LAW_FORMS = ("paper", "transpose")
@@ -151,10 +151,16 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         Initial W. Default zeros.
     law_form : {'paper', 'transpose'}, optional
         The error signal s, see above. Default ``'paper'``.
-    adapt_input : bool, optional
-        Add an input ``adapt`` (last): the gain derivatives are
-        multiplied by it (1 adapts, 0 freezes every gain). Default
-        False.
+    adapt_input : bool or 'outward', optional
+        True: add an input ``adapt`` (last); the gain derivatives are
+        multiplied by it (1 adapts, 0 freezes every gain). ``'outward'``:
+        add inputs ``clip[j]`` (last), the signed fraction (-1 to 1) by
+        which each output u_j is clipped downstream (positive above its
+        upper limit); the gains of u_j (row j of K1, K2 and column j of
+        W) then adapt at 1 - |clip_j| of their rate wherever that rate
+        would push u_j further out, and fully where it brings u_j back
+        (`mrac_control.kernel.law_equations.hold_outward`): conditional
+        integration for an adaptive law. Default False.
     concurrent_learning : ConcurrentLearning, optional
         Settings from `mrac_control.concurrent_learning`: the law adds
         the error of its gains on a history stack of recorded points
@@ -175,7 +181,8 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         `mrac_control.blocks.discrete.DISCRETIZATIONS`. Needs `dt`.
     **kwargs
         Passed on to `control.nlsys`. Defaults: ``name='mrac'``, inputs
-        ``x[i]``, ``xm[i]``, ``r[k]`` (then ``phi[k]``, ``adapt``),
+        ``x[i]``, ``xm[i]``, ``r[k]`` (then ``phi[k]``, ``adapt`` or
+        ``clip[j]``),
         outputs ``u[j]`` (then ``u_ad[j]`` with features), states
         ``K1[j,i]``, ``K2[j,k]`` (then ``W[k,j]``), row-major.
 
@@ -241,9 +248,10 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
     if feats is None and (gamma_w is not None or W_0 is not None):
         raise ValueError("gamma_w, W_0: given without features")
     W_0 = np.zeros((q, m)) if W_0 is None else as_matrix(W_0, "W_0", (q, m))
-    if not isinstance(adapt_input, bool):
-        raise TypeError(f"adapt_input: expected a bool, got "
-                        f"{type(adapt_input).__name__}")
+    if not (isinstance(adapt_input, bool) or (
+            isinstance(adapt_input, str) and adapt_input == "outward")):
+        raise TypeError(f"adapt_input: expected a bool or 'outward', got "
+                        f"{adapt_input!r}")
     modification = as_modification(modification)
     if modification is not None:
         modification.check_gains(np.hstack([K1_0, K2_0, W_0.T]))
@@ -271,8 +279,7 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
               + [f"r[{k}]" for k in range(p)])
     if feats is not None and feats.kind == "external":
         inputs += [f"phi[{k}]" for k in range(q)]
-    if adapt_input:
-        inputs.append("adapt")
+    inputs += adaptation_inputs(adapt_input, m)
     outputs = [f"u[{j}]" for j in range(m)]
     if q:
         outputs += [f"u_ad[{j}]" for j in range(m)]
@@ -297,6 +304,28 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
     return discretize_law(law, dt, discretization)
 
 
+_ADAPT_CODE = {False: "none", True: "switch", "outward": "outward"}
+
+
+def adaptation_inputs(adapt_input, m):
+    """The labels of a law's adaptation inputs (see `adaptive_law`).
+
+    Parameters
+    ----------
+    adapt_input : bool or 'outward'
+    m : int
+        The number of the law's outputs.
+
+    Returns
+    -------
+    list of str
+        ``[]``, ``['adapt']`` or ``['clip[0]', ..., 'clip[m-1]']``.
+    """
+    if adapt_input == "outward":
+        return [f"clip[{j}]" for j in range(m)]
+    return ["adapt"] if adapt_input else []
+
+
 def _law_kernel(feats, n, m, p, q, adapt_input):
     """Return the law's `Kernel` for its (fixed) sizes and features."""
     centers = () if feats is None or feats.centers is None else feats.centers
@@ -315,7 +344,8 @@ def _law_kernel(feats, n, m, p, q, adapt_input):
         mod, mod_1, mod_2 = kernel_modification(
             as_modification(params.get("modification")))
         return dict(n=n, m=m, p=p, q=q, feature=code, modification=mod,
-                    mod_1=mod_1, mod_2=mod_2, adapt_input=adapt_input,
+                    mod_1=mod_1, mod_2=mod_2,
+                    adapt_input=_ADAPT_CODE[adapt_input],
                     S=S, gamma=gamma, centers=centers, nc=nc,
                     inv_two_width2=inv_two_width2,
                     rbf_bias=False if feats is None else feats.bias)

@@ -41,23 +41,29 @@ from .layout import Layout, array, code, flag, matrix, real, scratch, size, \
 
 __all__ = ["FEATURE_CODES", "MODIFICATION_CODES", "LAW_LAYOUT",
            "law_update", "law_output", "feature_values", "theta_rate",
-           "law_sizes", "gain_index", "adapt_index"]
+           "law_sizes", "gain_index", "adapt_index", "ADAPT_INPUT_CODES",
+           "hold_outward"]
 
 #: Feature kinds of the law, by code.
 FEATURE_CODES = {"none": 0, "bias": 1, "states": 2, "rbf": 3, "external": 4}
 #: Modification codes, by `Modification.name`.
 MODIFICATION_CODES = {"none": 0, "sigma": 1, "e": 2, "projection": 3,
                       "deadzone": 4}
+#: What the law's adaptation inputs are: none; one switch ``adapt``
+#: scaling every gain rate; per output j a signed clip ``clip[j]`` that
+#: holds the gains of u_j against moving it further out.
+ADAPT_INPUT_CODES = {"none": 0, "switch": 1, "outward": 2}
 #: The law's parameter vector: sizes of x, u, r, the features phi and
 #: the RBF centres; the feature kind, the modification and its two
-#: numbers, whether an adaptation switch is the last input; S (m x n),
+#: numbers, the adaptation inputs (last; `ADAPT_INPUT_CODES`); S (m x n),
 #: Gamma (N x N, N = n + p + q), the RBF's 1 / (2 w^2), bias flag and
 #: centres; the work area (e, s, phibar, phibar^T Gamma).
 LAW_LAYOUT = Layout(
     "law", size("n"), size("m"), size("p"), size("q"), size("nc", 0),
     code("feature", FEATURE_CODES, "none"),
     code("modification", MODIFICATION_CODES, "none"),
-    real("mod_1", 0.0), real("mod_2", 0.0), flag("adapt_input"),
+    real("mod_1", 0.0), real("mod_2", 0.0),
+    code("adapt_input", ADAPT_INPUT_CODES, "none"),
     real("inv_two_width2", 0.0), flag("rbf_bias"),
     array("S", "m", "n"), array("gamma", "n + p + q", "n + p + q"),
     array("centers", "nc", "n", default=()),
@@ -75,7 +81,7 @@ def law_sizes(theta):
 
 @jitable(inline=True)
 def adapt_index(theta):
-    """Return the index of the adaptation switch among the law's inputs."""
+    """Return the index of the adaptation inputs among the law's inputs."""
     n, m, p, q = law_sizes(theta)
     return 2 * n + p + (q if _static(theta, _L.feature) == 4 else 0)
 
@@ -115,6 +121,20 @@ def gain_index(j, c, n, m, p):
     if c < n + p:
         return m * n + j * p + (c - n)
     return m * (n + p) + (c - n - p) * m + j
+
+
+@jitable(inline=True)
+def hold_outward(s, clip):
+    """Scale s_j by 1 - |clip_j| where adapting would push u_j out.
+
+    Row j of the gains moves u_j by :math:`-s_j \\bar\\phi^T \\Gamma
+    \\bar\\phi`, against the sign of s_j; `clip` is the signed fraction
+    (-1 to 1) by which each u_j is clipped, positive above its limit.
+    Rates that bring u_j back inside are kept.
+    """
+    for j in range(s.size):
+        if s[j] * clip[j] < 0.0:
+            s[j] *= 1.0 - min(abs(clip[j]), 1.0)
 
 
 @jitable(inline=True)
@@ -214,6 +234,10 @@ def law_update(t, x, u, theta, dx):
         for i in range(n):
             acc += S[j, i] * e[i]
         s[j] = acc
+    adapt = _static(theta, _L.adapt_input)
+    if adapt == 2:
+        at = adapt_index(theta)
+        hold_outward(s, u[at:at + m])
     _regressor(u, theta, phibar)
     gamma = matrix(theta, _L.gamma, N, N)
     for c in range(N):
@@ -223,7 +247,7 @@ def law_update(t, x, u, theta, dx):
         g[c] = acc
     theta_rate(_static(theta, _L.modification), theta[_L.mod_1],
                theta[_L.mod_2], x, s, g, e, gamma, n, m, p, dx)
-    if _static(theta, _L.adapt_input):
+    if adapt == 1:
         on = u[adapt_index(theta)]
         for k in range(dx.size):
             dx[k] *= on

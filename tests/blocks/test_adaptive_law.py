@@ -175,3 +175,39 @@ def test_a_non_hurwitz_reference_model_is_refused_naming_am():
     with pytest.raises(ValueError, match=r"^Am: not Hurwitz; eigenvalues with "
                                          r"non-negative real part: 0\.618"):
         mc.adaptive_law(B, np.eye(2), A=np.zeros((2, 2)), Am=Am, Bm=B)
+
+
+@pytest.mark.parametrize("clip", [(0.0, 0.0), (-1.0, 0.0), (0.5, -0.25),
+                                  (1.0, 1.0)])
+def test_outward_adaptation_holds_only_the_rows_pushing_out(rng, clip):
+    # Row j of (K1, K2) moves u_j = -K1 x + K2 r by -s_j phi^T Gamma phi
+    # with s = (B^T B)^-1 B^T P e, phi = (x, -r): against the sign of s_j.
+    # Where clip_j (the signed fraction by which u_j is clipped) has the
+    # sign of that move, row j adapts at 1 - |clip_j|; else at full rate.
+    B = rng.normal(size=(3, 2))
+    M = rng.normal(size=(3, 3))
+    P = M @ M.T + np.eye(3)
+    law = mc.adaptive_law(B, P, K2_0=np.zeros((2, 3)), gamma_x=1.0,
+                          gamma_r=1.0, adapt_input="outward")
+    assert law.input_labels[-2:] == ["clip[0]", "clip[1]"]
+    for _ in range(5):
+        x, xm, r = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)
+        gains = rng.normal(size=12)
+        K1dot, K2dot = law_derivative_by_formula(B, P, x, xm, r, np.eye(3),
+                                                 np.eye(3))
+        s = np.linalg.inv(B.T @ B) @ B.T @ P @ (x - xm)
+        scale = np.where(s * np.asarray(clip) < 0, 1 - np.abs(clip), 1.0)
+        expected = np.concatenate([(scale[:, None] * K1dot).ravel(),
+                                   (scale[:, None] * K2dot).ravel()])
+        np.testing.assert_allclose(
+            law.dynamics(0.0, gains, np.concatenate([x, xm, r, clip])),
+            expected, rtol=1e-12, atol=1e-12)
+        # the move of u_j the rates make: never outward beyond 1 - |clip|
+        move = -(K1dot @ x - K2dot @ r)
+        assert np.all(np.sign(move) == -np.sign(s))
+
+
+def test_the_adaptation_inputs_are_refused_when_not_a_bool_or_outward():
+    with pytest.raises(TypeError, match="^adapt_input: expected a bool or "
+                                        "'outward', got 'inward'"):
+        mc.adaptive_law(np.eye(3)[:, :2], np.eye(3), adapt_input="inward")

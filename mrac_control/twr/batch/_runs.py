@@ -10,12 +10,15 @@ of the robot block). Every other field changes the design (gains,
 Lyapunov matrix, robot options, velocities) and gets its own loop.
 """
 
+import collections
+import copy
 import dataclasses
 
 import numpy as np
 
 from ..._memory import batch_bytes, check_memory
 from ..._validation import as_matrix, as_vector
+from ..control.registry import CONTROLLERS
 from ..scenario import Scenario, scenario_fields
 from ..simulate import loop_blocks, loop_initial_state, loop_inputs
 from ...engine.codegen import LoopCode
@@ -92,18 +95,26 @@ def _design_key(run, controller):
 def _per_run_checked(run, design):
     """Return `run` checked, reusing the checked `design` of its key.
 
-    Only the per-run fields need a check: the others equal the design's.
+    Only the per-run fields need a check: the others equal the design's,
+    so the copy takes them as they are (a scenario's own check would
+    solve its Lyapunov equation again, run by run).
     """
+    if not isinstance(run.name, str):
+        raise TypeError(f"name: expected a str, got {type(run.name).__name__}")
+    if run.robot is not None:
+        run.robot.check()           # the seed is the run's own
     p = design.Bm.shape[1]
-    return design.replace(
-        name=run.name, description=run.description,
-        posture_a=tuple(as_vector(run.posture_a, "posture_a", 3)),
-        posture_b=tuple(as_vector(run.posture_b, "posture_b", 3)),
-        K1_0=as_matrix(run.K1_0, "K1_0", (2, 3)),
-        K2_0=as_matrix(run.K2_0, "K2_0", (2, p)),
-        xm0=as_vector(run.xm0, "xm0", 3), r=as_vector(run.r, "r", p),
-        robot=design.robot if _seed_of(run.robot) is None
-        else design.robot.replace(noise_seed=run.robot.noise_seed))
+    checked = copy.copy(design)
+    checked.name, checked.description = run.name, run.description
+    checked.posture_a = tuple(as_vector(run.posture_a, "posture_a", 3))
+    checked.posture_b = tuple(as_vector(run.posture_b, "posture_b", 3))
+    checked.K1_0 = as_matrix(run.K1_0, "K1_0", (2, 3))
+    checked.K2_0 = as_matrix(run.K2_0, "K2_0", (2, p))
+    checked.xm0 = as_vector(run.xm0, "xm0", 3)
+    checked.r = as_vector(run.r, "r", p)
+    if _seed_of(run.robot) is not None:
+        checked.robot = design.robot.replace(noise_seed=run.robot.noise_seed)
+    return checked
 
 
 def _reraise(exc, i):
@@ -137,6 +148,36 @@ class _Design:
                 len(code.input_labels), next(iter(self.thetas.values())).size)
 
 
+#: Loops built by earlier calls, by design key (named controllers only,
+#: the most recent `BUILT_SIZE`): building a loop costs more than
+#: stepping one run, so a call of one run on a design built before costs
+#: about its stepping.
+_BUILT = collections.OrderedDict()
+BUILT_SIZE = 32
+
+
+def _built(key, run, controller):
+    """((checked scenario, loop, blocks, LoopCode), fresh) of a design.
+
+    Fresh (True): built now from `run`, whose checked copy comes first;
+    else the design of an earlier run with the same key.
+    """
+    cacheable = key is not None and isinstance(controller, str)
+    if cacheable:       # a name registered again builds anew
+        key = (key, CONTROLLERS.get(controller))
+        if key in _BUILT:
+            _BUILT.move_to_end(key)
+            return _BUILT[key], False
+    checked = run.check()
+    loop, blocks = loop_blocks(checked, controller)
+    built = (checked, loop, blocks, LoopCode(loop))
+    if cacheable:
+        _BUILT[key] = built
+        while len(_BUILT) > BUILT_SIZE:
+            _BUILT.popitem(last=False)
+    return built, True
+
+
 def plan_runs(runs, controllers, timepts):
     """Check the runs and build their loops, before any per-run array.
 
@@ -151,18 +192,17 @@ def plan_runs(runs, controllers, timepts):
             key = _design_key(run, controller)
             design = designs.get(key) if key is not None else None
             if design is None:
-                checked = run.check()
-                loop, blocks = loop_blocks(checked, controller)
+                (base, loop, blocks, code), fresh = _built(key, run,
+                                                           controller)
+                checked = base if fresh else _per_run_checked(run, base)
                 # each design packs its own parameters; designs of one
                 # structure share the generated module (and a group)
-                design = _Design(LoopCode(loop), loop, blocks, checked,
-                                 loop_inputs(checked, loop, timepts))
+                design = _Design(code, loop, blocks, base,
+                                 loop_inputs(base, loop, timepts))
                 design.theta(_seed_of(checked.robot), horizon)
                 if key is not None:
                     designs[key] = design
             else:
-                if run.robot is not None:
-                    run.robot.check()       # the seed is the run's own
                 checked = _per_run_checked(run, design.checked)
         except (TypeError, ValueError) as exc:
             _reraise(exc, i)
@@ -201,31 +241,35 @@ def group_runs(runs, controllers, timepts, memory_limit=None):
                  "simulate fewer runs at a time (twr.sweeps.sweep and "
                  "twr.sweeps.monte_carlo run them in chunks) or on fewer time "
                  "points (horizon, timepts)")
-    groups = {}
-    horizon = float(timepts[-1])
-    for i, controller, design, checked in plan:
-        try:
-            theta = design.theta(_seed_of(checked.robot), horizon)
-            z0 = loop_initial_state(design.loop, checked, design.blocks)
-            table = design.velocities.copy()
-            table[2:] = np.asarray(checked.r, dtype=float)[:table.shape[0] - 2,
-                                                           None]
-        except (TypeError, ValueError) as exc:
-            _reraise(exc, i)
-        code = design.code
-        name = controller if isinstance(controller, str) else controller.name
+    members = {}
+    for entry in plan:
+        code = entry[2].code
         shape = (code.key, tuple(code.state_labels), tuple(code.input_labels),
                  tuple(code.output_labels))
-        group = groups.get(shape)
-        if group is None:
-            group = groups[shape] = Group(code, [], [], [], [], [], [])
-        group.runs.append(i)
-        group.z0.append(z0)
-        group.theta.append(theta)
-        group.table.append(table)
-        group.names.append(name)
-        group.scenarios.append(checked)
-    return [_stacked(group) for group in groups.values()]
+        members.setdefault(shape, []).append(entry)
+    horizon = float(timepts[-1])
+    return [_group(entries, horizon) for entries in members.values()]
+
+
+def _group(plan, horizon):
+    """The group of `plan`'s runs (one structure), its arrays filled."""
+    z0, theta, table, names = [], [], None, []
+    for k, (i, controller, design, checked) in enumerate(plan):
+        try:
+            theta.append(design.theta(_seed_of(checked.robot), horizon))
+            z0.append(loop_initial_state(design.loop, checked, design.blocks))
+            if table is None:
+                table = np.empty((len(plan),) + design.velocities.shape)
+            table[k] = design.velocities
+            table[k, 2:] = np.asarray(checked.r, dtype=float)[
+                :table.shape[1] - 2, None]
+        except (TypeError, ValueError) as exc:
+            _reraise(exc, i)
+        names.append(controller if isinstance(controller, str)
+                     else controller.name)
+    group = Group(plan[0][2].code, [entry[0] for entry in plan], z0, theta,
+                  table, names, [entry[3] for entry in plan])
+    return _stacked(group)
 
 
 def _stacked(group):
@@ -237,5 +281,4 @@ def _stacked(group):
                        for theta in group.theta]
     group.z0 = np.array(group.z0, dtype=float)
     group.theta = np.array(group.theta, dtype=float)
-    group.table = np.ascontiguousarray(np.array(group.table, dtype=float))
     return group

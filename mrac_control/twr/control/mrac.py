@@ -11,12 +11,12 @@ import numpy as np
 
 from ..._validation import as_matrix
 from ...blocks.gains import initial_state
-from ...blocks.law import adaptive_law
+from ...blocks.law import adaptation_inputs, adaptive_law
 from ...blocks.refmodel import reference_model
 from ..models.limits import shield_reference_model
 from ..models.posture import ERROR_LABELS, twr_input_matrix
 from ..models.robot import RobotOptions
-from .adaptation_gate import ADAPT_SIGNAL, holds_gains
+from .adaptation_gate import holds_gains
 from .antiwindup import saturation_deficit
 from .controller_blocks import ControllerBlocks
 from .registry import register
@@ -52,11 +52,11 @@ def twr_adaptive_law(P, **kwargs):
 
 
 def with_adapt_input(inputs, options):
-    """`inputs`, with ``adapt`` last when ``options['adapt_input']``."""
+    """`inputs`, with the law's adaptation inputs last (``adapt``, or
+    ``clip[0], clip[1]``) for ``options['adapt_input']``."""
     inputs = list(inputs)
-    if options.get("adapt_input") and ADAPT_SIGNAL not in inputs:
-        inputs.append(ADAPT_SIGNAL)
-    return inputs
+    return inputs + [label for label in adaptation_inputs(
+        options.get("adapt_input", False), 2) if label not in inputs]
 
 
 def law_options(scenario):
@@ -64,7 +64,7 @@ def law_options(scenario):
     the gains while clipped (`holds_gains`)."""
     options = dict(scenario.law_options)
     if holds_gains(scenario):
-        options["adapt_input"] = True
+        options["adapt_input"] = scenario.limits.hold_gains
     return options
 
 

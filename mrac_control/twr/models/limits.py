@@ -82,16 +82,19 @@ class CommandLimits:
         (``'mrac_integral'``) keep their bandwidth below it.
         `mrac_control.twr.physics.simulate_physics` fills it from the
         robot's motors (`DriveGeometry.max_acceleration`).
-    hold_gains : bool
-        Hold every MRAC law's gains while its demand is clipped
+    hold_gains : bool or 'outward'
+        True: hold every MRAC law's gains while its demand is clipped
         (`mrac_control.twr.control.adaptation_gate`), as the integral
-        laws hold their integrators. Default False.
+        laws hold their integrators. ``'outward'``: hold only the gains
+        of a clipped channel, and only against pushing its demand
+        further beyond the limit (conditional adaptation). Default
+        False.
 
     Raises
     ------
     ValueError, TypeError
-        If a limit is not a finite number > 0, or `shield` or
-        `hold_gains` not a bool (the message names it).
+        If a limit is not a finite number > 0, `shield` not a bool or
+        `hold_gains` not a bool or ``'outward'`` (the message names it).
 
     Examples
     --------
@@ -104,13 +107,17 @@ class CommandLimits:
     turn_rate: float
     shield: bool = False
     acceleration: float = None
-    hold_gains: bool = False
+    hold_gains: object = False
 
     def __post_init__(self):
-        for name in ("shield", "hold_gains"):
-            if not isinstance(getattr(self, name), bool):
-                raise TypeError(f"{name}: expected a bool, got "
-                                f"{type(getattr(self, name)).__name__}")
+        if not isinstance(self.shield, bool):
+            raise TypeError(f"shield: expected a bool, got "
+                            f"{type(self.shield).__name__}")
+        if not (isinstance(self.hold_gains, bool) or (
+                isinstance(self.hold_gains, str)
+                and self.hold_gains == "outward")):
+            raise TypeError(f"hold_gains: expected a bool or 'outward', "
+                            f"got {self.hold_gains!r}")
         object.__setattr__(self, "speed",
                            as_positive_scalar(self.speed, "speed"))
         object.__setattr__(self, "turn_rate",

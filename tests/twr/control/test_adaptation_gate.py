@@ -127,3 +127,66 @@ def test_a_sampled_gate_lags_at_least_one_sample():
     from mrac_control.twr.models.limits import limited_command
     command = limited_command(other)
     assert sampled_gate(command, 0.05) is command
+
+
+def test_the_clip_is_signed_against_the_command_and_grows_over_the_layer():
+    from mrac_control.twr.control.adaptation_gate import clip_target
+    # the robot's demand above its limit (du > 0) is the law's output
+    # below its own range (u_1 = u_b - u_a): a negative clip
+    assert clip_target(0.0, 1.0) == 0.0
+    assert clip_target(0.2 * GATE_LAYER, 1.0) == pytest.approx(-0.2)
+    assert clip_target(-0.2 * GATE_LAYER * 2.0, 2.0) == pytest.approx(0.2)
+    assert clip_target(3.0, 1.0) == -1.0
+    assert clip_target(-3.0, 1.0) == 1.0
+    assert clip_target(3.0, 0.0) == 0.0       # no limit: nothing clipped
+
+
+def test_outward_holding_wires_a_clip_gate_into_every_mrac_law():
+    limits = twr.CommandLimits(3.0, 2.0, hold_gains="outward")
+    scenario = twr.paper_scenario().replace(limits=limits, robot=ROBOT)
+    for controller in ("mrac", "mrac_matched_bias", "mrac_integral"):
+        loop, _ = twr.build_loop(scenario, controller)
+        assert {"clip_gate_clip[0]", "clip_gate_clip[1]"} <= set(
+            loop.state_labels)
+        assert "adaptation_gate_adapt" not in loop.state_labels
+    lqr, _ = twr.build_loop(scenario, "lqr")
+    assert not any(name.startswith("clip_gate") for name in lqr.state_labels)
+    with pytest.raises(TypeError, match="^hold_gains: expected a bool or "
+                                        "'outward', got 'out'"):
+        twr.CommandLimits(1.0, 2.0, hold_gains="out")
+
+
+def test_outward_holding_changes_nothing_inside_the_limits():
+    # limits the paper's run never reaches: the clips stay 0, the run is
+    # the run without holding (to the solver's tolerance: the two clip
+    # states change its error norm, so its steps)
+    wide = twr.paper_scenario().replace(horizon=3.0,
+                                        limits=twr.CommandLimits(50.0, 50.0))
+    free = twr.simulate(wide, rtol=1e-10, atol=1e-12)
+    held = twr.simulate(wide.replace(limits=twr.CommandLimits(
+        50.0, 50.0, hold_gains="outward")), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(_gains(held), _gains(free), atol=1e-8)
+    labels = list(held.state_labels)
+    assert not np.any(np.asarray(held.states)[
+        labels.index("clip_gate_clip[0]")])
+
+
+def test_outward_holding_keeps_the_clipped_gains_from_winding_up():
+    # the turn channel clips from about 1 s (robot turning at 40 % of the
+    # command, 1 rad/s limit): where the clip is full, the law's turn
+    # output u_2 = r_b - r_a may move only back inside, so the demand
+    # r_a stays nearer the limit than with free adaptation
+    limits = twr.CommandLimits(speed=2.5, turn_rate=1.0, hold_gains="outward")
+    scenario = twr.paper_scenario().replace(horizon=10.0, limits=limits,
+                                            robot=ROBOT)
+    held = twr.simulate(scenario, rtol=1e-10, atol=1e-12,
+                        guards=mc.Guards(on_divergence="flag"))
+    labels = list(held.state_labels)
+    clip = np.asarray(held.states)[labels.index("clip_gate_clip[1]")]
+    assert (np.abs(clip) > 0.999).mean() > 0.3
+    free = twr.simulate(scenario.replace(limits=twr.CommandLimits(2.5, 1.0)),
+                        rtol=1e-10, atol=1e-12,
+                        guards=mc.Guards(on_divergence="flag"))
+    peak = {name: np.max(np.abs(run.outputs["u[1]"]))
+            for name, run in (("held", held), ("free", free))}
+    assert peak["held"] < peak["free"]
