@@ -61,6 +61,9 @@ def test_python_engine_works_without_numba(monkeypatch):
     from mrac_control.engine import codegen as _codegen
     monkeypatch.setattr(_jit, "NUMBA", False)
     monkeypatch.setattr(_codegen, "NUMBA", False)
+    # loops built by earlier tests (with numba) are not this machine's
+    from mrac_control.twr.batch import _runs
+    monkeypatch.setattr(_runs, "_BUILT", type(_runs._BUILT)())
     batch = twr.batch.simulate_batch(PAPER, horizon=1.0)
     assert batch.engine == ["generated"]
     for engine in ("compiled_dopri", "compiled"):
