@@ -10,6 +10,7 @@ the sample. The response carries the signals of
 """
 
 import math
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -172,8 +173,15 @@ def _design_limits(value, robot_limits):
         return value
     if value is None or isinstance(value, bool):
         return robot_limits if value in (None, True) else None
-    raise TypeError(f"design_limits: expected a bool or CommandLimits, got "
-                    f"{type(value).__name__}")
+    if isinstance(value, dict):
+        fields = {f.name for f in dataclasses.fields(CommandLimits)}
+        unknown = sorted(set(value) - fields)
+        if unknown:
+            raise TypeError(f"design_limits: {unknown[0]!r} is not a field "
+                            f"of CommandLimits ({sorted(fields)})")
+        return dataclasses.replace(robot_limits, **value)
+    raise TypeError(f"design_limits: expected a bool, a CommandLimits or a "
+                    f"dict of its fields, got {type(value).__name__}")
 
 
 def physics_inner_loop(inner_loop, geometry):
@@ -282,11 +290,12 @@ def simulate_physics(controller, trajectory, horizon=None, *, robot=None,
     inner_loop : None, {'pi', 'adaptive'} or InnerLoop, optional
         An inner velocity loop for a named controller, closed on the
         robot's measured body velocities. Default None.
-    design_limits : None, bool or CommandLimits, optional
+    design_limits : None, bool, CommandLimits or dict, optional
         The limits a named controller is built for: None (default) or
-        True, the robot's; a `CommandLimits`; False, none (the commands
-        are clipped at the robot all the same). Only for a named
-        controller.
+        True, the robot's; a `CommandLimits`; a dict of its fields to
+        change on the robot's (e.g. ``{'hold_gains': 'outward'}``);
+        False, none (the commands are clipped at the robot all the
+        same). Only for a named controller.
     time_limit : float, optional
         Limit (s) of the run's computing time, estimated before the
         engine starts from its samples (horizon / sample_time) and

@@ -26,6 +26,7 @@ import pandas as pd
 
 from ..._validation import as_positive_scalar, as_vector, lookup
 from ..control.registry import CONTROLLERS
+from ..models.limits import CommandLimits
 from .physics_cases import STUDY_CASES as STUDY_CASES
 from .physics_cases import StudyCase as StudyCase
 from .physics_cases import study_trajectory as study_trajectory
@@ -171,7 +172,7 @@ def _run(spec):
     from ..physics import PhysicsOptions, simulate_physics
 
     (robot, engine, controller, inner, case_name, case, horizon,
-     sample_time, offset, time_step) = spec
+     sample_time, offset, design_limits, time_step) = spec
     trajectory = study_trajectory(case, robot.max_speed)
     Ts = case.sample_time or sample_time
     options = PhysicsOptions(
@@ -184,7 +185,8 @@ def _run(spec):
     response = simulate_physics(
         controller, trajectory, horizon, robot=robot, engine=engine,
         sample_time=Ts, offset=offset, options=options,
-        inner_loop=None if inner == "none" else inner)
+        inner_loop=None if inner == "none" else inner,
+        design_limits=design_limits)
     cpu = _time.process_time() - start
     return {"robot": robot.name, "engine": engine,
             "controller": controller, "inner_loop": inner, "case": case_name,
@@ -244,7 +246,8 @@ def _resolved(robots, engines):
 def physics_study(robots=("husky",), engines=("bullet",), controllers=None,
                   cases=None, horizon=40.0, *, inner_loops=STUDY_INNER_LOOPS,
                   sample_time=0.02, offset=(0.0, -1.0, 0.0),
-                  check_convergence=False, executor=None, progress=True):
+                  check_convergence=False, design_limits=None, executor=None,
+                  progress=True):
     """Compare controllers on physics robots, at their limits.
 
     Each controller (by name, sampled at `sample_time`, built for the
@@ -277,6 +280,11 @@ def physics_study(robots=("husky",), engines=("bullet",), controllers=None,
         Repeat every run at half the physics step and fill ``converged``
         and ``late_max_error_half_step`` (twice the cost). Default False
         (``converged`` is then NaN).
+    design_limits : dict, optional
+        Fields of `CommandLimits` to change on each robot's limits, the
+        limits the controllers are built for (e.g. ``{'hold_gains':
+        'outward'}``; see `mrac_control.twr.physics.simulate_physics`).
+        Default None: the robots' own.
     executor : concurrent.futures.Executor, optional
         Runs go through ``executor.map`` (one engine instance per run).
     progress : bool, optional
@@ -314,6 +322,13 @@ def physics_study(robots=("husky",), engines=("bullet",), controllers=None,
     horizon = as_positive_scalar(horizon, "horizon")
     sample_time = as_positive_scalar(sample_time, "sample_time")
     offset = tuple(float(v) for v in as_vector(offset, "offset", 3))
+    if design_limits is not None:
+        if not isinstance(design_limits, dict):
+            raise TypeError(f"design_limits: expected a dict of "
+                            f"CommandLimits fields, got "
+                            f"{type(design_limits).__name__}")
+        from ..physics.run import _design_limits
+        _design_limits(design_limits, CommandLimits(1.0, 1.0))   # check
     specs = []
     for robot, engine, mass in _resolved(robots, engines):
         for name in cases:
@@ -321,7 +336,7 @@ def physics_study(robots=("husky",), engines=("bullet",), controllers=None,
             payload = case.payload_of(robot.name, mass)
             runner_robot = robot.replace(payload=robot.payload + payload)
             specs += [(runner_robot, engine, controller, inner, name, case,
-                       horizon, sample_time, offset, None)
+                       horizon, sample_time, offset, design_limits, None)
                       for controller in controllers for inner in inner_loops]
     work = _check if check_convergence else _run
     runner = map if executor is None else executor.map

@@ -172,9 +172,37 @@ def test_the_study_refuses_bad_names():
                           ({"robots": [3]}, "robots"),
                           ({"engines": []}, "^engines: needs at least one name$"),
                           ({"controllers": ()},
-                           "^controllers: needs at least one name$")):
+                           "^controllers: needs at least one name$"),
+                          ({"design_limits": {"hold": 1}},
+                           "^design_limits: 'hold' is not a field"),
+                          ({"design_limits": "outward"},
+                           "^design_limits: expected a dict")):
         with pytest.raises((ValueError, TypeError), match=match):
             ps.physics_study(progress=False, **kwargs)
+
+
+def test_the_study_builds_its_controllers_for_the_limits_asked():
+    pytest.importorskip("mujoco")
+    from mrac_control.twr.physics import run as physics_run
+    built = []
+    real = physics_run.TrackingController
+
+    def recording(scenario, *args, **kwargs):
+        built.append(scenario.limits)
+        return real(scenario, *args, **kwargs)
+    import unittest.mock
+    with unittest.mock.patch.object(physics_run, "TrackingController",
+                                    recording):
+        ps.physics_study(["caster"], ["mujoco"], ["mrac"], ["circle"],
+                         horizon=0.1, inner_loops=["none"], progress=False,
+                         design_limits={"hold_gains": "outward"})
+    (limits,) = built
+    caster = ps._robot("caster")
+    from mrac_control.twr.physics import robot_geometry
+    geometry = robot_geometry(caster, "mujoco")
+    assert limits.hold_gains == "outward"
+    assert (limits.speed, limits.turn_rate) == pytest.approx(
+        (geometry.max_speed, geometry.max_turn_rate))
 
 
 @pytest.mark.parametrize("engine", ["bullet", "mujoco"])
