@@ -235,8 +235,8 @@ def law_update(t, x, u, theta, dx):
             acc += S[j, i] * e[i]
         s[j] = acc
     adapt = _static(theta, _L.adapt_input)
+    at = adapt_index(theta)
     if adapt == 2:
-        at = adapt_index(theta)
         hold_outward(s, u[at:at + m])
     _regressor(u, theta, phibar)
     gamma = matrix(theta, _L.gamma, N, N)
@@ -248,7 +248,7 @@ def law_update(t, x, u, theta, dx):
     theta_rate(_static(theta, _L.modification), theta[_L.mod_1],
                theta[_L.mod_2], x, s, g, e, gamma, n, m, p, dx)
     if adapt == 1:
-        on = u[adapt_index(theta)]
+        on = u[at]
         for k in range(dx.size):
             dx[k] *= on
 

@@ -350,12 +350,17 @@ def simulate_batch(scenarios, horizon=None, *, controller="mrac",
     method = check_method(as_solver_method(method, "method"), engine)
     velocity_bounds(None, velocity_bound, windup_factor)   # check them
     parallel = _flag(parallel, "parallel")
+    specialise = _flag(specialise, "specialise")
+    if specialise and engine in ("compiled", "generated"):
+        raise ValueError(f"specialise: only the compiled integrator "
+                         f"(engine='compiled_dopri' or 'auto') runs a "
+                         f"specialised module, got engine={engine!r}")
     memory_limit = as_memory_limit(memory_limit)
     grid = time_grid(runs, horizon, timepts)
     groups = group_runs(runs, controllers, grid, memory_limit)
     batch = run_groups(groups, grid, rtol=rtol, atol=atol, max_step=max_step,
                        guards=guards, engine=engine, parallel=parallel,
-                       specialise=_flag(specialise, "specialise"),
+                       specialise=specialise,
                        velocity_bound=velocity_bound,
                        windup_factor=windup_factor, method=method)
     if guards.on_divergence == "raise" and batch.diverged.any():

@@ -1,6 +1,7 @@
 """The runs of a batch: each run's own initial state (twr/batch/_runs.py)."""
 
 import numpy as np
+import pytest
 
 from mrac_control import twr
 
@@ -104,3 +105,11 @@ def test_a_name_registered_again_is_built_anew(monkeypatch):
                  replace=True)
     second = _runs.plan_runs([base], ["runs_test_law"], timepts)
     assert second[0][2].loop is not first[0][2].loop
+
+
+@pytest.mark.parametrize("engine", ["compiled", "generated"])
+def test_specialise_is_refused_where_no_specialised_module_runs(engine):
+    with pytest.raises(ValueError, match="^specialise: only the compiled "
+                                         f"integrator .*engine='{engine}'"):
+        twr.batch.simulate_batch([twr.paper_scenario()], horizon=0.1,
+                                 engine=engine, specialise=True)
