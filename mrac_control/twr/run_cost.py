@@ -37,7 +37,7 @@ from .scenario import MAX_OUTPUT_POINTS
 from .._budget import (DEFAULT_TIME_LIMIT, NOISE_SAMPLE_COST, SAMPLE_COST,
                        check_time)
 from .._memory import check_noise_grid
-from .._validation import as_budget
+from .._validation import as_budget, as_positive_scalar
 from ..sim.guards import DEFAULT_MAX_STEPS
 
 __all__ = ["check_run_cost", "EXPLICIT_STABILITY", "MAX_SAMPLES"]
@@ -136,6 +136,8 @@ def check_run_cost(scenario, horizon, *, method="RK45", max_steps="auto",
     robot = scenario.robot
     max_steps = as_budget(max_steps, "max_steps", DEFAULT_MAX_STEPS,
                           integer=True)
+    if time_limit is not None:
+        time_limit = as_positive_scalar(time_limit, "time_limit")
     if isinstance(robot, RobotOptions):
         _check_noise(robot, horizon, "python" if sample_time is not None
                      else engine, time_limit)

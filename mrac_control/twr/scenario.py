@@ -91,6 +91,12 @@ def check_law_options(options, name="law_options"):
             raise ValueError(f"{name}: {key!r} is not a law option; run the "
                              f"law digitally with simulate(..., sample_time"
                              f"=..., discretization=...)")
+        if key == "adapt_input":
+            # an input nothing would drive: the law would not adapt
+            raise ValueError(f"{name}: 'adapt_input' is set by the "
+                             f"scenario's limits, which also drive it: use "
+                             f"limits=CommandLimits(..., hold_gains=True or "
+                             f"'outward')")
         if key not in allowed:
             raise ValueError(f"{name}: unknown option {key!r}; options are "
                              f"{allowed}")

@@ -108,3 +108,12 @@ def test_the_batch_stops_stiff_and_noisy_runs_on_their_step_budget():
         error = batch.divergence(run)
         assert error is not None and error.reason == "steps"
         assert "budget of 500 solver steps" in str(error)
+
+
+@pytest.mark.parametrize("limit", [-1.0, 0.0, float("nan")])
+def test_a_time_limit_that_is_not_a_positive_number_is_refused(limit):
+    with pytest.raises(ValueError, match="^time_limit"):
+        twr.simulate(PAPER, horizon=0.1, time_limit=limit)
+    with pytest.raises(ValueError, match="^time_limit"):
+        twr.simulate([PAPER], horizon=0.1, engine="generated",
+                     time_limit=limit)

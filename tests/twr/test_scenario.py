@@ -1,6 +1,7 @@
 """The paper's scenario, field by field, as its docstring states it."""
 
 import numpy as np
+import pytest
 
 from mrac_control import twr
 
@@ -24,3 +25,12 @@ def test_paper_scenario_as_documented():
     d = twr.Scenario()
     for field in ("Am", "Bm", "Q", "K1_0", "K2_0", "xm0", "r"):
         np.testing.assert_array_equal(getattr(d, field), getattr(s, field))
+
+
+@pytest.mark.parametrize("value", [True, "outward"])
+def test_the_adaptation_inputs_are_the_limits_to_set_not_a_law_option(value):
+    # given as a law option, nothing would drive the input: the gains of
+    # a law with an undriven 'adapt' input would never move
+    with pytest.raises(ValueError, match="^law_options: 'adapt_input' is "
+                                         "set by the scenario's limits"):
+        twr.paper_scenario().replace(law_options={"adapt_input": value})
