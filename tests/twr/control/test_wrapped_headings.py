@@ -264,6 +264,8 @@ def test_posture_error_block_reads_any_multiple_of_two_pi(rng):
 
 def test_compiled_posture_error_wraps_like_python():
     numba = pytest.importorskip("numba")
+    from mrac_control.kernel.jit import register_jitables
+    register_jitables()     # the package's equations, as a compile does
 
     @numba.njit
     def compiled(u, theta):
