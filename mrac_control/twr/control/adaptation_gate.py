@@ -149,12 +149,7 @@ def adaptation_gate(limits, time_constant=GATE_TIME_CONSTANT,
     TypeError
         If `limits` is not a `CommandLimits`.
     """
-    if not isinstance(limits, CommandLimits):
-        raise TypeError(f"limits: expected a CommandLimits, got "
-                        f"{type(limits).__name__}")
-    tau = as_positive_scalar(time_constant, "time_constant")
-    return _gate_system({"gate_time_constant": tau, **limit_params(limits)},
-                        name)
+    return _gate_system(_gate_params(limits, time_constant), name)
 
 
 def clip_gate(limits, time_constant=GATE_TIME_CONSTANT, name="clip_gate"):
@@ -182,12 +177,16 @@ def clip_gate(limits, time_constant=GATE_TIME_CONSTANT, name="clip_gate"):
     TypeError
         If `limits` is not a `CommandLimits`.
     """
+    return _gate_system(_gate_params(limits, time_constant), name, _CLIP)
+
+
+def _gate_params(limits, time_constant):
+    """The checked parameters of a gate: its lag and the limits."""
     if not isinstance(limits, CommandLimits):
         raise TypeError(f"limits: expected a CommandLimits, got "
                         f"{type(limits).__name__}")
     tau = as_positive_scalar(time_constant, "time_constant")
-    return _gate_system({"gate_time_constant": tau, **limit_params(limits)},
-                        name, _CLIP)
+    return {"gate_time_constant": tau, **limit_params(limits)}
 
 
 def _gate_system(params, name, kernel=_GATE):

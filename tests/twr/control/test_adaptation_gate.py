@@ -97,6 +97,11 @@ def test_the_gate_refuses_bad_arguments():
         adaptation_gate(twr.CommandLimits(1.0, 2.0), time_constant=0.0)
     with pytest.raises(TypeError, match="^hold_gains"):
         twr.CommandLimits(1.0, 2.0, hold_gains=1)
+    from mrac_control.twr.control.adaptation_gate import clip_gate
+    with pytest.raises(TypeError, match="^limits"):
+        clip_gate((1.0, 2.0))
+    with pytest.raises(ValueError, match="^time_constant"):
+        clip_gate(twr.CommandLimits(1.0, 2.0), time_constant=-1.0)
 
 
 def test_the_batch_agrees_with_the_loop_when_holding_the_gains():
