@@ -157,7 +157,7 @@ def adaptive_law(B, P, *, K1_0=None, K2_0=None, gamma_x=None, gamma_r=None,
         add inputs ``clip[j]`` (last), the signed fraction (-1 to 1) by
         which each output u_j is clipped downstream (positive above its
         upper limit); the gains of u_j (row j of K1, K2 and column j of
-        W) then adapt at 1 - |clip_j| of their rate wherever that rate
+        W) then adapt at ``1 - abs(clip[j])`` of their rate wherever that rate
         would push u_j further out, and fully where it brings u_j back
         (`mrac_control.kernel.law_equations.hold_outward`): conditional
         integration for an adaptive law. Default False.

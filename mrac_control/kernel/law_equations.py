@@ -125,7 +125,7 @@ def gain_index(j, c, n, m, p):
 
 @jitable(inline=True)
 def hold_outward(s, clip):
-    """Scale s_j by 1 - |clip_j| where adapting would push u_j out.
+    """Scale s_j by ``1 - abs(clip[j])`` where adapting pushes u_j out.
 
     Row j of the gains moves u_j by :math:`-s_j \\bar\\phi^T \\Gamma
     \\bar\\phi`, against the sign of s_j; `clip` is the signed fraction
