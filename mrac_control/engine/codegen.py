@@ -19,8 +19,9 @@ fixed-point iteration converges to.
 
 The source is written to a cache directory and imported as a module, in
 two variants: plain Python, and compiled by numba together with the
-integrator of `mrac_control.engine.dopri` (numba caches the compiled code next to the
-file, so a loop of the same structure compiles once per machine). A
+integrator of `mrac_control.engine.dopri` for one method (numba caches the
+compiled code next to the file, so a loop of the same structure compiles
+once per machine and method). A
 module's name is the hash of its text, which holds the package's
 version and the hash of every source it calls, so a changed equation
 compiles anew; entries unused for `CACHE_MAX_AGE` days are evicted.
@@ -47,7 +48,7 @@ import numpy as np
 
 from .._package import package_version
 from ..kernel.jit import NUMBA, jitable, register_jitables
-from .dopri import SOURCE as INTEGRATOR
+from .dopri import source as integrator_source
 from ..kernel.kernel import (LINEAR_LAYOUT, kernel_of, linear_output,
                              linear_update, pack_linear)
 from .specialise import structure_tables
@@ -396,8 +397,11 @@ class LoopCode:
 
     # --- modules -------------------------------------------------------
 
-    def module(self, jit, theta=None):
+    def module(self, jit, theta=None, method="RK45"):
         """Return the generated module, compiled (jit) or plain Python.
+
+        A compiled module carries the integrator of `method` (a key of
+        `mrac_control.engine.dopri.METHODS`), and only that one.
 
         With `theta` (one vector, or one per run: rows of the same
         structure) the compiled module is specialised on its structure
@@ -419,9 +423,10 @@ class LoopCode:
                     header == header[0]) and all(
                     self.structure(row) == first for row in rows[1:]):
                 structure = first
-        key = (jit, structure)
+        method = method if jit else None
+        key = (jit, structure, method)
         if key not in self._modules:
-            self._modules[key] = _load(self, jit, structure)
+            self._modules[key] = _load(self, jit, structure, method)
         return self._modules[key]
 
     def bind_params(self, module, params=None):
@@ -520,8 +525,12 @@ def _tables_source(entry):
         for name, values in entry) + "}"
 
 
-def _load(code, jit, structure=None):
-    """Write (if needed) and import the module of `code`."""
+def _load(code, jit, structure=None, method="RK45"):
+    """Write (if needed) and import the module of `code`.
+
+    A compiled module ends with the integrator of `method`; the module's
+    name is the hash of its text, so each method has its own.
+    """
     source = code.source if structure is None else code._source(structure)
     if structure is not None:
         source = ("from mrac_control.engine.specialise import specialise "
@@ -532,13 +541,11 @@ def _load(code, jit, structure=None):
     if jit:
         register_jitables()     # the equations it calls, before it compiles
         _register_user_equations(code)
-        parts = ["from numba import njit, prange",
-                 "from scipy.integrate import RK45 as _RK45",
-                 "_RK45_C = _RK45.C.copy()"] + parts
+        parts = ["from numba import njit, prange"] + parts
         for name in code.defined:
             parts.append(f"{name} = njit(cache=True, nogil=True, "
                          f"error_model='numpy')({name})")
-        parts.append(INTEGRATOR)
+        parts.append(integrator_source(method))
     # numba's cache checks only this file: name the sources of the
     # functions it calls, so that a changed equation compiles anew.
     parts.insert(0, f"# mrac_control {package_version()}, equations: "

@@ -1,9 +1,10 @@
 """Integration of a group of runs, on the engines of the batch.
 
-Every engine integrates every run with the Dormand-Prince 5(4) pair of
-`scipy.integrate.solve_ivp` (``method='RK45'``): ``'compiled_dopri'``
-with the compiled copy of `mrac_control.engine.dopri` (the right-hand
-side and the integrator compiled together), ``'compiled'`` and
+Every engine integrates every run with a method of
+`scipy.integrate.solve_ivp` (default ``'RK45'``, the Dormand-Prince 5(4)
+pair): ``'compiled_dopri'`` with the compiled copy of
+`mrac_control.engine.dopri` (the right-hand side and the integrator
+compiled together; ``'RK45'`` or ``'DOP853'``), ``'compiled'`` and
 ``'generated'`` with `solve_ivp` itself on the compiled or the Python
 right-hand side, so that they agree step for step (the names of
 `mrac_control.sim.engines.ENGINES`). A run stops early, flagged,
@@ -22,6 +23,7 @@ from ..sim.guards import DEFAULT_MAX_STEPS, ON_DIVERGENCE, gain_bound_value
 from ..blocks.gains import gain_layout
 from ..sim.inputs import inputs_at
 from .codegen import compiling
+from .dopri import METHODS as COMPILED_METHODS
 
 __all__ = ["BATCH_ENGINES", "resolve_engine", "check_method", "integrate_group", "group_outputs",
            "Outcome", "watched_states", "solve_run", "run_error", "input_function",
@@ -59,13 +61,19 @@ def check_options(rtol, atol, max_step, gain_bound, max_steps, on_divergence,
 
 
 def check_method(method, engine):
-    """Refuse a `method` other than ``'RK45'`` on ``'compiled_dopri'``."""
-    if engine == "compiled_dopri" and method != "RK45":
+    """Refuse on ``'compiled_dopri'`` a `method` its integrator lacks.
+
+    It runs the methods of `mrac_control.engine.dopri.METHODS`
+    (``'RK45'``, ``'DOP853'``).
+    """
+    if engine == "compiled_dopri" and not (
+            isinstance(method, str) and method in COMPILED_METHODS):
+        name = method if isinstance(method, str) else method.__name__
         raise ValueError(f"method: the compiled integrator "
-                         f"(engine='compiled_dopri') is the Dormand-Prince "
-                         f"5(4) pair of 'RK45' only, got {method!r}; "
-                         f"engine='compiled' or 'generated' runs any "
-                         f"solve_ivp method")
+                         f"(engine='compiled_dopri') runs "
+                         f"{' or '.join(map(repr, COMPILED_METHODS))}, got "
+                         f"{name!r}; engine='compiled' or 'generated' runs "
+                         f"any solve_ivp method")
     return method
 
 
@@ -73,7 +81,8 @@ def resolve_engine(engine, code, method="RK45"):
     """Return the engine that runs a group's `LoopCode` with `method`.
 
     ``'auto'`` is ``'compiled_dopri'`` when the loop compiles and
-    `method` is ``'RK45'``, ``'compiled'`` when it compiles, else
+    `method` is one of its integrator's (``'RK45'``, ``'DOP853'``),
+    ``'compiled'`` when it compiles, else
     ``'generated'``; a compiled engine on a loop that does not compile
     is an `ImportError` (no numba) or a `ValueError`, naming ``engine``.
     """
@@ -83,7 +92,8 @@ def resolve_engine(engine, code, method="RK45"):
         return engine
     if code.jit:
         if engine == "auto":
-            return "compiled_dopri" if method == "RK45" else "compiled"
+            return ("compiled_dopri" if isinstance(method, str)
+                    and method in COMPILED_METHODS else "compiled")
         return engine
     if engine != "auto":
         from ..kernel.jit import NUMBA
@@ -147,10 +157,13 @@ class Outcome:
         Each run's bounds on them.
     max_steps : int or None
         The budget of accepted steps.
+    method : str or OdeSolver
+        The method that integrated the group.
     """
 
     def __init__(self, states, status, t_stop, which, nfev, watch=(),
-                 bounds=None, max_steps=None):
+                 bounds=None, max_steps=None, method="RK45"):
+        self.method = method
         self.states, self.status = states, status
         self.t_stop, self.which, self.nfev = t_stop, which, nfev
         self.watch, self.bounds = np.asarray(watch, dtype=int), bounds
@@ -171,7 +184,8 @@ def bound_of(which, watch, bounds):
     return float(bounds[hit[0]]) if hit.size else None
 
 
-def group_outputs(group, engine, specialise, states, timepts):
+def group_outputs(group, engine, specialise, states, timepts,
+                  method="RK45"):
     """Return the outputs of a group's runs, (M, ny, nt).
 
     Parameters
@@ -186,13 +200,17 @@ def group_outputs(group, engine, specialise, states, timepts):
     states : ndarray, (M, nz, nt)
         The runs' states at `timepts`.
     timepts : ndarray, (nt,)
+    method : str, optional
+        The method of the group's integration: on ``'compiled_dopri'``
+        the outputs come from the same compiled module.
     """
     code = group.code
     M, nt = states.shape[0], timepts.size
     table = np.ascontiguousarray(group.table[:, :, :nt])
     out = np.empty((M, len(code.output_labels), nt))
     if engine == "compiled_dopri":
-        module = code.module(True, group.theta if specialise else None)
+        module = code.module(True, group.theta if specialise else None,
+                             method)
         with compiling(module, "outputs_runs", code.loop.name):
             module.outputs_runs(np.ascontiguousarray(states), group.theta,
                                 table, timepts, out)
@@ -211,8 +229,8 @@ def integrate_group(group, timepts, *, rtol, atol, max_step, gain_bound,
                     signal_bounds=None, method="RK45"):
     """Integrate the runs of a `Group`; return an `Outcome`.
 
-    `method` is the `solve_ivp` method of the ``'compiled'`` and
-    ``'generated'`` engines (``'compiled_dopri'`` is ``'RK45'``).
+    `method` is the `solve_ivp` method of the group; on
+    ``'compiled_dopri'``, one of `mrac_control.engine.dopri.METHODS`.
 
     With `specialise` the compiled module is specialised on the runs'
     structure (`LoopCode.module`): faster per run, one more compile per
@@ -230,7 +248,8 @@ def integrate_group(group, timepts, *, rtol, atol, max_step, gain_bound,
     budget = np.iinfo(np.int64).max if max_steps is None else int(max_steps)
     bounds = np.ascontiguousarray(bounds)
     if engine == "compiled_dopri":
-        module = code.module(True, group.theta if specialise else None)
+        module = code.module(True, group.theta if specialise else None,
+                             method)
         args = (group.z0, group.theta, group.table, timepts, rtol, atol,
                 max_step, watch, bounds, budget, states, status, t_stop,
                 which, nfev)
@@ -251,7 +270,7 @@ def integrate_group(group, timepts, *, rtol, atol, max_step, gain_bound,
             else:
                 module.integrate_serial(*args)
         return Outcome(states, status, t_stop, which, nfev, watch, bounds,
-                       max_steps)
+                       max_steps, method)
     module = code.module(engine == "compiled")
     with compiling(module, "rhs", code.loop.name):
         for i in range(M):
@@ -261,7 +280,7 @@ def integrate_group(group, timepts, *, rtol, atol, max_step, gain_bound,
                                method)
             states[i], status[i], t_stop[i], which[i], nfev[i] = result
     return Outcome(states, status, t_stop, which, nfev, watch, bounds,
-                   max_steps)
+                   max_steps, method)
 
 
 def input_function(timepts, table):

@@ -95,7 +95,7 @@ class BatchResponse:
             group, outcome = self.groups[g], self._outcomes[g]
             self._outputs[g] = group_outputs(
                 group, self.engine[group.runs[0]], self._specialise,
-                outcome.states, self.time)
+                outcome.states, self.time, outcome.method)
         return self._outputs[g]
 
     def _stack(self, rows_of):

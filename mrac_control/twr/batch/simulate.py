@@ -142,7 +142,7 @@ def _flag(value, name):
 
 
 def command_limits(group, engine, specialise, timepts, velocity_bound="auto",
-                   windup_factor="auto"):
+                   windup_factor="auto", method="RK45"):
     """Return each run's velocity and windup bounds, as `twr.simulate`'s.
 
     Returns a dict of output label to (M,) bounds (inf: none), from
@@ -154,7 +154,7 @@ def command_limits(group, engine, specialise, timepts, velocity_bound="auto",
     if not set(COMMAND_SIGNALS) <= set(labels):
         return {}
     start = group_outputs(group, engine, specialise, group.z0[:, :, None],
-                          timepts[:1])[:, :, 0]
+                          timepts[:1], method)[:, :, 0]
     limits = {label: np.full(len(group.runs), np.inf)
               for label in COMMAND_SIGNALS}
     for k, (i, scenario) in enumerate(zip(group.runs, group.scenarios)):
@@ -187,7 +187,7 @@ def run_groups(groups, timepts, *, rtol, atol, max_step, guards=None,
         which = resolve_engine(engine, group.code, method)
         limits = guard_bounds(group.code.loop, guards, command_limits(
             group, which, specialise, timepts, velocity_bound,
-            windup_factor))
+            windup_factor, method))
         outcomes.append(integrate_group(
             group, timepts, rtol=rtol, atol=atol, max_step=max_step,
             gain_bound=gain_bound, max_steps=max_steps, engine=which,

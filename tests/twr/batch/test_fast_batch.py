@@ -204,7 +204,7 @@ BAD = [
                                       r"'compiled_dopri'"),
     ({"engine": "compiled_dopri", "method": "LSODA"}, ValueError,
      r"^method: the compiled integrator \(engine='compiled_dopri'\) is the "
-     r"Dormand-Prince 5\(4\) pair of 'RK45' only, got 'LSODA'"),
+     r"runs 'RK45' or 'DOP853', got 'LSODA'"),
     ({"method": "rk45"}, ValueError, r"^method: unknown solve_ivp method"),
     ({"rtol": 0.0}, ValueError, r"^rtol: must be > 0"),
     ({"atol": "1e-9"}, TypeError, r"^atol: expected a real number"),
