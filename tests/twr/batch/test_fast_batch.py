@@ -203,8 +203,8 @@ BAD = [
     ({"engine": "numba"}, ValueError, r"^engine: .*former 'numba' is "
                                       r"'compiled_dopri'"),
     ({"engine": "compiled_dopri", "method": "LSODA"}, ValueError,
-     r"^method: the compiled integrator \(engine='compiled_dopri'\) is the "
-     r"runs 'RK45' or 'DOP853', got 'LSODA'"),
+     r"^method: the compiled integrator \(engine='compiled_dopri'\) runs "
+     r"'RK45' or 'DOP853', got 'LSODA'"),
     ({"method": "rk45"}, ValueError, r"^method: unknown solve_ivp method"),
     ({"rtol": 0.0}, ValueError, r"^rtol: must be > 0"),
     ({"atol": "1e-9"}, TypeError, r"^atol: expected a real number"),
