@@ -30,7 +30,10 @@ Measures, in one process and one run:
     JAX/diffrax, scipy's stacked solve_ivp, numbalsoda when installed)
     on the same perturbed runs, in this process, the package's general
     and specialised paths among them; a peer that is not installed is
-    skipped with a message.
+    skipped with a message;
+(m) with ``--methods``: RK45 against DOP853 on the compiled batch
+    (`methods.py`: CPU per paper run at 2,001 and 21 output points,
+    N = 100 and 1000, the two methods in turns in this process).
 
 The targets are judged on the best package path at the largest N
 (1000): met, or missed by the factor it lacks. Each timing is the best
@@ -248,6 +251,8 @@ def main(argv=None):
                         dest="no_cold", help="skip (g), the cold compiles")
     parser.add_argument("--peers", action="store_true",
                         help="also (p), the peers (peers.py) in this run")
+    parser.add_argument("--methods", action="store_true",
+                        help="also (m), RK45 against DOP853 (methods.py)")
     parser.add_argument("--n", type=int, nargs="+", default=None,
                         metavar="N", help="batch sizes of (d) and (p) "
                         f"(default {' '.join(map(str, N_VALUES))}); (e), "
@@ -350,6 +355,7 @@ def main(argv=None):
                                         / (row["seconds"] / row["N"]))
 
     peers = run_peers(n_values) if args.peers else None
+    methods = run_methods(n_values, repeat) if args.methods else None
     profile = profile_fused(scenario)
     solution = solve_paper(checked, x0, grid, *TOL_A)
     info["load_average_end"] = os.getloadavg()
@@ -357,7 +363,8 @@ def main(argv=None):
               "fused_profile": profile, "cold_compile": cold,
               "rhs_evaluations": int(solution.nfev),
               "output_points": int(grid.size), "n_values": list(n_values),
-              "figures": figures(rows, max(n_values)), "peers": peers}
+              "figures": figures(rows, max(n_values)), "peers": peers,
+              "methods": methods}
     out = HERE / "results"
     out.mkdir(exist_ok=True)
     stem = "latest" if final else "quick"
@@ -387,6 +394,14 @@ def run_peers(n_values):
               file=sys.stderr)
     return {"rows": rows, "info": peers.describe(extra, {})["versions"],
             "settings": extra, "missing": missing}
+
+
+def run_methods(n_values, repeat):
+    """(m): `methods.measure` in this process (N of at least 100)."""
+    import methods
+
+    sizes = tuple(n for n in n_values if n >= 100) or (max(n_values),)
+    return methods.measure(sizes, rounds=max(2, repeat))
 
 
 def quote_in_readme(table):
@@ -547,6 +562,14 @@ def markdown(result):
             f"{row['runs_per_cpu_second']:.1f} | "
             f"{row['over_handwritten']:.3f} | "
             f"{row['speedup_over_loop']:.1f} |")
+    if result.get("methods"):
+        import methods
+
+        table = methods.markdown(result["methods"], {
+            "machine": m, "horizon": result["horizon"],
+            "load_average_end": m["load_average_end"]})
+        lines += ["", "(m) RK45 against DOP853 on the compiled batch "
+                      "(`methods.py`):", "", *table.splitlines()[2:]]
     if result.get("cold_compile"):
         lines += ["", "(g) Cold compile per loop structure (fresh process, "
                   "empty caches; a batch of 2 runs over 1 s):", "",

@@ -216,12 +216,12 @@ def simulate_batch(scenarios, horizon=None, *, controller="mrac",
     same thing. Runs that share a design share one loop and differ in
     their initial state, inputs and noise seed.
 
-    **Integrator.** Every run is integrated by the Dormand-Prince 5(4)
-    pair with its *own* adaptive step (with the default `method`),
-    exactly the algorithm of `scipy.integrate.solve_ivp` with
-    ``method='RK45'`` (same initial step, error norm, step-size
-    controller and dense output), and the
-    inputs are interpolated between the output times as
+    **Integrator.** Every run is integrated with its *own* adaptive
+    step by the Dormand-Prince 5(4) pair (the default `method`), exactly
+    the algorithm of `scipy.integrate.solve_ivp` with ``method='RK45'``
+    (same initial step, error norm, step-size controller and dense
+    output), or by the 8(5,3) pair of ``method='DOP853'``, likewise;
+    the inputs are interpolated between the output times as
     `control.input_output_response` does. A run is integrated as if it
     were alone.
 
@@ -282,10 +282,17 @@ def simulate_batch(scenarios, horizon=None, *, controller="mrac",
         the threads' chunks) runs on one thread either way, so it runs
         serially and does not compile the threaded loop.
     method : str, optional
-        `scipy.integrate.solve_ivp` method of the ``'compiled'`` and
-        ``'generated'`` engines; ``'compiled_dopri'`` is ``'RK45'``'s
-        pair and refuses another (``'auto'`` then takes ``'compiled'``).
-        Default ``'RK45'``.
+        The `scipy.integrate.solve_ivp` method. ``'compiled_dopri'`` runs
+        ``'RK45'`` (Dormand-Prince 5(4), quartic dense output) and
+        ``'DOP853'`` (8(5,3), 12 evaluations a step and 3 more for each
+        step that holds output times, 7th-order dense output), each step
+        for step as `solve_ivp`, and refuses another (``'auto'`` then
+        takes ``'compiled'``); ``'compiled'`` and ``'generated'`` run
+        any. DOP853 pays with few output points at tight tolerances:
+        on the paper batch at rtol 1e-9 it takes half of RK45's
+        evaluations; with an output every 0.01 s its extra stages are
+        paid at nearly every step. Each method compiles its own module
+        (once per machine). Default ``'RK45'``.
     memory_limit : float, optional
         Bytes the batch may allocate: its estimate (below) is checked
         before any per-run array is made, and a batch above the limit
