@@ -289,10 +289,12 @@ def simulate_batch(scenarios, horizon=None, *, controller="mrac",
         for step as `solve_ivp`, and refuses another (``'auto'`` then
         takes ``'compiled'``); ``'compiled'`` and ``'generated'`` run
         any. DOP853 pays with few output points at tight tolerances:
-        on the paper batch at rtol 1e-9 it takes half of RK45's
-        evaluations; with an output every 0.01 s its extra stages are
-        paid at nearly every step. Each method compiles its own module
-        (once per machine). Default ``'RK45'``.
+        on the paper batch at rtol 1e-9 it takes 55 % of RK45's
+        evaluations with 21 output points (1.4x to 1.8x less CPU), 65 %
+        with 2,001, where the dense output's stages are paid at every
+        step (1.3x to 1.8x); at rtol 1e-6 the two take as many and RK45
+        is as fast. Each method compiles its own module (once per
+        machine). Default ``'RK45'``.
     memory_limit : float, optional
         Bytes the batch may allocate: its estimate (below) is checked
         before any per-run array is made, and a batch above the limit
