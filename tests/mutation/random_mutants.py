@@ -111,7 +111,8 @@ ISSUE_MODULES = {
 ISSUE_WEIGHT = {20: 4.0, 30: 6.0}
 #: Code kept in a string and compiled elsewhere: module -> names of the
 #: module-level string constants mutated as code.
-TEMPLATES = {"engine/dopri.py": ("SOURCE",)}
+TEMPLATES = {"engine/dopri.py": ("RK45_SOURCE", "DRIVER"),
+             "engine/dop853.py": ("SOURCE",)}
 #: Modules not sampled: re-exports, and code that needs pybullet.
 SKIP = ("__init__.py", "__main__.py", "cli/bullet.py", "twr/bullet.py",
         "twr/physics/bullet_world.py", "twr/physics/mujoco_world.py")
@@ -136,6 +137,7 @@ TESTS = {
     "engine/checkpoint_file.py": ("test_checkpoint",),
     "twr/sweeps/fingerprint.py": ("test_fingerprint", "test_checkpoint"),
     "engine/dopri.py": ("test_fast_independent", "test_fast_early_stage"),
+    "engine/dop853.py": ("test_dop853", "test_batch_dop853"),
     "blocks/gains.py": ("test_state_feedback", "test_adaptive_law"),
     "blocks/law.py": ("test_adaptive_law", "test_state_feedback",
                       "test_features"),
@@ -190,7 +192,7 @@ EQUIVALENT = {
         "module's second line instead of its first: it is still in the "
         "text, whose digest names the module and which numba's cache "
         "checks, so a changed equation still compiles anew",
-    "engine/dopri.py:211:13:compare":
+    "engine/dopri.py:256:9:compare":
         "`elif h_abs < min_step: h_abs = min_step` with <=: at equality "
         "it assigns h_abs the value it has (NaN fails both)",
     "engine/checkpoint_file.py:198:7:compare":

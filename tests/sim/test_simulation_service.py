@@ -431,9 +431,11 @@ def test_a_generated_module_names_the_package_version(tmp_path, monkeypatch):
 def test_the_integrator_template_is_a_string_with_no_marker():
     from mrac_control.engine import dopri as _dopri
 
-    assert "def integrate_run(" in _dopri.SOURCE
-    assert "# --- template ---" not in _dopri.SOURCE
-    assert _dopri.__all__ == ["SOURCE"]
+    for method in _dopri.METHODS:
+        assert "def integrate_run(" in _dopri.source(method)
+        assert "# --- template ---" not in _dopri.source(method)
+    assert _dopri.SOURCE == _dopri.source("RK45")
+    assert _dopri.__all__ == ["SOURCE", "DRIVER", "METHODS", "source"]
 
 
 # -- twr.simulate on every engine ----------------------------------------
