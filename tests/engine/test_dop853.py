@@ -194,6 +194,15 @@ def test_a_state_bound_stops_at_its_closed_form_crossing():
     assert np.isnan(out[:, 1:]).all()         # t = 1, 2, ... are past it
 
 
+def test_a_non_finite_derivative_stops_the_solver_at_once():
+    # a NaN initial step fails the step-size check at t0 (scipy's own
+    # loop compares NaN and never returns: not run here)
+    module = template([[np.nan]])
+    status, t_stop, index, nfev, out = run(module, (1.0,), 1e-6, 1e-9)
+    assert (status, t_stop, index, nfev) == (1, 0.0, -1, 2)
+    assert out[0, 0] == 1.0 and np.isnan(out[0, 1:]).all()
+
+
 def test_the_method_is_scipys_tableau_and_controller():
     from scipy.integrate._ivp import rk
 
