@@ -290,10 +290,10 @@ def simulate_batch(scenarios, horizon=None, *, controller="mrac",
         takes ``'compiled'``); ``'compiled'`` and ``'generated'`` run
         any. DOP853 pays with few output points at tight tolerances:
         on the paper batch at rtol 1e-9 it takes 55 % of RK45's
-        evaluations with 21 output points (1.4x to 1.8x less CPU), 65 %
+        evaluations with 21 output points (1.8x to 2x less CPU), 65 %
         with 2,001, where the dense output's stages are paid at every
-        step (1.3x to 1.8x); at rtol 1e-6 the two take as many and RK45
-        is as fast. Each method compiles its own module (once per
+        step (1.5x); at rtol 1e-6 the two take as many and RK45 is as
+        fast. Each method compiles its own module (once per
         machine). Default ``'RK45'``.
     memory_limit : float, optional
         Bytes the batch may allocate: its estimate (below) is checked
