@@ -21,8 +21,10 @@ Usage::
 
     python benchmarks/methods.py            # about 10 min of CPU with the compiles
     python benchmarks/methods.py --smoke    # N = 4, T = 2 s, one round
+    python benchmarks/methods.py --tol 1e-6 1e-9   # other tolerances
 
-Writes ``results/methods.json`` and ``results/methods.md`` (not in --smoke).
+Writes ``results/methods.json`` and ``results/methods.md`` (not in --smoke
+nor with --tol).
 """
 
 import argparse
@@ -72,12 +74,12 @@ def _whole(runs, grid, method, specialise, tol=(BATCH_RTOL, BATCH_ATOL)):
                                     specialise=specialise)
 
 
-def _stepping(runs, grid, method, specialise):
+def _stepping(runs, grid, method, specialise, tol):
     """A call of `run_groups` on the runs built once, outside the timing."""
     groups = group_runs(runs, ["mrac"] * len(runs), grid, None)
 
     def call():
-        return run_groups(groups, grid, rtol=BATCH_RTOL, atol=BATCH_ATOL,
+        return run_groups(groups, grid, rtol=tol[0], atol=tol[1],
                           max_step=np.inf, method=method,
                           specialise=specialise)
     return call
@@ -89,7 +91,7 @@ def _cpu_ms(times, n):
 
 
 def measure(n_values=N_VALUES, points=POINTS, paths=PATHS, horizon=20.0,
-            rounds=3):
+            rounds=3, tol=(BATCH_RTOL, BATCH_ATOL)):
     """Time both methods on every setting; return the rows (dicts)."""
     rows = []
     for n in n_values:
@@ -100,10 +102,10 @@ def measure(n_values=N_VALUES, points=POINTS, paths=PATHS, horizon=20.0,
             grid = np.linspace(0.0, horizon, count)
             for path, special in paths.items():
                 for method in METHODS:     # compile (cached on disk), warm
-                    _whole(runs[:8], grid, method, special)
-                whole = [lambda m=m: _whole(runs, grid, m, special)
+                    _whole(runs[:8], grid, method, special, tol)
+                whole = [lambda m=m: _whole(runs, grid, m, special, tol)
                          for m in METHODS]
-                stepping = [_stepping(runs, grid, m, special)
+                stepping = [_stepping(runs, grid, m, special, tol)
                             for m in METHODS]
                 times = interleaved(whole + stepping, rounds)
                 for k, method in enumerate(METHODS):
@@ -113,6 +115,7 @@ def measure(n_values=N_VALUES, points=POINTS, paths=PATHS, horizon=20.0,
                     step_best, step_median = _cpu_ms(times[2 + k], n)
                     rows.append({
                         "N": n, "points": count, "path": path,
+                        "rtol": tol[0], "atol": tol[1],
                         "method": method, "cpu_ms_per_run": best,
                         "cpu_ms_per_run_median": median,
                         "stepping_cpu_ms_per_run": step_best,
@@ -139,7 +142,7 @@ def markdown(rows, info):
         f"{m['numpy']}, scipy {m['scipy']}, numba {m['numba']}; load "
         f"average {m['load_average_start'][0]:.1f} at start, "
         f"{info['load_average_end'][0]:.1f} at end; {m['date']}. "
-        f"rtol {BATCH_RTOL:g}, atol {BATCH_ATOL:g}, T = "
+        f"rtol {rows[0]['rtol']:g}, atol {rows[0]['atol']:g}, T = "
         f"{info['horizon']:g} s; CPU ms per run, best of "
         f"{rows[0]['rounds']} (median in brackets).",
         "",
@@ -176,21 +179,25 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--smoke", action="store_true",
                         help="N = 4, T = 2 s, one round, nothing written")
+    parser.add_argument("--tol", type=float, nargs=2, default=None,
+                        metavar=("RTOL", "ATOL"), help="tolerances (default "
+                        f"{BATCH_RTOL:g} {BATCH_ATOL:g}); nothing written")
     args = parser.parse_args(argv)
+    tol = tuple(args.tol) if args.tol else (BATCH_RTOL, BATCH_ATOL)
     info = {"machine": machine()}
     start = time.process_time()
     if args.smoke:
         info["horizon"] = 2.0
         rows = measure((4,), (201, 3), {"general": False}, horizon=2.0,
-                       rounds=1)
+                       rounds=1, tol=tol)
     else:
         info["horizon"] = 20.0
-        rows = measure()
+        rows = measure(tol=tol)
     info["load_average_end"] = os.getloadavg()
     info["cpu_seconds_total"] = time.process_time() - start
     table = markdown(rows, info)
     print(table)
-    if not args.smoke:
+    if not args.smoke and args.tol is None:
         out = HERE / "results"
         out.mkdir(exist_ok=True)
         (out / "methods.json").write_text(json.dumps(
