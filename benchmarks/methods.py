@@ -142,7 +142,8 @@ def markdown(rows, info):
         f"{m['numpy']}, scipy {m['scipy']}, numba {m['numba']}; load "
         f"average {m['load_average_start'][0]:.1f} at start, "
         f"{info['load_average_end'][0]:.1f} at end; {m['date']}. "
-        f"rtol {rows[0]['rtol']:g}, atol {rows[0]['atol']:g}, T = "
+        f"rtol {rows[0].get('rtol', BATCH_RTOL):g}, atol "
+        f"{rows[0].get('atol', BATCH_ATOL):g}, T = "
         f"{info['horizon']:g} s; CPU ms per run, best of "
         f"{rows[0]['rounds']} (median in brackets).",
         "",
