@@ -142,7 +142,7 @@ def _flag(value, name):
 
 
 def command_limits(group, engine, specialise, timepts, velocity_bound="auto",
-                   windup_factor="auto"):
+                   windup_factor="auto", method="RK45"):
     """Return each run's velocity and windup bounds, as `twr.simulate`'s.
 
     Returns a dict of output label to (M,) bounds (inf: none), from
@@ -154,7 +154,7 @@ def command_limits(group, engine, specialise, timepts, velocity_bound="auto",
     if not set(COMMAND_SIGNALS) <= set(labels):
         return {}
     start = group_outputs(group, engine, specialise, group.z0[:, :, None],
-                          timepts[:1])[:, :, 0]
+                          timepts[:1], method)[:, :, 0]
     limits = {label: np.full(len(group.runs), np.inf)
               for label in COMMAND_SIGNALS}
     for k, (i, scenario) in enumerate(zip(group.runs, group.scenarios)):
@@ -187,7 +187,7 @@ def run_groups(groups, timepts, *, rtol, atol, max_step, guards=None,
         which = resolve_engine(engine, group.code, method)
         limits = guard_bounds(group.code.loop, guards, command_limits(
             group, which, specialise, timepts, velocity_bound,
-            windup_factor))
+            windup_factor, method))
         outcomes.append(integrate_group(
             group, timepts, rtol=rtol, atol=atol, max_step=max_step,
             gain_bound=gain_bound, max_steps=max_steps, engine=which,
@@ -216,12 +216,12 @@ def simulate_batch(scenarios, horizon=None, *, controller="mrac",
     same thing. Runs that share a design share one loop and differ in
     their initial state, inputs and noise seed.
 
-    **Integrator.** Every run is integrated by the Dormand-Prince 5(4)
-    pair with its *own* adaptive step (with the default `method`),
-    exactly the algorithm of `scipy.integrate.solve_ivp` with
-    ``method='RK45'`` (same initial step, error norm, step-size
-    controller and dense output), and the
-    inputs are interpolated between the output times as
+    **Integrator.** Every run is integrated with its *own* adaptive
+    step by the Dormand-Prince 5(4) pair (the default `method`), exactly
+    the algorithm of `scipy.integrate.solve_ivp` with ``method='RK45'``
+    (same initial step, error norm, step-size controller and dense
+    output), or by the 8(5,3) pair of ``method='DOP853'``, likewise;
+    the inputs are interpolated between the output times as
     `control.input_output_response` does. A run is integrated as if it
     were alone.
 
@@ -282,10 +282,19 @@ def simulate_batch(scenarios, horizon=None, *, controller="mrac",
         the threads' chunks) runs on one thread either way, so it runs
         serially and does not compile the threaded loop.
     method : str, optional
-        `scipy.integrate.solve_ivp` method of the ``'compiled'`` and
-        ``'generated'`` engines; ``'compiled_dopri'`` is ``'RK45'``'s
-        pair and refuses another (``'auto'`` then takes ``'compiled'``).
-        Default ``'RK45'``.
+        The `scipy.integrate.solve_ivp` method. ``'compiled_dopri'`` runs
+        ``'RK45'`` (Dormand-Prince 5(4), quartic dense output) and
+        ``'DOP853'`` (8(5,3), 12 evaluations a step and 3 more for each
+        step that holds output times, 7th-order dense output), each step
+        for step as `solve_ivp`, and refuses another (``'auto'`` then
+        takes ``'compiled'``); ``'compiled'`` and ``'generated'`` run
+        any. DOP853 pays with few output points at tight tolerances:
+        on the paper batch at rtol 1e-9 it takes 55 % of RK45's
+        evaluations with 21 output points (1.8x to 2x less CPU), 65 %
+        with 2,001, where the dense output's stages are paid at every
+        step (1.5x); at rtol 1e-6 the two take as many and RK45 is as
+        fast. Each method compiles its own module (once per
+        machine). Default ``'RK45'``.
     memory_limit : float, optional
         Bytes the batch may allocate: its estimate (below) is checked
         before any per-run array is made, and a batch above the limit
