@@ -16,7 +16,7 @@ defaults are those of `twr.simulate` (`mrac_control.sim.guards`).
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..sim._watch import STATUS_REASONS, fastest_state, stop_error
+from ..sim._watch import STATUS_REASONS, fastest_state, start_step, stop_error
 from .._validation import as_budget, as_positive_scalar
 from ..sim.engines import as_engine
 from ..sim.guards import DEFAULT_MAX_STEPS, ON_DIVERGENCE, gain_bound_value
@@ -363,7 +363,9 @@ def solve_run(module, z0, theta, table, timepts, rtol, atol, max_step,
     out = np.full((z0.size, timepts.size), np.nan)
     sol = solve_ivp(fun, (timepts[0], timepts[-1]), z0, method=method,
                     t_eval=timepts, rtol=rtol, atol=atol,
-                    max_step=max_step, events=events)
+                    max_step=max_step, events=events,
+                    **start_step(lambda: fun(timepts[0], z0), timepts[0],
+                                 timepts[-1]))
     y = np.asarray(sol.y, dtype=float).reshape(z0.size, -1)
     out[:, :y.shape[1]] = y
     out[:, 0] = z0               # t_eval starts at t0, as the compiled

@@ -14,6 +14,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .._validation import as_positive_scalar, check_continuous, check_discrete
+from ._watch import start_step
 from .results import SimulationResponse
 
 __all__ = []
@@ -174,8 +175,13 @@ class _Recorder:
         self.fine["yc"].append(np.repeat(np.asarray(yc)[:, None], n, axis=1))
 
     def responses(self, plant, controller, wiring, divergence, name):
+        rows = {"x": plant.nstates, "y": plant.noutputs,
+                "u": len(wiring.exogenous), "z": controller.nstates,
+                "yc": controller.noutputs}
+        # no interval recorded (the first failed): empty, of their sizes
         fine = {key: np.concatenate(value, axis=-1) if value else
-                np.zeros((0, 0)) for key, value in self.fine.items()}
+                np.zeros(0) if key == "t" else np.zeros((rows[key], 0))
+                for key, value in self.fine.items()}
         count = len(self.samples["t"])
         samples = {key: np.array(value).reshape(count, -1).T
                    for key, value in self.samples.items() if key != "t"}
@@ -269,7 +275,9 @@ class _Loop:
 
         times = np.append(interior, t1)
         solution = solve_ivp(rhs, (tk, t1), x, t_eval=times,
-                             dense_output=self.dense, **self.solver)
+                             dense_output=self.dense, **{
+                                 **start_step(lambda: rhs(tk, x), tk, t1),
+                                 **self.solver})
         if solution.success:
             x = solution.y[:, -1]
             self.history.add(k, solution, command)

@@ -9,7 +9,7 @@ import time
 import numpy as np
 
 __all__ = ["DivergenceError", "Watch", "divergence", "STATUS_REASONS",
-           "stop_error", "fastest_state"]
+           "stop_error", "fastest_state", "start_step"]
 
 #: Why a run of a generated engine stopped, by its status code (0: it
 #: reached the horizon). The python-control engine reports the same
@@ -212,6 +212,37 @@ class Watch:
                         "bound")
             return -1.0 if np.isnan(margin[j]) else float(margin[j])
         return float(min(margin[j], budget))
+
+
+def start_step(derivative, t0, t1):
+    """``solve_ivp`` keywords that let a run with a bad start end.
+
+    `solve_ivp` picks its first step from the derivative at t0; where
+    that is not finite the step is NaN, and its step loop never ends.
+    Given a finite first step it shrinks the step until it gives up
+    (its "step size too small" failure), which the guards report as a
+    solver stop at t0.
+
+    Parameters
+    ----------
+    derivative : callable
+        ``derivative()`` is the right-hand side at the start.
+    t0, t1 : float
+        The span of the run.
+
+    Returns
+    -------
+    dict
+        ``{}``, or ``{'first_step': ...}`` when the derivative at t0 is
+        not finite.
+    """
+    try:
+        finite = np.all(np.isfinite(np.asarray(derivative(), dtype=float)))
+    except (ArithmeticError, ValueError):
+        finite = False
+    if finite:
+        return {}
+    return {"first_step": max(1e-3 * abs(float(t1) - float(t0)), 1e-300)}
 
 
 def _derivative(watch, t, x):

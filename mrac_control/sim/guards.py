@@ -39,7 +39,8 @@ import time
 import control as ct
 import numpy as np
 
-from ._watch import STATUS_REASONS, DivergenceError, Watch, divergence
+from ._watch import (STATUS_REASONS, DivergenceError, Watch, divergence,
+                     start_step)
 from .inputs import as_initial_state, as_inputs, as_timepts, input_function
 from .results import SimulationResponse
 from ..blocks.gains import gain_layout
@@ -205,6 +206,22 @@ _IORESP_KEYWORDS = keywords_of(
                  "solve_ivp_method", "t_eval", "return_x"]
 
 
+def _stopped_at_start(sys, t0, x0, u0, params):
+    """The response of a run whose derivative at t0 is not finite.
+
+    `solve_ivp` would loop for ever on its first step (`start_step`);
+    the run is its start alone, failed, for the guards to report.
+    """
+    y0 = np.asarray(sys.output(t0, x0, u0, params), dtype=float)
+    return ct.TimeResponseData(
+        np.array([t0]), y0.reshape(-1, 1),
+        np.asarray(x0, dtype=float).reshape(-1, 1),
+        np.asarray(u0, dtype=float).reshape(-1, 1), issiso=sys.issiso(),
+        output_labels=sys.output_labels, state_labels=sys.state_labels,
+        input_labels=sys.input_labels, sysname=sys.name, success=False,
+        message="the derivative at the start is not finite")
+
+
 def guarded_response(sys, timepts, inputs=0.0, initial_state=0.0, *,
                      gain_bound="auto", bounds=None, on_divergence="raise",
                      max_steps="auto", max_wall_time="auto",
@@ -317,10 +334,15 @@ def guarded_response(sys, timepts, inputs=0.0, initial_state=0.0, *,
         ivp["events"] = [user_events, watch]
     else:
         ivp["events"] = [*user_events, watch]
+    t0, params = float(timepts[0]), kwargs.get("params")
     watch.clock = time.perf_counter()
-    raw = ct.input_output_response(
-        sys, timepts, inputs, x0, solve_ivp_kwargs=ivp, ignore_errors=True,
-        **kwargs)
+    if start_step(lambda: sys.dynamics(t0, x0, u_at(t0), params), t0,
+                  timepts[-1]):
+        raw = _stopped_at_start(sys, t0, x0, u_at(t0), params)
+    else:
+        raw = ct.input_output_response(
+            sys, timepts, inputs, x0, solve_ivp_kwargs=ivp,
+            ignore_errors=True, **kwargs)
     response = SimulationResponse.from_response(
         raw, engine="python", divergence=divergence(watch, raw, timepts),
         steps=watch.steps)

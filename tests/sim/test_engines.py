@@ -237,8 +237,8 @@ def test_each_door_refuses_an_engine_it_does_not_run(run, door, supported):
 
 def test_the_compiled_integrator_refuses_another_method():
     with pytest.raises(ValueError, match=r"^method: the compiled integrator "
-                       r"\(engine='compiled_dopri'\) is the Dormand-Prince "
-                       r"5\(4\) pair of 'RK45' only, got 'LSODA'"):
+                       r"\(engine='compiled_dopri'\) runs 'RK45' or "
+                       r"'DOP853', got 'LSODA'"):
         twr.batch.simulate_batch(PAPER, 0.1, engine="compiled_dopri",
                                  method="LSODA")
     # 'auto' then takes the compiled right-hand side under solve_ivp
