@@ -170,3 +170,28 @@ def test_holding_the_gains_while_clipped_keeps_matched_bias_on_the_caster():
         sample_time=0.05, design_limits=limits)
     assert run.divergence is None
     assert _late(run) < 0.01
+
+
+def test_outward_holding_keeps_the_gains_from_winding_up_at_the_limit():
+    # The study's one divergence, its first 4 s: mrac_matched_bias with the
+    # PI loop on Bullet's caster robot at Ts = 0.05 s, started 1 m off the
+    # circle. Free, the clipped demand (limit 1 m/s) winds the gains up;
+    # held outward, the gains stay near their design (K1(0) = K of LQR,
+    # K1[0,0] = 0.97; W(0) = 0) and the demand near the limit.
+    pytest.importorskip("pybullet")
+    from mrac_control.twr.physics import caster_robot, simulate_physics
+    from mrac_control.twr.studies.physics_cases import (STUDY_CASES,
+                                                        study_trajectory)
+    path = study_trajectory(STUDY_CASES["circle"], 1.0)
+    runs = {hold: simulate_physics(
+        "mrac_matched_bias", path, 4.0, robot=caster_robot(), engine="bullet",
+        offset=(0.0, -1.0, 0.0), sample_time=0.05, inner_loop="pi",
+        design_limits={"hold_gains": hold}) for hold in (False, "outward")}
+    peak = {hold: (np.max(np.abs(run.outputs["u_demand"])),
+                   np.max(np.abs(run.states["mrac_W[0,0]"])),
+                   np.max(run.states["mrac_K1[0,0]"]))
+            for hold, run in runs.items()}
+    demand, bias, gain = peak["outward"]
+    assert demand < 3.0 and bias < 1.0 and gain < 1.5
+    free_demand, free_bias, free_gain = peak[False]
+    assert free_demand > 20.0 and free_bias > 20.0 and free_gain > 5.0
