@@ -13,6 +13,7 @@ Lyapunov matrix, robot options, velocities) and gets its own loop.
 import collections
 import copy
 import dataclasses
+import threading
 
 import numpy as np
 
@@ -154,6 +155,7 @@ class _Design:
 #: about its stepping.
 _BUILT = collections.OrderedDict()
 BUILT_SIZE = 32
+_BUILT_LOCK = threading.Lock()      # sweeps may plan on threads
 
 
 def _built(key, run, controller):
@@ -165,16 +167,18 @@ def _built(key, run, controller):
     cacheable = key is not None and isinstance(controller, str)
     if cacheable:       # a name registered again builds anew
         key = (key, CONTROLLERS.get(controller))
-        if key in _BUILT:
-            _BUILT.move_to_end(key)
-            return _BUILT[key], False
+        with _BUILT_LOCK:
+            if key in _BUILT:
+                _BUILT.move_to_end(key)
+                return _BUILT[key], False
     checked = run.check()
     loop, blocks = loop_blocks(checked, controller)
     built = (checked, loop, blocks, LoopCode(loop))
     if cacheable:
-        _BUILT[key] = built
-        while len(_BUILT) > BUILT_SIZE:
-            _BUILT.popitem(last=False)
+        with _BUILT_LOCK:
+            _BUILT[key] = built
+            while len(_BUILT) > BUILT_SIZE:
+                _BUILT.popitem(last=False)
     return built, True
 
 
