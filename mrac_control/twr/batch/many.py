@@ -6,6 +6,7 @@ from ..._validation import as_positive_scalar
 from ...sim.engines import as_engine
 from ...sim.response import as_guards
 from ..run_cost import check_run_cost
+from ..scenario import Scenario
 from ..simulate import simulate as simulate_one
 from .simulate import simulate_batch
 
@@ -17,6 +18,16 @@ MANY_ENGINES = ("auto", "compiled_dopri", "compiled", "generated")
 # defaults: given otherwise, they are refused.
 _ONE_RUN_OPTIONS = {"sample_time": None, "delay": 0.0, "quantization": None,
                     "discretization": None}
+
+
+def _cost_key(scenario, horizon):
+    """What a run's cost estimate depends on, hashable (or None)."""
+    key = (scenario.robot, scenario.horizon if horizon is None else horizon)
+    try:
+        hash(key)
+    except TypeError:
+        return None
+    return key
 
 
 def simulate_many(scenarios, *args, **kwargs):
@@ -65,15 +76,21 @@ def simulate_many(scenarios, *args, **kwargs):
     guards = as_guards(guards)
     if horizon is not None:
         horizon = as_positive_scalar(horizon, "horizon")
+    costed = set()      # a run's cost follows from its robot and horizon
     for i, scenario in enumerate(scenarios):
-        if not hasattr(scenario, "check"):
+        if not isinstance(scenario, Scenario):
             raise TypeError(f"scenario[{i}]: expected a Scenario, got "
                             f"{type(scenario).__name__}")
+        key = _cost_key(scenario, horizon)
+        if key is not None and key in costed:
+            continue
         checked = scenario.check()
         check_run_cost(checked, checked.horizon if horizon is None
                        else horizon, method=options["method"],
                        max_steps=guards.max_steps,
                        engine="compiled" if engine != "generated"
                        else "generated", time_limit=time_limit)
+        if key is not None:
+            costed.add(key)
     return simulate_batch(list(scenarios), horizon, engine=engine,
                           guards=guards, **options)
