@@ -14,6 +14,10 @@ HELP = ("run controllers on physics robots: the Husky, a caster robot or "
         "your own URDF/MJCF, in Bullet or MuJoCo (extras 'bullet', 'mujoco')")
 
 
+#: ``--hold-gains`` choices, as `CommandLimits`'s ``hold_gains``.
+HOLD_GAINS = {"off": False, "all": True, "outward": "outward"}
+
+
 def add_parser(subparsers):
     """Add the ``physics`` subcommand (its choices: the study's names)."""
     from .names import (HUSKY_CONTROLLERS, HUSKY_INNER_LOOPS,
@@ -82,6 +86,12 @@ def add_parser(subparsers):
                         dest="check_convergence",
                         help="repeat each run at half the physics step and "
                              "say whether it converged (twice the cost)")
+    parser.add_argument("--hold-gains", choices=sorted(HOLD_GAINS),
+                        default="off", dest="hold_gains",
+                        help="what the MRAC laws' gains do while their "
+                             "demand is clipped: adapt (off, the default), "
+                             "stop (all), or stop only against pushing "
+                             "the demand further out (outward)")
     parser.add_argument("--workers", type=positive_int, default=1,
                         metavar="N",
                         help="processes to run on (default 1)")
@@ -137,6 +147,7 @@ def run(args):
             inner_loops=tuple(dict.fromkeys(args.inner or ("none",))),
             sample_time=args.sample_time,
             check_convergence=args.check_convergence, executor=executor,
+            design_limits={"hold_gains": HOLD_GAINS[args.hold_gains]},
             progress=True)
     finally:
         if executor is not None:

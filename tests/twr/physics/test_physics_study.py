@@ -345,3 +345,24 @@ def test_cli_missing_extra_is_one_line(monkeypatch, capsys):
     assert err.strip() == f"mrac-twr physics: error: {message}"
     assert 'pip install "mrac_control[mujoco]"' in err
     assert 'pip install ".[mujoco]"' in err
+
+
+@pytest.mark.parametrize("flag, value", [("off", False), ("all", True),
+                                         ("outward", "outward")])
+def test_cli_hold_gains_reaches_the_limits_the_laws_are_built_for(
+        capsys, monkeypatch, flag, value):
+    seen = {}
+
+    def study(*args, **kwargs):
+        seen.update(kwargs)
+        return pd.DataFrame(columns=list(ps.STUDY_COLUMNS))
+    monkeypatch.setattr(ps, "physics_study", study)
+    pytest.importorskip("pybullet")
+    code, out, err = _cli(capsys, "--robot", "caster", "--controller", "mrac",
+                          "--horizon", "0.5", "--hold-gains", flag, "--json")
+    assert code == 0, err
+    assert seen["design_limits"] == {"hold_gains": value}
+    with pytest.raises(SystemExit) as refused:
+        _cli(capsys, "--hold-gains", "some")
+    assert refused.value.code == 2
+    assert "--hold-gains: invalid choice: 'some'" in capsys.readouterr().err
