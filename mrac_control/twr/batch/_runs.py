@@ -18,7 +18,7 @@ import threading
 import numpy as np
 
 from ..._memory import batch_bytes, check_memory
-from ..._validation import as_matrix, as_vector
+from ..._validation import as_matrix, as_positive_scalar, as_vector
 from ..control.registry import CONTROLLERS
 from ..scenario import Scenario, scenario_fields
 from ..simulate import loop_blocks, loop_initial_state, loop_inputs
@@ -113,6 +113,9 @@ def _per_run_checked(run, design):
     checked.K2_0 = as_matrix(run.K2_0, "K2_0", (2, p))
     checked.xm0 = as_vector(run.xm0, "xm0", 3)
     checked.r = as_vector(run.r, "r", p)
+    checked.horizon = as_positive_scalar(run.horizon, "horizon")
+    checked.output_spacing = as_positive_scalar(run.output_spacing,
+                                                "output_spacing")
     if _seed_of(run.robot) is not None:
         checked.robot = design.robot.replace(noise_seed=run.robot.noise_seed)
     return checked

@@ -21,7 +21,7 @@ def _per_run_variants(base):
     return [base.replace(posture_a=(0.1 * k, 3.0, 0.2 * k),
                          K1_0=np.eye(2, 3) * (1 + 0.1 * k),
                          xm0=(0.01 * k, 0.0, 0.0), r=(0.0, 0.0, 0.1 * k),
-                         name=f"run{k}") for k in range(6)]
+                         name=f"run{k}", horizon=10.0 + k) for k in range(6)]
 
 
 def test_runs_of_one_design_share_its_check(monkeypatch):
@@ -51,6 +51,7 @@ def test_runs_of_one_design_share_its_check(monkeypatch):
         np.testing.assert_array_equal(checked.K1_0, run.K1_0)
         np.testing.assert_array_equal(checked.xm0, run.xm0)
         np.testing.assert_array_equal(checked.r, run.r)
+        assert checked.horizon == run.horizon
 
 
 def test_each_run_keeps_its_own_table_state_and_name():
