@@ -40,7 +40,9 @@ import pytest
 from scipy.integrate import DOP853, solve_ivp
 from scipy.integrate._ivp import dop853_coefficients
 
+import _ivp
 import mrac_control.sim.inputs  # noqa: F401  (the template's import)
+from _ivp import run
 from mrac_control.engine import dop853, dopri
 
 T = 10.0
@@ -69,28 +71,9 @@ def template(A, method="DOP853"):
     return types.SimpleNamespace(**namespace)
 
 
-def run(module, z0, rtol, atol, *, t_eval=T_EVAL, max_step=np.inf,
-        watch=(), bounds=(), max_steps=10**9):
-    """(status, t_stop, index, nfev, states) of one run of `module`."""
-    z0 = np.asarray(z0, dtype=float)
-    out = np.full((z0.size, t_eval.size), -7.0)
-    status, t_stop, index, nfev = module.integrate_run(
-        z0, np.zeros(1), np.zeros((1, t_eval.size)), t_eval, rtol, atol,
-        max_step, np.asarray(watch, dtype=np.int64),
-        np.asarray(bounds, dtype=float), max_steps, out)
-    return status, t_stop, index, nfev, out
-
-
 def scipy_steps(A, z0, t_end, rtol, atol, max_step=np.inf):
     """Accepted steps of scipy's DOP853 on x' = A x."""
-    solver = DOP853(lambda t, y: A @ y, 0.0, np.asarray(z0, dtype=float),
-                    t_end, rtol=rtol, atol=atol, max_step=max_step)
-    steps = 0
-    while solver.status == "running":
-        solver.step()
-        steps += 1
-    assert solver.status == "finished"
-    return steps
+    return _ivp.scipy_steps(DOP853, A, z0, t_end, rtol, atol, max_step)[0]
 
 
 def agreement(rtol):

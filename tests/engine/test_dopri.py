@@ -28,7 +28,9 @@ import numpy as np
 import pytest
 from scipy.integrate import RK45, solve_ivp
 
+import _ivp
 import mrac_control.sim.inputs  # noqa: F401  (the template's import)
+from _ivp import run
 from mrac_control.engine import dopri
 
 T = 10.0
@@ -57,28 +59,9 @@ OSCILLATOR = np.array([[0.0, 1.0], [-1.0, 0.0]])
 DECAY = np.diag([-1.0, -10.0])
 
 
-def run(module, z0, rtol, atol, *, t_eval=T_EVAL, max_step=np.inf,
-        watch=(), bounds=(), max_steps=10**9):
-    """(status, t_stop, index, nfev, states) of one run of `module`."""
-    z0 = np.asarray(z0, dtype=float)
-    out = np.full((z0.size, t_eval.size), -7.0)
-    status, t_stop, index, nfev = module.integrate_run(
-        z0, np.zeros(1), np.zeros((1, t_eval.size)), t_eval, rtol, atol,
-        max_step, np.asarray(watch, dtype=np.int64),
-        np.asarray(bounds, dtype=float), max_steps, out)
-    return status, t_stop, index, nfev, out
-
-
 def scipy_steps(A, z0, t_end, rtol, atol, max_step=np.inf):
     """Accepted steps and evaluations of scipy's RK45 on x' = A x."""
-    solver = RK45(lambda t, y: A @ y, 0.0, np.asarray(z0, dtype=float),
-                  t_end, rtol=rtol, atol=atol, max_step=max_step)
-    steps = 0
-    while solver.status == "running":
-        solver.step()
-        steps += 1
-    assert solver.status == "finished"
-    return steps, solver.nfev
+    return _ivp.scipy_steps(RK45, A, z0, t_end, rtol, atol, max_step)
 
 
 @pytest.mark.parametrize("A, z0, rtol, atol, max_step", [
