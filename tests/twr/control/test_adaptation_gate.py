@@ -104,8 +104,9 @@ def test_the_gate_refuses_bad_arguments():
         clip_gate(twr.CommandLimits(1.0, 2.0), time_constant=-1.0)
 
 
-def test_the_batch_agrees_with_the_loop_when_holding_the_gains():
-    limits = twr.CommandLimits(3.0, 2.0, hold_gains=True)
+@pytest.mark.parametrize("hold", [True, "outward"], ids=["all", "outward"])
+def test_the_batch_agrees_with_the_loop_when_holding_the_gains(hold):
+    limits = twr.CommandLimits(3.0, 2.0, hold_gains=hold)
     scenario = twr.paper_scenario().replace(horizon=5.0, limits=limits,
                                             robot=ROBOT)
     loop = twr.simulate(scenario, rtol=1e-10, atol=1e-12)
