@@ -17,7 +17,7 @@ from ..._validation import lookup
 from ...blocks.gains import initial_state
 from .command import velocity_command
 from .controller_blocks import ControllerBlocks
-from .adaptation_gate import adaptation_gate, clip_gate
+from .adaptation_gate import adaptation_gate, clip_gate, holds_gains
 from .inner_loop import DEMAND_SIGNALS, as_inner_loop
 from ..models.limits import limited_command, shield_reference_model
 
@@ -160,7 +160,7 @@ def _with_command(blocks, scenario):
     if inner is not None:
         command.append(inner.block(limits))
         extra = {"inner": inner.initial_state()}
-    if limits is not None and limits.hold_gains is not False:
+    if holds_gains(scenario):
         gate = (clip_gate if limits.hold_gains == "outward"
                 else adaptation_gate)(limits)
         if any(set(gate.output_labels) <= set(block.input_labels)
